@@ -3,6 +3,13 @@ add_executable(ident_bench bench_dynamics.cpp bench_log.cpp bench_sim.cpp bench_
 target_link_libraries(ident_bench PRIVATE ident_runtime ident_fit ident_sim ident_model ident_io benchmark::benchmark_main ident_warnings)
 target_compile_definitions(ident_bench PRIVATE IDENT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
+# Large input (10M-row log): wall time and peak RSS of read_log and `ident friction`, each in its
+# own process; not Google Benchmark (docs/performance.md "Large logs").
+add_executable(ident_bench_large_log bench_large_log.cpp)
+target_link_libraries(ident_bench_large_log PRIVATE ident_observe ident_model ident_io ident_warnings)
+target_compile_definitions(ident_bench_large_log PRIVATE IDENT_SOURCE_DIR="${PROJECT_SOURCE_DIR}" IDENT_EXE="$<TARGET_FILE:ident>")
+add_dependencies(ident_bench_large_log ident)
+
 # Accuracy evaluations (print tables; not timed): the numbers in docs/identification.md.
 add_executable(ident_eval_friction eval_friction.cpp)
 target_link_libraries(ident_eval_friction PRIVATE ident_fit ident_sim ident_warnings)
@@ -11,3 +18,6 @@ add_executable(ident_eval_detector eval_detector.cpp)
 target_link_libraries(ident_eval_detector PRIVATE ident_runtime ident_fit ident_sim ident_warnings)
 get_filename_component(IDENT_EVAL_SHARED "${PROJECT_SOURCE_DIR}/../shared/data" ABSOLUTE)
 target_compile_definitions(ident_eval_detector PRIVATE IDENT_SOURCE_DIR="${PROJECT_SOURCE_DIR}" IDENT_SHARED_DATA="${IDENT_EVAL_SHARED}")
+add_executable(ident_eval_reaction eval_reaction.cpp)
+target_link_libraries(ident_eval_reaction PRIVATE ident_runtime ident_fit ident_sim fmt::fmt ident_warnings)
+target_compile_definitions(ident_eval_reaction PRIVATE IDENT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

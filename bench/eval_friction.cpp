@@ -83,6 +83,10 @@ int main() {
       char label[64];
       std::snprintf(label, sizeof label, "seed %llu (%zu samples)", static_cast<unsigned long long>(seed), r.log.n_samples());
       print_row(label, compare(fit(model, r.log), r.friction));
+      FrictionFitOptions o;
+      o.model = FrictionModelType::kOdd;
+      o.observer_velocity = ObserverVelocity::kLagCorrected;
+      print_row("  --observer-velocity lag-corrected", compare(fit_friction(model, {r.log}, o), r.friction));
     }
     const auto base = run(model, 204);
     {
@@ -90,6 +94,8 @@ int main() {
       o.model = FrictionModelType::kOdd;
       o.observer_velocity = ObserverVelocity::kFromPositions;
       print_row("observer velocity from q", compare(fit_friction(model, {base.log}, o), base.friction));
+      o.observer_velocity = ObserverVelocity::kLagCorrected;
+      print_row("observer velocity lag-corrected", compare(fit_friction(model, {base.log}, o), base.friction));
     }
     std::printf(" regressor and observer variants (seed 204):\n");
     print_row("filtered regressor (default)", compare(fit(model, base.log), base.friction));

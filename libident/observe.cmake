@@ -3,6 +3,7 @@
 # Depends on io and model (and yaml-cpp privately).
 add_library(ident_observe
   src/observe/momentum_observer.cpp
+  src/observe/motor_observer.cpp
   src/observe/friction_model.cpp
   src/observe/regions.cpp
   src/observe/friction_yaml.cpp

@@ -1,4 +1,4 @@
-# Payload identification (METHOD §5, docs/payload.md). Two targets:
+# Payload identification (docs/theory.md §9, docs/payload.md). Two targets:
 #
 # ident_payload_io: payload.yaml (INTERFACES §4) and the physical-consistency check. Depends on
 #   ident_core and Eigen only (yaml-cpp private), so that the runtime detector can load

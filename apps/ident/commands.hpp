@@ -48,9 +48,14 @@ struct SimulateOptions {
   double jitter = 0.0;
   double drop = 0.0;
   bool log_torque = false;
+  bool torque_sensor = false;         // tau_j<j> columns (joint torque sensors)
+  double torque_sensor_noise = 0.001; // sigma as a fraction of torque_limit
   double model_error = 0.05;
   double bandwidth = 10.0;
   bool truth_columns = false;
+  std::string reaction;       // detector + reaction in the loop (none|stop|...); empty: off
+  std::string friction_file;  // friction.yaml for that detector (default: no friction model)
+  std::string detector_file;  // detector.yaml for it (default: thresholds 10 % of torque_limit)
   std::string command;  // the command line, recorded in the outputs
 };
 int run_simulate(const SimulateOptions& opt);

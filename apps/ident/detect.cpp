@@ -50,6 +50,10 @@ int run_detect(const DetectOptions& o) {
     }
     friction = runtime::friction_set(ff);
     cfg.observer_gain = ff.observer_gain;
+    if (cfg.mode == runtime::DetectorMode::kJointTorque) {
+      // tau_J excludes the drive's friction (sensorless or torque-sensor file alike): nothing to compensate.
+      fmt::print(stderr, "note: {}: --mode joint-torque uses no friction model; only its observer gain is taken\n", o.friction);
+    }
     inputs.push_back(o.friction);
   } else if (cfg.mode == runtime::DetectorMode::kMotorTorque) {
     throw UsageError("--friction is required (or --mode joint-torque for a joint-torque-sensor log)");
@@ -130,12 +134,16 @@ int run_detect(const DetectOptions& o) {
   }
   std::string csv = "t_detect,joint,residual,threshold\n";
   for (const auto& e : r.events) fmt::format_to(std::back_inserter(csv), "{:.6f},{},{:.4f},{:.4f}\n", e.t_detect, e.joint, e.residual, e.threshold);
+  // All outputs checked (against the inputs and each other), then all written: a refused output
+  // means no output at all.
+  OutputSet outputs(inputs);
+  outputs.add(o.out, csv);
   if (!o.write_config.empty()) {
     if (o.write_config == o.out) throw UsageError("--write-config must differ from --out");
-    runtime::write_detector_yaml(o.write_config, df, inputs);
+    outputs.add(o.write_config, runtime::format_detector_yaml(df));
   }
-  write_file_atomically(o.out, csv, inputs);
-  if (!o.report.empty()) write_file_atomically(o.report, html, inputs);
+  if (!o.report.empty()) outputs.add(o.report, html);
+  outputs.commit();
 
   fmt::print("{} samples, {} collision events -> {}\n", log.n_samples(), r.events.size(), o.out);
   fmt::print("{:>2} {:<20} {:>10} {:>10} {:>12} {:>12}\n", "j", "joint", "th rest", "th moving", "max|ext| rest", "max|ext| mov");

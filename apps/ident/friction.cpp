@@ -67,6 +67,19 @@ int run_friction(const FrictionOptions& o) {
     else return false;
     return true;
   });
+  fo.observer_velocity = choose<ObserverVelocity>("--observer-velocity", o.observer_velocity, [](const std::string& s, ObserverVelocity& v) {
+    if (s == "logged") v = ObserverVelocity::kLogged;
+    else if (s == "from-positions") v = ObserverVelocity::kFromPositions;
+    else if (s == "lag-corrected") v = ObserverVelocity::kLagCorrected;
+    else return false;
+    return true;
+  });
+  fo.source = choose<FrictionSource>("--source", o.source, [](const std::string& s, FrictionSource& f) {
+    if (s == "sensorless") f = FrictionSource::kSensorless;
+    else if (s == "torque-sensor") f = FrictionSource::kTorqueSensor;
+    else return false;
+    return true;
+  });
   if (o.gain.size() != 1 && o.gain.size() != static_cast<std::size_t>(n)) {
     throw InputError(fmt::format("--gain: expected 1 or {} values (one per joint), got {}", n, o.gain.size()));
   }
@@ -93,7 +106,12 @@ int run_friction(const FrictionOptions& o) {
     lo.columns = &map;
   }
   std::vector<Log> logs;
-  for (const std::string& path : o.logs) logs.push_back(read_log(path, lo));
+  for (const std::string& path : o.logs) {
+    logs.push_back(read_log(path, lo));
+    if (fo.source == FrictionSource::kTorqueSensor && !logs.back().has_tau_j) {
+      throw InputError(fmt::format("{}: --source torque-sensor needs joint torque columns tau_j1..tau_j{} (map them with --columns if they have other names)", path, n));
+    }
+  }
   for (const Log& l : logs) {
     if (!l.dropped_rows.empty()) fmt::print(stderr, "note: {}: dropped {} rows with NaN/inf cells\n", l.path, l.dropped_rows.size());
   }
@@ -136,14 +154,18 @@ int run_friction(const FrictionOptions& o) {
     html = report::format_friction_report(ri, evals);
   }
 
-  write_friction_yaml(o.out, res.file, inputs);
-  if (!o.metrics.empty()) report::write_metrics_yaml(o.metrics, res.file, o.out, evals, inputs);
-  if (!o.report.empty()) write_file_atomically(o.report, html, inputs);
+  // All outputs checked (against the inputs and each other), then all written: a refused output
+  // means no output at all.
+  OutputSet outputs(inputs);
+  outputs.add(o.out, format_friction_yaml(res.file));
+  if (!o.metrics.empty()) outputs.add(o.metrics, report::format_metrics_yaml(res.file, o.out, evals));
+  if (!o.report.empty()) outputs.add(o.report, html);
+  outputs.commit();
 
   for (const std::string& note : res.notes) fmt::print(stderr, "note: {}\n", note);
 
   const bool asym = fo.model == FrictionModelType::kAsymmetric;
-  fmt::print("friction model '{}', fit {}, {} regressor, {} log(s) -> {}\n", o.model, o.method, o.regressor, logs.size(), o.out);
+  fmt::print("friction model '{}', fit {}, {} regressor, source {}, {} log(s) -> {}\n", o.model, o.method, o.regressor, o.source, logs.size(), o.out);
   fmt::print("{:>2} {:<20} {:>4} {:>9} {:>9} {:>10} {:>10} {:>10} {:>8} {:>7} {:>6} {:>8} {}\n", "j", "name", "side", "coulomb", "static",
              "b1", "b2", "b3", "rms", "r2", "events", "eps", "identifiable");
   for (int j = 0; j < n; ++j) {

@@ -13,6 +13,8 @@
 //   --regressor       string    "filtered"          "filtered: filter the regressor with the observer's own filter (no lag bias); plain: fit W theta = r" [IsMember filtered, plain]
 //   --discretization  string    "exact"             "observer step: exact (first-order hold, any K*dt) or euler (Lee & Song Eq. 16, needs K*dt < 1)" [IsMember exact, euler]
 //   --rest            string    "measured"          "samples at rest: measured (their holding torque is taken from the data, only the slip law is fitted) or model (fit the paper's stick/breakaway columns as printed)" [IsMember measured, model]
+//   --source          string    "sensorless"        "where the friction torque is observed: sensorless (momentum observer on the drive torque, needs the rigid-body model) or torque-sensor (motor side, tau_m - tau_J from tau_j<j> columns, needs only the armature)" [IsMember sensorless, torque-sensor]
+//   --observer-velocity string "logged"           "velocity in the observer's momentum: logged, from-positions or lag-corrected" [IsMember]
 //   --offset          flag      false               "add a constant torque column (absorbs a constant model error; reported as offset)"
 //   --exclude         string[]  {}, repeat          "leave a time segment out of the fit: t0:t1 (every log) or k:t0:t1 (log k, 1-based), s in the log's clock"
 //   --lookahead       double    0.1                 "s: without dq_des, rest followed by motion within this is breakaway" [CLI::PositiveNumber]
@@ -45,6 +47,8 @@ struct FrictionOptions {
   std::string regressor = "filtered";
   std::string discretization = "exact";
   std::string rest = "measured";
+  std::string source = "sensorless";  // sensorless | torque-sensor
+  std::string observer_velocity = "logged";  // logged | from-positions | lag-corrected
   bool offset = false;
   std::vector<std::string> exclude;
   double lookahead = 0.1;

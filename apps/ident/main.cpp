@@ -11,10 +11,12 @@
 #include "friction_options.hpp"
 #include "payload_options.hpp"
 #include "validate_options.hpp"
+#include "ident/core/atomic_file.hpp"
 #include "ident/core/error.hpp"
 
 int main(int argc, char** argv) {
   using namespace ident::app;
+  ident::remove_temporaries_on_signal();  // SIGINT/SIGTERM: no partial output, no temporary file left
   CLI::App app{"ident: joint-friction and payload identification for sensorless collision detection"};
   app.set_version_flag("--version", std::string("ident ") + IDENT_VERSION);
   app.require_subcommand(1);
@@ -56,9 +58,15 @@ int main(int argc, char** argv) {
   cmd_sim->add_option("--jitter", sim.jitter, "sigma of the control period's variation, s")->check(CLI::NonNegativeNumber)->capture_default_str();
   cmd_sim->add_option("--drop", sim.drop, "probability that a sample is missing from the log")->check(CLI::Range(0.0, 0.5))->capture_default_str();
   cmd_sim->add_flag("--log-torque", sim.log_torque, "log joint torques tau<j> instead of motor currents i<j>");
+  cmd_sim->add_flag("--torque-sensor", sim.torque_sensor, "also log joint torque sensors tau_j<j>: the torque after the gear, tau_m - tau_f - armature q''");
+  cmd_sim->add_option("--torque-sensor-noise", sim.torque_sensor_noise, "joint torque sensor noise sigma as a fraction of the joint's torque_limit")->check(CLI::NonNegativeNumber)->capture_default_str();
   cmd_sim->add_option("--model-error", sim.model_error, "relative error of the controller's feed-forward model")->capture_default_str();
   cmd_sim->add_option("--bandwidth", sim.bandwidth, "position controller bandwidth, Hz")->check(CLI::PositiveNumber)->capture_default_str();
   cmd_sim->add_flag("--truth-columns", sim.truth_columns, "also log the true friction tau_f<j> and contact torque tau_c<j> (u = tau_f + tau_c)");
+  cmd_sim->add_option("--reaction", sim.reaction, "run the runtime collision detector in the control loop and switch to this reaction when it fires: none|stop|withdraw|reflex|float|damper|spring-damper|admittance (docs/detector.md)")
+      ->check(CLI::IsMember({"none", "stop", "withdraw", "reflex", "float", "damper", "spring-damper", "admittance"}));
+  cmd_sim->add_option("--friction", sim.friction_file, "friction.yaml for the in-loop detector (with --reaction; default: no friction model)")->check(CLI::ExistingFile);
+  cmd_sim->add_option("--detector", sim.detector_file, "detector.yaml for the in-loop detector (with --reaction; default: thresholds 10 % of torque_limit)")->check(CLI::ExistingFile);
 
   FrictionOptions fr;
   auto* cmd_fr = app.add_subcommand("friction", "Identify joint friction from logs: momentum observer, stick/slip regressor, LS or robust fit; write friction.yaml");
@@ -78,6 +86,10 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"exact", "euler"}))->capture_default_str();
   cmd_fr->add_option("--rest", fr.rest, "samples at rest: measured (their holding torque is taken from the data, only the slip law is fitted) or model (fit the paper's stick/breakaway columns as printed)")
       ->check(CLI::IsMember({"measured", "model"}))->capture_default_str();
+  cmd_fr->add_option("--source", fr.source, "where the friction torque is observed: sensorless (momentum observer on the drive torque; needs the rigid-body model) or torque-sensor (motor side, tau_m - tau_J from the logs' tau_j<j> columns; needs only the armature)")
+      ->check(CLI::IsMember({"sensorless", "torque-sensor"}))->capture_default_str();
+  cmd_fr->add_option("--observer-velocity", fr.observer_velocity, "velocity in the observer's momentum p = M dq: logged (the log's dq), from-positions (zero-phase central difference of q), or lag-corrected (the logged dq advanced by its own lag, measured against q; lower viscous error, see docs/identification.md)")
+      ->check(CLI::IsMember({"logged", "from-positions", "lag-corrected"}))->capture_default_str();
   cmd_fr->add_flag("--offset", fr.offset, "add a constant torque column (absorbs a constant model error; reported as offset)");
   cmd_fr->add_option("--exclude", fr.exclude, "leave a time segment out of the fit: t0:t1 (every log) or k:t0:t1 (log k, 1-based), s in the log's clock");
   cmd_fr->add_option("--lookahead", fr.lookahead, "s: without dq_des, rest followed by motion within this is breakaway")->check(CLI::PositiveNumber)->capture_default_str();
@@ -137,6 +149,8 @@ int main(int argc, char** argv) {
   cmd_pl->add_option("--candidates", pl.candidates, "with --poses: random candidate configurations to choose from")->check(CLI::PositiveNumber)->capture_default_str();
   cmd_pl->add_option("--seed", pl.seed, "with --poses: seed of the candidates")->capture_default_str();
   cmd_pl->add_option("--pose-range", pl.pose_range, "with --poses: fraction of each joint's range (about its middle, at most +-pi) to draw from")->check(CLI::Range(0.01, 1.0))->capture_default_str();
+  cmd_pl->add_option("--report", pl.report, "HTML report to write: estimate, identifiability, consistency, fit quality without/with the payload (self-contained, atomically)");
+  cmd_pl->add_option("--metrics", pl.metrics, "metrics.yaml to write: the payload and, per log and joint, rms, nrmse, r2, max_error with and without it");
 
   ValidateOptions val;
   auto* cmd_val = app.add_subcommand("validate", "Predict the observer residual of logs with a fitted friction model; print metrics per joint, write report.html and metrics.yaml");
@@ -173,7 +187,11 @@ int main(int argc, char** argv) {
       fr.version = IDENT_VERSION;
       return run_friction(fr);
     }
-    if (cmd_pl->parsed()) return run_payload(pl);
+    if (cmd_pl->parsed()) {
+      pl.command = command;
+      pl.version = IDENT_VERSION;
+      return run_payload(pl);
+    }
     if (cmd_val->parsed()) {
       val.command = command;
       val.version = IDENT_VERSION;

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <utility>
 
 #include "commands.hpp"
 #include "ident/core/atomic_file.hpp"
@@ -17,6 +18,7 @@
 #include "ident/payload/excitation_poses.hpp"
 #include "ident/payload/payload_fit.hpp"
 #include "ident/payload/payload_yaml.hpp"
+#include "ident/report/payload_report.hpp"
 #include "payload_options.hpp"
 
 namespace ident::app {
@@ -101,7 +103,9 @@ int run_poses(const PayloadOptions& o, const RobotModel& model) {
   if (!o.poses_out.empty()) {
     std::vector<std::string> inputs = {o.robot};
     if (!o.friction.empty()) inputs.push_back(o.friction);
-    write_file_atomically(o.poses_out, csv, inputs);
+    OutputSet outputs(inputs);
+    outputs.add(o.poses_out, csv);
+    outputs.commit();
     fmt::print("written to {}\n", o.poses_out);
   }
   return 0;
@@ -186,7 +190,41 @@ int run_payload(const PayloadOptions& o) {
   inputs.push_back(o.robot);
   inputs.push_back(o.friction);
   if (!o.columns.empty()) inputs.push_back(o.columns);
-  write_payload_yaml(o.out, file, inputs);
+  // Report and metrics are made before anything is written (all outputs commit together).
+  std::vector<report::PayloadLogEvaluation> evals;
+  std::vector<std::pair<std::string, std::string>> outputs_staged;  // path, contents
+  if (!o.report.empty() || !o.metrics.empty()) {
+    std::vector<const Log*> lp;
+    for (const Log& l : logs) lp.push_back(&l);
+    evals = report::evaluate_payload_logs(model, friction, main, lp);
+    std::string why;
+    RobotModel loaded = model;
+    report::payload_model(model, main, loaded, why);
+    if (!o.report.empty()) {
+      report::PayloadReportInputs ri;
+      ri.model = &model;
+      ri.friction = &friction;
+      ri.result = &main;
+      ri.cross_check = both ? &cross : nullptr;
+      ri.logs = lp;
+      ri.note = why;
+      ri.max_condition = o.max_condition;
+      ri.max_condition_inertia = o.max_condition_inertia;
+      ri.provenance.command = o.command;
+      ri.provenance.version = o.version;
+      ri.provenance.add_input("robot", o.robot);
+      ri.provenance.add_input("friction", o.friction);
+      if (!o.columns.empty()) ri.provenance.add_input("columns", o.columns);
+      for (const std::string& path : o.logs) ri.provenance.add_input("log", path);
+      const std::string html = report::format_payload_report(ri, evals);
+      outputs_staged.emplace_back(o.report, html);
+    }
+    if (!o.metrics.empty()) outputs_staged.emplace_back(o.metrics, report::format_payload_metrics_yaml(model, friction, o.friction, main, evals));
+  }
+  OutputSet outputs(inputs);  // checked (folder, inputs) before it is written
+  outputs.add(o.out, format_payload_yaml(file));
+  for (auto& [path, text] : outputs_staged) outputs.add(path, std::move(text));
+  outputs.commit();
 
   for (const std::string& note : main.notes) fmt::print(stderr, "note: {}\n", note);
   if (both) {
@@ -230,6 +268,9 @@ int run_payload(const PayloadOptions& o) {
     fmt::print("{}j{} {} rows / {} segments, rms {:.3g} N·m", j ? "; " : "", j + 1, jr.rows, jr.segments, jr.rms);
   }
   fmt::print("\nstandard errors: least squares x {:.2f} for the filtered residual's correlation (docs/payload.md §3)\n", main.stderr_inflation);
+  if (!evals.empty()) fmt::print("{}", report::format_payload_fit_summary(friction, evals));
+  if (!o.report.empty()) fmt::print("report -> {}\n", o.report);
+  if (!o.metrics.empty()) fmt::print("metrics -> {}\n", o.metrics);
   return 0;
 }
 

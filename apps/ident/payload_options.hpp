@@ -27,6 +27,8 @@
 //   --candidates         int       2000                 "with --poses: random candidate configurations to choose from" [CLI::PositiveNumber]
 //   --seed               uint64    1                    "with --poses: seed of the candidates"
 //   --pose-range         double    0.8                  "with --poses: fraction of each joint's range (about its middle, at most +-pi) to draw from" [CLI::Range(0.01, 1.0)]
+//   --report             string    ""                   "HTML report to write: estimate, identifiability, consistency, fit quality without/with the payload (self-contained, atomically)"
+//   --metrics            string    ""                   "metrics.yaml to write: the payload and, per log and joint, rms, nrmse, r2, max_error with and without it"
 //
 // run_payload: loads the robot, the friction file and the logs (tau from current via the
 // robot's drive gains), fits (ident/payload/payload_fit.hpp), writes payload.yaml, prints a
@@ -68,6 +70,10 @@ struct PayloadOptions {
   int candidates = 2000;
   std::uint64_t seed = 1;
   double pose_range = 0.8;
+  std::string report;   // report.html
+  std::string metrics;  // metrics.yaml
+  std::string command;  // the command line, recorded in the report
+  std::string version;
 };
 
 int run_payload(const PayloadOptions& options);

@@ -3,10 +3,16 @@
 #include <fmt/format.h>
 
 #include <cstdio>
+#include <optional>
+#include <stdexcept>
 
 #include "commands.hpp"
 #include "ident/core/atomic_file.hpp"
 #include "ident/core/error.hpp"
+#include "ident/observe/friction_yaml.hpp"
+#include "ident/runtime/detector_config.hpp"
+#include "ident/runtime/reaction.hpp"
+#include "ident/sim/reaction_loop.hpp"
 #include "ident/sim/simulator.hpp"
 
 namespace ident::app {
@@ -62,6 +68,8 @@ int run_simulate(const SimulateOptions& o) {
   s.sensors.timing_jitter = o.jitter;
   s.sensors.drop_probability = o.drop;
   s.sensors.log_current = !o.log_torque;
+  s.sensors.torque_sensor = o.torque_sensor;
+  s.sensors.torque_sensor_noise = o.torque_sensor_noise;
   s.controller.model_error = o.model_error;
   s.controller.bandwidth_hz = o.bandwidth;
   s.truth_columns = o.truth_columns;
@@ -73,19 +81,67 @@ int run_simulate(const SimulateOptions& o) {
     truth += ".truth.yaml";
   }
   if (truth == o.out) throw UsageError("--truth: must differ from --out");
-  for (const auto& path : {o.out, truth}) {
-    for (const auto& in : {o.robot, model.urdf_path()}) {
-      if (same_file(path, in)) throw InputError(path + ": output path is also an input; refusing to overwrite it");
+  // Both outputs checked before the simulation runs (not an input, distinct, folder writable).
+  check_outputs({o.out, truth}, {o.robot, model.urdf_path()});
+
+  // The runtime detector and a reaction in the control loop (docs/detector.md, "Reactions").
+  std::optional<sim::ReactionLoop> loop;
+  if (o.reaction.empty() && (!o.friction_file.empty() || !o.detector_file.empty())) throw UsageError("--friction/--detector need --reaction");
+  if (!o.reaction.empty()) {
+    const int n = model.dof();
+    runtime::FrictionSet friction;
+    if (!o.friction_file.empty()) {
+      friction = runtime::friction_set(read_friction_yaml(o.friction_file));
+    } else {
+      friction.joints.assign(static_cast<std::size_t>(n), JointFrictionParameters{});
+      friction.velocity_deadband = Eigen::VectorXd::Constant(n, 1e-3);
     }
+    runtime::DetectorConfig dc;
+    if (!o.detector_file.empty()) {
+      dc = runtime::read_detector_yaml(o.detector_file, n).config;
+    } else {
+      Eigen::VectorXd th(n);
+      for (int j = 0; j < n; ++j) {
+        const auto& lim = model.drives()[static_cast<std::size_t>(j)].torque_limit;
+        if (!lim) throw UsageError(fmt::format("joint {} has no torque_limit in {}: give --detector", j + 1, o.robot));
+        th[j] = 0.1 * *lim;  // Cho et al. 2012: 10 % of the rated torque
+      }
+      dc.thresholds = {th, th, Eigen::VectorXd::Zero(n)};
+    }
+    const runtime::ReactionMode mode = *runtime::parse_reaction_mode(o.reaction);
+    try {
+      loop.emplace(model, friction, dc, runtime::default_reaction_params(mode, sim::inertia_diagonal(model, Eigen::VectorXd::Zero(n))), s);
+    } catch (const std::invalid_argument& e) {
+      throw InputError(fmt::format("{}: {}", o.friction_file.empty() ? o.robot : o.friction_file, e.what()));
+    }
+    s.control_hook = &*loop;
   }
 
   const sim::SimResult r = sim::simulate(model, s);
-  sim::write_sim_log(o.out, r, s, o.command);
-  sim::write_truth(truth, model, r, s, o.command);
+  {
+    // The log and its truth land together: a SIGINT/SIGTERM during the two writes is acted on
+    // after both, and a failed truth write takes the log with it.
+    DeferSignals hold;
+    sim::write_sim_log(o.out, r, s, o.command);
+    try {
+      sim::write_truth(truth, model, r, s, o.command);
+    } catch (...) {
+      std::remove(o.out.c_str());
+      throw;
+    }
+  }
   const double span = r.log.n_samples() > 1 ? r.log.t.back() - r.log.t.front() : 0.0;
   std::fprintf(stdout, "%s", fmt::format("wrote {} ({} samples, {:.1f} s, {} contacts) and {}\nsimulated in {:.2f} s ({:.0f}x real time); {} breakaways, {} stops\n",
                                          o.out, r.log.n_samples(), span, r.contacts.size(), truth, r.wall_seconds,
                                          r.wall_seconds > 0 ? span / r.wall_seconds : 0.0, r.breakaway_events, r.stick_events).c_str());
+  if (loop) {
+    const auto& tr = loop->trace();
+    if (tr.t_detect) {
+      std::fprintf(stdout, "%s", fmt::format("detector: collision at t = {:.3f} s (joint {}), reaction {} from t = {:.3f} s\n", *tr.t_detect, tr.isolated, o.reaction, *tr.t_detect + 1.0 / s.rate).c_str());
+    } else {
+      std::fprintf(stdout, "detector: no collision detected (reaction %s never engaged)\n", o.reaction.c_str());
+    }
+  }
   return 0;
 }
 

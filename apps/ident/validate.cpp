@@ -6,6 +6,7 @@
 #include <cstdio>
 
 #include "commands.hpp"
+#include "ident/core/atomic_file.hpp"
 #include "ident/core/error.hpp"
 #include "ident/io/column_map.hpp"
 #include "ident/io/log_reader.hpp"
@@ -66,10 +67,10 @@ int run_validate(const ValidateOptions& o) {
 
   const auto evaluations = report::evaluate_logs(model, ff, fit_logs, held);
   fmt::print("{}", report::format_metrics_summary(ff, evaluations));
-  if (!o.metrics.empty()) {
-    report::write_metrics_yaml(o.metrics, ff, o.friction, evaluations, inputs);
-    inputs.push_back(o.metrics);
-  }
+  // All outputs checked (against the inputs and each other), then all written: a refused output
+  // means no output at all.
+  OutputSet outputs(inputs);
+  if (!o.metrics.empty()) outputs.add(o.metrics, report::format_metrics_yaml(ff, o.friction, evaluations));
   if (!o.report.empty()) {
     report::FrictionReportInputs ri;
     ri.model = &model;
@@ -78,8 +79,9 @@ int run_validate(const ValidateOptions& o) {
     ri.fit_logs = fit_logs;
     ri.heldout_logs = held;
     ri.provenance = prov;
-    report::write_friction_report(o.report, ri, evaluations, inputs);
+    outputs.add(o.report, report::format_friction_report(ri, evaluations));
   }
+  outputs.commit();
   return 0;
 }
 

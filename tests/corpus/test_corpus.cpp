@@ -10,13 +10,15 @@
 //   file, no input overwritten).
 //
 // Cases are registered at start-up from cases.txt, so adding a case is adding a file and a line.
-// Rows that run `ident friction` are registered only when `ident --help` lists that subcommand.
+// Rows that run `ident friction` (detect, payload, validate) are registered only when
+// `ident --help` lists that subcommand.
 
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cstdio>
 #include <deque>
 #include <filesystem>
@@ -158,19 +160,25 @@ RunResult run_ident(const std::string& args, const fs::path& io_dir) {
   return r;
 }
 
-bool ident_has_subcommand(const std::string& name) {
+// The subcommands `ident --help` lists.
+std::vector<std::string> ident_subcommands() {
   const std::string cmd = quote(kExe) + " --help 2>/dev/null";
   FILE* p = ::popen(cmd.c_str(), "r");
-  if (p == nullptr) return false;
+  if (p == nullptr) return {};
   std::string text;
   char buf[4096];
   for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, p)) > 0;) text.append(buf, n);
   ::pclose(p);
-  std::istringstream lines(text);
-  for (std::string l; std::getline(lines, l);) {
-    if (trim(l).compare(0, name.size() + 1, name + " ") == 0) return true;
+  std::vector<std::string> names;
+  std::istringstream lines(text.substr(std::min(text.size(), text.find("Subcommands:"))));
+  std::string l;
+  std::getline(lines, l);  // the "Subcommands:" line
+  while (std::getline(lines, l)) {
+    std::istringstream words(l);
+    std::string w;
+    if (words >> w) names.push_back(w);
   }
-  return false;
+  return names;
 }
 
 // Every file under `dir` with its contents.
@@ -379,6 +387,11 @@ void run_cli(const CliRow& row) {
   Vars v = base_vars();
   v["scratch"] = s.dir.string();
   v["out"] = (s.dir / "out.csv").string();
+  if (row.args.find("{scratch}/friction.yaml") != std::string::npos) {  // a valid input for detect, payload, validate
+    const RunResult fit = run_ident("friction --robot " + v["scratch"] + "/robot.yaml --log " + v["scratch"] + "/log.csv --out " + v["scratch"] + "/friction.yaml", s.io);
+    INFO(fit.err);
+    REQUIRE(fit.code == 0);
+  }
   check_cli_failure(expand(row.args, v), row.code, expand(row.expected, v), s);
   CHECK(!fs::exists(s.dir / "out.csv"));
 }
@@ -428,7 +441,9 @@ struct Registrar {
       fail(0, "cannot open " + kCasesFile);
       return;
     }
-    const bool friction = ident_has_subcommand("friction");
+    const std::vector<std::string> subcommands = ident_subcommands();
+    auto listed = [&](const std::string& name) { return std::find(subcommands.begin(), subcommands.end(), name) != subcommands.end(); };
+    const bool friction = listed("friction");
     std::size_t no = 0;
     for (std::string line; std::getline(in, line);) {
       ++no;
@@ -471,15 +486,19 @@ struct Registrar {
         const RobotRow row{f[1], f[2], waiver, !known_bug.empty()};
         add(named("corpus " + row.robot + " RobotModel::load"), tags("[corpus][robot]"), no, wrap([row] { run_robot_library(row); }));
         add(named("corpus " + row.robot + " ident inspect"), tags("[corpus][robot][cli]"), no, wrap([row, no] { run_robot_cli(row, "robot-" + std::to_string(no)); }));
-      } else if (kind == "cli" && f.size() == 5) {
+      } else if (kind == "cli" && f.size() >= 5 && options_from(5)) {
         CliRow row{f[1], f[2], f[4], 0};
         row.code = std::atoi(f[3].c_str());
         if (row.code != 1 && row.code != 2) {
           fail(no, "exit code must be 1 or 2");
           continue;
         }
-        if (row.args.compare(0, 9, "friction ") == 0 && !friction) continue;
-        add("corpus cli " + row.name, "[corpus][cli]", no, [row] { run_cli(row); });
+        // Subcommands still being written are tested once `ident --help` lists them.
+        const std::string first = row.args.substr(0, row.args.find(' '));
+        const bool gated = first == "friction" || first == "detect" || first == "payload" || first == "validate";
+        if (gated && !listed(first)) continue;
+        if (row.args.find("{scratch}/friction.yaml") != std::string::npos && !friction) continue;
+        add(named("corpus cli " + row.name), tags("[corpus][cli]"), no, wrap([row] { run_cli(row); }));
       } else if (kind == "gap" && f.size() == 4) {
         GapRow row{f[1], f[2], {}};
         for (const auto& g : split(f[3], " ")) {  // index@line~dt

@@ -2,6 +2,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -106,8 +107,41 @@ TEST_CASE("breakaway events: starts after a rest, with the peak of the lag-free 
   CHECK(events[0].peak_observer == Approx(1.5).margin(0.05));
   CHECK(events[1].direction == -1.0);
   CHECK(events[1].peak_direct == Approx(2.0).margin(0.06));
+  // hold_ramp: the fitted ramp's end; on a clean ramp that continues to the last rest sample,
+  // its value there.
+  CHECK(events[0].hold_ramp == Approx(3.0).margin(1e-6));
+  CHECK(events[1].hold_ramp == Approx(2.0).margin(1e-6));
   // A short rest (velocity reversal) is not an event.
   BreakawayOptions strict;
   strict.min_rest = 1.5;
   CHECK(find_breakaway_events(log, map, u, r, Eigen::VectorXd::Constant(1, 25.0), strict).empty());
+}
+
+TEST_CASE("breakaway events: the ramp fit is not biased by noise and spikes, the largest sample is", "[observe][regions]") {
+  const Log log = rest_move_log(0.0, 1);
+  RegionOptions opt;
+  opt.eps = Eigen::VectorXd::Constant(1, 1e-3);
+  const RegionMap map = classify_regions(log, opt);
+  // The holding torque rises quadratically to tau_s = 3 N·m at sample 999 and the joint breaks
+  // away there: sample 1000 (the last one inside the deadband) already shows the slip friction.
+  // Noise sigma 0.3 N·m, and three +5 N·m spikes (other joints' encoder steps) in the window.
+  const double tau_s = 3.0, sigma = 0.3;
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> noise(0.0, sigma);
+  double bias_ramp = 0.0, bias_peak = 0.0;
+  const int trials = 40;
+  for (int trial = 0; trial < trials; ++trial) {
+    Eigen::MatrixXd u = Eigen::MatrixXd::Zero(1, static_cast<Eigen::Index>(log.n_samples()));
+    for (int k = 900; k <= 999; ++k) u(0, k) = tau_s * std::pow(std::max(0, k - 949) / 50.0, 2) + noise(rng);
+    u(0, 1000) = 1.0 + noise(rng);
+    for (int k : {975, 984, 991}) u(0, k) += 5.0;
+    const auto events = find_breakaway_events(log, map, u, 0.5 * u, Eigen::VectorXd::Constant(1, 25.0), BreakawayOptions{});
+    REQUIRE(events.size() >= 1);
+    bias_ramp += (events[0].hold_ramp - tau_s) / trials;
+    bias_peak += (events[0].peak_direct - tau_s) / trials;
+  }
+  // A quadratic fit of 30 samples has a standard error of about 0.55 sigma at its end; the mean
+  // over 40 trials has 0.09 sigma. The largest sample is biased by the spikes (+5).
+  CHECK(std::abs(bias_ramp) < 0.1);
+  CHECK(bias_peak > 4.0);
 }

@@ -9,6 +9,8 @@
 #include "ident/io/log_reader.hpp"
 #include "ident/model/robot_model.hpp"
 #include "ident/report/friction_report.hpp"
+#include "ident/payload/payload_fit.hpp"
+#include "ident/report/payload_report.hpp"
 
 namespace ident::test {
 
@@ -31,6 +33,44 @@ inline const Ur10eFixture& ur10e_fixture() {
     return x;
   }();
   return f;
+}
+
+// The shipped payload run (2.5 kg at (0.01, -0.02, 0.08) m, datasets/ur10e_payload.truth.yaml) fitted
+// with the friction of the fixture above: dynamic method, static as the cross-check, as the CLI does.
+struct PayloadFixture {
+  Log log;
+  PayloadFitResult dynamic, statics;
+};
+
+inline const PayloadFixture& payload_fixture() {
+  static const PayloadFixture p = [] {
+    const Ur10eFixture& f = ur10e_fixture();
+    PayloadFixture x;
+    LogOptions lo;
+    lo.n_joints = f.model.dof();
+    lo.current_gain = f.model.current_gains();
+    x.log = read_log(source_path("datasets/ur10e_payload.csv"), lo);
+    PayloadFitOptions po;
+    x.dynamic = fit_payload(f.model, {x.log}, f.fit.file, po);
+    po.method = PayloadMethod::kStatic;
+    x.statics = fit_payload(f.model, {x.log}, f.fit.file, po);
+    return x;
+  }();
+  return p;
+}
+
+inline report::PayloadReportInputs payload_report_inputs(const Ur10eFixture& f, const PayloadFixture& p, const PayloadFitResult& result,
+                                                         const std::vector<const Log*>& logs) {
+  report::PayloadReportInputs in;
+  in.model = &f.model;
+  in.friction = &f.fit.file;
+  in.result = &result;
+  in.cross_check = &p.statics;
+  in.logs = logs;
+  in.provenance.command = "ident payload --robot models/ur10e/robot.yaml --friction f.yaml --log datasets/ur10e_payload.csv --out p.yaml --report p.html";
+  in.provenance.version = "test";
+  in.provenance.add_input("log", source_path("datasets/ur10e_payload.csv"));
+  return in;
 }
 
 inline report::FrictionReportInputs report_inputs(const Ur10eFixture& f, const std::vector<const Log*>& fit_logs,

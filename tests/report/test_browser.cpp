@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "common.hpp"
+#include "ident/core/atomic_file.hpp"
 
 using namespace ident;
 using namespace ident::test;
@@ -72,4 +73,14 @@ TEST_CASE("friction and detection reports render in headless Chromium", "[report
   const auto dhtml = dir / "detect.html";
   report::write_detection_report(dhtml.string(), di);
   check_in_browser(dir, dhtml, static_cast<std::size_t>(n), "detect");
+}
+
+TEST_CASE("payload report renders in headless Chromium", "[report][browser][payload]") {
+  const auto& f = ur10e_fixture();
+  const auto& p = payload_fixture();
+  const auto dir = scratch_dir("report-browser-payload");
+  const auto ev = report::evaluate_payload_logs(f.model, f.fit.file, p.dynamic, {&p.log});
+  const auto html = dir / "payload.html";
+  write_file_atomically(html.string(), report::format_payload_report(payload_report_inputs(f, p, p.dynamic, {&p.log}), ev));
+  check_in_browser(dir, html, static_cast<std::size_t>(f.model.dof()), "payload");
 }

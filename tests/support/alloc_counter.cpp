@@ -1,16 +1,28 @@
 #include "alloc_counter.hpp"
 
+// Under AddressSanitizer, malloc belongs to ASan: replacing it would bypass ASan's allocator (a
+// block that one of ASan's interceptors, e.g. strdup or getline, allocated and our free released
+// would crash), and a replaced operator new would hide exactly the heap errors ASan is there to
+// find. There the count comes from ASan's allocation hook instead
+// (__sanitizer_install_malloc_and_free_hooks: compiler-rt's <sanitizer/allocator_interface.h>;
+// GCC's libasan exports it too, without the header), which sees every malloc, calloc, realloc,
+// aligned allocation and operator new of the process. So the counting tests keep running, and
+// checking, in the sanitizer build (scripts/sanitize). The hook lives in this object file with
+// AllocationCounter, so it is linked and installed exactly when a test uses the counter. UBSan
+// alone does not own malloc: a -fsanitize=undefined build keeps the interposer below.
+// GCC says ASan is on with __SANITIZE_ADDRESS__, clang with __has_feature (clang 14 does not
+// define the GCC macro).
+#if defined(__SANITIZE_ADDRESS__)
+#define IDENT_ALLOC_COUNTER_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define IDENT_ALLOC_COUNTER_ASAN 1
+#endif
+#endif
+
 #include <atomic>
 #include <cstdlib>
 #include <new>
-
-extern "C" {
-void* __libc_malloc(std::size_t);
-void* __libc_calloc(std::size_t, std::size_t);
-void* __libc_realloc(void*, std::size_t);
-void* __libc_memalign(std::size_t, std::size_t);
-void __libc_free(void*);
-}
 
 namespace {
 std::atomic<bool> g_counting{false};
@@ -19,6 +31,23 @@ inline void note() {
   if (g_counting.load(std::memory_order_relaxed)) g_count.fetch_add(1, std::memory_order_relaxed);
 }
 }  // namespace
+
+#ifdef IDENT_ALLOC_COUNTER_ASAN
+extern "C" int __sanitizer_install_malloc_and_free_hooks(void (*)(const volatile void*, std::size_t),
+                                                         void (*)(const volatile void*));
+namespace {
+void on_malloc(const volatile void*, std::size_t) { note(); }
+void on_free(const volatile void*) {}
+[[maybe_unused]] const int g_hooks_installed = __sanitizer_install_malloc_and_free_hooks(on_malloc, on_free);
+}  // namespace
+#else
+extern "C" {
+void* __libc_malloc(std::size_t);
+void* __libc_calloc(std::size_t, std::size_t);
+void* __libc_realloc(void*, std::size_t);
+void* __libc_memalign(std::size_t, std::size_t);
+void __libc_free(void*);
+}
 
 extern "C" {
 void* malloc(std::size_t n) {
@@ -67,6 +96,7 @@ void operator delete(void* p, std::align_val_t) noexcept { __libc_free(p); }
 void operator delete[](void* p, std::align_val_t) noexcept { __libc_free(p); }
 void operator delete(void* p, std::size_t, std::align_val_t) noexcept { __libc_free(p); }
 void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { __libc_free(p); }
+#endif  // IDENT_ALLOC_COUNTER_ASAN
 
 namespace ident::test {
 AllocationCounter::AllocationCounter() {

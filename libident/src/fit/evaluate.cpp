@@ -10,6 +10,7 @@
 #include "ident/observe/filter.hpp"
 #include "ident/observe/friction_model.hpp"
 #include "ident/observe/momentum_observer.hpp"
+#include "ident/observe/motor_observer.hpp"
 #include "ident/observe/regions.hpp"
 
 namespace ident {
@@ -36,7 +37,9 @@ FrictionEvaluation evaluate_friction(const RobotModel& model, const FrictionFile
   ObserverOptions oo;
   oo.gain = friction.observer_gain;
   oo.discretization = friction.discretization == "euler" ? Discretization::kEuler : Discretization::kExact;
-  const ObserverRun run = run_observer(model, log, oo);
+  // A friction model from the torque sensor is scored against the motor-side observer r_F (the
+  // same friction, without the rigid-body model's error); the log then needs tau_j columns.
+  const ObserverRun run = friction.from_torque_sensor() ? run_motor_observer(model.armature(), log, oo) : run_observer(model, log, oo);
   RegionOptions ro;
   ro.eps = friction.velocity_deadband;
   ro.lookahead = options.lookahead;

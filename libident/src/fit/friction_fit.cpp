@@ -10,6 +10,7 @@
 
 #include "ident/core/error.hpp"
 #include "ident/observe/filter.hpp"
+#include "ident/observe/motor_observer.hpp"
 
 namespace ident {
 
@@ -41,6 +42,8 @@ const char* to_string(FitMethod method) {
   }
   return "ls";
 }
+
+const char* to_string(FrictionSource source) { return source == FrictionSource::kTorqueSensor ? "torque_sensor" : "sensorless"; }
 
 const char* to_string(RegressorKind kind) { return kind == RegressorKind::kFiltered ? "filtered" : "plain"; }
 const char* to_string(Discretization d) { return d == Discretization::kExact ? "exact" : "euler"; }
@@ -89,6 +92,9 @@ FrictionFitResult fit_friction(const RobotModel& model, const std::vector<Log>& 
     const std::string name = log.path.empty() ? fmt::format("log {}", li + 1) : log.path;
     if (log.n_joints != n) throw_input_error(name, 0, 0, fmt::format("has {} joints, the robot has {}", log.n_joints, n));
     if (log.n_samples() < 2) throw_input_error(name, 0, 0, "needs at least 2 samples");
+    if (opt.source == FrictionSource::kTorqueSensor && !log.has_tau_j) {
+      throw_input_error(name, 0, 0, fmt::format("has no joint torque columns tau_j1..tau_j{}: the torque-sensor source needs them", n));
+    }
   }
   for (const TimeSegment& s : opt.exclude) {
     if (s.log >= static_cast<int>(logs.size())) {
@@ -150,8 +156,25 @@ FrictionFitResult fit_friction(const RobotModel& model, const std::vector<Log>& 
     if (opt.observer_velocity == ObserverVelocity::kFromPositions && log.n_samples() >= 2) {
       from_q = log;
       from_q.dq = differentiate(log.t, log.q);
+    } else if (opt.observer_velocity == ObserverVelocity::kLagCorrected && log.n_samples() >= 3) {
+      // The logged velocity's lag, measured on the log itself: dq_cd(t) ~ dq(t + lag), so
+      // dq_cd - dq ~ lag * q'' (first order); lag per joint by least squares, then
+      // dq + lag * q'' for the momentum.
+      from_q = log;
+      const Eigen::MatrixXd dq_cd = differentiate(log.t, log.q);
+      const Eigen::MatrixXd ddq = differentiate(log.t, log.dq);
+      std::string lags;
+      for (Eigen::Index j = 0; j < ddq.rows(); ++j) {
+        const double den = ddq.row(j).squaredNorm();
+        const double lag = den > 0.0 ? std::clamp((dq_cd.row(j) - log.dq.row(j)).dot(ddq.row(j)) / den, 0.0, 0.1) : 0.0;
+        from_q.dq.row(j) += lag * ddq.row(j);
+        lags += fmt::format("{}{:.3g}", j == 0 ? "" : " ", 1e3 * lag);
+      }
+      result.notes.push_back(fmt::format("{}: logged velocity lags the positions by {} ms (per joint); the observer uses it advanced by that", name, lags));
     }
-    const ObserverRun run = run_observer(model, from_q.n_samples() ? from_q : log, opt.observer);
+    const Log& observed = from_q.n_samples() ? from_q : log;
+    const ObserverRun run = opt.source == FrictionSource::kTorqueSensor ? run_motor_observer(model.armature(), observed, opt.observer)
+                                                                       : run_observer(model, observed, opt.observer);
     if (disc == Discretization::kEuler && run.max_gain_step > 1.0) {
       result.notes.push_back(fmt::format("{}: Euler observer with K*dt up to {:.3g} ({}): use the exact discretization", name,
                                          run.max_gain_step, run.max_gain_step >= 2.0 ? "unstable" : "rings"));
@@ -229,6 +252,7 @@ FrictionFitResult fit_friction(const RobotModel& model, const std::vector<Log>& 
   file.observer_gain = K;
   file.regressor = to_string(opt.regressor);
   file.discretization = to_string(disc);
+  file.source = to_string(opt.source);
   for (std::size_t li = 0; li < logs.size(); ++li) {
     file.logs.push_back(logs[li].path.empty() ? fmt::format("log {} (in memory)", li + 1) : logs[li].path);
   }
@@ -313,7 +337,8 @@ FrictionFitResult fit_friction(const RobotModel& model, const std::vector<Log>& 
         if (asym && !(side == 0 ? ev.direction > 0.0 : ev.direction < 0.0)) continue;
         // The holding torque must point along the motion that starts; if it never did before
         // the first slip sample, the breakaway fell between samples: no estimate from it.
-        if (ev.peak_direct > 0.0) peaks.push_back(ev.peak_direct);
+        // (hold_ramp, the robust end-of-ramp fit: regions.hpp; NaN when the rest is too short.)
+        if (ev.hold_ramp > 0.0) peaks.push_back(ev.hold_ramp);
         else ++unresolved;
       }
       used_events += peaks.size();
@@ -335,9 +360,31 @@ FrictionFitResult fit_friction(const RobotModel& model, const std::vector<Log>& 
                  : fmt::format("no breakaway events (the joint never started moving after >= {:.3g} s at rest)", opt.breakaway.min_rest);
         continue;
       }
+      // Huber location of the events (scale: MAD), so that one event hit by a contact or a
+      // current spike cannot move the estimate far; equals the mean when the events agree.
       double mean = 0.0;
       for (double p : peaks) mean += p;
       mean /= static_cast<double>(peaks.size());
+      if (peaks.size() >= 3) {
+        std::vector<double> dev(peaks.size());
+        for (int iter = 0; iter < 20; ++iter) {
+          for (std::size_t i = 0; i < peaks.size(); ++i) dev[i] = std::abs(peaks[i] - mean);
+          std::nth_element(dev.begin(), dev.begin() + static_cast<std::ptrdiff_t>(dev.size() / 2), dev.end());
+          const double scale = 1.4826 * dev[dev.size() / 2];
+          if (!(scale > 0.0)) break;
+          double sw = 0.0, swx = 0.0;
+          for (double p : peaks) {
+            const double u = std::abs(p - mean) / (1.345 * scale);
+            const double w = u <= 1.0 ? 1.0 : 1.0 / u;
+            sw += w;
+            swx += w * p;
+          }
+          const double next = swx / sw;
+          const bool done = std::abs(next - mean) <= 1e-9 * (1.0 + std::abs(mean));
+          mean = next;
+          if (done) break;
+        }
+      }
       double var = 0.0;
       for (double p : peaks) var += (p - mean) * (p - mean);
       d.theta[col] = mean;

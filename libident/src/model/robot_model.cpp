@@ -336,6 +336,14 @@ RobotModel RobotModel::with_payload(double mass, const Eigen::Vector3d& com, con
   return RobotModel(std::move(impl));
 }
 
+RobotModel RobotModel::without_armature() const {
+  auto impl = std::make_shared<Impl>(*impl_);
+  for (JointDrive& d : impl->drives) d.armature = 0.0;
+  build_chain(*impl);
+  impl->reach += impl->tip_offset.translation().norm();
+  return RobotModel(std::move(impl));
+}
+
 std::optional<double> JointDrive::current_gain() const {
   if (drive_gain) return drive_gain;
   if (gear_ratio && torque_constant) return *gear_ratio * *torque_constant;

@@ -96,6 +96,7 @@ std::string format_friction_yaml(const FrictionFile& f) {
   y += "observer_gain: " + list(f.observer_gain) + "\n";
   if (!f.regressor.empty()) y += "regressor: " + str(f.regressor) + "\n";
   if (!f.discretization.empty()) y += "discretization: " + str(f.discretization) + "\n";
+  if (!f.source.empty()) y += "source: " + str(f.source) + "\n";
   if (!f.logs.empty()) {
     y += "logs: [";
     for (std::size_t i = 0; i < f.logs.size(); ++i) y += (i ? ", " : "") + str(f.logs[i]);
@@ -282,7 +283,7 @@ FrictionFile parse_friction_yaml(std::string_view text, const std::string& path)
   }
   const Place at{path};
   if (!root.IsMap()) at.fail(root, "", "expected a mapping with keys format, robot, model, velocity_deadband, observer_gain, joints");
-  check_keys(at, root, "", {"format", "robot", "model", "velocity_deadband", "observer_gain", "regressor", "discretization", "logs", "joints"});
+  check_keys(at, root, "", {"format", "robot", "model", "velocity_deadband", "observer_gain", "regressor", "discretization", "source", "logs", "joints"});
   FrictionFile f;
   const std::string format = get_string(at, require(at, root, "format", "format"), "format");
   if (format != "ident-friction/1") at.fail(root["format"], "format", "expected 'ident-friction/1', got '" + format + "'");
@@ -300,6 +301,10 @@ FrictionFile parse_friction_yaml(std::string_view text, const std::string& path)
   if (const YAML::Node d = root["discretization"]) {
     f.discretization = get_string(at, d, "discretization");
     if (f.discretization != "exact" && f.discretization != "euler") at.fail(d, "discretization", "expected exact or euler, got '" + f.discretization + "'");
+  }
+  if (const YAML::Node src = root["source"]) {
+    f.source = get_string(at, src, "source");
+    if (f.source != "sensorless" && f.source != "torque_sensor") at.fail(src, "source", "expected sensorless or torque_sensor, got '" + f.source + "'");
   }
   if (const YAML::Node l = root["logs"]) {
     if (!l.IsSequence()) at.fail(l, "logs", "expected a list of file names");

@@ -7,6 +7,9 @@
 #include <deque>
 #include <limits>
 #include <stdexcept>
+#include <vector>
+
+#include <Eigen/QR>
 
 #include "ident/core/error.hpp"
 
@@ -35,6 +38,88 @@ void mark_standstill(const Log& log, int j, const DeadbandOptions& o, std::vecto
     const double range = log.q(j, static_cast<Eigen::Index>(mx.front())) - log.q(j, static_cast<Eigen::Index>(mn.front()));
     still[k] = range <= o.q_range ? 1 : 0;
   }
+}
+
+/// A robust polynomial fit of one row of y against time over samples [a, b): Huber weights
+/// (c = 1.345), scale from the residuals' MAD, iteratively reweighted. Time is measured from t0
+/// (the window's last sample) in units of the window's span so the equations stay well conditioned.
+struct RampFit {
+  bool ok = false;
+  Eigen::VectorXd c;
+  double t0 = 0.0, span = 1.0, scale = 0.0;
+  [[nodiscard]] double at(double t) const {
+    const double x = (t - t0) / span;
+    double v = 0.0, p = 1.0;
+    for (Eigen::Index d = 0; d < c.size(); ++d, p *= x) v += c[d] * p;
+    return v;
+  }
+};
+
+RampFit robust_poly(const std::vector<double>& t, const Eigen::MatrixXd& y, int j, std::size_t a, std::size_t b, int degree) {
+  RampFit f;
+  const Eigen::Index n = static_cast<Eigen::Index>(b - a);
+  if (n < degree + 2) return f;
+  f.t0 = t[b - 1];
+  f.span = std::max(t[b - 1] - t[a], 1e-12);
+  Eigen::MatrixXd A(n, degree + 1);
+  Eigen::VectorXd z(n), w = Eigen::VectorXd::Ones(n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const double x = (t[a + static_cast<std::size_t>(i)] - f.t0) / f.span;
+    double p = 1.0;
+    for (int d = 0; d <= degree; ++d, p *= x) A(i, d) = p;
+    z[i] = y(j, static_cast<Eigen::Index>(a) + i);
+  }
+  std::vector<double> abs_res(static_cast<std::size_t>(n));
+  for (int iter = 0; iter < 10; ++iter) {
+    const Eigen::VectorXd sw = w.cwiseSqrt();
+    f.c = (sw.asDiagonal() * A).colPivHouseholderQr().solve(sw.asDiagonal() * z);
+    const Eigen::VectorXd res = z - A * f.c;
+    for (Eigen::Index i = 0; i < n; ++i) abs_res[static_cast<std::size_t>(i)] = std::abs(res[i]);
+    std::nth_element(abs_res.begin(), abs_res.begin() + n / 2, abs_res.end());
+    f.scale = 1.4826 * abs_res[static_cast<std::size_t>(n / 2)];
+    if (!(f.scale > 1e-12)) break;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const double u = std::abs(res[i]) / (1.345 * f.scale);
+      w[i] = u <= 1.0 ? 1.0 : 1.0 / u;
+    }
+  }
+  f.ok = true;
+  return f;
+}
+
+/// The end of the holding torque's ramp before the first slip sample k (rest samples from
+/// rest_start), direction * u: start with the ramp fitted up to ramp_lookback before k, then take
+/// in the following rest samples one by one while they continue it (not below the prediction by
+/// more than 3 robust sigma, or 1 % of its value); the first sample that falls below has already
+/// slipped (the friction dropped to the slip law). The estimate is the fitted ramp at the last
+/// sample taken in. NaN when the rest is too short for the fit.
+double ramp_end(const Log& log, const Eigen::MatrixXd& u, int j, std::size_t rest_start, std::size_t k, double direction,
+                const BreakawayOptions& o) {
+  const std::size_t min_samples = static_cast<std::size_t>(std::max(o.ramp_min_samples, o.ramp_degree + 2));
+  auto first_of = [&](std::size_t end) {  // window [first, end)
+    std::size_t first = end;
+    while (first > rest_start && (log.t[first - 1] >= log.t[end - 1] - o.ramp_window || end - first < min_samples)) --first;
+    return first;
+  };
+  // Start: the last rest sample at least ramp_lookback before k, but leave enough for a fit.
+  std::size_t end = k;
+  while (end > rest_start + min_samples && log.t[end - 1] > log.t[k] - o.ramp_lookback) --end;
+  if (end < rest_start + min_samples) return std::numeric_limits<double>::quiet_NaN();
+  const Eigen::MatrixXd y = direction * u.row(j);  // so that "below" means "dropped"
+  RampFit fit = robust_poly(log.t, y, 0, first_of(end), end, o.ramp_degree);
+  if (!fit.ok) return std::numeric_limits<double>::quiet_NaN();
+  auto below = [&](std::size_t i) {
+    const double predicted = fit.at(log.t[i]);
+    return y(0, static_cast<Eigen::Index>(i)) < predicted - std::max(3.0 * fit.scale, 0.01 * std::abs(predicted));
+  };
+  while (end < k) {
+    // A drop is two samples in a row below the ramp (one, for the last rest sample): a single
+    // low sample inside the ramp is a noise spike (u_direct's spikes go both ways).
+    if (below(end) && (end + 1 >= k || below(end + 1))) break;
+    ++end;
+    fit = robust_poly(log.t, y, 0, first_of(end), end, o.ramp_degree);
+  }
+  return fit.at(log.t[end - 1]);
 }
 
 }  // namespace
@@ -132,6 +217,7 @@ std::vector<BreakawayEvent> find_breakaway_events(const Log& log, const RegionMa
         if (i + 1 < k && log.t[i] < ev.t - options.pre_window) break;  // the last rest sample always counts
         ev.peak_direct = std::max(ev.peak_direct, ev.direction * u_direct(j, static_cast<Eigen::Index>(i)));
       }
+      ev.hold_ramp = ramp_end(log, u_direct, j, rest_start, k, ev.direction, options);
       ev.peak_observer = -std::numeric_limits<double>::infinity();
       const double t_end = ev.t + options.lag_periods / gain[j];
       for (std::size_t i = rest_start; i < N && log.t[i] <= t_end; ++i) {

@@ -19,6 +19,7 @@
 #include "ident/core/atomic_file.hpp"
 #include "ident/observe/regions.hpp"
 #include "ident/report/decimate.hpp"
+#include "html_common.hpp"
 #include "ident/report/svg.hpp"
 
 namespace ident::report {
@@ -118,6 +119,13 @@ void check_evaluations(const FrictionReportInputs& in, const std::vector<LogEval
 }
 
 }  // namespace
+
+namespace detail {  // html_common.hpp: shared with payload_report.cpp
+std::string html_page_begin(const std::string& title) { return page_begin(title); }
+std::string html_provenance(const Provenance& provenance) { return provenance_html(provenance); }
+std::string yaml_number(double v) { return ynum(v); }
+std::string yaml_quote(const std::string& s) { return yaml_string(s); }
+}  // namespace detail
 
 void Provenance::add_input(const std::string& role, const std::string& path) { inputs.push_back({role, checksum_file(path)}); }
 

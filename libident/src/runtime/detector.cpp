@@ -49,7 +49,12 @@ double runtime_friction(const FrictionSet& f, int j, double dq, double dq_des, d
 }
 
 Detector::Detector(const RobotModel& model, const FrictionSet& friction, const DetectorConfig& config)
-    : n_(model.dof()), friction_(friction), config_(config), observer_(model, observer_options(config)) {
+    // Joint-torque mode: tau_J acts after the gear, on the links alone, so the observer's model is
+    // the link side, M(q) without the armature (the rotor's B q'' is on the motor side of tau_J).
+    : n_(model.dof()),
+      friction_(friction),
+      config_(config),
+      observer_(config.mode == DetectorMode::kJointTorque ? model.without_armature() : model, observer_options(config)) {
   const int n = n_;
   if (config.mode == DetectorMode::kMotorTorque) {
     if (static_cast<int>(friction.joints.size()) != n) throw_size_mismatch("friction joints", static_cast<std::size_t>(n), friction.joints.size());

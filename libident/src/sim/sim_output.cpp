@@ -60,6 +60,7 @@ void write_sim_log(const std::string& path, const SimResult& r, const SimOptions
   names("dq_des");
   names("q_des");
   out += ",contact";
+  if (opt.sensors.torque_sensor) names("tau_j");
   if (opt.truth_columns) {
     names("tau_f");
     names("tau_c");
@@ -77,6 +78,9 @@ void write_sim_log(const std::string& path, const SimResult& r, const SimOptions
     for (int j = 0; j < n; ++j) out += ',', put(out, log.dq_des(j, c), 5);
     for (int j = 0; j < n; ++j) out += ',', put(out, log.q_des(j, c), 6);
     out += log.contact[k] > 0.5 ? ",1" : ",0";
+    if (opt.sensors.torque_sensor) {
+      for (int j = 0; j < n; ++j) out += ',', put(out, log.tau_j(j, c), 4);
+    }
     if (opt.truth_columns) {
       for (int j = 0; j < n; ++j) out += ',', put(out, r.tau_f(j, c), 5);
       for (int j = 0; j < n; ++j) out += ',', put(out, r.tau_c(j, c), 5);
@@ -134,6 +138,7 @@ void write_truth(const std::string& path, const RobotModel& model, const SimResu
   const auto& s = opt.sensors;
   y += fmt::format("  sensors: {{encoder_counts_per_rev: {}, velocity_filter_hz: {}, current_noise: {}, current_resolution: {}, timing_jitter: {}, drop_probability: {}, log_current: {}}}\n",
                    s.encoder_counts_per_rev, s.velocity_filter_hz, s.current_noise, s.current_resolution, s.timing_jitter, s.drop_probability, s.log_current);
+  if (s.torque_sensor) y += fmt::format("  torque_sensor: {{enabled: true, noise: {}}}   # tau_j<j> columns: tau_m - tau_f - armature q'', sigma = noise x torque_limit\n", s.torque_sensor_noise);
   write_file_atomically(path, y);
 }
 

@@ -265,6 +265,21 @@ SimResult simulate(const RobotModel& model, const SimOptions& opt) {
   std::vector<double> rows_contact;
   for (auto* v : {&rows_q, &rows_dq, &rows_tau, &rows_i, &rows_dqd, &rows_qd, &rows_tf, &rows_tc}) v->reserve(estimate);
   rows_contact.reserve(estimate);
+  // Joint torque sensor (SensorOptions::torque_sensor): tau_J = tau_m - tau_f - B qacc per physics
+  // step, averaged over the control period; noise from its own stream (the other columns stay
+  // bit-identical with the sensor on or off).
+  const bool torque_sensor = opt.sensors.torque_sensor;
+  std::vector<VectorXd> rows_tj, rows_tj_meas;
+  VectorXd tj_acc = VectorXd::Zero(n), tj_sigma(n);
+  Noise tj_noise(opt.seed ^ 0x9e3779b97f4a7c15ULL);
+  for (int j = 0; j < n; ++j) {
+    const JointDrive& dr = model.drives()[static_cast<std::size_t>(j)];
+    tj_sigma[j] = opt.sensors.torque_sensor_noise * dr.torque_limit.value_or(model.bodies()[static_cast<std::size_t>(j)].effort_limit.value_or(50.0));
+  }
+  if (torque_sensor) {
+    rows_tj.reserve(estimate);
+    rows_tj_meas.reserve(estimate);
+  }
 
   MatrixXd Mf(m->nv, m->nv);
   std::vector<mjtNum> mbuf(static_cast<std::size_t>(m->nv * m->nv));
@@ -318,6 +333,8 @@ SimResult simulate(const RobotModel& model, const SimOptions& opt) {
       if (opt.controller.friction_feedforward) {
         for (int j = 0; j < n; ++j) tau_m[j] += res.friction[static_cast<std::size_t>(j)].slip(dq_d[j]);
       }
+      // A controller in the loop (detector + reaction, reaction_loop.cpp) may replace the command.
+      if (opt.control_hook) opt.control_hook->control(t, q_meas, dq_meas, q_d, dq_d, ddq_d, tau_m);
       tau_m = tau_m.cwiseMax(-torque_limit).cwiseMin(torque_limit);
     } else {
       tau_m = opt.drive_torque.value_or(VectorXd::Zero(n));
@@ -328,6 +345,7 @@ SimResult simulate(const RobotModel& model, const SimOptions& opt) {
     m->opt.timestep = h;
     tf_acc.setZero();
     tc_acc.setZero();
+    tj_acc.setZero();
     bool in_contact = false;
     for (int s = 0; s < opt.substeps; ++s) {
       const double ts = t + s * h;
@@ -478,6 +496,12 @@ SimResult simulate(const RobotModel& model, const SimOptions& opt) {
       // u = tau_m - (M qdd + C dq + g) = -f_applied - J^T F: truth in u's convention.
       tf_acc -= f_applied;
       tc_acc -= tau_ext;
+      if (torque_sensor) {
+        for (int j = 0; j < n; ++j) {
+          const int v = dof[static_cast<std::size_t>(j)];
+          tj_acc[j] += tau_m[j] + f_applied[j] - m->dof_armature[v] * d->qacc[v];
+        }
+      }
     }
 
     const bool logged = cycle++ % static_cast<std::size_t>(opt.log_every) == 0;
@@ -504,6 +528,12 @@ SimResult simulate(const RobotModel& model, const SimOptions& opt) {
       rows_tf.push_back(tf_acc / opt.substeps);
       rows_tc.push_back(tc_acc / opt.substeps);
       rows_contact.push_back(in_contact ? 1.0 : 0.0);
+      if (torque_sensor) {
+        rows_tj.push_back(tj_acc / opt.substeps);
+        VectorXd tj_meas = rows_tj.back();
+        for (int j = 0; j < n; ++j) tj_meas[j] += tj_sigma[j] * tj_noise.normal();
+        rows_tj_meas.push_back(tj_meas);
+      }
     } else if (dropped) {
       ++res.dropped_samples;
     }
@@ -534,6 +564,11 @@ SimResult simulate(const RobotModel& model, const SimOptions& opt) {
   res.current = pack(rows_i);
   res.tau_f = pack(rows_tf);
   res.tau_c = pack(rows_tc);
+  if (torque_sensor) {
+    log.has_tau_j = true;
+    log.tau_j = pack(rows_tj_meas);
+    res.tau_j_true = pack(rows_tj);
+  }
   update_time_steps(log);
   res.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return res;

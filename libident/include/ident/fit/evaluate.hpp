@@ -2,7 +2,7 @@
 // How well a friction model predicts the observer residual of a log (validation, `--metrics`).
 //
 // The log runs through the observer with the file's gains and discretization (r, observed) and
-// the friction model is evaluated at every sample with the RUNTIME rules of METHOD §3:
+// the friction model is evaluated at every sample with the RUNTIME rules of docs/theory.md §6:
 //   region from |dq| vs the file's eps and dq_des (or the look-ahead offline);
 //   holding sign s = sgn(dq) of the last slip sample (kept through stick), at breakaway the sign
 //   of the motion about to start (sgn(dq_des), or of the next slip sample's dq offline);

@@ -1,5 +1,5 @@
 #pragma once
-// fit_friction(): logs -> friction parameters (METHOD §3-4), the core of `ident friction`.
+// fit_friction(): logs -> friction parameters (docs/theory.md §5-8), the core of `ident friction`.
 //
 // Per log: momentum observer (r), regions (stick / breakaway / slip, with the holding sign
 // s = sgn(r), the observer's own estimate), breakaway events. Per joint, one streaming fit over
@@ -22,7 +22,7 @@
 // filtered like the rest, and the regressor row is zero there:
 //     F[W_slip] theta = r - F[w_rest u_direct]
 // so only the slip law is fitted and nothing is averaged over holding torques. kModel fits the
-// paper's Eq. 20 as printed (w1 tau_c sgn(tau_h), w2 tau_s sgn(tau_h)): a position-controlled
+// paper's Eq. 20 (docs/theory.md §7) as printed (w1 tau_c sgn(tau_h), w2 tau_s sgn(tau_h)): a position-controlled
 // joint at rest holds less than tau_c on average, and tau_c is pulled down by it (measured in
 // tests/fit/test_friction_fit.cpp). With the plain regressor, kMeasured skips the rest samples.
 //
@@ -59,9 +59,21 @@ namespace ident {
 enum class FitMethod { kLeastSquares, kHuber, kCauchy };
 enum class RegressorKind { kFiltered, kPlain };
 enum class RestSamples { kMeasured, kModel };
-/// Velocity the observer's momentum p = M dq uses: the logged dq, or the zero-phase central
-/// difference of q (offline only; removes the lag of a causally filtered velocity from r).
-enum class ObserverVelocity { kLogged, kFromPositions };
+/// Velocity the observer's momentum p = M dq uses: the logged dq, the zero-phase central
+/// difference of q (offline only; removes the lag of a causally filtered velocity from r), or
+/// the logged dq advanced by its own lag, measured per joint against the central difference of
+/// q (dq + lag * q'': keeps the logged velocity's low noise, removes most of its lag).
+enum class ObserverVelocity { kLogged, kFromPositions, kLagCorrected };
+/// Where the observed friction torque comes from (docs/theory.md §11):
+///   kSensorless:   the momentum observer on the drive torque, r -> u = tau_f (+ model error);
+///                  needs the rigid-body model (robot.yaml + URDF).
+///   kTorqueSensor: the motor-side observer on tau_m - tau_J (observe/motor_observer.hpp),
+///                  r_F -> tau_f; needs tau_j<j> columns in every log and only the armature B of
+///                  robot.yaml: no mass, gravity or Coriolis term enters. Regions, regressor, fits
+///                  and static friction are the same as for kSensorless.
+enum class FrictionSource { kSensorless, kTorqueSensor };
+
+[[nodiscard]] const char* to_string(FrictionSource source);  ///< "sensorless", "torque_sensor"
 
 [[nodiscard]] const char* to_string(FitMethod method);     ///< "ls", "huber", "cauchy"
 [[nodiscard]] const char* to_string(RegressorKind kind);   ///< "filtered", "plain"
@@ -81,6 +93,7 @@ struct FrictionFitOptions {
   RegressorKind regressor = RegressorKind::kFiltered;
   bool offset = false;                 ///< add a constant column (model error, not friction)
   RestSamples rest = RestSamples::kMeasured;
+  FrictionSource source = FrictionSource::kSensorless;
   ObserverOptions observer;            ///< K (one or per joint), discretization
   ObserverVelocity observer_velocity = ObserverVelocity::kLogged;
   Eigen::VectorXd deadband;            ///< eps per joint (size n or 1), rad/s; empty: estimate

@@ -1,6 +1,6 @@
 #pragma once
 // Streaming linear least squares  min_theta || W theta - y ||  without the matrix W in memory
-// (METHOD §4, Eq. 23 solved stably).
+// (docs/theory.md §8, Lee & Song Eq. 23 solved stably).
 //
 // Rows are buffered in blocks; each full block is folded into the triangular factor of a QR
 // decomposition of the augmented matrix [W | y] (Householder, block by block):

@@ -1,6 +1,6 @@
 #pragma once
 // Robust linear regression  min_theta sum_i rho( (w_i . theta - y_i)^2 )  with Ceres
-// (METHOD §4). The only part of ident that sees Ceres; its headers stay in robust.cpp.
+// (docs/theory.md §8). The only part of ident that sees Ceres; its headers stay in robust.cpp.
 //
 // Losses (Ceres' definitions, s = squared residual, c = scale * tuning):
 //   kHuber   rho(s) = s                      for s <= c^2,  2 c sqrt(s) - c^2   otherwise

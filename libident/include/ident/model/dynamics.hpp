@@ -1,5 +1,5 @@
 #pragma once
-// Rigid-body dynamics of a RobotModel at (q, dq), METHOD §1-§2:
+// Rigid-body dynamics of a RobotModel at (q, dq), docs/theory.md §1-§3:
 //
 //   M(q) q'' + C(q,q') q' + g(q) = tau_m - u          (joint side, armature on M's diagonal)
 //   p = M(q) q',   p' = tau_m + C^T(q,q') q' - g(q) - u  (M' = C + C^T)

@@ -1,5 +1,5 @@
 #pragma once
-// The dynamics of a rigid payload on the tip link, linear in its parameters (METHOD §5):
+// The dynamics of a rigid payload on the tip link, linear in its parameters (docs/theory.md §9):
 //
 //   pi = [m, m c_x, m c_y, m c_z, I_xx, I_yy, I_zz, I_xy, I_xz, I_yz]     (10)
 //
@@ -12,7 +12,7 @@
 //   (C_pi^T dq)      = Ct(q, dq) pi                  (n×10)
 //
 // so that the observer's identity p' = tau + C^T dq - g - u gives, for the payload's share of u,
-// u_pi = d/dt(P pi) + (Yg pi_4 - Ct pi) (the acceleration-free form of METHOD §5).
+// u_pi = d/dt(P pi) + (Yg pi_4 - Ct pi) (the acceleration-free form of docs/theory.md §9).
 // Computed from the tip body's spatial velocity and the joint axes (the same recursion as
 // compute_momentum_terms); no heap allocation.
 

@@ -83,6 +83,10 @@ class RobotModel {
   /// @throws InputError for a negative mass or a non-physical inertia.
   [[nodiscard]] RobotModel with_payload(double mass, const Eigen::Vector3d& com, const Eigen::Matrix3d& inertia_com) const;
 
+  /// This robot with every armature set to 0: the LINK-side dynamics (M(q) without the rotor
+  /// inertia), which a joint torque sensor after the gear sees: M q'' + C dq + g = tau_J + tau_c.
+  [[nodiscard]] RobotModel without_armature() const;
+
   struct Impl;
   [[nodiscard]] const Impl& impl() const { return *impl_; }
 

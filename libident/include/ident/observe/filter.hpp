@@ -10,7 +10,7 @@
 //   Exact solution of y' = K (x - y) over the step when x is LINEAR between x_k and x_{k+1}
 //   (first-order hold). Stable and non-oscillating for every K h > 0 (0 < a < 1), so irregular
 //   steps and gaps are handled by using the real h of every step.
-// kEuler: a = 1 - Kh, b0 = 0, b1 = Kh: the forward-Euler form of Lee & Song (2016) Eq. 16.
+// kEuler: a = 1 - Kh, b0 = 0, b1 = Kh: the forward-Euler form of Lee & Song (2016) Eq. 16 (docs/theory.md §5).
 //   Stable only for K h < 2; rings (a < 0) for K h > 1.
 //
 // In both, a momentum-like term enters as -(1 - a)/h (p_{k+1} - p_k) (observer.hpp), and

@@ -1,5 +1,5 @@
 #pragma once
-// Joint friction models (METHOD §3, Lee & Song 2016 Eq. 17-21) and their regressors.
+// Joint friction models (docs/theory.md §6-7, Lee & Song 2016 Eq. 17-21) and their regressors.
 // Pure functions of their inputs; per joint; SI units (rad/s, N·m). No heap allocation.
 //
 // Regions (per joint and sample, ident/observe/regions.hpp):

@@ -8,6 +8,8 @@
 //   observer_gain: [25, ...]          # K per joint, 1/s
 //   regressor: filtered               # extension: filtered | plain (how it was fitted)
 //   discretization: exact             # extension: exact | euler (the observer's step)
+//   source: sensorless                # extension: sensorless | torque_sensor (docs/theory.md §11); absent
+//                                     # in older files, which are sensorless
 //   logs: [a.csv, b.csv]              # extension: the logs fitted, as given
 //   joints:
 //     - name: joint1
@@ -71,6 +73,9 @@ struct FrictionFile {
   Eigen::VectorXd observer_gain;      ///< 1/s, per joint
   std::string regressor;              ///< "filtered" | "plain" | "" (not written)
   std::string discretization;         ///< "exact" | "euler" | "" (not written)
+  /// "sensorless" | "torque_sensor" | "" (not written; a file without the key is sensorless).
+  std::string source;
+  [[nodiscard]] bool from_torque_sensor() const { return source == "torque_sensor"; }
   std::vector<std::string> logs;      ///< not written when empty
   std::vector<JointFriction> joints;
 };

@@ -1,5 +1,5 @@
 #pragma once
-// The generalized-momentum observer and the energy residual (METHOD §2, Lee & Song 2016 Eq. 16,
+// The generalized-momentum observer and the energy residual (docs/theory.md §5, Lee & Song 2016 Eq. 16,
 // De Luca), streaming, one sample at a time.
 //
 // Continuous (per joint j, K_j > 0):
@@ -29,7 +29,7 @@
 //   sigma(t) = k_D [ integral_0^t (dq^T tau_m - sigma) ds - (E(t) - E(0)) ],  E = T + U_g
 //   =>  sigma' = k_D (dq^T u - sigma)
 //
-// (De Luca's sigma, as printed in METHOD §2, is this with the opposite sign.) Discretised like r
+// (De Luca's sigma, as printed in De Luca's lecture (docs/theory.md §5), is this with the opposite sign.) Discretised like r
 // with dq^T tau_m for beta and E for p. Direction-blind and blind at standstill (dq = 0).
 //
 // Costs per sample: g(q) (KDL) and C^T dq, p, T, U (our O(n) recursion); M(q) is not needed.

@@ -1,5 +1,5 @@
 #pragma once
-// Friction regions per joint and sample (METHOD §3): stick / breakaway / slip, the velocity
+// Friction regions per joint and sample (docs/theory.md §6): stick / breakaway / slip, the velocity
 // deadband eps they depend on, and the breakaway events that carry the static friction.
 //
 //   slip       |dq| >= eps
@@ -70,9 +70,22 @@ struct BreakawayEvent {
   double t = 0.0;              ///< its time, s
   double direction = 0.0;      ///< sgn(dq) of the motion that starts, +-1
   double rest = 0.0;           ///< s at rest before it
-  /// max of direction * u_direct over the REST samples in [t - pre_window, t): the holding torque
-  /// just before the joint broke away, from the lag-free (unfiltered) estimate. N·m; the static
-  /// friction estimate of this event.
+  /// The static friction estimate of this event, N·m (NaN when the rest before it is too short
+  /// for the fit): the holding torque direction * u_direct at the end of its ramp. A robust
+  /// (Huber) polynomial of degree BreakawayOptions::ramp_degree is fitted over ramp_window of rest
+  /// samples ending ramp_lookback before the first slip sample, then extended one rest sample at
+  /// a time while the samples continue the ramp (not more than 3 robust sigma below it); the first
+  /// one that falls below has already slipped. The value is the fit at the last sample taken in.
+  /// Why a fit and not the largest sample: u_direct differentiates the momentum, its noise is
+  /// spiky (encoder steps of the other joints), and the largest of 50 noisy samples is biased up
+  /// by 2-3 sigma (that estimator, peak_direct: +40 to +135 % on the simulated arms). Why the
+  /// extension test: the joint breaks away 1-6 ms before its velocity leaves the deadband at
+  /// 1 kHz (the last rest samples already show the slip friction), within the last sample period
+  /// at 100 Hz (docs/identification.md).
+  double hold_ramp = 0.0;
+  /// max of direction * u_direct over the REST samples in [t - pre_window, t): the largest
+  /// holding torque sample before the joint broke away. N·m; reported for comparison (biased up
+  /// by the noise, see hold_ramp).
   double peak_direct = 0.0;
   /// max of direction * r over [t - pre_window, t + lag_periods / K]: what the lagging observer
   /// shows (lower than the real peak, by the filter). N·m; reported for comparison.
@@ -83,6 +96,11 @@ struct BreakawayOptions {
   double min_rest = 0.2;      ///< s at rest before an event (excludes velocity reversals)
   double pre_window = 0.05;   ///< s before the first slip sample searched for the peak
   double lag_periods = 3.0;   ///< peak_observer searches up to lag_periods / K after the start
+  double ramp_window = 0.015; ///< s of rest samples fitted for hold_ramp ...
+  int ramp_min_samples = 8;   ///< ... but at least this many samples (low-rate logs)
+  int ramp_degree = 2;        ///< polynomial degree of the ramp fit (the PD's holding torque rises ~quadratically)
+  double ramp_lookback = 0.008;  ///< s: the ramp is first fitted up to this before the first slip sample,
+                                ///< then extended sample by sample while the samples continue it
 };
 
 /// Breakaway events of every joint in one log. `u_direct` and `r` are n×N (ObserverRun); `gain`

@@ -1,5 +1,5 @@
 #pragma once
-// Physical consistency of an identified payload (METHOD §5): a least-squares estimate is not
+// Physical consistency of an identified payload (docs/theory.md §9): a least-squares estimate is not
 // constrained to be a rigid body, so it is checked and every violation is reported in words.
 //
 //   mass        m > 0 (finite)

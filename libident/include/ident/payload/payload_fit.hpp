@@ -1,5 +1,5 @@
 #pragma once
-// fit_payload(): robot + friction + logs -> payload mass, centre of mass (and inertia) (METHOD §5,
+// fit_payload(): robot + friction + logs -> payload mass, centre of mass (and inertia) (docs/theory.md §9,
 // docs/payload.md), the core of `ident payload`.
 //
 // Per log, the momentum observer (K and discretization from friction.yaml unless overridden)

@@ -1,5 +1,5 @@
 #pragma once
-// The payload regressor filtered exactly as the momentum observer filters u (METHOD §5,
+// The payload regressor filtered exactly as the momentum observer filters u (docs/theory.md §9,
 // docs/payload.md §2). With pi = [m, m c_x, m c_y, m c_z, I_xx, I_yy, I_zz, I_xy, I_xz, I_yz]
 // (c in the tip frame, I about the tip frame's ORIGIN; model/payload_regressor.hpp), the
 // payload's share of the unexplained torque u is

@@ -1,5 +1,5 @@
 #pragma once
-// The runtime collision detector (METHOD §6): what a robot controller links to flag collisions
+// The runtime collision detector (docs/theory.md §10): what a robot controller links to flag collisions
 // every control cycle from the generalized-momentum residual, without any extra sensor.
 //
 //   r            momentum observer on the drive torque (MomentumObserver), payload in the model
@@ -24,7 +24,8 @@
 //
 // Modes: kMotorTorque (default, the drive torque or current, friction compensated) and
 // kJointTorque (a joint torque sensor tau_J: the residual sees no drive friction, so no friction
-// model is used).
+// model is used). In joint-torque mode the observer runs on the link-side model
+// (RobotModel::without_armature): tau_J = tau_m - tau_f - B q'' already excludes the rotor.
 //
 // update() performs no heap allocation, takes no lock and does not throw. Bad input (NaN/inf,
 // time not increasing, a time step much longer than the usual one, a saturated drive) is flagged

@@ -1,7 +1,7 @@
 #pragma once
 // Ground-truth joint friction for the simulator (issue: simulator with ground truth).
 //
-// Sign convention (METHOD §1): tau_f is positive in the direction of motion; the simulator applies
+// Sign convention (docs/theory.md, top): tau_f is positive in the direction of motion; the simulator applies
 // -tau_f to the joint. In slip (dq != 0), with s = sgn(dq) and the branch b = positive (dq > 0) or
 // negative (dq < 0) (the two are equal unless the model is asymmetric):
 //

@@ -55,6 +55,13 @@ struct SensorOptions {
   double timing_jitter = 0.0;                 ///< s, sigma of the control period's variation
   double drop_probability = 0.0;              ///< chance that a sample is missing from the log
   bool log_current = true;                    ///< i<j> columns (needs drive gains); else tau<j>
+  /// Joint torque sensors after the gear: tau_j<j> columns with tau_J = tau_m - tau_f - B q''
+  /// (B = armature: the rotor side; the link side obeys M(q) q'' + C dq + g = tau_J + tau_c with
+  /// M WITHOUT armature), averaged over the control period like the truth columns.
+  bool torque_sensor = false;
+  /// Gaussian sigma of tau_J as a fraction of the joint's torque_limit (drawn from its own
+  /// random stream: switching the sensor on leaves every other column bit-identical).
+  double torque_sensor_noise = 0.001;
 };
 
 struct ControllerOptions {
@@ -62,6 +69,18 @@ struct ControllerOptions {
   double damping = 0.9;         ///< PD damping ratio
   double model_error = 0.05;    ///< the controller's model (feed-forward and gain scaling) is off by this factor
   bool friction_feedforward = false;  ///< add the true slip friction of dq_des to the feed-forward
+};
+
+/// A controller in the loop (e.g. the runtime detector and a reaction, reaction_loop.hpp), called
+/// once per control cycle after the nominal controller: it sees what the controller sees and may
+/// replace the drive torque command `tau_m` (N·m, the torque limit is applied after it). Not
+/// called with control off.
+class ControlHook {
+ public:
+  virtual ~ControlHook() = default;
+  /// t (s); measured q (rad), dq (rad/s); the trajectory's q_d, dq_d, ddq_d; tau_m in/out.
+  virtual void control(double t, const Eigen::VectorXd& q_meas, const Eigen::VectorXd& dq_meas, const Eigen::VectorXd& q_d,
+                       const Eigen::VectorXd& dq_d, const Eigen::VectorXd& ddq_d, Eigen::VectorXd& tau_m) = 0;
 };
 
 struct SimOptions {
@@ -88,6 +107,7 @@ struct SimOptions {
   SensorOptions sensors;
   ControllerOptions controller;
   bool truth_columns = false;   ///< also log tau_f<j> (true friction) and tau_c<j> (true contact torque)
+  ControlHook* control_hook = nullptr;  ///< not owned; must outlive simulate()
 };
 
 /// Ground truth of one contact as it happened in the simulation.
@@ -103,6 +123,7 @@ struct SimResult {
   Log log;                              ///< what the drives report (the CSV contract)
   Eigen::MatrixXd current;              ///< n×N motor current, A (when logged)
   Eigen::MatrixXd tau_f, tau_c;         ///< n×N true friction and contact torque (u = tau_f + tau_c)
+  Eigen::MatrixXd tau_j_true;           ///< n×N noise-free joint torque (with SensorOptions::torque_sensor)
   std::optional<Eigen::Vector3d> obstacle_center;  ///< where the obstacle was placed, base frame
   std::vector<JointFriction> friction;  ///< the truth that was applied
   std::optional<Payload> payload;

@@ -1,0 +1,107 @@
+// Motor-side friction observer: the momentum observer's step with beta = tau_m - tau_J and
+// p = B dq (see the header). No rigid-body model.
+
+#include "ident/observe/motor_observer.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "ident/core/error.hpp"
+
+namespace ident {
+
+MotorFrictionObserver::MotorFrictionObserver(const Eigen::VectorXd& armature, const ObserverOptions& options)
+    : disc_(options.discretization), B_(armature), K_(observer_gains(options, static_cast<int>(armature.size()))) {
+  for (Eigen::Index j = 0; j < B_.size(); ++j) {
+    if (!std::isfinite(B_[j]) || B_[j] < 0.0) {
+      throw std::invalid_argument("MotorFrictionObserver: armature must be finite and >= 0, got " + std::to_string(B_[j]));
+    }
+  }
+  const Eigen::Index n = B_.size();
+  r_ = beta_ = p_ = p0_ = integral_ = Eigen::VectorXd::Zero(n);
+}
+
+void MotorFrictionObserver::reset() {
+  r_.setZero();
+  integral_.setZero();
+  samples_ = 0;
+  max_kh_ = 0.0;
+}
+
+void MotorFrictionObserver::update(double t, const VectorCRef& dq, const VectorCRef& tau_m, const VectorCRef& tau_j) {
+  const auto n = static_cast<std::size_t>(B_.size());
+  if (static_cast<std::size_t>(dq.size()) != n) throw_size_mismatch("MotorFrictionObserver::update: dq", n, static_cast<std::size_t>(dq.size()));
+  if (static_cast<std::size_t>(tau_m.size()) != n) throw_size_mismatch("MotorFrictionObserver::update: tau_m", n, static_cast<std::size_t>(tau_m.size()));
+  if (static_cast<std::size_t>(tau_j.size()) != n) throw_size_mismatch("MotorFrictionObserver::update: tau_j", n, static_cast<std::size_t>(tau_j.size()));
+  if (samples_ > 0 && !(t > t_)) {
+    throw std::invalid_argument("MotorFrictionObserver::update: time must increase, got t = " + std::to_string(t) + " after " + std::to_string(t_));
+  }
+  const Eigen::Index m = B_.size();
+  if (samples_ == 0) {
+    for (Eigen::Index j = 0; j < m; ++j) {
+      beta_[j] = tau_m[j] - tau_j[j];
+      p_[j] = p0_[j] = B_[j] * dq[j];
+    }
+    r_.setZero();
+    integral_.setZero();
+    t_ = t;
+    samples_ = 1;
+    return;
+  }
+  const double h = t - t_;
+  for (Eigen::Index j = 0; j < m; ++j) {
+    const double beta_next = tau_m[j] - tau_j[j];
+    const double p_next = B_[j] * dq[j];
+    const double kh = K_[j] * h;
+    if (kh > max_kh_) max_kh_ = kh;
+    if (disc_ == Discretization::kExact) {
+      const FilterStep s = filter_step(K_[j], h, disc_);
+      r_[j] = s.a * r_[j] + s.b0 * beta_[j] + s.b1 * beta_next - s.slope * (p_next - p_[j]);
+    } else {
+      integral_[j] += h * (beta_next - r_[j]);
+      r_[j] = K_[j] * (integral_[j] - (p_next - p0_[j]));
+    }
+    beta_[j] = beta_next;
+    p_[j] = p_next;
+  }
+  t_ = t;
+  ++samples_;
+}
+
+ObserverRun run_motor_observer(const Eigen::VectorXd& armature, const Log& log, const ObserverOptions& options) {
+  const int n = static_cast<int>(armature.size());
+  const std::string name = log.path.empty() ? std::string("log (in memory)") : log.path;
+  if (!log.has_tau_j) {
+    throw_input_error(name, 0, 0, "has no joint torque columns tau_j1..tau_j" + std::to_string(log.n_joints) +
+                                      ": the torque-sensor source needs them (or use the sensorless source)");
+  }
+  if (log.n_joints != n) throw_size_mismatch("run_motor_observer: log joints", static_cast<std::size_t>(n), static_cast<std::size_t>(log.n_joints));
+  const Eigen::Index N = static_cast<Eigen::Index>(log.n_samples());
+  if (log.dq.cols() != N || log.tau.cols() != N || log.tau_j.cols() != N) {
+    throw_size_mismatch("run_motor_observer: samples in dq/tau/tau_j", static_cast<std::size_t>(N),
+                        static_cast<std::size_t>(std::min({log.dq.cols(), log.tau.cols(), log.tau_j.cols()})));
+  }
+  MotorFrictionObserver obs(armature, options);
+  ObserverRun run;
+  run.gain = obs.gains();
+  run.r.resize(n, N);
+  run.u_direct.resize(n, N);
+  Eigen::VectorXd prev_p(n);
+  for (Eigen::Index k = 0; k < N; ++k) {
+    const std::size_t ks = static_cast<std::size_t>(k);
+    obs.update(log.t[ks], log.dq.col(k), log.tau.col(k), log.tau_j.col(k));
+    run.r.col(k) = obs.residual();
+    if (k == 0) {
+      run.u_direct.col(k) = obs.beta();
+    } else {
+      run.u_direct.col(k) = obs.beta() - (obs.momentum() - prev_p) / (log.t[ks] - log.t[ks - 1]);
+    }
+    prev_p = obs.momentum();
+  }
+  run.max_gain_step = obs.max_gain_step();
+  return run;
+}
+
+}  // namespace ident
