@@ -3,6 +3,7 @@
 
 #include "ident/fit/friction_fit.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <fmt/format.h>
 #include <limits>
@@ -192,7 +193,8 @@ FrictionFitResult fit_friction(const RobotModel& model, const std::vector<Log>& 
       }
     }
     for (const BreakawayEvent& ev : find_breakaway_events(log, regions, run.u_direct, run.r, K, opt.breakaway)) {
-      if (excluded[ev.sample] == 0) acc[static_cast<std::size_t>(ev.joint)].events.push_back(ev);
+      if (excluded[ev.sample] != 0) continue;
+      acc[static_cast<std::size_t>(ev.joint)].events.push_back(ev);
     }
     for (int j = 0; j < n; ++j) {
       JointAccumulator& a = acc[static_cast<std::size_t>(j)];

@@ -55,7 +55,7 @@ struct RampFit {
   }
 };
 
-RampFit robust_poly(const std::vector<double>& t, const Eigen::MatrixXd& y, int j, std::size_t a, std::size_t b, int degree) {
+RampFit robust_poly(const std::vector<double>& t, const double* y, std::size_t offset, std::size_t a, std::size_t b, int degree) {
   RampFit f;
   const Eigen::Index n = static_cast<Eigen::Index>(b - a);
   if (n < degree + 2) return f;
@@ -67,7 +67,7 @@ RampFit robust_poly(const std::vector<double>& t, const Eigen::MatrixXd& y, int 
     const double x = (t[a + static_cast<std::size_t>(i)] - f.t0) / f.span;
     double p = 1.0;
     for (int d = 0; d <= degree; ++d, p *= x) A(i, d) = p;
-    z[i] = y(j, static_cast<Eigen::Index>(a) + i);
+    z[i] = y[a - offset + static_cast<std::size_t>(i)];
   }
   std::vector<double> abs_res(static_cast<std::size_t>(n));
   for (int iter = 0; iter < 10; ++iter) {
@@ -87,42 +87,39 @@ RampFit robust_poly(const std::vector<double>& t, const Eigen::MatrixXd& y, int 
   return f;
 }
 
-/// The end of the holding torque's ramp before the first slip sample k (rest samples from
-/// rest_start), direction * u: start with the ramp fitted up to ramp_lookback before k, then take
-/// in the following rest samples one by one while they continue it (not below the prediction by
-/// more than 3 robust sigma, or 1 % of its value); the first sample that falls below has already
-/// slipped (the friction dropped to the slip law). The estimate is the fitted ramp at the last
-/// sample taken in. NaN when the rest is too short for the fit.
-double ramp_end(const Log& log, const Eigen::MatrixXd& u, int j, std::size_t rest_start, std::size_t k, double direction,
-                const BreakawayOptions& o) {
+}  // namespace
+
+double holding_ramp_end(const std::vector<double>& t, const double* u, std::size_t offset, std::size_t rest_start, std::size_t k,
+                        double direction, const BreakawayOptions& o) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  if (k > t.size() || rest_start < offset || rest_start >= k) return nan;
   const std::size_t min_samples = static_cast<std::size_t>(std::max(o.ramp_min_samples, o.ramp_degree + 2));
   auto first_of = [&](std::size_t end) {  // window [first, end)
     std::size_t first = end;
-    while (first > rest_start && (log.t[first - 1] >= log.t[end - 1] - o.ramp_window || end - first < min_samples)) --first;
+    while (first > rest_start && (t[first - 1] >= t[end - 1] - o.ramp_window || end - first < min_samples)) --first;
     return first;
   };
   // Start: the last rest sample at least ramp_lookback before k, but leave enough for a fit.
   std::size_t end = k;
-  while (end > rest_start + min_samples && log.t[end - 1] > log.t[k] - o.ramp_lookback) --end;
-  if (end < rest_start + min_samples) return std::numeric_limits<double>::quiet_NaN();
-  const Eigen::MatrixXd y = direction * u.row(j);  // so that "below" means "dropped"
-  RampFit fit = robust_poly(log.t, y, 0, first_of(end), end, o.ramp_degree);
-  if (!fit.ok) return std::numeric_limits<double>::quiet_NaN();
+  while (end > rest_start + min_samples && t[end - 1] > t[k] - o.ramp_lookback) --end;
+  if (end < rest_start + min_samples) return nan;
+  std::vector<double> y(k - offset);  // direction * u, so that "below" means "dropped"
+  for (std::size_t i = 0; i < y.size(); ++i) y[i] = direction * u[i];
+  RampFit fit = robust_poly(t, y.data(), offset, first_of(end), end, o.ramp_degree);
+  if (!fit.ok) return nan;
   auto below = [&](std::size_t i) {
-    const double predicted = fit.at(log.t[i]);
-    return y(0, static_cast<Eigen::Index>(i)) < predicted - std::max(3.0 * fit.scale, 0.01 * std::abs(predicted));
+    const double predicted = fit.at(t[i]);
+    return y[i - offset] < predicted - std::max(3.0 * fit.scale, 0.01 * std::abs(predicted));
   };
   while (end < k) {
     // A drop is two samples in a row below the ramp (one, for the last rest sample): a single
     // low sample inside the ramp is a noise spike (u_direct's spikes go both ways).
     if (below(end) && (end + 1 >= k || below(end + 1))) break;
     ++end;
-    fit = robust_poly(log.t, y, 0, first_of(end), end, o.ramp_degree);
+    fit = robust_poly(t, y.data(), offset, first_of(end), end, o.ramp_degree);
   }
-  return fit.at(log.t[end - 1]);
+  return fit.at(t[end - 1]);
 }
-
-}  // namespace
 
 DeadbandEstimate estimate_deadband(const std::vector<const Log*>& logs, const DeadbandOptions& options) {
   if (logs.empty()) throw std::invalid_argument("estimate_deadband: no logs");
@@ -217,7 +214,12 @@ std::vector<BreakawayEvent> find_breakaway_events(const Log& log, const RegionMa
         if (i + 1 < k && log.t[i] < ev.t - options.pre_window) break;  // the last rest sample always counts
         ev.peak_direct = std::max(ev.peak_direct, ev.direction * u_direct(j, static_cast<Eigen::Index>(i)));
       }
-      ev.hold_ramp = ramp_end(log, u_direct, j, rest_start, k, ev.direction, options);
+      {
+        std::vector<double> row(k - rest_start);
+        for (std::size_t i = rest_start; i < k; ++i) row[i - rest_start] = u_direct(j, static_cast<Eigen::Index>(i));
+        ev.hold_ramp = holding_ramp_end(log.t, row.data(), rest_start, rest_start, k, ev.direction, options);
+        ev.rest_start = rest_start;
+      }
       ev.peak_observer = -std::numeric_limits<double>::infinity();
       const double t_end = ev.t + options.lag_periods / gain[j];
       for (std::size_t i = rest_start; i < N && log.t[i] <= t_end; ++i) {

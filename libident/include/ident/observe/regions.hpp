@@ -70,6 +70,7 @@ struct BreakawayEvent {
   double t = 0.0;              ///< its time, s
   double direction = 0.0;      ///< sgn(dq) of the motion that starts, +-1
   double rest = 0.0;           ///< s at rest before it
+  std::size_t rest_start = 0;  ///< first sample of that rest
   /// The static friction estimate of this event, N·m (NaN when the rest before it is too short
   /// for the fit): the holding torque direction * u_direct at the end of its ramp. A robust
   /// (Huber) polynomial of degree BreakawayOptions::ramp_degree is fitted over ramp_window of rest
@@ -105,6 +106,13 @@ struct BreakawayOptions {
 
 /// Breakaway events of every joint in one log. `u_direct` and `r` are n×N (ObserverRun); `gain`
 /// is K per joint. Events are in time order per joint, joints in order.
+/// The end of the holding torque's ramp (BreakawayEvent::hold_ramp) for a breakaway whose first
+/// slip sample is k, the rest starting at rest_start: u[i - offset] is the holding torque (N·m,
+/// the observer's sign) at sample i for i in [offset, k), offset <= rest_start. NaN when the rest
+/// is too short for the fit.
+[[nodiscard]] double holding_ramp_end(const std::vector<double>& t, const double* u, std::size_t offset, std::size_t rest_start,
+                                      std::size_t k, double direction, const BreakawayOptions& options);
+
 [[nodiscard]] std::vector<BreakawayEvent> find_breakaway_events(const Log& log, const RegionMap& regions,
                                                                 const Eigen::MatrixXd& u_direct,
                                                                 const Eigen::MatrixXd& r,
