@@ -118,6 +118,10 @@ double holding_ramp_end(const std::vector<double>& t, const double* u, std::size
     ++end;
     fit = robust_poly(t, y.data(), offset, first_of(end), end, o.ramp_degree);
   }
+  // No drop seen in a long sample period: the joint broke away somewhere between the last rest
+  // sample and the first slip sample (it needs only a few ms to leave the deadband); the ramp's
+  // expected value there is at the middle of that period.
+  if (end == k && t[k] - t[k - 1] >= o.ramp_extrapolate_period) return fit.at(0.5 * (t[k - 1] + t[k]));
   return fit.at(t[end - 1]);
 }
 

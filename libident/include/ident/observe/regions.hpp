@@ -102,6 +102,9 @@ struct BreakawayOptions {
   int ramp_degree = 2;        ///< polynomial degree of the ramp fit (the PD's holding torque rises ~quadratically)
   double ramp_lookback = 0.008;  ///< s: the ramp is first fitted up to this before the first slip sample,
                                 ///< then extended sample by sample while the samples continue it
+  double ramp_extrapolate_period = 0.008;  ///< s: with sample periods at least this long and no drop
+                                           ///< seen, the ramp is read half a period past the last rest
+                                           ///< sample (the breakaway fell inside that period)
 };
 
 /// Breakaway events of every joint in one log. `u_direct` and `r` are n×N (ObserverRun); `gain`
