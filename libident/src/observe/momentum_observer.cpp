@@ -6,8 +6,11 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "ident/core/error.hpp"
+#include "observer_run.hpp"
 
 namespace ident {
 
@@ -109,26 +112,13 @@ ObserverRun run_observer(const RobotModel& model, const Log& log, const Observer
                         static_cast<std::size_t>(std::min({log.q.cols(), log.dq.cols(), log.tau.cols()})));
   }
   MomentumObserver obs(model, options);
-  ObserverRun run;
-  run.gain = obs.gains();
-  run.r.resize(n, N);
-  run.sigma.resize(static_cast<std::size_t>(N));
-  Eigen::VectorXd prev_p(n);
-  run.u_direct.resize(n, N);
-  for (Eigen::Index k = 0; k < N; ++k) {
+  std::vector<double> sigma(static_cast<std::size_t>(N));
+  ObserverRun run = detail::record_observer_run(obs, log, n, [&](Eigen::Index k) {
     const std::size_t ks = static_cast<std::size_t>(k);
     obs.update(log.t[ks], log.q.col(k), log.dq.col(k), log.tau.col(k));
-    run.r.col(k) = obs.residual();
-    run.sigma[ks] = obs.energy_residual();
-    if (k == 0) {
-      run.u_direct.col(k) = obs.beta();
-    } else {
-      // beta_k - (p_k - p_{k-1}) / h_k; p_{k-1} is recovered from the previous column.
-      run.u_direct.col(k) = obs.beta() - (obs.momentum() - prev_p) / (log.t[ks] - log.t[ks - 1]);
-    }
-    prev_p = obs.momentum();
-  }
-  run.max_gain_step = obs.max_gain_step();
+    sigma[ks] = obs.energy_residual();
+  });
+  run.sigma = std::move(sigma);
   return run;
 }
 

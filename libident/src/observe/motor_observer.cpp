@@ -9,6 +9,7 @@
 #include <string>
 
 #include "ident/core/error.hpp"
+#include "observer_run.hpp"
 
 namespace ident {
 
@@ -84,24 +85,9 @@ ObserverRun run_motor_observer(const Eigen::VectorXd& armature, const Log& log, 
                         static_cast<std::size_t>(std::min({log.dq.cols(), log.tau.cols(), log.tau_j.cols()})));
   }
   MotorFrictionObserver obs(armature, options);
-  ObserverRun run;
-  run.gain = obs.gains();
-  run.r.resize(n, N);
-  run.u_direct.resize(n, N);
-  Eigen::VectorXd prev_p(n);
-  for (Eigen::Index k = 0; k < N; ++k) {
-    const std::size_t ks = static_cast<std::size_t>(k);
-    obs.update(log.t[ks], log.dq.col(k), log.tau.col(k), log.tau_j.col(k));
-    run.r.col(k) = obs.residual();
-    if (k == 0) {
-      run.u_direct.col(k) = obs.beta();
-    } else {
-      run.u_direct.col(k) = obs.beta() - (obs.momentum() - prev_p) / (log.t[ks] - log.t[ks - 1]);
-    }
-    prev_p = obs.momentum();
-  }
-  run.max_gain_step = obs.max_gain_step();
-  return run;
+  return detail::record_observer_run(obs, log, n, [&](Eigen::Index k) {
+    obs.update(log.t[static_cast<std::size_t>(k)], log.dq.col(k), log.tau.col(k), log.tau_j.col(k));
+  });
 }
 
 }  // namespace ident
