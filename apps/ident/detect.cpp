@@ -7,6 +7,7 @@
 #include <iterator>
 
 #include "commands.hpp"
+#include "log_input.hpp"
 #include "detect_options.hpp"
 #include "ident/core/atomic_file.hpp"
 #include "ident/core/error.hpp"
@@ -60,18 +61,11 @@ int run_detect(const DetectOptions& o) {
   }
   if (!o.gain.empty()) cfg.observer_gain = Eigen::Map<const Eigen::VectorXd>(o.gain.data(), static_cast<Eigen::Index>(o.gain.size()));
 
-  ColumnMap map;
-  LogOptions lo;
-  lo.n_joints = n;
-  lo.current_gain = model.current_gains();
-  lo.allow_nan = o.allow_nan;
-  lo.skip_rows = o.skip_rows;
+  const LogInput input(model, o.columns, o.allow_nan, o.skip_rows);
   if (!o.columns.empty()) {
-    map = load_column_map(o.columns);
-    lo.columns = &map;
     inputs.push_back(o.columns);
   }
-  const Log log = read_log(o.log, lo);
+  const Log log = input.read(o.log);
   if (cfg.mode == runtime::DetectorMode::kJointTorque && !log.has_tau_j) throw InputError(o.log + ": --mode joint-torque needs tau_j<j> columns");
 
   if (!o.config.empty()) {
@@ -86,7 +80,7 @@ int run_detect(const DetectOptions& o) {
     if (o.calibration_logs.empty()) throw UsageError("--threshold auto needs --calibration-log (one or more collision-free logs)");
     std::vector<Log> cal;
     for (const auto& p : o.calibration_logs) {
-      cal.push_back(read_log(p, lo));
+      cal.push_back(input.read(p));
       inputs.push_back(p);
     }
     cfg.thresholds = runtime::auto_thresholds(model, friction, cfg, cal, o.margin, o.floor, &df.max_rest, &df.max_moving);

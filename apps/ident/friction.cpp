@@ -13,6 +13,7 @@
 #include "ident/core/atomic_file.hpp"
 #include "ident/report/friction_report.hpp"
 #include "commands.hpp"
+#include "log_input.hpp"
 #include "ident/io/column_map.hpp"
 #include "ident/io/log_reader.hpp"
 #include "ident/model/robot_model.hpp"
@@ -95,26 +96,15 @@ int run_friction(const FrictionOptions& o) {
   fo.lookahead = o.lookahead;
   fo.breakaway.min_rest = o.min_rest;
 
-  ColumnMap map;
-  LogOptions lo;
-  lo.n_joints = n;
-  lo.current_gain = model.current_gains();
-  lo.allow_nan = o.allow_nan;
-  lo.skip_rows = o.skip_rows;
-  if (!o.columns.empty()) {
-    map = load_column_map(o.columns);
-    lo.columns = &map;
-  }
+  const LogInput input(model, o.columns, o.allow_nan, o.skip_rows);
   std::vector<Log> logs;
   for (const std::string& path : o.logs) {
-    logs.push_back(read_log(path, lo));
+    logs.push_back(input.read(path));
     if (fo.source == FrictionSource::kTorqueSensor && !logs.back().has_tau_j) {
       throw InputError(fmt::format("{}: --source torque-sensor needs joint torque columns tau_j1..tau_j{} (map them with --columns if they have other names)", path, n));
     }
   }
-  for (const Log& l : logs) {
-    if (!l.dropped_rows.empty()) fmt::print(stderr, "note: {}: dropped {} rows with NaN/inf cells\n", l.path, l.dropped_rows.size());
-  }
+  note_dropped_rows(logs);
 
   FrictionFitResult res = fit_friction(model, logs, fo);
   res.file.robot = o.robot;
@@ -127,7 +117,7 @@ int run_friction(const FrictionOptions& o) {
 
   // Everything is computed before anything is written: a failure leaves no partial output.
   std::vector<Log> vlogs;
-  for (const std::string& path : o.validate) vlogs.push_back(read_log(path, lo));
+  for (const std::string& path : o.validate) vlogs.push_back(input.read(path));
   std::vector<const Log*> fit_logs, held_out;
   for (const Log& l : logs) fit_logs.push_back(&l);
   for (const Log& l : vlogs) held_out.push_back(&l);

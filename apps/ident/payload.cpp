@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "commands.hpp"
+#include "log_input.hpp"
 #include "ident/core/atomic_file.hpp"
 #include "ident/core/error.hpp"
 #include "ident/fit/friction_fit.hpp"
@@ -157,21 +158,10 @@ int run_payload(const PayloadOptions& o) {
   for (const std::string& e : o.exclude) fo.exclude.push_back(parse_time_segment(e));
 
   const FrictionFile friction = read_friction_yaml(o.friction);
-  ColumnMap map;
-  LogOptions lo;
-  lo.n_joints = n;
-  lo.current_gain = model.current_gains();
-  lo.allow_nan = o.allow_nan;
-  lo.skip_rows = o.skip_rows;
-  if (!o.columns.empty()) {
-    map = load_column_map(o.columns);
-    lo.columns = &map;
-  }
+  const LogInput input(model, o.columns, o.allow_nan, o.skip_rows);
   std::vector<Log> logs;
-  for (const std::string& path : o.logs) logs.push_back(read_log(path, lo));
-  for (const Log& l : logs) {
-    if (!l.dropped_rows.empty()) fmt::print(stderr, "note: {}: dropped {} rows with NaN/inf cells\n", l.path, l.dropped_rows.size());
-  }
+  for (const std::string& path : o.logs) logs.push_back(input.read(path));
+  note_dropped_rows(logs);
 
   const bool both = o.method == "both";
   fo.method = o.method == "static" ? PayloadMethod::kStatic : PayloadMethod::kDynamic;

@@ -6,6 +6,7 @@
 #include <cstdio>
 
 #include "commands.hpp"
+#include "log_input.hpp"
 #include "ident/core/atomic_file.hpp"
 #include "ident/core/error.hpp"
 #include "ident/io/column_map.hpp"
@@ -41,29 +42,22 @@ int run_validate(const ValidateOptions& o) {
   const FrictionFile ff = read_friction_yaml(o.friction);
   if (static_cast<int>(ff.joints.size()) != n) throw InputError(fmt::format("{}: has {} joints, the robot has {}", o.friction, ff.joints.size(), n));
 
-  ColumnMap map;
-  LogOptions lo;
-  lo.n_joints = n;
-  lo.current_gain = model.current_gains();
-  lo.allow_nan = o.allow_nan;
-  lo.skip_rows = o.skip_rows;
+  const LogInput input(model, o.columns, o.allow_nan, o.skip_rows);
   if (!o.columns.empty()) {
-    map = load_column_map(o.columns);
-    lo.columns = &map;
     inputs.push_back(o.columns);
     prov.add_input("columns", o.columns);
   }
   std::vector<Log> logs;
   logs.reserve(o.logs.size());
-  for (const std::string& path : o.logs) logs.push_back(read_log(path, lo));
+  for (const std::string& path : o.logs) logs.push_back(input.read(path));
   std::vector<const Log*> fit_logs, held;
   for (const Log& l : logs) {
     const bool fitted = std::find(ff.logs.begin(), ff.logs.end(), l.path) != ff.logs.end();
     (fitted ? fit_logs : held).push_back(&l);
     prov.add_input(fitted ? "log (fit)" : "log (held out)", l.path);
     inputs.push_back(l.path);
-    if (!l.dropped_rows.empty()) fmt::print(stderr, "note: {}: dropped {} rows with NaN/inf cells\n", l.path, l.dropped_rows.size());
   }
+  note_dropped_rows(logs);
 
   const auto evaluations = report::evaluate_logs(model, ff, fit_logs, held);
   fmt::print("{}", report::format_metrics_summary(ff, evaluations));
