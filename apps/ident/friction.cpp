@@ -75,6 +75,22 @@ int run_friction(const FrictionOptions& o) {
     else return false;
     return true;
   });
+  fo.regressor_velocity = choose<RegressorVelocity>("--regressor-velocity", o.regressor_velocity, [](const std::string& s, RegressorVelocity& v) {
+    if (s == "logged") v = RegressorVelocity::kLogged;
+    else if (s == "from-positions") v = RegressorVelocity::kFromPositions;
+    else return false;
+    return true;
+  });
+  if (!(o.velocity_window > 0.0) || !std::isfinite(o.velocity_window)) {
+    throw InputError(fmt::format("--velocity-window: must be finite and > 0 (s), got {}", o.velocity_window));
+  }
+  fo.velocity_window = o.velocity_window;
+  fo.observer.torque_timing = choose<TorqueTiming>("--torque-timing", o.torque_timing, [](const std::string& s, TorqueTiming& t) {
+    if (s == "sampled") t = TorqueTiming::kSampled;
+    else if (s == "held") t = TorqueTiming::kHeld;
+    else return false;
+    return true;
+  });
   fo.source = choose<FrictionSource>("--source", o.source, [](const std::string& s, FrictionSource& f) {
     if (s == "sensorless") f = FrictionSource::kSensorless;
     else if (s == "torque-sensor") f = FrictionSource::kTorqueSensor;

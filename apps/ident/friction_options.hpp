@@ -14,7 +14,10 @@
 //   --discretization  string    "exact"             "observer step: exact (first-order hold, any K*dt) or euler (Lee & Song Eq. 16, needs K*dt < 1)" [IsMember exact, euler]
 //   --rest            string    "measured"          "samples at rest: measured (their holding torque is taken from the data, only the slip law is fitted) or model (fit the paper's stick/breakaway columns as printed)" [IsMember measured, model]
 //   --source          string    "sensorless"        "where the friction torque is observed: sensorless (momentum observer on the drive torque, needs the rigid-body model) or torque-sensor (motor side, tau_m - tau_J from tau_j<j> columns, needs only the armature)" [IsMember sensorless, torque-sensor]
-//   --observer-velocity string "logged"           "velocity in the observer's momentum: logged, from-positions or lag-corrected" [IsMember]
+//   --observer-velocity string "from-positions"   "velocity in the observer's momentum: logged, from-positions or lag-corrected" [IsMember]
+//   --regressor-velocity string "from-positions"  "velocity of the stick/slip regions and the regressor: logged or from-positions" [IsMember]
+//   --velocity-window double  0.005               "s: span of the from-positions difference of the regions and the regressor" [CLI::PositiveNumber]
+//   --torque-timing   string    "sampled"           "sampled (tau/current is a measurement of a continuous signal) or held (a command held until the next sample)" [IsMember]
 //   --offset          flag      false               "add a constant torque column (absorbs a constant model error; reported as offset)"
 //   --exclude         string[]  {}, repeat          "leave a time segment out of the fit: t0:t1 (every log) or k:t0:t1 (log k, 1-based), s in the log's clock"
 //   --lookahead       double    0.1                 "s: without dq_des, rest followed by motion within this is breakaway" [CLI::PositiveNumber]
@@ -48,7 +51,10 @@ struct FrictionOptions {
   std::string discretization = "exact";
   std::string rest = "measured";
   std::string source = "sensorless";  // sensorless | torque-sensor
-  std::string observer_velocity = "logged";  // logged | from-positions | lag-corrected
+  std::string observer_velocity = "from-positions";   // logged | from-positions | lag-corrected
+  std::string regressor_velocity = "from-positions";  // logged | from-positions
+  double velocity_window = 0.005;                     // s
+  std::string torque_timing = "sampled";              // sampled | held
   bool offset = false;
   std::vector<std::string> exclude;
   double lookahead = 0.1;

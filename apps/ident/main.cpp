@@ -88,8 +88,13 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"measured", "model"}))->capture_default_str();
   cmd_fr->add_option("--source", fr.source, "where the friction torque is observed: sensorless (momentum observer on the drive torque; needs the rigid-body model) or torque-sensor (motor side, tau_m - tau_J from the logs' tau_j<j> columns; needs only the armature)")
       ->check(CLI::IsMember({"sensorless", "torque-sensor"}))->capture_default_str();
-  cmd_fr->add_option("--observer-velocity", fr.observer_velocity, "velocity in the observer's momentum p = M dq: logged (the log's dq), from-positions (zero-phase central difference of q), or lag-corrected (the logged dq advanced by its own lag, measured against q; lower viscous error, see docs/identification.md)")
+  cmd_fr->add_option("--observer-velocity", fr.observer_velocity, "velocity in the observer's momentum p = M dq: logged (the log's dq; a filtered velocity's lag biases the viscous terms), from-positions (zero-phase central difference of q), or lag-corrected (the logged dq advanced by its own lag, measured against q). Breakaway events always use the logged dq (docs/identification.md \"Time alignment\")")
       ->check(CLI::IsMember({"logged", "from-positions", "lag-corrected"}))->capture_default_str();
+  cmd_fr->add_option("--regressor-velocity", fr.regressor_velocity, "velocity of the stick/slip regions and the friction regressor: logged (the log's dq) or from-positions ((q[k+w] - q[k-w]) / (t[k+w] - t[k-w]) over --velocity-window: zero phase, the encoder's quantization averaged out)")
+      ->check(CLI::IsMember({"logged", "from-positions"}))->capture_default_str();
+  cmd_fr->add_option("--velocity-window", fr.velocity_window, "s: span of the from-positions difference of --regressor-velocity (w = max(1, floor(window / 2 dt)) samples each side)")->check(CLI::PositiveNumber)->capture_default_str();
+  cmd_fr->add_option("--torque-timing", fr.torque_timing, "what a logged torque/current sample is: sampled (a measurement of a continuous signal, e.g. a measured current) or held (a command applied until the next sample, e.g. ident simulate's logs); the wrong one shifts the torque by half a sample and biases the viscous terms")
+      ->check(CLI::IsMember({"sampled", "held"}))->capture_default_str();
   cmd_fr->add_flag("--offset", fr.offset, "add a constant torque column (absorbs a constant model error; reported as offset)");
   cmd_fr->add_option("--exclude", fr.exclude, "leave a time segment out of the fit: t0:t1 (every log) or k:t0:t1 (log k, 1-based), s in the log's clock");
   cmd_fr->add_option("--lookahead", fr.lookahead, "s: without dq_des, rest followed by motion within this is breakaway")->check(CLI::PositiveNumber)->capture_default_str();

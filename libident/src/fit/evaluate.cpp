@@ -7,6 +7,7 @@
 #include <limits>
 
 #include "ident/core/error.hpp"
+#include "ident/fit/friction_fit.hpp"
 #include "ident/observe/filter.hpp"
 #include "ident/observe/friction_model.hpp"
 #include "ident/observe/momentum_observer.hpp"
@@ -37,13 +38,33 @@ FrictionEvaluation evaluate_friction(const RobotModel& model, const FrictionFile
   ObserverOptions oo;
   oo.gain = friction.observer_gain;
   oo.discretization = friction.discretization == "euler" ? Discretization::kEuler : Discretization::kExact;
+  oo.torque_timing = friction.torque_timing == "held" ? TorqueTiming::kHeld : TorqueTiming::kSampled;
+  // The velocities the fit used (friction.yaml's keys; older files: the logged dq everywhere).
+  const ObserverVelocity ov = friction.observer_velocity == "from_positions" ? ObserverVelocity::kFromPositions
+                              : friction.observer_velocity == "lag_corrected" ? ObserverVelocity::kLagCorrected
+                                                                              : ObserverVelocity::kLogged;
+  Log aligned;
+  if (ov != ObserverVelocity::kLogged && log.n_samples() >= 3) {
+    aligned = log;
+    aligned.dq = observer_velocity(log, ov);
+  }
   // A friction model from the torque sensor is scored against the motor-side observer r_F (the
   // same friction, without the rigid-body model's error); the log then needs tau_j columns.
-  const ObserverRun run = friction.from_torque_sensor() ? run_motor_observer(model.armature(), log, oo) : run_observer(model, log, oo);
+  const Log& observed = aligned.n_samples() ? aligned : log;
+  const ObserverRun run = friction.from_torque_sensor() ? run_motor_observer(model.armature(), observed, oo) : run_observer(model, observed, oo);
+  Log vel;
+  if (friction.regressor_velocity == "from_positions" && log.n_samples() >= 3) {
+    vel.n_joints = log.n_joints;
+    vel.t = log.t;
+    vel.has_dq_des = log.has_dq_des;
+    vel.dq_des = log.dq_des;
+    vel.dq = smoothed_velocity(log.t, log.q, friction.velocity_window > 0.0 ? friction.velocity_window : 0.005);
+  }
+  const Log& vlog = vel.n_samples() ? vel : log;
   RegionOptions ro;
   ro.eps = friction.velocity_deadband;
   ro.lookahead = options.lookahead;
-  const RegionMap regions = classify_regions(log, ro);
+  const RegionMap regions = classify_regions(vlog, ro);
 
   const std::size_t N = log.n_samples();
   FrictionEvaluation ev;
@@ -60,14 +81,14 @@ FrictionEvaluation evaluate_friction(const RobotModel& model, const FrictionFile
     std::vector<double> next_dir(N, 0.0);
     double dir = 0.0;
     for (std::size_t k = N; k-- > 0;) {
-      if (regions.at(j, k) == Region::kSlip) dir = sign_of(log.dq(j, static_cast<Eigen::Index>(k)));
+      if (regions.at(j, k) == Region::kSlip) dir = sign_of(vlog.dq(j, static_cast<Eigen::Index>(k)));
       next_dir[k] = dir;
     }
     double hold = 0.0, y = 0.0, u_prev = 0.0;
     for (std::size_t k = 0; k < N; ++k) {
       const Eigen::Index kk = static_cast<Eigen::Index>(k);
       const Region region = regions.at(j, k);
-      const double dq = log.dq(j, kk);
+      const double dq = vlog.dq(j, kk);
       if (region == Region::kSlip) hold = sign_of(dq);
       double s = hold;
       if (region == Region::kBreakaway) s = log.has_dq_des ? sign_of(log.dq_des(j, kk)) : next_dir[k];

@@ -35,6 +35,60 @@ std::string count_text(std::size_t n, const char* what) { return fmt::format("{}
 
 }  // namespace
 
+// Zero-phase difference of q over k-w..k+w (header), w = max(1, floor(window / 2h)) with h the
+// median step.
+Eigen::MatrixXd smoothed_velocity(const std::vector<double>& t, const Eigen::MatrixXd& q, double window) {
+  const std::size_t N = t.size();
+  std::vector<double> steps(N - 1);
+  for (std::size_t k = 0; k + 1 < N; ++k) steps[k] = t[k + 1] - t[k];
+  std::nth_element(steps.begin(), steps.begin() + static_cast<std::ptrdiff_t>(steps.size() / 2), steps.end());
+  const double h = steps[steps.size() / 2];
+  const std::size_t w = std::max<std::size_t>(1, static_cast<std::size_t>(std::floor(window / (2.0 * h) + 1e-9)));
+  Eigen::MatrixXd v(q.rows(), q.cols());
+  for (std::size_t k = 0; k < N; ++k) {
+    const std::size_t a = k >= w ? k - w : 0, b = std::min(N - 1, k + w);
+    const auto K = static_cast<Eigen::Index>(k);
+    if (a == k || b == k) {  // an end: one-sided
+      v.col(K) = (q.col(static_cast<Eigen::Index>(b)) - q.col(static_cast<Eigen::Index>(a))) / (t[b] - t[a]);
+      continue;
+    }
+    // The two one-sided slopes weighted by the other side's span: exact for a parabola on any
+    // grid, (q_b - q_a) / (t_b - t_a) on a uniform one.
+    const double ha = t[k] - t[a], hb = t[b] - t[k];
+    v.col(K) = ((q.col(static_cast<Eigen::Index>(b)) - q.col(K)) * (ha / hb) + (q.col(K) - q.col(static_cast<Eigen::Index>(a))) * (hb / ha)) / (ha + hb);
+  }
+  return v;
+}
+
+Eigen::MatrixXd observer_velocity(const Log& log, ObserverVelocity kind, std::string* note) {
+  if (kind == ObserverVelocity::kLogged || log.n_samples() < 3) return log.dq;
+  const Eigen::MatrixXd dq_cd = differentiate(log.t, log.q);
+  if (kind == ObserverVelocity::kFromPositions) return dq_cd;
+  // The logged velocity's lag, measured on the log itself: dq_cd(t) ~ dq(t + lag), so
+  // dq_cd - dq ~ lag * q'' (first order); lag per joint by least squares, then dq + lag * q''.
+  Eigen::MatrixXd v = log.dq;
+  const Eigen::MatrixXd ddq = differentiate(log.t, log.dq);
+  std::string lags;
+  for (Eigen::Index j = 0; j < ddq.rows(); ++j) {
+    const double den = ddq.row(j).squaredNorm();
+    const double lag = den > 0.0 ? std::clamp((dq_cd.row(j) - log.dq.row(j)).dot(ddq.row(j)) / den, 0.0, 0.1) : 0.0;
+    v.row(j) += lag * ddq.row(j);
+    lags += fmt::format("{}{:.3g}", j == 0 ? "" : " ", 1e3 * lag);
+  }
+  if (note) *note = fmt::format("logged velocity lags the positions by {} ms (per joint); the observer uses it advanced by that", lags);
+  return v;
+}
+
+const char* to_string(ObserverVelocity v) {
+  switch (v) {
+    case ObserverVelocity::kLogged: return "logged";
+    case ObserverVelocity::kFromPositions: return "from_positions";
+    case ObserverVelocity::kLagCorrected: return "lag_corrected";
+  }
+  return "logged";
+}
+const char* to_string(RegressorVelocity v) { return v == RegressorVelocity::kFromPositions ? "from_positions" : "logged"; }
+
 const char* to_string(FitMethod method) {
   switch (method) {
     case FitMethod::kLeastSquares: return "ls";
@@ -134,6 +188,39 @@ FrictionFitResult fit_friction(const RobotModel& model, const std::vector<Log>& 
   } else {
     throw InputError(fmt::format("--deadband: expected 1 or {} values (one per joint), got {}", n, opt.deadband.size()));
   }
+  if (result.deadband_estimated && opt.regressor_velocity == RegressorVelocity::kFromPositions) {
+    // A resting joint on an encoder edge flips q by one step: the positions' velocity then reads
+    // step / span. The estimated deadband must lie above that (the logged dq may hide it).
+    for (int j = 0; j < n; ++j) {
+      // The coarsest log decides (files written with fewer digits than the encoder resolves).
+      double floor_j = 0.0, step_j = 0.0, span_j = 0.0;
+      for (const Log& l : logs) {
+        const std::size_t N = l.n_samples();
+        if (N < 3) continue;
+        double step = std::numeric_limits<double>::infinity();
+        for (std::size_t k = 0; k + 1 < N; ++k) {
+          const double d = std::abs(l.q(j, static_cast<Eigen::Index>(k + 1)) - l.q(j, static_cast<Eigen::Index>(k)));
+          if (d > 1e-12) step = std::min(step, d);
+        }
+        std::vector<double> steps(N - 1);
+        for (std::size_t k = 0; k + 1 < N; ++k) steps[k] = l.t[k + 1] - l.t[k];
+        std::nth_element(steps.begin(), steps.begin() + static_cast<std::ptrdiff_t>(steps.size() / 2), steps.end());
+        const double h = steps[steps.size() / 2];
+        const double w = std::max(1.0, std::floor(opt.velocity_window / (2.0 * h) + 1e-9));
+        const double span = 2.0 * w * h;
+        if (std::isfinite(step) && 1.5 * step / span > floor_j) {
+          floor_j = 1.5 * step / span;
+          step_j = step;
+          span_j = span;
+        }
+      }
+      if (floor_j > eps[j]) {
+        result.notes.push_back(fmt::format("joint {}: velocity deadband raised from {:.3g} to {:.3g} rad/s: 1.5 x the position step {:.3g} rad over the "
+                                           "{:.3g} s velocity window", j + 1, eps[j], floor_j, step_j, span_j));
+        eps[j] = floor_j;
+      }
+    }
+  }
   for (int j = 0; j < n; ++j) {
     if (!(eps[j] >= 0.0) || !std::isfinite(eps[j])) throw InputError(fmt::format("--deadband: joint {}: must be finite and >= 0, got {}", j + 1, eps[j]));
   }
@@ -152,26 +239,14 @@ FrictionFitResult fit_friction(const RobotModel& model, const std::vector<Log>& 
     const std::size_t N = log.n_samples();
     // The observer's momentum p = M dq is where a lagging (causally filtered) logged velocity
     // does harm: K (p - p(0)) carries M q'' x lag into r. Offline, the velocity can come from the
-    // positions with a zero-phase central difference instead (regions and regressor keep dq).
+    // positions with a zero-phase central difference instead (the regions and the regressor get
+    // theirs from RegressorVelocity, the breakaway events keep the logged one: below).
     Log from_q;
-    if (opt.observer_velocity == ObserverVelocity::kFromPositions && log.n_samples() >= 2) {
+    if (opt.observer_velocity != ObserverVelocity::kLogged && N >= 3) {
+      std::string note;
       from_q = log;
-      from_q.dq = differentiate(log.t, log.q);
-    } else if (opt.observer_velocity == ObserverVelocity::kLagCorrected && log.n_samples() >= 3) {
-      // The logged velocity's lag, measured on the log itself: dq_cd(t) ~ dq(t + lag), so
-      // dq_cd - dq ~ lag * q'' (first order); lag per joint by least squares, then
-      // dq + lag * q'' for the momentum.
-      from_q = log;
-      const Eigen::MatrixXd dq_cd = differentiate(log.t, log.q);
-      const Eigen::MatrixXd ddq = differentiate(log.t, log.dq);
-      std::string lags;
-      for (Eigen::Index j = 0; j < ddq.rows(); ++j) {
-        const double den = ddq.row(j).squaredNorm();
-        const double lag = den > 0.0 ? std::clamp((dq_cd.row(j) - log.dq.row(j)).dot(ddq.row(j)) / den, 0.0, 0.1) : 0.0;
-        from_q.dq.row(j) += lag * ddq.row(j);
-        lags += fmt::format("{}{:.3g}", j == 0 ? "" : " ", 1e3 * lag);
-      }
-      result.notes.push_back(fmt::format("{}: logged velocity lags the positions by {} ms (per joint); the observer uses it advanced by that", name, lags));
+      from_q.dq = observer_velocity(log, opt.observer_velocity, &note);
+      if (!note.empty()) result.notes.push_back(name + ": " + note);
     }
     const Log& observed = from_q.n_samples() ? from_q : log;
     const ObserverRun run = opt.source == FrictionSource::kTorqueSensor ? run_motor_observer(model.armature(), observed, opt.observer)
@@ -184,7 +259,23 @@ FrictionFitResult fit_friction(const RobotModel& model, const std::vector<Log>& 
       result.notes.push_back(fmt::format("{}: {} (longest {:.4g} s); the observer uses the real time steps", name,
                                          count_text(log.gaps.size(), "time gap"), log.dt_max));
     }
-    const RegionMap regions = classify_regions(log, ropt);
+    // Velocity of the regions and the regressor: the logged one, or a wide central difference of
+    // q (zero phase; averaging over 2w steps divides the encoder quantization's step by 2w).
+    Log vel;
+    if (opt.regressor_velocity == RegressorVelocity::kFromPositions && N >= 3) {
+      vel.n_joints = log.n_joints;
+      vel.t = log.t;
+      vel.has_dq_des = log.has_dq_des;
+      vel.dq_des = log.dq_des;
+      vel.dq = smoothed_velocity(log.t, log.q, opt.velocity_window);
+    }
+    const Log& vlog = vel.n_samples() ? vel : log;
+    const RegionMap regions = classify_regions(vlog, ropt);
+    // Breakaway events (static friction) keep the causal logged velocity: the holding torque's
+    // ramp is read up to the first slip sample, and a zero-phase velocity (regions or the
+    // observer's momentum) sees the motion, and the drop of the holding torque, before it starts.
+    const RegionMap event_regions = &vlog == &log ? RegionMap() : classify_regions(log, ropt);
+    const RegionMap& ev_regions = event_regions.n > 0 ? event_regions : regions;
     std::vector<char> excluded(N, 0);
     for (const TimeSegment& s : opt.exclude) {
       if (s.log != -1 && s.log != static_cast<int>(li)) continue;
@@ -192,7 +283,13 @@ FrictionFitResult fit_friction(const RobotModel& model, const std::vector<Log>& 
         if (log.t[k] >= s.t0 && log.t[k] <= s.t1) excluded[k] = 1;
       }
     }
-    for (const BreakawayEvent& ev : find_breakaway_events(log, regions, run.u_direct, run.r, K, opt.breakaway)) {
+    ObserverRun run_logged;
+    if (from_q.n_samples() && !log.dq_differentiated) {
+      run_logged = opt.source == FrictionSource::kTorqueSensor ? run_motor_observer(model.armature(), log, opt.observer)
+                                                                : run_observer(model, log, opt.observer);
+    }
+    const ObserverRun& erun = run_logged.r.size() ? run_logged : run;
+    for (const BreakawayEvent& ev : find_breakaway_events(log, ev_regions, erun.u_direct, erun.r, K, opt.breakaway)) {
       if (excluded[ev.sample] != 0) continue;
       acc[static_cast<std::size_t>(ev.joint)].events.push_back(ev);
     }
@@ -204,7 +301,7 @@ FrictionFitResult fit_friction(const RobotModel& model, const std::vector<Log>& 
       for (std::size_t k = 0; k < N; ++k) {
         const Eigen::Index kk = static_cast<Eigen::Index>(k);
         const Region region = regions.at(j, k);
-        const double dq = log.dq(j, kk);
+        const double dq = vlog.dq(j, kk);
         const double hold = sign_of(run.r(j, kk));
         const bool at_rest = region != Region::kSlip;
         double z = 0.0;
@@ -255,6 +352,10 @@ FrictionFitResult fit_friction(const RobotModel& model, const std::vector<Log>& 
   file.regressor = to_string(opt.regressor);
   file.discretization = to_string(disc);
   file.source = to_string(opt.source);
+  file.torque_timing = to_string(opt.observer.torque_timing);
+  file.observer_velocity = to_string(opt.observer_velocity);
+  file.regressor_velocity = to_string(opt.regressor_velocity);
+  if (opt.regressor_velocity == RegressorVelocity::kFromPositions) file.velocity_window = opt.velocity_window;
   for (std::size_t li = 0; li < logs.size(); ++li) {
     file.logs.push_back(logs[li].path.empty() ? fmt::format("log {} (in memory)", li + 1) : logs[li].path);
   }

@@ -97,6 +97,10 @@ std::string format_friction_yaml(const FrictionFile& f) {
   if (!f.regressor.empty()) y += "regressor: " + str(f.regressor) + "\n";
   if (!f.discretization.empty()) y += "discretization: " + str(f.discretization) + "\n";
   if (!f.source.empty()) y += "source: " + str(f.source) + "\n";
+  if (!f.torque_timing.empty()) y += "torque_timing: " + str(f.torque_timing) + "\n";
+  if (!f.observer_velocity.empty()) y += "observer_velocity: " + str(f.observer_velocity) + "\n";
+  if (!f.regressor_velocity.empty()) y += "regressor_velocity: " + str(f.regressor_velocity) + "\n";
+  if (f.velocity_window > 0.0) y += "velocity_window: " + num(f.velocity_window) + "\n";
   if (!f.logs.empty()) {
     y += "logs: [";
     for (std::size_t i = 0; i < f.logs.size(); ++i) y += (i ? ", " : "") + str(f.logs[i]);
@@ -283,7 +287,8 @@ FrictionFile parse_friction_yaml(std::string_view text, const std::string& path)
   }
   const Place at{path};
   if (!root.IsMap()) at.fail(root, "", "expected a mapping with keys format, robot, model, velocity_deadband, observer_gain, joints");
-  check_keys(at, root, "", {"format", "robot", "model", "velocity_deadband", "observer_gain", "regressor", "discretization", "source", "logs", "joints"});
+  check_keys(at, root, "", {"format", "robot", "model", "velocity_deadband", "observer_gain", "regressor", "discretization", "source",
+                              "torque_timing", "observer_velocity", "regressor_velocity", "velocity_window", "logs", "joints"});
   FrictionFile f;
   const std::string format = get_string(at, require(at, root, "format", "format"), "format");
   if (format != "ident-friction/1") at.fail(root["format"], "format", "expected 'ident-friction/1', got '" + format + "'");
@@ -305,6 +310,24 @@ FrictionFile parse_friction_yaml(std::string_view text, const std::string& path)
   if (const YAML::Node src = root["source"]) {
     f.source = get_string(at, src, "source");
     if (f.source != "sensorless" && f.source != "torque_sensor") at.fail(src, "source", "expected sensorless or torque_sensor, got '" + f.source + "'");
+  }
+  auto one_of = [&](const char* key, std::string& out, std::initializer_list<const char*> allowed) {
+    const YAML::Node v = root[key];
+    if (!v) return;
+    out = get_string(at, v, key);
+    std::string list;
+    for (const char* a : allowed) {
+      if (out == a) return;
+      list += (list.empty() ? "" : ", ") + std::string(a);
+    }
+    at.fail(v, key, "expected one of " + list + ", got '" + out + "'");
+  };
+  one_of("torque_timing", f.torque_timing, {"sampled", "held"});
+  one_of("observer_velocity", f.observer_velocity, {"logged", "from_positions", "lag_corrected"});
+  one_of("regressor_velocity", f.regressor_velocity, {"logged", "from_positions"});
+  if (const YAML::Node w = root["velocity_window"]) {
+    f.velocity_window = get_number(at, w, "velocity_window");
+    if (!(f.velocity_window > 0.0) || !std::isfinite(f.velocity_window)) at.fail(w, "velocity_window", "expected a number > 0 (s)");
   }
   if (const YAML::Node l = root["logs"]) {
     if (!l.IsSequence()) at.fail(l, "logs", "expected a list of file names");

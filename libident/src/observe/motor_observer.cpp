@@ -14,14 +14,14 @@
 namespace ident {
 
 MotorFrictionObserver::MotorFrictionObserver(const Eigen::VectorXd& armature, const ObserverOptions& options)
-    : disc_(options.discretization), B_(armature), K_(observer_gains(options, static_cast<int>(armature.size()))) {
+    : disc_(options.discretization), timing_(options.torque_timing), B_(armature), K_(observer_gains(options, static_cast<int>(armature.size()))) {
   for (Eigen::Index j = 0; j < B_.size(); ++j) {
     if (!std::isfinite(B_[j]) || B_[j] < 0.0) {
       throw std::invalid_argument("MotorFrictionObserver: armature must be finite and >= 0, got " + std::to_string(B_[j]));
     }
   }
   const Eigen::Index n = B_.size();
-  r_ = beta_ = p_ = p0_ = integral_ = Eigen::VectorXd::Zero(n);
+  r_ = beta_ = beta_end_ = tau_ = p_ = p0_ = integral_ = Eigen::VectorXd::Zero(n);
 }
 
 void MotorFrictionObserver::reset() {
@@ -42,9 +42,10 @@ void MotorFrictionObserver::update(double t, const VectorCRef& dq, const VectorC
   const Eigen::Index m = B_.size();
   if (samples_ == 0) {
     for (Eigen::Index j = 0; j < m; ++j) {
-      beta_[j] = tau_m[j] - tau_j[j];
+      beta_[j] = beta_end_[j] = tau_m[j] - tau_j[j];
       p_[j] = p0_[j] = B_[j] * dq[j];
     }
+    tau_ = tau_m;
     r_.setZero();
     integral_.setZero();
     t_ = t;
@@ -52,8 +53,10 @@ void MotorFrictionObserver::update(double t, const VectorCRef& dq, const VectorC
     return;
   }
   const double h = t - t_;
+  const bool held = timing_ == TorqueTiming::kHeld;
   for (Eigen::Index j = 0; j < m; ++j) {
-    const double beta_next = tau_m[j] - tau_j[j];
+    // beta at the end of the step (a held command: the one that acted over it).
+    const double beta_next = (held ? tau_[j] : tau_m[j]) - tau_j[j];
     const double p_next = B_[j] * dq[j];
     const double kh = K_[j] * h;
     if (kh > max_kh_) max_kh_ = kh;
@@ -64,9 +67,11 @@ void MotorFrictionObserver::update(double t, const VectorCRef& dq, const VectorC
       integral_[j] += h * (beta_next - r_[j]);
       r_[j] = K_[j] * (integral_[j] - (p_next - p0_[j]));
     }
-    beta_[j] = beta_next;
+    beta_end_[j] = beta_next;
+    beta_[j] = tau_m[j] - tau_j[j];  // the next step's start
     p_[j] = p_next;
   }
+  tau_ = tau_m;
   t_ = t;
   ++samples_;
 }

@@ -64,6 +64,21 @@ enum class RestSamples { kMeasured, kModel };
 /// the logged dq advanced by its own lag, measured per joint against the central difference of
 /// q (dq + lag * q'': keeps the logged velocity's low noise, removes most of its lag).
 enum class ObserverVelocity { kLogged, kFromPositions, kLagCorrected };
+/// Velocity the regions (stick/slip) and the friction regressor use: the logged dq, or the
+/// zero-phase difference of q over FrictionFitOptions::velocity_window.
+enum class RegressorVelocity { kLogged, kFromPositions };
+/// friction.yaml spellings: logged, from_positions, lag_corrected.
+[[nodiscard]] const char* to_string(ObserverVelocity v);
+[[nodiscard]] const char* to_string(RegressorVelocity v);
+/// The velocity the observer's momentum uses for `log` (the logged dq for kLogged or fewer than 3
+/// samples). kLagCorrected writes the lags it measured into *note (when note is not null).
+[[nodiscard]] Eigen::MatrixXd observer_velocity(const Log& log, ObserverVelocity kind, std::string* note = nullptr);
+/// Zero-phase velocity from positions over the samples k-w, k, k+w: the three-point derivative
+/// (exact for a parabola on any grid; (q[k+w] - q[k-w]) / (t[k+w] - t[k-w]) on a uniform one),
+/// w = max(1, floor(window / 2h)), h the median step; one-sided at the ends.
+/// Averaging over 2w steps divides the encoder quantization's step in the velocity by 2w.
+/// @pre t.size() == q.cols() >= 2.
+[[nodiscard]] Eigen::MatrixXd smoothed_velocity(const std::vector<double>& t, const Eigen::MatrixXd& q, double window);
 /// Where the observed friction torque comes from (docs/theory.md §11):
 ///   kSensorless:   the momentum observer on the drive torque, r -> u = tau_f (+ model error);
 ///                  needs the rigid-body model (robot.yaml + URDF).
@@ -95,7 +110,9 @@ struct FrictionFitOptions {
   RestSamples rest = RestSamples::kMeasured;
   FrictionSource source = FrictionSource::kSensorless;
   ObserverOptions observer;            ///< K (one or per joint), discretization
-  ObserverVelocity observer_velocity = ObserverVelocity::kLogged;
+  ObserverVelocity observer_velocity = ObserverVelocity::kFromPositions;
+  RegressorVelocity regressor_velocity = RegressorVelocity::kFromPositions;
+  double velocity_window = 0.005;      ///< s, span of RegressorVelocity::kFromPositions' difference
   Eigen::VectorXd deadband;            ///< eps per joint (size n or 1), rad/s; empty: estimate
   DeadbandOptions deadband_estimation;
   double lookahead = 0.1;              ///< s, breakaway look-ahead without dq_des (RegionOptions)

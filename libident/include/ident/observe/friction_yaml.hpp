@@ -10,6 +10,11 @@
 //   discretization: exact             # extension: exact | euler (the observer's step)
 //   source: sensorless                # extension: sensorless | torque_sensor (docs/theory.md §11); absent
 //                                     # in older files, which are sensorless
+//   torque_timing: held               # extension: sampled | held (ObserverOptions::torque_timing)
+//   observer_velocity: from_positions # extension: logged | from_positions | lag_corrected
+//   regressor_velocity: from_positions  # extension: logged | from_positions
+//   velocity_window: 0.005            # extension: s, the from_positions regressor velocity's span
+//                                     # (absent in older files: sampled, logged, logged)
 //   logs: [a.csv, b.csv]              # extension: the logs fitted, as given
 //   joints:
 //     - name: joint1
@@ -76,6 +81,12 @@ struct FrictionFile {
   /// "sensorless" | "torque_sensor" | "" (not written; a file without the key is sensorless).
   std::string source;
   [[nodiscard]] bool from_torque_sensor() const { return source == "torque_sensor"; }
+  /// How the fit read the logs' time (docs/identification.md "Time alignment"); "" = not written,
+  /// read as sampled / logged / logged (the behaviour before these keys existed).
+  std::string torque_timing;         ///< "sampled" | "held" | ""
+  std::string observer_velocity;     ///< "logged" | "from_positions" | "lag_corrected" | ""
+  std::string regressor_velocity;    ///< "logged" | "from_positions" | ""
+  double velocity_window = 0.0;      ///< s; 0 = not written
   std::vector<std::string> logs;      ///< not written when empty
   std::vector<JointFriction> joints;
 };

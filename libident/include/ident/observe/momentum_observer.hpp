@@ -23,6 +23,14 @@
 //
 // Both start with r(t_0) = 0 (the integral is empty and p(t_0) - p(0) = 0).
 //
+// Torque timing (ObserverOptions::torque_timing): kSampled takes tau_m as a sample of a
+// continuous signal (a measured current), linear between samples like the rest of beta. kHeld
+// takes each logged tau_m as the command applied from its sample until the next one (a
+// zero-order hold: command logs, the simulator's): the step then uses tau_m,k for both ends,
+// beta_k and beta_{k+1} = tau_m,k + (C^T dq - g)_{k+1}. Reading a held command as sampled shifts
+// the torque by half a sample against the kinematics, which the fit sees as viscous friction
+// (docs/identification.md "Time alignment").
+//
 // Energy residual (scalar), with the SAME sign convention as r (positive = power taken out of
 // the robot by friction and contacts):
 //
@@ -45,12 +53,16 @@
 
 namespace ident {
 
+/// How a logged drive torque relates to the torque between samples (see the header comment).
+enum class TorqueTiming { kSampled, kHeld };
+[[nodiscard]] const char* to_string(TorqueTiming timing);
 struct ObserverOptions {
   /// K per joint, 1/s: size n, or size 1 (the same K for every joint). Each > 0.
   Eigen::VectorXd gain = Eigen::VectorXd::Constant(1, 25.0);
   /// k_D of the energy residual, 1/s; <= 0 takes the mean of `gain`.
   double energy_gain = 0.0;
   Discretization discretization = Discretization::kExact;
+  TorqueTiming torque_timing = TorqueTiming::kSampled;
 };
 
 /// K per joint (size n) from ObserverOptions::gain.
@@ -76,8 +88,9 @@ class MomentumObserver {
 
   [[nodiscard]] const Eigen::VectorXd& residual() const { return r_; }  ///< r, N·m
   [[nodiscard]] double energy_residual() const { return sigma_; }       ///< sigma, W
-  /// beta = tau_m + C^T dq - g at the last sample, N·m.
-  [[nodiscard]] const Eigen::VectorXd& beta() const { return beta_; }
+  /// beta = tau_m + C^T dq - g at the last sample, N·m; with TorqueTiming::kHeld tau_m is the
+  /// previous sample's (the torque that acted up to this sample).
+  [[nodiscard]] const Eigen::VectorXd& beta() const { return beta_end_; }
   /// p = M dq at the last sample, N·m·s; initial_momentum() is p(0).
   [[nodiscard]] const Eigen::VectorXd& momentum() const { return p_; }
   [[nodiscard]] const Eigen::VectorXd& initial_momentum() const { return p0_; }
@@ -91,10 +104,11 @@ class MomentumObserver {
  private:
   RobotModel model_;
   Discretization disc_;
+  TorqueTiming timing_;
   Eigen::VectorXd K_;
   double k_d_ = 0.0;
   DynamicsWorkspace ws_;
-  Eigen::VectorXd r_, beta_, p_, p0_, integral_;
+  Eigen::VectorXd r_, beta_, beta_end_, tau_, p_, p0_, integral_;
   double sigma_ = 0.0, beta_e_ = 0.0, energy_ = 0.0, energy0_ = 0.0, integral_e_ = 0.0;
   double t_ = 0.0;
   std::size_t samples_ = 0;

@@ -49,7 +49,7 @@ class MotorFrictionObserver {
   void update(double t, const VectorCRef& dq, const VectorCRef& tau_m, const VectorCRef& tau_j);
 
   [[nodiscard]] const Eigen::VectorXd& residual() const { return r_; }   ///< r_F, N·m
-  [[nodiscard]] const Eigen::VectorXd& beta() const { return beta_; }    ///< tau_m - tau_J, N·m
+  [[nodiscard]] const Eigen::VectorXd& beta() const { return beta_end_; }    ///< tau_m - tau_J, N·m
   [[nodiscard]] const Eigen::VectorXd& momentum() const { return p_; }   ///< B dq, N·m·s
   [[nodiscard]] const Eigen::VectorXd& gains() const { return K_; }
   [[nodiscard]] std::size_t samples() const { return samples_; }
@@ -57,8 +57,9 @@ class MotorFrictionObserver {
 
  private:
   Discretization disc_;
+  TorqueTiming timing_;
   Eigen::VectorXd B_, K_;
-  Eigen::VectorXd r_, beta_, p_, p0_, integral_;
+  Eigen::VectorXd r_, beta_, beta_end_, tau_, p_, p0_, integral_;
   double t_ = 0.0;
   std::size_t samples_ = 0;
   double max_kh_ = 0.0;
