@@ -2,7 +2,8 @@
 //   build/bench/ident_eval_friction            -> the tables in docs/identification.md
 // Seeds differ from the shipped datasets'. Each log: 1 kHz, ~60 s friction excitation, default
 // sensors (encoder 2^20, 200 Hz velocity filter, 0.2 % current noise, 1 mA), 5 % controller model
-// error, odd friction law. Errors per joint:
+// error, odd friction law; fitted with --torque-timing held (the simulator logs the command it
+// holds over the control period). Errors per joint:
 //   coulomb, static: |fit - truth| / truth
 //   viscous curve:   RMS over |dq| in [0.05, 2] rad/s (both directions) of the fitted minus true
 //                    viscous part b1 dq^3 + b2 dq|dq| + b3 dq, relative to the RMS of the true one.
@@ -60,15 +61,22 @@ sim::SimResult run(const RobotModel& model, std::uint64_t seed, int pulses = 0) 
   return sim::simulate(model, o);
 }
 
-FrictionFitResult fit(const RobotModel& model, const Log& log, FitMethod method = FitMethod::kLeastSquares,
-                      RegressorKind reg = RegressorKind::kFiltered, Discretization disc = Discretization::kExact, double gain = 25.0) {
+// The simulator's torque is a command held over the control period: --torque-timing held.
+FrictionFitOptions options(FitMethod method = FitMethod::kLeastSquares, RegressorKind reg = RegressorKind::kFiltered,
+                           Discretization disc = Discretization::kExact, double gain = 25.0) {
   FrictionFitOptions o;
   o.model = FrictionModelType::kOdd;
   o.method = method;
   o.regressor = reg;
   o.observer.discretization = disc;
   o.observer.gain = Eigen::VectorXd::Constant(1, gain);
-  return fit_friction(model, {log}, o);
+  o.observer.torque_timing = TorqueTiming::kHeld;
+  return o;
+}
+
+FrictionFitResult fit(const RobotModel& model, const Log& log, FitMethod method = FitMethod::kLeastSquares,
+                      RegressorKind reg = RegressorKind::kFiltered, Discretization disc = Discretization::kExact, double gain = 25.0) {
+  return fit_friction(model, {log}, options(method, reg, disc, gain));
 }
 
 }  // namespace
@@ -77,25 +85,32 @@ int main() {
   for (const char* name : {"ur10e", "panda"}) {
     const RobotModel model = RobotModel::load(std::string(IDENT_SOURCE_DIR) + "/models/" + name + "/robot.yaml");
     std::printf("\n%s (%d joints), per joint coulomb/static/viscous error in %%\n", name, model.dof());
-    std::printf(" recovery, LS, filtered regressor, exact observer:\n");
+    std::printf(" recovery, LS, filtered regressor, exact observer, held torque, velocities from q (the defaults + held):\n");
     for (std::uint64_t seed : {201, 202, 203}) {
       const auto r = run(model, seed);
       char label[64];
       std::snprintf(label, sizeof label, "seed %llu (%zu samples)", static_cast<unsigned long long>(seed), r.log.n_samples());
       print_row(label, compare(fit(model, r.log), r.friction));
-      FrictionFitOptions o;
-      o.model = FrictionModelType::kOdd;
-      o.observer_velocity = ObserverVelocity::kLagCorrected;
-      print_row("  --observer-velocity lag-corrected", compare(fit_friction(model, {r.log}, o), r.friction));
     }
     const auto base = run(model, 204);
+    std::printf(" time alignment (seed 204): what each part removes\n");
     {
-      FrictionFitOptions o;
-      o.model = FrictionModelType::kOdd;
-      o.observer_velocity = ObserverVelocity::kFromPositions;
-      print_row("observer velocity from q", compare(fit_friction(model, {base.log}, o), base.friction));
+      FrictionFitOptions o = options();
+      print_row("defaults + held (above)", compare(fit_friction(model, {base.log}, o), base.friction));
+      o.observer.torque_timing = TorqueTiming::kSampled;
+      print_row("torque read as sampled", compare(fit_friction(model, {base.log}, o), base.friction));
+      o.observer.torque_timing = TorqueTiming::kHeld;
+      o.regressor_velocity = RegressorVelocity::kLogged;
+      print_row("regressor velocity logged", compare(fit_friction(model, {base.log}, o), base.friction));
+      o.regressor_velocity = RegressorVelocity::kFromPositions;
+      o.observer_velocity = ObserverVelocity::kLogged;
+      print_row("observer velocity logged", compare(fit_friction(model, {base.log}, o), base.friction));
       o.observer_velocity = ObserverVelocity::kLagCorrected;
       print_row("observer velocity lag-corrected", compare(fit_friction(model, {base.log}, o), base.friction));
+      o.observer_velocity = ObserverVelocity::kLogged;
+      o.regressor_velocity = RegressorVelocity::kLogged;
+      o.observer.torque_timing = TorqueTiming::kSampled;
+      print_row("all logged + sampled (before)", compare(fit_friction(model, {base.log}, o), base.friction));
     }
     std::printf(" regressor and observer variants (seed 204):\n");
     print_row("filtered regressor (default)", compare(fit(model, base.log), base.friction));

@@ -340,3 +340,40 @@ TEST_CASE("evaluate_friction: the fitted model predicts its own data; metrics as
   const FrictionEvaluation ez = evaluate_friction(model, zero, val_log);
   CHECK(ez.joints[0].all.nrmse == Approx(1.0));
 }
+
+TEST_CASE("smoothed_velocity: three-point derivative over +-w samples, exact for a parabola on any grid; averages the encoder step", "[fit][velocity]") {
+  // Irregular grid, q = 0.3 + 1.7 t - 2.5 t^2: every interior sample exact.
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(0.6, 1.4);
+  std::vector<double> t = {0.0};
+  while (t.size() < 400) t.push_back(t.back() + 1e-3 * u(rng));
+  Eigen::MatrixXd q(1, static_cast<Eigen::Index>(t.size()));
+  for (std::size_t k = 0; k < t.size(); ++k) q(0, static_cast<Eigen::Index>(k)) = 0.3 + 1.7 * t[k] - 2.5 * t[k] * t[k];
+  for (double window : {0.001, 0.005, 0.02}) {
+    const Eigen::MatrixXd v = smoothed_velocity(t, q, window);
+    const std::size_t w = 20;  // more than any window's half-width here
+    double worst = 0.0;
+    for (std::size_t k = w; k + w < t.size(); ++k) worst = std::max(worst, std::abs(v(0, static_cast<Eigen::Index>(k)) - (1.7 - 5.0 * t[k])));
+    INFO("window " << window);
+    CHECK(worst < 1e-9);
+  }
+  // Uniform 1 kHz grid, a ramp v = 0.3 rad/s read by a 2^20 encoder: the error of a difference
+  // over 2w steps is at most one encoder step / (2 w h); window 5 ms gives w = 2.
+  const double h = 1e-3, enc = 2.0 * M_PI / 1048576.0, v0 = 0.3;
+  std::vector<double> tu(2000);
+  Eigen::MatrixXd qu(1, 2000);
+  for (int k = 0; k < 2000; ++k) {
+    tu[static_cast<std::size_t>(k)] = k * h;
+    qu(0, k) = enc * std::round(v0 * k * h / enc);
+  }
+  const Eigen::MatrixXd v1 = smoothed_velocity(tu, qu, 0.002), v2 = smoothed_velocity(tu, qu, 0.005);
+  double e1 = 0.0, e2 = 0.0;
+  for (int k = 5; k < 1995; ++k) {
+    e1 = std::max(e1, std::abs(v1(0, k) - v0));
+    e2 = std::max(e2, std::abs(v2(0, k) - v0));
+  }
+  INFO("w = 1: " << e1 << " rad/s, w = 2: " << e2 << " rad/s, encoder step " << enc);
+  CHECK(e1 <= enc / (2 * h) * (1 + 1e-9));
+  CHECK(e2 <= enc / (4 * h) * (1 + 1e-9));
+  CHECK(e2 < 0.75 * e1);
+}

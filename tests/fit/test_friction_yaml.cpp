@@ -178,3 +178,33 @@ TEST_CASE("friction.yaml reader is strict and says where", "[fit][yaml]") {
   CHECK_THAT(error_of(replace(asym, "positive: {coulomb: 3.1,", "positive: {coulomb: 3.1, stribeck: 1,")),
              Catch::Contains("key 'joints[0].positive.stribeck': unknown key"));
 }
+
+TEST_CASE("friction.yaml time-alignment keys: round trip, absent in older files, strict values", "[fit][yaml]") {
+  FrictionFile f = sample_file(FrictionModelType::kOdd);
+  const std::string old_text = format_friction_yaml(f);
+  CHECK(old_text.find("torque_timing") == std::string::npos);  // not written when unset
+  const FrictionFile old = parse_friction_yaml(old_text, "f.yaml");
+  CHECK(old.torque_timing.empty());
+  CHECK(old.observer_velocity.empty());
+  CHECK(old.regressor_velocity.empty());
+  CHECK(old.velocity_window == 0.0);
+  f.torque_timing = "held";
+  f.observer_velocity = "lag_corrected";
+  f.regressor_velocity = "from_positions";
+  f.velocity_window = 0.005;
+  const std::string text = format_friction_yaml(f);
+  CHECK_THAT(text, Catch::Contains("torque_timing: held\nobserver_velocity: lag_corrected\nregressor_velocity: from_positions\nvelocity_window: 0.005\n"));
+  const FrictionFile g = parse_friction_yaml(text, "f.yaml");
+  CHECK(g.torque_timing == "held");
+  CHECK(g.observer_velocity == "lag_corrected");
+  CHECK(g.regressor_velocity == "from_positions");
+  CHECK(g.velocity_window == 0.005);
+  CHECK(format_friction_yaml(g) == text);
+  CHECK_THAT(error_of(replace(text, "torque_timing: held", "torque_timing: zoh")),
+             Catch::Contains("key 'torque_timing': expected one of sampled, held, got 'zoh'"));
+  CHECK_THAT(error_of(replace(text, "observer_velocity: lag_corrected", "observer_velocity: from-positions")),
+             Catch::Contains("key 'observer_velocity': expected one of logged, from_positions, lag_corrected, got 'from-positions'"));
+  CHECK_THAT(error_of(replace(text, "regressor_velocity: from_positions", "regressor_velocity: smooth")),
+             Catch::Contains("key 'regressor_velocity': expected one of logged, from_positions, got 'smooth'"));
+  CHECK_THAT(error_of(replace(text, "velocity_window: 0.005", "velocity_window: -1")), Catch::Contains("key 'velocity_window': expected a number > 0 (s)"));
+}

@@ -91,6 +91,48 @@ TEST_CASE("observer at rest: r follows K/(s+K) of u exactly, for any K dt, on ir
   }
 }
 
+TEST_CASE("observer, held torque: a zero-order-hold command is integrated exactly; read as sampled it acts half a sample early", "[observe][observer]") {
+  const RobotModel model = planar2();
+  DynamicsWorkspace ws(model);
+  const VectorXd q = (VectorXd(2) << 0.4, -0.7).finished();
+  const VectorXd dq = VectorXd::Zero(2);
+  compute_gravity(model, ws, q);
+  const VectorXd g = ws.g;
+  const double K = 25.0;
+  const std::vector<double> t = sample_times(1.0, 0.004, 0.5, 11);
+  // At rest u = tau - g; tau_k acts from t_k to t_{k+1} (random steps). The continuous solution
+  // over a step with a constant input x: y_{k+1} = e^{-K h} y_k + (1 - e^{-K h}) x_k.
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> step(-5.0, 5.0);
+  std::vector<VectorXd> x(t.size(), VectorXd::Zero(2));
+  for (std::size_t k = 0; k < t.size(); ++k) x[k] << step(rng), step(rng);
+  ObserverOptions held_opt;
+  held_opt.gain = VectorXd::Constant(1, K);
+  held_opt.torque_timing = TorqueTiming::kHeld;
+  ObserverOptions sampled_opt = held_opt;
+  sampled_opt.torque_timing = TorqueTiming::kSampled;
+  MomentumObserver held(model, held_opt), sampled(model, sampled_opt);
+  VectorXd y = VectorXd::Zero(2);
+  double worst_held = 0.0, worst_sampled = 0.0, worst_beta = 0.0;
+  for (std::size_t k = 0; k < t.size(); ++k) {
+    if (k > 0) {
+      const double a = std::exp(-K * (t[k] - t[k - 1]));
+      y = a * y + (1.0 - a) * x[k - 1];
+    }
+    held.update(t[k], q, dq, g + x[k]);
+    sampled.update(t[k], q, dq, g + x[k]);
+    worst_held = std::max(worst_held, (held.residual() - y).cwiseAbs().maxCoeff());
+    worst_sampled = std::max(worst_sampled, (sampled.residual() - y).cwiseAbs().maxCoeff());
+    // beta(): the torque that acted up to this sample (u_direct's input)
+    if (k > 0) worst_beta = std::max(worst_beta, (held.beta() - x[k - 1]).cwiseAbs().maxCoeff());
+  }
+  INFO("held " << worst_held << ", sampled " << worst_sampled);
+  CHECK(worst_held < 1e-10);
+  CHECK(worst_beta < 1e-12);
+  // Sampled reads the step as a ramp to the next value: off by ~ b1 |x_{k+1} - x_k| per step.
+  CHECK(worst_sampled > 0.05);
+}
+
 TEST_CASE("observer: exact vs Euler; Euler's error grows with K dt and rings beyond 1", "[observe][observer]") {
   const RobotModel model = planar2();
   DynamicsWorkspace ws(model);
