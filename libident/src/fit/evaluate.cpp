@@ -43,15 +43,11 @@ FrictionEvaluation evaluate_friction(const RobotModel& model, const FrictionFile
   const ObserverVelocity ov = friction.observer_velocity == "from_positions" ? ObserverVelocity::kFromPositions
                               : friction.observer_velocity == "lag_corrected" ? ObserverVelocity::kLagCorrected
                                                                               : ObserverVelocity::kLogged;
-  Log aligned;
-  if (ov != ObserverVelocity::kLogged && log.n_samples() >= 3) {
-    aligned = log;
-    aligned.dq = observer_velocity(log, ov);
-  }
+  const Eigen::MatrixXd v_observer = ov != ObserverVelocity::kLogged && log.n_samples() >= 3 ? observer_velocity(log, ov) : Eigen::MatrixXd();
+  const Eigen::MatrixXd& dq_observer = v_observer.size() ? v_observer : log.dq;
   // A friction model from the torque sensor is scored against the motor-side observer r_F (the
   // same friction, without the rigid-body model's error); the log then needs tau_j columns.
-  const Log& observed = aligned.n_samples() ? aligned : log;
-  const ObserverRun run = friction.from_torque_sensor() ? run_motor_observer(model.armature(), observed, oo) : run_observer(model, observed, oo);
+  const ObserverRun run = friction.from_torque_sensor() ? run_motor_observer(model.armature(), log, oo, dq_observer) : run_observer(model, log, oo, dq_observer);
   Log vel;
   if (friction.regressor_velocity == "from_positions" && log.n_samples() >= 3) {
     vel.n_joints = log.n_joints;

@@ -31,6 +31,58 @@ struct JointAccumulator {
   std::vector<BreakawayEvent> events;
 };
 
+/// Overwrites u (n x N, the observer run's u_direct) with beta - (p_k - p_{k-1}) / h from the
+/// logged velocity on the samples a breakaway event may read: before every start from rest in
+/// `regions`, back by BreakawayOptions' longest window plus ramp_min_samples + 4 steps.
+void logged_direct_input(const RobotModel& model, const Log& log, const RegionMap& regions, const FrictionFitOptions& opt, Eigen::MatrixXd& u) {
+  const std::size_t N = log.n_samples();
+  if (N < 2) return;
+  const BreakawayOptions& b = opt.breakaway;
+  const double h = log.dt_median > 0.0 ? log.dt_median : (log.t.back() - log.t.front()) / static_cast<double>(N - 1);
+  const double before = std::max(b.pre_window, b.ramp_window + b.ramp_lookback) + (b.ramp_min_samples + 4) * h;
+  std::vector<char> need(N, 0);
+  for (int j = 0; j < regions.n; ++j) {
+    for (std::size_t k = 1; k < N; ++k) {
+      if (regions.at(j, k) != Region::kSlip || regions.at(j, k - 1) == Region::kSlip) continue;
+      for (std::size_t i = k + 1; i-- > 0 && log.t[i] >= log.t[k] - before;) need[i] = 1;
+      if (k + 1 < N) need[k + 1] = 1;
+    }
+  }
+  auto fill = [&](auto& obs, auto&& feed) {
+    for (std::size_t a = 0; a < N;) {
+      if (!need[a]) {
+        ++a;
+        continue;
+      }
+      std::size_t e = a;
+      while (e < N && need[e]) ++e;
+      // Segment [a, e): start one sample early for p_{k-1}.
+      const std::size_t s0 = a > 0 ? a - 1 : a;
+      obs.reset();
+      Eigen::VectorXd prev_p;
+      for (std::size_t i = s0; i < e; ++i) {
+        feed(i);
+        if (i > s0) u.col(static_cast<Eigen::Index>(i)) = obs.beta() - (obs.momentum() - prev_p) / (log.t[i] - log.t[i - 1]);
+        prev_p = obs.momentum();
+      }
+      a = e;
+    }
+  };
+  if (opt.source == FrictionSource::kTorqueSensor) {
+    MotorFrictionObserver obs(model.armature(), opt.observer);
+    fill(obs, [&](std::size_t i) {
+      const auto c = static_cast<Eigen::Index>(i);
+      obs.update(log.t[i], log.dq.col(c), log.tau.col(c), log.tau_j.col(c));
+    });
+  } else {
+    MomentumObserver obs(model, opt.observer);
+    fill(obs, [&](std::size_t i) {
+      const auto c = static_cast<Eigen::Index>(i);
+      obs.update(log.t[i], log.q.col(c), log.dq.col(c), log.tau.col(c));
+    });
+  }
+}
+
 std::string count_text(std::size_t n, const char* what) { return fmt::format("{} {}{}", n, what, n == 1 ? "" : "s"); }
 
 }  // namespace
@@ -241,16 +293,15 @@ FrictionFitResult fit_friction(const RobotModel& model, const std::vector<Log>& 
     // does harm: K (p - p(0)) carries M q'' x lag into r. Offline, the velocity can come from the
     // positions with a zero-phase central difference instead (the regions and the regressor get
     // theirs from RegressorVelocity, the breakaway events keep the logged one: below).
-    Log from_q;
+    Eigen::MatrixXd v_observer;  // empty: the logged dq
     if (opt.observer_velocity != ObserverVelocity::kLogged && N >= 3) {
       std::string note;
-      from_q = log;
-      from_q.dq = observer_velocity(log, opt.observer_velocity, &note);
+      v_observer = observer_velocity(log, opt.observer_velocity, &note);
       if (!note.empty()) result.notes.push_back(name + ": " + note);
     }
-    const Log& observed = from_q.n_samples() ? from_q : log;
-    const ObserverRun run = opt.source == FrictionSource::kTorqueSensor ? run_motor_observer(model.armature(), observed, opt.observer)
-                                                                       : run_observer(model, observed, opt.observer);
+    const Eigen::MatrixXd& dq_observer = v_observer.size() ? v_observer : log.dq;
+    const ObserverRun run = opt.source == FrictionSource::kTorqueSensor ? run_motor_observer(model.armature(), log, opt.observer, dq_observer)
+                                                                       : run_observer(model, log, opt.observer, dq_observer);
     if (disc == Discretization::kEuler && run.max_gain_step > 1.0) {
       result.notes.push_back(fmt::format("{}: Euler observer with K*dt up to {:.3g} ({}): use the exact discretization", name,
                                          run.max_gain_step, run.max_gain_step >= 2.0 ? "unstable" : "rings"));
@@ -283,13 +334,15 @@ FrictionFitResult fit_friction(const RobotModel& model, const std::vector<Log>& 
         if (log.t[k] >= s.t0 && log.t[k] <= s.t1) excluded[k] = 1;
       }
     }
-    ObserverRun run_logged;
-    if (from_q.n_samples() && !log.dq_differentiated) {
-      run_logged = opt.source == FrictionSource::kTorqueSensor ? run_motor_observer(model.armature(), log, opt.observer)
-                                                                : run_observer(model, log, opt.observer);
+    // The events' holding torque u_direct with the logged velocity, computed only where an
+    // event can read it (before every start from rest); elsewhere it stays the observer run's.
+    Eigen::MatrixXd u_events;
+    if (v_observer.size() && !log.dq_differentiated) {
+      u_events = run.u_direct;
+      logged_direct_input(model, log, ev_regions, opt, u_events);
     }
-    const ObserverRun& erun = run_logged.r.size() ? run_logged : run;
-    for (const BreakawayEvent& ev : find_breakaway_events(log, ev_regions, erun.u_direct, erun.r, K, opt.breakaway)) {
+    const Eigen::MatrixXd& u_ev = u_events.size() ? u_events : run.u_direct;
+    for (const BreakawayEvent& ev : find_breakaway_events(log, ev_regions, u_ev, run.r, K, opt.breakaway)) {
       if (excluded[ev.sample] != 0) continue;
       acc[static_cast<std::size_t>(ev.joint)].events.push_back(ev);
     }

@@ -131,5 +131,7 @@ struct ObserverRun {
 /// Runs MomentumObserver over every sample of `log` (q, dq, tau).
 /// @throws std::invalid_argument when the log's joint count is not the model's.
 [[nodiscard]] ObserverRun run_observer(const RobotModel& model, const Log& log, const ObserverOptions& options);
+/// The same with `dq` (n x N) in place of log.dq (a velocity computed from the log, e.g. from q).
+[[nodiscard]] ObserverRun run_observer(const RobotModel& model, const Log& log, const ObserverOptions& options, const Eigen::MatrixXd& dq);
 
 }  // namespace ident
