@@ -85,6 +85,7 @@ int run_friction(const FrictionOptions& o) {
     throw InputError(fmt::format("--velocity-window: must be finite and > 0 (s), got {}", o.velocity_window));
   }
   fo.velocity_window = o.velocity_window;
+  fo.despike = o.despike == "on";
   fo.observer.torque_timing = choose<TorqueTiming>("--torque-timing", o.torque_timing, [](const std::string& s, TorqueTiming& t) {
     if (s == "sampled") t = TorqueTiming::kSampled;
     else if (s == "held") t = TorqueTiming::kHeld;

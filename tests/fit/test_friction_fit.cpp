@@ -377,3 +377,32 @@ TEST_CASE("smoothed_velocity: three-point derivative over +-w samples, exact for
   CHECK(e2 <= enc / (4 * h) * (1 + 1e-9));
   CHECK(e2 < 0.75 * e1);
 }
+
+TEST_CASE("despike: single-sample spikes replaced by the neighbourhood's median; steps, ramps and noise kept", "[fit][despike]") {
+  std::mt19937 rng(9);
+  std::normal_distribution<double> noise(0.0, 0.05);
+  const Eigen::Index N = 4000;
+  Eigen::MatrixXd clean(2, N);
+  for (Eigen::Index k = 0; k < N; ++k) {
+    const double t = 1e-3 * static_cast<double>(k);
+    clean(0, k) = 10.0 * std::sin(2.0 * M_PI * 0.7 * t) + (k >= 1500 ? 8.0 : 0.0) + noise(rng);  // sine + a step + noise
+    clean(1, k) = 0.002 * std::floor(static_cast<double>(k) / 250.0);                            // flat, quantized stairs
+  }
+  std::size_t replaced = 1;
+  const Eigen::MatrixXd same = despike(clean, 8.0, &replaced);
+  CHECK(replaced == 0);  // no false spike on the noise, the step or the stairs
+  CHECK((same - clean).cwiseAbs().maxCoeff() == 0.0);
+  Eigen::MatrixXd dirty = clean;
+  std::vector<Eigen::Index> at;
+  for (Eigen::Index k = 37; k < N; k += 173) {
+    dirty(0, k) += (k % 2 ? 1.0 : -1.0) * 30.0;
+    at.push_back(k);
+  }
+  dirty(1, 1000) += 1.0;
+  const Eigen::MatrixXd fixed = despike(dirty, 8.0, &replaced);
+  CHECK(replaced == at.size() + 1);
+  double worst = 0.0;
+  for (Eigen::Index k : at) worst = std::max(worst, std::abs(fixed(0, k) - clean(0, k)));
+  CHECK(worst < 0.5);  // the median of the neighbours: within a few noise sigma of the truth
+  CHECK(fixed(1, 1000) == clean(1, 1000));
+}

@@ -47,7 +47,8 @@ FrictionEvaluation evaluate_friction(const RobotModel& model, const FrictionFile
   const Eigen::MatrixXd& dq_observer = v_observer.size() ? v_observer : log.dq;
   // A friction model from the torque sensor is scored against the motor-side observer r_F (the
   // same friction, without the rigid-body model's error); the log then needs tau_j columns.
-  const ObserverRun run = friction.from_torque_sensor() ? run_motor_observer(model.armature(), log, oo, dq_observer) : run_observer(model, log, oo, dq_observer);
+  const ObserverRun run = friction.from_torque_sensor() ? run_motor_observer(model.armature(), log, oo, dq_observer, log.tau)
+                                                        : run_observer(model, log, oo, dq_observer, log.tau);
   Log vel;
   if (friction.regressor_velocity == "from_positions" && log.n_samples() >= 3) {
     vel.n_joints = log.n_joints;

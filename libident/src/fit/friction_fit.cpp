@@ -34,7 +34,8 @@ struct JointAccumulator {
 /// Overwrites u (n x N, the observer run's u_direct) with beta - (p_k - p_{k-1}) / h from the
 /// logged velocity on the samples a breakaway event may read: before every start from rest in
 /// `regions`, back by BreakawayOptions' longest window plus ramp_min_samples + 4 steps.
-void logged_direct_input(const RobotModel& model, const Log& log, const RegionMap& regions, const FrictionFitOptions& opt, Eigen::MatrixXd& u) {
+void logged_direct_input(const RobotModel& model, const Log& log, const Eigen::MatrixXd& tau, const RegionMap& regions, const FrictionFitOptions& opt,
+                         Eigen::MatrixXd& u) {
   const std::size_t N = log.n_samples();
   if (N < 2) return;
   const BreakawayOptions& b = opt.breakaway;
@@ -72,13 +73,13 @@ void logged_direct_input(const RobotModel& model, const Log& log, const RegionMa
     MotorFrictionObserver obs(model.armature(), opt.observer);
     fill(obs, [&](std::size_t i) {
       const auto c = static_cast<Eigen::Index>(i);
-      obs.update(log.t[i], log.dq.col(c), log.tau.col(c), log.tau_j.col(c));
+      obs.update(log.t[i], log.dq.col(c), tau.col(c), log.tau_j.col(c));
     });
   } else {
     MomentumObserver obs(model, opt.observer);
     fill(obs, [&](std::size_t i) {
       const auto c = static_cast<Eigen::Index>(i);
-      obs.update(log.t[i], log.q.col(c), log.dq.col(c), log.tau.col(c));
+      obs.update(log.t[i], log.q.col(c), log.dq.col(c), tau.col(c));
     });
   }
 }
@@ -110,6 +111,48 @@ Eigen::MatrixXd smoothed_velocity(const std::vector<double>& t, const Eigen::Mat
     v.col(K) = ((q.col(static_cast<Eigen::Index>(b)) - q.col(K)) * (ha / hb) + (q.col(K) - q.col(static_cast<Eigen::Index>(a))) * (hb / ha)) / (ha + hb);
   }
   return v;
+}
+
+Eigen::MatrixXd despike(const Eigen::MatrixXd& x, double threshold, std::size_t* replaced) {
+  constexpr Eigen::Index W = 3;
+  Eigen::MatrixXd out = x;
+  std::size_t count = 0;
+  const Eigen::Index N = x.cols();
+  if (N < 2 * W + 1) {
+    if (replaced) *replaced = 0;
+    return out;
+  }
+  std::vector<double> med(static_cast<std::size_t>(N)), dev(static_cast<std::size_t>(N)), mad(static_cast<std::size_t>(N));
+  double window[2 * W + 1], spread[2 * W + 1];
+  for (Eigen::Index j = 0; j < x.rows(); ++j) {
+    for (Eigen::Index k = 0; k < N; ++k) {
+      const Eigen::Index a = std::clamp<Eigen::Index>(k - W, 0, N - (2 * W + 1));
+      for (Eigen::Index i = 0; i < 2 * W + 1; ++i) window[i] = x(j, a + i);
+      std::nth_element(window, window + W, window + 2 * W + 1);
+      const double m = window[W];
+      for (Eigen::Index i = 0; i < 2 * W + 1; ++i) spread[i] = std::abs(x(j, a + i) - m);
+      std::nth_element(spread, spread + W, spread + 2 * W + 1);
+      const auto ks = static_cast<std::size_t>(k);
+      med[ks] = m;
+      dev[ks] = std::abs(x(j, k) - m);
+      mad[ks] = 1.4826 * spread[W];
+    }
+    // The signal's own high-frequency noise (median over the log) is the floor of the local scale:
+    // a flat stretch (MAD 0) must not turn every small step into a spike.
+    std::vector<double> d = dev;
+    std::nth_element(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(d.size() / 2), d.end());
+    const double noise = 1.4826 * d[d.size() / 2];
+    for (Eigen::Index k = 0; k < N; ++k) {
+      const auto ks = static_cast<std::size_t>(k);
+      const double scale = std::max(mad[ks], noise);
+      if (scale > 0.0 && dev[ks] > threshold * scale) {
+        out(j, k) = med[ks];
+        ++count;
+      }
+    }
+  }
+  if (replaced) *replaced = count;
+  return out;
 }
 
 Eigen::MatrixXd observer_velocity(const Log& log, ObserverVelocity kind, std::string* note) {
@@ -300,8 +343,21 @@ FrictionFitResult fit_friction(const RobotModel& model, const std::vector<Log>& 
       if (!note.empty()) result.notes.push_back(name + ": " + note);
     }
     const Eigen::MatrixXd& dq_observer = v_observer.size() ? v_observer : log.dq;
-    const ObserverRun run = opt.source == FrictionSource::kTorqueSensor ? run_motor_observer(model.armature(), log, opt.observer, dq_observer)
-                                                                       : run_observer(model, log, opt.observer, dq_observer);
+    Eigen::MatrixXd despiked;  // empty: the logged torque
+    if (opt.despike) {
+      std::size_t spikes = 0;
+      despiked = despike(log.tau, opt.despike_threshold, &spikes);
+      if (spikes > 0) {
+        result.notes.push_back(fmt::format("{}: --despike replaced {} drive torque {} (single-sample spikes above {} robust sigma of their "
+                                           "+-3-sample neighbourhood) by the neighbourhood's median",
+                                           name, spikes, spikes == 1 ? "sample" : "samples", opt.despike_threshold));
+      } else {
+        despiked.resize(0, 0);
+      }
+    }
+    const Eigen::MatrixXd& tau_observer = despiked.size() ? despiked : log.tau;
+    const ObserverRun run = opt.source == FrictionSource::kTorqueSensor ? run_motor_observer(model.armature(), log, opt.observer, dq_observer, tau_observer)
+                                                                       : run_observer(model, log, opt.observer, dq_observer, tau_observer);
     if (disc == Discretization::kEuler && run.max_gain_step > 1.0) {
       result.notes.push_back(fmt::format("{}: Euler observer with K*dt up to {:.3g} ({}): use the exact discretization", name,
                                          run.max_gain_step, run.max_gain_step >= 2.0 ? "unstable" : "rings"));
@@ -339,7 +395,7 @@ FrictionFitResult fit_friction(const RobotModel& model, const std::vector<Log>& 
     Eigen::MatrixXd u_events;
     if (v_observer.size() && !log.dq_differentiated) {
       u_events = run.u_direct;
-      logged_direct_input(model, log, ev_regions, opt, u_events);
+      logged_direct_input(model, log, tau_observer, ev_regions, opt, u_events);
     }
     const Eigen::MatrixXd& u_ev = u_events.size() ? u_events : run.u_direct;
     for (const BreakawayEvent& ev : find_breakaway_events(log, ev_regions, u_ev, run.r, K, opt.breakaway)) {

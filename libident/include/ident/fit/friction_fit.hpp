@@ -73,6 +73,12 @@ enum class RegressorVelocity { kLogged, kFromPositions };
 /// The velocity the observer's momentum uses for `log` (the logged dq for kLogged or fewer than 3
 /// samples). kLagCorrected writes the lags it measured into *note (when note is not null).
 [[nodiscard]] Eigen::MatrixXd observer_velocity(const Log& log, ObserverVelocity kind, std::string* note = nullptr);
+/// Hampel filter along each row of x (n x N, one signal per row): a sample further than
+/// `threshold` x scale from the median of its 7-sample neighbourhood (k-3..k+3, shifted inside at
+/// the ends) is replaced by that median; scale = max(1.4826 MAD of the neighbourhood, the row's
+/// median deviation x 1.4826). Removes single-sample glitches (current sensor spikes) and keeps
+/// steps and ramps. *replaced (when not null) gets the number of samples replaced.
+[[nodiscard]] Eigen::MatrixXd despike(const Eigen::MatrixXd& x, double threshold, std::size_t* replaced = nullptr);
 /// Zero-phase velocity from positions over the samples k-w, k, k+w: the three-point derivative
 /// (exact for a parabola on any grid; (q[k+w] - q[k-w]) / (t[k+w] - t[k-w]) on a uniform one),
 /// w = max(1, floor(window / 2h)), h the median step; one-sided at the ends.
@@ -118,6 +124,9 @@ struct FrictionFitOptions {
   double lookahead = 0.1;              ///< s, breakaway look-ahead without dq_des (RegionOptions)
   BreakawayOptions breakaway;
   std::vector<TimeSegment> exclude;
+  /// Remove single-sample spikes from the drive torque before the observer (despike()).
+  bool despike = true;
+  double despike_threshold = 8.0;
   std::size_t min_support = 20;        ///< slip samples (per direction) a parameter set needs
   double warmup_periods = 5.0;         ///< plain regressor: skip the first warmup_periods / K s
   double rank_tolerance = 1e-9;        ///< relative, on the column-scaled regressor

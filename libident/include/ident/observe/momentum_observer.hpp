@@ -131,7 +131,9 @@ struct ObserverRun {
 /// Runs MomentumObserver over every sample of `log` (q, dq, tau).
 /// @throws std::invalid_argument when the log's joint count is not the model's.
 [[nodiscard]] ObserverRun run_observer(const RobotModel& model, const Log& log, const ObserverOptions& options);
-/// The same with `dq` (n x N) in place of log.dq (a velocity computed from the log, e.g. from q).
-[[nodiscard]] ObserverRun run_observer(const RobotModel& model, const Log& log, const ObserverOptions& options, const Eigen::MatrixXd& dq);
+/// The same with `dq` and `tau` (n x N) in place of log.dq and log.tau (signals computed from the
+/// log: a velocity from q, a torque with its spikes removed).
+[[nodiscard]] ObserverRun run_observer(const RobotModel& model, const Log& log, const ObserverOptions& options, const Eigen::MatrixXd& dq,
+                                       const Eigen::MatrixXd& tau);
 
 }  // namespace ident

@@ -72,7 +72,8 @@ class MotorFrictionObserver {
 /// @throws InputError "<log>: ..." naming the log when it has no tau_j<j> columns;
 ///         std::invalid_argument for size mismatches.
 [[nodiscard]] ObserverRun run_motor_observer(const Eigen::VectorXd& armature, const Log& log, const ObserverOptions& options);
-/// The same with `dq` (n x N) in place of log.dq.
-[[nodiscard]] ObserverRun run_motor_observer(const Eigen::VectorXd& armature, const Log& log, const ObserverOptions& options, const Eigen::MatrixXd& dq);
+/// The same with `dq` and `tau_m` (n x N) in place of log.dq and log.tau.
+[[nodiscard]] ObserverRun run_motor_observer(const Eigen::VectorXd& armature, const Log& log, const ObserverOptions& options, const Eigen::MatrixXd& dq,
+                                             const Eigen::MatrixXd& tau_m);
 
 }  // namespace ident
