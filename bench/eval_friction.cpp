@@ -140,6 +140,13 @@ int main() {
     print_row("contaminated, LS", compare(fit(model, dirty.log), dirty.friction));
     print_row("contaminated, Huber", compare(fit(model, dirty.log, FitMethod::kHuber), dirty.friction));
     print_row("contaminated, Cauchy", compare(fit(model, dirty.log, FitMethod::kCauchy), dirty.friction));
+    for (FitMethod fm : {FitMethod::kLeastSquares, FitMethod::kHuber, FitMethod::kCauchy}) {
+      FrictionFitOptions o = options(fm);
+      o.despike = false;
+      char label[64];
+      std::snprintf(label, sizeof label, "contaminated, %s, --despike off", to_string(fm));
+      print_row(label, compare(fit_friction(model, {dirty.log}, o), dirty.friction));
+    }
   }
   return 0;
 }
