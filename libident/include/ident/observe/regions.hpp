@@ -97,7 +97,7 @@ struct BreakawayOptions {
   double min_rest = 0.2;      ///< s at rest before an event (excludes velocity reversals)
   double pre_window = 0.05;   ///< s before the first slip sample searched for the peak
   double lag_periods = 3.0;   ///< peak_observer searches up to lag_periods / K after the start
-  double ramp_window = 0.015; ///< s of rest samples fitted for hold_ramp ...
+  double ramp_window = 0.04;  ///< s of rest samples fitted for hold_ramp (chosen on seeds 301-304, docs/identification.md) ...
   int ramp_min_samples = 8;   ///< ... but at least this many samples (low-rate logs)
   int ramp_degree = 2;        ///< polynomial degree of the ramp fit (the PD's holding torque rises ~quadratically)
   double ramp_lookback = 0.008;  ///< s: the ramp is first fitted up to this before the first slip sample,
