@@ -142,6 +142,18 @@ int main() {
     print_row("contaminated, Cauchy", compare(fit(model, dirty.log, FitMethod::kCauchy), dirty.friction));
     for (FitMethod fm : {FitMethod::kLeastSquares, FitMethod::kHuber, FitMethod::kCauchy}) {
       FrictionFitOptions o = options(fm);
+      o.auto_exclude = true;
+      char label[64];
+      std::snprintf(label, sizeof label, "contaminated, %s, --auto-exclude", to_string(fm));
+      print_row(label, compare(fit_friction(model, {dirty.log}, o), dirty.friction));
+    }
+    {
+      FrictionFitOptions o = options();
+      o.auto_exclude = true;
+      print_row("clean, ls, --auto-exclude", compare(fit_friction(model, {base.log}, o), base.friction));
+    }
+    for (FitMethod fm : {FitMethod::kLeastSquares, FitMethod::kHuber, FitMethod::kCauchy}) {
+      FrictionFitOptions o = options(fm);
       o.despike = false;
       char label[64];
       std::snprintf(label, sizeof label, "contaminated, %s, --despike off", to_string(fm));

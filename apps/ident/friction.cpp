@@ -86,6 +86,7 @@ int run_friction(const FrictionOptions& o) {
   }
   fo.velocity_window = o.velocity_window;
   fo.despike = o.despike == "on";
+  fo.auto_exclude = o.auto_exclude;
   fo.observer.torque_timing = choose<TorqueTiming>("--torque-timing", o.torque_timing, [](const std::string& s, TorqueTiming& t) {
     if (s == "sampled") t = TorqueTiming::kSampled;
     else if (s == "held") t = TorqueTiming::kHeld;

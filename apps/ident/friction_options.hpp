@@ -20,6 +20,7 @@
 //   --torque-timing   string    "sampled"           "sampled (tau/current is a measurement of a continuous signal) or held (a command held until the next sample)" [IsMember]
 //   --offset          flag      false               "add a constant torque column (absorbs a constant model error; reported as offset)"
 //   --despike         string    "on"                "on: replace single-sample spikes of the drive torque (Hampel, 8 robust sigma) before the observer; off" [IsMember on, off]
+//   --auto-exclude    flag      false               "leave out where the fit's residual jumps (contacts), per joint, and refit"
 //   --exclude         string[]  {}, repeat          "leave a time segment out of the fit: t0:t1 (every log) or k:t0:t1 (log k, 1-based), s in the log's clock"
 //   --lookahead       double    0.1                 "s: without dq_des, rest followed by motion within this is breakaway" [CLI::PositiveNumber]
 //   --min-rest        double    0.2                 "s at rest before a start counts as a breakaway event (static friction)" [CLI::PositiveNumber]
@@ -58,6 +59,7 @@ struct FrictionOptions {
   std::string torque_timing = "sampled";              // sampled | held
   bool offset = false;
   std::vector<std::string> exclude;
+  bool auto_exclude = false;
   std::string despike = "on";  // on | off
   double lookahead = 0.1;
   double min_rest = 0.2;

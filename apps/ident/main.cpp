@@ -98,6 +98,7 @@ int main(int argc, char** argv) {
   cmd_fr->add_flag("--offset", fr.offset, "add a constant torque column (absorbs a constant model error; reported as offset)");
   cmd_fr->add_option("--despike", fr.despike, "on: before the observer, replace single-sample spikes of the drive torque (further than 8 robust sigma from the median of their +-3-sample neighbourhood; current-sensor glitches) by that median, counted in a note; off: use the torque as logged")
       ->check(CLI::IsMember({"on", "off"}))->capture_default_str();
+  cmd_fr->add_flag("--auto-exclude", fr.auto_exclude, "leave out, per joint, the segments where the fit's residual jumps above 6 robust sigma of its speed band (contacts, a collision), widened by 3/K, and refit; the segments are listed as notes; nothing is left out if that would be more than 20 % of the rows");
   cmd_fr->add_option("--exclude", fr.exclude, "leave a time segment out of the fit: t0:t1 (every log) or k:t0:t1 (log k, 1-based), s in the log's clock");
   cmd_fr->add_option("--lookahead", fr.lookahead, "s: without dq_des, rest followed by motion within this is breakaway")->check(CLI::PositiveNumber)->capture_default_str();
   cmd_fr->add_option("--min-rest", fr.min_rest, "s at rest before a start counts as a breakaway event (static friction)")->check(CLI::PositiveNumber)->capture_default_str();

@@ -310,6 +310,20 @@ TEST_CASE("excluded segments remove a contact from the fit; several logs fit as 
   CHECK(without < 1e-3);
   CHECK(res.file.logs == std::vector<std::string>{"a.csv", "log 2 (in memory)"});
   CHECK(res.file.joints[0].fit.samples < a.n_samples() + b.n_samples());
+  // --auto-exclude finds the same contact: one segment, on joint 1 only, around 10-11 s of log 1.
+  o.exclude.clear();
+  o.auto_exclude = true;
+  const FrictionFitResult autox = fit_friction(model, {a, b}, o);
+  const double auto_err = slip_error(autox.file.joints[0].params.positive, truth.joints[0].positive);
+  std::printf("[numbers] contact in the log, --auto-exclude: error %.3g\n", auto_err);
+  CHECK(auto_err < 1e-3);
+  REQUIRE(autox.joints[0].auto_excluded.size() == 1);
+  CHECK(autox.joints[0].auto_excluded[0].log == 0);
+  CHECK(autox.joints[0].auto_excluded[0].t0 == Approx(10.0).margin(0.2));
+  CHECK(autox.joints[0].auto_excluded[0].t1 > 11.1);
+  CHECK(autox.joints[0].auto_excluded[0].t1 < 11.8);
+  CHECK(autox.joints[1].auto_excluded.empty());
+  o.auto_exclude = false;
   CHECK_THROWS_WITH(parse_time_segment("5:3"), Catch::Contains("t1 must be greater than t0"));
   CHECK_THROWS_WITH(parse_time_segment("a:b"), Catch::Contains("not a number"));
   CHECK_THROWS_WITH(parse_time_segment("0:1:2"), Catch::Contains("log number"));

@@ -124,6 +124,13 @@ struct FrictionFitOptions {
   double lookahead = 0.1;              ///< s, breakaway look-ahead without dq_des (RegionOptions)
   BreakawayOptions breakaway;
   std::vector<TimeSegment> exclude;
+  /// Leave out, per joint, the segments where the fit's residual jumps above auto_exclude_sigma x
+  /// its robust scale (1.4826 MAD within its speed band, 8 bands of |dq|), widened by 3 / K, and
+  /// refit; nothing is left out when that would be more than auto_exclude_max_fraction of the rows.
+  /// A note lists the segments either way.
+  bool auto_exclude = false;
+  double auto_exclude_sigma = 6.0;
+  double auto_exclude_max_fraction = 0.2;
   /// Remove single-sample spikes from the drive torque before the observer (despike()).
   bool despike = true;
   double despike_threshold = 8.0;
@@ -145,6 +152,7 @@ struct JointFitDetail {
   Eigen::VectorXd static_ls;
   std::size_t slip_positive = 0, slip_negative = 0, stick = 0, breakaway = 0;  ///< rows by region
   double rms = 0.0, r2 = 0.0;            ///< of the final fit
+  std::vector<TimeSegment> auto_excluded;  ///< --auto-exclude's segments (log 0-based, t0, t1 in s)
 };
 
 struct FrictionFitResult {
