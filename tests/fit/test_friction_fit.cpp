@@ -315,7 +315,8 @@ TEST_CASE("excluded segments remove a contact from the fit; several logs fit as 
   o.auto_exclude = true;
   const FrictionFitResult autox = fit_friction(model, {a, b}, o);
   const double auto_err = slip_error(autox.file.joints[0].params.positive, truth.joints[0].positive);
-  std::printf("[numbers] contact in the log, --auto-exclude: error %.3g\n", auto_err);
+  std::printf("[numbers] contact in the log, --auto-exclude: error %.3g, %zu segment(s), first %.3f-%.3f s\n", auto_err, autox.joints[0].auto_excluded.size(),
+              autox.joints[0].auto_excluded.empty() ? 0.0 : autox.joints[0].auto_excluded[0].t0, autox.joints[0].auto_excluded.empty() ? 0.0 : autox.joints[0].auto_excluded[0].t1);
   CHECK(auto_err < 1e-3);
   REQUIRE(autox.joints[0].auto_excluded.size() == 1);
   CHECK(autox.joints[0].auto_excluded[0].log == 0);
