@@ -49,14 +49,9 @@ FrictionEvaluation evaluate_friction(const RobotModel& model, const FrictionFile
   // same friction, without the rigid-body model's error); the log then needs tau_j columns.
   const ObserverRun run = friction.from_torque_sensor() ? run_motor_observer(model.armature(), log, oo, dq_observer, log.tau)
                                                         : run_observer(model, log, oo, dq_observer, log.tau);
-  Log vel;
-  if (friction.regressor_velocity == "from_positions" && log.n_samples() >= 3) {
-    vel.n_joints = log.n_joints;
-    vel.t = log.t;
-    vel.has_dq_des = log.has_dq_des;
-    vel.dq_des = log.dq_des;
-    vel.dq = smoothed_velocity(log.t, log.q, friction.velocity_window > 0.0 ? friction.velocity_window : 0.005);
-  }
+  const Log vel = friction.regressor_velocity == "from_positions" && log.n_samples() >= 3
+                      ? velocity_log(log, friction.velocity_window > 0.0 ? friction.velocity_window : 0.005)
+                      : Log();
   const Log& vlog = vel.n_samples() ? vel : log;
   RegionOptions ro;
   ro.eps = friction.velocity_deadband;

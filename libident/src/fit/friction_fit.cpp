@@ -157,6 +157,16 @@ Eigen::MatrixXd despike(const Eigen::MatrixXd& x, double threshold, std::size_t*
   return out;
 }
 
+Log velocity_log(const Log& log, double window) {
+  Log vel;
+  vel.n_joints = log.n_joints;
+  vel.t = log.t;
+  vel.has_dq_des = log.has_dq_des;
+  vel.dq_des = log.dq_des;
+  vel.dq = smoothed_velocity(log.t, log.q, window);
+  return vel;
+}
+
 Eigen::MatrixXd observer_velocity(const Log& log, ObserverVelocity kind, std::string* note) {
   if (kind == ObserverVelocity::kLogged || log.n_samples() < 3) return log.dq;
   const Eigen::MatrixXd dq_cd = differentiate(log.t, log.q);
@@ -479,14 +489,7 @@ FrictionFitResult fit_friction(const RobotModel& model, const std::vector<Log>& 
     }
     // Velocity of the regions and the regressor: the logged one, or a wide central difference of
     // q (zero phase; averaging over 2w steps divides the encoder quantization's step by 2w).
-    Log vel;
-    if (opt.regressor_velocity == RegressorVelocity::kFromPositions && N >= 3) {
-      vel.n_joints = log.n_joints;
-      vel.t = log.t;
-      vel.has_dq_des = log.has_dq_des;
-      vel.dq_des = log.dq_des;
-      vel.dq = smoothed_velocity(log.t, log.q, opt.velocity_window);
-    }
+    const Log vel = opt.regressor_velocity == RegressorVelocity::kFromPositions && N >= 3 ? velocity_log(log, opt.velocity_window) : Log();
     const Log& vlog = vel.n_samples() ? vel : log;
     const RegionMap regions = classify_regions(vlog, ropt);
     // Breakaway events (static friction) keep the causal logged velocity: the holding torque's

@@ -73,6 +73,9 @@ enum class RegressorVelocity { kLogged, kFromPositions };
 /// The velocity the observer's momentum uses for `log` (the logged dq for kLogged or fewer than 3
 /// samples). kLagCorrected writes the lags it measured into *note (when note is not null).
 [[nodiscard]] Eigen::MatrixXd observer_velocity(const Log& log, ObserverVelocity kind, std::string* note = nullptr);
+/// What the regions and the regressor read with RegressorVelocity::kFromPositions: a Log with
+/// log's t, dq_des and n_joints and dq = smoothed_velocity(t, q, window) (no q or tau).
+[[nodiscard]] Log velocity_log(const Log& log, double window);
 /// Hampel filter along each row of x (n x N, one signal per row): a sample further than
 /// `threshold` x scale from the median of its 7-sample neighbourhood (k-3..k+3, shifted inside at
 /// the ends) is replaced by that median; scale = max(1.4826 MAD of the neighbourhood, the row's
