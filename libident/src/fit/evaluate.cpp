@@ -55,6 +55,8 @@ FrictionEvaluation evaluate_friction(const RobotModel& model, const FrictionFile
   const Log& vlog = vel.n_samples() ? vel : log;
   RegionOptions ro;
   ro.eps = friction.velocity_deadband;
+  // The deadband above this log's own position resolution, as the fit did for its logs.
+  if (vel.n_samples()) ro.eps = ro.eps.cwiseMax(velocity_resolution(log, friction.velocity_window > 0.0 ? friction.velocity_window : 0.005));
   ro.lookahead = options.lookahead;
   const RegionMap regions = classify_regions(vlog, ro);
 

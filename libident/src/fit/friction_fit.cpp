@@ -157,6 +157,26 @@ Eigen::MatrixXd despike(const Eigen::MatrixXd& x, double threshold, std::size_t*
   return out;
 }
 
+Eigen::VectorXd velocity_resolution(const Log& log, double window) {
+  const std::size_t N = log.n_samples();
+  Eigen::VectorXd floor = Eigen::VectorXd::Zero(log.n_joints);
+  if (N < 3) return floor;
+  std::vector<double> steps(N - 1);
+  for (std::size_t k = 0; k + 1 < N; ++k) steps[k] = log.t[k + 1] - log.t[k];
+  std::nth_element(steps.begin(), steps.begin() + static_cast<std::ptrdiff_t>(steps.size() / 2), steps.end());
+  const double h = steps[steps.size() / 2];
+  const double span = 2.0 * std::max(1.0, std::floor(window / (2.0 * h) + 1e-9)) * h;
+  for (Eigen::Index j = 0; j < log.q.rows(); ++j) {
+    double step = std::numeric_limits<double>::infinity();
+    for (std::size_t k = 0; k + 1 < N; ++k) {
+      const double d = std::abs(log.q(j, static_cast<Eigen::Index>(k + 1)) - log.q(j, static_cast<Eigen::Index>(k)));
+      if (d > 1e-12) step = std::min(step, d);
+    }
+    if (std::isfinite(step)) floor[j] = 1.5 * step / span;
+  }
+  return floor;
+}
+
 Log velocity_log(const Log& log, double window) {
   Log vel;
   vel.n_joints = log.n_joints;
@@ -406,34 +426,16 @@ FrictionFitResult fit_friction(const RobotModel& model, const std::vector<Log>& 
   }
   if (result.deadband_estimated && opt.regressor_velocity == RegressorVelocity::kFromPositions) {
     // A resting joint on an encoder edge flips q by one step: the positions' velocity then reads
-    // step / span. The estimated deadband must lie above that (the logged dq may hide it).
-    for (int j = 0; j < n; ++j) {
-      // The coarsest log decides (files written with fewer digits than the encoder resolves).
-      double floor_j = 0.0, step_j = 0.0, span_j = 0.0;
-      for (const Log& l : logs) {
-        const std::size_t N = l.n_samples();
-        if (N < 3) continue;
-        double step = std::numeric_limits<double>::infinity();
-        for (std::size_t k = 0; k + 1 < N; ++k) {
-          const double d = std::abs(l.q(j, static_cast<Eigen::Index>(k + 1)) - l.q(j, static_cast<Eigen::Index>(k)));
-          if (d > 1e-12) step = std::min(step, d);
+    // step / span. The estimated deadband must lie above that (the logged dq may hide it); the
+    // coarsest log decides (files written with fewer digits than the encoder resolves).
+    for (const Log& l : logs) {
+      const Eigen::VectorXd floor = velocity_resolution(l, opt.velocity_window);
+      for (int j = 0; j < n; ++j) {
+        if (floor[j] > eps[j]) {
+          result.notes.push_back(fmt::format("joint {}: velocity deadband raised from {:.3g} to {:.3g} rad/s: 1.5 x the position step of {} over "
+                                             "the velocity window", j + 1, eps[j], floor[j], l.path.empty() ? std::string("a log") : l.path));
+          eps[j] = floor[j];
         }
-        std::vector<double> steps(N - 1);
-        for (std::size_t k = 0; k + 1 < N; ++k) steps[k] = l.t[k + 1] - l.t[k];
-        std::nth_element(steps.begin(), steps.begin() + static_cast<std::ptrdiff_t>(steps.size() / 2), steps.end());
-        const double h = steps[steps.size() / 2];
-        const double w = std::max(1.0, std::floor(opt.velocity_window / (2.0 * h) + 1e-9));
-        const double span = 2.0 * w * h;
-        if (std::isfinite(step) && 1.5 * step / span > floor_j) {
-          floor_j = 1.5 * step / span;
-          step_j = step;
-          span_j = span;
-        }
-      }
-      if (floor_j > eps[j]) {
-        result.notes.push_back(fmt::format("joint {}: velocity deadband raised from {:.3g} to {:.3g} rad/s: 1.5 x the position step {:.3g} rad over the "
-                                           "{:.3g} s velocity window", j + 1, eps[j], floor_j, step_j, span_j));
-        eps[j] = floor_j;
       }
     }
   }

@@ -73,6 +73,10 @@ enum class RegressorVelocity { kLogged, kFromPositions };
 /// The velocity the observer's momentum uses for `log` (the logged dq for kLogged or fewer than 3
 /// samples). kLagCorrected writes the lags it measured into *note (when note is not null).
 [[nodiscard]] Eigen::MatrixXd observer_velocity(const Log& log, ObserverVelocity kind, std::string* note = nullptr);
+/// Per joint, 1.5 x the smallest position step of the log over the span of smoothed_velocity's
+/// difference (2 w h): a resting joint on an encoder edge reads that much velocity, so a deadband
+/// for the from-positions velocity must lie above it. 0 where q never changes.
+[[nodiscard]] Eigen::VectorXd velocity_resolution(const Log& log, double window);
 /// What the regions and the regressor read with RegressorVelocity::kFromPositions: a Log with
 /// log's t, dq_des and n_joints and dq = smoothed_velocity(t, q, window) (no q or tau).
 [[nodiscard]] Log velocity_log(const Log& log, double window);
