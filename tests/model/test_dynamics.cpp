@@ -223,6 +223,106 @@ TEST_CASE("energy is conserved in frictionless, unactuated motion (RK4 converges
   }
 }
 
+TEST_CASE("inverse dynamics: planar2 closed form, M ddq + C dq + g, armature ddq", "[model][dynamics][rnea]") {
+  const RobotModel planar = RobotModel::load(test::source_path("models/planar2/robot.yaml"));
+  {
+    DynamicsWorkspace ws(planar);
+    // The closed form of the first test case (models/planar2/README.md), with ddq.
+    const double l1 = 1.0, m1 = 2.0, m2 = 1.5, lc1 = 0.5, lc2 = 0.4, I1 = 0.166666666666667;
+    const double I2 = 0.08, a1 = 0.05, g0 = 9.81;
+    const std::vector<State> acc = random_states(planar, 50, 41);  // .q used as ddq, rad/s²
+    const std::vector<State> states = random_states(planar, 50, 7);
+    for (std::size_t i = 0; i < states.size(); ++i) {
+      const State& s = states[i];
+      const VectorXd& ddq = acc[i].q;
+      const double c1 = std::cos(s.q[0]), c2 = std::cos(s.q[1]), s2 = std::sin(s.q[1]);
+      const double c12 = std::cos(s.q[0] + s.q[1]);
+      const double d1 = s.dq[0], d2 = s.dq[1], h = m2 * l1 * lc2;
+      const double M11 = I1 + m1 * lc1 * lc1 + I2 + m2 * (l1 * l1 + lc2 * lc2 + 2 * l1 * lc2 * c2) + a1;
+      const double M12 = I2 + m2 * (lc2 * lc2 + l1 * lc2 * c2), M22 = I2 + m2 * lc2 * lc2;
+      VectorXd tau(2);
+      tau[0] = M11 * ddq[0] + M12 * ddq[1] - h * s2 * (2 * d1 * d2 + d2 * d2) -
+               g0 * ((m1 * lc1 + m2 * l1) * c1 + m2 * lc2 * c12);
+      tau[1] = M12 * ddq[0] + M22 * ddq[1] + h * s2 * d1 * d1 - g0 * m2 * lc2 * c12;
+      compute_inverse_dynamics(planar, ws, s.q, s.dq, ddq);
+      // As in the closed-form test: a few dozen operations on O(10) numbers.
+      CHECK((ws.tau - tau).norm() <= 1e-12 * (1.0 + tau.norm()));
+    }
+  }
+  for (const auto& path : test::all_robot_yamls()) {
+    INFO(path);
+    const RobotModel model = RobotModel::load(path);
+    const RobotModel bare = model.without_armature();
+    DynamicsWorkspace ws(model), ws_bare(bare);
+    const std::vector<State> acc = random_states(model, 25, 43);
+    const std::vector<State> states = random_states(model, 25, 19);
+    for (std::size_t i = 0; i < states.size(); ++i) {
+      const State& s = states[i];
+      const VectorXd& ddq = acc[i].q;
+      // KDL's composite-body M and its RNE with ddq = 0 (C dq) and dq = ddq = 0 (g), vs one
+      // RNE pass with all three: the same sum by different routes, equal to rounding.
+      compute_dynamics(model, ws, s.q, s.dq);
+      const VectorXd sum = ws.M * ddq + ws.c + ws.g;
+      compute_inverse_dynamics(model, ws, s.q, s.dq, ddq);
+      const double scale = ws.M.norm() * (ddq.norm() + s.dq.squaredNorm()) + ws.g.norm();
+      CHECK((ws.tau - sum).norm() <= 1e-12 * scale);
+      // The armature's share is exactly armature_j ddq_j (a rotor on its own axis).
+      compute_inverse_dynamics(bare, ws_bare, s.q, s.dq, ddq);
+      const VectorXd armature_share = model.armature().cwiseProduct(ddq);
+      CHECK((ws.tau - ws_bare.tau - armature_share).norm() <= 1e-12 * scale);
+    }
+  }
+}
+
+TEST_CASE("inverse dynamics balances the momentum: d/dt(M dq) = tau + C^T dq - g along a motion",
+          "[model][dynamics][rnea]") {
+  // Along q(t) = q0 + a sin(w t + phi), p(t) and C^T dq come from our own recursion (neither
+  // KDL's M nor its RNE) and g is KDL's (checked against dU/dq above). dp/dt by a central
+  // difference over +-h: truncation ~ h^2 w^2 / 6 ~ 1e-6 relative at h = 1e-3 s, w <= 2 rad/s.
+  for (const auto& path : test::all_robot_yamls()) {
+    INFO(path);
+    const RobotModel model = RobotModel::load(path);
+    const int n = model.dof();
+    DynamicsWorkspace ws(model);
+    std::mt19937 rng(47);
+    std::uniform_real_distribution<double> amp(0.3, 1.0), freq(0.5, 2.0), ph(0.0, 6.28);
+    VectorXd q0(n), a(n), w(n), phi(n);
+    for (int j = 0; j < n; ++j) {
+      q0[j] = 0.4 * j - 1.0;
+      a[j] = amp(rng);
+      w[j] = freq(rng);
+      phi[j] = ph(rng);
+    }
+    auto state = [&](double t, VectorXd& q, VectorXd& dq, VectorXd& ddq) {
+      for (int j = 0; j < n; ++j) {
+        q[j] = q0[j] + a[j] * std::sin(w[j] * t + phi[j]);
+        dq[j] = a[j] * w[j] * std::cos(w[j] * t + phi[j]);
+        ddq[j] = -a[j] * w[j] * w[j] * std::sin(w[j] * t + phi[j]);
+      }
+    };
+    const double h = 1e-3;
+    double worst = 0.0, scale = 0.0;
+    VectorXd q(n), dq(n), ddq(n);
+    for (int k = 1; k <= 20; ++k) {
+      const double t = 0.25 * k;
+      state(t + h, q, dq, ddq);
+      compute_momentum_terms(model, ws, q, dq);
+      const VectorXd p_plus = ws.p;
+      state(t - h, q, dq, ddq);
+      compute_momentum_terms(model, ws, q, dq);
+      const VectorXd pdot = (p_plus - ws.p) / (2 * h);
+      state(t, q, dq, ddq);
+      compute_momentum_terms(model, ws, q, dq);
+      compute_gravity(model, ws, q);
+      compute_inverse_dynamics(model, ws, q, dq, ddq);
+      worst = std::max(worst, (pdot - (ws.tau + ws.ct - ws.g)).norm());
+      scale = std::max(scale, ws.tau.norm());
+    }
+    INFO("max |dp/dt - (tau + C^T dq - g)| = " << worst << " N·m, max |tau| = " << scale << " N·m");
+    CHECK(worst <= 1e-5 * scale);
+  }
+}
+
 TEST_CASE("point Jacobian equals finite differences of the point's pose", "[model][dynamics]") {
   for (const auto& path : test::all_robot_yamls()) {
     INFO(path);
@@ -262,6 +362,7 @@ TEST_CASE("per-sample dynamics performs no heap allocation", "[model][dynamics][
       compute_dynamics(model, ws, s.q, s.dq);
       compute_coriolis_transpose_fd(model, ws, s.q, s.dq);
       compute_forward_dynamics(model, ws, s.q, s.dq, tau);
+      compute_inverse_dynamics(model, ws, s.q, s.dq, tau);
       compute_point_jacobian(model, ws, s.q, model.dof(), Eigen::Vector3d(0.0, 0.0, 0.1));
       (void)body_pose(model, ws, s.q, model.dof());
     }
@@ -285,4 +386,7 @@ TEST_CASE("wrong vector sizes are API misuse with expected/got", "[model][dynami
   DynamicsWorkspace ws(model);
   CHECK_THROWS_WITH(compute_dynamics(model, ws, VectorXd::Zero(3), VectorXd::Zero(2)), "q: expected 2, got 3");
   CHECK_THROWS_WITH(compute_coriolis(model, ws, VectorXd::Zero(2), VectorXd::Zero(1)), "dq: expected 2, got 1");
+  CHECK_THROWS_WITH(compute_inverse_dynamics(model, ws, VectorXd::Zero(2), VectorXd::Zero(2),
+                                             VectorXd::Zero(3)),
+                    "ddq: expected 2, got 3");
 }

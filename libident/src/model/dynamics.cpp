@@ -11,6 +11,7 @@
 #include "ident/model/payload_regressor.hpp"
 
 #include <kdl/chaindynparam.hpp>
+#include <kdl/chainidsolver_recursive_newton_euler.hpp>
 #include <kdl/jntarray.hpp>
 #include <kdl/jntspaceinertiamatrix.hpp>
 
@@ -28,9 +29,12 @@ struct DynamicsWorkspace::Impl {
   explicit Impl(const RobotModel& model)
       : n(model.dof()),
         dyn(model.impl().chain, KDL::Vector(model.gravity().x(), model.gravity().y(), model.gravity().z())),
+        rne(model.impl().chain, KDL::Vector(model.gravity().x(), model.gravity().y(), model.gravity().z())),
         q(static_cast<unsigned>(n)),
         dq(static_cast<unsigned>(n)),
+        ddq(static_cast<unsigned>(n)),
         out(static_cast<unsigned>(n)),
+        f_ext(static_cast<std::size_t>(n), KDL::Wrench::Zero()),
         H(static_cast<unsigned>(n)),
         pose(static_cast<std::size_t>(n) + 1, Eigen::Isometry3d::Identity()),
         S(6, n),
@@ -44,7 +48,9 @@ struct DynamicsWorkspace::Impl {
 
   int n;
   KDL::ChainDynParam dyn;
-  KDL::JntArray q, dq, out;
+  KDL::ChainIdSolver_RNE rne;
+  KDL::JntArray q, dq, ddq, out;
+  KDL::Wrenches f_ext;  // external wrenches on the segments: always zero
   KDL::JntSpaceInertiaMatrix H;
   std::vector<Eigen::Isometry3d> pose;  // pose[k]: body k in base frame (0 = base)
   Eigen::Matrix<double, 6, Eigen::Dynamic> S, V, h;
@@ -60,6 +66,7 @@ DynamicsWorkspace::DynamicsWorkspace(const RobotModel& model)
       ct(Eigen::VectorXd::Zero(model.dof())),
       p(Eigen::VectorXd::Zero(model.dof())),
       qdd(Eigen::VectorXd::Zero(model.dof())),
+      tau(Eigen::VectorXd::Zero(model.dof())),
       jacobian(Eigen::MatrixXd::Zero(6, model.dof())),
       impl_(std::make_unique<Impl>(model)) {}
 DynamicsWorkspace::~DynamicsWorkspace() = default;
@@ -218,6 +225,24 @@ void compute_forward_dynamics(const RobotModel& model, DynamicsWorkspace& ws, co
   w.llt.compute(ws.M);
   ws.qdd = w.rhs;
   w.llt.solveInPlace(ws.qdd);
+}
+
+void compute_inverse_dynamics(const RobotModel& model, DynamicsWorkspace& ws, const VectorCRef& q,
+                              const VectorCRef& dq, const VectorCRef& ddq) {
+  check_workspace(model, ws);
+  check_size("q", model, q);
+  check_size("dq", model, dq);
+  check_size("ddq", model, ddq);
+  auto& w = ws.impl();
+  w.q.data = q;
+  w.dq.data = dq;
+  w.ddq.data = ddq;
+  // KDL's RNE: base acceleration -gravity, so gravity enters as g(q); the joint inertia (our
+  // armature) adds armature_j ddq_j, as ChainDynParam adds it to M's diagonal.
+  if (w.rne.CartToJnt(w.q, w.dq, w.ddq, w.f_ext, w.out) < 0) {
+    throw std::logic_error("compute_inverse_dynamics: KDL ChainIdSolver_RNE failed");
+  }
+  ws.tau = w.out.data;
 }
 
 void compute_point_jacobian(const RobotModel& model, DynamicsWorkspace& ws, const VectorCRef& q, int body, const Eigen::Vector3d& point) {

@@ -4,7 +4,8 @@
 //   M(q) q'' + C(q,q') q' + g(q) = tau_m - u          (joint side, armature on M's diagonal)
 //   p = M(q) q',   p' = tau_m + C^T(q,q') q' - g(q) - u  (M' = C + C^T)
 //
-// M, g and C q' come from Orocos KDL (ChainDynParam). C^T q' and p come from an exact O(n)
+// M, g and C q' come from Orocos KDL (ChainDynParam); the inverse dynamics M q'' + C q' + g from
+// KDL's recursive Newton-Euler solver in one O(n) pass. C^T q' and p come from an exact O(n)
 // recursion of our own: (C^T q')_k = (dS_k/dt) . H_k, p_k = S_k . H_k, with S_k the joint's
 // spatial axis and H_k the spatial momentum of the subtree it carries (docs/theory.md). p is
 // thereby independent of KDL's M, which the tests use. A finite-difference route (M' q' - C q')
@@ -37,6 +38,7 @@ class DynamicsWorkspace {
   double kinetic = 0.0;    ///< 1/2 q'^T M q', J
   double potential = 0.0;  ///< gravity potential energy (zero at the base origin), J
   Eigen::VectorXd qdd;     ///< forward-dynamics result, rad/s²
+  Eigen::VectorXd tau;     ///< inverse-dynamics result M q'' + C q' + g, N·m
   Eigen::MatrixXd jacobian;  ///< 6×n point Jacobian [linear; angular], base frame
 
   struct Impl;
@@ -69,6 +71,13 @@ void compute_coriolis_transpose_fd(const RobotModel& model, DynamicsWorkspace& w
 /// Forward dynamics q'' = M^-1 (tau - C dq - g) into ws.qdd (also fills M, g, c). No heap allocation.
 void compute_forward_dynamics(const RobotModel& model, DynamicsWorkspace& ws, const VectorCRef& q,
                               const VectorCRef& dq, const VectorCRef& tau);
+/// Inverse dynamics tau = M(q) ddq + C(q,dq) dq + g(q) into ws.tau (N·m; q rad, dq rad/s, ddq
+/// rad/s²): the drive torque tau_m that gives the acceleration ddq when u = 0 in docs/theory.md's
+/// M q'' + C q' + g = tau_m - u, armature included (armature_j ddq_j, as on M's diagonal). One
+/// recursive Newton-Euler pass (KDL ChainIdSolver_RNE), O(n); leaves M, g, c untouched.
+/// Precondition: ddq.size() == model.dof() too. No heap allocation.
+void compute_inverse_dynamics(const RobotModel& model, DynamicsWorkspace& ws, const VectorCRef& q,
+                              const VectorCRef& dq, const VectorCRef& ddq);
 /// 6×n Jacobian of a point fixed on body `body` (1..n; 0 = base gives zeros) into ws.jacobian:
 /// rows 0-2 map dq to the point's linear velocity, rows 3-5 to the body's angular velocity,
 /// both in the base frame. `point` is in the body frame, m. No heap allocation.
