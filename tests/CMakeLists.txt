@@ -17,6 +17,7 @@ function(ident_add_test name)
   catch_discover_tests(${name} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 endfunction()
 
+add_subdirectory(support)
 add_subdirectory(core)
 add_subdirectory(io)
 add_subdirectory(model)

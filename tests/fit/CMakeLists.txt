@@ -1,6 +1,6 @@
 ident_add_test(test_least_squares SOURCES test_least_squares.cpp LIBS ident_fit)
-ident_add_test(test_friction_fit SOURCES test_friction_fit.cpp LIBS ident_fit)
-ident_add_test(test_friction_yaml SOURCES test_friction_yaml.cpp LIBS ident_fit)
+ident_add_test(test_friction_fit SOURCES test_friction_fit.cpp LIBS ident_fit ident_test_synthetic)
+ident_add_test(test_friction_yaml SOURCES test_friction_yaml.cpp LIBS ident_fit ident_test_synthetic)
 ident_add_test(test_real_ur10e SOURCES test_real_ur10e.cpp LIBS ident_fit ident_io)
 ident_add_test(test_fit_datasets SOURCES test_datasets.cpp LIBS ident_fit ident_io yaml-cpp)
 ident_add_test(test_torque_sensor SOURCES test_torque_sensor.cpp LIBS ident_fit ident_io ident_runtime ident_sim)

@@ -3,7 +3,8 @@
 //
 // inverse_dynamics_log: a prescribed smooth motion q(t) (sums of sines), drive torque
 //   tau = M(q) q'' + C(q,dq) dq + g(q) + tau_f(dq) with tau_f from the friction model itself
-//   (slip law at every sample). Noise-free and exact at the samples: the recovery benchmark.
+//   (slip law at every sample), through the shared generator tests/support/synthetic_log.hpp.
+//   Noise-free and exact at the samples: the recovery benchmark.
 //
 // simulate_pd: forward dynamics (compute_mass_matrix/coriolis/gravity, semi-implicit Euler at
 //   dt_sim) of a PD + gravity-compensation controller tracking rest-to-rest cosine moves, with
@@ -23,29 +24,9 @@
 #include "ident/model/dynamics.hpp"
 #include "ident/model/robot_model.hpp"
 #include "ident/observe/friction_model.hpp"
+#include "../support/synthetic_log.hpp"
 
 namespace ident::test {
-
-/// q_j(t) = q0_j + sum_i a_ij sin(w_ij t + phi_ij).
-struct SineMotion {
-  std::vector<double> q0;
-  std::vector<std::vector<double>> a, w, phi;
-  void eval(double t, Eigen::VectorXd& q, Eigen::VectorXd& dq, Eigen::VectorXd& ddq) const {
-    for (std::size_t j = 0; j < q0.size(); ++j) {
-      double x = q0[j], v = 0.0, acc = 0.0;
-      for (std::size_t i = 0; i < a[j].size(); ++i) {
-        const double arg = w[j][i] * t + phi[j][i];
-        x += a[j][i] * std::sin(arg);
-        v += a[j][i] * w[j][i] * std::cos(arg);
-        acc -= a[j][i] * w[j][i] * w[j][i] * std::sin(arg);
-      }
-      const Eigen::Index e = static_cast<Eigen::Index>(j);
-      q[e] = x;
-      dq[e] = v;
-      ddq[e] = acc;
-    }
-  }
-};
 
 /// A random excitation for n joints: 3 harmonics each, amplitudes such that |dq| reaches ~1 rad/s.
 inline SineMotion random_motion(int n, unsigned seed) {
@@ -76,35 +57,15 @@ struct TrueFriction {
   }
 };
 
-/// Noise-free log from inverse dynamics; sample steps h (1 +- jitter) with a fixed seed.
-inline Log inverse_dynamics_log(const RobotModel& model, const SineMotion& motion, const TrueFriction& fr, double T, double h,
-                                double jitter = 0.0, unsigned seed = 1) {
-  const int n = model.dof();
+/// Noise-free log from inverse dynamics (tests/support/synthetic_log.hpp) plus fr's slip law on
+/// every joint; sample steps h (1 +- jitter) with a fixed seed.
+inline Log inverse_dynamics_log(const RobotModel& model, const SineMotion& motion, const TrueFriction& fr,
+                                double T, double h, double jitter = 0.0, unsigned seed = 1) {
   std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> u(1.0 - jitter, 1.0 + jitter);
-  std::vector<double> t = {0.0};
-  while (t.back() < T) t.push_back(t.back() + h * u(rng));
-  const Eigen::Index N = static_cast<Eigen::Index>(t.size());
-  Log log;
-  log.n_joints = n;
-  log.t = t;
-  log.q.resize(n, N);
-  log.dq.resize(n, N);
-  log.tau.resize(n, N);
-  DynamicsWorkspace ws(model);
-  Eigen::VectorXd q(n), dq(n), ddq(n);
-  for (Eigen::Index k = 0; k < N; ++k) {
-    motion.eval(t[static_cast<std::size_t>(k)], q, dq, ddq);
-    compute_mass_matrix(model, ws, q);
-    compute_coriolis(model, ws, q, dq);
-    compute_gravity(model, ws, q);
-    log.q.col(k) = q;
-    log.dq.col(k) = dq;
-    log.tau.col(k) = ws.M * ddq + ws.c + ws.g;
-    for (int j = 0; j < n; ++j) log.tau(j, k) += fr.slip(j, dq[j]);
-  }
-  update_time_steps(log);
-  return log;
+  return inverse_dynamics_log(model, jittered_times(T, h, jitter, rng), motion,
+                              [&fr](double, const Eigen::VectorXd&, const Eigen::VectorXd& dq, Eigen::VectorXd& tau) {
+                                for (Eigen::Index j = 0; j < tau.size(); ++j) tau[j] += fr.slip(static_cast<int>(j), dq[j]);
+                              });
 }
 
 /// Rest-to-rest move of joint j: from t0 over duration T by amplitude A (cosine velocity profile).

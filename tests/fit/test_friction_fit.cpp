@@ -194,25 +194,16 @@ TEST_CASE("identifiability: a joint that never moved, one direction only, no bre
   test::TrueFriction truth;
   truth.type = FrictionModelType::kOdd;
   truth.joints = {params(2.0, 0.0, 0.0, 0.0, 1.0), params(0.8, 0.0, 0.1, 0.2, 0.6)};
-  Log log = test::inverse_dynamics_log(model, motion, truth, 20.0, 1e-3);
-  // Add the constant drift 0.6 rad/s to joint 2 (q2 = 0.6 t + ...), recomputing its torque.
-  {
-    DynamicsWorkspace ws(model);
-    VectorXd q(2), dq(2), ddq(2);
-    for (Eigen::Index k = 0; k < log.q.cols(); ++k) {
-      const double t = log.t[static_cast<std::size_t>(k)];
-      motion.eval(t, q, dq, ddq);
-      q[1] += 0.6 * t;
-      dq[1] += 0.6;
-      compute_mass_matrix(model, ws, q);
-      compute_coriolis(model, ws, q, dq);
-      compute_gravity(model, ws, q);
-      log.q.col(k) = q;
-      log.dq.col(k) = dq;
-      log.tau.col(k) = ws.M * ddq + ws.c + ws.g;
-      log.tau(1, k) += truth.slip(1, dq[1]);
-    }
-  }
+  // Plus the constant drift 0.6 rad/s on joint 2 (q2 = 0.6 t + ...); friction on joint 2 only.
+  std::mt19937 rng(1);
+  const Log log = test::inverse_dynamics_log(
+      model, test::jittered_times(20.0, 1e-3, 0.0, rng),
+      [&motion](double t, VectorXd& q, VectorXd& dq, VectorXd& ddq) {
+        motion.eval(t, q, dq, ddq);
+        q[1] += 0.6 * t;
+        dq[1] += 0.6;
+      },
+      [&truth](double, const VectorXd&, const VectorXd& dq, VectorXd& tau) { tau[1] += truth.slip(1, dq[1]); });
   REQUIRE(log.dq.row(1).minCoeff() > 0.1);
   FrictionFitOptions o = options(FrictionModelType::kAsymmetric, RegressorKind::kFiltered, 1e-3);
   FrictionFitResult res = fit_friction(model, {log}, o);

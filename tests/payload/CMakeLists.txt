@@ -7,7 +7,7 @@ ident_add_test(test_payload_regressor_filter SOURCES test_regressor_filter.cpp L
 ident_add_test(test_payload_yaml SOURCES test_payload_yaml.cpp LIBS ident_payload_io)
 ident_add_test(test_payload_consistency SOURCES test_consistency.cpp LIBS ident_payload_io)
 ident_add_test(test_payload_poses SOURCES test_poses.cpp LIBS ident_payload)
-ident_add_test(test_payload_fit SOURCES test_payload_fit.cpp LIBS ident_payload)
+ident_add_test(test_payload_fit SOURCES test_payload_fit.cpp LIBS ident_payload ident_test_synthetic)
 ident_add_test(test_payload_sim SOURCES test_payload_sim.cpp LIBS ident_payload ident_sim)
 ident_add_test(test_payload_real SOURCES test_payload_real.cpp LIBS ident_payload ident_io)
 # `ident payload` end to end through run_payload (the subcommand without CLI11), on the shipped datasets.

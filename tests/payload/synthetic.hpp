@@ -7,7 +7,8 @@
 //   folded in, RobotModel::with_payload) + friction: the slip law while a joint moves; while it
 //   rests, a holding torque drawn once per rest and joint, uniform in +-hold_fraction tau_s (a
 //   real joint at rest holds whatever the drive leaves it, up to tau_s). Optional Gaussian torque
-//   noise. Exact at the samples; sample steps h (1 +- jitter), fixed seeds.
+//   noise. Exact at the samples; sample steps h (1 +- jitter), fixed seeds. Through the shared
+//   generator tests/support/synthetic_log.hpp.
 // friction_file: the friction.yaml contents for that friction (what `ident friction` would give
 //   with perfect data), K = 25 1/s, eps 1e-3 rad/s, fit.rms = the noise sigma (or 1 % of the rating).
 
@@ -22,6 +23,7 @@
 #include "ident/model/robot_model.hpp"
 #include "ident/observe/friction_model.hpp"
 #include "ident/observe/friction_yaml.hpp"
+#include "../support/synthetic_log.hpp"
 
 namespace ident::test {
 
@@ -123,43 +125,28 @@ inline Log inverse_dynamics_log(const RobotModel& truth, const RestToRest& motio
                                 const SyntheticOptions& o) {
   const int n = truth.dof();
   std::mt19937 rng(o.seed);
-  std::uniform_real_distribution<double> step(1.0 - o.jitter, 1.0 + o.jitter), hold(-o.hold_fraction, o.hold_fraction);
+  std::uniform_real_distribution<double> hold(-o.hold_fraction, o.hold_fraction);
   std::normal_distribution<double> gauss(0.0, 1.0);
-  std::vector<double> t = {0.0};
-  const double T = motion.duration();
-  while (t.back() < T) t.push_back(t.back() + o.h * step(rng));
-  const Eigen::Index N = static_cast<Eigen::Index>(t.size());
+  std::vector<double> t = jittered_times(motion.duration(), o.h, o.jitter, rng);
   // Holding torque per rest and joint.
   Eigen::MatrixXd holds(n, static_cast<Eigen::Index>(motion.poses.size()));
   for (Eigen::Index i = 0; i < holds.cols(); ++i) {
     for (int j = 0; j < n; ++j) holds(j, i) = hold(rng) * fr[static_cast<std::size_t>(j)].positive.static_friction;
   }
-  Log log;
-  log.n_joints = n;
-  log.t = t;
-  log.q.resize(n, N);
-  log.dq.resize(n, N);
-  log.tau.resize(n, N);
-  DynamicsWorkspace ws(truth);
-  Eigen::VectorXd q(n), dq(n), ddq(n);
-  for (Eigen::Index k = 0; k < N; ++k) {
-    int rest_index = -1;
-    motion.eval(t[static_cast<std::size_t>(k)], q, dq, ddq, rest_index);
-    compute_mass_matrix(truth, ws, q);
-    compute_coriolis(truth, ws, q, dq);
-    compute_gravity(truth, ws, q);
-    log.q.col(k) = q;
-    log.dq.col(k) = dq;
-    log.tau.col(k) = ws.M * ddq + ws.c + ws.g;
+  int rest_index = -1;
+  auto move = [&](double tk, Eigen::VectorXd& q, Eigen::VectorXd& dq, Eigen::VectorXd& ddq) {
+    motion.eval(tk, q, dq, ddq, rest_index);
+  };
+  // Called right after move() at the same sample: rest_index is this sample's.
+  auto add_u = [&](double, const Eigen::VectorXd&, const Eigen::VectorXd& dq, Eigen::VectorXd& tau) {
     for (int j = 0; j < n; ++j) {
       const double f = dq[j] != 0.0 ? friction_torque(FrictionModelType::kOdd, fr[static_cast<std::size_t>(j)], false, Region::kSlip, dq[j], 0.0)
                                     : (rest_index >= 0 ? holds(j, rest_index) : 0.0);
-      log.tau(j, k) += f;
-      if (o.noise.size() == n) log.tau(j, k) += o.noise[j] * gauss(rng);
+      tau[j] += f;
+      if (o.noise.size() == n) tau[j] += o.noise[j] * gauss(rng);
     }
-  }
-  update_time_steps(log);
-  return log;
+  };
+  return inverse_dynamics_log(truth, std::move(t), move, add_u);
 }
 
 }  // namespace ident::test
