@@ -9,6 +9,7 @@
 
 #include "../support/alloc_counter.hpp"
 #include "../support/paths.hpp"
+#include "../support/synthetic_log.hpp"
 #include "ident/model/dynamics.hpp"
 #include "ident/observe/filter.hpp"
 #include "ident/observe/momentum_observer.hpp"
@@ -23,10 +24,7 @@ RobotModel planar2() { return RobotModel::load(test::source_path("models/planar2
 /// Irregular sample times on [0, T]: steps uniform in [h (1 - jitter), h (1 + jitter)].
 std::vector<double> sample_times(double T, double h, double jitter, unsigned seed) {
   std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> u(1.0 - jitter, 1.0 + jitter);
-  std::vector<double> t = {0.0};
-  while (t.back() < T) t.push_back(t.back() + h * u(rng));
-  return t;
+  return test::jittered_times(T, h, jitter, rng);
 }
 
 /// Response of y' = K (x - y), y(0) = 0, to the ramp x = c (t - t1) for t >= t1 (0 before).
@@ -181,9 +179,12 @@ TEST_CASE("observer: exact vs Euler; Euler's error grows with K dt and rings bey
 
 TEST_CASE("observer in motion from p(0) != 0: r = K/(s+K) u up to O(h^2); the p(0) = 0 form would be off", "[observe][observer]") {
   const RobotModel model = planar2();
-  DynamicsWorkspace ws(model);
   // q(t) = q0 + a sin(w t + phi): starts moving (dq(0) != 0, so p(0) != 0).
-  const double a[2] = {0.8, 0.6}, w[2] = {1.3, 2.1}, phi[2] = {0.7, -0.4};
+  test::SineMotion motion;
+  motion.q0 = {0.3, 0.3};
+  motion.a = {{0.8}, {0.6}};
+  motion.w = {{1.3}, {2.1}};
+  motion.phi = {{0.7}, {-0.4}};
   const double A[2] = {2.0, -1.0}, wu[2] = {3.0, 5.0};  // u_j = A_j sin(wu_j t)
   const double K = 30.0;
   auto errors = [&](double h, double& p0_norm) {
@@ -191,20 +192,14 @@ TEST_CASE("observer in motion from p(0) != 0: r = K/(s+K) u up to O(h^2); the p(
     opt.gain = VectorXd::Constant(1, K);
     MomentumObserver obs(model, opt);
     double worst = 0.0;
-    VectorXd q(2), dq(2), ddq(2), tau(2);
-    for (int k = 0; k <= static_cast<int>(2.0 / h); ++k) {
-      const double t = k * h;
-      for (int j = 0; j < 2; ++j) {
-        q[j] = 0.3 + a[j] * std::sin(w[j] * t + phi[j]);
-        dq[j] = a[j] * w[j] * std::cos(w[j] * t + phi[j]);
-        ddq[j] = -a[j] * w[j] * w[j] * std::sin(w[j] * t + phi[j]);
-      }
-      compute_mass_matrix(model, ws, q);
-      compute_coriolis(model, ws, q, dq);
-      compute_gravity(model, ws, q);
-      tau = ws.M * ddq + ws.c + ws.g;
-      for (int j = 0; j < 2; ++j) tau[j] += A[j] * std::sin(wu[j] * t);
-      obs.update(t, q, dq, tau);
+    const Log log = test::inverse_dynamics_log(
+        model, test::regular_times(static_cast<int>(2.0 / h) + 1, h), motion,
+        [&](double t, const VectorXd&, const VectorXd&, VectorXd& tau) {
+          for (int j = 0; j < 2; ++j) tau[j] += A[j] * std::sin(wu[j] * t);
+        });
+    for (Eigen::Index k = 0; k < log.q.cols(); ++k) {
+      const double t = log.t[static_cast<std::size_t>(k)];
+      obs.update(t, log.q.col(k), log.dq.col(k), log.tau.col(k));
       if (k == 0) p0_norm = obs.initial_momentum().norm();
       for (int j = 0; j < 2; ++j) worst = std::max(worst, std::abs(obs.residual()[j] - sine_response(K, A[j], wu[j], t)));
     }
@@ -222,7 +217,6 @@ TEST_CASE("observer in motion from p(0) != 0: r = K/(s+K) u up to O(h^2); the p(
 
 TEST_CASE("energy residual: sigma = k_D/(s+k_D) of dq^T u, sign as r", "[observe][observer][energy]") {
   const RobotModel model = planar2();
-  DynamicsWorkspace ws(model);
   const double kD = 20.0, h = 0.0005;
   ObserverOptions opt;
   opt.gain = VectorXd::Constant(1, 25.0);
@@ -231,19 +225,22 @@ TEST_CASE("energy residual: sigma = k_D/(s+k_D) of dq^T u, sign as r", "[observe
   // Reference: integrate sigma' = kD (dq^T u - sigma) with the same samples, finely (RK2 on the
   // linearly interpolated input: exact enough at h = 0.5 ms).
   double ref = 0.0, prev_in = 0.0, worst = 0.0, scale = 0.0;
-  VectorXd q(2), dq(2), ddq(2), tau(2), u(2);
-  for (int k = 0; k <= 4000; ++k) {
-    const double t = k * h;
-    q << 0.2 + 0.5 * std::sin(1.1 * t), -0.3 + 0.4 * std::sin(1.7 * t + 0.5);
-    dq << 0.55 * std::cos(1.1 * t), 0.68 * std::cos(1.7 * t + 0.5);
-    ddq << -0.605 * std::sin(1.1 * t), -1.156 * std::sin(1.7 * t + 0.5);
-    u << 1.5 * std::tanh(20 * dq[0]) + 0.5 * dq[0], 0.8 * std::tanh(20 * dq[1]);  // friction-like: dq^T u >= 0
-    compute_mass_matrix(model, ws, q);
-    compute_coriolis(model, ws, q, dq);
-    compute_gravity(model, ws, q);
-    tau = ws.M * ddq + ws.c + ws.g + u;
-    obs.update(t, q, dq, tau);
-    const double in = dq.dot(u);
+  test::SineMotion motion;
+  motion.q0 = {0.2, -0.3};
+  motion.a = {{0.5}, {0.4}};
+  motion.w = {{1.1}, {1.7}};
+  motion.phi = {{0.0}, {0.5}};
+  auto friction_like = [](const VectorXd& dq) {  // dq^T u >= 0
+    return VectorXd((VectorXd(2) << 1.5 * std::tanh(20 * dq[0]) + 0.5 * dq[0], 0.8 * std::tanh(20 * dq[1])).finished());
+  };
+  const Log log = test::inverse_dynamics_log(
+      model, test::regular_times(4001, h), motion,
+      [&](double, const VectorXd&, const VectorXd& dq, VectorXd& tau) { tau += friction_like(dq); });
+  for (Eigen::Index k = 0; k < log.q.cols(); ++k) {
+    const double t = log.t[static_cast<std::size_t>(k)];
+    const VectorXd dq = log.dq.col(k);
+    obs.update(t, log.q.col(k), dq, log.tau.col(k));
+    const double in = dq.dot(friction_like(dq));
     if (k > 0) {
       const FilterStep s = filter_step(kD, h, Discretization::kExact);
       ref = s.a * ref + s.b0 * prev_in + s.b1 * in;
