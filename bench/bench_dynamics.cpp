@@ -1,6 +1,8 @@
 // Cost of one dynamics evaluation at a random state, per model:
 //   full   = M, g, C dq, C^T dq (exact), p, energies  (compute_dynamics: what the observer needs)
-//   parts  = each call alone; ct_fd = the finite-difference C^T dq route, for comparison.
+//   parts  = each call alone; ct_fd = the finite-difference C^T dq route, for comparison;
+//   tau = compute_inverse_dynamics (one RNE pass) vs tau_parts = M ddq + C dq + g from three
+//   calls, the route the synthetic logs took before (ddq: the state's dq reused, any value does).
 // Run: build/bench/ident_bench --benchmark_filter=Dynamics
 
 #include <benchmark/benchmark.h>
@@ -44,6 +46,15 @@ void run(benchmark::State& state, const char* model, F f) {
   }
 }
 
+// M ddq + C dq + g assembled from the parts (ddq = dq), into ws.tau.
+void inverse_dynamics_by_parts(Setup& s, const Eigen::VectorXd& q, const Eigen::VectorXd& dq) {
+  ident::compute_mass_matrix(s.model, s.ws, q);
+  ident::compute_coriolis(s.model, s.ws, q, dq);
+  ident::compute_gravity(s.model, s.ws, q);
+  s.ws.tau.noalias() = s.ws.M * dq;
+  s.ws.tau += s.ws.c + s.ws.g;
+}
+
 #define IDENT_DYN_BENCH(name, body)                                                                           \
   void BM_Dynamics_##name(benchmark::State& st, const char* model) {                                          \
     run(st, model, [](Setup& s, const Eigen::VectorXd& q, [[maybe_unused]] const Eigen::VectorXd& dq) { body; });        \
@@ -57,5 +68,7 @@ IDENT_DYN_BENCH(g, ident::compute_gravity(s.model, s.ws, q))
 IDENT_DYN_BENCH(c, ident::compute_coriolis(s.model, s.ws, q, dq))
 IDENT_DYN_BENCH(ct_p_energy, ident::compute_momentum_terms(s.model, s.ws, q, dq))
 IDENT_DYN_BENCH(ct_fd, ident::compute_coriolis_transpose_fd(s.model, s.ws, q, dq))
+IDENT_DYN_BENCH(tau, ident::compute_inverse_dynamics(s.model, s.ws, q, dq, dq))
+IDENT_DYN_BENCH(tau_parts, inverse_dynamics_by_parts(s, q, dq))
 
 }  // namespace

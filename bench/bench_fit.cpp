@@ -13,8 +13,8 @@
 
 #include "ident/fit/friction_fit.hpp"
 #include "ident/fit/least_squares.hpp"
-#include "ident/model/dynamics.hpp"
 #include "ident/observe/momentum_observer.hpp"
+#include "../tests/support/synthetic_log.hpp"
 
 namespace {
 
@@ -22,40 +22,27 @@ using namespace ident;
 
 struct BenchData {
   BenchData() : model(RobotModel::load(std::string(IDENT_SOURCE_DIR) + "/models/ur10e/robot.yaml")) {
-    const int n = model.dof();
-    const Eigen::Index N = 600000;
-    const double h = 1e-3;
-    log.n_joints = n;
-    log.t.resize(static_cast<std::size_t>(N));
-    log.q.resize(n, N);
-    log.dq.resize(n, N);
-    log.tau.resize(n, N);
-    DynamicsWorkspace ws(model);
-    Eigen::VectorXd q(n), dq(n), ddq(n);
+    // q_j = 0.4 sin(w_j t + j) + 0.2 sin(2.7 w_j t), w_j = 0.5 + 0.13 j, at 1 kHz; the drive torque
+    // adds the odd friction law fr and white noise (sigma 0.1 N·m) on every joint.
+    test::SineMotion motion;
+    for (int j = 0; j < model.dof(); ++j) {
+      const double w = 0.5 + 0.13 * j;
+      motion.q0.push_back(0.0);
+      motion.a.push_back({0.4, 0.2});
+      motion.w.push_back({w, 2.7 * w});
+      motion.phi.push_back({static_cast<double>(j), 0.0});
+    }
     JointFrictionParameters fr;
     fr.positive = {5.0, 0.0, {-1.0, 0.5, 8.0}};
     std::mt19937 rng(1);
     std::normal_distribution<double> noise(0.0, 0.1);
-    for (Eigen::Index k = 0; k < N; ++k) {
-      const double t = h * static_cast<double>(k);
-      log.t[static_cast<std::size_t>(k)] = t;
-      for (int j = 0; j < n; ++j) {
-        const double w = 0.5 + 0.13 * j;
-        q[j] = 0.4 * std::sin(w * t + j) + 0.2 * std::sin(2.7 * w * t);
-        dq[j] = 0.4 * w * std::cos(w * t + j) + 0.54 * w * std::cos(2.7 * w * t);
-        ddq[j] = -0.4 * w * w * std::sin(w * t + j) - 1.458 * w * w * std::sin(2.7 * w * t);
-      }
-      compute_mass_matrix(model, ws, q);
-      compute_coriolis(model, ws, q, dq);
-      compute_gravity(model, ws, q);
-      log.q.col(k) = q;
-      log.dq.col(k) = dq;
-      log.tau.col(k) = ws.M * ddq + ws.c + ws.g;
-      for (int j = 0; j < n; ++j) {
-        log.tau(j, k) += friction_torque(FrictionModelType::kOdd, fr, false, Region::kSlip, dq[j], 0.0) + noise(rng);
-      }
-    }
-    update_time_steps(log);
+    log = test::inverse_dynamics_log(
+        model, test::regular_times(600000, 1e-3), motion,
+        [&](double, const Eigen::VectorXd&, const Eigen::VectorXd& dq, Eigen::VectorXd& tau) {
+          for (Eigen::Index j = 0; j < tau.size(); ++j) {
+            tau[j] += friction_torque(FrictionModelType::kOdd, fr, false, Region::kSlip, dq[j], 0.0) + noise(rng);
+          }
+        });
   }
   RobotModel model;
   Log log;

@@ -36,9 +36,9 @@
 #include <vector>
 
 #include "ident/io/log_reader.hpp"
-#include "ident/model/dynamics.hpp"
 #include "ident/model/robot_model.hpp"
 #include "ident/observe/friction_model.hpp"
+#include "../tests/support/synthetic_log.hpp"
 
 namespace fs = std::filesystem;
 using namespace ident;
@@ -54,45 +54,31 @@ void append_fixed(std::string& out, double v) {
   out.append(buf, res.ptr);
 }
 
-// One 60 s period of q, dq, tau (n x kPeriodSamples each).
-struct Period {
-  Eigen::MatrixXd q, dq, tau;
-};
-
-Period one_period(const RobotModel& model) {
-  const int n = model.dof();
-  Period p;
-  p.q.resize(n, kPeriodSamples);
-  p.dq.resize(n, kPeriodSamples);
-  p.tau.resize(n, kPeriodSamples);
-  DynamicsWorkspace ws(model);
-  Eigen::VectorXd q(n), dq(n), ddq(n);
+// One 60 s period of q, dq, tau (n x kPeriodSamples each) from the shared generator.
+Log one_period(const RobotModel& model) {
+  const double w0 = 2.0 * M_PI / 60.0;
+  test::SineMotion motion;
+  for (int j = 0; j < model.dof(); ++j) {
+    motion.q0.push_back(0.0);
+    motion.a.push_back({0.5, 0.08});
+    motion.w.push_back({w0 * (3 + j), w0 * (11 + 2 * j)});
+    motion.phi.push_back({static_cast<double>(j), 0.0});
+  }
   JointFrictionParameters fr;
   fr.positive = {4.0, 0.0, {-1.0, 0.5, 6.0}};
-  const double w0 = 2.0 * M_PI / 60.0;
-  for (int k = 0; k < kPeriodSamples; ++k) {
-    const double t = k / kRate;
-    for (int j = 0; j < n; ++j) {
-      const double w1 = w0 * (3 + j), w2 = w0 * (11 + 2 * j);
-      q[j] = 0.5 * std::sin(w1 * t + j) + 0.08 * std::sin(w2 * t);
-      dq[j] = 0.5 * w1 * std::cos(w1 * t + j) + 0.08 * w2 * std::cos(w2 * t);
-      ddq[j] = -0.5 * w1 * w1 * std::sin(w1 * t + j) - 0.08 * w2 * w2 * std::sin(w2 * t);
-    }
-    compute_mass_matrix(model, ws, q);
-    compute_coriolis(model, ws, q, dq);
-    compute_gravity(model, ws, q);
-    p.q.col(k) = q;
-    p.dq.col(k) = dq;
-    p.tau.col(k) = ws.M * ddq + ws.c + ws.g;
-    for (int j = 0; j < n; ++j) p.tau(j, k) += friction_torque(FrictionModelType::kOdd, fr, false, Region::kSlip, dq[j], 0.0);
-  }
-  return p;
+  return test::inverse_dynamics_log(
+      model, test::regular_times(kPeriodSamples, 1.0 / kRate), motion,
+      [&fr](double, const Eigen::VectorXd&, const Eigen::VectorXd& dq, Eigen::VectorXd& tau) {
+        for (Eigen::Index j = 0; j < tau.size(); ++j) {
+          tau[j] += friction_torque(FrictionModelType::kOdd, fr, false, Region::kSlip, dq[j], 0.0);
+        }
+      });
 }
 
 void generate(const std::string& robot, const std::string& path, long rows) {
   const RobotModel model = RobotModel::load(robot);
   const int n = model.dof();
-  const Period p = one_period(model);
+  const Log p = one_period(model);
   std::FILE* f = std::fopen(path.c_str(), "wb");
   if (f == nullptr) {
     std::perror(path.c_str());
