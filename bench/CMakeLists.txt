@@ -4,14 +4,15 @@ if(NOT TARGET ident_test_synthetic)
   add_subdirectory(${PROJECT_SOURCE_DIR}/tests/support ${CMAKE_CURRENT_BINARY_DIR}/test_support)
 endif()
 add_executable(ident_bench bench_dynamics.cpp bench_log.cpp bench_sim.cpp bench_fit.cpp bench_detector.cpp)
-target_link_libraries(ident_bench PRIVATE ident_runtime ident_fit ident_sim ident_model ident_io ident_test_synthetic
-  benchmark::benchmark_main ident_warnings)
+target_link_libraries(ident_bench PRIVATE ident_runtime ident_fit ident_sim ident_model ident_io
+  ident_test_synthetic  benchmark::benchmark_main ident_warnings)
 target_compile_definitions(ident_bench PRIVATE IDENT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # Large input (10M-row log): wall time and peak RSS of read_log and `ident friction`, each in its
 # own process; not Google Benchmark (docs/performance.md "Large logs").
 add_executable(ident_bench_large_log bench_large_log.cpp)
-target_link_libraries(ident_bench_large_log PRIVATE ident_observe ident_model ident_io ident_test_synthetic ident_warnings)
+target_link_libraries(ident_bench_large_log PRIVATE ident_observe ident_model ident_io ident_test_synthetic
+  ident_warnings)
 target_compile_definitions(ident_bench_large_log PRIVATE IDENT_SOURCE_DIR="${PROJECT_SOURCE_DIR}" IDENT_EXE="$<TARGET_FILE:ident>")
 add_dependencies(ident_bench_large_log ident)
 

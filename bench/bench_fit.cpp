@@ -34,14 +34,15 @@ struct BenchData {
     }
     JointFrictionParameters fr;
     fr.positive = {5.0, 0.0, {-1.0, 0.5, 8.0}};
+    auto slip = [&fr](double v) {
+      return friction_torque(FrictionModelType::kOdd, fr, false, Region::kSlip, v, 0.0);
+    };
     std::mt19937 rng(1);
     std::normal_distribution<double> noise(0.0, 0.1);
     log = test::inverse_dynamics_log(
         model, test::regular_times(600000, 1e-3), motion,
         [&](double, const Eigen::VectorXd&, const Eigen::VectorXd& dq, Eigen::VectorXd& tau) {
-          for (Eigen::Index j = 0; j < tau.size(); ++j) {
-            tau[j] += friction_torque(FrictionModelType::kOdd, fr, false, Region::kSlip, dq[j], 0.0) + noise(rng);
-          }
+          for (Eigen::Index j = 0; j < tau.size(); ++j) tau[j] += slip(dq[j]) + noise(rng);
         });
   }
   RobotModel model;

@@ -59,13 +59,15 @@ struct TrueFriction {
 
 /// Noise-free log from inverse dynamics (tests/support/synthetic_log.hpp) plus fr's slip law on
 /// every joint; sample steps h (1 +- jitter) with a fixed seed.
-inline Log inverse_dynamics_log(const RobotModel& model, const SineMotion& motion, const TrueFriction& fr,
-                                double T, double h, double jitter = 0.0, unsigned seed = 1) {
+inline Log inverse_dynamics_log(const RobotModel& model, const SineMotion& motion,
+                                const TrueFriction& fr, double T, double h, double jitter = 0.0,
+                                unsigned seed = 1) {
   std::mt19937 rng(seed);
-  return inverse_dynamics_log(model, jittered_times(T, h, jitter, rng), motion,
-                              [&fr](double, const Eigen::VectorXd&, const Eigen::VectorXd& dq, Eigen::VectorXd& tau) {
-                                for (Eigen::Index j = 0; j < tau.size(); ++j) tau[j] += fr.slip(static_cast<int>(j), dq[j]);
-                              });
+  auto add_u = [&fr](double, const Eigen::VectorXd&, const Eigen::VectorXd& dq,
+                     Eigen::VectorXd& tau) {
+    for (Eigen::Index j = 0; j < tau.size(); ++j) tau[j] += fr.slip(static_cast<int>(j), dq[j]);
+  };
+  return inverse_dynamics_log(model, jittered_times(T, h, jitter, rng), motion, add_u);
 }
 
 /// Rest-to-rest move of joint j: from t0 over duration T by amplitude A (cosine velocity profile).

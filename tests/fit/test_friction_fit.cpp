@@ -203,7 +203,9 @@ TEST_CASE("identifiability: a joint that never moved, one direction only, no bre
         q[1] += 0.6 * t;
         dq[1] += 0.6;
       },
-      [&truth](double, const VectorXd&, const VectorXd& dq, VectorXd& tau) { tau[1] += truth.slip(1, dq[1]); });
+      [&truth](double, const VectorXd&, const VectorXd& dq, VectorXd& tau) {
+        tau[1] += truth.slip(1, dq[1]);
+      });
   REQUIRE(log.dq.row(1).minCoeff() > 0.1);
   FrictionFitOptions o = options(FrictionModelType::kAsymmetric, RegressorKind::kFiltered, 1e-3);
   FrictionFitResult res = fit_friction(model, {log}, o);

@@ -223,7 +223,8 @@ TEST_CASE("energy is conserved in frictionless, unactuated motion (RK4 converges
   }
 }
 
-TEST_CASE("inverse dynamics: planar2 closed form, M ddq + C dq + g, armature ddq", "[model][dynamics][rnea]") {
+TEST_CASE("inverse dynamics: planar2 closed form, M ddq + C dq + g, armature ddq",
+          "[model][dynamics][rnea]") {
   const RobotModel planar = RobotModel::load(test::source_path("models/planar2/robot.yaml"));
   {
     DynamicsWorkspace ws(planar);
@@ -238,7 +239,8 @@ TEST_CASE("inverse dynamics: planar2 closed form, M ddq + C dq + g, armature ddq
       const double c1 = std::cos(s.q[0]), c2 = std::cos(s.q[1]), s2 = std::sin(s.q[1]);
       const double c12 = std::cos(s.q[0] + s.q[1]);
       const double d1 = s.dq[0], d2 = s.dq[1], h = m2 * l1 * lc2;
-      const double M11 = I1 + m1 * lc1 * lc1 + I2 + m2 * (l1 * l1 + lc2 * lc2 + 2 * l1 * lc2 * c2) + a1;
+      const double M11 =
+          I1 + m1 * lc1 * lc1 + I2 + m2 * (l1 * l1 + lc2 * lc2 + 2 * l1 * lc2 * c2) + a1;
       const double M12 = I2 + m2 * (lc2 * lc2 + l1 * lc2 * c2), M22 = I2 + m2 * lc2 * lc2;
       VectorXd tau(2);
       tau[0] = M11 * ddq[0] + M12 * ddq[1] - h * s2 * (2 * d1 * d2 + d2 * d2) -
@@ -318,7 +320,8 @@ TEST_CASE("inverse dynamics balances the momentum: d/dt(M dq) = tau + C^T dq - g
       worst = std::max(worst, (pdot - (ws.tau + ws.ct - ws.g)).norm());
       scale = std::max(scale, ws.tau.norm());
     }
-    INFO("max |dp/dt - (tau + C^T dq - g)| = " << worst << " N·m, max |tau| = " << scale << " N·m");
+    INFO("max |dp/dt - (tau + C^T dq - g)| = " << worst << " N·m, max |tau| = " << scale
+                                                << " N·m");
     CHECK(worst <= 1e-5 * scale);
   }
 }

@@ -231,11 +231,15 @@ TEST_CASE("energy residual: sigma = k_D/(s+k_D) of dq^T u, sign as r", "[observe
   motion.w = {{1.1}, {1.7}};
   motion.phi = {{0.0}, {0.5}};
   auto friction_like = [](const VectorXd& dq) {  // dq^T u >= 0
-    return VectorXd((VectorXd(2) << 1.5 * std::tanh(20 * dq[0]) + 0.5 * dq[0], 0.8 * std::tanh(20 * dq[1])).finished());
+    VectorXd u(2);
+    u << 1.5 * std::tanh(20 * dq[0]) + 0.5 * dq[0], 0.8 * std::tanh(20 * dq[1]);
+    return u;
   };
   const Log log = test::inverse_dynamics_log(
       model, test::regular_times(4001, h), motion,
-      [&](double, const VectorXd&, const VectorXd& dq, VectorXd& tau) { tau += friction_like(dq); });
+      [&](double, const VectorXd&, const VectorXd& dq, VectorXd& tau) {
+        tau += friction_like(dq);
+      });
   for (Eigen::Index k = 0; k < log.q.cols(); ++k) {
     const double t = log.t[static_cast<std::size_t>(k)];
     const VectorXd dq = log.dq.col(k);

@@ -138,7 +138,8 @@ inline Log inverse_dynamics_log(const RobotModel& truth, const RestToRest& motio
     motion.eval(tk, q, dq, ddq, rest_index);
   };
   // Called right after move() at the same sample: rest_index is this sample's.
-  auto add_u = [&](double, const Eigen::VectorXd&, const Eigen::VectorXd& dq, Eigen::VectorXd& tau) {
+  auto add_u = [&](double, const Eigen::VectorXd&, const Eigen::VectorXd& dq,
+                   Eigen::VectorXd& tau) {
     for (int j = 0; j < n; ++j) {
       const double f = dq[j] != 0.0 ? friction_torque(FrictionModelType::kOdd, fr[static_cast<std::size_t>(j)], false, Region::kSlip, dq[j], 0.0)
                                     : (rest_index >= 0 ? holds(j, rest_index) : 0.0);

@@ -6,7 +6,8 @@
 
 namespace ident::test {
 
-void SineMotion::eval(double t, Eigen::VectorXd& q, Eigen::VectorXd& dq, Eigen::VectorXd& ddq) const {
+void SineMotion::eval(double t, Eigen::VectorXd& q, Eigen::VectorXd& dq,
+                      Eigen::VectorXd& ddq) const {
   for (std::size_t j = 0; j < q0.size(); ++j) {
     double x = q0[j], v = 0.0, acc = 0.0;
     for (std::size_t i = 0; i < a[j].size(); ++i) {

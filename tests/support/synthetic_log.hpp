@@ -20,11 +20,12 @@
 namespace ident::test {
 
 /// A prescribed motion: fills q (rad), dq (rad/s), ddq (rad/s²), each sized dof, at time t (s).
-using MotionFn = std::function<void(double t, Eigen::VectorXd& q, Eigen::VectorXd& dq, Eigen::VectorXd& ddq)>;
+using MotionFn =
+    std::function<void(double t, Eigen::VectorXd& q, Eigen::VectorXd& dq, Eigen::VectorXd& ddq)>;
 /// Adds u (N·m) to tau, which holds M ddq + C dq + g on entry, at time t and state (q, dq).
 /// Called once per sample, in time order (so that a random generator it draws from stays in step).
-using TorqueFn =
-    std::function<void(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& dq, Eigen::VectorXd& tau)>;
+using TorqueFn = std::function<void(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& dq,
+                                    Eigen::VectorXd& tau)>;
 
 /// q_j(t) = q0_j + sum_i a_ij sin(w_ij t + phi_ij): per joint j any number of harmonics i.
 struct SineMotion {

@@ -29,7 +29,8 @@ struct DynamicsWorkspace::Impl {
   explicit Impl(const RobotModel& model)
       : n(model.dof()),
         dyn(model.impl().chain, KDL::Vector(model.gravity().x(), model.gravity().y(), model.gravity().z())),
-        rne(model.impl().chain, KDL::Vector(model.gravity().x(), model.gravity().y(), model.gravity().z())),
+        rne(model.impl().chain,
+            KDL::Vector(model.gravity().x(), model.gravity().y(), model.gravity().z())),
         q(static_cast<unsigned>(n)),
         dq(static_cast<unsigned>(n)),
         ddq(static_cast<unsigned>(n)),
