@@ -22,6 +22,13 @@ namespace {
 RobotModel planar2() { return RobotModel::load(test::source_path("models/planar2/robot.yaml")); }
 
 /// Irregular sample times on [0, T]: steps uniform in [h (1 - jitter), h (1 + jitter)].
+/// The drive torque that holds the robot at rest at q: g(q) (u = 0).
+VectorXd holding_torque(const RobotModel& model, const VectorXd& q) {
+  DynamicsWorkspace ws(model);
+  compute_gravity(model, ws, q);
+  return ws.g;
+}
+
 std::vector<double> sample_times(double T, double h, double jitter, unsigned seed) {
   std::mt19937 rng(seed);
   return test::jittered_times(T, h, jitter, rng);
@@ -63,11 +70,9 @@ TEST_CASE("filter_step: the exact step is the first-order-hold solution; Euler i
 
 TEST_CASE("observer at rest: r follows K/(s+K) of u exactly, for any K dt, on irregular steps", "[observe][observer]") {
   const RobotModel model = planar2();
-  DynamicsWorkspace ws(model);
   const VectorXd q = (VectorXd(2) << 0.4, -0.7).finished();
   const VectorXd dq = VectorXd::Zero(2);
-  compute_gravity(model, ws, q);
-  const VectorXd g = ws.g;
+  const VectorXd g = holding_torque(model, q);
   // u = ramp of slope c_j starting at t1 (a sample time), so u is piecewise linear between samples.
   const double c[2] = {3.0, -1.5};
   for (double K : {5.0, 25.0, 400.0}) {
@@ -91,11 +96,9 @@ TEST_CASE("observer at rest: r follows K/(s+K) of u exactly, for any K dt, on ir
 
 TEST_CASE("observer, held torque: a zero-order-hold command is integrated exactly; read as sampled it acts half a sample early", "[observe][observer]") {
   const RobotModel model = planar2();
-  DynamicsWorkspace ws(model);
   const VectorXd q = (VectorXd(2) << 0.4, -0.7).finished();
   const VectorXd dq = VectorXd::Zero(2);
-  compute_gravity(model, ws, q);
-  const VectorXd g = ws.g;
+  const VectorXd g = holding_torque(model, q);
   const double K = 25.0;
   const std::vector<double> t = sample_times(1.0, 0.004, 0.5, 11);
   // At rest u = tau - g; tau_k acts from t_k to t_{k+1} (random steps). The continuous solution
@@ -133,10 +136,8 @@ TEST_CASE("observer, held torque: a zero-order-hold command is integrated exactl
 
 TEST_CASE("observer: exact vs Euler; Euler's error grows with K dt and rings beyond 1", "[observe][observer]") {
   const RobotModel model = planar2();
-  DynamicsWorkspace ws(model);
   const VectorXd q = (VectorXd(2) << 0.1, 0.2).finished();
-  compute_gravity(model, ws, q);
-  const VectorXd g = ws.g;
+  const VectorXd g = holding_torque(model, q);
   const VectorXd dq = VectorXd::Zero(2);
   // u = 2 N·m on joint 1 from the first sample on: r = 2 (1 - e^{-K t}).
   struct Outcome {
@@ -278,15 +279,10 @@ TEST_CASE("observer update performs no heap allocation; run_observer covers a lo
   bad.gain = VectorXd::Constant(1, -1.0);
   CHECK_THROWS_AS(MomentumObserver(model, bad), std::invalid_argument);
 
-  Log log;
-  log.n_joints = 6;
-  for (int k = 0; k < 50; ++k) log.t.push_back(0.01 * k);
-  log.q = q.replicate(1, 50);
-  log.dq = Eigen::MatrixXd::Zero(6, 50);
-  log.tau = Eigen::MatrixXd::Zero(6, 50);
-  DynamicsWorkspace ws(model);
-  compute_gravity(model, ws, q);
-  for (int k = 0; k < 50; ++k) log.tau.col(k) = ws.g + VectorXd::Constant(6, 1.0);  // u = 1 from the start
+  // At rest at q, u = 1 N·m on every joint from the start.
+  const Log log = test::inverse_dynamics_log(
+      model, test::regular_times(50, 0.01), test::at_rest(q),
+      [](double, const VectorXd&, const VectorXd&, VectorXd& tau_m) { tau_m.array() += 1.0; });
   const ObserverRun run = run_observer(model, log, opt);
   REQUIRE(run.r.cols() == 50);
   REQUIRE(run.u_direct.cols() == 50);

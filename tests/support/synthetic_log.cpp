@@ -23,6 +23,15 @@ void SineMotion::eval(double t, Eigen::VectorXd& q, Eigen::VectorXd& dq,
   }
 }
 
+MotionFn at_rest(Eigen::VectorXd q) {
+  return [q = std::move(q)](double, Eigen::VectorXd& q_out, Eigen::VectorXd& dq,
+                            Eigen::VectorXd& ddq) {
+    q_out = q;
+    dq.setZero();
+    ddq.setZero();
+  };
+}
+
 std::vector<double> regular_times(Eigen::Index n, double h) {
   std::vector<double> t(static_cast<std::size_t>(n));
   for (Eigen::Index k = 0; k < n; ++k) t[static_cast<std::size_t>(k)] = static_cast<double>(k) * h;

@@ -37,6 +37,9 @@ struct SineMotion {
   }
 };
 
+/// Rest at q: q, dq = 0, ddq = 0 at every t (the log's tau is then g(q) + u).
+MotionFn at_rest(Eigen::VectorXd q);
+
 /// t_k = k h, k = 0..n-1.
 std::vector<double> regular_times(Eigen::Index n, double h);
 /// t_0 = 0, t_{k+1} = t_k + h U(1 - jitter, 1 + jitter) until t >= T (one draw from rng per step,
