@@ -30,3 +30,8 @@ add_subdirectory(install)
 add_subdirectory(report)
 add_subdirectory(payload)
 add_subdirectory(corpus)
+
+# catch_discover_tests cuts a test name at ';' (a CMake list separator): the cut name matches no
+# Catch test case and ctest reports it passed without running it. Keep names free of ';'.
+add_test(NAME catch_test_names_have_no_semicolon
+         COMMAND bash -c "! grep -rnE 'TEST_CASE\\(\"[^\"]*;' '${PROJECT_SOURCE_DIR}/tests'")

@@ -47,7 +47,7 @@ FrictionFitOptions options(FrictionModelType type, RegressorKind reg, double eps
 
 }  // namespace
 
-TEST_CASE("filtered regressor recovers the friction exactly from noise-free data; plain is lag-biased", "[fit][recovery]") {
+TEST_CASE("filtered regressor recovers the friction exactly from noise-free data, plain is lag-biased", "[fit][recovery]") {
   const RobotModel model = planar2();
   const test::SineMotion motion = test::random_motion(2, 21);
   for (FrictionModelType type : {FrictionModelType::kPaper, FrictionModelType::kOdd, FrictionModelType::kAsymmetric}) {
@@ -129,7 +129,7 @@ TEST_CASE("6-DoF recovery on the UR10e model through its real dynamics", "[fit][
   CHECK(err[0] / err[1] > 3.0);  // the residual error is the O(h^2) discretisation, nothing else
 }
 
-TEST_CASE("static friction from breakaway events in a stick-slip simulation; LS gives the mean holding torque", "[fit][static]") {
+TEST_CASE("static friction from breakaway events in a stick-slip simulation, LS gives the mean holding torque", "[fit][static]") {
   const RobotModel model = planar2();
   test::TrueFriction truth;
   truth.type = FrictionModelType::kOdd;
@@ -151,6 +151,9 @@ TEST_CASE("static friction from breakaway events in a stick-slip simulation; LS 
       FrictionFitOptions o = options(FrictionModelType::kOdd, RegressorKind::kFiltered);
       o.deadband = VectorXd();  // estimated: noise-free rests give the floor
       o.rest = rest;
+      // The simulated dq is exact: the observer uses it. From positions (the default, made for
+      // real logs whose velocity lags) the sharp rest-to-rest moves put 0.08-0.10 into slip_err.
+      o.observer_velocity = ObserverVelocity::kLogged;
       const FrictionFitResult res = fit_friction(model, {log}, o);
       for (int j = 0; j < 2; ++j) {
         const JointFriction& jf = res.file.joints[static_cast<std::size_t>(j)];
@@ -236,7 +239,7 @@ TEST_CASE("identifiability: a joint that never moved, one direction only, no bre
   CHECK_THAT(res.file.joints[1].not_identifiable.at("b3"), Catch::Contains("asymmetric"));
 }
 
-TEST_CASE("robust fits: Huber and Cauchy resist spikes on 2 % of the samples; LS does not", "[fit][robust]") {
+TEST_CASE("robust fits: Huber and Cauchy resist spikes on 2 % of the samples, LS does not", "[fit][robust]") {
   const RobotModel model = planar2();
   const test::SineMotion motion = test::random_motion(2, 33);
   test::TrueFriction truth;
@@ -263,6 +266,7 @@ TEST_CASE("robust fits: Huber and Cauchy resist spikes on 2 % of the samples; LS
   for (int mi = 0; mi < 3; ++mi) {
     FrictionFitOptions o = options(FrictionModelType::kOdd, RegressorKind::kFiltered);
     o.method = methods[mi];
+    o.despike = false;  // the loss alone is under test: despiking would remove these spikes first
     // Short filter memory (K dt = 1, fine with the exact step): a spike stays within ~3 samples of r.
     // With K = 25 (40 ms) every spike would smear over 100+ samples and no loss could isolate it.
     o.observer.gain = VectorXd::Constant(1, 1000.0);
@@ -281,7 +285,7 @@ TEST_CASE("robust fits: Huber and Cauchy resist spikes on 2 % of the samples; LS
   CHECK(err[2] < 0.2 * err[0]);
 }
 
-TEST_CASE("excluded segments remove a contact from the fit; several logs fit as one", "[fit][exclude]") {
+TEST_CASE("excluded segments remove a contact from the fit, several logs fit as one", "[fit][exclude]") {
   const RobotModel model = planar2();
   test::TrueFriction truth;
   truth.type = FrictionModelType::kOdd;
@@ -325,7 +329,7 @@ TEST_CASE("excluded segments remove a contact from the fit; several logs fit as 
   CHECK_THROWS_WITH(fit_friction(model, {a, b}, o), Catch::Contains("only 2 logs"));
 }
 
-TEST_CASE("evaluate_friction: the fitted model predicts its own data; metrics as documented", "[fit][evaluate]") {
+TEST_CASE("evaluate_friction: the fitted model predicts its own data, metrics as documented", "[fit][evaluate]") {
   const RobotModel model = planar2();
   test::TrueFriction truth;
   truth.type = FrictionModelType::kPaper;
@@ -349,7 +353,7 @@ TEST_CASE("evaluate_friction: the fitted model predicts its own data; metrics as
   CHECK(ez.joints[0].all.nrmse == Approx(1.0));
 }
 
-TEST_CASE("smoothed_velocity: three-point derivative over +-w samples, exact for a parabola on any grid; averages the encoder step", "[fit][velocity]") {
+TEST_CASE("smoothed_velocity: three-point derivative over +-w samples, exact for a parabola on any grid, averages the encoder step", "[fit][velocity]") {
   // Irregular grid, q = 0.3 + 1.7 t - 2.5 t^2: every interior sample exact.
   std::mt19937 rng(5);
   std::uniform_real_distribution<double> u(0.6, 1.4);
@@ -386,7 +390,7 @@ TEST_CASE("smoothed_velocity: three-point derivative over +-w samples, exact for
   CHECK(e2 < 0.75 * e1);
 }
 
-TEST_CASE("despike: single-sample spikes replaced by the neighbourhood's median; steps, ramps and noise kept", "[fit][despike]") {
+TEST_CASE("despike: single-sample spikes replaced by the neighbourhood's median, steps, ramps and noise kept", "[fit][despike]") {
   std::mt19937 rng(9);
   std::normal_distribution<double> noise(0.0, 0.05);
   const Eigen::Index N = 4000;

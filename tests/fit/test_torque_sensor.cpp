@@ -129,7 +129,7 @@ TEST_CASE("UR10e with torque sensors: motor-side friction recovers the truth at 
   }
 }
 
-TEST_CASE("link-side residual (joint-torque mode) stays near zero whatever the friction; the motor-side one does not", "[runtime][torque-sensor][sim]") {
+TEST_CASE("link-side residual (joint-torque mode) stays near zero whatever the friction, the motor-side one does not", "[runtime][torque-sensor][sim]") {
   const RobotModel model = RobotModel::load(test::source_path("models/ur10e/robot.yaml"));
   const int n = model.dof();
   sim::SimOptions o = sensor_sim(9102, 30.0);
@@ -182,7 +182,7 @@ TEST_CASE("link-side residual (joint-torque mode) stays near zero whatever the f
   }
 }
 
-TEST_CASE("friction.yaml records the source; files without it read as sensorless", "[fit][torque-sensor][yaml]") {
+TEST_CASE("friction.yaml records the source, files without it read as sensorless", "[fit][torque-sensor][yaml]") {
   FrictionFile f;
   f.robot = "robot.yaml";
   f.model = FrictionModelType::kOdd;

@@ -49,7 +49,7 @@ double sine_response(double K, double A, double w, double t) {
 
 }  // namespace
 
-TEST_CASE("filter_step: the exact step is the first-order-hold solution; Euler is Lee & Song's", "[observe][filter]") {
+TEST_CASE("filter_step: the exact step is the first-order-hold solution, Euler is Lee & Song's", "[observe][filter]") {
   const double K = 40.0;
   for (double h : {1e-7, 1e-5, 1e-3, 0.05, 2.0}) {
     const FilterStep s = filter_step(K, h, Discretization::kExact);
@@ -94,7 +94,7 @@ TEST_CASE("observer at rest: r follows K/(s+K) of u exactly, for any K dt, on ir
   }
 }
 
-TEST_CASE("observer, held torque: a zero-order-hold command is integrated exactly; read as sampled it acts half a sample early", "[observe][observer]") {
+TEST_CASE("observer, held torque: a zero-order-hold command is integrated exactly, read as sampled it acts half a sample early", "[observe][observer]") {
   const RobotModel model = planar2();
   const VectorXd q = (VectorXd(2) << 0.4, -0.7).finished();
   const VectorXd dq = VectorXd::Zero(2);
@@ -134,7 +134,7 @@ TEST_CASE("observer, held torque: a zero-order-hold command is integrated exactl
   CHECK(worst_sampled > 0.05);
 }
 
-TEST_CASE("observer: exact vs Euler; Euler's error grows with K dt and rings beyond 1", "[observe][observer]") {
+TEST_CASE("observer: exact vs Euler, Euler's error grows with K dt and rings beyond 1", "[observe][observer]") {
   const RobotModel model = planar2();
   const VectorXd q = (VectorXd(2) << 0.1, 0.2).finished();
   const VectorXd g = holding_torque(model, q);
@@ -178,7 +178,7 @@ TEST_CASE("observer: exact vs Euler; Euler's error grows with K dt and rings bey
   CHECK(euler_small.sign_changes == 0);
 }
 
-TEST_CASE("observer in motion from p(0) != 0: r = K/(s+K) u up to O(h^2); the p(0) = 0 form would be off", "[observe][observer]") {
+TEST_CASE("observer in motion from p(0) != 0: r = K/(s+K) u up to O(h^2), the p(0) = 0 form would be off", "[observe][observer]") {
   const RobotModel model = planar2();
   // q(t) = q0 + a sin(w t + phi): starts moving (dq(0) != 0, so p(0) != 0).
   test::SineMotion motion;
@@ -259,7 +259,7 @@ TEST_CASE("energy residual: sigma = k_D/(s+k_D) of dq^T u, sign as r", "[observe
   CHECK(worst < 2e-3 * scale);
 }
 
-TEST_CASE("observer update performs no heap allocation; run_observer covers a log", "[observe][observer][alloc]") {
+TEST_CASE("observer update performs no heap allocation, run_observer covers a log", "[observe][observer][alloc]") {
   const RobotModel model = RobotModel::load(test::source_path("models/ur10e/robot.yaml"));
   ObserverOptions opt;
   opt.gain = VectorXd::LinSpaced(6, 10.0, 60.0);

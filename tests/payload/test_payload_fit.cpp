@@ -131,7 +131,7 @@ TEST_CASE("slow rest-to-rest moves: both methods, holding torques at rest, rest-
   }
 }
 
-TEST_CASE("a flange that keeps its orientation to gravity leaves a CoM axis unobserved; the suggested poses fix it",
+TEST_CASE("a flange that keeps its orientation to gravity leaves a CoM axis unobserved, the suggested poses fix it",
           "[payload][fit][identifiability]") {
   const RobotModel model = ur10e();
   const int n = model.dof();
@@ -202,7 +202,7 @@ TEST_CASE("a flange that keeps its orientation to gravity leaves a CoM axis unob
               rd.value.mass, rd.value.com.x(), rd.value.com.y(), rd.value.com.z());
 }
 
-TEST_CASE("the static method needs slow motion; the dynamic one does not", "[payload][fit]") {
+TEST_CASE("the static method needs slow motion, the dynamic one does not", "[payload][fit]") {
   const RobotModel model = ur10e();
   const int n = model.dof();
   const RobotModel truth = model.with_payload(kMass, kCom, inertia_com());

@@ -94,7 +94,7 @@ TEST_CASE("Phi pi = r(model) - r(model with the payload), to rounding", "[payloa
   }
 }
 
-TEST_CASE("static rows are F[Yg]; restart starts a fresh filter; linear in pi", "[payload][regressor]") {
+TEST_CASE("static rows are F[Yg], restart starts a fresh filter, linear in pi", "[payload][regressor]") {
   const RobotModel model = RobotModel::load(test::source_path("models/ur10e/robot.yaml"));
   const int n = model.dof();
   const Log log = random_log(n, 3, 1.0);

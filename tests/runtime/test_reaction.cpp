@@ -73,7 +73,7 @@ TEST_CASE("reaction parameters are checked at construction with messages naming 
   CHECK_THROWS_AS(default_reaction_params(ReactionMode::kDamper, VectorXd::Constant(2, 0.0)), std::invalid_argument);
 }
 
-TEST_CASE("a reaction latches on the first collision and stays until reset; none never acts", "[runtime][reaction]") {
+TEST_CASE("a reaction latches on the first collision and stays until reset, none never acts", "[runtime][reaction]") {
   ReactionParams p;
   p.mode = ReactionMode::kFloat;
   Reaction r(2, p);

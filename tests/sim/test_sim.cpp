@@ -226,7 +226,7 @@ TEST_CASE("contact labels and truth line up with the forces applied", "[sim][con
   }
 }
 
-TEST_CASE("the same seed gives the same log; another seed another", "[sim][determinism]") {
+TEST_CASE("the same seed gives the same log, another seed another", "[sim][determinism]") {
   const RobotModel model = RobotModel::load(test::source_path("models/planar2/robot.yaml"));
   SimOptions o;
   o.duration = 5.0;
