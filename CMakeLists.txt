@@ -1,4 +1,4 @@
-cmake_minimum_required(VERSION 3.22)
+cmake_minimum_required(VERSION 3.23)  # 3.23: FILE_SET HEADERS
 project(ident VERSION 0.1.0 LANGUAGES CXX)
 
 set(CMAKE_CXX_STANDARD 17)
@@ -13,20 +13,19 @@ option(IDENT_BUILD_BENCH "Build the benchmarks (Google Benchmark)" ON)
 option(IDENT_WERROR "Treat warnings in the project's own code as errors" ON)
 option(IDENT_FUZZ "Build the libFuzzer targets in tests/fuzz (clang; scripts/fuzz)" OFF)
 
+include(GNUInstallDirs)
+
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
-find_package(orocos_kdl REQUIRED)          # no imported target: library is 'orocos-kdl'
+find_package(orocos_kdl REQUIRED)          # no imported target: cmake/ident_kdl.cmake makes one
 find_package(urdfdom REQUIRED)             # urdfdom::urdfdom_model
 find_package(yaml-cpp REQUIRED)            # target 'yaml-cpp' (0.7)
 find_package(fmt REQUIRED)
 find_package(CLI11 REQUIRED)
 
-# KDL as an imported target, so the dependency graph stays explicit.
-if(NOT TARGET ident_kdl)
-  find_library(IDENT_KDL_LIBRARY NAMES orocos-kdl REQUIRED)
-  find_path(IDENT_KDL_INCLUDE_DIR kdl/chain.hpp REQUIRED)
-  add_library(ident_kdl INTERFACE)  # plain (not IMPORTED) so that the installed package can carry it
-  target_link_libraries(ident_kdl INTERFACE ${IDENT_KDL_LIBRARY} Eigen3::Eigen)
-  target_include_directories(ident_kdl INTERFACE $<BUILD_INTERFACE:${IDENT_KDL_INCLUDE_DIR}>)
+# KDL as the imported target ident::kdl (the installed package finds it the same way).
+include(cmake/ident_kdl.cmake)
+if(NOT IDENT_KDL_FOUND)
+  message(FATAL_ERROR "orocos-kdl library or kdl/chain.hpp not found")
 endif()
 
 # MuJoCo (simulation, independent dynamics check). Found directly rather than through Debian's
@@ -49,20 +48,40 @@ add_subdirectory(libident)
 add_subdirectory(apps)
 add_subdirectory(examples)
 
-# Installed package: find_package(ident) gives ident::runtime (the detector a controller links)
-# and the parts below it. Ceres, MuJoCo and the CLI are not part of it.
-include(CMakePackageConfigHelpers)
-set(IDENT_EXPORTED ident_core ident_io ident_model ident_observe ident_runtime ident_kdl ident_warnings)
+# Installed package (find_package(ident)): exactly the targets listed here, each with the headers
+# of its FILE_SET HEADERS, nothing else (no Ceres, MuJoCo, fitting, reports or CLI). ident::runtime
+# and everything it links is position-independent, so a controller can link it into a shared
+# library. A new exported target (a private helper library linked by these, too) is one line here.
+set(IDENT_EXPORTED
+  ident_core
+  ident_io
+  ident_model
+  ident_observe
+  ident_payload_io
+  ident_runtime
+  ident_offline
+)
 foreach(t IN LISTS IDENT_EXPORTED)
   string(REPLACE "ident_" "" short ${t})
-  set_target_properties(${t} PROPERTIES EXPORT_NAME ${short})
+  set_target_properties(${t} PROPERTIES EXPORT_NAME ${short} POSITION_INDEPENDENT_CODE ON)
 endforeach()
-install(TARGETS ${IDENT_EXPORTED} EXPORT identTargets ARCHIVE DESTINATION lib LIBRARY DESTINATION lib)
-install(DIRECTORY libident/include/ident DESTINATION include)
-install(EXPORT identTargets NAMESPACE ident:: DESTINATION lib/cmake/ident)
-configure_package_config_file(cmake/identConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/identConfig.cmake INSTALL_DESTINATION lib/cmake/ident)
-write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/identConfigVersion.cmake COMPATIBILITY SameMinorVersion)
-install(FILES ${CMAKE_CURRENT_BINARY_DIR}/identConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/identConfigVersion.cmake DESTINATION lib/cmake/ident)
+# The warning flags go with the export only because the libraries link them privately (a static
+# library's private links are recorded); they never reach a consumer's compile.
+set_target_properties(ident_warnings PROPERTIES EXPORT_NAME warnings)
+set(IDENT_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/ident)
+install(TARGETS ${IDENT_EXPORTED} ident_warnings EXPORT identTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  FILE_SET HEADERS DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT identTargets NAMESPACE ident:: DESTINATION ${IDENT_INSTALL_CMAKEDIR})
+include(CMakePackageConfigHelpers)
+configure_package_config_file(cmake/identConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/identConfig.cmake
+  INSTALL_DESTINATION ${IDENT_INSTALL_CMAKEDIR})
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/identConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/identConfig.cmake
+  ${CMAKE_CURRENT_BINARY_DIR}/identConfigVersion.cmake cmake/ident_kdl.cmake
+  DESTINATION ${IDENT_INSTALL_CMAKEDIR})
 
 if(IDENT_BUILD_TESTS)
   enable_testing()

@@ -12,7 +12,7 @@
 
 #include "ident/io/log_reader.hpp"
 #include "ident/observe/friction_yaml.hpp"
-#include "ident/runtime/detector_config.hpp"
+#include "ident/runtime/detector.hpp"
 
 int main(int argc, char** argv) {
   if (argc < 4) {

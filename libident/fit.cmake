@@ -1,5 +1,5 @@
 # ident_fit: streaming least squares, robust fits (Ceres, in robust.cpp only), friction fitting,
-# friction.yaml, validation metrics. Depends on ident_observe; Ceres and yaml-cpp stay private.
+# friction.yaml, validation metrics. Depends on ident_offline (observers over logs, regions); Ceres and yaml-cpp stay private.
 find_package(Ceres 2 REQUIRED)
 add_library(ident_fit
   src/fit/least_squares.cpp
@@ -8,5 +8,5 @@ add_library(ident_fit
   src/fit/evaluate.cpp
 )
 target_include_directories(ident_fit PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(ident_fit PUBLIC ident_observe PRIVATE Ceres::ceres yaml-cpp fmt::fmt ident_warnings)
+target_link_libraries(ident_fit PUBLIC ident_offline PRIVATE Ceres::ceres yaml-cpp fmt::fmt ident_warnings)
 add_library(ident::fit ALIAS ident_fit)

@@ -1,4 +1,4 @@
-# ident_io: trajectory logs (INTERFACES §2) and column maps. Depends on core only.
+# ident_io: trajectory logs and column maps (docs/formats.md). Depends on core only.
 add_library(ident_io
   src/io/log_reader.cpp
   src/io/column_map.cpp
@@ -6,6 +6,11 @@ add_library(ident_io
   src/io/log.cpp
   src/io/log_writer.cpp
 )
-target_include_directories(ident_io PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
+target_sources(ident_io PUBLIC FILE_SET HEADERS BASE_DIRS include FILES
+  include/ident/io/column_map.hpp
+  include/ident/io/column_names.hpp
+  include/ident/io/log.hpp
+  include/ident/io/log_reader.hpp
+  include/ident/io/log_writer.hpp)
 target_link_libraries(ident_io PUBLIC ident_core Eigen3::Eigen PRIVATE yaml-cpp ident_warnings)
 add_library(ident::io ALIAS ident_io)

@@ -4,7 +4,10 @@ add_library(ident_model
   src/model/robot_model.cpp
   src/model/dynamics.cpp
 )
-target_include_directories(ident_model PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
+target_sources(ident_model PUBLIC FILE_SET HEADERS BASE_DIRS include FILES
+  include/ident/model/dynamics.hpp
+  include/ident/model/payload_regressor.hpp
+  include/ident/model/robot_model.hpp)
 target_link_libraries(ident_model PUBLIC ident_core Eigen3::Eigen
-  PRIVATE ident_kdl urdfdom::urdfdom_model yaml-cpp fmt::fmt ident_warnings)
+  PRIVATE ident::kdl urdfdom::urdfdom_model yaml-cpp fmt::fmt ident_warnings)
 add_library(ident::model ALIAS ident_model)

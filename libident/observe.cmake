@@ -1,13 +1,18 @@
-# ident_observe: momentum observer and energy residual, the shared first-order filter, friction
-# models and regressors, friction regions, deadband and breakaway events, friction.yaml.
-# Depends on io and model (and yaml-cpp privately).
+# ident_observe: the per-cycle observers (momentum observer and energy residual, motor-side
+# observer), the shared first-order filter, friction models and regressors, friction.yaml.
+# Depends on model (and yaml-cpp privately), not on the log types: the runtime detector builds on
+# it. The observers over a whole log and the friction regions are in ident_offline.
 add_library(ident_observe
   src/observe/momentum_observer.cpp
   src/observe/motor_observer.cpp
   src/observe/friction_model.cpp
-  src/observe/regions.cpp
   src/observe/friction_yaml.cpp
 )
-target_include_directories(ident_observe PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
-target_link_libraries(ident_observe PUBLIC ident_model ident_io Eigen3::Eigen PRIVATE yaml-cpp fmt::fmt ident_warnings)
+target_sources(ident_observe PUBLIC FILE_SET HEADERS BASE_DIRS include FILES
+  include/ident/observe/filter.hpp
+  include/ident/observe/friction_model.hpp
+  include/ident/observe/friction_yaml.hpp
+  include/ident/observe/momentum_observer.hpp
+  include/ident/observe/motor_observer.hpp)
+target_link_libraries(ident_observe PUBLIC ident_model Eigen3::Eigen PRIVATE yaml-cpp fmt::fmt ident_warnings)
 add_library(ident::observe ALIAS ident_observe)

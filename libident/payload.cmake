@@ -1,6 +1,6 @@
 # Payload identification (docs/theory.md §9, docs/payload.md). Two targets:
 #
-# ident_payload_io: payload.yaml (INTERFACES §4) and the physical-consistency check. Depends on
+# ident_payload_io: payload.yaml (docs/payload.md) and the physical-consistency check. Depends on
 #   ident_core and Eigen only (yaml-cpp private), so that the runtime detector can load
 #   payload.yaml without linking the fitting code or Ceres.
 # ident_payload: the static and dynamic fits (filtered payload regressor, streaming LS / robust),
@@ -11,7 +11,9 @@ add_library(ident_payload_io
   ${CMAKE_CURRENT_LIST_DIR}/src/payload/payload_yaml.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/payload/consistency.cpp
 )
-target_include_directories(ident_payload_io PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_LIST_DIR}/include> $<INSTALL_INTERFACE:include>)
+target_sources(ident_payload_io PUBLIC FILE_SET HEADERS BASE_DIRS ${CMAKE_CURRENT_LIST_DIR}/include FILES
+  ${CMAKE_CURRENT_LIST_DIR}/include/ident/payload/consistency.hpp
+  ${CMAKE_CURRENT_LIST_DIR}/include/ident/payload/payload_yaml.hpp)
 target_link_libraries(ident_payload_io PUBLIC ident_core Eigen3::Eigen PRIVATE yaml-cpp fmt::fmt ident_warnings)
 add_library(ident::payload_io ALIAS ident_payload_io)
 

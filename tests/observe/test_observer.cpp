@@ -12,6 +12,7 @@
 #include "ident/model/dynamics.hpp"
 #include "ident/observe/filter.hpp"
 #include "ident/observe/momentum_observer.hpp"
+#include "ident/observe/observer_run.hpp"
 
 using namespace ident;
 using Eigen::VectorXd;

@@ -13,6 +13,7 @@
 #include "ident/model/dynamics.hpp"
 #include "ident/model/payload_regressor.hpp"
 #include "ident/observe/momentum_observer.hpp"
+#include "ident/observe/observer_run.hpp"
 #include "ident/payload/regressor_filter.hpp"
 
 using namespace ident;

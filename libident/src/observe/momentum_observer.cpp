@@ -10,7 +10,6 @@
 #include <vector>
 
 #include "ident/core/error.hpp"
-#include "observer_run.hpp"
 
 namespace ident {
 
@@ -114,30 +113,6 @@ void MomentumObserver::update(double t, const VectorCRef& q, const VectorCRef& d
   energy_ = energy;
   t_ = t;
   ++samples_;
-}
-
-ObserverRun run_observer(const RobotModel& model, const Log& log, const ObserverOptions& options) {
-  return run_observer(model, log, options, log.dq, log.tau);
-}
-
-ObserverRun run_observer(const RobotModel& model, const Log& log, const ObserverOptions& options, const Eigen::MatrixXd& dq,
-                         const Eigen::MatrixXd& tau) {
-  const int n = model.dof();
-  if (log.n_joints != n) throw_size_mismatch("run_observer: log joints", static_cast<std::size_t>(n), static_cast<std::size_t>(log.n_joints));
-  const Eigen::Index N = static_cast<Eigen::Index>(log.n_samples());
-  if (log.q.cols() != N || dq.cols() != N || dq.rows() != n || tau.cols() != N || tau.rows() != n) {
-    throw_size_mismatch("run_observer: samples in q/dq/tau", static_cast<std::size_t>(N),
-                        static_cast<std::size_t>(std::min({log.q.cols(), dq.cols(), tau.cols()})));
-  }
-  MomentumObserver obs(model, options);
-  std::vector<double> sigma(static_cast<std::size_t>(N));
-  ObserverRun run = detail::record_observer_run(obs, log, n, [&](Eigen::Index k) {
-    const std::size_t ks = static_cast<std::size_t>(k);
-    obs.update(log.t[ks], log.q.col(k), dq.col(k), tau.col(k));
-    sigma[ks] = obs.energy_residual();
-  });
-  run.sigma = std::move(sigma);
-  return run;
 }
 
 }  // namespace ident

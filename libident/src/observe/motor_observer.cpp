@@ -9,7 +9,6 @@
 #include <string>
 
 #include "ident/core/error.hpp"
-#include "observer_run.hpp"
 
 namespace ident {
 
@@ -74,30 +73,6 @@ void MotorFrictionObserver::update(double t, const VectorCRef& dq, const VectorC
   tau_ = tau_m;
   t_ = t;
   ++samples_;
-}
-
-ObserverRun run_motor_observer(const Eigen::VectorXd& armature, const Log& log, const ObserverOptions& options) {
-  return run_motor_observer(armature, log, options, log.dq, log.tau);
-}
-
-ObserverRun run_motor_observer(const Eigen::VectorXd& armature, const Log& log, const ObserverOptions& options, const Eigen::MatrixXd& dq,
-                               const Eigen::MatrixXd& tau_m) {
-  const int n = static_cast<int>(armature.size());
-  const std::string name = log.path.empty() ? std::string("log (in memory)") : log.path;
-  if (!log.has_tau_j) {
-    throw_input_error(name, 0, 0, "has no joint torque columns tau_j1..tau_j" + std::to_string(log.n_joints) +
-                                      ": the torque-sensor source needs them (or use the sensorless source)");
-  }
-  if (log.n_joints != n) throw_size_mismatch("run_motor_observer: log joints", static_cast<std::size_t>(n), static_cast<std::size_t>(log.n_joints));
-  const Eigen::Index N = static_cast<Eigen::Index>(log.n_samples());
-  if (dq.cols() != N || dq.rows() != n || tau_m.cols() != N || tau_m.rows() != n || log.tau_j.cols() != N) {
-    throw_size_mismatch("run_motor_observer: samples in dq/tau/tau_j", static_cast<std::size_t>(N),
-                        static_cast<std::size_t>(std::min({dq.cols(), tau_m.cols(), log.tau_j.cols()})));
-  }
-  MotorFrictionObserver obs(armature, options);
-  return detail::record_observer_run(obs, log, n, [&](Eigen::Index k) {
-    obs.update(log.t[static_cast<std::size_t>(k)], dq.col(k), tau_m.col(k), log.tau_j.col(k));
-  });
 }
 
 }  // namespace ident

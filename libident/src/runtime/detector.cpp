@@ -24,6 +24,17 @@ ObserverOptions observer_options(const DetectorConfig& c) {
 
 }  // namespace
 
+FrictionSet friction_set(const FrictionFile& file) {
+  FrictionSet f;
+  f.model = file.model;
+  f.velocity_deadband = file.velocity_deadband;
+  for (const auto& j : file.joints) {
+    f.joints.push_back(j.params);
+    f.has_offset.push_back(j.has_offset);
+  }
+  return f;
+}
+
 double runtime_friction(const FrictionSet& f, int j, double dq, double dq_des, double& hold_sign) noexcept {
   const auto ju = static_cast<std::size_t>(j);
   const double eps = f.velocity_deadband[j];

@@ -58,17 +58,6 @@ Eigen::VectorXd vector(const std::string& path, const YAML::Node& n, const std::
 
 }  // namespace
 
-FrictionSet friction_set(const FrictionFile& file) {
-  FrictionSet f;
-  f.model = file.model;
-  f.velocity_deadband = file.velocity_deadband;
-  for (const auto& j : file.joints) {
-    f.joints.push_back(j.params);
-    f.has_offset.push_back(j.has_offset);
-  }
-  return f;
-}
-
 std::string format_detector_yaml(const DetectorFile& file) {
   const DetectorConfig& c = file.config;
   std::string y = "format: ident-detector/1\n";

@@ -52,6 +52,7 @@
 #include "ident/model/robot_model.hpp"
 #include "ident/observe/friction_model.hpp"
 #include "ident/observe/momentum_observer.hpp"
+#include "ident/observe/observer_run.hpp"
 #include "ident/observe/regions.hpp"
 
 namespace ident {

@@ -41,12 +41,12 @@
 // with dq^T tau_m for beta and E for p. Direction-blind and blind at standstill (dq = 0).
 //
 // Costs per sample: g(q) (KDL) and C^T dq, p, T, U (our O(n) recursion); M(q) is not needed.
-// update() performs no heap allocation.
+// update() performs no heap allocation. The observer over a whole recorded log (run_observer) is
+// in observer_run.hpp.
 
 #include <Eigen/Core>
 #include <cstddef>
 
-#include "ident/io/log.hpp"
 #include "ident/model/dynamics.hpp"
 #include "ident/model/robot_model.hpp"
 #include "ident/observe/filter.hpp"
@@ -114,26 +114,5 @@ class MomentumObserver {
   std::size_t samples_ = 0;
   double max_kh_ = 0.0;
 };
-
-/// The observer over a whole log.
-struct ObserverRun {
-  Eigen::MatrixXd r;         ///< n×N momentum residual, N·m (column k = sample k)
-  std::vector<double> sigma; ///< N energy residual, W
-  /// n×N unfiltered estimate of u = beta - p', p' by the backward difference
-  /// (p_k - p_{k-1}) / (t_k - t_{k-1}) (0 at the first sample): the K -> infinity limit of r, with
-  /// no filter lag and all the noise. At rest (p = 0) it is beta = tau_m - g: the holding torque,
-  /// used for breakaway peaks (static friction), where the lag of r would bias the estimate.
-  Eigen::MatrixXd u_direct;
-  Eigen::VectorXd gain;      ///< K per joint used, 1/s
-  double max_gain_step = 0.0;
-};
-
-/// Runs MomentumObserver over every sample of `log` (q, dq, tau).
-/// @throws std::invalid_argument when the log's joint count is not the model's.
-[[nodiscard]] ObserverRun run_observer(const RobotModel& model, const Log& log, const ObserverOptions& options);
-/// The same with `dq` and `tau` (n x N) in place of log.dq and log.tau (signals computed from the
-/// log: a velocity from q, a torque with its spikes removed).
-[[nodiscard]] ObserverRun run_observer(const RobotModel& model, const Log& log, const ObserverOptions& options, const Eigen::MatrixXd& dq,
-                                       const Eigen::MatrixXd& tau);
 
 }  // namespace ident

@@ -22,12 +22,12 @@
 //   kExact: r_{k+1} = a r_k + b0 beta_k + b1 beta_{k+1} - (1 - a)/h B (dq_{k+1} - dq_k)
 //   kEuler: I_{k+1} = I_k + h (beta_{k+1} - r_k),  r_{k+1} = K (I_{k+1} - B (dq_{k+1} - dq_0))
 //
-// Starts with r_F(t_0) = 0. update() performs no heap allocation.
+// Starts with r_F(t_0) = 0. update() performs no heap allocation. The observer over a whole
+// recorded log (run_motor_observer) is in observer_run.hpp.
 
 #include <Eigen/Core>
 #include <cstddef>
 
-#include "ident/io/log.hpp"
 #include "ident/model/dynamics.hpp"
 #include "ident/observe/filter.hpp"
 #include "ident/observe/momentum_observer.hpp"
@@ -64,16 +64,5 @@ class MotorFrictionObserver {
   std::size_t samples_ = 0;
   double max_kh_ = 0.0;
 };
-
-/// MotorFrictionObserver over a whole log (q unused; dq, tau, tau_j). The result has the layout of
-/// run_observer's: r = r_F; u_direct = tau_m - tau_J - B (dq_k - dq_{k-1}) / h_k (the K -> infinity
-/// limit, no lag; tau_m - tau_J at the first sample and at rest: the holding friction, used for
-/// breakaway peaks); sigma empty (there is no energy channel on the motor side).
-/// @throws InputError "<log>: ..." naming the log when it has no tau_j<j> columns;
-///         std::invalid_argument for size mismatches.
-[[nodiscard]] ObserverRun run_motor_observer(const Eigen::VectorXd& armature, const Log& log, const ObserverOptions& options);
-/// The same with `dq` and `tau_m` (n x N) in place of log.dq and log.tau.
-[[nodiscard]] ObserverRun run_motor_observer(const Eigen::VectorXd& armature, const Log& log, const ObserverOptions& options, const Eigen::MatrixXd& dq,
-                                             const Eigen::MatrixXd& tau_m);
 
 }  // namespace ident

@@ -39,6 +39,7 @@
 
 #include "ident/model/robot_model.hpp"
 #include "ident/observe/friction_model.hpp"
+#include "ident/observe/friction_yaml.hpp"
 #include "ident/observe/momentum_observer.hpp"
 
 namespace ident::runtime {
@@ -52,6 +53,10 @@ struct FrictionSet {
   std::vector<bool> has_offset;                 ///< size n (empty: none)
   Eigen::VectorXd velocity_deadband;            ///< eps per joint, rad/s
 };
+
+/// The detector's friction from a friction.yaml (read_friction_yaml; NaN parameters count as
+/// zero in the detector).
+[[nodiscard]] FrictionSet friction_set(const FrictionFile& file);
 
 struct Thresholds {
   Eigen::VectorXd rest;    ///< N·m per joint, at rest

@@ -1,5 +1,6 @@
 #pragma once
-// Building a Detector from the toolkit's files, and the detector config file.
+// Offline use of the detector (part of ident_offline): the detector config file, replaying a
+// recorded log through a Detector, and thresholds calibrated from collision-free logs.
 //
 // detector.yaml (format ident-detector/1), written by `ident detect --threshold auto` and read
 // back with --config:
@@ -29,9 +30,6 @@
 #include "ident/runtime/detector.hpp"
 
 namespace ident::runtime {
-
-/// The detector's friction from a friction.yaml (NaN parameters count as zero).
-[[nodiscard]] FrictionSet friction_set(const FrictionFile& file);
 
 struct DetectorFile {
   DetectorConfig config;
