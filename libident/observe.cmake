@@ -13,6 +13,7 @@ target_sources(ident_observe PUBLIC FILE_SET HEADERS BASE_DIRS include FILES
   include/ident/observe/friction_model.hpp
   include/ident/observe/friction_yaml.hpp
   include/ident/observe/momentum_observer.hpp
-  include/ident/observe/motor_observer.hpp)
+  include/ident/observe/motor_observer.hpp
+  include/ident/observe/observer_step.hpp)
 target_link_libraries(ident_observe PUBLIC ident_model Eigen3::Eigen PRIVATE yaml-cpp fmt::fmt ident_warnings)
 add_library(ident::observe ALIAS ident_observe)

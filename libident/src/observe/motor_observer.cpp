@@ -13,21 +13,20 @@
 namespace ident {
 
 MotorFrictionObserver::MotorFrictionObserver(const Eigen::VectorXd& armature, const ObserverOptions& options)
-    : disc_(options.discretization), timing_(options.torque_timing), B_(armature), K_(observer_gains(options, static_cast<int>(armature.size()))) {
+    : timing_(options.torque_timing),
+      B_(armature),
+      channels_(observer_gains(options, static_cast<int>(armature.size())), options.discretization) {
   for (Eigen::Index j = 0; j < B_.size(); ++j) {
     if (!std::isfinite(B_[j]) || B_[j] < 0.0) {
       throw std::invalid_argument("MotorFrictionObserver: armature must be finite and >= 0, got " + std::to_string(B_[j]));
     }
   }
-  const Eigen::Index n = B_.size();
-  r_ = beta_ = beta_end_ = tau_ = p_ = p0_ = integral_ = Eigen::VectorXd::Zero(n);
+  tau_ = Eigen::VectorXd::Zero(B_.size());
 }
 
 void MotorFrictionObserver::reset() {
-  r_.setZero();
-  integral_.setZero();
+  channels_.reset();
   samples_ = 0;
-  max_kh_ = 0.0;
 }
 
 void MotorFrictionObserver::update(double t, const VectorCRef& dq, const VectorCRef& tau_m, const VectorCRef& tau_j) {
@@ -40,35 +39,15 @@ void MotorFrictionObserver::update(double t, const VectorCRef& dq, const VectorC
   }
   const Eigen::Index m = B_.size();
   if (samples_ == 0) {
+    for (Eigen::Index j = 0; j < m; ++j) channels_.start(j, tau_m[j] - tau_j[j], B_[j] * dq[j]);
+  } else {
+    const double h = t - t_;
+    const bool held = timing_ == TorqueTiming::kHeld;
     for (Eigen::Index j = 0; j < m; ++j) {
-      beta_[j] = beta_end_[j] = tau_m[j] - tau_j[j];
-      p_[j] = p0_[j] = B_[j] * dq[j];
+      // beta at the end of the step (a held command: the one that acted over it), then at the
+      // start of the next.
+      channels_.step(j, h, (held ? tau_[j] : tau_m[j]) - tau_j[j], tau_m[j] - tau_j[j], B_[j] * dq[j]);
     }
-    tau_ = tau_m;
-    r_.setZero();
-    integral_.setZero();
-    t_ = t;
-    samples_ = 1;
-    return;
-  }
-  const double h = t - t_;
-  const bool held = timing_ == TorqueTiming::kHeld;
-  for (Eigen::Index j = 0; j < m; ++j) {
-    // beta at the end of the step (a held command: the one that acted over it).
-    const double beta_next = (held ? tau_[j] : tau_m[j]) - tau_j[j];
-    const double p_next = B_[j] * dq[j];
-    const double kh = K_[j] * h;
-    if (kh > max_kh_) max_kh_ = kh;
-    if (disc_ == Discretization::kExact) {
-      const FilterStep s = filter_step(K_[j], h, disc_);
-      r_[j] = s.a * r_[j] + s.b0 * beta_[j] + s.b1 * beta_next - s.slope * (p_next - p_[j]);
-    } else {
-      integral_[j] += h * (beta_next - r_[j]);
-      r_[j] = K_[j] * (integral_[j] - (p_next - p0_[j]));
-    }
-    beta_end_[j] = beta_next;
-    beta_[j] = tau_m[j] - tau_j[j];  // the next step's start
-    p_[j] = p_next;
   }
   tau_ = tau_m;
   t_ = t;

@@ -167,7 +167,7 @@ const DetectorOutput& Detector::update(double t, const VectorCRef& q, const Vect
     } else {
       // F[tau_f_model]: the observer's filter, over the same step.
       const FilterStep fs = filter_step(observer_.gains()[j], h, config_.discretization);
-      tf_filtered_[j] = fs.a * tf_filtered_[j] + fs.b0 * tf_raw_[j] + fs.b1 * x;
+      tf_filtered_[j] = fs.apply(tf_filtered_[j], tf_raw_[j], x);
     }
     if (!rest) tf_raw_[j] = x;
     out_.tau_f[j] = tf_filtered_[j];

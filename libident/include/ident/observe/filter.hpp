@@ -13,7 +13,7 @@
 // kEuler: a = 1 - Kh, b0 = 0, b1 = Kh: the forward-Euler form of Lee & Song (2016) Eq. 16 (docs/theory.md §5).
 //   Stable only for K h < 2; rings (a < 0) for K h > 1.
 //
-// In both, a momentum-like term enters as -(1 - a)/h (p_{k+1} - p_k) (observer.hpp), and
+// In both, a momentum-like term enters as -(1 - a)/h (p_{k+1} - p_k) (observer_step.hpp), and
 // b0 + b1 = 1 - a (unit DC gain).
 
 #include <cmath>
@@ -29,6 +29,9 @@ struct FilterStep {
   double b0 = 0.0;
   double b1 = 0.0;
   double slope = 0.0;
+
+  /// y_{k+1} from y_k and the input at both ends of the step. No heap allocation.
+  [[nodiscard]] double apply(double y, double x0, double x1) const { return a * y + b0 * x0 + b1 * x1; }
 };
 
 /// Coefficients for gain K (1/s, > 0) and step h (s, > 0). No heap allocation.

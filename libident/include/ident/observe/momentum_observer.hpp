@@ -8,7 +8,8 @@
 //   =>  r' = K (u - r),   u = tau_m - [M q'' + C dq + g] = tau_f + tau_c   (friction + contact)
 //
 // Write beta = tau_m + C^T dq - g (known at every sample), so u = beta - p'. One step from
-// sample k to k+1 (h = t_{k+1} - t_k, the real step of every sample) with filter_step(K, h):
+// sample k to k+1 (h = t_{k+1} - t_k, the real step of every sample) with filter_step(K, h), the
+// step every observer shares (observer_step.hpp):
 //
 //   kExact: r_{k+1} = a r_k + b0 beta_k + b1 beta_{k+1} - (1 - a)/h (p_{k+1} - p_k)
 //
@@ -50,6 +51,7 @@
 #include "ident/model/dynamics.hpp"
 #include "ident/model/robot_model.hpp"
 #include "ident/observe/filter.hpp"
+#include "ident/observe/observer_step.hpp"
 
 namespace ident {
 
@@ -86,33 +88,31 @@ class MomentumObserver {
   ///      (std::invalid_argument "expected n, got m").
   void update(double t, const VectorCRef& q, const VectorCRef& dq, const VectorCRef& tau_m);
 
-  [[nodiscard]] const Eigen::VectorXd& residual() const { return r_; }  ///< r, N·m
-  [[nodiscard]] double energy_residual() const { return sigma_; }       ///< sigma, W
+  [[nodiscard]] const Eigen::VectorXd& residual() const { return joints_.residual(); }  ///< r, N·m
+  [[nodiscard]] double energy_residual() const { return energy_.residual()[0]; }       ///< sigma, W
   /// beta = tau_m + C^T dq - g at the last sample, N·m; with TorqueTiming::kHeld tau_m is the
   /// previous sample's (the torque that acted up to this sample).
-  [[nodiscard]] const Eigen::VectorXd& beta() const { return beta_end_; }
+  [[nodiscard]] const Eigen::VectorXd& beta() const { return joints_.beta(); }
   /// p = M dq at the last sample, N·m·s; initial_momentum() is p(0).
-  [[nodiscard]] const Eigen::VectorXd& momentum() const { return p_; }
-  [[nodiscard]] const Eigen::VectorXd& initial_momentum() const { return p0_; }
-  [[nodiscard]] double energy() const { return energy_; }  ///< E = T + U_g at the last sample, J
-  [[nodiscard]] const Eigen::VectorXd& gains() const { return K_; }
-  [[nodiscard]] double energy_gain() const { return k_d_; }
+  [[nodiscard]] const Eigen::VectorXd& momentum() const { return joints_.momentum(); }
+  [[nodiscard]] const Eigen::VectorXd& initial_momentum() const { return joints_.initial_momentum(); }
+  /// E = T + U_g at the last sample, J.
+  [[nodiscard]] double energy() const { return energy_.momentum()[0]; }
+  [[nodiscard]] const Eigen::VectorXd& gains() const { return joints_.gains(); }
+  [[nodiscard]] double energy_gain() const { return energy_.gains()[0]; }
   [[nodiscard]] std::size_t samples() const { return samples_; }
   /// Largest K_j h seen so far (Euler is unstable beyond 2, rings beyond 1).
-  [[nodiscard]] double max_gain_step() const { return max_kh_; }
+  [[nodiscard]] double max_gain_step() const { return joints_.max_gain_step(); }
 
  private:
   RobotModel model_;
-  Discretization disc_;
   TorqueTiming timing_;
-  Eigen::VectorXd K_;
-  double k_d_ = 0.0;
+  ObserverChannels joints_;  ///< r: one channel per joint, beta = tau_m + C^T dq - g, p = M dq
+  ObserverChannels energy_;  ///< sigma: one channel, beta = dq^T tau_m, p = E
   DynamicsWorkspace ws_;
-  Eigen::VectorXd r_, beta_, beta_end_, tau_, p_, p0_, integral_;
-  double sigma_ = 0.0, beta_e_ = 0.0, energy_ = 0.0, energy0_ = 0.0, integral_e_ = 0.0;
+  Eigen::VectorXd tau_;      ///< tau_m of the last sample (the held torque)
   double t_ = 0.0;
   std::size_t samples_ = 0;
-  double max_kh_ = 0.0;
 };
 
 }  // namespace ident

@@ -17,7 +17,8 @@
 // positions, so the joint-side velocity dq stands in for q'_m / rho (rigid gear: the gear's
 // torsion, a few mrad in a strain-wave gear, is neglected).
 //
-// Discretised exactly like MomentumObserver (filter.hpp) with beta = tau_m - tau_J and p = B dq:
+// Discretised exactly like MomentumObserver, by the same step (observer_step.hpp), with
+// beta = tau_m - tau_J and p = B dq:
 //
 //   kExact: r_{k+1} = a r_k + b0 beta_k + b1 beta_{k+1} - (1 - a)/h B (dq_{k+1} - dq_k)
 //   kEuler: I_{k+1} = I_k + h (beta_{k+1} - r_k),  r_{k+1} = K (I_{k+1} - B (dq_{k+1} - dq_0))
@@ -31,6 +32,7 @@
 #include "ident/model/dynamics.hpp"
 #include "ident/observe/filter.hpp"
 #include "ident/observe/momentum_observer.hpp"
+#include "ident/observe/observer_step.hpp"
 
 namespace ident {
 
@@ -48,21 +50,21 @@ class MotorFrictionObserver {
   /// @pre t > the previous sample's t; sizes n (std::invalid_argument "expected n, got m").
   void update(double t, const VectorCRef& dq, const VectorCRef& tau_m, const VectorCRef& tau_j);
 
-  [[nodiscard]] const Eigen::VectorXd& residual() const { return r_; }   ///< r_F, N·m
-  [[nodiscard]] const Eigen::VectorXd& beta() const { return beta_end_; }    ///< tau_m - tau_J, N·m
-  [[nodiscard]] const Eigen::VectorXd& momentum() const { return p_; }   ///< B dq, N·m·s
-  [[nodiscard]] const Eigen::VectorXd& gains() const { return K_; }
+  [[nodiscard]] const Eigen::VectorXd& residual() const { return channels_.residual(); }  ///< r_F, N·m
+  /// tau_m - tau_J at the last sample (the held tau_m with TorqueTiming::kHeld), N·m.
+  [[nodiscard]] const Eigen::VectorXd& beta() const { return channels_.beta(); }
+  [[nodiscard]] const Eigen::VectorXd& momentum() const { return channels_.momentum(); }  ///< B dq, N·m·s
+  [[nodiscard]] const Eigen::VectorXd& gains() const { return channels_.gains(); }
   [[nodiscard]] std::size_t samples() const { return samples_; }
-  [[nodiscard]] double max_gain_step() const { return max_kh_; }
+  [[nodiscard]] double max_gain_step() const { return channels_.max_gain_step(); }
 
  private:
-  Discretization disc_;
   TorqueTiming timing_;
-  Eigen::VectorXd B_, K_;
-  Eigen::VectorXd r_, beta_, beta_end_, tau_, p_, p0_, integral_;
+  Eigen::VectorXd B_;
+  ObserverChannels channels_;  ///< one per joint: beta = tau_m - tau_J, p = B dq
+  Eigen::VectorXd tau_;        ///< tau_m of the last sample (the held torque)
   double t_ = 0.0;
   std::size_t samples_ = 0;
-  double max_kh_ = 0.0;
 };
 
 }  // namespace ident
