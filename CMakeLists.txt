@@ -51,7 +51,10 @@ add_subdirectory(examples)
 # Installed package (find_package(ident)): exactly the targets listed here, each with the headers
 # of its FILE_SET HEADERS, nothing else (no Ceres, MuJoCo, fitting, reports or CLI). ident::runtime
 # and everything it links is position-independent, so a controller can link it into a shared
-# library. A new exported target (a private helper library linked by these, too) is one line here.
+# library. A new exported target is one line here; a private helper library that these link
+# PRIVATE (static libraries record their private links) is listed too: it gets no FILE_SET, so
+# none of its headers is installed, and its include directories stay PRIVATE (or
+# $<BUILD_INTERFACE:...>).
 set(IDENT_EXPORTED
   ident_core
   ident_io
@@ -75,8 +78,8 @@ install(TARGETS ${IDENT_EXPORTED} ident_warnings EXPORT identTargets
   FILE_SET HEADERS DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(EXPORT identTargets NAMESPACE ident:: DESTINATION ${IDENT_INSTALL_CMAKEDIR})
 include(CMakePackageConfigHelpers)
-configure_package_config_file(cmake/identConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/identConfig.cmake
-  INSTALL_DESTINATION ${IDENT_INSTALL_CMAKEDIR})
+configure_package_config_file(cmake/identConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/identConfig.cmake INSTALL_DESTINATION ${IDENT_INSTALL_CMAKEDIR})
 write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/identConfigVersion.cmake
   COMPATIBILITY SameMinorVersion)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/identConfig.cmake

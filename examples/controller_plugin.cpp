@@ -20,7 +20,8 @@
 
 namespace {
 
-ident::runtime::Detector make_detector(const char* robot_yaml, const char* friction_yaml, double threshold) {
+ident::runtime::Detector make_detector(const char* robot_yaml, const char* friction_yaml,
+                                       double threshold) {
   const ident::RobotModel robot = ident::RobotModel::load(robot_yaml);
   const ident::FrictionFile friction = ident::read_friction_yaml(friction_yaml);
   const int n = robot.dof();
@@ -28,7 +29,8 @@ ident::runtime::Detector make_detector(const char* robot_yaml, const char* frict
   cfg.observer_gain = friction.observer_gain;
   Eigen::VectorXd th(n);
   for (int j = 0; j < n; ++j) {
-    th[j] = threshold > 0 ? threshold : 0.1 * robot.drives()[static_cast<std::size_t>(j)].torque_limit.value_or(10.0);
+    const auto& drive = robot.drives()[static_cast<std::size_t>(j)];
+    th[j] = threshold > 0 ? threshold : 0.1 * drive.torque_limit.value_or(10.0);
   }
   cfg.thresholds = {th, th, Eigen::VectorXd::Zero(n)};
   return ident::runtime::Detector(robot, ident::runtime::friction_set(friction), cfg);
@@ -38,8 +40,9 @@ ident::runtime::Detector make_detector(const char* robot_yaml, const char* frict
 
 /// Loads robot.yaml and friction.yaml; `threshold` N·m on every joint (<= 0: a tenth of each
 /// joint's torque limit). Returns nullptr on failure, with the message in `error`.
-IDENT_PLUGIN_API void* ident_detector_create(const char* robot_yaml, const char* friction_yaml, double threshold,
-                                             char* error, std::size_t error_size) {
+IDENT_PLUGIN_API void* ident_detector_create(const char* robot_yaml, const char* friction_yaml,
+                                             double threshold, char* error,
+                                             std::size_t error_size) {
   try {
     return new ident::runtime::Detector(make_detector(robot_yaml, friction_yaml, threshold));
   } catch (const std::exception& e) {
@@ -56,7 +59,8 @@ IDENT_PLUGIN_API int ident_detector_dof(const void* handle) {
 /// One control cycle; q, dq, tau (drive torque), dq_des are dof() values each. Returns the
 /// isolated joint (1-based) when a collision is flagged, 0 when none, -1 on an input fault.
 /// No heap allocation.
-IDENT_PLUGIN_API int ident_detector_update(void* handle, double t, const double* q, const double* dq, const double* tau,
+IDENT_PLUGIN_API int ident_detector_update(void* handle, double t, const double* q,
+                                           const double* dq, const double* tau,
                                            const double* dq_des) {
   auto* det = static_cast<ident::runtime::Detector*>(handle);
   using Map = Eigen::Map<const Eigen::VectorXd>;

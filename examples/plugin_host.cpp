@@ -29,7 +29,8 @@ F symbol(void* lib, const char* name) {
 
 int main(int argc, char** argv) {
   if (argc < 5) {
-    std::fprintf(stderr, "usage: %s plugin.so robot.yaml friction.yaml log.csv [threshold_Nm]\n", argv[0]);
+    std::fprintf(stderr, "usage: %s plugin.so robot.yaml friction.yaml log.csv [threshold_Nm]\n",
+                 argv[0]);
     return 2;
   }
   void* lib = dlopen(argv[1], RTLD_NOW | RTLD_LOCAL);
@@ -59,13 +60,14 @@ int main(int argc, char** argv) {
     bool in_collision = false;
     int events = 0;
     for (Eigen::Index k = 0; k < static_cast<Eigen::Index>(log.n_samples()); ++k) {
+      const double t = log.t[static_cast<std::size_t>(k)];
       const double* dq = log.dq.col(k).data();
-      const int joint = update(det, log.t[static_cast<std::size_t>(k)], log.q.col(k).data(), dq, log.tau.col(k).data(),
-                               log.has_dq_des ? log.dq_des.col(k).data() : dq);
+      const double* dq_des = log.has_dq_des ? log.dq_des.col(k).data() : dq;
+      const int joint = update(det, t, log.q.col(k).data(), dq, log.tau.col(k).data(), dq_des);
       if (joint < 0) continue;
       if (joint > 0 && !in_collision) {
         ++events;
-        std::printf("collision at t = %.3f s, contact on link %d or beyond\n", log.t[static_cast<std::size_t>(k)], joint);
+        std::printf("collision at t = %.3f s, contact on link %d or beyond\n", t, joint);
       }
       in_collision = joint > 0;
     }

@@ -1,5 +1,6 @@
 # ident_fit: streaming least squares, robust fits (Ceres, in robust.cpp only), friction fitting,
-# friction.yaml, validation metrics. Depends on ident_offline (observers over logs, regions); Ceres and yaml-cpp stay private.
+# friction.yaml, validation metrics. Depends on ident_offline (observers over logs, regions);
+# Ceres and yaml-cpp stay private.
 find_package(Ceres 2 REQUIRED)
 add_library(ident_fit
   src/fit/least_squares.cpp

@@ -15,5 +15,6 @@ target_sources(ident_observe PUBLIC FILE_SET HEADERS BASE_DIRS include FILES
   include/ident/observe/momentum_observer.hpp
   include/ident/observe/motor_observer.hpp
   include/ident/observe/observer_step.hpp)
-target_link_libraries(ident_observe PUBLIC ident_model Eigen3::Eigen PRIVATE yaml-cpp fmt::fmt ident_warnings)
+target_link_libraries(ident_observe PUBLIC ident_model Eigen3::Eigen
+  PRIVATE yaml-cpp fmt::fmt ident_warnings)
 add_library(ident::observe ALIAS ident_observe)

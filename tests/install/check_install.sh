@@ -21,7 +21,9 @@ prefix=$work/prefix
 cmakedir=$(dirname "$(find "$prefix" -name identConfig.cmake)")
 
 # 1. The package.
-if grep -rnF -e "$src" -e "$build" -e "$work/staged" "$cmakedir"; then fail "build-machine path in the package"; fi
+if grep -rnF -e "$src" -e "$build" -e "$work/staged" "$cmakedir"; then
+  fail "build-machine path in the package"
+fi
 if grep -rnE '"/(usr|opt|home|work)/' "$cmakedir"; then fail "absolute path in the package"; fi
 headers=$(cd "$prefix/include" && find ident -name '*.hpp' | sort)
 echo "installed headers:" $headers
@@ -32,7 +34,7 @@ for h in ident/runtime/detector.hpp ident/io/log_reader.hpp ident/observe/observ
   grep -qx "$h" <<<"$headers" || fail "missing $h"
 done
 cmake -S "$src/tests/install/consumer" -B "$work/consumer" -DCMAKE_PREFIX_PATH="$prefix" \
-  -DIDENT_HEADERS="$(tr '\n' ';' <<<"$headers")" | grep "ident::runtime links"
+  -DIDENT_HEADERS="$(paste -sd';' <<<"$headers")" | grep "ident::runtime links"
 cmake --build "$work/consumer" -j2 >/dev/null
 
 # 2. The examples, the plugin.
@@ -42,9 +44,10 @@ so=$work/example/libcontroller_plugin.so
 [[ -f $so ]] || fail "no $so"
 if ldd "$so" | grep -iE 'ceres|glog|gflags'; then fail "the plugin depends on Ceres"; fi
 if nm -C "$so" | grep -E 'ceres::|google::'; then fail "the plugin holds Ceres symbols"; fi
-# Every symbol the io and offline archives define: none may be in the plugin.
+# Every function and object the io and offline archives define (strong symbols; inline and
+# template code, weak, may be in both): none may be in the plugin.
 nm --defined-only --extern-only "$prefix"/lib*/libident_io.a "$prefix"/lib*/libident_offline.a 2>/dev/null |
-  awk 'NF == 3 && $2 ~ /[TDBRVW]/ {print $3}' | sort -u >"$work/offline.syms"
+  awk 'NF == 3 && $2 ~ /^[TDBR]$/ {print $3}' | sort -u >"$work/offline.syms"
 [[ $(wc -l <"$work/offline.syms") -gt 20 ]] || fail "could not list the io/offline symbols"
 nm --defined-only "$so" | awk 'NF == 3 {print $3}' | sort -u >"$work/plugin.syms"
 if comm -12 "$work/offline.syms" "$work/plugin.syms" | c++filt | grep .; then

@@ -15,7 +15,8 @@ namespace ident {
 MotorFrictionObserver::MotorFrictionObserver(const Eigen::VectorXd& armature, const ObserverOptions& options)
     : timing_(options.torque_timing),
       B_(armature),
-      channels_(observer_gains(options, static_cast<int>(armature.size())), options.discretization) {
+      channels_(observer_gains(options, static_cast<int>(armature.size())),
+                options.discretization) {
   for (Eigen::Index j = 0; j < B_.size(); ++j) {
     if (!std::isfinite(B_[j]) || B_[j] < 0.0) {
       throw std::invalid_argument("MotorFrictionObserver: armature must be finite and >= 0, got " + std::to_string(B_[j]));
@@ -46,7 +47,8 @@ void MotorFrictionObserver::update(double t, const VectorCRef& dq, const VectorC
     for (Eigen::Index j = 0; j < m; ++j) {
       // beta at the end of the step (a held command: the one that acted over it), then at the
       // start of the next.
-      channels_.step(j, h, (held ? tau_[j] : tau_m[j]) - tau_j[j], tau_m[j] - tau_j[j], B_[j] * dq[j]);
+      const double beta_next = tau_m[j] - tau_j[j];
+      channels_.step(j, h, (held ? tau_[j] : tau_m[j]) - tau_j[j], beta_next, B_[j] * dq[j]);
     }
   }
   tau_ = tau_m;

@@ -31,7 +31,9 @@ struct FilterStep {
   double slope = 0.0;
 
   /// y_{k+1} from y_k and the input at both ends of the step. No heap allocation.
-  [[nodiscard]] double apply(double y, double x0, double x1) const { return a * y + b0 * x0 + b1 * x1; }
+  [[nodiscard]] double apply(double y, double x0, double x1) const {
+    return a * y + b0 * x0 + b1 * x1;
+  }
 };
 
 /// Coefficients for gain K (1/s, > 0) and step h (s, > 0). No heap allocation.

@@ -88,14 +88,17 @@ class MomentumObserver {
   ///      (std::invalid_argument "expected n, got m").
   void update(double t, const VectorCRef& q, const VectorCRef& dq, const VectorCRef& tau_m);
 
-  [[nodiscard]] const Eigen::VectorXd& residual() const { return joints_.residual(); }  ///< r, N·m
+  /// r, N·m.
+  [[nodiscard]] const Eigen::VectorXd& residual() const { return joints_.residual(); }
   [[nodiscard]] double energy_residual() const { return energy_.residual()[0]; }       ///< sigma, W
   /// beta = tau_m + C^T dq - g at the last sample, N·m; with TorqueTiming::kHeld tau_m is the
   /// previous sample's (the torque that acted up to this sample).
   [[nodiscard]] const Eigen::VectorXd& beta() const { return joints_.beta(); }
   /// p = M dq at the last sample, N·m·s; initial_momentum() is p(0).
   [[nodiscard]] const Eigen::VectorXd& momentum() const { return joints_.momentum(); }
-  [[nodiscard]] const Eigen::VectorXd& initial_momentum() const { return joints_.initial_momentum(); }
+  [[nodiscard]] const Eigen::VectorXd& initial_momentum() const {
+    return joints_.initial_momentum();
+  }
   /// E = T + U_g at the last sample, J.
   [[nodiscard]] double energy() const { return energy_.momentum()[0]; }
   [[nodiscard]] const Eigen::VectorXd& gains() const { return joints_.gains(); }

@@ -50,10 +50,12 @@ class MotorFrictionObserver {
   /// @pre t > the previous sample's t; sizes n (std::invalid_argument "expected n, got m").
   void update(double t, const VectorCRef& dq, const VectorCRef& tau_m, const VectorCRef& tau_j);
 
-  [[nodiscard]] const Eigen::VectorXd& residual() const { return channels_.residual(); }  ///< r_F, N·m
+  /// r_F, N·m.
+  [[nodiscard]] const Eigen::VectorXd& residual() const { return channels_.residual(); }
   /// tau_m - tau_J at the last sample (the held tau_m with TorqueTiming::kHeld), N·m.
   [[nodiscard]] const Eigen::VectorXd& beta() const { return channels_.beta(); }
-  [[nodiscard]] const Eigen::VectorXd& momentum() const { return channels_.momentum(); }  ///< B dq, N·m·s
+  /// B dq at the last sample, N·m·s.
+  [[nodiscard]] const Eigen::VectorXd& momentum() const { return channels_.momentum(); }
   [[nodiscard]] const Eigen::VectorXd& gains() const { return channels_.gains(); }
   [[nodiscard]] std::size_t samples() const { return samples_; }
   [[nodiscard]] double max_gain_step() const { return channels_.max_gain_step(); }

@@ -29,10 +29,12 @@ struct ObserverRun {
 
 /// Runs MomentumObserver over every sample of `log` (q, dq, tau).
 /// @throws std::invalid_argument when the log's joint count is not the model's.
-[[nodiscard]] ObserverRun run_observer(const RobotModel& model, const Log& log, const ObserverOptions& options);
+[[nodiscard]] ObserverRun run_observer(const RobotModel& model, const Log& log,
+                                       const ObserverOptions& options);
 /// The same with `dq` and `tau` (n x N) in place of log.dq and log.tau (signals computed from the
 /// log: a velocity from q, a torque with its spikes removed).
-[[nodiscard]] ObserverRun run_observer(const RobotModel& model, const Log& log, const ObserverOptions& options, const Eigen::MatrixXd& dq,
+[[nodiscard]] ObserverRun run_observer(const RobotModel& model, const Log& log,
+                                       const ObserverOptions& options, const Eigen::MatrixXd& dq,
                                        const Eigen::MatrixXd& tau);
 
 /// MotorFrictionObserver over a whole log (q unused; dq, tau, tau_j). The result has the layout of
@@ -41,9 +43,12 @@ struct ObserverRun {
 /// breakaway peaks); sigma empty (there is no energy channel on the motor side).
 /// @throws InputError "<log>: ..." naming the log when it has no tau_j<j> columns;
 ///         std::invalid_argument for size mismatches.
-[[nodiscard]] ObserverRun run_motor_observer(const Eigen::VectorXd& armature, const Log& log, const ObserverOptions& options);
+[[nodiscard]] ObserverRun run_motor_observer(const Eigen::VectorXd& armature, const Log& log,
+                                             const ObserverOptions& options);
 /// The same with `dq` and `tau_m` (n x N) in place of log.dq and log.tau.
-[[nodiscard]] ObserverRun run_motor_observer(const Eigen::VectorXd& armature, const Log& log, const ObserverOptions& options, const Eigen::MatrixXd& dq,
+[[nodiscard]] ObserverRun run_motor_observer(const Eigen::VectorXd& armature, const Log& log,
+                                             const ObserverOptions& options,
+                                             const Eigen::MatrixXd& dq,
                                              const Eigen::MatrixXd& tau_m);
 
 }  // namespace ident
