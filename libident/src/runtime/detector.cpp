@@ -24,6 +24,17 @@ ObserverOptions observer_options(const DetectorConfig& c) {
 
 }  // namespace
 
+FrictionSet friction_set(const FrictionFile& file) {
+  FrictionSet f;
+  f.model = file.model;
+  f.velocity_deadband = file.velocity_deadband;
+  for (const auto& j : file.joints) {
+    f.joints.push_back(j.params);
+    f.has_offset.push_back(j.has_offset);
+  }
+  return f;
+}
+
 double runtime_friction(const FrictionSet& f, int j, double dq, double dq_des, double& hold_sign) noexcept {
   const auto ju = static_cast<std::size_t>(j);
   const double eps = f.velocity_deadband[j];
@@ -156,7 +167,7 @@ const DetectorOutput& Detector::update(double t, const VectorCRef& q, const Vect
     } else {
       // F[tau_f_model]: the observer's filter, over the same step.
       const FilterStep fs = filter_step(observer_.gains()[j], h, config_.discretization);
-      tf_filtered_[j] = fs.a * tf_filtered_[j] + fs.b0 * tf_raw_[j] + fs.b1 * x;
+      tf_filtered_[j] = fs.apply(tf_filtered_[j], tf_raw_[j], x);
     }
     if (!rest) tf_raw_[j] = x;
     out_.tau_f[j] = tf_filtered_[j];

@@ -17,20 +17,22 @@
 // positions, so the joint-side velocity dq stands in for q'_m / rho (rigid gear: the gear's
 // torsion, a few mrad in a strain-wave gear, is neglected).
 //
-// Discretised exactly like MomentumObserver (filter.hpp) with beta = tau_m - tau_J and p = B dq:
+// Discretised exactly like MomentumObserver, by the same step (observer_step.hpp), with
+// beta = tau_m - tau_J and p = B dq:
 //
 //   kExact: r_{k+1} = a r_k + b0 beta_k + b1 beta_{k+1} - (1 - a)/h B (dq_{k+1} - dq_k)
 //   kEuler: I_{k+1} = I_k + h (beta_{k+1} - r_k),  r_{k+1} = K (I_{k+1} - B (dq_{k+1} - dq_0))
 //
-// Starts with r_F(t_0) = 0. update() performs no heap allocation.
+// Starts with r_F(t_0) = 0. update() performs no heap allocation. The observer over a whole
+// recorded log (run_motor_observer) is in observer_run.hpp.
 
 #include <Eigen/Core>
 #include <cstddef>
 
-#include "ident/io/log.hpp"
 #include "ident/model/dynamics.hpp"
 #include "ident/observe/filter.hpp"
 #include "ident/observe/momentum_observer.hpp"
+#include "ident/observe/observer_step.hpp"
 
 namespace ident {
 
@@ -48,32 +50,23 @@ class MotorFrictionObserver {
   /// @pre t > the previous sample's t; sizes n (std::invalid_argument "expected n, got m").
   void update(double t, const VectorCRef& dq, const VectorCRef& tau_m, const VectorCRef& tau_j);
 
-  [[nodiscard]] const Eigen::VectorXd& residual() const { return r_; }   ///< r_F, N·m
-  [[nodiscard]] const Eigen::VectorXd& beta() const { return beta_end_; }    ///< tau_m - tau_J, N·m
-  [[nodiscard]] const Eigen::VectorXd& momentum() const { return p_; }   ///< B dq, N·m·s
-  [[nodiscard]] const Eigen::VectorXd& gains() const { return K_; }
+  /// r_F, N·m.
+  [[nodiscard]] const Eigen::VectorXd& residual() const { return channels_.residual(); }
+  /// tau_m - tau_J at the last sample (the held tau_m with TorqueTiming::kHeld), N·m.
+  [[nodiscard]] const Eigen::VectorXd& beta() const { return channels_.beta(); }
+  /// B dq at the last sample, N·m·s.
+  [[nodiscard]] const Eigen::VectorXd& momentum() const { return channels_.momentum(); }
+  [[nodiscard]] const Eigen::VectorXd& gains() const { return channels_.gains(); }
   [[nodiscard]] std::size_t samples() const { return samples_; }
-  [[nodiscard]] double max_gain_step() const { return max_kh_; }
+  [[nodiscard]] double max_gain_step() const { return channels_.max_gain_step(); }
 
  private:
-  Discretization disc_;
   TorqueTiming timing_;
-  Eigen::VectorXd B_, K_;
-  Eigen::VectorXd r_, beta_, beta_end_, tau_, p_, p0_, integral_;
+  Eigen::VectorXd B_;
+  ObserverChannels channels_;  ///< one per joint: beta = tau_m - tau_J, p = B dq
+  Eigen::VectorXd tau_;        ///< tau_m of the last sample (the held torque)
   double t_ = 0.0;
   std::size_t samples_ = 0;
-  double max_kh_ = 0.0;
 };
-
-/// MotorFrictionObserver over a whole log (q unused; dq, tau, tau_j). The result has the layout of
-/// run_observer's: r = r_F; u_direct = tau_m - tau_J - B (dq_k - dq_{k-1}) / h_k (the K -> infinity
-/// limit, no lag; tau_m - tau_J at the first sample and at rest: the holding friction, used for
-/// breakaway peaks); sigma empty (there is no energy channel on the motor side).
-/// @throws InputError "<log>: ..." naming the log when it has no tau_j<j> columns;
-///         std::invalid_argument for size mismatches.
-[[nodiscard]] ObserverRun run_motor_observer(const Eigen::VectorXd& armature, const Log& log, const ObserverOptions& options);
-/// The same with `dq` and `tau_m` (n x N) in place of log.dq and log.tau.
-[[nodiscard]] ObserverRun run_motor_observer(const Eigen::VectorXd& armature, const Log& log, const ObserverOptions& options, const Eigen::MatrixXd& dq,
-                                             const Eigen::MatrixXd& tau_m);
 
 }  // namespace ident
