@@ -52,7 +52,7 @@ add_subdirectory(examples)
 # Installed package: find_package(ident) gives ident::runtime (the detector a controller links)
 # and the parts below it. Ceres, MuJoCo and the CLI are not part of it.
 include(CMakePackageConfigHelpers)
-set(IDENT_EXPORTED ident_core ident_io ident_model ident_observe ident_runtime ident_kdl ident_warnings)
+set(IDENT_EXPORTED ident_core ident_io ident_model ident_observe ident_runtime ident_yaml ident_kdl ident_warnings)
 foreach(t IN LISTS IDENT_EXPORTED)
   string(REPLACE "ident_" "" short ${t})
   set_target_properties(${t} PROPERTIES EXPORT_NAME ${short})

@@ -6,6 +6,7 @@ target_include_directories(ident_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_S
 target_link_libraries(ident_core PUBLIC fmt::fmt PRIVATE ident_warnings)
 add_library(ident::core ALIAS ident_core)
 
+include(yaml.cmake)
 include(io.cmake)
 include(model.cmake)
 include(sim.cmake)

@@ -7,5 +7,5 @@ add_library(ident_io
   src/io/log_writer.cpp
 )
 target_include_directories(ident_io PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
-target_link_libraries(ident_io PUBLIC ident_core Eigen3::Eigen PRIVATE yaml-cpp ident_warnings)
+target_link_libraries(ident_io PUBLIC ident_core Eigen3::Eigen PRIVATE ident_yaml ident_warnings)
 add_library(ident::io ALIAS ident_io)

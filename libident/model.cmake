@@ -6,5 +6,5 @@ add_library(ident_model
 )
 target_include_directories(ident_model PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_link_libraries(ident_model PUBLIC ident_core Eigen3::Eigen
-  PRIVATE ident_kdl urdfdom::urdfdom_model yaml-cpp fmt::fmt ident_warnings)
+  PRIVATE ident_kdl urdfdom::urdfdom_model ident_yaml fmt::fmt ident_warnings)
 add_library(ident::model ALIAS ident_model)

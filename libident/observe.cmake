@@ -9,5 +9,5 @@ add_library(ident_observe
   src/observe/friction_yaml.cpp
 )
 target_include_directories(ident_observe PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
-target_link_libraries(ident_observe PUBLIC ident_model ident_io Eigen3::Eigen PRIVATE yaml-cpp fmt::fmt ident_warnings)
+target_link_libraries(ident_observe PUBLIC ident_model ident_io Eigen3::Eigen PRIVATE ident_yaml fmt::fmt ident_warnings)
 add_library(ident::observe ALIAS ident_observe)

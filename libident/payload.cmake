@@ -12,7 +12,7 @@ add_library(ident_payload_io
   ${CMAKE_CURRENT_LIST_DIR}/src/payload/consistency.cpp
 )
 target_include_directories(ident_payload_io PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_LIST_DIR}/include> $<INSTALL_INTERFACE:include>)
-target_link_libraries(ident_payload_io PUBLIC ident_core Eigen3::Eigen PRIVATE yaml-cpp fmt::fmt ident_warnings)
+target_link_libraries(ident_payload_io PUBLIC ident_core Eigen3::Eigen PRIVATE ident_yaml fmt::fmt ident_warnings)
 add_library(ident::payload_io ALIAS ident_payload_io)
 
 add_library(ident_payload

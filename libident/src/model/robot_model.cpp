@@ -8,7 +8,6 @@
 #include <console_bridge/console.h>
 #include <kdl/chaindynparam.hpp>
 #include <urdf_parser/urdf_parser.h>
-#include <yaml-cpp/yaml.h>
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
@@ -24,6 +23,7 @@
 #include "ident/core/error.hpp"
 #include "ident/model/dynamics.hpp"
 #include "robot_model_impl.hpp"
+#include "yaml/strict_yaml.hpp"
 
 namespace ident {
 namespace {
@@ -31,56 +31,12 @@ namespace {
 // ---------------------------------------------------------------------------------------------
 // robot.yaml
 
-struct YamlPlace {
-  const std::string& path;
-  [[noreturn]] void fail(const YAML::Node& node, const std::string& key, const std::string& what) const {
-    const YAML::Mark m = node.Mark();
-    const std::string msg = key.empty() ? what : fmt::format("key '{}': {}", key, what);
-    if (m.line < 0) throw_input_error(path, 0, 0, msg);
-    throw_input_error(path, static_cast<std::size_t>(m.line) + 1, static_cast<std::size_t>(m.column) + 1, msg);
-  }
-};
-
-void check_keys(const YamlPlace& at, const YAML::Node& map, const std::string& prefix,
-                std::initializer_list<const char*> allowed) {
-  for (const auto& kv : map) {
-    const std::string key = kv.first.Scalar();
-    bool ok = false;
-    for (const char* a : allowed) ok = ok || key == a;
-    if (!ok) {
-      std::string list;
-      for (const char* a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
-      at.fail(kv.first, prefix + key, "unknown key (allowed: " + list + ")");
-    }
-  }
-}
-
-std::string get_string(const YamlPlace& at, const YAML::Node& map, const char* key, const std::string& full) {
-  const YAML::Node n = map[key];
-  if (!n) at.fail(map, full, "missing");
-  if (!n.IsScalar() || n.Scalar().empty()) at.fail(n, full, "expected a non-empty string");
-  return n.Scalar();
-}
-
-double get_number(const YamlPlace& at, const YAML::Node& n, const std::string& full) {
-  if (!n.IsScalar()) at.fail(n, full, "expected a number");
-  double v = 0.0;
-  try {
-    v = n.as<double>();
-  } catch (const YAML::Exception&) {
-    at.fail(n, full, fmt::format("expected a number, got '{}'", n.Scalar()));
-  }
-  if (!std::isfinite(v)) at.fail(n, full, "must be finite");
-  return v;
-}
-
-std::optional<double> get_positive(const YamlPlace& at, const YAML::Node& map, const char* key,
-                                   const std::string& prefix, bool allow_zero = false) {
-  const YAML::Node n = map[key];
+std::optional<double> get_positive(const yaml::Node& joint, const char* key, bool allow_zero = false) {
+  const std::optional<yaml::Node> n = joint.find(key);
   if (!n) return std::nullopt;
-  const double v = get_number(at, n, prefix + key);
+  const double v = n->as_finite();
   if (v < 0.0 || (!allow_zero && v == 0.0)) {
-    at.fail(n, prefix + key, fmt::format("must be {}, got {}", allow_zero ? "non-negative" : "positive", v));
+    n->fail(fmt::format("must be {}, got {}", allow_zero ? "non-negative" : "positive", v));
   }
   return v;
 }
@@ -90,63 +46,51 @@ struct YamlRobot {
   std::string base_link, tip_link;
   Eigen::Vector3d gravity{0.0, 0.0, -9.81};
   std::vector<JointDrive> drives;
-  std::vector<YAML::Node> joint_nodes;  // for error places
-  YAML::Node base_node, tip_node, joints_node;
+  std::vector<yaml::Node> joint_nodes;  // for error places
+  std::optional<yaml::Node> base_node, tip_node, joints_node;
 };
 
 YamlRobot parse_robot_yaml(const std::string& path) {
-  if (!std::filesystem::exists(path)) throw_input_error(path, 0, 0, "no such file");
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::ParserException& e) {
-    throw_input_error(path, static_cast<std::size_t>(e.mark.line) + 1,
-                      static_cast<std::size_t>(e.mark.column) + 1, "YAML syntax error: " + e.msg);
-  } catch (const YAML::Exception& e) {
-    throw_input_error(path, 0, 0, std::string("cannot read: ") + e.what());
+  const yaml::Node root = yaml::load_file(path);
+  if (!root.is_map()) root.fail("expected a mapping with keys format, urdf, base_link, tip_link, joints");
+  root.check_keys({"format", "urdf", "base_link", "tip_link", "gravity", "joints"});
+  const yaml::Node format = root.get("format");
+  if (format.as_string() != "ident-robot/1") {
+    format.fail("expected 'ident-robot/1', got '" + format.scalar() + "'");
   }
-  const YamlPlace at{path};
-  if (!root.IsMap()) at.fail(root, "", "expected a mapping with keys format, urdf, base_link, tip_link, joints");
-  check_keys(at, root, "", {"format", "urdf", "base_link", "tip_link", "gravity", "joints"});
-  const std::string format = get_string(at, root, "format", "format");
-  if (format != "ident-robot/1") at.fail(root["format"], "format", "expected 'ident-robot/1', got '" + format + "'");
-
   YamlRobot r;
-  r.urdf = get_string(at, root, "urdf", "urdf");
-  r.base_link = get_string(at, root, "base_link", "base_link");
-  r.tip_link = get_string(at, root, "tip_link", "tip_link");
-  r.base_node = root["base_link"];
-  r.tip_node = root["tip_link"];
-  if (const YAML::Node g = root["gravity"]) {
-    if (!g.IsSequence() || g.size() != 3) at.fail(g, "gravity", "expected a list of 3 numbers (m/s², base frame)");
-    for (std::size_t i = 0; i < 3; ++i) r.gravity[static_cast<Eigen::Index>(i)] = get_number(at, g[i], fmt::format("gravity[{}]", i));
+  r.urdf = root.get("urdf").as_string();
+  r.base_node = root.get("base_link");
+  r.tip_node = root.get("tip_link");
+  r.base_link = r.base_node->as_string();
+  r.tip_link = r.tip_node->as_string();
+  if (const auto g = root.find("gravity")) r.gravity = g->as_vector(3, " (m/s², base frame)");
+  r.joints_node = root.get("joints");
+  const yaml::Node& joints = *r.joints_node;
+  if (!joints.is_sequence() || joints.size() == 0) {
+    joints.fail("expected a non-empty list, one entry per movable joint");
   }
-  const YAML::Node joints = root["joints"];
-  if (!joints) at.fail(root, "joints", "missing");
-  if (!joints.IsSequence() || joints.size() == 0) at.fail(joints, "joints", "expected a non-empty list, one entry per movable joint");
-  r.joints_node = joints;
   for (std::size_t i = 0; i < joints.size(); ++i) {
-    const YAML::Node j = joints[i];
-    const std::string prefix = fmt::format("joints[{}].", i);
-    if (!j.IsMap()) at.fail(j, fmt::format("joints[{}]", i), "expected a mapping with at least 'name'");
-    check_keys(at, j, prefix, {"name", "gear_ratio", "torque_constant", "drive_gain", "armature", "torque_limit"});
+    const yaml::Node j = joints.at(i);
+    if (!j.is_map()) j.fail("expected a mapping with at least 'name'");
+    j.check_keys({"name", "gear_ratio", "torque_constant", "drive_gain", "armature", "torque_limit"});
     JointDrive d;
-    d.name = get_string(at, j, "name", prefix + "name");
-    d.gear_ratio = get_positive(at, j, "gear_ratio", prefix);
-    d.torque_constant = get_positive(at, j, "torque_constant", prefix);
-    if (const YAML::Node g = j["drive_gain"]) {
-      const double v = get_number(at, g, prefix + "drive_gain");
-      if (v == 0.0) at.fail(g, prefix + "drive_gain", "must be non-zero (N·m/A at the joint)");
-      d.drive_gain = v;
+    d.name = j.get("name").as_string();
+    d.gear_ratio = get_positive(j, "gear_ratio");
+    d.torque_constant = get_positive(j, "torque_constant");
+    if (const auto g = j.find("drive_gain")) {
+      d.drive_gain = g->as_finite();
+      if (*d.drive_gain == 0.0) g->fail("must be non-zero (N·m/A at the joint)");
+      if (d.gear_ratio || d.torque_constant) {
+        g->fail("give either drive_gain or gear_ratio with torque_constant, not both");
+      }
     }
-    if (d.drive_gain && (d.gear_ratio || d.torque_constant)) {
-      at.fail(j["drive_gain"], prefix + "drive_gain",
-              "give either drive_gain or gear_ratio with torque_constant, not both");
-    }
-    d.armature = get_positive(at, j, "armature", prefix, /*allow_zero=*/true).value_or(0.0);
-    d.torque_limit = get_positive(at, j, "torque_limit", prefix);
+    d.armature = get_positive(j, "armature", /*allow_zero=*/true).value_or(0.0);
+    d.torque_limit = get_positive(j, "torque_limit");
     for (std::size_t k = 0; k < r.drives.size(); ++k) {
-      if (r.drives[k].name == d.name) at.fail(j["name"], prefix + "name", fmt::format("joint '{}' listed twice (also joints[{}])", d.name, k));
+      if (r.drives[k].name == d.name) {
+        j.get("name").fail(fmt::format("joint '{}' listed twice (also joints[{}])", d.name, k));
+      }
     }
     r.drives.push_back(d);
     r.joint_nodes.push_back(j);
@@ -352,7 +296,6 @@ std::optional<double> JointDrive::current_gain() const {
 
 RobotModel RobotModel::load(const std::string& robot_yaml) {
   const YamlRobot y = parse_robot_yaml(robot_yaml);
-  const YamlPlace at{robot_yaml};
   auto impl = std::make_shared<Impl>();
   impl->robot_yaml = robot_yaml;
   std::filesystem::path urdf_path(y.urdf);
@@ -366,15 +309,15 @@ RobotModel RobotModel::load(const std::string& robot_yaml) {
   const std::string& up = impl->urdf;
 
   const auto base = urdf->getLink(y.base_link);
-  if (!base) at.fail(y.base_node, "base_link", fmt::format("no link '{}' in {}", y.base_link, up));
+  if (!base) y.base_node->fail(fmt::format("no link '{}' in {}", y.base_link, up));
   const auto tip = urdf->getLink(y.tip_link);
-  if (!tip) at.fail(y.tip_node, "tip_link", fmt::format("no link '{}' in {}", y.tip_link, up));
+  if (!tip) y.tip_node->fail(fmt::format("no link '{}' in {}", y.tip_link, up));
 
   // Path tip -> base through parent joints.
   std::vector<urdf::JointConstSharedPtr> path;
   for (urdf::LinkConstSharedPtr l = tip; l->name != y.base_link;) {
     if (!l->parent_joint) {
-      at.fail(y.tip_node, "tip_link", fmt::format("the chain from '{}' up the URDF reaches the root '{}' without passing base_link '{}'", y.tip_link, l->name, y.base_link));
+      y.tip_node->fail(fmt::format("the chain from '{}' up the URDF reaches the root '{}' without passing base_link '{}'", y.tip_link, l->name, y.base_link));
     }
     path.push_back(l->parent_joint);
     l = urdf->getLink(l->parent_joint->parent_link_name);
@@ -389,15 +332,15 @@ RobotModel RobotModel::load(const std::string& robot_yaml) {
     }
     if (is_movable(*j)) movable.push_back(j);
   }
-  if (movable.empty()) at.fail(y.tip_node, "tip_link", fmt::format("the chain {} -> {} has no movable joint", y.base_link, y.tip_link));
+  if (movable.empty()) y.tip_node->fail(fmt::format("the chain {} -> {} has no movable joint", y.base_link, y.tip_link));
   if (movable.size() != y.drives.size()) {
     std::string names;
     for (const auto& j : movable) names += (names.empty() ? "" : ", ") + j->name;
-    at.fail(y.joints_node, "joints", fmt::format("lists {} joints, but the chain {} -> {} has {} movable joints: {}", y.drives.size(), y.base_link, y.tip_link, movable.size(), names));
+    y.joints_node->fail(fmt::format("lists {} joints, but the chain {} -> {} has {} movable joints: {}", y.drives.size(), y.base_link, y.tip_link, movable.size(), names));
   }
   for (std::size_t i = 0; i < movable.size(); ++i) {
     if (movable[i]->name != y.drives[i].name) {
-      at.fail(y.joint_nodes[i]["name"], fmt::format("joints[{}].name", i), fmt::format("expected '{}' (joint {} of the chain, base to tip), got '{}'", movable[i]->name, i + 1, y.drives[i].name));
+      y.joint_nodes[i].get("name").fail(fmt::format("expected '{}' (joint {} of the chain, base to tip), got '{}'", movable[i]->name, i + 1, y.drives[i].name));
     }
   }
 

@@ -1,57 +1,22 @@
 #include "ident/runtime/detector_config.hpp"
 
-#include <yaml-cpp/yaml.h>
-
 #include <cmath>
-#include <filesystem>
 #include <fmt/format.h>
 
 #include "ident/core/atomic_file.hpp"
 #include "ident/core/error.hpp"
+#include "yaml/strict_yaml.hpp"
 
 namespace ident::runtime {
 namespace {
 
-std::string list(const Eigen::VectorXd& v) {
-  std::string s = "[";
-  for (Eigen::Index i = 0; i < v.size(); ++i) s += fmt::format("{}{}", i ? ", " : "", v[i]);
-  return s + "]";
-}
-
-[[noreturn]] void fail(const std::string& path, const YAML::Node& node, const std::string& key, const std::string& what) {
-  const YAML::Mark m = node.Mark();
-  const std::string msg = key.empty() ? what : fmt::format("key '{}': {}", key, what);
-  if (m.line < 0) throw_input_error(path, 0, 0, msg);
-  throw_input_error(path, static_cast<std::size_t>(m.line) + 1, static_cast<std::size_t>(m.column) + 1, msg);
-}
-
-void check_keys(const std::string& path, const YAML::Node& map, const std::string& prefix, std::initializer_list<const char*> allowed) {
-  for (const auto& kv : map) {
-    const std::string key = kv.first.Scalar();
-    bool ok = false;
-    for (const char* a : allowed) ok = ok || key == a;
-    if (!ok) fail(path, kv.first, prefix + key, "unknown key");
-  }
-}
-
-double number(const std::string& path, const YAML::Node& n, const std::string& key) {
-  if (!n || !n.IsScalar()) fail(path, n, key, "expected a number");
-  try {
-    const double v = n.as<double>();
-    if (!std::isfinite(v)) fail(path, n, key, "must be finite");
-    return v;
-  } catch (const YAML::Exception&) {
-    fail(path, n, key, fmt::format("expected a number, got '{}'", n.Scalar()));
-  }
-}
-
-Eigen::VectorXd vector(const std::string& path, const YAML::Node& n, const std::string& key, int size, bool positive) {
-  if (!n || !n.IsSequence()) fail(path, n, key, fmt::format("expected a list of {} numbers", size));
-  if (static_cast<int>(n.size()) != size) fail(path, n, key, fmt::format("expected {} values (one per joint), got {}", size, n.size()));
-  Eigen::VectorXd v(size);
+/// A list of n numbers, positive (> 0) or non-negative.
+Eigen::VectorXd per_joint(const yaml::Node& n, int size, bool positive) {
+  const Eigen::VectorXd v = n.as_vector(static_cast<std::size_t>(size), " (one per joint)");
   for (int i = 0; i < size; ++i) {
-    v[i] = number(path, n[static_cast<std::size_t>(i)], fmt::format("{}[{}]", key, i));
-    if (positive ? !(v[i] > 0.0) : v[i] < 0.0) fail(path, n[static_cast<std::size_t>(i)], fmt::format("{}[{}]", key, i), positive ? "must be positive" : "must be non-negative");
+    if (positive ? !(v[i] > 0.0) : v[i] < 0.0) {
+      n.at(static_cast<std::size_t>(i)).fail(positive ? "must be positive" : "must be non-negative");
+    }
   }
   return v;
 }
@@ -70,20 +35,21 @@ FrictionSet friction_set(const FrictionFile& file) {
 }
 
 std::string format_detector_yaml(const DetectorFile& file) {
+  using yaml::list;
+  using yaml::number;
   const DetectorConfig& c = file.config;
+  const Thresholds& th = c.thresholds;
   std::string y = "format: ident-detector/1\n";
   y += fmt::format("mode: {}\n", c.mode == DetectorMode::kJointTorque ? "joint_torque" : "motor_torque");
   y += "observer_gain: " + list(c.observer_gain) + "\n";
   y += "thresholds:\n";
-  y += "  rest: " + list(c.thresholds.rest) + "\n";
-  y += "  moving: " + list(c.thresholds.moving) + "\n";
-  y += "  slope: " + list(c.thresholds.slope.size() ? c.thresholds.slope : Eigen::VectorXd::Zero(c.thresholds.moving.size())) + "\n";
-  y += fmt::format("max_step: {}\nquiet_time: {}\n", c.max_step, file.quiet_time);
+  y += "  rest: " + list(th.rest) + "\n";
+  y += "  moving: " + list(th.moving) + "\n";
+  y += "  slope: " + list(th.slope.size() ? th.slope : Eigen::VectorXd::Zero(th.moving.size())) + "\n";
+  y += "max_step: " + number(c.max_step) + "\nquiet_time: " + number(file.quiet_time) + "\n";
   if (!file.calibration_logs.empty()) {
-    y += "calibration:\n  logs: [";
-    for (std::size_t i = 0; i < file.calibration_logs.size(); ++i) y += (i ? ", " : "") + YAML::Node(file.calibration_logs[i]).as<std::string>();
-    y += "]\n";
-    y += fmt::format("  margin: {}\n", file.margin);
+    y += "calibration:\n  logs: " + list(file.calibration_logs) + "\n";
+    y += "  margin: " + number(file.margin) + "\n";
     y += "  max_rest: " + list(file.max_rest) + "\n  max_moving: " + list(file.max_moving) + "\n";
   }
   return y;
@@ -94,36 +60,35 @@ void write_detector_yaml(const std::string& path, const DetectorFile& file, cons
 }
 
 DetectorFile read_detector_yaml(const std::string& path, int n) {
-  if (!std::filesystem::exists(path)) throw_input_error(path, 0, 0, "no such file");
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::ParserException& e) {
-    throw_input_error(path, static_cast<std::size_t>(e.mark.line) + 1, static_cast<std::size_t>(e.mark.column) + 1, "YAML syntax error: " + e.msg);
+  const yaml::Node root = yaml::load_file(path);
+  if (!root.is_map()) root.fail("expected a mapping (format: ident-detector/1)");
+  root.check_keys({"format", "mode", "observer_gain", "thresholds", "max_step", "quiet_time", "calibration"});
+  const yaml::Node format = root.get("format");
+  if (format.as_string() != "ident-detector/1") {
+    format.fail("expected 'ident-detector/1', got '" + format.scalar() + "'");
   }
-  if (!root.IsMap()) fail(path, root, "", "expected a mapping (format: ident-detector/1)");
-  check_keys(path, root, "", {"format", "mode", "observer_gain", "thresholds", "max_step", "quiet_time", "calibration"});
-  if (!root["format"] || root["format"].Scalar() != "ident-detector/1") fail(path, root["format"] ? root["format"] : root, "format", "expected 'ident-detector/1'");
   DetectorFile f;
-  if (const YAML::Node m = root["mode"]) {
-    if (m.Scalar() == "joint_torque") f.config.mode = DetectorMode::kJointTorque;
-    else if (m.Scalar() != "motor_torque") fail(path, m, "mode", "expected motor_torque or joint_torque");
+  if (const auto m = root.find("mode")) {
+    const std::string mode = m->as_one_of({"motor_torque", "joint_torque"});
+    f.config.mode = mode == "joint_torque" ? DetectorMode::kJointTorque : DetectorMode::kMotorTorque;
   }
-  if (const YAML::Node g = root["observer_gain"]) f.config.observer_gain = vector(path, g, "observer_gain", n, true);
-  const YAML::Node th = root["thresholds"];
-  if (!th || !th.IsMap()) fail(path, th ? th : root, "thresholds", "missing (rest, moving, slope per joint)");
-  check_keys(path, th, "thresholds.", {"rest", "moving", "slope"});
-  f.config.thresholds.rest = vector(path, th["rest"], "thresholds.rest", n, true);
-  f.config.thresholds.moving = vector(path, th["moving"], "thresholds.moving", n, true);
-  f.config.thresholds.slope = th["slope"] ? vector(path, th["slope"], "thresholds.slope", n, false) : Eigen::VectorXd::Zero(n);
-  if (const YAML::Node s = root["max_step"]) f.config.max_step = number(path, s, "max_step");
-  if (const YAML::Node q = root["quiet_time"]) f.quiet_time = number(path, q, "quiet_time");
-  if (const YAML::Node c = root["calibration"]) {
-    check_keys(path, c, "calibration.", {"logs", "margin", "max_rest", "max_moving"});
-    if (c["logs"]) for (const auto& l : c["logs"]) f.calibration_logs.push_back(l.Scalar());
-    if (c["margin"]) f.margin = number(path, c["margin"], "calibration.margin");
-    if (c["max_rest"]) f.max_rest = vector(path, c["max_rest"], "calibration.max_rest", n, false);
-    if (c["max_moving"]) f.max_moving = vector(path, c["max_moving"], "calibration.max_moving", n, false);
+  if (const auto g = root.find("observer_gain")) f.config.observer_gain = per_joint(*g, n, true);
+  const yaml::Node th = root.get("thresholds");
+  if (!th.is_map()) th.fail("expected a mapping {rest, moving, slope}, N·m per joint");
+  th.check_keys({"rest", "moving", "slope"});
+  f.config.thresholds.rest = per_joint(th.get("rest"), n, true);
+  f.config.thresholds.moving = per_joint(th.get("moving"), n, true);
+  const auto slope = th.find("slope");
+  f.config.thresholds.slope = slope ? per_joint(*slope, n, false) : Eigen::VectorXd::Zero(n);
+  if (const auto s = root.find("max_step")) f.config.max_step = s->as_finite();
+  if (const auto q = root.find("quiet_time")) f.quiet_time = q->as_finite();
+  if (const auto c = root.find("calibration")) {
+    if (!c->is_map()) c->fail("expected a mapping {logs, margin, max_rest, max_moving}");
+    c->check_keys({"logs", "margin", "max_rest", "max_moving"});
+    if (const auto l = c->find("logs")) f.calibration_logs = l->as_strings();
+    if (const auto m = c->find("margin")) f.margin = m->as_finite();
+    if (const auto r = c->find("max_rest")) f.max_rest = per_joint(*r, n, false);
+    if (const auto m = c->find("max_moving")) f.max_moving = per_joint(*m, n, false);
   }
   return f;
 }
