@@ -35,6 +35,9 @@
 #include "ident/io/column_map.hpp"
 #include "ident/io/log_reader.hpp"
 #include "ident/model/robot_model.hpp"
+#include "ident/observe/friction_yaml.hpp"
+#include "ident/payload/payload_yaml.hpp"
+#include "ident/runtime/detector_config.hpp"
 
 namespace fs = std::filesystem;
 using Catch::Matchers::Contains;
@@ -251,6 +254,11 @@ struct RobotRow {
   std::string robot, expected, waiver;
   bool isolate = false;
 };
+// friction.yaml, payload.yaml or detector.yaml (for planar2: 2 joints).
+struct FileRow {
+  std::string kind, file, expected, waiver;
+  bool isolate = false;
+};
 struct CliRow {
   std::string name, args, expected;
   int code = 0;
@@ -382,6 +390,48 @@ void run_robot_cli(const RobotRow& row, const std::string& id) {
   check_cli_failure("inspect --robot " + v["robot"], 1, expand(row.expected, v), s);
 }
 
+// A valid friction.yaml for planar2 (and the corpus's detector.yaml and payload.yaml rows).
+const std::string kPlanar2Friction = kCorpus + "/friction/good.yaml";
+
+// Reads `path` as a file of `kind` ("friction", "payload", "detector").
+void read_file_of_kind(const std::string& kind, const std::string& path) {
+  if (kind == "friction") {
+    (void)ident::read_friction_yaml(path);
+  } else if (kind == "payload") {
+    (void)ident::read_payload_yaml(path);
+  } else {
+    (void)ident::runtime::read_detector_yaml(path, 2);
+  }
+}
+
+void run_file_library(const FileRow& row) {
+  Vars v = base_vars();
+  v["file"] = corpus_path(row.file);
+  const Outcome o = outcome_of(row.isolate, [&] { read_file_of_kind(row.kind, v["file"]); });
+  INFO(o.text);
+  REQUIRE(o.kind == Outcome::kInputError);
+  check_message(o.text, expand(row.expected, v), {v["file"]}, row.waiver);
+}
+
+// `ident detect` on planar2's dataset, reading the row's file as --friction, --payload or --config.
+void run_file_cli(const FileRow& row, const std::string& id) {
+  const Scratch s(id);
+  Vars v = base_vars();
+  v["file"] = corpus_path(row.file);
+  const std::string common = "detect --robot " + (s.dir / "robot.yaml").string() + " --log " +
+                             (s.dir / "log.csv").string() + " --out " + (s.dir / "out.csv").string();
+  std::string args;
+  if (row.kind == "friction") {
+    args = common + " --friction " + v["file"];
+  } else if (row.kind == "payload") {
+    args = common + " --friction " + kPlanar2Friction + " --payload " + v["file"];
+  } else {
+    args = common + " --friction " + kPlanar2Friction + " --config " + v["file"];
+  }
+  check_cli_failure(args, 1, expand(row.expected, v), s);
+  CHECK(!fs::exists(s.dir / "out.csv"));
+}
+
 void run_cli(const CliRow& row) {
   const Scratch s(row.name);
   Vars v = base_vars();
@@ -486,6 +536,13 @@ struct Registrar {
         const RobotRow row{f[1], f[2], waiver, !known_bug.empty()};
         add(named("corpus " + row.robot + " RobotModel::load"), tags("[corpus][robot]"), no, wrap([row] { run_robot_library(row); }));
         add(named("corpus " + row.robot + " ident inspect"), tags("[corpus][robot][cli]"), no, wrap([row, no] { run_robot_cli(row, "robot-" + std::to_string(no)); }));
+      } else if ((kind == "friction" || kind == "payload" || kind == "detector") && f.size() >= 3 && options_from(3)) {
+        const FileRow row{kind, f[1], f[2], waiver, !known_bug.empty()};
+        add(named("corpus " + row.file + " read"), tags("[corpus][" + kind + "]"), no, wrap([row] { run_file_library(row); }));
+        if (listed("detect")) {
+          add(named("corpus " + row.file + " ident detect"), tags("[corpus][" + kind + "][cli]"), no,
+              wrap([row, no] { run_file_cli(row, row.kind + "-" + std::to_string(no)); }));
+        }
       } else if (kind == "cli" && f.size() >= 5 && options_from(5)) {
         CliRow row{f[1], f[2], f[4], 0};
         row.code = std::atoi(f[3].c_str());
@@ -520,3 +577,13 @@ struct Registrar {
 const Registrar registrar;
 
 }  // namespace
+
+// The valid files the bad ones of the friction, payload and detector rows are edited from: each
+// reads, so a row fails for its one edit.
+TEST_CASE("corpus: the good friction.yaml, payload.yaml and detector.yaml read", "[corpus]") {
+  for (const char* kind : {"friction", "payload", "detector"}) {
+    const std::string path = kCorpus + "/" + kind + "/good.yaml";
+    INFO(path);
+    CHECK_NOTHROW(read_file_of_kind(kind, path));
+  }
+}

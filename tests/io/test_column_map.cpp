@@ -73,12 +73,12 @@ TEST_CASE("column map: indices, names, scales, defaults", "[io]") {
 
 TEST_CASE("column map errors name file, line, column and key", "[io]") {
   CHECK(map_error(kFormat + "colums:\n  t: 1\n") ==
-        "m.yaml:2:1: key 'colums': unknown key (expected format, header, columns)");
+        "m.yaml:2:1: key 'colums': unknown key (allowed: format, header, columns)");
   CHECK(map_error(kFormat + "columns:\n  q1: 2\n  foo: 3\n") ==
         "m.yaml:4:3: key 'columns.foo': unknown column name (ours are t, q<j>, dq<j>, tau<j>, "
         "i<j>, dq_des<j>, q_des<j>, tau_j<j>, contact)");
   CHECK(map_error(kFormat + "columns:\n  dq1: {column: 8, offset: 1}\n") ==
-        "m.yaml:3:20: key 'columns.dq1.offset': unknown key (expected column, scale)");
+        "m.yaml:3:20: key 'columns.dq1.offset': unknown key (allowed: column, scale)");
   CHECK(map_error(kFormat + "header: false\ncolumns:\n  t: Time\n") ==
         "m.yaml:4:6: key 'columns.t': the map says 'header: false', so columns must be 1-based "
         "indices, got the name 'Time'");
@@ -91,7 +91,7 @@ TEST_CASE("column map errors name file, line, column and key", "[io]") {
   CHECK(map_error(kFormat + "columns:\n  t: {column: 1, scale: fast}\n") ==
         "m.yaml:3:25: key 'columns.t.scale': expected a finite, non-zero number, got 'fast'");
   CHECK(map_error(kFormat + "columns:\n  t: {scale: 2}\n") ==
-        "m.yaml:3:6: key 'columns.t': missing 'column'");
+        "m.yaml:3:6: key 'columns.t.column': missing");
   CHECK(map_error(kFormat + "columns:\n  t: [1, 2]\n") ==
         "m.yaml:3:6: key 'columns.t': expected their header name or a 1-based column index");
   CHECK(map_error(kFormat + "columns:\n  q1: 2\n  q1: 3\n") ==
@@ -106,7 +106,7 @@ TEST_CASE("column map errors name file, line, column and key", "[io]") {
   CHECK(map_error(kFormat + "columns: 3\n") ==
         "m.yaml:2:10: key 'columns': expected a mapping of our column names to theirs");
   CHECK(map_error("") == "m.yaml:1:1: empty column map");
-  CHECK(map_error(kFormat + "columns:\n  t: [1\n") == "m.yaml:4:1: end of sequence flow not found");
+  CHECK(map_error(kFormat + "columns:\n  t: [1\n") == "m.yaml:4:1: YAML syntax error: end of sequence flow not found");
 }
 
 TEST_CASE("load_column_map reads a file and names it in errors", "[io]") {
@@ -118,5 +118,5 @@ TEST_CASE("load_column_map reads a file and names it in errors", "[io]") {
                                              "are t, q<j>, dq<j>, tau<j>, i<j>, dq_des<j>, "
                                              "q_des<j>, tau_j<j>, contact)"));
   CHECK_THROWS_MATCHES(load_column_map(path + ".none"), InputError,
-                       Catch::Message(path + ".none: cannot open the column map"));
+                       Catch::Message(path + ".none: no such file"));
 }

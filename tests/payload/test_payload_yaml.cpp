@@ -118,7 +118,7 @@ TEST_CASE("payload.yaml reader is strict and says where", "[payload][yaml]") {
                                                   "robot, friction, logs, not_identifiable, physical, cross_check)");
   CHECK(expect_error(kMinimal + "stderr: {mass: 0.1, comm: [0, 0, 0]}\n").find("p.yaml:5:21: key 'stderr.comm': unknown key") == 0);
   CHECK(expect_error("format: ident-payload/1\nframe: flange\nmass: 2.5\ncom: [0.01, -0.02]\n") ==
-        "p.yaml:4:6: key 'com': expected a list of 3 numbers [x, y, z] (m, tip frame)");
+        "p.yaml:4:6: key 'com': expected a list of 3 numbers [x, y, z] (m, tip frame), got 2");
   CHECK(expect_error("format: ident-payload/1\nframe: flange\nmass: heavy\ncom: [0, 0, 0]\n") ==
         "p.yaml:3:7: key 'mass': expected a number, got 'heavy'");
   CHECK(expect_error("format: ident-payload/1\nframe: flange\ncom: [0, 0, 0]\n").find("key 'mass': missing") != std::string::npos);
@@ -155,5 +155,5 @@ TEST_CASE("payload.yaml is written atomically and never over an input", "[payloa
   std::string first;
   std::getline(in, first);
   CHECK(first == "t,q1");  // untouched
-  CHECK_THROWS_WITH(read_payload_yaml((dir / "missing.yaml").string()), Catch::Contains("missing.yaml: cannot open"));
+  CHECK_THROWS_WITH(read_payload_yaml((dir / "missing.yaml").string()), Catch::Contains("missing.yaml: no such file"));
 }

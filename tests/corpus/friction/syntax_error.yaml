@@ -1,0 +1,16 @@
+format: ident-friction/1
+robot: robot.yaml
+model: odd
+velocity_deadband: [0.001, 0.001]
+observer_gain: [25, 25]
+joints:
+  - name: joint1
+    coulomb: 2.2
+    static: 3.0
+    viscous: [0.03, 0.1, 0.98
+    fit: {method: ls, samples: 11360, rms: 0.16, condition: 28.3, identifiable: true}
+  - name: joint2
+    coulomb: 0.54
+    static: 0.79
+    viscous: [0.02, 0.002, 0.31]
+    fit: {method: ls, samples: 11360, rms: 0.04, condition: 27.9, identifiable: true}

@@ -1,0 +1,5 @@
+format: ident-payload/1
+frame: tip
+mass: 2.5
+com: [0.01, -0.02]
+fit: {method: static, samples: 12, rms: 0.5}
