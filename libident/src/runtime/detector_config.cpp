@@ -72,7 +72,10 @@ DetectorFile read_detector_yaml(const std::string& path, int n) {
     const std::string mode = m->as_one_of({"motor_torque", "joint_torque"});
     f.config.mode = mode == "joint_torque" ? DetectorMode::kJointTorque : DetectorMode::kMotorTorque;
   }
-  if (const auto g = root.find("observer_gain")) f.config.observer_gain = per_joint(*g, n, true);
+  if (const auto g = root.find("observer_gain")) {
+    // One gain for every joint (DetectorConfig's default, size 1) or one per joint.
+    f.config.observer_gain = per_joint(*g, g->is_sequence() && g->size() == 1 ? 1 : n, true);
+  }
   const yaml::Node th = root.get("thresholds");
   if (!th.is_map()) th.fail("expected a mapping {rest, moving, slope}, N·m per joint");
   th.check_keys({"rest", "moving", "slope"});

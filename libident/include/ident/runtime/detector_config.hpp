@@ -6,7 +6,7 @@
 //
 //   format: ident-detector/1
 //   mode: motor_torque            # motor_torque | joint_torque
-//   observer_gain: [25, ...]      # K per joint, 1/s
+//   observer_gain: [25, ...]      # K per joint (or one for all), 1/s
 //   thresholds:                   # N·m per joint
 //     rest: [..]                  # while the joint does not slip (|dq| < eps): beyond static friction
 //     moving: [..]                # th0 while slipping
@@ -19,7 +19,9 @@
 //     max_rest: [..]              # largest |tau_ext| seen at rest / moving, N·m
 //     max_moving: [..]
 //
-// Reading is strict: unknown keys and wrong sizes are errors naming file, line and key.
+// Writing: numbers in the shortest form that reads back to the same double, log paths quoted when
+// YAML would not read them back as written. Reading is strict: unknown keys (the error lists the
+// allowed ones), duplicate keys and wrong sizes are errors naming file, line, column and key.
 
 #include <string>
 #include <vector>
