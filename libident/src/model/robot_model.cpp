@@ -305,6 +305,7 @@ RobotModel RobotModel::load(const std::string& robot_yaml) {
   impl->tip_link = y.tip_link;
   impl->gravity = y.gravity;
   impl->drives = y.drives;
+  for (const yaml::Node& j : y.joint_nodes) impl->joint_places.emplace_back(j.line(), j.column());
   const auto urdf = parse_urdf(impl->urdf, robot_yaml);
   const std::string& up = impl->urdf;
 
@@ -433,6 +434,18 @@ Eigen::VectorXd RobotModel::current_gains() const {
   Eigen::VectorXd k(dof());
   for (int j = 0; j < dof(); ++j) k[j] = impl_->drives[static_cast<std::size_t>(j)].current_gain().value_or(std::nan(""));
   return k;
+}
+
+void RobotModel::require_current_gains(const std::string& needed_for) const {
+  for (std::size_t j = 0; j < impl_->drives.size(); ++j) {
+    const JointDrive& d = impl_->drives[j];
+    if (d.current_gain()) continue;
+    const auto [line, column] = j < impl_->joint_places.size() ? impl_->joint_places[j] : std::pair<std::size_t, std::size_t>{0, 0};
+    throw_input_error(impl_->robot_yaml, line, column,
+                      fmt::format("key 'joints[{}]': joint '{}' has no drive gain (give gear_ratio and "
+                                  "torque_constant, or drive_gain, N·m/A): {}",
+                                  j, d.name, needed_for));
+  }
 }
 
 Eigen::VectorXd RobotModel::armature() const {

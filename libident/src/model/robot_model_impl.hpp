@@ -3,6 +3,10 @@
 
 #include <kdl/chain.hpp>
 
+#include <cstddef>
+#include <utility>
+#include <vector>
+
 #include "ident/model/robot_model.hpp"
 
 namespace ident {
@@ -14,6 +18,7 @@ struct RobotModel::Impl {
   std::string tip_link;
   Eigen::Vector3d gravity{0.0, 0.0, -9.81};
   std::vector<JointDrive> drives;
+  std::vector<std::pair<std::size_t, std::size_t>> joint_places;  // line, column of joints[j] in robot.yaml
   std::vector<BodyInfo> bodies;
   Eigen::Isometry3d tip_offset = Eigen::Isometry3d::Identity();
   std::vector<std::string> notes;

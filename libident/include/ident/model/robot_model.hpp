@@ -73,6 +73,11 @@ class RobotModel {
   [[nodiscard]] double reach() const;
   /// Per-joint current gain (N·m/A) or NaN where robot.yaml gives none.
   [[nodiscard]] Eigen::VectorXd current_gains() const;
+  /// Returns when every joint has a current gain. Else throws InputError naming robot.yaml, the
+  /// file to fix, at the first joint without one: "robot.yaml:7:5: key 'joints[0]': joint
+  /// 'joint1' has no drive gain (give gear_ratio and torque_constant, or drive_gain, N·m/A):
+  /// <needed_for>", e.g. needed_for = "log.csv has motor currents".
+  void require_current_gains(const std::string& needed_for) const;
   /// Armature per joint, kg·m².
   [[nodiscard]] Eigen::VectorXd armature() const;
   /// Things the loader did that a user should know (folded movable side branches, ...).
