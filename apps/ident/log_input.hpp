@@ -19,7 +19,8 @@ namespace ident::app {
 class LogInput {
  public:
   /// `columns` empty: the log's own header names (INTERFACES §2).
-  LogInput(const RobotModel& model, const std::string& columns, bool allow_nan, std::size_t skip_rows)
+  LogInput(const RobotModel& model, const std::string& columns, bool allow_nan,
+           std::size_t skip_rows)
       : model_(model) {
     options_.n_joints = model.dof();
     options_.current_gain = model.current_gains();
@@ -27,7 +28,10 @@ class LogInput {
     // to fix is robot.yaml: such logs are read with a stand-in gain of 1 N·m/A, and
     // require_current_gains() names robot.yaml and the joint (the torques are never used).
     gains_known_ = options_.current_gain.allFinite();
-    if (!gains_known_) options_.current_gain = options_.current_gain.unaryExpr([](double g) { return std::isfinite(g) ? g : 1.0; });
+    if (!gains_known_) {
+      options_.current_gain =
+          options_.current_gain.unaryExpr([](double g) { return std::isfinite(g) ? g : 1.0; });
+    }
     options_.allow_nan = allow_nan;
     options_.skip_rows = skip_rows;
     if (!columns.empty()) {
@@ -40,7 +44,9 @@ class LogInput {
 
   [[nodiscard]] Log read(const std::string& path) const {
     Log log = read_log(path, options_);
-    if (log.tau_from_current && !gains_known_) model_.require_current_gains(path + " has motor currents");
+    if (log.tau_from_current && !gains_known_) {
+      model_.require_current_gains(path + " has motor currents");
+    }
     return log;
   }
 

@@ -419,7 +419,8 @@ void run_file_cli(const FileRow& row, const std::string& id) {
   Vars v = base_vars();
   v["file"] = corpus_path(row.file);
   const std::string common = "detect --robot " + (s.dir / "robot.yaml").string() + " --log " +
-                             (s.dir / "log.csv").string() + " --out " + (s.dir / "out.csv").string();
+                             (s.dir / "log.csv").string() + " --out " +
+                             (s.dir / "out.csv").string();
   std::string args;
   if (row.kind == "friction") {
     args = common + " --friction " + v["file"];
@@ -536,12 +537,14 @@ struct Registrar {
         const RobotRow row{f[1], f[2], waiver, !known_bug.empty()};
         add(named("corpus " + row.robot + " RobotModel::load"), tags("[corpus][robot]"), no, wrap([row] { run_robot_library(row); }));
         add(named("corpus " + row.robot + " ident inspect"), tags("[corpus][robot][cli]"), no, wrap([row, no] { run_robot_cli(row, "robot-" + std::to_string(no)); }));
-      } else if ((kind == "friction" || kind == "payload" || kind == "detector") && f.size() >= 3 && options_from(3)) {
+      } else if ((kind == "friction" || kind == "payload" || kind == "detector") && f.size() >= 3 &&
+                 options_from(3)) {
         const FileRow row{kind, f[1], f[2], waiver, !known_bug.empty()};
-        add(named("corpus " + row.file + " read"), tags("[corpus][" + kind + "]"), no, wrap([row] { run_file_library(row); }));
+        add(named("corpus " + row.file + " read"), tags("[corpus][" + kind + "]"), no,
+            wrap([row] { run_file_library(row); }));
         if (listed("detect")) {
-          add(named("corpus " + row.file + " ident detect"), tags("[corpus][" + kind + "][cli]"), no,
-              wrap([row, no] { run_file_cli(row, row.kind + "-" + std::to_string(no)); }));
+          add(named("corpus " + row.file + " ident detect"), tags("[corpus][" + kind + "][cli]"),
+              no, wrap([row, no] { run_file_cli(row, row.kind + "-" + std::to_string(no)); }));
         }
       } else if (kind == "cli" && f.size() >= 5 && options_from(5)) {
         CliRow row{f[1], f[2], f[4], 0};

@@ -143,7 +143,8 @@ TEST_CASE("friction.yaml from a fit is deterministic and written atomically, nev
   std::stringstream ss;
   ss << in.rdbuf();
   CHECK(ss.str() == "t,q1\n");  // untouched
-  CHECK_THROWS_WITH(read_friction_yaml((dir / "missing.yaml").string()), Catch::Contains("missing.yaml: no such file"));
+  CHECK_THROWS_WITH(read_friction_yaml((dir / "missing.yaml").string()),
+                    Catch::Contains("missing.yaml: no such file"));
 }
 
 TEST_CASE("friction.yaml reader is strict and says where", "[fit][yaml]") {

@@ -106,7 +106,8 @@ TEST_CASE("column map errors name file, line, column and key", "[io]") {
   CHECK(map_error(kFormat + "columns: 3\n") ==
         "m.yaml:2:10: key 'columns': expected a mapping of our column names to theirs");
   CHECK(map_error("") == "m.yaml:1:1: empty column map");
-  CHECK(map_error(kFormat + "columns:\n  t: [1\n") == "m.yaml:4:1: YAML syntax error: end of sequence flow not found");
+  CHECK(map_error(kFormat + "columns:\n  t: [1\n") ==
+        "m.yaml:4:1: YAML syntax error: end of sequence flow not found");
 }
 
 TEST_CASE("load_column_map reads a file and names it in errors", "[io]") {

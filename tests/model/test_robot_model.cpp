@@ -265,8 +265,9 @@ TEST_CASE("require_current_gains names robot.yaml and the joint without a drive 
   CHECK_NOTHROW(RobotModel::load(with).require_current_gains("log.csv has motor currents"));
   const std::string without = test::source_path("tests/corpus/robot/no_gains.yaml");
   const RobotModel m = RobotModel::load(without);
-  CHECK_THROWS_MATCHES(m.require_current_gains("log.csv has motor currents"), InputError,
-                       Catch::Message(without + ":7:5: key 'joints[0]': joint 'joint1' has no drive gain (give "
-                                                "gear_ratio and torque_constant, or drive_gain, N·m/A): log.csv "
-                                                "has motor currents"));
+  CHECK_THROWS_MATCHES(
+      m.require_current_gains("log.csv has motor currents"), InputError,
+      Catch::Message(without + ":7:5: key 'joints[0]': joint 'joint1' has no drive gain (give "
+                               "gear_ratio and torque_constant, or drive_gain, N·m/A): log.csv "
+                               "has motor currents"));
 }

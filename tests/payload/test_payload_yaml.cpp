@@ -155,5 +155,6 @@ TEST_CASE("payload.yaml is written atomically and never over an input", "[payloa
   std::string first;
   std::getline(in, first);
   CHECK(first == "t,q1");  // untouched
-  CHECK_THROWS_WITH(read_payload_yaml((dir / "missing.yaml").string()), Catch::Contains("missing.yaml: no such file"));
+  CHECK_THROWS_WITH(read_payload_yaml((dir / "missing.yaml").string()),
+                    Catch::Contains("missing.yaml: no such file"));
 }

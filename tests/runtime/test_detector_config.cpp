@@ -32,7 +32,8 @@ DetectorFile sample() {
   f.config.thresholds.slope = v2(0, 0.25);
   f.config.max_step = 0.05;
   f.quiet_time = 0.2;
-  f.calibration_logs = {"datasets/ur10e_friction.csv", "my logs/run 1.csv", "a: b.csv", "#c.csv", "true"};
+  f.calibration_logs = {"datasets/ur10e_friction.csv", "my logs/run 1.csv", "a: b.csv", "#c.csv",
+                        "true"};
   f.margin = 1.5;
   f.max_rest = v2(2.509319983871757, 1e-7);
   f.max_moving = v2(3.0175476490063993, 1e22);
@@ -66,7 +67,8 @@ std::string replace(std::string s, const std::string& a, const std::string& b) {
 
 }  // namespace
 
-TEST_CASE("detector.yaml: exact text, and write -> read -> write is the identity", "[runtime][yaml]") {
+TEST_CASE("detector.yaml: exact text, and write -> read -> write is the identity",
+          "[runtime][yaml]") {
   const std::string text = format_detector_yaml(sample());
   CHECK(text ==
         "format: ident-detector/1\n"
@@ -79,15 +81,18 @@ TEST_CASE("detector.yaml: exact text, and write -> read -> write is the identity
         "max_step: 0.05\n"
         "quiet_time: 0.2\n"
         "calibration:\n"
-        "  logs: [datasets/ur10e_friction.csv, \"my logs/run 1.csv\", \"a: b.csv\", \"#c.csv\", \"true\"]\n"
+        "  logs: [datasets/ur10e_friction.csv, \"my logs/run 1.csv\", \"a: b.csv\", \"#c.csv\", "
+        "\"true\"]\n"
         "  margin: 1.5\n"
         "  max_rest: [2.509319983871757, 1e-07]\n"
         "  max_moving: [3.0175476490063993, 1e+22]\n");
   const std::string path = write_temp("detector.yaml", "");
   write_detector_yaml(path, sample());
   const DetectorFile back = read_detector_yaml(path, 2);
-  CHECK(back.calibration_logs == sample().calibration_logs);  // the quoted paths read back as written
-  CHECK(back.config.thresholds.rest == sample().config.thresholds.rest);  // exactly: shortest round trip
+  CHECK(back.calibration_logs ==
+        sample().calibration_logs);  // the quoted paths read back as written
+  CHECK(back.config.thresholds.rest ==
+        sample().config.thresholds.rest);  // exactly: shortest round trip
   CHECK(back.max_moving == sample().max_moving);
   CHECK(back.margin == 1.5);
   CHECK(back.config.mode == DetectorMode::kMotorTorque);
@@ -111,12 +116,14 @@ TEST_CASE("detector.yaml reader is strict and says where", "[runtime][yaml]") {
   const std::string good = format_detector_yaml(sample());
   CHECK(error_of(good) == "no error");
   CHECK(error_of(replace(good, "max_step:", "max_stepp:")) ==
-        "d.yaml:8:1: key 'max_stepp': unknown key (allowed: format, mode, observer_gain, thresholds, max_step, "
+        "d.yaml:8:1: key 'max_stepp': unknown key (allowed: format, mode, observer_gain, "
+        "thresholds, max_step, "
         "quiet_time, calibration)");
   CHECK(error_of(replace(good, "  slope:", "  slop:")) ==
         "d.yaml:7:3: key 'thresholds.slop': unknown key (allowed: rest, moving, slope)");
   CHECK(error_of(replace(good, "  margin:", "  margins:")) ==
-        "d.yaml:12:3: key 'calibration.margins': unknown key (allowed: logs, margin, max_rest, max_moving)");
+        "d.yaml:12:3: key 'calibration.margins': unknown key (allowed: logs, margin, max_rest, "
+        "max_moving)");
   // Duplicate keys: yaml-cpp keeps both; the reader refuses the second.
   CHECK(error_of(good + "quiet_time: 0.5\n") == "d.yaml:15:1: key 'quiet_time': duplicate key");
   CHECK(error_of(replace(good, "  slope: [0, 0.25]\n", "  slope: [0, 0.25]\n  rest: [1, 1]\n")) ==

@@ -81,7 +81,8 @@ ColumnMap read_root(const yaml::Node& root, const std::string& path) {
   map.path = path;
   const auto format = root.find("format");
   if (!format) {
-    throw_input_error(path, 1, 1, "key 'format': missing (expected '" + std::string(kFormat) + "')");
+    throw_input_error(path, 1, 1,
+                      "key 'format': missing (expected '" + std::string(kFormat) + "')");
   }
   if (!format->is_scalar() || format->scalar() != kFormat) {
     format->fail("expected '" + std::string(kFormat) + "', got '" + format->scalar() + "'");
@@ -104,7 +105,9 @@ ColumnMap read_root(const yaml::Node& root, const std::string& path) {
   columns->check_keys([](const std::string& ours) { return parse_column_name(ours).has_value(); },
                       "unknown column name (ours are t, q<j>, dq<j>, tau<j>, i<j>, dq_des<j>, "
                       "q_des<j>, tau_j<j>, contact)");
-  for (const auto& [k, v] : columns->entries()) map.columns.emplace(k.scalar(), read_entry(v, map.header));
+  for (const auto& [k, v] : columns->entries()) {
+    map.columns.emplace(k.scalar(), read_entry(v, map.header));
+  }
   return map;
 }
 

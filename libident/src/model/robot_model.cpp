@@ -31,7 +31,8 @@ namespace {
 // ---------------------------------------------------------------------------------------------
 // robot.yaml
 
-std::optional<double> get_positive(const yaml::Node& joint, const char* key, bool allow_zero = false) {
+std::optional<double> get_positive(const yaml::Node& joint, const char* key,
+                                   bool allow_zero = false) {
   const std::optional<yaml::Node> n = joint.find(key);
   if (!n) return std::nullopt;
   const double v = n->as_finite();
@@ -52,7 +53,9 @@ struct YamlRobot {
 
 YamlRobot parse_robot_yaml(const std::string& path) {
   const yaml::Node root = yaml::load_file(path);
-  if (!root.is_map()) root.fail("expected a mapping with keys format, urdf, base_link, tip_link, joints");
+  if (!root.is_map()) {
+    root.fail("expected a mapping with keys format, urdf, base_link, tip_link, joints");
+  }
   root.check_keys({"format", "urdf", "base_link", "tip_link", "gravity", "joints"});
   const yaml::Node format = root.get("format");
   if (format.as_string() != "ident-robot/1") {
@@ -73,7 +76,8 @@ YamlRobot parse_robot_yaml(const std::string& path) {
   for (std::size_t i = 0; i < joints.size(); ++i) {
     const yaml::Node j = joints.at(i);
     if (!j.is_map()) j.fail("expected a mapping with at least 'name'");
-    j.check_keys({"name", "gear_ratio", "torque_constant", "drive_gain", "armature", "torque_limit"});
+    j.check_keys(
+        {"name", "gear_ratio", "torque_constant", "drive_gain", "armature", "torque_limit"});
     JointDrive d;
     d.name = j.get("name").as_string();
     d.gear_ratio = get_positive(j, "gear_ratio");
@@ -318,7 +322,9 @@ RobotModel RobotModel::load(const std::string& robot_yaml) {
   std::vector<urdf::JointConstSharedPtr> path;
   for (urdf::LinkConstSharedPtr l = tip; l->name != y.base_link;) {
     if (!l->parent_joint) {
-      y.tip_node->fail(fmt::format("the chain from '{}' up the URDF reaches the root '{}' without passing base_link '{}'", y.tip_link, l->name, y.base_link));
+      y.tip_node->fail(fmt::format(
+          "the chain from '{}' up the URDF reaches the root '{}' without passing base_link '{}'",
+          y.tip_link, l->name, y.base_link));
     }
     path.push_back(l->parent_joint);
     l = urdf->getLink(l->parent_joint->parent_link_name);
@@ -333,15 +339,22 @@ RobotModel RobotModel::load(const std::string& robot_yaml) {
     }
     if (is_movable(*j)) movable.push_back(j);
   }
-  if (movable.empty()) y.tip_node->fail(fmt::format("the chain {} -> {} has no movable joint", y.base_link, y.tip_link));
+  if (movable.empty()) {
+    y.tip_node->fail(
+        fmt::format("the chain {} -> {} has no movable joint", y.base_link, y.tip_link));
+  }
   if (movable.size() != y.drives.size()) {
     std::string names;
     for (const auto& j : movable) names += (names.empty() ? "" : ", ") + j->name;
-    y.joints_node->fail(fmt::format("lists {} joints, but the chain {} -> {} has {} movable joints: {}", y.drives.size(), y.base_link, y.tip_link, movable.size(), names));
+    y.joints_node->fail(
+        fmt::format("lists {} joints, but the chain {} -> {} has {} movable joints: {}",
+                    y.drives.size(), y.base_link, y.tip_link, movable.size(), names));
   }
   for (std::size_t i = 0; i < movable.size(); ++i) {
     if (movable[i]->name != y.drives[i].name) {
-      y.joint_nodes[i].get("name").fail(fmt::format("expected '{}' (joint {} of the chain, base to tip), got '{}'", movable[i]->name, i + 1, y.drives[i].name));
+      y.joint_nodes[i].get("name").fail(
+          fmt::format("expected '{}' (joint {} of the chain, base to tip), got '{}'",
+                      movable[i]->name, i + 1, y.drives[i].name));
     }
   }
 
@@ -440,11 +453,14 @@ void RobotModel::require_current_gains(const std::string& needed_for) const {
   for (std::size_t j = 0; j < impl_->drives.size(); ++j) {
     const JointDrive& d = impl_->drives[j];
     if (d.current_gain()) continue;
-    const auto [line, column] = j < impl_->joint_places.size() ? impl_->joint_places[j] : std::pair<std::size_t, std::size_t>{0, 0};
-    throw_input_error(impl_->robot_yaml, line, column,
-                      fmt::format("key 'joints[{}]': joint '{}' has no drive gain (give gear_ratio and "
-                                  "torque_constant, or drive_gain, N·m/A): {}",
-                                  j, d.name, needed_for));
+    const auto [line, column] = j < impl_->joint_places.size()
+                                    ? impl_->joint_places[j]
+                                    : std::pair<std::size_t, std::size_t>{0, 0};
+    throw_input_error(
+        impl_->robot_yaml, line, column,
+        fmt::format("key 'joints[{}]': joint '{}' has no drive gain (give gear_ratio and "
+                    "torque_constant, or drive_gain, N·m/A): {}",
+                    j, d.name, needed_for));
   }
 }
 

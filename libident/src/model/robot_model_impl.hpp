@@ -18,7 +18,8 @@ struct RobotModel::Impl {
   std::string tip_link;
   Eigen::Vector3d gravity{0.0, 0.0, -9.81};
   std::vector<JointDrive> drives;
-  std::vector<std::pair<std::size_t, std::size_t>> joint_places;  // line, column of joints[j] in robot.yaml
+  // 1-based line and column of joints[j] in robot.yaml, for messages that name it.
+  std::vector<std::pair<std::size_t, std::size_t>> joint_places;
   std::vector<BodyInfo> bodies;
   Eigen::Isometry3d tip_offset = Eigen::Isometry3d::Identity();
   std::vector<std::string> notes;

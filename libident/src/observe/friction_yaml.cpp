@@ -80,10 +80,11 @@ std::string format_friction_yaml(const FrictionFile& f) {
     }
     if (j.has_fit) {
       const FrictionFitInfo& fi = j.fit;
-      y += fmt::format("    fit: {{method: {}, samples: {}, rms: {}, condition: {}, identifiable: {}, rank: {}, r2: {}, "
-                       "breakaway_events: {}}}\n",
-                       str(fi.method), fi.samples, number(fi.rms), number(fi.condition), fi.identifiable ? "true" : "false",
-                       fi.rank, number(fi.r2), fi.breakaway_events);
+      y += fmt::format(
+          "    fit: {{method: {}, samples: {}, rms: {}, condition: {}, identifiable: {}, rank: {}, "
+          "r2: {}, breakaway_events: {}}}\n",
+          str(fi.method), fi.samples, number(fi.rms), number(fi.condition),
+          fi.identifiable ? "true" : "false", fi.rank, number(fi.r2), fi.breakaway_events);
     }
     if (!j.not_identifiable.empty()) {
       y += "    not_identifiable: {";
@@ -119,8 +120,9 @@ double get_param(const yaml::Node& n, Nulls& nulls, const std::string& name) {
   }
   const double v = n.as_number();
   if (!std::isfinite(v)) {
-    n.fail("must be finite (write null, with a reason in not_identifiable, for a parameter that is "
-           "not identifiable)");
+    n.fail(
+        "must be finite (write null, with a reason in not_identifiable, for a parameter that is "
+        "not identifiable)");
   }
   return v;
 }
@@ -167,8 +169,8 @@ void read_stderr(const yaml::Node& s, bool asym, JointFriction& j) {
 
 FrictionFitInfo read_fit(const yaml::Node& fn) {
   if (!fn.is_map()) fn.fail("expected a mapping {method, samples, rms, condition, identifiable}");
-  fn.check_keys({"method", "samples", "rms", "condition", "identifiable", "rank", "r2",
-                 "breakaway_events"});
+  fn.check_keys(
+      {"method", "samples", "rms", "condition", "identifiable", "rank", "r2", "breakaway_events"});
   FrictionFitInfo fi;
   const yaml::Node method = fn.get("method");
   fi.method = method.as_string();
@@ -200,12 +202,15 @@ JointFriction read_joint(const yaml::Node& jn, FrictionModelType model) {
         n->fail("not used by model asymmetric (give positive: {...} and negative: {...})");
       }
     }
-    j.params.positive = get_side(jn.get("positive"), "positive.", &nulls, {"coulomb", "static", "viscous"});
-    j.params.negative = get_side(jn.get("negative"), "negative.", &nulls, {"coulomb", "static", "viscous"});
+    j.params.positive =
+        get_side(jn.get("positive"), "positive.", &nulls, {"coulomb", "static", "viscous"});
+    j.params.negative =
+        get_side(jn.get("negative"), "negative.", &nulls, {"coulomb", "static", "viscous"});
   } else {
     for (const char* k : {"positive", "negative"}) {
       if (const auto n = jn.find(k)) {
-        n->fail(fmt::format("only used by model asymmetric (this file says model {})", to_string(model)));
+        n->fail(fmt::format("only used by model asymmetric (this file says model {})",
+                            to_string(model)));
       }
     }
     j.params.positive = get_side(jn, "", &nulls, {});
@@ -228,8 +233,11 @@ JointFriction read_joint(const yaml::Node& jn, FrictionModelType model) {
   if (const auto ni = jn.find("not_identifiable")) {
     if (!ni->is_map()) ni->fail("expected a mapping parameter: reason");
     const std::vector<std::string> names = friction_parameter_names(model, true);
-    ni->check_keys([&](const std::string& k) { return std::find(names.begin(), names.end(), k) != names.end(); },
-                   fmt::format("not a parameter of model {}", to_string(model)));
+    ni->check_keys(
+        [&](const std::string& k) {
+          return std::find(names.begin(), names.end(), k) != names.end();
+        },
+        fmt::format("not a parameter of model {}", to_string(model)));
     for (const auto& [k, v] : ni->entries()) j.not_identifiable[k.scalar()] = v.as_string();
     if (!j.not_identifiable.empty() && j.has_fit && j.fit.identifiable) {
       ni->fail("lists parameters, but fit.identifiable is true");
@@ -237,7 +245,8 @@ JointFriction read_joint(const yaml::Node& jn, FrictionModelType model) {
   }
   for (const auto& [name, node] : nulls) {
     if (j.not_identifiable.count(name) == 0) {
-      node.fail_as(jn.key() + "." + name, "null (not identifiable) needs a reason in not_identifiable");
+      node.fail_as(jn.key() + "." + name,
+                   "null (not identifiable) needs a reason in not_identifiable");
     }
   }
   return j;
@@ -256,7 +265,9 @@ void check_per_joint(const yaml::Node& list, const Eigen::VectorXd& v, std::size
 
 FrictionFile read_root(const yaml::Node& root) {
   if (!root.is_map()) {
-    root.fail("expected a mapping with keys format, robot, model, velocity_deadband, observer_gain, joints");
+    root.fail(
+        "expected a mapping with keys format, robot, model, velocity_deadband, observer_gain, "
+        "joints");
   }
   root.check_keys({"format", "robot", "model", "velocity_deadband", "observer_gain", "regressor",
                    "discretization", "source", "torque_timing", "observer_velocity",
@@ -276,7 +287,8 @@ FrictionFile read_root(const yaml::Node& root) {
   const yaml::Node gain = root.get("observer_gain");
   f.velocity_deadband = deadband.as_vector(", one per joint");
   f.observer_gain = gain.as_vector(", one per joint");
-  auto one_of = [&](const char* key, std::string& out, std::initializer_list<std::string_view> allowed) {
+  auto one_of = [&](const char* key, std::string& out,
+                    std::initializer_list<std::string_view> allowed) {
     if (const auto v = root.find(key)) out = v->as_one_of(allowed);
   };
   one_of("regressor", f.regressor, {"filtered", "plain"});
@@ -296,12 +308,15 @@ FrictionFile read_root(const yaml::Node& root) {
   if (!joints.is_sequence() || joints.size() == 0) {
     joints.fail("expected a non-empty list, one entry per joint");
   }
-  for (std::size_t i = 0; i < joints.size(); ++i) f.joints.push_back(read_joint(joints.at(i), f.model));
+  for (std::size_t i = 0; i < joints.size(); ++i) {
+    f.joints.push_back(read_joint(joints.at(i), f.model));
+  }
   const std::size_t n = f.joints.size();
-  check_per_joint(deadband, f.velocity_deadband, n, [](double v) { return v >= 0.0; },
-                  "must be finite and >= 0 (rad/s)");
-  check_per_joint(gain, f.observer_gain, n, [](double v) { return v > 0.0; },
-                  "must be finite and > 0 (1/s)");
+  check_per_joint(
+      deadband, f.velocity_deadband, n, [](double v) { return v >= 0.0; },
+      "must be finite and >= 0 (rad/s)");
+  check_per_joint(
+      gain, f.observer_gain, n, [](double v) { return v > 0.0; }, "must be finite and > 0 (1/s)");
   return f;
 }
 
@@ -311,6 +326,8 @@ FrictionFile parse_friction_yaml(std::string_view text, const std::string& path)
   return read_root(yaml::parse(text, path));
 }
 
-FrictionFile read_friction_yaml(const std::string& path) { return read_root(yaml::load_file(path)); }
+FrictionFile read_friction_yaml(const std::string& path) {
+  return read_root(yaml::load_file(path));
+}
 
 }  // namespace ident

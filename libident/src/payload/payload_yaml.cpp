@@ -25,7 +25,9 @@ using yaml::str;
 
 /// NaN (not known) is written `null`.
 std::string num(double x) { return yaml::number_or_null(x); }
-std::string list(const Eigen::Ref<const Eigen::VectorXd>& v) { return yaml::list(v, /*nan_as_null=*/true); }
+std::string list(const Eigen::Ref<const Eigen::VectorXd>& v) {
+  return yaml::list(v, /*nan_as_null=*/true);
+}
 
 std::string stderr_flow(const PayloadValues& s, bool inertia) {
   std::string out = "{mass: " + num(s.mass) + ", com: " + list(s.com);
@@ -111,8 +113,9 @@ double get_value(const yaml::Node& n, const std::string& name, Nulls* nulls) {
   }
   const double v = n.as_number();
   if (!std::isfinite(v)) {
-    n.fail("must be finite (write null, with a reason in not_identifiable, for a value that is not "
-           "identifiable)");
+    n.fail(
+        "must be finite (write null, with a reason in not_identifiable, for a value that is not "
+        "identifiable)");
   }
   return v;
 }
@@ -122,8 +125,9 @@ double get_stat(const yaml::Node& n) { return n.is_null() ? kNaN : n.as_number()
 
 /// A fixed-size list of values (nulls allowed, see get_value) or statistics.
 template <int N>
-Eigen::Matrix<double, N, 1> get_list(const yaml::Node& n, const char* what, const std::string& name_prefix,
-                                     const char* const* names, Nulls* nulls, bool stat) {
+Eigen::Matrix<double, N, 1> get_list(const yaml::Node& n, const char* what,
+                                     const std::string& name_prefix, const char* const* names,
+                                     Nulls* nulls, bool stat) {
   n.require_list(static_cast<std::size_t>(N), what);
   Eigen::Matrix<double, N, 1> v;
   for (int i = 0; i < N; ++i) {
@@ -138,14 +142,17 @@ Eigen::Vector3d get_com(const yaml::Node& n, Nulls* nulls, bool stat) {
 }
 
 Eigen::Matrix<double, 6, 1> get_inertia(const yaml::Node& n, Nulls* nulls, bool stat) {
-  return get_list<6>(n, " [ixx, iyy, izz, ixy, ixz, iyz] (kg·m², about the com)", "inertia.", kInertiaNames, nulls,
-                     stat);
+  return get_list<6>(n, " [ixx, iyy, izz, ixy, ixz, iyz] (kg·m², about the com)", "inertia.",
+                     kInertiaNames, nulls, stat);
 }
 
 PayloadValues get_stderr(const yaml::Node& n, bool inertia) {
   if (!n.is_map()) n.fail("expected a mapping {mass, com[, inertia]} of 1-sigma errors");
-  if (inertia) n.check_keys({"mass", "com", "inertia"});
-  else n.check_keys({"mass", "com"});
+  if (inertia) {
+    n.check_keys({"mass", "com", "inertia"});
+  } else {
+    n.check_keys({"mass", "com"});
+  }
   PayloadValues s;
   s.mass = get_stat(n.get("mass"));
   s.com = get_com(n.get("com"), nullptr, true);
@@ -165,7 +172,9 @@ PayloadFitInfo get_fit(const yaml::Node& n) {
   f.samples = n.get("samples").as_count();
   f.rms = get_stat(n.get("rms"));
   int extensions = 0;
-  for (const char* k : {"solver", "condition", "rank", "r2", "identifiable"}) extensions += n.find(k) ? 1 : 0;
+  for (const char* k : {"solver", "condition", "rank", "r2", "identifiable"}) {
+    extensions += n.find(k) ? 1 : 0;
+  }
   f.has_extensions = extensions > 0;
   if (f.has_extensions && extensions < 5) {
     n.fail("give all of solver, condition, rank, r2, identifiable, or none of them");
@@ -230,8 +239,8 @@ PayloadCrossCheck read_cross_check(const yaml::Node& cc) {
 
 PayloadFile read_root(const yaml::Node& root) {
   if (!root.is_map()) root.fail("expected a mapping with keys format, frame, mass, com");
-  root.check_keys({"format", "frame", "mass", "com", "inertia", "stderr", "fit", "robot", "friction",
-                   "logs", "not_identifiable", "physical", "cross_check"});
+  root.check_keys({"format", "frame", "mass", "com", "inertia", "stderr", "fit", "robot",
+                   "friction", "logs", "not_identifiable", "physical", "cross_check"});
   PayloadFile f;
   const yaml::Node format = root.get("format");
   if (format.as_string() != "ident-payload/1") {

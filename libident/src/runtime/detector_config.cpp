@@ -15,7 +15,8 @@ Eigen::VectorXd per_joint(const yaml::Node& n, int size, bool positive) {
   const Eigen::VectorXd v = n.as_vector(static_cast<std::size_t>(size), " (one per joint)");
   for (int i = 0; i < size; ++i) {
     if (positive ? !(v[i] > 0.0) : v[i] < 0.0) {
-      n.at(static_cast<std::size_t>(i)).fail(positive ? "must be positive" : "must be non-negative");
+      n.at(static_cast<std::size_t>(i))
+          .fail(positive ? "must be positive" : "must be non-negative");
     }
   }
   return v;
@@ -45,7 +46,8 @@ std::string format_detector_yaml(const DetectorFile& file) {
   y += "thresholds:\n";
   y += "  rest: " + list(th.rest) + "\n";
   y += "  moving: " + list(th.moving) + "\n";
-  y += "  slope: " + list(th.slope.size() ? th.slope : Eigen::VectorXd::Zero(th.moving.size())) + "\n";
+  y += "  slope: " + list(th.slope.size() ? th.slope : Eigen::VectorXd::Zero(th.moving.size())) +
+       "\n";
   y += "max_step: " + number(c.max_step) + "\nquiet_time: " + number(file.quiet_time) + "\n";
   if (!file.calibration_logs.empty()) {
     y += "calibration:\n  logs: " + list(file.calibration_logs) + "\n";
@@ -62,7 +64,8 @@ void write_detector_yaml(const std::string& path, const DetectorFile& file, cons
 DetectorFile read_detector_yaml(const std::string& path, int n) {
   const yaml::Node root = yaml::load_file(path);
   if (!root.is_map()) root.fail("expected a mapping (format: ident-detector/1)");
-  root.check_keys({"format", "mode", "observer_gain", "thresholds", "max_step", "quiet_time", "calibration"});
+  root.check_keys(
+      {"format", "mode", "observer_gain", "thresholds", "max_step", "quiet_time", "calibration"});
   const yaml::Node format = root.get("format");
   if (format.as_string() != "ident-detector/1") {
     format.fail("expected 'ident-detector/1', got '" + format.scalar() + "'");
@@ -70,7 +73,8 @@ DetectorFile read_detector_yaml(const std::string& path, int n) {
   DetectorFile f;
   if (const auto m = root.find("mode")) {
     const std::string mode = m->as_one_of({"motor_torque", "joint_torque"});
-    f.config.mode = mode == "joint_torque" ? DetectorMode::kJointTorque : DetectorMode::kMotorTorque;
+    f.config.mode =
+        mode == "joint_torque" ? DetectorMode::kJointTorque : DetectorMode::kMotorTorque;
   }
   if (const auto g = root.find("observer_gain")) {
     // One gain for every joint (DetectorConfig's default, size 1) or one per joint.

@@ -132,7 +132,8 @@ class Node {
 /// As number(), with NaN written `null` (a value that is not known).
 [[nodiscard]] std::string number_or_null(double x);
 /// "[a, b, c]" of number() (or number_or_null() when `nan_as_null`).
-[[nodiscard]] std::string list(const Eigen::Ref<const Eigen::VectorXd>& v, bool nan_as_null = false);
+[[nodiscard]] std::string list(const Eigen::Ref<const Eigen::VectorXd>& v,
+                               bool nan_as_null = false);
 /// A string scalar: plain when that reads back as the same string, else quoted().
 [[nodiscard]] std::string str(std::string_view s);
 /// Always double-quoted, with \" \\ \n \t \r and \xNN escapes.
