@@ -1,6 +1,6 @@
 # ident_observe: momentum observer and energy residual, the shared first-order filter, friction
 # models and regressors, friction regions, deadband and breakaway events, friction.yaml.
-# Depends on io and model (and yaml-cpp privately).
+# Depends on io and model (and ident_yaml privately).
 add_library(ident_observe
   src/observe/momentum_observer.cpp
   src/observe/motor_observer.cpp

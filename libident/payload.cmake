@@ -1,7 +1,7 @@
 # Payload identification (docs/theory.md §9, docs/payload.md). Two targets:
 #
 # ident_payload_io: payload.yaml (INTERFACES §4) and the physical-consistency check. Depends on
-#   ident_core and Eigen only (yaml-cpp private), so that the runtime detector can load
+#   ident_core and Eigen only (ident_yaml private), so that the runtime detector can load
 #   payload.yaml without linking the fitting code or Ceres.
 # ident_payload: the static and dynamic fits (filtered payload regressor, streaming LS / robust),
 #   identifiability diagnosis and the D-optimal pose helper. Depends on ident_fit.
