@@ -127,9 +127,6 @@ double get_param(const yaml::Node& n, Nulls& nulls, const std::string& name) {
   return v;
 }
 
-/// A statistic (stderr entry, rms, ...): any number including .nan/.inf, or null (NaN).
-double get_stat(const yaml::Node& n) { return n.is_null() ? kNaN : n.as_number(); }
-
 /// One side {coulomb, static, viscous}, as parameters (with nulls, named name_prefix + name) or,
 /// when `nulls` is null, statistics. `keys`: the keys the mapping may have; empty when they sit
 /// in the joint's own mapping, whose keys the caller has checked.
@@ -138,7 +135,7 @@ FrictionSide get_side(const yaml::Node& map, const std::string& name_prefix, Nul
   if (!map.is_map()) map.fail("expected a mapping with keys coulomb, static, viscous");
   if (keys.size() != 0) map.check_keys(keys);
   auto value = [&](const yaml::Node& n, const std::string& name) {
-    return nulls != nullptr ? get_param(n, *nulls, name_prefix + name) : get_stat(n);
+    return nulls != nullptr ? get_param(n, *nulls, name_prefix + name) : n.as_number_or_nan();
   };
   FrictionSide s;
   s.coulomb = value(map.get("coulomb"), "coulomb");
@@ -161,7 +158,7 @@ void read_stderr(const yaml::Node& s, bool asym, JointFriction& j) {
   }
   if (const auto o = s.find("offset")) {
     if (!j.has_offset) o->fail("given, but the joint has no offset");
-    j.stderr_.offset = get_stat(*o);
+    j.stderr_.offset = o->as_number_or_nan();
   } else if (j.has_offset) {
     j.stderr_.offset = kNaN;
   }
@@ -178,12 +175,12 @@ FrictionFitInfo read_fit(const yaml::Node& fn) {
     method.fail("expected ls, huber or cauchy, got '" + fi.method + "'");
   }
   fi.samples = fn.get("samples").as_count();
-  fi.rms = get_stat(fn.get("rms"));
-  fi.condition = get_stat(fn.get("condition"));
+  fi.rms = fn.get("rms").as_number_or_nan();
+  fi.condition = fn.get("condition").as_number_or_nan();
   fi.identifiable = fn.get("identifiable").as_bool();
   if (const auto r = fn.find("rank")) fi.rank = static_cast<int>(r->as_count());
   const auto r2 = fn.find("r2");
-  fi.r2 = r2 ? get_stat(*r2) : kNaN;
+  fi.r2 = r2 ? r2->as_number_or_nan() : kNaN;
   if (const auto b = fn.find("breakaway_events")) fi.breakaway_events = b->as_count();
   return fi;
 }

@@ -120,9 +120,6 @@ double get_value(const yaml::Node& n, const std::string& name, Nulls* nulls) {
   return v;
 }
 
-/// A statistic: any number including .nan/.inf, or null (NaN).
-double get_stat(const yaml::Node& n) { return n.is_null() ? kNaN : n.as_number(); }
-
 /// A fixed-size list of values (nulls allowed, see get_value) or statistics.
 template <int N>
 Eigen::Matrix<double, N, 1> get_list(const yaml::Node& n, const char* what,
@@ -132,7 +129,7 @@ Eigen::Matrix<double, N, 1> get_list(const yaml::Node& n, const char* what,
   Eigen::Matrix<double, N, 1> v;
   for (int i = 0; i < N; ++i) {
     const yaml::Node e = n.at(static_cast<std::size_t>(i));
-    v[i] = stat ? get_stat(e) : get_value(e, name_prefix + names[i], nulls);
+    v[i] = stat ? e.as_number_or_nan() : get_value(e, name_prefix + names[i], nulls);
   }
   return v;
 }
@@ -154,7 +151,7 @@ PayloadValues get_stderr(const yaml::Node& n, bool inertia) {
     n.check_keys({"mass", "com"});
   }
   PayloadValues s;
-  s.mass = get_stat(n.get("mass"));
+  s.mass = n.get("mass").as_number_or_nan();
   s.com = get_com(n.get("com"), nullptr, true);
   s.inertia.setConstant(kNaN);
   if (inertia) s.inertia = get_inertia(n.get("inertia"), nullptr, true);
@@ -170,7 +167,7 @@ PayloadFitInfo get_fit(const yaml::Node& n) {
     n.get("method").fail("expected static or dynamic, got '" + f.method + "'");
   }
   f.samples = n.get("samples").as_count();
-  f.rms = get_stat(n.get("rms"));
+  f.rms = n.get("rms").as_number_or_nan();
   int extensions = 0;
   for (const char* k : {"solver", "condition", "rank", "r2", "identifiable"}) {
     extensions += n.find(k) ? 1 : 0;
@@ -185,9 +182,9 @@ PayloadFitInfo get_fit(const yaml::Node& n) {
     if (f.solver != "ls" && f.solver != "huber" && f.solver != "cauchy") {
       solver.fail("expected ls, huber or cauchy, got '" + f.solver + "'");
     }
-    f.condition = get_stat(n.get("condition"));
+    f.condition = n.get("condition").as_number_or_nan();
     f.rank = static_cast<int>(n.get("rank").as_count());
-    f.r2 = get_stat(n.get("r2"));
+    f.r2 = n.get("r2").as_number_or_nan();
     f.identifiable = n.get("identifiable").as_bool();
   } else {
     f.condition = kNaN;

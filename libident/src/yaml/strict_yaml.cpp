@@ -9,6 +9,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <set>
 #include <sstream>
 
@@ -150,6 +151,10 @@ double Node::as_number() const {
   } catch (const YAML::Exception&) {
     fail(fmt::format("expected a number, got '{}'", scalar()));
   }
+}
+
+double Node::as_number_or_nan() const {
+  return is_null() ? std::numeric_limits<double>::quiet_NaN() : as_number();
 }
 
 double Node::as_finite() const {

@@ -88,6 +88,8 @@ class Node {
   [[nodiscard]] std::string as_one_of(std::initializer_list<std::string_view> allowed) const;
   /// Any number, .nan and .inf included.
   [[nodiscard]] double as_number() const;
+  /// Any number, or null read as NaN (a statistic that is not known).
+  [[nodiscard]] double as_number_or_nan() const;
   /// A finite number ("must be finite").
   [[nodiscard]] double as_finite() const;
   /// An integer.
