@@ -63,6 +63,7 @@ set(IDENT_EXPORTED
   ident_payload_io
   ident_runtime
   ident_offline
+  ident_yaml
 )
 foreach(t IN LISTS IDENT_EXPORTED)
   string(REPLACE "ident_" "" short ${t})

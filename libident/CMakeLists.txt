@@ -11,6 +11,7 @@ target_sources(ident_core PUBLIC FILE_SET HEADERS BASE_DIRS include FILES
 target_link_libraries(ident_core PUBLIC fmt::fmt PRIVATE ident_warnings)
 add_library(ident::core ALIAS ident_core)
 
+include(yaml.cmake)
 include(io.cmake)
 include(model.cmake)
 include(sim.cmake)

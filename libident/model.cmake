@@ -9,5 +9,5 @@ target_sources(ident_model PUBLIC FILE_SET HEADERS BASE_DIRS include FILES
   include/ident/model/payload_regressor.hpp
   include/ident/model/robot_model.hpp)
 target_link_libraries(ident_model PUBLIC ident_core Eigen3::Eigen
-  PRIVATE ident::kdl urdfdom::urdfdom_model yaml-cpp fmt::fmt ident_warnings)
+  PRIVATE ident::kdl urdfdom::urdfdom_model ident_yaml fmt::fmt ident_warnings)
 add_library(ident::model ALIAS ident_model)

@@ -1,6 +1,6 @@
 # ident_observe: the per-cycle observers (momentum observer and energy residual, motor-side
 # observer), the shared first-order filter, friction models and regressors, friction.yaml.
-# Depends on model (and yaml-cpp privately), not on the log types: the runtime detector builds on
+# Depends on model (and ident_yaml privately), not on the log types: the runtime detector builds on
 # it. The observers over a whole log and the friction regions are in ident_offline.
 add_library(ident_observe
   src/observe/momentum_observer.cpp
@@ -16,5 +16,5 @@ target_sources(ident_observe PUBLIC FILE_SET HEADERS BASE_DIRS include FILES
   include/ident/observe/motor_observer.hpp
   include/ident/observe/observer_step.hpp)
 target_link_libraries(ident_observe PUBLIC ident_model Eigen3::Eigen
-  PRIVATE yaml-cpp fmt::fmt ident_warnings)
+  PRIVATE ident_yaml fmt::fmt ident_warnings)
 add_library(ident::observe ALIAS ident_observe)

@@ -1,7 +1,7 @@
 # Payload identification (docs/theory.md §9, docs/payload.md). Two targets:
 #
 # ident_payload_io: payload.yaml (docs/payload.md) and the physical-consistency check. Depends on
-#   ident_core and Eigen only (yaml-cpp private), so that the runtime detector can load
+#   ident_core and Eigen only (ident_yaml private), so that the runtime detector can load
 #   payload.yaml without linking the fitting code or Ceres.
 # ident_payload: the static and dynamic fits (filtered payload regressor, streaming LS / robust),
 #   identifiability diagnosis and the D-optimal pose helper. Depends on ident_fit.
@@ -14,7 +14,7 @@ add_library(ident_payload_io
 target_sources(ident_payload_io PUBLIC FILE_SET HEADERS BASE_DIRS ${CMAKE_CURRENT_LIST_DIR}/include FILES
   ${CMAKE_CURRENT_LIST_DIR}/include/ident/payload/consistency.hpp
   ${CMAKE_CURRENT_LIST_DIR}/include/ident/payload/payload_yaml.hpp)
-target_link_libraries(ident_payload_io PUBLIC ident_core Eigen3::Eigen PRIVATE yaml-cpp fmt::fmt ident_warnings)
+target_link_libraries(ident_payload_io PUBLIC ident_core Eigen3::Eigen PRIVATE ident_yaml fmt::fmt ident_warnings)
 add_library(ident::payload_io ALIAS ident_payload_io)
 
 add_library(ident_payload
