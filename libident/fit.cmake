@@ -5,6 +5,10 @@ add_library(ident_fit
   src/fit/least_squares.cpp
   src/fit/robust.cpp
   src/fit/friction_fit.cpp
+  src/fit/friction_rows.cpp
+  src/fit/friction_joint.cpp
+  src/fit/auto_exclude.cpp
+  src/fit/static_friction.cpp
   src/fit/evaluate.cpp
 )
 target_include_directories(ident_fit PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -7,6 +7,8 @@ add_library(ident_observe
   src/observe/friction_model.cpp
   src/observe/regions.cpp
   src/observe/friction_yaml.cpp
+  src/observe/velocity.cpp
+  src/observe/despike.cpp
 )
 target_include_directories(ident_observe PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_link_libraries(ident_observe PUBLIC ident_model ident_io Eigen3::Eigen PRIVATE yaml-cpp fmt::fmt ident_warnings)

@@ -45,6 +45,7 @@
 #include <string>
 #include <vector>
 
+#include "ident/observe/despike.hpp"  // despike(), used on the drive torque
 #include "ident/observe/friction_yaml.hpp"
 #include "ident/fit/least_squares.hpp"
 #include "ident/fit/robust.hpp"
@@ -53,6 +54,7 @@
 #include "ident/observe/friction_model.hpp"
 #include "ident/observe/momentum_observer.hpp"
 #include "ident/observe/regions.hpp"
+#include "ident/observe/velocity.hpp"  // smoothed_velocity(), velocity_log(), velocity_resolution()
 
 namespace ident {
 
@@ -71,27 +73,9 @@ enum class RegressorVelocity { kLogged, kFromPositions };
 [[nodiscard]] const char* to_string(ObserverVelocity v);
 [[nodiscard]] const char* to_string(RegressorVelocity v);
 /// The velocity the observer's momentum uses for `log` (the logged dq for kLogged or fewer than 3
-/// samples). kLagCorrected writes the lags it measured into *note (when note is not null).
+/// samples). kLagCorrected (lag_corrected_velocity(), observe/velocity.hpp) writes the lags it
+/// measured into *note (when note is not null).
 [[nodiscard]] Eigen::MatrixXd observer_velocity(const Log& log, ObserverVelocity kind, std::string* note = nullptr);
-/// Per joint, 1.5 x the smallest position step of the log over the span of smoothed_velocity's
-/// difference (2 w h): a resting joint on an encoder edge reads that much velocity, so a deadband
-/// for the from-positions velocity must lie above it. 0 where q never changes.
-[[nodiscard]] Eigen::VectorXd velocity_resolution(const Log& log, double window);
-/// What the regions and the regressor read with RegressorVelocity::kFromPositions: a Log with
-/// log's t, dq_des and n_joints and dq = smoothed_velocity(t, q, window) (no q or tau).
-[[nodiscard]] Log velocity_log(const Log& log, double window);
-/// Hampel filter along each row of x (n x N, one signal per row): a sample further than
-/// `threshold` x scale from the median of its 7-sample neighbourhood (k-3..k+3, shifted inside at
-/// the ends) is replaced by that median; scale = max(1.4826 MAD of the neighbourhood, the row's
-/// median deviation x 1.4826). Removes single-sample glitches (current sensor spikes) and keeps
-/// steps and ramps. *replaced (when not null) gets the number of samples replaced.
-[[nodiscard]] Eigen::MatrixXd despike(const Eigen::MatrixXd& x, double threshold, std::size_t* replaced = nullptr);
-/// Zero-phase velocity from positions over the samples k-w, k, k+w: the three-point derivative
-/// (exact for a parabola on any grid; (q[k+w] - q[k-w]) / (t[k+w] - t[k-w]) on a uniform one),
-/// w = max(1, floor(window / 2h)), h the median step; one-sided at the ends.
-/// Averaging over 2w steps divides the encoder quantization's step in the velocity by 2w.
-/// @pre t.size() == q.cols() >= 2.
-[[nodiscard]] Eigen::MatrixXd smoothed_velocity(const std::vector<double>& t, const Eigen::MatrixXd& q, double window);
 /// Where the observed friction torque comes from (docs/theory.md §11):
 ///   kSensorless:   the momentum observer on the drive torque, r -> u = tau_f (+ model error);
 ///                  needs the rigid-body model (robot.yaml + URDF).
