@@ -19,6 +19,10 @@ add_library(ident_payload
   ${CMAKE_CURRENT_LIST_DIR}/src/payload/regressor_filter.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/payload/excitation_poses.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/payload/payload_fit.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/src/payload/payload_rows.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/src/payload/payload_identifiability.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/src/payload/payload_values.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/src/payload/payload_rest.cpp
 )
 target_include_directories(ident_payload PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_LIST_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_link_libraries(ident_payload PUBLIC ident_fit ident_payload_io PRIVATE fmt::fmt ident_warnings)
