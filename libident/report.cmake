@@ -5,7 +5,11 @@ add_library(ident_report
   ${CMAKE_CURRENT_LIST_DIR}/src/report/svg.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/report/decimate.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/report/checksum.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/src/report/html_common.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/report/friction_report.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/src/report/metrics_yaml.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/src/report/metrics_summary.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/src/report/detection_report.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/report/payload_report.cpp
 )
 target_include_directories(ident_report PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_LIST_DIR}/include>)

@@ -1,13 +1,19 @@
 #pragma once
-// Pieces every HTML report shares (defined in friction_report.cpp): the page head with the common
-// CSS, the provenance section, and YAML number / string formatting for the metrics files.
-// Internal to ident_report.
+// Pieces every HTML report shares (defined in html_common.cpp): the page head with the common
+// CSS, the provenance section, and YAML number / string formatting for the metrics files; the
+// HTML escape and number format (svg.hpp) under short names. Internal to ident_report.
 
 #include <string>
 
 #include "ident/report/friction_report.hpp"
+#include "ident/report/svg.hpp"
 
 namespace ident::report::detail {
+
+/// xml_escape (svg.hpp).
+inline std::string esc(const std::string& s) { return xml_escape(s); }
+/// format_number (svg.hpp), 4 significant digits unless told.
+inline std::string num(double v, int digits = 4) { return format_number(v, digits); }
 
 /// "<!DOCTYPE html> ... <body>" with the title and the shared style sheet.
 [[nodiscard]] std::string html_page_begin(const std::string& title);

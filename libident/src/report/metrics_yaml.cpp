@@ -1,0 +1,46 @@
+// metrics.yaml for CI gating and the per-joint stdout summary (friction_report.hpp).
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <iterator>
+
+#include "html_common.hpp"
+#include "ident/core/atomic_file.hpp"
+#include "ident/report/friction_report.hpp"
+
+namespace ident::report {
+
+using detail::yaml_number;
+using detail::yaml_quote;
+
+std::string format_metrics_yaml(const FrictionFile& friction, const std::string& friction_path, const std::vector<LogEvaluation>& evaluations) {
+  std::string o = "format: ident-metrics/1\n";
+  auto out = std::back_inserter(o);
+  if (!friction_path.empty()) fmt::format_to(out, "friction: {}\n", yaml_quote(friction_path));
+  fmt::format_to(out, "model: {}\n", to_string(friction.model));
+  o += evaluations.empty() ? "logs: []\n" : "logs:\n";
+  auto part = [&](const char* name, const ResidualMetrics& m) {
+    fmt::format_to(out, "        {}: {{samples: {}, rms: {}, nrmse: {}, r2: {}, max_error: {}}}\n", name, m.samples, yaml_number(m.rms), yaml_number(m.nrmse),
+                   yaml_number(m.r2), yaml_number(m.max_error));
+  };
+  for (const auto& e : evaluations) {
+    fmt::format_to(out, "  - path: {}\n    fitted: {}\n    joints:\n", yaml_quote(e.path), e.fitted ? "true" : "false");
+    for (std::size_t j = 0; j < e.evaluation.joints.size(); ++j) {
+      const JointMetrics& m = e.evaluation.joints[j];
+      const std::string name = j < friction.joints.size() ? friction.joints[j].name : fmt::format("joint{}", j + 1);
+      fmt::format_to(out, "      - name: {}\n        samples: {}\n        rms: {}\n        nrmse: {}\n        r2: {}\n        max_error: {}\n",
+                     yaml_quote(name), m.all.samples, yaml_number(m.all.rms), yaml_number(m.all.nrmse), yaml_number(m.all.r2), yaml_number(m.all.max_error));
+      part("moving", m.moving);
+      part("rest", m.rest);
+    }
+  }
+  return o;
+}
+
+void write_metrics_yaml(const std::string& path, const FrictionFile& friction, const std::string& friction_path,
+                        const std::vector<LogEvaluation>& evaluations, const std::vector<std::string>& inputs) {
+  write_file_atomically(path, format_metrics_yaml(friction, friction_path, evaluations), inputs);
+}
+
+}  // namespace ident::report
