@@ -1,5 +1,7 @@
-// The collision-detection report of `ident detect --report` (friction_report.hpp): events, the
+// The collision-detection report of `ident detect --report` (detection_report.hpp): events, the
 // largest external torques, tau_ext over time per joint with its threshold and the contact truth.
+
+#include "ident/report/detection_report.hpp"
 
 #include <fmt/format.h>
 
@@ -11,7 +13,6 @@
 #include "html_common.hpp"
 #include "ident/core/atomic_file.hpp"
 #include "ident/report/decimate.hpp"
-#include "ident/report/friction_report.hpp"
 #include "ident/report/svg.hpp"
 
 namespace ident::report {

@@ -318,18 +318,6 @@ std::string notes_and_definitions(const FrictionReportInputs& in) {
 
 }  // namespace
 
-std::vector<LogEvaluation> evaluate_logs(const RobotModel& model, const FrictionFile& friction, const std::vector<const Log*>& fit_logs,
-                                         const std::vector<const Log*>& heldout_logs, const EvaluateOptions& options) {
-  std::vector<LogEvaluation> out;
-  for (int pass = 0; pass < 2; ++pass) {
-    for (const Log* log : pass == 0 ? fit_logs : heldout_logs) {
-      if (log == nullptr) throw std::invalid_argument("evaluate_logs: null log");
-      out.push_back({log->path, pass == 0, evaluate_friction(model, friction, *log, options)});
-    }
-  }
-  return out;
-}
-
 std::string format_friction_report(const FrictionReportInputs& in, const std::vector<LogEvaluation>& evaluations) {
   check_evaluations(in, evaluations);
   const FrictionFile& ff = in.friction;

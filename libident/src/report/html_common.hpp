@@ -5,7 +5,7 @@
 
 #include <string>
 
-#include "ident/report/friction_report.hpp"
+#include "ident/report/common.hpp"
 #include "ident/report/svg.hpp"
 
 namespace ident::report::detail {

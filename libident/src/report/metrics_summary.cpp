@@ -1,11 +1,12 @@
-// The per-joint metrics summary `ident friction` and `ident validate` print (friction_report.hpp).
+// The per-joint metrics summary `ident friction` and `ident validate` print (metrics.hpp).
+
+#include "ident/report/metrics.hpp"
 
 #include <fmt/format.h>
 
 #include <cmath>
 #include <iterator>
 
-#include "ident/report/friction_report.hpp"
 
 namespace ident::report {
 

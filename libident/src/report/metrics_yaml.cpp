@@ -1,18 +1,32 @@
-// metrics.yaml for CI gating and the per-joint stdout summary (friction_report.hpp).
+// The metrics of each log (evaluate_logs) and metrics.yaml for CI gating (metrics.hpp).
+
+#include "ident/report/metrics.hpp"
 
 #include <fmt/format.h>
 
 #include <cmath>
 #include <iterator>
+#include <stdexcept>
 
 #include "html_common.hpp"
 #include "ident/core/atomic_file.hpp"
-#include "ident/report/friction_report.hpp"
 
 namespace ident::report {
 
 using detail::yaml_number;
 using detail::yaml_quote;
+
+std::vector<LogEvaluation> evaluate_logs(const RobotModel& model, const FrictionFile& friction, const std::vector<const Log*>& fit_logs,
+                                         const std::vector<const Log*>& heldout_logs, const EvaluateOptions& options) {
+  std::vector<LogEvaluation> out;
+  for (int pass = 0; pass < 2; ++pass) {
+    for (const Log* log : pass == 0 ? fit_logs : heldout_logs) {
+      if (log == nullptr) throw std::invalid_argument("evaluate_logs: null log");
+      out.push_back({log->path, pass == 0, evaluate_friction(model, friction, *log, options)});
+    }
+  }
+  return out;
+}
 
 std::string format_metrics_yaml(const FrictionFile& friction, const std::string& friction_path, const std::vector<LogEvaluation>& evaluations) {
   std::string o = "format: ident-metrics/1\n";

@@ -1,7 +1,8 @@
 #pragma once
 // Joint velocity estimated offline from a log: the zero-phase difference of the positions, the
 // velocity resolution it implies (how far above zero a resting joint on an encoder edge reads),
-// and the logged velocity advanced by its own lag. docs/identification.md (velocity choices).
+// and the logged velocity advanced by its own lag. Why each: docs/identification.md, "Time
+// alignment".
 
 #include <Eigen/Core>
 #include <string>

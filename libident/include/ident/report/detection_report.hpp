@@ -1,0 +1,30 @@
+#pragma once
+// The collision-detection report of `ident detect --report`: one self-contained HTML file
+// (inline CSS and SVG, no scripts), deterministic, its size independent of the log length.
+// docs/report.md shows what it contains.
+
+#include <string>
+#include <vector>
+
+#include "ident/io/log.hpp"
+#include "ident/report/common.hpp"
+#include "ident/runtime/detector_config.hpp"
+
+namespace ident::report {
+
+struct DetectionReportInputs {
+  std::vector<std::string> joint_names;       ///< size n
+  const Log* log = nullptr;                   ///< the replayed log (t, contact labels)
+  const runtime::ReplayResult* result = nullptr;
+  std::string title = "Collision detection";
+  Provenance provenance;
+  PlotOptions plot;
+};
+
+/// Per joint: tau_ext over time (min/max per pixel column) with +-threshold and the events
+/// (vertical lines; ground-truth contact intervals shaded when the log has `contact`); the event
+/// table; provenance. @throws std::invalid_argument on null pointers or size mismatch.
+[[nodiscard]] std::string format_detection_report(const DetectionReportInputs& in);
+void write_detection_report(const std::string& path, const DetectionReportInputs& in, const std::vector<std::string>& inputs = {});
+
+}  // namespace ident::report
