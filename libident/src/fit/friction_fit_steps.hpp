@@ -1,6 +1,6 @@
 #pragma once
 // The steps of fit_friction() (friction_fit.cpp reads as their list), private to ident_fit:
-//   check_fit_inputs, fit_deadband             friction_fit.cpp
+//   check_fit_inputs, fit_deadband, describe_fit  friction_fit.cpp
 //   accumulate_log (observer, regions, events,  friction_rows.cpp
 //     regressor rows of one log)
 //   fit_joint (support, solve, auto-exclude,    friction_joint.cpp
@@ -55,13 +55,15 @@ struct ColumnSelection {
 };
 
 /// @throws InputError when a log does not match the robot or names a missing log (--exclude).
-void check_fit_inputs(const RobotModel& model, const std::vector<Log>& logs, const FrictionFitOptions& opt);
+void check_fit_inputs(const RobotModel& model, const std::vector<Log>& logs,
+                      const FrictionFitOptions& opt);
 
 /// eps per joint: FrictionFitOptions::deadband, or estimated from the logs' standstill (result's
 /// deadband, deadband_estimated and notes filled) and raised above every log's
 /// velocity_resolution() for the from-positions velocity. @throws InputError on a bad --deadband.
-[[nodiscard]] Eigen::VectorXd fit_deadband(const std::vector<Log>& logs, const FrictionFitOptions& opt,
-                                           int n, FrictionFitResult& result);
+[[nodiscard]] Eigen::VectorXd fit_deadband(const std::vector<Log>& logs,
+                                           const FrictionFitOptions& opt, int n,
+                                           FrictionFitResult& result);
 
 /// The friction file's description of the fit: model, deadband, observer, velocity choices, logs.
 void describe_fit(FrictionFile& file, const std::vector<Log>& logs, const FrictionFitOptions& opt,
@@ -69,9 +71,10 @@ void describe_fit(FrictionFile& file, const std::vector<Log>& logs, const Fricti
 
 /// One log (index li) into every joint's accumulator: the observer (velocity and despiked torque
 /// as the options say), regions, breakaway events and the regressor rows. Notes go to `notes`.
-void accumulate_log(const RobotModel& model, const Log& log, std::size_t li, const FrictionFitOptions& opt,
-                    const Eigen::VectorXd& K, const RegionOptions& regions,
-                    std::vector<JointAccumulator>& acc, std::vector<std::string>& notes);
+void accumulate_log(const RobotModel& model, const Log& log, std::size_t li,
+                    const FrictionFitOptions& opt, const Eigen::VectorXd& K,
+                    const RegionOptions& regions, std::vector<JointAccumulator>& acc,
+                    std::vector<std::string>& notes);
 
 /// Joint j's fit from its accumulator: the parameters solved for (support, motion per
 /// direction), LS and the robust fit, auto-exclude passes, static friction from the events,
@@ -82,15 +85,17 @@ void fit_joint(const RobotModel& model, int j, std::size_t n_logs, const Frictio
 /// Up to three --auto-exclude passes over joint j's kept rows, each dropping the residual's jumps
 /// and calling `refit` on the rest (FrictionFitOptions::auto_exclude); d.auto_excluded gets the
 /// merged segments, `notes` what was left out.
-void auto_exclude(int j, std::size_t n_logs, double K, const FrictionFitOptions& opt, JointAccumulator& a,
-                  JointFitDetail& d, const std::function<void(const StreamingLeastSquares&)>& refit,
+void auto_exclude(int j, std::size_t n_logs, double K, const FrictionFitOptions& opt,
+                  JointAccumulator& a, JointFitDetail& d,
+                  const std::function<void(const StreamingLeastSquares&)>& refit,
                   std::vector<std::string>& notes);
 
 /// Static friction per side from the breakaway events (header of friction_fit.hpp): d.theta and
 /// d.stderr_ at the static columns, d.static_ls; the column's reason set or cleared in `columns`.
 /// Returns the number of events used.
-[[nodiscard]] std::size_t static_friction(int j, const FrictionFitOptions& opt, const JointAccumulator& a,
-                                          JointFitDetail& d, ColumnSelection& columns,
+[[nodiscard]] std::size_t static_friction(int j, const FrictionFitOptions& opt,
+                                          const JointAccumulator& a, JointFitDetail& d,
+                                          ColumnSelection& columns,
                                           std::vector<std::string>& notes);
 
 }  // namespace ident::friction_steps

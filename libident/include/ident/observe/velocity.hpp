@@ -17,8 +17,8 @@ namespace ident {
 /// w = max(1, floor(window / 2h)), h the median step; one-sided at the ends.
 /// Averaging over 2w steps divides the encoder quantization's step in the velocity by 2w.
 /// @pre t.size() == q.cols() >= 2.
-[[nodiscard]] Eigen::MatrixXd smoothed_velocity(const std::vector<double>& t, const Eigen::MatrixXd& q,
-                                                double window);
+[[nodiscard]] Eigen::MatrixXd smoothed_velocity(const std::vector<double>& t,
+                                                const Eigen::MatrixXd& q, double window);
 
 /// Per joint, 1.5 x the smallest position step of the log over the span of smoothed_velocity's
 /// difference (2 w h): a resting joint on an encoder edge reads that much velocity, so a deadband

@@ -13,8 +13,8 @@
 namespace ident::report {
 
 struct DetectionReportInputs {
-  std::vector<std::string> joint_names;       ///< size n
-  const Log* log = nullptr;                   ///< the replayed log (t, contact labels)
+  std::vector<std::string> joint_names;  ///< size n
+  const Log* log = nullptr;              ///< the replayed log (t, contact labels)
   const runtime::ReplayResult* result = nullptr;
   std::string title = "Collision detection";
   Provenance provenance;
@@ -25,6 +25,7 @@ struct DetectionReportInputs {
 /// (vertical lines; ground-truth contact intervals shaded when the log has `contact`); the event
 /// table; provenance. @throws std::invalid_argument on null pointers or size mismatch.
 [[nodiscard]] std::string format_detection_report(const DetectionReportInputs& in);
-void write_detection_report(const std::string& path, const DetectionReportInputs& in, const std::vector<std::string>& inputs = {});
+void write_detection_report(const std::string& path, const DetectionReportInputs& in,
+                            const std::vector<std::string>& inputs = {});
 
 }  // namespace ident::report

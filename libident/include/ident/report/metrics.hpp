@@ -15,14 +15,15 @@ namespace ident::report {
 
 /// The metrics of one log (evaluate_friction), as they go into reports, --metrics and stdout.
 struct LogEvaluation {
-  std::string path;      ///< log path as given
-  bool fitted = false;   ///< true: one of the fitting logs; false: held out
+  std::string path;     ///< log path as given
+  bool fitted = false;  ///< true: one of the fitting logs; false: held out
   FrictionEvaluation evaluation;
 };
 
 /// evaluate_friction on every log, in order: fitting logs first (fitted = true), then held out.
 /// @throws InputError as evaluate_friction.
-[[nodiscard]] std::vector<LogEvaluation> evaluate_logs(const RobotModel& model, const FrictionFile& friction,
+[[nodiscard]] std::vector<LogEvaluation> evaluate_logs(const RobotModel& model,
+                                                       const FrictionFile& friction,
                                                        const std::vector<const Log*>& fit_logs,
                                                        const std::vector<const Log*>& heldout_logs,
                                                        const EvaluateOptions& options = {});
@@ -46,13 +47,17 @@ struct LogEvaluation {
 ///           rest: {...}
 ///
 /// Numbers in the shortest form that reads back to the same double; NaN as .nan.
-[[nodiscard]] std::string format_metrics_yaml(const FrictionFile& friction, const std::string& friction_path,
+[[nodiscard]] std::string format_metrics_yaml(const FrictionFile& friction,
+                                              const std::string& friction_path,
                                               const std::vector<LogEvaluation>& evaluations);
-void write_metrics_yaml(const std::string& path, const FrictionFile& friction, const std::string& friction_path,
-                        const std::vector<LogEvaluation>& evaluations, const std::vector<std::string>& inputs = {});
+void write_metrics_yaml(const std::string& path, const FrictionFile& friction,
+                        const std::string& friction_path,
+                        const std::vector<LogEvaluation>& evaluations,
+                        const std::vector<std::string>& inputs = {});
 
 /// Short per-joint text for stdout: one header per log, one line per joint (rms, nrmse, r2, max
 /// over all samples; rms and r2 moving; rms at rest).
-[[nodiscard]] std::string format_metrics_summary(const FrictionFile& friction, const std::vector<LogEvaluation>& evaluations);
+[[nodiscard]] std::string format_metrics_summary(const FrictionFile& friction,
+                                                 const std::vector<LogEvaluation>& evaluations);
 
 }  // namespace ident::report
