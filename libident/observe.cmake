@@ -7,6 +7,8 @@ add_library(ident_observe
   src/observe/motor_observer.cpp
   src/observe/friction_model.cpp
   src/observe/friction_yaml.cpp
+  src/observe/velocity.cpp
+  src/observe/despike.cpp
 )
 target_sources(ident_observe PUBLIC FILE_SET HEADERS BASE_DIRS include FILES
   include/ident/observe/filter.hpp

@@ -1,0 +1,60 @@
+// The metrics of each log (evaluate_logs) and metrics.yaml for CI gating (metrics.hpp).
+
+#include "ident/report/metrics.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <iterator>
+#include <stdexcept>
+
+#include "html_common.hpp"
+#include "ident/core/atomic_file.hpp"
+
+namespace ident::report {
+
+using detail::yaml_number;
+using detail::yaml_quote;
+
+std::vector<LogEvaluation> evaluate_logs(const RobotModel& model, const FrictionFile& friction, const std::vector<const Log*>& fit_logs,
+                                         const std::vector<const Log*>& heldout_logs, const EvaluateOptions& options) {
+  std::vector<LogEvaluation> out;
+  for (int pass = 0; pass < 2; ++pass) {
+    for (const Log* log : pass == 0 ? fit_logs : heldout_logs) {
+      if (log == nullptr) throw std::invalid_argument("evaluate_logs: null log");
+      out.push_back({log->path, pass == 0, evaluate_friction(model, friction, *log, options)});
+    }
+  }
+  return out;
+}
+
+std::string format_metrics_yaml(const FrictionFile& friction, const std::string& friction_path, const std::vector<LogEvaluation>& evaluations) {
+  std::string o = "format: ident-metrics/1\n";
+  auto out = std::back_inserter(o);
+  if (!friction_path.empty()) fmt::format_to(out, "friction: {}\n", yaml_quote(friction_path));
+  fmt::format_to(out, "model: {}\n", to_string(friction.model));
+  o += evaluations.empty() ? "logs: []\n" : "logs:\n";
+  auto part = [&](const char* name, const ResidualMetrics& m) {
+    fmt::format_to(out, "        {}: {{samples: {}, rms: {}, nrmse: {}, r2: {}, max_error: {}}}\n", name, m.samples, yaml_number(m.rms), yaml_number(m.nrmse),
+                   yaml_number(m.r2), yaml_number(m.max_error));
+  };
+  for (const auto& e : evaluations) {
+    fmt::format_to(out, "  - path: {}\n    fitted: {}\n    joints:\n", yaml_quote(e.path), e.fitted ? "true" : "false");
+    for (std::size_t j = 0; j < e.evaluation.joints.size(); ++j) {
+      const JointMetrics& m = e.evaluation.joints[j];
+      const std::string name = j < friction.joints.size() ? friction.joints[j].name : fmt::format("joint{}", j + 1);
+      fmt::format_to(out, "      - name: {}\n        samples: {}\n        rms: {}\n        nrmse: {}\n        r2: {}\n        max_error: {}\n",
+                     yaml_quote(name), m.all.samples, yaml_number(m.all.rms), yaml_number(m.all.nrmse), yaml_number(m.all.r2), yaml_number(m.all.max_error));
+      part("moving", m.moving);
+      part("rest", m.rest);
+    }
+  }
+  return o;
+}
+
+void write_metrics_yaml(const std::string& path, const FrictionFile& friction, const std::string& friction_path,
+                        const std::vector<LogEvaluation>& evaluations, const std::vector<std::string>& inputs) {
+  write_file_atomically(path, format_metrics_yaml(friction, friction_path, evaluations), inputs);
+}
+
+}  // namespace ident::report
