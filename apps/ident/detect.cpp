@@ -8,6 +8,7 @@
 
 #include "commands.hpp"
 #include "log_input.hpp"
+#include "notes.hpp"
 #include "detect_options.hpp"
 #include "ident/core/atomic_file.hpp"
 #include "ident/core/error.hpp"
@@ -61,11 +62,13 @@ int run_detect(const DetectOptions& o) {
   }
   if (!o.gain.empty()) cfg.observer_gain = Eigen::Map<const Eigen::VectorXd>(o.gain.data(), static_cast<Eigen::Index>(o.gain.size()));
 
-  const LogInput input(model, o.columns, o.allow_nan, o.skip_rows);
+  const LogInput input(model, o.columns, o.allow_nan, o.skip_rows, o.drop_invalid_rows);
+  Notes notes;
   if (!o.columns.empty()) {
     inputs.push_back(o.columns);
   }
   const Log log = input.read(o.log);
+  notes.add_dropped_rows(log);
   if (cfg.mode == runtime::DetectorMode::kJointTorque && !log.has_tau_j) throw InputError(o.log + ": --mode joint-torque needs tau_j<j> columns");
 
   if (!o.config.empty()) {
@@ -81,6 +84,7 @@ int run_detect(const DetectOptions& o) {
     std::vector<Log> cal;
     for (const auto& p : o.calibration_logs) {
       cal.push_back(input.read(p));
+      notes.add_dropped_rows(cal.back());
       inputs.push_back(p);
     }
     cfg.thresholds = runtime::auto_thresholds(model, friction, cfg, cal, o.margin, o.floor, &df.max_rest, &df.max_moving);
@@ -146,7 +150,8 @@ int run_detect(const DetectOptions& o) {
                cfg.thresholds.moving[j], r.max_rest[j], r.max_moving[j]);
   }
   for (const auto& e : r.events) fmt::print("  t = {:.4f} s  joint {}  tau_ext {:.2f} N·m (threshold {:.2f})\n", e.t_detect, e.joint, e.residual, e.threshold);
-  if (r.faults) fmt::print(stderr, "note: {} samples flagged as faults (non-finite, time order, saturation) were not used\n", r.faults);
+  if (r.faults) notes.add(fmt::format("{} samples flagged as faults (non-finite, time order, saturation) were not used", r.faults));
+  notes.print();
   return 0;
 }
 

@@ -25,6 +25,7 @@ struct DetectOptions {
   std::string mode = "motor";  // motor | joint-torque
   std::size_t skip_rows = 0;
   bool allow_nan = false;
+  bool drop_invalid_rows = false;
   std::string report;   // report.html
   std::string command;  // the command line, recorded in the report
   std::string version;

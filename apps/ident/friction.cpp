@@ -14,6 +14,7 @@
 #include "ident/report/friction_report.hpp"
 #include "commands.hpp"
 #include "log_input.hpp"
+#include "notes.hpp"
 #include "ident/io/column_map.hpp"
 #include "ident/io/log_reader.hpp"
 #include "ident/model/robot_model.hpp"
@@ -114,7 +115,8 @@ int run_friction(const FrictionOptions& o) {
   fo.lookahead = o.lookahead;
   fo.breakaway.min_rest = o.min_rest;
 
-  const LogInput input(model, o.columns, o.allow_nan, o.skip_rows);
+  const LogInput input(model, o.columns, o.allow_nan, o.skip_rows, o.drop_invalid_rows);
+  Notes notes;
   std::vector<Log> logs;
   for (const std::string& path : o.logs) {
     logs.push_back(input.read(path));
@@ -122,7 +124,6 @@ int run_friction(const FrictionOptions& o) {
       throw InputError(fmt::format("{}: --source torque-sensor needs joint torque columns tau_j1..tau_j{} (map them with --columns if they have other names)", path, n));
     }
   }
-  note_dropped_rows(logs);
 
   FrictionFitResult res = fit_friction(model, logs, fo);
   res.file.robot = o.robot;
@@ -136,6 +137,8 @@ int run_friction(const FrictionOptions& o) {
   // Everything is computed before anything is written: a failure leaves no partial output.
   std::vector<Log> vlogs;
   for (const std::string& path : o.validate) vlogs.push_back(input.read(path));
+  for (const Log& l : logs) notes.add_dropped_rows(l);
+  for (const Log& l : vlogs) notes.add_dropped_rows(l);
   std::vector<const Log*> fit_logs, held_out;
   for (const Log& l : logs) fit_logs.push_back(&l);
   for (const Log& l : vlogs) held_out.push_back(&l);
@@ -170,7 +173,6 @@ int run_friction(const FrictionOptions& o) {
   if (!o.report.empty()) outputs.add(o.report, html);
   outputs.commit();
 
-  for (const std::string& note : res.notes) fmt::print(stderr, "note: {}\n", note);
 
   const bool asym = fo.model == FrictionModelType::kAsymmetric;
   fmt::print("friction model '{}', fit {}, {} regressor, source {}, {} log(s) -> {}\n", o.model, o.method, o.regressor, o.source, logs.size(), o.out);
@@ -191,6 +193,9 @@ int run_friction(const FrictionOptions& o) {
   if (!evals.empty()) fmt::print("{}", report::format_metrics_summary(res.file, evals));
   if (!o.report.empty()) fmt::print("report -> {}\n", o.report);
   if (!o.metrics.empty()) fmt::print("metrics -> {}\n", o.metrics);
+  notes.set_logs(o.logs);
+  for (const std::string& note : res.notes) notes.add(note);
+  notes.print();
   return 0;
 }
 

@@ -27,6 +27,7 @@
 //   --validate        string[]  {}, repeat          "also predict the observer residual on this log and print rms, nrmse, r2 per joint" [CLI::ExistingFile]
 //   --skip-rows       size_t    0                   "ignore this many data rows at the start of every log (junk rows)"
 //   --allow-nan       flag      false               "drop rows with NaN/inf cells instead of failing (reported)"
+//   --drop-invalid-rows flag false "drop rows with implausible values, time not increasing or position jumps (listed)"
 //   --report          string    ""                  "HTML report (fit logs and --validate logs; self-contained)"
 //   --metrics         string    ""                  "metrics.yaml: per log and joint rms, nrmse, r2, max_error"
 //
@@ -66,6 +67,7 @@ struct FrictionOptions {
   std::vector<std::string> validate;
   std::size_t skip_rows = 0;
   bool allow_nan = false;
+  bool drop_invalid_rows = false;
   std::string report;   // report.html
   std::string metrics;  // metrics.yaml
   std::string command;  // the command line, recorded in the report

@@ -1,11 +1,9 @@
 #pragma once
-// The log-reading set-up every subcommand that reads logs shares: the robot's joint count and
-// drive gains, --columns, --allow-nan, --skip-rows; and the note for rows dropped under --allow-nan.
-
-#include <fmt/format.h>
+// The log-reading set-up every subcommand that reads logs shares: the robot's joint count, drive
+// gains and velocity limits, --columns, --allow-nan, --skip-rows, --drop-invalid-rows.
 
 #include <cstddef>
-#include <cstdio>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -18,11 +16,18 @@ namespace ident::app {
 class LogInput {
  public:
   /// `columns` empty: the log's own header names (INTERFACES §2).
-  LogInput(const RobotModel& model, const std::string& columns, bool allow_nan, std::size_t skip_rows) {
+  LogInput(const RobotModel& model, const std::string& columns, bool allow_nan, std::size_t skip_rows,
+           bool drop_invalid_rows) {
     options_.n_joints = model.dof();
     options_.current_gain = model.current_gains();
     options_.allow_nan = allow_nan;
     options_.skip_rows = skip_rows;
+    options_.drop_invalid_rows = drop_invalid_rows;
+    options_.velocity_limit = Eigen::VectorXd::Constant(model.dof(), std::numeric_limits<double>::quiet_NaN());
+    for (int j = 0; j < model.dof(); ++j) {
+      const auto& v = model.bodies()[static_cast<std::size_t>(j)].velocity_limit;
+      if (v) options_.velocity_limit(j) = *v;
+    }
     if (!columns.empty()) {
       map_ = load_column_map(columns);
       options_.columns = &map_;
@@ -37,13 +42,5 @@ class LogInput {
   ColumnMap map_;
   LogOptions options_;
 };
-
-/// "note: ...: dropped N rows" on stderr for each log that lost rows (printed after all logs are
-/// read, so that a failure reading a later log stays a one-line error).
-inline void note_dropped_rows(const std::vector<Log>& logs) {
-  for (const Log& l : logs) {
-    if (!l.dropped_rows.empty()) fmt::print(stderr, "note: {}: dropped {} rows with NaN/inf cells\n", l.path, l.dropped_rows.size());
-  }
-}
 
 }  // namespace ident::app

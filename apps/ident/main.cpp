@@ -14,6 +14,14 @@
 #include "ident/core/atomic_file.hpp"
 #include "ident/core/error.hpp"
 
+namespace {
+constexpr const char* kDropInvalidRowsHelp =
+    "drop rows that cannot be real samples instead of failing, and list them: |q| > 100 rad, "
+    "|dq| > 100 rad/s, |tau| > 1e5 N·m, |i| > 1e4 A, time not after the previous row, or a joint "
+    "moved more than 2 x its URDF velocity limit x dt + 0.05 rad from its neighbours "
+    "(docs/formats.md)";
+}  // namespace
+
 int main(int argc, char** argv) {
   using namespace ident::app;
   ident::remove_temporaries_on_signal();  // SIGINT/SIGTERM: no partial output, no temporary file left
@@ -105,6 +113,7 @@ int main(int argc, char** argv) {
   cmd_fr->add_option("--validate", fr.validate, "also predict the observer residual on this log and print rms, nrmse, r2 per joint")->check(CLI::ExistingFile);
   cmd_fr->add_option("--skip-rows", fr.skip_rows, "ignore this many data rows at the start of every log (junk rows)")->capture_default_str();
   cmd_fr->add_flag("--allow-nan", fr.allow_nan, "drop rows with NaN/inf cells instead of failing (reported)");
+  cmd_fr->add_flag("--drop-invalid-rows", fr.drop_invalid_rows, kDropInvalidRowsHelp);
   cmd_fr->add_option("--report", fr.report, "HTML report to write (fit logs and --validate logs; self-contained)");
   cmd_fr->add_option("--metrics", fr.metrics, "metrics.yaml to write: per log and joint rms, nrmse, r2, max_error");
 
@@ -128,6 +137,7 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"motor", "joint-torque"}))->capture_default_str();
   cmd_det->add_option("--skip-rows", det.skip_rows, "ignore this many data rows at the start of the log")->capture_default_str();
   cmd_det->add_flag("--allow-nan", det.allow_nan, "drop rows with NaN/inf cells instead of failing (reported)");
+  cmd_det->add_flag("--drop-invalid-rows", det.drop_invalid_rows, kDropInvalidRowsHelp);
   cmd_det->add_option("--report", det.report, "HTML report to write: tau_ext over time with thresholds and events");
 
   PayloadOptions pl;
@@ -152,6 +162,7 @@ int main(int argc, char** argv) {
   cmd_pl->add_option("--min-rest", pl.min_rest, "s: every joint at rest this long makes a rest pose (checked, not fitted)")->check(CLI::PositiveNumber)->capture_default_str();
   cmd_pl->add_option("--skip-rows", pl.skip_rows, "ignore this many data rows at the start of every log (junk rows)")->capture_default_str();
   cmd_pl->add_flag("--allow-nan", pl.allow_nan, "drop rows with NaN/inf cells instead of failing (reported)");
+  cmd_pl->add_flag("--drop-invalid-rows", pl.drop_invalid_rows, kDropInvalidRowsHelp);
   cmd_pl->add_option("--poses", pl.poses, "print this many joint configurations that identify [m, m c] well (greedy D-optimal) and exit; needs only --robot")->check(CLI::NonNegativeNumber);
   cmd_pl->add_option("--poses-out", pl.poses_out, "with --poses: also write them as CSV (pose,q1,..,qn)");
   cmd_pl->add_option("--candidates", pl.candidates, "with --poses: random candidate configurations to choose from")->check(CLI::PositiveNumber)->capture_default_str();
@@ -171,6 +182,7 @@ int main(int argc, char** argv) {
   cmd_val->add_option("--columns", val.columns, "column map for logs with other names or no header (INTERFACES §2)")->check(CLI::ExistingFile);
   cmd_val->add_option("--skip-rows", val.skip_rows, "ignore this many data rows at the start of every log (junk rows)")->capture_default_str();
   cmd_val->add_flag("--allow-nan", val.allow_nan, "drop rows with NaN/inf cells instead of failing (reported)");
+  cmd_val->add_flag("--drop-invalid-rows", val.drop_invalid_rows, kDropInvalidRowsHelp);
 
   try {
     app.parse(argc, argv);

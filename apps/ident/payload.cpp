@@ -9,6 +9,7 @@
 
 #include "commands.hpp"
 #include "log_input.hpp"
+#include "notes.hpp"
 #include "ident/core/atomic_file.hpp"
 #include "ident/core/error.hpp"
 #include "ident/fit/friction_fit.hpp"
@@ -158,10 +159,12 @@ int run_payload(const PayloadOptions& o) {
   for (const std::string& e : o.exclude) fo.exclude.push_back(parse_time_segment(e));
 
   const FrictionFile friction = read_friction_yaml(o.friction);
-  const LogInput input(model, o.columns, o.allow_nan, o.skip_rows);
+  const LogInput input(model, o.columns, o.allow_nan, o.skip_rows, o.drop_invalid_rows);
   std::vector<Log> logs;
   for (const std::string& path : o.logs) logs.push_back(input.read(path));
-  note_dropped_rows(logs);
+  Notes notes;
+  notes.set_logs(o.logs);
+  for (const Log& l : logs) notes.add_dropped_rows(l);
 
   const bool both = o.method == "both";
   fo.method = o.method == "static" ? PayloadMethod::kStatic : PayloadMethod::kDynamic;
@@ -216,9 +219,9 @@ int run_payload(const PayloadOptions& o) {
   for (auto& [path, text] : outputs_staged) outputs.add(path, std::move(text));
   outputs.commit();
 
-  for (const std::string& note : main.notes) fmt::print(stderr, "note: {}\n", note);
+  for (const std::string& note : main.notes) notes.add(note);
   if (both) {
-    for (const std::string& note : cross.notes) fmt::print(stderr, "note (static): {}\n", note);
+    for (const std::string& note : cross.notes) notes.add(note, " (static)");
   }
 
   std::string k = fmt::format("{:g}", main.gain[0]);
@@ -261,6 +264,7 @@ int run_payload(const PayloadOptions& o) {
   if (!evals.empty()) fmt::print("{}", report::format_payload_fit_summary(friction, evals));
   if (!o.report.empty()) fmt::print("report -> {}\n", o.report);
   if (!o.metrics.empty()) fmt::print("metrics -> {}\n", o.metrics);
+  notes.print();
   return 0;
 }
 

@@ -22,6 +22,7 @@
 //   --min-rest           double    0.5                  "s: every joint at rest this long makes a rest pose (checked, not fitted)" [CLI::PositiveNumber]
 //   --skip-rows          size_t    0                    "ignore this many data rows at the start of every log (junk rows)"
 //   --allow-nan          flag      false                "drop rows with NaN/inf cells instead of failing (reported)"
+//   --drop-invalid-rows flag false "drop rows with implausible values, time not increasing or position jumps (listed)"
 //   --poses              int       0                    "print this many joint configurations that identify [m, m c] well (greedy D-optimal) and exit; needs only --robot" [CLI::NonNegativeNumber]
 //   --poses-out          string    ""                   "with --poses: also write them as CSV (pose,q1,..,qn)"
 //   --candidates         int       2000                 "with --poses: random candidate configurations to choose from" [CLI::PositiveNumber]
@@ -65,6 +66,7 @@ struct PayloadOptions {
   double min_rest = 0.5;
   std::size_t skip_rows = 0;
   bool allow_nan = false;
+  bool drop_invalid_rows = false;
   int poses = 0;
   std::string poses_out;
   int candidates = 2000;

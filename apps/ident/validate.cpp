@@ -7,6 +7,7 @@
 
 #include "commands.hpp"
 #include "log_input.hpp"
+#include "notes.hpp"
 #include "ident/core/atomic_file.hpp"
 #include "ident/core/error.hpp"
 #include "ident/io/column_map.hpp"
@@ -42,7 +43,7 @@ int run_validate(const ValidateOptions& o) {
   const FrictionFile ff = read_friction_yaml(o.friction);
   if (static_cast<int>(ff.joints.size()) != n) throw InputError(fmt::format("{}: has {} joints, the robot has {}", o.friction, ff.joints.size(), n));
 
-  const LogInput input(model, o.columns, o.allow_nan, o.skip_rows);
+  const LogInput input(model, o.columns, o.allow_nan, o.skip_rows, o.drop_invalid_rows);
   if (!o.columns.empty()) {
     inputs.push_back(o.columns);
     prov.add_input("columns", o.columns);
@@ -57,7 +58,8 @@ int run_validate(const ValidateOptions& o) {
     prov.add_input(fitted ? "log (fit)" : "log (held out)", l.path);
     inputs.push_back(l.path);
   }
-  note_dropped_rows(logs);
+  Notes notes;
+  for (const Log& l : logs) notes.add_dropped_rows(l);
 
   const auto evaluations = report::evaluate_logs(model, ff, fit_logs, held);
   fmt::print("{}", report::format_metrics_summary(ff, evaluations));
@@ -76,6 +78,7 @@ int run_validate(const ValidateOptions& o) {
     outputs.add(o.report, report::format_friction_report(ri, evaluations));
   }
   outputs.commit();
+  notes.print();
   return 0;
 }
 

@@ -12,6 +12,7 @@
 //   --columns   string    ""                 "column map for logs with other names or no header" [CLI::ExistingFile]
 //   --skip-rows size_t    0                  "ignore this many data rows at the start of every log"
 //   --allow-nan flag      false              "drop rows with NaN/inf cells instead of failing (reported)"
+//   --drop-invalid-rows flag false "drop rows with implausible values, time not increasing or position jumps (listed)"
 //
 // Logs named in the friction file's `logs:` count as fitting logs (same path as given), the rest
 // as held out. Returns 0. @throws ident::InputError for bad input (exit 1).
@@ -32,6 +33,7 @@ struct ValidateOptions {
   std::string columns;
   std::size_t skip_rows = 0;
   bool allow_nan = false;
+  bool drop_invalid_rows = false;
   std::string command;  ///< the command line, recorded in the report
   std::string version;  ///< toolkit version, recorded in the report
 };

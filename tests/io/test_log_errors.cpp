@@ -1,5 +1,7 @@
 // read_log on bad input: every error is one InputError line "path:line:column: what", naming our
 // column and theirs. Each message is checked whole.
+#include <fmt/format.h>
+
 #include <catch2/catch.hpp>
 #include <fstream>
 
@@ -94,17 +96,17 @@ TEST_CASE("read_log errors: bad cells", "[io]") {
   CHECK(f.error(kHeader + row1 + "0.1,x,2,3,4\n", nan_ok) ==
         "LOG:3:5: q1 (field 2): cannot parse 'x' as a number");
   CHECK(f.error(kHeader + "0,nan,2,3,4\n0.1,1,2,3,inf\n", nan_ok) ==
-        "LOG:2:1: no data rows left: all 2 rows have NaN/inf cells");
+        "LOG:2:1: no data rows left: all 2 rows were dropped (this one: NaN/inf cell)");
 }
 
 TEST_CASE("read_log errors: junk values beyond the plausibility limits", "[io]") {
   Fixture f;
   CHECK(f.error(kHeader + "0,1,2,3,4\n0.1,253,2,3,4\n") ==
         "LOG:3:5: q1 (field 2) = 253 is not plausible (|q| > 100 rad): the row looks like "
-        "junk; skip such rows (skip_rows) or raise the plausibility limit");
+        "junk; drop_invalid_rows (--drop-invalid-rows) drops such rows");
   CHECK(f.error(kHeader + "0,1,2,3,-1.6e184\n") ==
         "LOG:2:9: tau2 (field 5) = -1.6e+184 is not plausible (|tau| > 100000 N·m): the row "
-        "looks like junk; skip such rows (skip_rows) or raise the plausibility limit");
+        "looks like junk; drop_invalid_rows (--drop-invalid-rows) drops such rows");
   LogOptions wide;
   wide.limits.q = 1000.0;
   f.path = f.file(kHeader + "0,1,2,3,4\n0.1,253,2,3,4\n");
@@ -116,9 +118,48 @@ TEST_CASE("read_log errors: time not strictly increasing", "[io]") {
   Fixture f;
   CHECK(f.error(kHeader + "0,1,2,3,4\n0.2,1,2,3,4\n0.1,1,2,3,4\n") ==
         "LOG:4:1: time not strictly increasing: t (field 1) = 0.1 here, after t = 0.2 at "
-        "line 3");
+        "line 3; drop_invalid_rows (--drop-invalid-rows) drops such rows");
   CHECK(f.error("q1,q2,tau1,tau2, t\n1,2,3,4, 0.2\n# c\n1,2,3,4,  0.2\n") ==
-        "LOG:4:11: duplicate timestamp: t (field 5) = 0.2 here and at line 2");
+        "LOG:4:11: duplicate timestamp: t (field 5) = 0.2 here and at line 2; "
+        "drop_invalid_rows (--drop-invalid-rows) drops such rows");
+}
+
+TEST_CASE("read_log errors: with drop_invalid_rows", "[io]") {
+  Fixture f;
+  LogOptions drop;
+  drop.drop_invalid_rows = true;
+  // Non-numeric cells, NaN (without allow_nan) and ragged rows are still errors.
+  CHECK(f.error(kHeader + "0,1,2,3,4\n0.1,x,2,3,4\n0.2,1,2,3,4\n", drop) ==
+        "LOG:3:5: q1 (field 2): cannot parse 'x' as a number");
+  CHECK(f.error(kHeader + "0,1,2,3,4\n0.1,nan,2,3,4\n0.2,1,2,3,4\n", drop) ==
+        "LOG:3:5: q1 (field 2) is 'nan' (not a finite number); allow_nan (--allow-nan) drops "
+        "such rows");
+  CHECK(f.error(kHeader + "0,1,2,3,4\n0.1,1,2,3\n0.2,1,2,3,4\n", drop) ==
+        "LOG:3:10: ragged row: 4 fields, expected 5 (as the header at line 1)");
+  // Every row dropped.
+  CHECK(f.error(kHeader + "0,253,2,3,4\n0.1,1,2,3,1e999\n", drop) ==
+        "LOG:2:1: no data rows left: all 2 rows were dropped (this one: implausible value)");
+  // A clock that goes back for good: more than kMaxTimeOrderRun rows behind the last kept one.
+  std::string text = kHeader + "10,1,2,3,4\n";
+  for (std::size_t k = 0; k <= kMaxTimeOrderRun; ++k) {
+    text += fmt::format("{},1,2,3,4\n", 0.01 * static_cast<double>(k));
+  }
+  CHECK(f.error(text, drop) ==
+        "LOG:3:1: time not strictly increasing: t = 0 here, after t = 10 at line 2, and still "
+        "not past it 100 rows later: the clock was reset, or line 2 is junk "
+        "(drop_invalid_rows drops only up to 100 such rows in a row)");
+}
+
+TEST_CASE("read_log errors: a short or cut row that is not the file's last line", "[io]") {
+  Fixture f;
+  // With a line end it is complete as written: an error, not an incomplete last line.
+  CHECK(f.error(kHeader + "0,1,2,3,4\n0.1,1,2\n") ==
+        "LOG:3:8: ragged row: 3 fields, expected 5 (as the header at line 1)");
+  CHECK(f.error(kHeader + "0,1,2,3,4\n0.1,1,2,3,4.5e\n") ==
+        "LOG:3:11: tau2 (field 5): cannot parse '4.5e' as a number");
+  // Only one line, and it is cut.
+  CHECK(f.error(kHeader + "0,1,2") ==
+        "LOG:2:1: no data rows left: all 1 rows were dropped (this one: incomplete last line)");
 }
 
 TEST_CASE("read_log errors: missing, extra, duplicate and mixed columns", "[io]") {

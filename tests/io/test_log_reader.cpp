@@ -432,6 +432,117 @@ TEST_CASE("read_log: skip_rows ignores junk at the start without parsing it", "[
   CHECK(log.t == std::vector<double>{0.3, 0.4});
 }
 
+TEST_CASE("read_log: an incomplete last line (a killed recorder) is dropped and reported",
+          "[io]") {
+  const auto dir = test::scratch_dir("io_cut_tail");
+  const std::string rows = "t,q1,dq1,tau1\n0,0.5,0,1\n0.01,0.5,0,2\n";
+  LogOptions opts = joints(1);
+  // Fewer cells than the header; a cell cut mid-number; a lone sign; each without a line end.
+  for (const char* tail : {"0.02,0.5", "0.02,0.5,0,1.5e", "0.02,0.5,0,-", "0.0"}) {
+    const std::string path = write_text(dir / "cut.csv", rows + tail);
+    const Log log = read_log(path, opts);
+    CHECK(log.t == std::vector<double>{0.0, 0.01});
+    REQUIRE(log.dropped_rows.size() == 1);
+    CHECK(log.dropped_rows[0].line == 4);
+    CHECK(log.dropped_rows[0].reason == DropReason::kIncomplete);
+    CHECK(log.dropped_rows[0].field.empty());
+  }
+  // The same with CRLF line ends, and with a column map that reads only some fields.
+  {
+    const std::string path =
+        write_text(dir / "cut_crlf.csv", "t,q1,dq1,tau1\r\n0,0.5,0,1\r\n0.01,0.5,0,2\r\n0.02,0.");
+    const Log log = read_log(path, opts);
+    CHECK(log.n_samples() == 2);
+    REQUIRE(log.dropped_rows.size() == 1);
+    CHECK(log.dropped_rows[0].line == 4);
+  }
+  // A last line without a line end that is whole is kept; so is one cut to a well-formed row
+  // (0.5 of 0.51: nothing tells them apart).
+  {
+    const std::string path = write_text(dir / "whole.csv", rows + "0.02,0.5,0,0.5");
+    const Log log = read_log(path, opts);
+    CHECK(log.t == std::vector<double>{0.0, 0.01, 0.02});
+    CHECK(log.tau(0, 2) == 0.5);
+    CHECK(log.dropped_rows.empty());
+  }
+  // Gaps after a dropped last line keep their line numbers.
+  {
+    const std::string path =
+        write_text(dir / "gap.csv", "t,q1,dq1,tau1\n0,0,0,0\n0.01,0,0,0\n0.02,0,0,0\n0.1,0,0,0\n0.11,0");
+    const Log log = read_log(path, opts);
+    CHECK(log.n_samples() == 4);
+    REQUIRE(log.gaps.size() == 1);
+    CHECK(log.gaps[0].line == 5);
+  }
+}
+
+TEST_CASE("read_log: drop_invalid_rows drops junk rows and says why", "[io]") {
+  const auto dir = test::scratch_dir("io_drop_invalid");
+  // Joint 1 moves at 1 rad/s, 100 Hz; joint 2 rests at -1.5708. Line numbers: header = 1.
+  std::string text = "t,q1,q2,dq1,dq2,tau1,tau2\n";
+  auto row = [&](double t, double q1, double q2, const char* tau2 = "2") {
+    text += fmt::format("{},{},{},1,0,1,{}\n", t, q1, q2, tau2);
+  };
+  row(0.00, 0.00, -1.5708);
+  row(0.01, 0.01, -1.5708);
+  row(0.02, 253.0, 253.0);          // line 4: implausible
+  row(0.03, 0.03, -1.5708, "1e999");  // line 5: beyond a double's range
+  row(0.04, 0.04, 0.0);             // line 6: q2 jumps 1.57 rad in 10 ms
+  row(0.05, 0.00, 0.0);             // line 7: plausible zeros, a jump from line 3's q2 too
+  row(0.04, 0.06, -1.5708);         // line 8: time goes back
+  row(0.05, 0.05, -1.5708);         // line 9: duplicate time
+  row(0.06, 0.06, -1.5708);
+  row(0.07, 0.07, -1.5708);
+  row(0.08, 0.08, -1.5708);
+  const std::string path = write_text(dir / "junk.csv", text);
+  LogOptions opts = joints(2);
+  opts.velocity_limit = Eigen::Vector2d(2.0, 2.0);
+  // Without the option: the first bad cell is an error.
+  CHECK_THROWS_WITH(read_log(path, opts),
+                    path + ":4:6: q1 (field 2) = 253 is not plausible (|q| > 100 rad): the row "
+                           "looks like junk; drop_invalid_rows (--drop-invalid-rows) drops such "
+                           "rows");
+  opts.drop_invalid_rows = true;
+  const Log log = read_log(path, opts);
+  CHECK(log.t == std::vector<double>{0.0, 0.01, 0.06, 0.07, 0.08});
+  CHECK(log.q(1, 2) == -1.5708);
+  CHECK(log.q(0, 4) == 0.08);
+  REQUIRE(log.dropped_rows.size() == 6);
+  const std::vector<std::size_t> lines{4, 5, 6, 7, 8, 9};
+  const std::vector<DropReason> why{DropReason::kImplausible, DropReason::kImplausible,
+                                    DropReason::kPositionJump, DropReason::kPositionJump,
+                                    DropReason::kTimeOrder, DropReason::kTimeOrder};
+  const std::vector<std::string> fields{"q1", "tau2", "q2", "q2", "t", "t"};
+  for (std::size_t i = 0; i < 6; ++i) {
+    CHECK(log.dropped_rows[i].line == lines[i]);
+    CHECK(log.dropped_rows[i].reason == why[i]);
+    CHECK(log.dropped_rows[i].field == fields[i]);
+  }
+  CHECK(log.dropped_rows[0].value == 253.0);
+  CHECK(log.dropped_rows[1].value == INFINITY);
+  CHECK(log.dropped_rows[4].value == 0.04);
+  // The gap the dropped rows leave is found with its line.
+  REQUIRE(log.gaps.size() == 1);
+  CHECK(log.gaps[0].index == 2);
+  CHECK(log.gaps[0].line == 10);
+
+  // Junk rows at the very start: the longest consistent run is trusted, not the first row.
+  const std::string head =
+      write_text(dir / "head.csv",
+                 "t,q1,dq1,tau1\n0,0,0,0\n0.01,1.5,0,0\n0.02,1,0,0\n0.03,1.001,0,0\n0.04,1.002,0,0\n");
+  LogOptions one = joints(1);
+  one.drop_invalid_rows = true;
+  one.velocity_limit = Eigen::VectorXd::Constant(1, 1.0);
+  const Log h = read_log(head, one);
+  CHECK(h.t == std::vector<double>{0.02, 0.03, 0.04});
+  REQUIRE(h.dropped_rows.size() == 2);
+  CHECK(h.dropped_rows[0].line == 2);
+  CHECK(h.dropped_rows[1].line == 3);
+  // Without velocity limits the allowance is 2 x limits.dq x dt + 0.05 rad = 2.05 rad in 10 ms.
+  one.velocity_limit.resize(0);
+  CHECK(read_log(head, one).n_samples() == 5);
+}
+
 TEST_CASE("read_log with a column map: header by name, with scale", "[io]") {
   const auto dir = test::scratch_dir("io_map_names");
   const std::string path = write_text(dir / "their.csv",

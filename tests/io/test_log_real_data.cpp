@@ -3,6 +3,7 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 
 #include "../support/paths.hpp"
@@ -50,6 +51,24 @@ Eigen::VectorXd ur10e_gains() {
   return g;
 }
 
+// URDF velocity limits of the UR10e, rad/s (ur10e.urdf).
+Eigen::VectorXd ur10e_velocity_limits() {
+  Eigen::VectorXd v(6);
+  v << 3.14, 3.14, 3.14, 6.28, 6.28, 6.28;
+  return v;
+}
+
+// What a UR10e sample can be: joints within +-360 degrees, speeds within the URDF's limits
+// (rated 120-180 deg/s), drive torque within the largest rated torque (330 N·m).
+void check_plausible_ur10e(const Log& log) {
+  CHECK(strictly_increasing(log.t));
+  CHECK(log.q.cwiseAbs().maxCoeff() < 6.283185307179586);
+  for (int j = 0; j < 6; ++j) {
+    CHECK(log.dq.row(j).cwiseAbs().maxCoeff() <= ur10e_velocity_limits()(j));
+  }
+  CHECK(log.tau.cwiseAbs().maxCoeff() < 330.0);
+}
+
 }  // namespace
 
 TEST_CASE("real data: UR10e identification log, headerless, motor currents", "[io][real]") {
@@ -85,15 +104,16 @@ TEST_CASE("real data: UR10e identification log, headerless, motor currents", "[i
   CHECK(log.dt_max == Approx(0.016).margin(5e-4));
 }
 
-TEST_CASE("real data: the UR10e log with junk rows is refused, then read with skip_rows",
+TEST_CASE("real data: the UR10e log with junk rows is refused, then read with "
+          "drop_invalid_rows or skip_rows",
           "[io][real]") {
   if (!test::shared_data_available()) {
     WARN("shared data folder " IDENT_SHARED_DATA " not found: skipped");
     return;
   }
-  // ur-19_09_27-11_32_02.csv (19 columns): data rows 1-20 are uninitialised memory printed as
-  // numbers (q = 253.0, 1e+184, 0, ...), with a plausible time column; the recording starts at
-  // line 21 with the robot at rest (q = 0, -pi/2, 0, -pi/2, 0, 0).
+  // ur-19_09_27-11_32_02.csv (19 columns): data rows 2-20 are uninitialised memory printed as
+  // numbers (q = 253.0, 1e+184, 0, ...), with a plausible time column; the recording goes on at
+  // line 21 with the robot at rest (q = 0, -pi/2, 0, -pi/2, 0, 0), line 1 is a sample near it.
   const ColumnMap map = load_column_map(test::shared_path("ur10e/ur10e.columns.yaml"));
   LogOptions opts;
   opts.n_joints = 6;
@@ -103,17 +123,68 @@ TEST_CASE("real data: the UR10e log with junk rows is refused, then read with sk
   CHECK_THROWS_MATCHES(
       read_log(path, opts), InputError,
       Catch::Message(path + ":2:7: q1 (field 2) = 253 is not plausible (|q| > 100 rad): the row "
-                            "looks like junk; skip such rows (skip_rows) or raise the "
-                            "plausibility limit"));
+                            "looks like junk; drop_invalid_rows (--drop-invalid-rows) drops such "
+                            "rows"));
+  // Some junk rows hold plausible numbers (line 15: all zeros; line 13: q1 = -pi/2, others 0):
+  // only the position-jump check, with the URDF's velocity limits, finds them.
+  LogOptions drop = opts;
+  drop.drop_invalid_rows = true;
+  drop.velocity_limit = ur10e_velocity_limits();
+  const Log log = read_log(path, drop);
+  REQUIRE(log.dropped_rows.size() == 19);
+  for (std::size_t i = 0; i < 19; ++i) CHECK(log.dropped_rows[i].line == i + 2);
+  CHECK(log.n_samples() == content_lines(path) - 19);
+  CHECK(log.t[0] == 0.511);
+  CHECK(log.t[1] == 0.727);
+  check_plausible_ur10e(log);
+
   opts.skip_rows = 20;
-  const Log log = read_log(path, opts);
-  CHECK(log.skipped_rows == 20);
-  CHECK(log.n_samples() == content_lines(path) - 20);
-  CHECK(log.t.front() == 0.727);
-  CHECK(strictly_increasing(log.t));
-  CHECK(log.q.cwiseAbs().maxCoeff() < 6.283185307179586);  // UR joints: +-360 degrees
-  CHECK(log.dq.cwiseAbs().maxCoeff() < 3.2);               // rated 120-180 deg/s
-  CHECK(log.tau.cwiseAbs().maxCoeff() < 330.0);            // largest rated torque
+  const Log skipped = read_log(path, opts);
+  CHECK(skipped.skipped_rows == 20);
+  CHECK(skipped.n_samples() == content_lines(path) - 20);
+  CHECK(skipped.t.front() == 0.727);
+  CHECK(strictly_increasing(skipped.t));
+  for (Eigen::Index k = 0; k < skipped.q.cols(); ++k) {
+    CHECK(skipped.q.col(k) == log.q.col(k + 1));
+  }
+}
+
+TEST_CASE("real data: every UR10e log reads with drop_invalid_rows, as it is", "[io][real]") {
+  if (!test::shared_data_available()) {
+    WARN("shared data folder " IDENT_SHARED_DATA " not found: skipped");
+    return;
+  }
+  const ColumnMap map = load_column_map(test::shared_path("ur10e/ur10e.columns.yaml"));
+  LogOptions opts;
+  opts.n_joints = 6;
+  opts.columns = &map;
+  opts.current_gain = ur10e_gains();
+  opts.drop_invalid_rows = true;
+  opts.velocity_limit = ur10e_velocity_limits();
+  std::size_t logs = 0;
+  std::size_t dropped = 0;
+  for (const char* folder : {"identification", "validation", "jointwise", "payload_known"}) {
+    for (const auto& entry :
+         std::filesystem::directory_iterator(test::shared_path(std::string("ur10e/") + folder))) {
+      if (entry.path().extension() != ".csv") continue;
+      const std::string path = entry.path().string();
+      INFO(path);
+      const Log log = read_log(path, opts);
+      ++logs;
+      // Every content line is a kept sample or a listed drop.
+      CHECK(log.n_samples() + log.dropped_rows.size() == content_lines(path));
+      check_plausible_ur10e(log);
+      // Only the junk rows of ur-19_09_27-11_32_02.csv (the previous test) and incomplete last
+      // lines are dropped.
+      const bool junk_file = entry.path().filename() == "ur-19_09_27-11_32_02.csv";
+      for (const DroppedRow& r : log.dropped_rows) {
+        CHECK((junk_file || r.reason == DropReason::kIncomplete));
+      }
+      dropped += log.dropped_rows.size();
+    }
+  }
+  CHECK(logs == 35);  // the data README's files: 17 + 11 + 6 + 1
+  CHECK(dropped >= 19);
 }
 
 TEST_CASE("real data: Kinova Gen3 log with header and scaled time", "[io][real]") {

@@ -9,6 +9,22 @@
 
 namespace ident {
 
+std::string_view to_string(DropReason reason) {
+  switch (reason) {
+    case DropReason::kNonFinite:
+      return "NaN/inf cell";
+    case DropReason::kImplausible:
+      return "implausible value";
+    case DropReason::kTimeOrder:
+      return "time not increasing";
+    case DropReason::kPositionJump:
+      return "position jump";
+    case DropReason::kIncomplete:
+      return "incomplete last line";
+  }
+  return "?";
+}
+
 bool parse_metadata_comment(std::string_view comment, std::string& key, std::string& value) {
   auto is_key_char = [](char c) {
     return std::isalnum(static_cast<unsigned char>(c)) != 0 || c == '_' || c == '.' || c == '-';

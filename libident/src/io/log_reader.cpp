@@ -582,10 +582,9 @@ std::vector<Slot> resolve_columns(const Layout& L, SlotTable& table) {
   }
   throw_input_error(
       path, line.no, char_column(line, b),
-      fmt::format(
-          "{} = {} is not plausible (|{}| > {} {}): the row looks like junk; skip such rows "
-          "(skip_rows) or raise the plausibility limit",
-          describe(s), x, column_prefix(s.kind), s.limit, unit_of(s.kind)));
+      fmt::format("{} = {} is not plausible (|{}| > {} {}): the row looks like junk; "
+                  "drop_invalid_rows (--drop-invalid-rows) drops such rows",
+                  describe(s), x, column_prefix(s.kind), s.limit, unit_of(s.kind)));
 }
 
 [[noreturn]] __attribute__((noinline, cold)) void fail_ragged(const Layout& L, const Line& line,
@@ -605,14 +604,28 @@ std::vector<Slot> resolve_columns(const Layout& L, SlotTable& table) {
                                                             std::size_t prev_line) {
   const std::size_t col = char_column(line, field_begin(line, s.field));
   if (t == prev_t) {
-    throw_input_error(
-        path, line.no, col,
-        fmt::format("duplicate timestamp: {} = {} here and at line {}", describe(s), t, prev_line));
+    throw_input_error(path, line.no, col,
+                      fmt::format("duplicate timestamp: {} = {} here and at line {}; "
+                                  "drop_invalid_rows (--drop-invalid-rows) drops such rows",
+                                  describe(s), t, prev_line));
   }
-  throw_input_error(
-      path, line.no, col,
-      fmt::format("time not strictly increasing: {} = {} here, after t = {} at line {}",
-                  describe(s), t, prev_t, prev_line));
+  throw_input_error(path, line.no, col,
+                    fmt::format("time not strictly increasing: {} = {} here, after t = {} at line "
+                                "{}; drop_invalid_rows (--drop-invalid-rows) drops such rows",
+                                describe(s), t, prev_t, prev_line));
+}
+
+[[noreturn]] __attribute__((noinline, cold)) void fail_time_run(const std::string& path,
+                                                                const DroppedRow& first,
+                                                                double kept_t,
+                                                                std::size_t kept_line) {
+  throw_input_error(path, first.line, 1,
+                    fmt::format("time not strictly increasing: t = {} here, after t = {} at line "
+                                "{}, and still not past it {} rows later: the clock was reset, or "
+                                "line {} is junk (drop_invalid_rows drops only up to {} such rows "
+                                "in a row)",
+                                first.value, kept_t, kept_line, kMaxTimeOrderRun, kept_line,
+                                kMaxTimeOrderRun));
 }
 
 void keep_comment(const char* b, const char* e, Log& log) {
@@ -622,6 +635,107 @@ void keep_comment(const char* b, const char* e, Log& log) {
   std::string key;
   std::string value;
   if (parse_metadata_comment(text, key, value)) log.metadata[key] = std::move(value);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Position jumps (drop_invalid_rows; after the pass, on the N samples kept so far)
+
+constexpr double kJumpSpeedFactor = 2.0;  // allowed speed: 2 x v_max
+constexpr double kJumpSlack = 0.05;       // rad, for quantization and time-stamp jitter
+
+// Drops the samples whose q cannot follow from their neighbours' (log_reader.hpp, "Dropped
+// rows", 3): the longest run of consecutive consistent samples is trusted, then each sample
+// outwards from it is kept when consistent with the last one kept. Compacts the first N columns
+// of every buffer of `log` and `line_of`, adds the dropped rows to log.dropped_rows (sorted by
+// line) and returns the number of samples left.
+std::size_t drop_position_jumps(const LogOptions& opts, std::size_t N,
+                                std::vector<std::size_t>& line_of, Log& log) {
+  const int n = opts.n_joints;
+  Eigen::VectorXd speed(n);  // allowed |dq|, rad/s
+  for (int j = 0; j < n; ++j) {
+    const double v = opts.velocity_limit.size() == n ? opts.velocity_limit(j) : 0.0;
+    speed(j) = kJumpSpeedFactor * (v > 0.0 && std::isfinite(v) ? v : opts.limits.dq);
+  }
+  const double* t = log.t.data();
+  const double* q = log.q.data();
+  const auto nn = static_cast<std::size_t>(n);
+  // The joint that jumps most beyond its allowance from sample a to b, or -1 when none does.
+  auto jump = [&](std::size_t a, std::size_t b) -> int {
+    const double dt = std::fabs(t[b] - t[a]);
+    int worst = -1;
+    double worst_excess = 0.0;
+    for (std::size_t j = 0; j < nn; ++j) {
+      const double excess = std::fabs(q[b * nn + j] - q[a * nn + j]) -
+                            (speed(static_cast<Eigen::Index>(j)) * dt + kJumpSlack);
+      if (excess > worst_excess) {
+        worst_excess = excess;
+        worst = static_cast<int>(j);
+      }
+    }
+    return worst;
+  };
+
+  std::size_t best_begin = 0;
+  std::size_t best_len = 1;
+  for (std::size_t b = 0, k = 1; k <= N; ++k) {
+    if (k == N || jump(k - 1, k) >= 0) {
+      if (k - b > best_len) {
+        best_begin = b;
+        best_len = k - b;
+      }
+      b = k;
+    }
+  }
+  if (best_len == N) return N;
+
+  std::vector<char> keep(N, 0);
+  std::vector<DroppedRow> dropped;
+  auto drop = [&](std::size_t k, int j) {
+    const double qj = q[k * nn + static_cast<std::size_t>(j)];
+    dropped.push_back(
+        DroppedRow{line_of[k], column_name(ColumnKind::kQ, j + 1), DropReason::kPositionJump, qj});
+  };
+  const std::size_t best_end = best_begin + best_len;
+  for (std::size_t k = best_begin; k < best_end; ++k) keep[k] = 1;
+  for (std::size_t anchor = best_end - 1, k = best_end; k < N; ++k) {
+    const int j = jump(anchor, k);
+    if (j < 0) {
+      keep[k] = 1;
+      anchor = k;
+    } else {
+      drop(k, j);
+    }
+  }
+  for (std::size_t anchor = best_begin, k = best_begin; k-- > 0;) {
+    const int j = jump(k, anchor);
+    if (j < 0) {
+      keep[k] = 1;
+      anchor = k;
+    } else {
+      drop(k, j);
+    }
+  }
+
+  // Compact in place (column k of every n-row matrix, element k of the vectors).
+  std::size_t kept = 0;
+  for (std::size_t k = 0; k < N; ++k) {
+    if (!keep[k]) continue;
+    if (kept != k) {
+      const auto to = static_cast<Eigen::Index>(kept);
+      const auto from = static_cast<Eigen::Index>(k);
+      for (Eigen::MatrixXd* m : {&log.q, &log.dq, &log.tau, &log.dq_des, &log.q_des, &log.tau_j}) {
+        if (m->size() > 0) m->col(to) = m->col(from);
+      }
+      log.t[kept] = log.t[k];
+      if (!log.contact.empty()) log.contact[kept] = log.contact[k];
+      line_of[kept] = line_of[k];
+    }
+    ++kept;
+  }
+  log.dropped_rows.insert(log.dropped_rows.end(), dropped.begin(), dropped.end());
+  std::sort(log.dropped_rows.begin(), log.dropped_rows.end(),
+            [](const DroppedRow& a, const DroppedRow& b) { return a.line < b.line; });
+  return kept;
 }
 
 }  // namespace
@@ -635,6 +749,10 @@ Log read_log(const std::string& path, const LogOptions& opts) {
   if (opts.current_gain.size() != 0 && opts.current_gain.size() != n) {
     throw_size_mismatch("read_log: current_gain (one per joint)", static_cast<std::size_t>(n),
                         static_cast<std::size_t>(opts.current_gain.size()));
+  }
+  if (opts.velocity_limit.size() != 0 && opts.velocity_limit.size() != n) {
+    throw_size_mismatch("read_log: velocity_limit (one per joint)", static_cast<std::size_t>(n),
+                        static_cast<std::size_t>(opts.velocity_limit.size()));
   }
   const bool header_mode = opts.columns != nullptr ? opts.columns->header : true;
 
@@ -765,17 +883,27 @@ Log read_log(const std::string& path, const LogOptions& opts) {
   }
   const std::size_t t_slot = static_cast<std::size_t>(table(ColumnKind::kTime, 0));
 
-  // The pass.
+  // The pass. A row to drop is parsed to its end, then overwritten by the next row (its sample
+  // index k is not advanced); the checks that may drop a row sit in the cold branches.
   std::size_t k = 0;  // samples kept so far
   std::size_t prev_line = 0;
   const bool allow_nan = opts.allow_nan;
+  const bool drop_invalid = opts.drop_invalid_rows;
+  const bool cut_tail = end[-1] != '\n';  // the last line has no line end: maybe cut short
+  std::vector<std::size_t> line_of;        // line of each kept sample (drop_invalid only)
+  if (drop_invalid) line_of.resize(capacity);
+  std::size_t time_run = 0;  // consecutive rows dropped for their time
+  std::size_t time_run_first = 0;  // index in log.dropped_rows of the run's first
   double* const t_out = log.t.data();
   do {
     const char* c = line.b;
     const char* const e = line.e;
     std::size_t field = 0;
     std::size_t oi = 0;
-    long nan_slot = -1;
+    long bad_slot = -1;  // first cell that drops the row
+    DropReason bad_reason = DropReason::kNonFinite;
+    double bad_value = 0.0;
+    bool cut = false;
     for (;;) {
       if (oi < ns && field_of[oi] == field) {
         const char* s = c;
@@ -787,13 +915,32 @@ Log read_log(const std::string& path, const LogOptions& opts) {
         const char* p = res.ptr;
         while (p < e && is_blank(*p)) ++p;
         if (res.ec != std::errc{} || (p < e && *p != ',') || (num != s && *num == '-')) {
-          fail_cell(path, line, c, slots[order[oi]], res.ec);
+          if (cut_tail && cursor.bytes_left() == 0) {
+            cut = true;
+            break;
+          }
+          if (!(drop_invalid && res.ec == std::errc::result_out_of_range && num == s &&
+                (p == e || *p == ','))) {
+            fail_cell(path, line, c, slots[order[oi]], res.ec);
+          }
+          if (bad_slot < 0) {  // beyond a double's range: implausible, whatever the column
+            bad_slot = static_cast<long>(order[oi]);
+            bad_reason = DropReason::kImplausible;
+            bad_value = *s == '-' ? -kInf : kInf;
+          }
         }
         do {
           const double x = v * scale_of[oi];
           if (!(std::fabs(x) <= limit_of[oi])) {
-            if (!allow_nan || std::isfinite(x)) fail_value(path, line, c, slots[order[oi]], x);
-            if (nan_slot < 0) nan_slot = static_cast<long>(order[oi]);
+            const bool finite = std::isfinite(x);
+            if (finite ? !drop_invalid : !allow_nan) {
+              fail_value(path, line, c, slots[order[oi]], x);
+            }
+            if (bad_slot < 0) {
+              bad_slot = static_cast<long>(order[oi]);
+              bad_reason = finite ? DropReason::kImplausible : DropReason::kNonFinite;
+              bad_value = x;
+            }
           }
           dst_of[oi][k * stride_of[oi]] = factor_of[oi] * x;
           ++oi;
@@ -812,24 +959,45 @@ Log read_log(const std::string& path, const LogOptions& opts) {
       if (comma == nullptr) break;
       c = static_cast<const char*>(comma) + 1;
     }
-    if (field != width) fail_ragged(layout, line, field);
-    if (nan_slot >= 0) {  // the row's values are overwritten by the next row
-      const Slot& s = slots[static_cast<std::size_t>(nan_slot)];
-      log.dropped_rows.push_back(DroppedRow{line.no, column_name(s.kind, s.joint)});
+    if (field != width) {
+      if (cut_tail && cursor.bytes_left() == 0) {
+        cut = true;
+      } else {
+        fail_ragged(layout, line, field);
+      }
+    }
+    if (cut) {
+      log.dropped_rows.push_back(DroppedRow{line.no, "", DropReason::kIncomplete, 0.0});
+      continue;
+    }
+    if (bad_slot >= 0) {
+      const Slot& s = slots[static_cast<std::size_t>(bad_slot)];
+      log.dropped_rows.push_back(
+          DroppedRow{line.no, column_name(s.kind, s.joint), bad_reason, bad_value});
       continue;
     }
     if (k > 0 && !(t_out[k] > t_out[k - 1])) {
-      fail_time(path, line, slots[t_slot], t_out[k], t_out[k - 1], prev_line);
+      if (!drop_invalid) fail_time(path, line, slots[t_slot], t_out[k], t_out[k - 1], prev_line);
+      if (time_run++ == 0) time_run_first = log.dropped_rows.size();
+      log.dropped_rows.push_back(DroppedRow{line.no, "t", DropReason::kTimeOrder, t_out[k]});
+      if (time_run > kMaxTimeOrderRun) {
+        fail_time_run(path, log.dropped_rows[time_run_first], t_out[k - 1], prev_line);
+      }
+      continue;
     }
+    time_run = 0;
+    if (drop_invalid) line_of[k] = line.no;
     prev_line = line.no;
     ++k;
   } while (next_content(line));
 
-  const std::size_t N = k;
+  std::size_t N = k;
+  if (drop_invalid && N > 1) N = drop_position_jumps(opts, N, line_of, log);
   if (N == 0) {
-    throw_input_error(
-        path, log.dropped_rows.front().line, 1,
-        fmt::format("no data rows left: all {} rows have NaN/inf cells", log.dropped_rows.size()));
+    const DroppedRow& first = log.dropped_rows.front();
+    throw_input_error(path, first.line, 1,
+                      fmt::format("no data rows left: all {} rows were dropped (this one: {})",
+                                  log.dropped_rows.size(), to_string(first.reason)));
   }
   if (!have_dq && N < 2) {
     throw_input_error(

@@ -23,10 +23,26 @@ struct Gap {
   std::size_t line = 0;   ///< 1-based line of sample `index` in the file; 0 for in-memory logs
 };
 
-/// A row that read_log() dropped because one of its cells was NaN or ±inf (LogOptions::allow_nan).
+/// Why read_log() dropped a row (see log_reader.hpp, "Dropped rows").
+enum class DropReason {
+  kNonFinite,     ///< a NaN/±inf cell (LogOptions::allow_nan)
+  kImplausible,   ///< a cell beyond the plausibility limits (LogOptions::drop_invalid_rows)
+  kTimeOrder,     ///< t not after the previous kept row (drop_invalid_rows)
+  kPositionJump,  ///< q too far from the neighbouring rows for the time between (drop_invalid_rows)
+  kIncomplete,    ///< the file's last line, cut short (no line end; always dropped)
+};
+
+/// "NaN/inf cell", "implausible value", "time not increasing", "position jump",
+/// "incomplete last line".
+[[nodiscard]] std::string_view to_string(DropReason reason);
+
+/// A row that read_log() dropped instead of failing.
 struct DroppedRow {
   std::size_t line = 0;  ///< 1-based physical line in the file
-  std::string field;     ///< our name of the first non-finite cell ("dq3")
+  std::string field;     ///< our name of the offending cell ("dq3"); "" for kIncomplete
+  DropReason reason = DropReason::kNonFinite;
+  double value = 0.0;    ///< that cell's value (scaled; ±inf beyond a double's range); 0 for
+                         ///< kIncomplete
 };
 
 /// A step counts as a gap when dt > kGapFactor * median dt.
@@ -66,7 +82,7 @@ struct Log {
   double dt_max = 0.0;
   std::vector<Gap> gaps;  ///< steps > kGapFactor * dt_median, in time order
 
-  std::vector<DroppedRow> dropped_rows;  ///< rows dropped for NaN/inf cells (allow_nan only)
+  std::vector<DroppedRow> dropped_rows;  ///< rows read_log() dropped, in line order
   std::size_t skipped_rows = 0;          ///< data rows ignored by LogOptions::skip_rows
 
   [[nodiscard]] std::size_t n_samples() const { return t.size(); }

@@ -23,12 +23,30 @@
 //   "log.csv:12:17: q2 (field 3 'Position2'): cannot parse 'abc' as a number".
 // Nothing is returned unless the whole file was read.
 //
-// Junk rows. Some real recordings (the UR10e log ur-19_09_27-11_32_02.csv, data rows 1-20) start
-// with rows of uninitialised memory printed as numbers: 253.0, 1e+184, 0 ... with a plausible time
-// column. Finite but physically impossible cells are errors (PlausibilityLimits), which names the
-// first such line; since junk rows also contain plausible-looking values between the impossible
-// ones, the reader does not try to guess which rows to drop: skip them with
-// LogOptions::skip_rows.
+// Dropped rows (Log::dropped_rows, each with its line, our column name, reason and value):
+// - Always: the file's last line when it has no line end and is cut short (fewer fields than the
+//   header, or a cell that does not parse, e.g. "-1.2e"): what a recorder killed mid-write leaves.
+//   A cut that still leaves a well-formed row cannot be told from a complete one and is kept.
+// - allow_nan: rows with a NaN/±inf cell in a column that is read.
+// - drop_invalid_rows: rows that cannot be a sample of a real robot, in three ways:
+//   1. implausible value: a cell beyond PlausibilityLimits (|q| > 100 rad, |dq| > 100 rad/s,
+//      |tau| > 1e5 N·m, |i| > 1e4 A: orders of magnitude past any arm's range, yet far below the
+//      1e180-type numbers uninitialised memory prints as), or a number beyond a double's range;
+//   2. time not increasing: t not after the previous kept row (a duplicate or a step back);
+//      more than kMaxTimeOrderRun such rows in a row are an error (a reset clock, or a junk
+//      time stamp far ahead, would otherwise take the rest of the log with it);
+//   3. position jump: a joint moved further than 2 * v_max * dt + 0.05 rad from its neighbour
+//      (v_max = LogOptions::velocity_limit, or limits.dq where unknown; dt the time between the
+//      two rows; 0.05 rad of slack for quantization and time-stamp jitter). The longest run of
+//      mutually consistent rows is trusted; from its ends outwards, each row is kept when it is
+//      consistent with the last row kept, so isolated junk rows that happen to hold plausible
+//      numbers (0, -1.5708, ...) between real samples are dropped too.
+//   Without drop_invalid_rows the first such cell or time stamp is an error that names it and
+//   the option (position jumps are checked only with the option).
+// Junk rows in practice: the UR10e log ur-19_09_27-11_32_02.csv has 19 rows of uninitialised
+// memory (lines 2-20: q = 253.0, 1e+184, 0, ...) with a plausible time column; drop_invalid_rows
+// drops exactly these (tests/io/test_log_real_data.cpp). skip_rows still ignores a known number
+// of leading rows without parsing them.
 //
 // Performance: the file is mapped whole and parsed in one pass straight into the Log's buffers, no
 // allocation per row or cell: ~250-450 MB/s on a 100 MB 6-DoF log (2-core VM, shared)
@@ -52,6 +70,10 @@ struct PlausibilityLimits {
   double current = 1.0e4;  ///< A, for i<j> (before the gain)
 };
 
+/// With drop_invalid_rows: more consecutive rows than this whose time is not after the last kept
+/// row are an error rather than dropped.
+inline constexpr std::size_t kMaxTimeOrderRun = 100;
+
 struct LogOptions {
   /// n, the robot's joint count (required, >= 1). q1..qn and tau1..taun (or i1..in) must all be
   /// present; a per-joint column of joint > n is an error.
@@ -62,8 +84,14 @@ struct LogOptions {
   /// Column map (`--columns`), or nullptr for a log whose header uses our names. Not owned.
   const ColumnMap* columns = nullptr;
   /// Drop rows with a NaN/±inf cell in a column that is read (reported in Log::dropped_rows)
-  /// instead of failing. Non-numeric and implausible cells are errors regardless.
+  /// instead of failing. Non-numeric cells are errors regardless.
   bool allow_nan = false;
+  /// Drop rows with implausible values, non-increasing time or position jumps (see "Dropped
+  /// rows" above; reported in Log::dropped_rows) instead of failing.
+  bool drop_invalid_rows = false;
+  /// v_max per joint, rad/s (the URDF's velocity limits), for the position-jump check of
+  /// drop_invalid_rows; size n or empty; NaN or <= 0 where unknown (then limits.dq).
+  Eigen::VectorXd velocity_limit;
   /// Ignore this many data rows after the header (not parsed, counted in Log::skipped_rows).
   std::size_t skip_rows = 0;
   PlausibilityLimits limits;
@@ -78,13 +106,14 @@ struct LogOptions {
 /// Time-step statistics and gaps (dt > kGapFactor * median) are filled in. `contact` is read as
 /// any finite number (not checked to be 0/1).
 ///
-/// @pre opts.n_joints >= 1, opts.current_gain.size() is 0 or n_joints
+/// @pre opts.n_joints >= 1, opts.current_gain.size() and opts.velocity_limit.size() 0 or n_joints
 ///      (else std::invalid_argument "expected N, got M").
 /// @throws InputError "path:line:column: ..." on any bad input: unreadable or empty file, no data
-///   rows, ragged row, non-numeric / non-finite / implausible cell, time not strictly increasing
-///   or repeated, missing/extra/duplicate column, both or mixed tau<j>/i<j>, current without a
-///   drive gain, fewer than 2 samples when dq must be differentiated, map index beyond the row,
-///   map entry for a joint > n. Errors that lie in the column map are located in the map file.
+///   rows (or none left after dropping), ragged row (other than an incomplete last line),
+///   non-numeric / non-finite / implausible cell, time not strictly increasing or repeated (see
+///   allow_nan, drop_invalid_rows), missing/extra/duplicate column, both or mixed tau<j>/i<j>,
+///   current without a drive gain, fewer than 2 samples when dq must be differentiated, map index
+///   beyond the row, map entry for a joint > n. Errors that lie in the column map are located in the map file.
 [[nodiscard]] Log read_log(const std::string& path, const LogOptions& opts);
 
 }  // namespace ident
