@@ -131,6 +131,58 @@ TEST_CASE("ident friction on a shipped dataset recovers the truth's Coulomb fric
   CHECK_FALSE(std::filesystem::exists(out2));
 }
 
+TEST_CASE("junk rows and a killed recorder's last line: --drop-invalid-rows, notes after the table", "[cli][friction][io]") {
+  for (const char* cmd : {"friction", "payload", "validate", "detect"}) {
+    INFO(cmd);
+    CHECK_THAT(run_ident(std::string(cmd) + " --help").out, Contains("--drop-invalid-rows"));
+  }
+  // The shipped planar2 log with three junk rows before its first sample (two implausible, one
+  // a 1.5 rad jump in 5 ms) and its last line cut in half, without a line end.
+  const auto dir = scratch_dir("cli_junk");
+  std::string text = read_all(source_path("datasets/planar2_friction.csv"));
+  std::size_t header_end = 0, header_line = 0;
+  for (std::size_t p = 0; p < text.size(); p = header_end) {
+    header_end = text.find('\n', p) + 1;
+    ++header_line;
+    if (text[p] != '#') break;
+  }
+  text.insert(header_end, "-0.015,253,253,0,0,0,0,0,0,0,0,0\n"
+                          "-0.010,0,0,0,0,1e180,0,0,0,0,0,0\n"
+                          "-0.005,1.5,0,0,0,0,0,0,0,0,0,0\n");
+  text.pop_back();                                        // the last line end
+  text.resize(text.size() - (text.size() - text.rfind('\n')) / 2);  // half the last line
+  const auto log = (dir / "junk.csv").string();
+  std::ofstream(log, std::ios::binary) << text;
+  const std::size_t last_line = static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n')) + 1;
+  const std::string robot = source_path("models/planar2/robot.yaml");
+  const auto out = (dir / "friction.yaml").string();
+
+  const auto refused = run_ident("friction --robot '" + robot + "' --log '" + log + "' --out '" + out + "'");
+  CHECK(refused.code == 1);
+  CHECK(refused.err == "error: " + log + ":" + std::to_string(header_line + 1) +
+                           ":8: q1 (field 2) = 253 is not plausible (|q| > 100 rad): the row looks like junk; "
+                           "drop_invalid_rows (--drop-invalid-rows) drops such rows\n");
+  CHECK_FALSE(std::filesystem::exists(out));
+
+  const auto r = run_ident("friction --robot '" + robot + "' --log '" + log + "' --out '" + out + "' --drop-invalid-rows");
+  REQUIRE(r.code == 0);
+  CHECK_THAT(r.out, StartsWith("friction model"));
+  const std::size_t a = header_line + 1;
+  const std::string rows = std::to_string(last_line - header_line);  // the cut one included
+  CHECK_THAT(r.err, StartsWith("note: " + log + ": dropped 3 of " + rows + " rows: implausible value at lines " + std::to_string(a) + "-" +
+                               std::to_string(a + 1) + " (first: q1 = 253 at line " + std::to_string(a) + "); position jump at line " +
+                               std::to_string(a + 2) + " (first: q1 = 1.5 at line " + std::to_string(a + 2) + ")\n" + "note: " + log +
+                               ": dropped its incomplete last line " + std::to_string(last_line) + " (cut short, no line end)\n"));
+  const YAML::Node fit = YAML::LoadFile(out);
+  const YAML::Node truth = YAML::LoadFile(source_path("datasets/planar2_friction.truth.yaml"));
+  REQUIRE(fit["joints"].size() == 2);
+  for (std::size_t j = 0; j < 2; ++j) {
+    INFO("joint " << j + 1);
+    const double c_fit = fit["joints"][j]["coulomb"].as<double>(), c_true = truth["friction"]["joints"][j]["coulomb"].as<double>();
+    CHECK(std::abs(c_fit - c_true) <= 0.05 * c_true);
+  }
+}
+
 TEST_CASE("ident detect finds the shipped collision dataset's contacts and only them", "[cli][detect]") {
   const auto dir = scratch_dir("cli_detect");
   const auto fr = (dir / "friction.yaml").string();
