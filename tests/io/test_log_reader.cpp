@@ -526,6 +526,16 @@ TEST_CASE("read_log: drop_invalid_rows drops junk rows and says why", "[io]") {
   CHECK(log.gaps[0].index == 2);
   CHECK(log.gaps[0].line == 10);
 
+  // With velocity limits, |dq| > 2 v_max is implausible too (here 4.5 > 2 x 2 rad/s).
+  const std::string fast = write_text(dir / "fast.csv",
+                                      "t,q1,q2,dq1,dq2,tau1,tau2\n0,0,0,1,0,0,0\n0.01,0,0,4.5,0,0,0\n"
+                                      "0.02,0,0,3.9,0,0,0\n");
+  const Log f = read_log(fast, opts);
+  CHECK(f.t == std::vector<double>{0.0, 0.02});
+  REQUIRE(f.dropped_rows.size() == 1);
+  CHECK(f.dropped_rows[0].field == "dq1");
+  CHECK(f.dropped_rows[0].reason == DropReason::kImplausible);
+
   // Junk rows at the very start: the longest consistent run is trusted, not the first row.
   const std::string head =
       write_text(dir / "head.csv",

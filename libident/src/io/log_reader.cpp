@@ -35,6 +35,10 @@ namespace ident {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+// drop_invalid_rows with known velocity limits: |dq| <= 2 v_max, |q(b) - q(a)| <= 2 v_max |t(b) -
+// t(a)| + 0.05 rad (quantization and time-stamp jitter).
+constexpr double kJumpSpeedFactor = 2.0;
+constexpr double kJumpSlack = 0.05;
 constexpr std::size_t kKinds = 9;
 
 std::size_t kind_index(ColumnKind k) { return static_cast<std::size_t>(k); }
@@ -409,8 +413,13 @@ std::vector<Slot> resolve_columns(const Layout& L, SlotTable& table) {
   std::vector<Slot> slots;
   auto add = [&](ColumnName cn, std::size_t field, double scale, std::string their) {
     table(cn.kind, cn.joint) = static_cast<long>(slots.size());
-    slots.push_back(
-        Slot{cn.kind, cn.joint, field, scale, limit_for(cn.kind, L.opts.limits), std::move(their)});
+    double limit = limit_for(cn.kind, L.opts.limits);
+    if (cn.kind == ColumnKind::kDq && L.opts.drop_invalid_rows &&
+        L.opts.velocity_limit.size() == n) {
+      const double v = L.opts.velocity_limit(cn.joint - 1);  // |dq| <= 2 v_max (log_reader.hpp)
+      if (v > 0.0 && std::isfinite(v)) limit = std::min(limit, kJumpSpeedFactor * v);
+    }
+    slots.push_back(Slot{cn.kind, cn.joint, field, scale, limit, std::move(their)});
   };
 
   if (map == nullptr) {
@@ -639,9 +648,6 @@ void keep_comment(const char* b, const char* e, Log& log) {
 
 // ---------------------------------------------------------------------------------------------
 // Position jumps (drop_invalid_rows; after the pass, on the N samples kept so far)
-
-constexpr double kJumpSpeedFactor = 2.0;  // allowed speed: 2 x v_max
-constexpr double kJumpSlack = 0.05;       // rad, for quantization and time-stamp jitter
 
 // Drops the samples whose q cannot follow from their neighbours' (log_reader.hpp, "Dropped
 // rows", 3): the longest run of consecutive consistent samples is trusted, then each sample

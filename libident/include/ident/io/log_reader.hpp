@@ -31,7 +31,8 @@
 // - drop_invalid_rows: rows that cannot be a sample of a real robot, in three ways:
 //   1. implausible value: a cell beyond PlausibilityLimits (|q| > 100 rad, |dq| > 100 rad/s,
 //      |tau| > 1e5 N·m, |i| > 1e4 A: orders of magnitude past any arm's range, yet far below the
-//      1e180-type numbers uninitialised memory prints as), or a number beyond a double's range;
+//      1e180-type numbers uninitialised memory prints as), |dq<j>| > 2 * velocity_limit(j) where
+//      that is known, or a number beyond a double's range;
 //   2. time not increasing: t not after the previous kept row (a duplicate or a step back);
 //      more than kMaxTimeOrderRun such rows in a row are an error (a reset clock, or a junk
 //      time stamp far ahead, would otherwise take the rest of the log with it);
