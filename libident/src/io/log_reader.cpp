@@ -637,6 +637,31 @@ std::vector<Slot> resolve_columns(const Layout& L, SlotTable& table) {
                                 kMaxTimeOrderRun));
 }
 
+// Row states in the main pass: no cell drops it (kRowOk), the file's incomplete last line
+// (kRowCut), else the index of the slot of the first cell that drops it.
+constexpr long kRowOk = -1;
+constexpr long kRowCut = -2;
+
+// Adds the row to log.dropped_rows: as an incomplete last line (s == nullptr), else for the cell
+// of slot `s` (parsed again here, off the main pass: beyond a double's range, non-finite, or
+// implausible).
+__attribute__((noinline, cold)) void note_dropped(Log& log, const Line& line, const Slot* s) {
+  if (s == nullptr) {
+    log.dropped_rows.push_back(DroppedRow{line.no, "", DropReason::kIncomplete, 0.0});
+    return;
+  }
+  const char* b = field_begin(line, s->field);
+  if (b < line.e && *b == '+') ++b;
+  double v = 0.0;
+  const auto res = std::from_chars(b, line.e, v);
+  double x = v * s->scale;
+  if (res.ec == std::errc::result_out_of_range) x = *b == '-' ? -kInf : kInf;
+  const bool implausible = std::isfinite(x) || res.ec == std::errc::result_out_of_range;
+  log.dropped_rows.push_back(
+      DroppedRow{line.no, column_name(s->kind, s->joint),
+                 implausible ? DropReason::kImplausible : DropReason::kNonFinite, x});
+}
+
 void keep_comment(const char* b, const char* e, Log& log) {
   b = skip_blanks(b + 1, e);  // past '#'
   e = trim_end(b, e);
@@ -654,8 +679,8 @@ void keep_comment(const char* b, const char* e, Log& log) {
 // outwards from it is kept when consistent with the last one kept. Compacts the first N columns
 // of every buffer of `log` and `line_of`, adds the dropped rows to log.dropped_rows (sorted by
 // line) and returns the number of samples left.
-std::size_t drop_position_jumps(const LogOptions& opts, std::size_t N,
-                                std::vector<std::size_t>& line_of, Log& log) {
+std::size_t drop_position_jumps(const LogOptions& opts, std::size_t N, LineCursor cursor,
+                                Line line, Log& log) {
   const int n = opts.n_joints;
   Eigen::VectorXd speed(n);  // allowed |dq|, rad/s
   for (int j = 0; j < n; ++j) {
@@ -693,6 +718,22 @@ std::size_t drop_position_jumps(const LogOptions& opts, std::size_t N,
     }
   }
   if (best_len == N) return N;
+
+  // The line of each sample: a walk over the data rows from the first, past the dropped ones
+  // (cheaper than a line number per sample in the main pass, which usually drops nothing).
+  std::vector<std::size_t> line_of(N);
+  {
+    std::size_t sample = 0;
+    auto d = log.dropped_rows.cbegin();
+    for (bool more = true; more && sample < N; more = cursor.next(line)) {
+      if (classify(line) != LineKind::kData) continue;
+      if (d != log.dropped_rows.cend() && d->line == line.no) {
+        ++d;
+        continue;
+      }
+      line_of[sample++] = line.no;
+    }
+  }
 
   std::vector<char> keep(N, 0);
   std::vector<DroppedRow> dropped;
@@ -734,7 +775,6 @@ std::size_t drop_position_jumps(const LogOptions& opts, std::size_t N,
       }
       log.t[kept] = log.t[k];
       if (!log.contact.empty()) log.contact[kept] = log.contact[k];
-      line_of[kept] = line_of[k];
     }
     ++kept;
   }
@@ -895,21 +935,21 @@ Log read_log(const std::string& path, const LogOptions& opts) {
   std::size_t prev_line = 0;
   const bool allow_nan = opts.allow_nan;
   const bool drop_invalid = opts.drop_invalid_rows;
-  const bool cut_tail = end[-1] != '\n';  // the last line has no line end: maybe cut short
-  std::vector<std::size_t> line_of;        // line of each kept sample (drop_invalid only)
-  if (drop_invalid) line_of.resize(capacity);
-  std::size_t time_run = 0;  // consecutive rows dropped for their time
-  std::size_t time_run_first = 0;  // index in log.dropped_rows of the run's first
+  // The last line has no line end: maybe cut short. (A line with e + 1 >= end is then the last:
+  // any other is followed by its '\n'.)
+  const bool cut_tail = end[-1] != '\n';
+  // Rows dropped for their time since sample k = time_run_k was kept; the run's first is
+  // log.dropped_rows[time_run_first]. (No per-row bookkeeping: k moves only when a row is kept.)
+  std::size_t time_run = 0;
+  std::size_t time_run_k = std::numeric_limits<std::size_t>::max();
+  std::size_t time_run_first = 0;
   double* const t_out = log.t.data();
   do {
     const char* c = line.b;
     const char* const e = line.e;
     std::size_t field = 0;
     std::size_t oi = 0;
-    long bad_slot = -1;  // first cell that drops the row
-    DropReason bad_reason = DropReason::kNonFinite;
-    double bad_value = 0.0;
-    bool cut = false;
+    long bad = kRowOk;  // slot of the first cell that drops the row, or kRowCut
     for (;;) {
       if (oi < ns && field_of[oi] == field) {
         const char* s = c;
@@ -921,32 +961,24 @@ Log read_log(const std::string& path, const LogOptions& opts) {
         const char* p = res.ptr;
         while (p < e && is_blank(*p)) ++p;
         if (res.ec != std::errc{} || (p < e && *p != ',') || (num != s && *num == '-')) {
-          if (cut_tail && cursor.bytes_left() == 0) {
-            cut = true;
+          if (cut_tail && line.e + 1 >= end) {
+            bad = kRowCut;
             break;
           }
           if (!(drop_invalid && res.ec == std::errc::result_out_of_range && num == s &&
                 (p == e || *p == ','))) {
             fail_cell(path, line, c, slots[order[oi]], res.ec);
           }
-          if (bad_slot < 0) {  // beyond a double's range: implausible, whatever the column
-            bad_slot = static_cast<long>(order[oi]);
-            bad_reason = DropReason::kImplausible;
-            bad_value = *s == '-' ? -kInf : kInf;
-          }
+          // Beyond a double's range: implausible, whatever the column.
+          if (bad == kRowOk) bad = static_cast<long>(order[oi]);
         }
         do {
           const double x = v * scale_of[oi];
           if (!(std::fabs(x) <= limit_of[oi])) {
-            const bool finite = std::isfinite(x);
-            if (finite ? !drop_invalid : !allow_nan) {
+            if (std::isfinite(x) ? !drop_invalid : !allow_nan) {
               fail_value(path, line, c, slots[order[oi]], x);
             }
-            if (bad_slot < 0) {
-              bad_slot = static_cast<long>(order[oi]);
-              bad_reason = finite ? DropReason::kImplausible : DropReason::kNonFinite;
-              bad_value = x;
-            }
+            if (bad == kRowOk) bad = static_cast<long>(order[oi]);
           }
           dst_of[oi][k * stride_of[oi]] = factor_of[oi] * x;
           ++oi;
@@ -965,40 +997,34 @@ Log read_log(const std::string& path, const LogOptions& opts) {
       if (comma == nullptr) break;
       c = static_cast<const char*>(comma) + 1;
     }
-    if (field != width) {
-      if (cut_tail && cursor.bytes_left() == 0) {
-        cut = true;
-      } else {
-        fail_ragged(layout, line, field);
-      }
+    if (field != width && bad != kRowCut) {
+      if (!(cut_tail && line.e + 1 >= end)) fail_ragged(layout, line, field);
+      bad = kRowCut;
     }
-    if (cut) {
-      log.dropped_rows.push_back(DroppedRow{line.no, "", DropReason::kIncomplete, 0.0});
-      continue;
-    }
-    if (bad_slot >= 0) {
-      const Slot& s = slots[static_cast<std::size_t>(bad_slot)];
-      log.dropped_rows.push_back(
-          DroppedRow{line.no, column_name(s.kind, s.joint), bad_reason, bad_value});
+    if (bad != kRowOk) {
+      note_dropped(log, line, bad == kRowCut ? nullptr : &slots[static_cast<std::size_t>(bad)]);
       continue;
     }
     if (k > 0 && !(t_out[k] > t_out[k - 1])) {
       if (!drop_invalid) fail_time(path, line, slots[t_slot], t_out[k], t_out[k - 1], prev_line);
-      if (time_run++ == 0) time_run_first = log.dropped_rows.size();
+      if (time_run_k != k) {  // a row was kept since the last drop for time: a new run
+        time_run_k = k;
+        time_run = 0;
+        time_run_first = log.dropped_rows.size();
+      }
+      ++time_run;
       log.dropped_rows.push_back(DroppedRow{line.no, "t", DropReason::kTimeOrder, t_out[k]});
       if (time_run > kMaxTimeOrderRun) {
         fail_time_run(path, log.dropped_rows[time_run_first], t_out[k - 1], prev_line);
       }
       continue;
     }
-    time_run = 0;
-    if (drop_invalid) line_of[k] = line.no;
     prev_line = line.no;
     ++k;
   } while (next_content(line));
 
   std::size_t N = k;
-  if (drop_invalid && N > 1) N = drop_position_jumps(opts, N, line_of, log);
+  if (drop_invalid && N > 1) N = drop_position_jumps(opts, N, after_first, first_row, log);
   if (N == 0) {
     const DroppedRow& first = log.dropped_rows.front();
     throw_input_error(path, first.line, 1,
