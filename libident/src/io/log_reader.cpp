@@ -145,6 +145,7 @@ class LineCursor {
     return true;
   }
   [[nodiscard]] std::size_t lines_seen() const { return no_; }
+  void set_end(const char* end) { end_ = end; }  // end >= the current position
   [[nodiscard]] std::size_t bytes_left() const { return static_cast<std::size_t>(end_ - p_); }
 
  private:
@@ -177,7 +178,11 @@ constexpr std::array<double, 23> kPow10{1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,
 
 inline bool is_digit(char c) { return static_cast<unsigned char>(c - '0') < 10; }
 
-inline std::from_chars_result parse_double(const char* b, const char* e, double& out) {
+// Always inlined: the main pass's speed depends on it (a second call site would otherwise stop
+// GCC from inlining it there).
+__attribute__((always_inline)) inline std::from_chars_result parse_double(const char* b,
+                                                                          const char* e,
+                                                                          double& out) {
   const char* p = b;
   const bool negative = p < e && *p == '-';
   if (negative) ++p;
@@ -637,19 +642,46 @@ std::vector<Slot> resolve_columns(const Layout& L, SlotTable& table) {
                                 kMaxTimeOrderRun));
 }
 
-// Row states in the main pass: no cell drops it (kRowOk), the file's incomplete last line
-// (kRowCut), else the index of the slot of the first cell that drops it.
-constexpr long kRowOk = -1;
-constexpr long kRowCut = -2;
+// A finite value beyond its limit, or a non-finite one without allow_nan: returns (the row is
+// dropped) only for a finite value with drop_invalid_rows, else throws.
+__attribute__((noinline, cold)) void reject_value(const std::string& path, const Line& line,
+                                                  const char* cell, const Slot& s, double x,
+                                                  bool drop_invalid) {
+  if (!(drop_invalid && std::isfinite(x))) fail_value(path, line, cell, s, x);
+}
 
-// Adds the row to log.dropped_rows: as an incomplete last line (s == nullptr), else for the cell
-// of slot `s` (parsed again here, off the main pass: beyond a double's range, non-finite, or
-// implausible).
-__attribute__((noinline, cold)) void note_dropped(Log& log, const Line& line, const Slot* s) {
-  if (s == nullptr) {
-    log.dropped_rows.push_back(DroppedRow{line.no, "", DropReason::kIncomplete, 0.0});
-    return;
+// Rows dropped for their time since sample k was kept; the run's first is log.dropped_rows[first].
+// (No per-row bookkeeping: k moves only when a row is kept.)
+struct TimeRun {
+  std::size_t k = std::numeric_limits<std::size_t>::max();
+  std::size_t rows = 0;
+  std::size_t first = 0;
+};
+
+// Drops a row whose time t is not after the last kept row's (t_prev, at line prev_line), sample
+// k; more than kMaxTimeOrderRun in a row are an error.
+__attribute__((noinline, cold)) void drop_time_row(const std::string& path, const Line& line,
+                                                   std::size_t k, double t, double t_prev,
+                                                   std::size_t prev_line, TimeRun& run, Log& log) {
+  if (run.k != k) {  // a row was kept since the last drop for time: a new run
+    run.k = k;
+    run.rows = 0;
+    run.first = log.dropped_rows.size();
   }
+  ++run.rows;
+  log.dropped_rows.push_back(DroppedRow{line.no, "t", DropReason::kTimeOrder, t});
+  if (run.rows > kMaxTimeOrderRun) {
+    fail_time_run(path, log.dropped_rows[run.first], t_prev, prev_line);
+  }
+}
+
+// A row of the main pass that no cell drops (else: the index of the slot of the first that does).
+constexpr long kRowOk = -1;
+
+// Adds the row to log.dropped_rows for the cell of slot `s` (parsed again here, off the main
+// pass: beyond a double's range, non-finite, or implausible).
+__attribute__((noinline, cold)) void note_dropped(Log& log, const Line& line, const Slot& slot) {
+  const Slot* s = &slot;
   const char* b = field_begin(line, s->field);
   if (b < line.e && *b == '+') ++b;
   double v = 0.0;
@@ -660,6 +692,25 @@ __attribute__((noinline, cold)) void note_dropped(Log& log, const Line& line, co
   log.dropped_rows.push_back(
       DroppedRow{line.no, column_name(s->kind, s->joint),
                  implausible ? DropReason::kImplausible : DropReason::kNonFinite, x});
+}
+
+// Whether `line`, the file's last line and without a line end, was cut short: fewer fields than
+// `width`, or a cell that is read does not parse (a number cut mid-way: "-", "1.5e", "").
+bool is_cut(const Line& line, std::size_t width, const std::vector<Slot>& slots) {
+  if (count_fields(line) < width) return true;
+  for (const Slot& s : slots) {
+    const char* b = field_begin(line, s.field);  // b <= line.e
+    if (b < line.e && *b == '+') ++b;
+    const std::size_t left = b < line.e ? static_cast<std::size_t>(line.e - b) : 0;
+    const void* comma = left > 0 ? std::memchr(b, ',', left) : nullptr;
+    const char* e = trim_end(b, comma != nullptr ? static_cast<const char*>(comma) : line.e);
+    double v = 0.0;
+    const auto res = parse_double(b, e, v);
+    if ((res.ec != std::errc{} && res.ec != std::errc::result_out_of_range) || res.ptr != e) {
+      return true;
+    }
+  }
+  return false;
 }
 
 void keep_comment(const char* b, const char* e, Log& log) {
@@ -862,6 +913,24 @@ Log read_log(const std::string& path, const LogOptions& opts) {
   SlotTable table(n);
   const std::vector<Slot> slots = resolve_columns(layout, table);
 
+  // An incomplete last line (a recorder killed mid-write) is dropped before the pass, which then
+  // ends where that line begins: the pass itself never meets it.
+  bool cut_last = false;
+  if (end[-1] != '\n') {
+    const void* nl = memrchr(begin, '\n', static_cast<std::size_t>(end - begin));
+    Line last{nl != nullptr ? static_cast<const char*>(nl) + 1 : begin, end, 0};
+    if (last.e > last.b && last.e[-1] == '\r') --last.e;
+    if (classify(last) == LineKind::kData && is_cut(last, width, slots)) {
+      if (last.b == first_row.b) {
+        throw_input_error(path, first_row.no, 1,
+                          "no data rows left: all 1 rows were dropped (this one: incomplete last "
+                          "line)");
+      }
+      cut_last = true;
+      cursor.set_end(last.b);
+    }
+  }
+
   // Upper bound of the number of data rows: the lines left (std::count is vectorised). Every
   // output buffer is allocated once at this size and shrunk in place at the end.
   const std::size_t capacity = 2 + static_cast<std::size_t>(std::count(first_row.e, end, '\n'));
@@ -935,21 +1004,14 @@ Log read_log(const std::string& path, const LogOptions& opts) {
   std::size_t prev_line = 0;
   const bool allow_nan = opts.allow_nan;
   const bool drop_invalid = opts.drop_invalid_rows;
-  // The last line has no line end: maybe cut short. (A line with e + 1 >= end is then the last:
-  // any other is followed by its '\n'.)
-  const bool cut_tail = end[-1] != '\n';
-  // Rows dropped for their time since sample k = time_run_k was kept; the run's first is
-  // log.dropped_rows[time_run_first]. (No per-row bookkeeping: k moves only when a row is kept.)
-  std::size_t time_run = 0;
-  std::size_t time_run_k = std::numeric_limits<std::size_t>::max();
-  std::size_t time_run_first = 0;
+  TimeRun run;
   double* const t_out = log.t.data();
   do {
     const char* c = line.b;
     const char* const e = line.e;
     std::size_t field = 0;
     std::size_t oi = 0;
-    long bad = kRowOk;  // slot of the first cell that drops the row, or kRowCut
+    long bad = kRowOk;  // slot of the first cell that drops the row
     for (;;) {
       if (oi < ns && field_of[oi] == field) {
         const char* s = c;
@@ -961,10 +1023,6 @@ Log read_log(const std::string& path, const LogOptions& opts) {
         const char* p = res.ptr;
         while (p < e && is_blank(*p)) ++p;
         if (res.ec != std::errc{} || (p < e && *p != ',') || (num != s && *num == '-')) {
-          if (cut_tail && line.e + 1 >= end) {
-            bad = kRowCut;
-            break;
-          }
           if (!(drop_invalid && res.ec == std::errc::result_out_of_range && num == s &&
                 (p == e || *p == ','))) {
             fail_cell(path, line, c, slots[order[oi]], res.ec);
@@ -975,8 +1033,8 @@ Log read_log(const std::string& path, const LogOptions& opts) {
         do {
           const double x = v * scale_of[oi];
           if (!(std::fabs(x) <= limit_of[oi])) {
-            if (std::isfinite(x) ? !drop_invalid : !allow_nan) {
-              fail_value(path, line, c, slots[order[oi]], x);
+            if (!allow_nan || std::isfinite(x)) {
+              reject_value(path, line, c, slots[order[oi]], x, drop_invalid);
             }
             if (bad == kRowOk) bad = static_cast<long>(order[oi]);
           }
@@ -997,32 +1055,24 @@ Log read_log(const std::string& path, const LogOptions& opts) {
       if (comma == nullptr) break;
       c = static_cast<const char*>(comma) + 1;
     }
-    if (field != width && bad != kRowCut) {
-      if (!(cut_tail && line.e + 1 >= end)) fail_ragged(layout, line, field);
-      bad = kRowCut;
-    }
+    if (field != width) fail_ragged(layout, line, field);
     if (bad != kRowOk) {
-      note_dropped(log, line, bad == kRowCut ? nullptr : &slots[static_cast<std::size_t>(bad)]);
+      note_dropped(log, line, slots[static_cast<std::size_t>(bad)]);
       continue;
     }
     if (k > 0 && !(t_out[k] > t_out[k - 1])) {
       if (!drop_invalid) fail_time(path, line, slots[t_slot], t_out[k], t_out[k - 1], prev_line);
-      if (time_run_k != k) {  // a row was kept since the last drop for time: a new run
-        time_run_k = k;
-        time_run = 0;
-        time_run_first = log.dropped_rows.size();
-      }
-      ++time_run;
-      log.dropped_rows.push_back(DroppedRow{line.no, "t", DropReason::kTimeOrder, t_out[k]});
-      if (time_run > kMaxTimeOrderRun) {
-        fail_time_run(path, log.dropped_rows[time_run_first], t_out[k - 1], prev_line);
-      }
+      drop_time_row(path, line, k, t_out[k], t_out[k - 1], prev_line, run, log);
       continue;
     }
     prev_line = line.no;
     ++k;
   } while (next_content(line));
 
+  if (cut_last) {
+    log.dropped_rows.push_back(
+        DroppedRow{cursor.lines_seen() + 1, "", DropReason::kIncomplete, 0.0});
+  }
   std::size_t N = k;
   if (drop_invalid && N > 1) N = drop_position_jumps(opts, N, after_first, first_row, log);
   if (N == 0) {
