@@ -35,6 +35,10 @@ namespace ident {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+// drop_invalid_rows with known velocity limits: |dq| <= 2 v_max, |q(b) - q(a)| <= 2 v_max |t(b) -
+// t(a)| + 0.05 rad (quantization and time-stamp jitter).
+constexpr double kJumpSpeedFactor = 2.0;
+constexpr double kJumpSlack = 0.05;
 constexpr std::size_t kKinds = 9;
 
 std::size_t kind_index(ColumnKind k) { return static_cast<std::size_t>(k); }
@@ -141,6 +145,7 @@ class LineCursor {
     return true;
   }
   [[nodiscard]] std::size_t lines_seen() const { return no_; }
+  void set_end(const char* end) { end_ = end; }  // end >= the current position
   [[nodiscard]] std::size_t bytes_left() const { return static_cast<std::size_t>(end_ - p_); }
 
  private:
@@ -173,7 +178,11 @@ constexpr std::array<double, 23> kPow10{1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,
 
 inline bool is_digit(char c) { return static_cast<unsigned char>(c - '0') < 10; }
 
-inline std::from_chars_result parse_double(const char* b, const char* e, double& out) {
+// Always inlined: the main pass's speed depends on it (a second call site would otherwise stop
+// GCC from inlining it there).
+__attribute__((always_inline)) inline std::from_chars_result parse_double(const char* b,
+                                                                          const char* e,
+                                                                          double& out) {
   const char* p = b;
   const bool negative = p < e && *p == '-';
   if (negative) ++p;
@@ -409,8 +418,13 @@ std::vector<Slot> resolve_columns(const Layout& L, SlotTable& table) {
   std::vector<Slot> slots;
   auto add = [&](ColumnName cn, std::size_t field, double scale, std::string their) {
     table(cn.kind, cn.joint) = static_cast<long>(slots.size());
-    slots.push_back(
-        Slot{cn.kind, cn.joint, field, scale, limit_for(cn.kind, L.opts.limits), std::move(their)});
+    double limit = limit_for(cn.kind, L.opts.limits);
+    if (cn.kind == ColumnKind::kDq && L.opts.drop_invalid_rows &&
+        L.opts.velocity_limit.size() == n) {
+      const double v = L.opts.velocity_limit(cn.joint - 1);  // |dq| <= 2 v_max (log_reader.hpp)
+      if (v > 0.0 && std::isfinite(v)) limit = std::min(limit, kJumpSpeedFactor * v);
+    }
+    slots.push_back(Slot{cn.kind, cn.joint, field, scale, limit, std::move(their)});
   };
 
   if (map == nullptr) {
@@ -582,10 +596,9 @@ std::vector<Slot> resolve_columns(const Layout& L, SlotTable& table) {
   }
   throw_input_error(
       path, line.no, char_column(line, b),
-      fmt::format(
-          "{} = {} is not plausible (|{}| > {} {}): the row looks like junk; skip such rows "
-          "(skip_rows) or raise the plausibility limit",
-          describe(s), x, column_prefix(s.kind), s.limit, unit_of(s.kind)));
+      fmt::format("{} = {} is not plausible (|{}| > {} {}): the row looks like junk; "
+                  "drop_invalid_rows (--drop-invalid-rows) drops such rows",
+                  describe(s), x, column_prefix(s.kind), s.limit, unit_of(s.kind)));
 }
 
 [[noreturn]] __attribute__((noinline, cold)) void fail_ragged(const Layout& L, const Line& line,
@@ -605,14 +618,99 @@ std::vector<Slot> resolve_columns(const Layout& L, SlotTable& table) {
                                                             std::size_t prev_line) {
   const std::size_t col = char_column(line, field_begin(line, s.field));
   if (t == prev_t) {
-    throw_input_error(
-        path, line.no, col,
-        fmt::format("duplicate timestamp: {} = {} here and at line {}", describe(s), t, prev_line));
+    throw_input_error(path, line.no, col,
+                      fmt::format("duplicate timestamp: {} = {} here and at line {}; "
+                                  "drop_invalid_rows (--drop-invalid-rows) drops such rows",
+                                  describe(s), t, prev_line));
   }
-  throw_input_error(
-      path, line.no, col,
-      fmt::format("time not strictly increasing: {} = {} here, after t = {} at line {}",
-                  describe(s), t, prev_t, prev_line));
+  throw_input_error(path, line.no, col,
+                    fmt::format("time not strictly increasing: {} = {} here, after t = {} at line "
+                                "{}; drop_invalid_rows (--drop-invalid-rows) drops such rows",
+                                describe(s), t, prev_t, prev_line));
+}
+
+[[noreturn]] __attribute__((noinline, cold)) void fail_time_run(const std::string& path,
+                                                                const DroppedRow& first,
+                                                                double kept_t,
+                                                                std::size_t kept_line) {
+  throw_input_error(path, first.line, 1,
+                    fmt::format("time not strictly increasing: t = {} here, after t = {} at line "
+                                "{}, and still not past it {} rows later: the clock was reset, or "
+                                "line {} is junk (drop_invalid_rows drops only up to {} such rows "
+                                "in a row)",
+                                first.value, kept_t, kept_line, kMaxTimeOrderRun, kept_line,
+                                kMaxTimeOrderRun));
+}
+
+// A finite value beyond its limit, or a non-finite one without allow_nan: returns (the row is
+// dropped) only for a finite value with drop_invalid_rows, else throws.
+__attribute__((noinline, cold)) void reject_value(const std::string& path, const Line& line,
+                                                  const char* cell, const Slot& s, double x,
+                                                  bool drop_invalid) {
+  if (!(drop_invalid && std::isfinite(x))) fail_value(path, line, cell, s, x);
+}
+
+// Rows dropped for their time since sample k was kept; the run's first is log.dropped_rows[first].
+// (No per-row bookkeeping: k moves only when a row is kept.)
+struct TimeRun {
+  std::size_t k = std::numeric_limits<std::size_t>::max();
+  std::size_t rows = 0;
+  std::size_t first = 0;
+};
+
+// Drops a row whose time t is not after the last kept row's (t_prev, at line prev_line), sample
+// k; more than kMaxTimeOrderRun in a row are an error.
+__attribute__((noinline, cold)) void drop_time_row(const std::string& path, const Line& line,
+                                                   std::size_t k, double t, double t_prev,
+                                                   std::size_t prev_line, TimeRun& run, Log& log) {
+  if (run.k != k) {  // a row was kept since the last drop for time: a new run
+    run.k = k;
+    run.rows = 0;
+    run.first = log.dropped_rows.size();
+  }
+  ++run.rows;
+  log.dropped_rows.push_back(DroppedRow{line.no, "t", DropReason::kTimeOrder, t});
+  if (run.rows > kMaxTimeOrderRun) {
+    fail_time_run(path, log.dropped_rows[run.first], t_prev, prev_line);
+  }
+}
+
+// A row of the main pass that no cell drops (else: the index of the slot of the first that does).
+constexpr long kRowOk = -1;
+
+// Adds the row to log.dropped_rows for the cell of slot `s` (parsed again here, off the main
+// pass: beyond a double's range, non-finite, or implausible).
+__attribute__((noinline, cold)) void note_dropped(Log& log, const Line& line, const Slot& slot) {
+  const Slot* s = &slot;
+  const char* b = field_begin(line, s->field);
+  if (b < line.e && *b == '+') ++b;
+  double v = 0.0;
+  const auto res = std::from_chars(b, line.e, v);
+  double x = v * s->scale;
+  if (res.ec == std::errc::result_out_of_range) x = *b == '-' ? -kInf : kInf;
+  const bool implausible = std::isfinite(x) || res.ec == std::errc::result_out_of_range;
+  log.dropped_rows.push_back(
+      DroppedRow{line.no, column_name(s->kind, s->joint),
+                 implausible ? DropReason::kImplausible : DropReason::kNonFinite, x});
+}
+
+// Whether `line`, the file's last line and without a line end, was cut short: fewer fields than
+// `width`, or a cell that is read does not parse (a number cut mid-way: "-", "1.5e", "").
+bool is_cut(const Line& line, std::size_t width, const std::vector<Slot>& slots) {
+  if (count_fields(line) < width) return true;
+  for (const Slot& s : slots) {
+    const char* b = field_begin(line, s.field);  // b <= line.e
+    if (b < line.e && *b == '+') ++b;
+    const std::size_t left = b < line.e ? static_cast<std::size_t>(line.e - b) : 0;
+    const void* comma = left > 0 ? std::memchr(b, ',', left) : nullptr;
+    const char* e = trim_end(b, comma != nullptr ? static_cast<const char*>(comma) : line.e);
+    double v = 0.0;
+    const auto res = parse_double(b, e, v);
+    if ((res.ec != std::errc{} && res.ec != std::errc::result_out_of_range) || res.ptr != e) {
+      return true;
+    }
+  }
+  return false;
 }
 
 void keep_comment(const char* b, const char* e, Log& log) {
@@ -622,6 +720,119 @@ void keep_comment(const char* b, const char* e, Log& log) {
   std::string key;
   std::string value;
   if (parse_metadata_comment(text, key, value)) log.metadata[key] = std::move(value);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Position jumps (drop_invalid_rows; after the pass, on the N samples kept so far)
+
+// Drops the samples whose q cannot follow from their neighbours' (log_reader.hpp, "Dropped
+// rows", 3): the longest run of consecutive consistent samples is trusted, then each sample
+// outwards from it is kept when consistent with the last one kept. Compacts the first N columns
+// of every buffer of `log` and `line_of`, adds the dropped rows to log.dropped_rows (sorted by
+// line) and returns the number of samples left.
+std::size_t drop_position_jumps(const LogOptions& opts, std::size_t N, LineCursor cursor,
+                                Line line, Log& log) {
+  const int n = opts.n_joints;
+  Eigen::VectorXd speed(n);  // allowed |dq|, rad/s
+  for (int j = 0; j < n; ++j) {
+    const double v = opts.velocity_limit.size() == n ? opts.velocity_limit(j) : 0.0;
+    speed(j) = kJumpSpeedFactor * (v > 0.0 && std::isfinite(v) ? v : opts.limits.dq);
+  }
+  const double* t = log.t.data();
+  const double* q = log.q.data();
+  const auto nn = static_cast<std::size_t>(n);
+  // The joint that jumps most beyond its allowance from sample a to b, or -1 when none does.
+  auto jump = [&](std::size_t a, std::size_t b) -> int {
+    const double dt = std::fabs(t[b] - t[a]);
+    int worst = -1;
+    double worst_excess = 0.0;
+    for (std::size_t j = 0; j < nn; ++j) {
+      const double excess = std::fabs(q[b * nn + j] - q[a * nn + j]) -
+                            (speed(static_cast<Eigen::Index>(j)) * dt + kJumpSlack);
+      if (excess > worst_excess) {
+        worst_excess = excess;
+        worst = static_cast<int>(j);
+      }
+    }
+    return worst;
+  };
+
+  std::size_t best_begin = 0;
+  std::size_t best_len = 1;
+  for (std::size_t b = 0, k = 1; k <= N; ++k) {
+    if (k == N || jump(k - 1, k) >= 0) {
+      if (k - b > best_len) {
+        best_begin = b;
+        best_len = k - b;
+      }
+      b = k;
+    }
+  }
+  if (best_len == N) return N;
+
+  // The line of each sample: a walk over the data rows from the first, past the dropped ones
+  // (cheaper than a line number per sample in the main pass, which usually drops nothing).
+  std::vector<std::size_t> line_of(N);
+  {
+    std::size_t sample = 0;
+    auto d = log.dropped_rows.cbegin();
+    for (bool more = true; more && sample < N; more = cursor.next(line)) {
+      if (classify(line) != LineKind::kData) continue;
+      if (d != log.dropped_rows.cend() && d->line == line.no) {
+        ++d;
+        continue;
+      }
+      line_of[sample++] = line.no;
+    }
+  }
+
+  std::vector<char> keep(N, 0);
+  std::vector<DroppedRow> dropped;
+  auto drop = [&](std::size_t k, int j) {
+    const double qj = q[k * nn + static_cast<std::size_t>(j)];
+    dropped.push_back(
+        DroppedRow{line_of[k], column_name(ColumnKind::kQ, j + 1), DropReason::kPositionJump, qj});
+  };
+  const std::size_t best_end = best_begin + best_len;
+  for (std::size_t k = best_begin; k < best_end; ++k) keep[k] = 1;
+  for (std::size_t anchor = best_end - 1, k = best_end; k < N; ++k) {
+    const int j = jump(anchor, k);
+    if (j < 0) {
+      keep[k] = 1;
+      anchor = k;
+    } else {
+      drop(k, j);
+    }
+  }
+  for (std::size_t anchor = best_begin, k = best_begin; k-- > 0;) {
+    const int j = jump(k, anchor);
+    if (j < 0) {
+      keep[k] = 1;
+      anchor = k;
+    } else {
+      drop(k, j);
+    }
+  }
+
+  // Compact in place (column k of every n-row matrix, element k of the vectors).
+  std::size_t kept = 0;
+  for (std::size_t k = 0; k < N; ++k) {
+    if (!keep[k]) continue;
+    if (kept != k) {
+      const auto to = static_cast<Eigen::Index>(kept);
+      const auto from = static_cast<Eigen::Index>(k);
+      for (Eigen::MatrixXd* m : {&log.q, &log.dq, &log.tau, &log.dq_des, &log.q_des, &log.tau_j}) {
+        if (m->size() > 0) m->col(to) = m->col(from);
+      }
+      log.t[kept] = log.t[k];
+      if (!log.contact.empty()) log.contact[kept] = log.contact[k];
+    }
+    ++kept;
+  }
+  log.dropped_rows.insert(log.dropped_rows.end(), dropped.begin(), dropped.end());
+  std::sort(log.dropped_rows.begin(), log.dropped_rows.end(),
+            [](const DroppedRow& a, const DroppedRow& b) { return a.line < b.line; });
+  return kept;
 }
 
 }  // namespace
@@ -635,6 +846,10 @@ Log read_log(const std::string& path, const LogOptions& opts) {
   if (opts.current_gain.size() != 0 && opts.current_gain.size() != n) {
     throw_size_mismatch("read_log: current_gain (one per joint)", static_cast<std::size_t>(n),
                         static_cast<std::size_t>(opts.current_gain.size()));
+  }
+  if (opts.velocity_limit.size() != 0 && opts.velocity_limit.size() != n) {
+    throw_size_mismatch("read_log: velocity_limit (one per joint)", static_cast<std::size_t>(n),
+                        static_cast<std::size_t>(opts.velocity_limit.size()));
   }
   const bool header_mode = opts.columns != nullptr ? opts.columns->header : true;
 
@@ -697,6 +912,24 @@ Log read_log(const std::string& path, const LogOptions& opts) {
   const Layout layout{path, opts, header_mode, header, header_line, first_row, width};
   SlotTable table(n);
   const std::vector<Slot> slots = resolve_columns(layout, table);
+
+  // An incomplete last line (a recorder killed mid-write) is dropped before the pass, which then
+  // ends where that line begins: the pass itself never meets it.
+  bool cut_last = false;
+  if (end[-1] != '\n') {
+    const void* nl = memrchr(begin, '\n', static_cast<std::size_t>(end - begin));
+    Line last{nl != nullptr ? static_cast<const char*>(nl) + 1 : begin, end, 0};
+    if (last.e > last.b && last.e[-1] == '\r') --last.e;
+    if (classify(last) == LineKind::kData && is_cut(last, width, slots)) {
+      if (last.b == first_row.b) {
+        throw_input_error(path, first_row.no, 1,
+                          "no data rows left: all 1 rows were dropped (this one: incomplete last "
+                          "line)");
+      }
+      cut_last = true;
+      cursor.set_end(last.b);
+    }
+  }
 
   // Upper bound of the number of data rows: the lines left (std::count is vectorised). Every
   // output buffer is allocated once at this size and shrunk in place at the end.
@@ -765,17 +998,20 @@ Log read_log(const std::string& path, const LogOptions& opts) {
   }
   const std::size_t t_slot = static_cast<std::size_t>(table(ColumnKind::kTime, 0));
 
-  // The pass.
+  // The pass. A row to drop is parsed to its end, then overwritten by the next row (its sample
+  // index k is not advanced); the checks that may drop a row sit in the cold branches.
   std::size_t k = 0;  // samples kept so far
   std::size_t prev_line = 0;
   const bool allow_nan = opts.allow_nan;
+  const bool drop_invalid = opts.drop_invalid_rows;
+  TimeRun run;
   double* const t_out = log.t.data();
   do {
     const char* c = line.b;
     const char* const e = line.e;
     std::size_t field = 0;
     std::size_t oi = 0;
-    long nan_slot = -1;
+    long bad = kRowOk;  // slot of the first cell that drops the row
     for (;;) {
       if (oi < ns && field_of[oi] == field) {
         const char* s = c;
@@ -787,13 +1023,20 @@ Log read_log(const std::string& path, const LogOptions& opts) {
         const char* p = res.ptr;
         while (p < e && is_blank(*p)) ++p;
         if (res.ec != std::errc{} || (p < e && *p != ',') || (num != s && *num == '-')) {
-          fail_cell(path, line, c, slots[order[oi]], res.ec);
+          if (!(drop_invalid && res.ec == std::errc::result_out_of_range && num == s &&
+                (p == e || *p == ','))) {
+            fail_cell(path, line, c, slots[order[oi]], res.ec);
+          }
+          // Beyond a double's range: implausible, whatever the column.
+          if (bad == kRowOk) bad = static_cast<long>(order[oi]);
         }
         do {
           const double x = v * scale_of[oi];
           if (!(std::fabs(x) <= limit_of[oi])) {
-            if (!allow_nan || std::isfinite(x)) fail_value(path, line, c, slots[order[oi]], x);
-            if (nan_slot < 0) nan_slot = static_cast<long>(order[oi]);
+            if (!allow_nan || std::isfinite(x)) {
+              reject_value(path, line, c, slots[order[oi]], x, drop_invalid);
+            }
+            if (bad == kRowOk) bad = static_cast<long>(order[oi]);
           }
           dst_of[oi][k * stride_of[oi]] = factor_of[oi] * x;
           ++oi;
@@ -813,23 +1056,30 @@ Log read_log(const std::string& path, const LogOptions& opts) {
       c = static_cast<const char*>(comma) + 1;
     }
     if (field != width) fail_ragged(layout, line, field);
-    if (nan_slot >= 0) {  // the row's values are overwritten by the next row
-      const Slot& s = slots[static_cast<std::size_t>(nan_slot)];
-      log.dropped_rows.push_back(DroppedRow{line.no, column_name(s.kind, s.joint)});
+    if (bad != kRowOk) {
+      note_dropped(log, line, slots[static_cast<std::size_t>(bad)]);
       continue;
     }
     if (k > 0 && !(t_out[k] > t_out[k - 1])) {
-      fail_time(path, line, slots[t_slot], t_out[k], t_out[k - 1], prev_line);
+      if (!drop_invalid) fail_time(path, line, slots[t_slot], t_out[k], t_out[k - 1], prev_line);
+      drop_time_row(path, line, k, t_out[k], t_out[k - 1], prev_line, run, log);
+      continue;
     }
     prev_line = line.no;
     ++k;
   } while (next_content(line));
 
-  const std::size_t N = k;
+  if (cut_last) {
+    log.dropped_rows.push_back(
+        DroppedRow{cursor.lines_seen() + 1, "", DropReason::kIncomplete, 0.0});
+  }
+  std::size_t N = k;
+  if (drop_invalid && N > 1) N = drop_position_jumps(opts, N, after_first, first_row, log);
   if (N == 0) {
-    throw_input_error(
-        path, log.dropped_rows.front().line, 1,
-        fmt::format("no data rows left: all {} rows have NaN/inf cells", log.dropped_rows.size()));
+    const DroppedRow& first = log.dropped_rows.front();
+    throw_input_error(path, first.line, 1,
+                      fmt::format("no data rows left: all {} rows were dropped (this one: {})",
+                                  log.dropped_rows.size(), to_string(first.reason)));
   }
   if (!have_dq && N < 2) {
     throw_input_error(
