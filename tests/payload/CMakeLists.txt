@@ -12,5 +12,6 @@ ident_add_test(test_payload_sim SOURCES test_payload_sim.cpp LIBS ident_payload 
 ident_add_test(test_payload_real SOURCES test_payload_real.cpp LIBS ident_payload ident_io)
 # `ident payload` end to end through run_payload (the subcommand without CLI11), on the shipped datasets.
 ident_add_test(test_payload_app SOURCES test_payload_app.cpp ${CMAKE_CURRENT_SOURCE_DIR}/../../apps/ident/payload.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/../../apps/ident/notes.cpp
   LIBS ident_payload ident_report ident_io yaml-cpp fmt::fmt)
 target_include_directories(test_payload_app PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../../apps/ident)
