@@ -498,4 +498,53 @@ Eigen::VectorXd RobotModel::armature() const {
   return a;
 }
 
+Eigen::Matrix<double, 10, 1> body_inertial_parameters(double mass, const Eigen::Vector3d& com,
+                                                      const Eigen::Matrix3d& inertia_com) {
+  const Eigen::Matrix3d io =
+      inertia_com + mass * (com.squaredNorm() * Eigen::Matrix3d::Identity() - com * com.transpose());
+  Eigen::Matrix<double, 10, 1> pi;
+  pi << mass, mass * com, io(0, 0), io(0, 1), io(0, 2), io(1, 1), io(1, 2), io(2, 2);
+  return pi;
+}
+
+Eigen::VectorXd RobotModel::inertial_parameters() const {
+  const int n = dof();
+  Eigen::VectorXd pi(11 * n);
+  for (int k = 0; k < n; ++k) {
+    const BodyInfo& b = impl_->bodies[static_cast<std::size_t>(k)];
+    pi.segment<10>(10 * k) = body_inertial_parameters(b.mass, b.com, b.inertia_com);
+    pi[10 * n + k] = impl_->drives[static_cast<std::size_t>(k)].armature;
+  }
+  return pi;
+}
+
+RobotModel RobotModel::with_inertial_parameters(const Eigen::VectorXd& pi) const {
+  const int n = dof();
+  if (pi.size() != 11 * n) throw_size_mismatch("with_inertial_parameters: pi size", static_cast<std::size_t>(11 * n), static_cast<std::size_t>(pi.size()));
+  auto impl = std::make_shared<Impl>(*impl_);
+  for (int k = 0; k < n; ++k) {
+    BodyInfo& b = impl->bodies[static_cast<std::size_t>(k)];
+    const Eigen::Matrix<double, 10, 1> p = pi.segment<10>(10 * k);
+    const double arm = pi[10 * n + k];
+    if (!p.allFinite() || !std::isfinite(arm)) throw std::invalid_argument(fmt::format("with_inertial_parameters: body '{}': non-finite parameter", b.link));
+    if (!(p[0] > 0.0)) throw std::invalid_argument(fmt::format("with_inertial_parameters: body '{}': mass must be positive, got {}", b.link, p[0]));
+    if (arm < 0.0) throw std::invalid_argument(fmt::format("with_inertial_parameters: joint '{}': armature must be >= 0, got {}", b.joint, arm));
+    const Eigen::Vector3d c = p.segment<3>(1) / p[0];
+    Eigen::Matrix3d io;
+    io << p[4], p[5], p[6], p[5], p[7], p[8], p[6], p[8], p[9];
+    const Eigen::Matrix3d ic = io - p[0] * (c.squaredNorm() * Eigen::Matrix3d::Identity() - c * c.transpose());
+    const Eigen::Vector3d ev = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(ic).eigenvalues();
+    if (ev[0] < -1e-9 * std::max(ev.cwiseAbs().maxCoeff(), 1e-12)) {
+      throw std::invalid_argument(fmt::format("with_inertial_parameters: body '{}': inertia about the centre of mass is not positive semi-definite (principal moments {:.6g}, {:.6g}, {:.6g} kg·m²)", b.link, ev[0], ev[1], ev[2]));
+    }
+    b.mass = p[0];
+    b.com = c;
+    b.inertia_com = ic;
+    impl->drives[static_cast<std::size_t>(k)].armature = arm;
+  }
+  build_chain(*impl);
+  impl->reach += impl->tip_offset.translation().norm();
+  return RobotModel(std::move(impl));
+}
+
 }  // namespace ident

@@ -50,6 +50,12 @@ struct BodyInfo {
   std::optional<double> velocity_limit, effort_limit;
 };
 
+/// pi = [m, m cx, m cy, m cz, Ixx, Ixy, Ixz, Iyy, Iyz, Izz] of a body with mass `mass` (kg),
+/// centre of mass `com` (m) and inertia about the centre of mass `inertia_com` (kg·m²), all in
+/// one frame; the inertia in pi is about that frame's origin: I_O = I_C + m ([c]^T [c]).
+[[nodiscard]] Eigen::Matrix<double, 10, 1> body_inertial_parameters(
+    double mass, const Eigen::Vector3d& com, const Eigen::Matrix3d& inertia_com);
+
 class RobotModel {
  public:
   /// Loads robot.yaml and the URDF it names (relative paths are relative to robot.yaml).
@@ -86,6 +92,20 @@ class RobotModel {
   /// This robot with every armature set to 0: the LINK-side dynamics (M(q) without the rotor
   /// inertia), which a joint torque sensor after the gear sees: M q'' + C dq + g = tau_J + tau_c.
   [[nodiscard]] RobotModel without_armature() const;
+
+  /// Inertial parameters of every body and the armature of every joint, stacked (size 11 n):
+  ///   [pi_1, ..., pi_n, Ia_1, ..., Ia_n],
+  ///   pi_k = [m, m cx, m cy, m cz, Ixx, Ixy, Ixz, Iyy, Iyz, Izz]  (kg, kg·m, kg·m²)
+  /// with the first moment m c and the inertia I about body k's frame ORIGIN, in body k's axes
+  /// (docs/dynamics.md). Every dynamic quantity is linear in this vector.
+  [[nodiscard]] Eigen::VectorXd inertial_parameters() const;
+
+  /// This robot with every body's inertial and every joint's armature replaced by `pi` (layout of
+  /// inertial_parameters()); kinematics, drives and limits unchanged.
+  /// @throws std::invalid_argument for a size other than 11 n, a non-finite entry, a mass <= 0, an
+  ///         inertia about the centre of mass that is not positive semi-definite, or a negative
+  ///         armature (the message names the body).
+  [[nodiscard]] RobotModel with_inertial_parameters(const Eigen::VectorXd& pi) const;
 
   struct Impl;
   [[nodiscard]] const Impl& impl() const { return *impl_; }

@@ -1,0 +1,1 @@
+ident_add_test(test_regressor SOURCES test_regressor.cpp LIBS ident_dynamics ident_test_alloc)
