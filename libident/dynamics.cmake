@@ -5,6 +5,7 @@
 # Paths are relative to this file (CMAKE_CURRENT_LIST_DIR), so it can be included from anywhere.
 add_library(ident_dynamics
   ${CMAKE_CURRENT_LIST_DIR}/src/dynamics/regressor.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/src/dynamics/base_parameters.cpp
 )
 target_include_directories(ident_dynamics PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_LIST_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_link_libraries(ident_dynamics PUBLIC ident_fit ident_model PRIVATE fmt::fmt ident_warnings)

@@ -1,1 +1,2 @@
 ident_add_test(test_regressor SOURCES test_regressor.cpp LIBS ident_dynamics ident_test_alloc)
+ident_add_test(test_base_parameters SOURCES test_base_parameters.cpp LIBS ident_dynamics)
