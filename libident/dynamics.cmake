@@ -6,7 +6,10 @@
 add_library(ident_dynamics
   ${CMAKE_CURRENT_LIST_DIR}/src/dynamics/regressor.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/dynamics/base_parameters.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/src/dynamics/pseudo_inertia.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/src/dynamics/dynamics_fit.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/src/dynamics/dynamics_output.cpp
 )
 target_include_directories(ident_dynamics PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_LIST_DIR}/include> $<INSTALL_INTERFACE:include>)
-target_link_libraries(ident_dynamics PUBLIC ident_fit ident_model PRIVATE fmt::fmt ident_warnings)
+target_link_libraries(ident_dynamics PUBLIC ident_fit ident_model PRIVATE Ceres::ceres fmt::fmt ident_warnings)
 add_library(ident::dynamics ALIAS ident_dynamics)

@@ -10,6 +10,7 @@
 #include "detect_options.hpp"
 #include "friction_options.hpp"
 #include "payload_options.hpp"
+#include "dynamics_options.hpp"
 #include "validate_options.hpp"
 #include "ident/core/atomic_file.hpp"
 #include "ident/core/error.hpp"
@@ -130,6 +131,28 @@ int main(int argc, char** argv) {
   cmd_det->add_flag("--allow-nan", det.allow_nan, "drop rows with NaN/inf cells instead of failing (reported)");
   cmd_det->add_option("--report", det.report, "HTML report to write: tau_ext over time with thresholds and events");
 
+  DynamicsOptions dyn;
+  auto* cmd_dyn = app.add_subcommand("dynamics", "Identify the rigid-body model (base parameters, physically consistent inertials, armature) jointly with friction; write a corrected robot.yaml + URDF");
+  cmd_dyn->add_option("--robot", dyn.robot, "robot.yaml (INTERFACES §1) whose URDF is to be corrected")->required()->check(CLI::ExistingFile);
+  cmd_dyn->add_option("--log", dyn.logs, "trajectory log (CSV, INTERFACES §2); repeat for several logs fitted together")->required()->check(CLI::ExistingFile);
+  cmd_dyn->add_option("--out", dyn.out, "corrected robot.yaml to write; the URDF (<stem>.urdf) and base parameters (<stem>.base_parameters.yaml) go beside it")->required();
+  cmd_dyn->add_option("--columns", dyn.columns, "column map for logs with other names or no header (INTERFACES §2)")->check(CLI::ExistingFile);
+  cmd_dyn->add_option("--skip-rows", dyn.skip_rows, "ignore this many data rows at the start of every log (junk rows)")->capture_default_str();
+  cmd_dyn->add_flag("--allow-nan", dyn.allow_nan, "drop rows with NaN/inf cells instead of failing (reported)");
+  cmd_dyn->add_option("--torque-timing", dyn.torque_timing, "sampled (tau/current measures a continuous signal) or held (a command held until the next sample: centred by half a step)")->check(CLI::IsMember({"sampled", "held"}))->capture_default_str();
+  cmd_dyn->add_option("--despike", dyn.despike, "on: replace single-sample spikes of the drive torque (Hampel, 8 robust sigma); off")->check(CLI::IsMember({"on", "off"}))->capture_default_str();
+  cmd_dyn->add_option("--exclude", dyn.exclude, "leave a time segment out of the fit: t0:t1 (every log) or k:t0:t1 (log k, 1-based), s in the log's clock");
+  cmd_dyn->add_option("--model", dyn.model, "friction model fitted jointly: paper, odd or asymmetric (as for `ident friction`)")->check(CLI::IsMember({"paper", "odd", "asymmetric"}))->capture_default_str();
+  cmd_dyn->add_option("--velocity-window", dyn.velocity_window, "s: span of each zero-phase difference q -> dq -> q''")->check(CLI::PositiveNumber)->capture_default_str();
+  cmd_dyn->add_option("--block", dyn.block, "s: block-mean length (low-pass + decimation of tau and the regressor alike)")->check(CLI::PositiveNumber)->capture_default_str();
+  cmd_dyn->add_option("--slip-speed", dyn.slip_speed, "rad/s: |dq| above which a joint's samples are rows (one value or one per joint; default: 2 x the estimated deadband, at least 0.02)")->delimiter(',');
+  cmd_dyn->add_option("--prior-weight", dyn.prior_weight, "weight of the entropic divergence to the URDF's bodies against the noise-weighted data cost (docs/dynamics.md)")->capture_default_str();
+  cmd_dyn->add_option("--validate", dyn.validate, "held-out log: print per-joint rms and r2 of the torque prediction, nominal vs corrected")->check(CLI::ExistingFile);
+  cmd_dyn->add_option("--metrics", dyn.metrics, "metrics.yaml to write: per joint rms and r2, nominal and corrected, fit and held out");
+  cmd_dyn->add_option("--report", dyn.report, "HTML report (not available yet for this command)");
+  cmd_dyn->add_option("--payload-log", dyn.payload_logs, "log recorded with a payload of known mass (--payload-mass): calibrates the drive gains")->check(CLI::ExistingFile);
+  cmd_dyn->add_option("--payload-mass", dyn.payload_mass, "kg, the known payload mass of the --payload-log logs");
+
   PayloadOptions pl;
   auto* cmd_pl = app.add_subcommand("payload", "Identify the payload (mass, centre of mass, optionally inertia) on the tip link; write payload.yaml");
   cmd_pl->add_option("--robot", pl.robot, "robot.yaml (INTERFACES §1)")->required()->check(CLI::ExistingFile);
@@ -194,6 +217,11 @@ int main(int argc, char** argv) {
       fr.command = command;
       fr.version = IDENT_VERSION;
       return run_friction(fr);
+    }
+    if (cmd_dyn->parsed()) {
+      dyn.command = command;
+      dyn.version = IDENT_VERSION;
+      return run_dynamics(dyn);
     }
     if (cmd_pl->parsed()) {
       pl.command = command;

@@ -1,0 +1,146 @@
+// `ident dynamics`: robot + logs -> corrected URDF + R2.robot.yaml + base parameters
+// (INTERFACES §7, docs/dynamics.md). Thin: options -> library -> outputs.
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+#include "commands.hpp"
+#include "dynamics_options.hpp"
+#include "ident/core/atomic_file.hpp"
+#include "ident/core/error.hpp"
+#include "ident/dynamics/dynamics_fit.hpp"
+#include "ident/dynamics/dynamics_output.hpp"
+#include "ident/dynamics/regressor.hpp"
+#include "log_input.hpp"
+
+namespace ident::app {
+namespace {
+
+std::string num(double v, int width, int precision = 4) {
+  if (std::isnan(v)) return fmt::format("{:>{}}", "-", width);
+  return fmt::format("{:>{}.{}g}", v, width, precision);
+}
+
+/// A held (zero-order-hold) torque acts over [t_k, t_k+1): at t_k the mean of the two steps.
+void center_held_torque(Log& log) {
+  for (Eigen::Index k = log.tau.cols() - 1; k >= 1; --k) log.tau.col(k) = 0.5 * (log.tau.col(k) + log.tau.col(k - 1));
+}
+
+}  // namespace
+
+int run_dynamics(const DynamicsOptions& o) {
+  const RobotModel model = RobotModel::load(o.robot);
+  const int n = model.dof();
+  if (o.logs.empty()) throw InputError("--log: at least one log is needed");
+  if (o.out.empty()) throw InputError("--out: an output file is needed");
+  if (!o.report.empty()) throw UsageError("--report: not available for `ident dynamics` yet (use --validate and --metrics)");
+  if (!o.payload_logs.empty() && !(o.payload_mass > 0.0)) throw UsageError("--payload-log needs --payload-mass KG > 0");
+  if (o.payload_logs.empty() && o.payload_mass != 0.0) throw UsageError("--payload-mass needs at least one --payload-log");
+  if (o.torque_timing != "sampled" && o.torque_timing != "held") throw InputError(fmt::format("--torque-timing '{}': expected sampled or held", o.torque_timing));
+
+  DynamicsFitOptions fo;
+  if (!parse_friction_model_type(o.model, fo.friction)) throw InputError(fmt::format("--model '{}': expected paper, odd or asymmetric", o.model));
+  if (!(o.velocity_window > 0.0) || !std::isfinite(o.velocity_window)) throw InputError(fmt::format("--velocity-window: must be finite and > 0 (s), got {}", o.velocity_window));
+  if (!(o.block > 0.0) || !std::isfinite(o.block)) throw InputError(fmt::format("--block: must be finite and > 0 (s), got {}", o.block));
+  if (!(o.prior_weight >= 0.0) || !std::isfinite(o.prior_weight)) throw InputError(fmt::format("--prior-weight: must be finite and >= 0, got {}", o.prior_weight));
+  if (!o.slip_speed.empty() && o.slip_speed.size() != 1 && o.slip_speed.size() != static_cast<std::size_t>(n)) {
+    throw InputError(fmt::format("--slip-speed: expected 1 or {} values (one per joint), got {}", n, o.slip_speed.size()));
+  }
+  for (double v : o.slip_speed) {
+    if (!(v > 0.0) || !std::isfinite(v)) throw InputError(fmt::format("--slip-speed: must be finite and > 0 (rad/s), got {}", v));
+  }
+  fo.velocity_window = o.velocity_window;
+  fo.block = o.block;
+  fo.prior_weight = o.prior_weight;
+  fo.despike = o.despike == "on";
+  fo.slip_speed = Eigen::Map<const Eigen::VectorXd>(o.slip_speed.data(), static_cast<Eigen::Index>(o.slip_speed.size()));
+  for (const std::string& e : o.exclude) fo.exclude.push_back(parse_time_segment(e));
+
+  const LogInput input(model, o.columns, o.allow_nan, o.skip_rows);
+  auto read_all = [&](const std::vector<std::string>& paths) {
+    std::vector<Log> out;
+    for (const std::string& p : paths) {
+      out.push_back(input.read(p));
+      if (o.torque_timing == "held") center_held_torque(out.back());
+    }
+    return out;
+  };
+  const std::vector<Log> logs = read_all(o.logs);
+  const std::vector<Log> vlogs = read_all(o.validate);
+  note_dropped_rows(logs);
+  note_dropped_rows(vlogs);
+
+  const DynamicsFitResult res = fit_dynamics(model, logs, fo);
+
+  // Outputs: R2.robot.yaml, the corrected URDF and the base-parameter YAML beside it.
+  const std::filesystem::path out_path(o.out);
+  std::string stem = out_path.filename().string();
+  for (const char* suffix : {".robot.yaml", ".yaml", ".yml"}) {
+    const std::string s(suffix);
+    if (stem.size() > s.size() && stem.compare(stem.size() - s.size(), s.size(), s) == 0) {
+      stem = stem.substr(0, stem.size() - s.size());
+      break;
+    }
+  }
+  const std::filesystem::path dir = out_path.parent_path();
+  const std::string urdf_name = stem + ".urdf";
+  const std::string base_name = stem + ".base_parameters.yaml";
+  const std::string urdf_out = (dir / urdf_name).string();
+  const std::string base_out = (dir / base_name).string();
+
+  DynamicsOutputInputs di;
+  di.model = &model;
+  di.fit = &res;
+  di.urdf_file_name = urdf_name;
+  di.command = o.command;
+  di.version = o.version;
+  std::vector<std::string> inputs = o.logs;
+  inputs.push_back(o.robot);
+  inputs.push_back(model.urdf_path());
+  if (!o.columns.empty()) inputs.push_back(o.columns);
+  for (const auto& p : o.validate) inputs.push_back(p);
+
+  std::vector<JointPrediction> val_nominal, val_corrected;
+  if (!vlogs.empty()) {
+    val_nominal = predict_dynamics(model, vlogs, res.nominal, fo, res.slip_speed);
+    val_corrected = predict_dynamics(model, vlogs, res.corrected, fo, res.slip_speed);
+  }
+
+  OutputSet outputs(inputs);
+  outputs.add(o.out, format_corrected_robot_yaml(di));
+  outputs.add(urdf_out, format_corrected_urdf(di));
+  outputs.add(base_out, format_base_parameter_yaml(di));
+  if (!o.metrics.empty()) outputs.add(o.metrics, format_dynamics_metrics(di, val_nominal, val_corrected));
+  outputs.commit();
+
+  for (const std::string& note : model.notes()) fmt::print(stderr, "note: {}\n", note);
+  for (const std::string& note : res.notes) fmt::print(stderr, "note: {}\n", note);
+  fmt::print("rigid-body identification: {} log(s), {} samples, {} base parameters (of {}), condition {:.4g}, {} held at the URDF\n",
+             logs.size(), res.samples, res.base.rank, res.base.parameters, res.condition, res.held.size());
+  fmt::print("consistent fit: {}\n", res.ceres_report);
+  fmt::print("{:>2} {:<22} {:>7} {:>9} {:>9} {:>8} {:>8} {:>9}\n", "j", "joint", "rows", "rms nom", "rms corr", "r2 nom", "r2 corr", "slip r/s");
+  for (int j = 0; j < n; ++j) {
+    const auto& nom = res.fit_nominal[static_cast<std::size_t>(j)];
+    const auto& cor = res.fit_corrected[static_cast<std::size_t>(j)];
+    fmt::print("{:>2} {:<22} {:>7} {} {} {} {} {}\n", j + 1, model.bodies()[static_cast<std::size_t>(j)].joint, nom.rows,
+               num(nom.rms, 9, 4), num(cor.rms, 9, 4), num(nom.r2, 8, 4), num(cor.r2, 8, 4), num(res.slip_speed[j], 9, 3));
+  }
+  if (!vlogs.empty()) {
+    fmt::print("held-out prediction (tau = Y pi + friction, slip rows of {} log(s)):\n", vlogs.size());
+    fmt::print("{:>2} {:<22} {:>7} {:>9} {:>9} {:>8} {:>8}\n", "j", "joint", "rows", "rms nom", "rms corr", "r2 nom", "r2 corr");
+    for (int j = 0; j < n; ++j) {
+      const auto& nom = val_nominal[static_cast<std::size_t>(j)];
+      const auto& cor = val_corrected[static_cast<std::size_t>(j)];
+      fmt::print("{:>2} {:<22} {:>7} {} {} {} {}\n", j + 1, model.bodies()[static_cast<std::size_t>(j)].joint, nom.rows,
+                 num(nom.rms, 9, 4), num(cor.rms, 9, 4), num(nom.r2, 8, 4), num(cor.r2, 8, 4));
+    }
+  }
+  fmt::print("-> {}\n-> {}\n-> {}\n", o.out, urdf_out, base_out);
+  if (!o.metrics.empty()) fmt::print("metrics -> {}\n", o.metrics);
+  return 0;
+}
+
+}  // namespace ident::app

@@ -1,0 +1,105 @@
+#pragma once
+// fit_dynamics(): logs -> corrected rigid-body parameters and friction (docs/dynamics.md §3-§5),
+// the core of `ident dynamics`. The pipeline, one named step each:
+//
+//   1. base_parameters       compute_base_parameters(model): r combinations beta = K pi.
+//   2. prepare rows          per log: dq, q'' by zero-phase differences of q (smoothed_velocity
+//                            twice, span `velocity_window`), tau despiked; Y_b(q, dq, q'') and the
+//                            friction row W_j(dq_j) per sample; then block means over `block`
+//                            seconds (a zero-phase low-pass + decimation applied to tau, Y_b and W
+//                            alike). A block is a row for joint j when every sample in it slips
+//                            (|dq_j| >= eps_j, one direction), lies in no --exclude segment and no
+//                            gap: tau_j = Y_b,j beta + W_j phi_j, joint by joint.
+//   3. compress              per joint the Gram matrix of [Y_b,j | W_j | tau_j] (r + f + 1)^2:
+//                            600k samples become n small matrices; every later step works on them.
+//   4. weights, LS           OLS, then rows of joint j weighted by 1 / (its OLS residual rms);
+//                            directions of beta whose relative excitation (base_parameters.hpp) is
+//                            below `excitation_threshold` are held at the URDF's value; LS on the
+//                            rest gives beta_ls, its 1-sigma and the friction phi_ls.
+//   5. consistent fit        Ceres on theta (log-Cholesky per link, pseudo_inertia.hpp), armature
+//                            >= 0, phi: min |A [K pi(theta); phi] - b|^2_W + w_p sum_k d(J_k, J0_k)
+//                            + w_p sum_j ((Ia_j - Ia0_j) / s_a)^2, with d the entropic divergence
+//                            to the URDF body and s_a = max(Ia0_j, armature_scale). Every result
+//                            is a realizable body.
+//   6. nominal friction      phi alone with pi at the URDF (what `ident friction` would absorb),
+//                            for the before / after comparison.
+//
+// Memory: n Gram matrices and one log's smoothed signals at a time; no regressor of the whole log.
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "ident/dynamics/base_parameters.hpp"
+#include "ident/fit/friction_fit.hpp"
+#include "ident/io/log.hpp"
+#include "ident/model/robot_model.hpp"
+#include "ident/observe/friction_model.hpp"
+
+namespace ident {
+
+struct DynamicsFitOptions {
+  FrictionModelType friction = FrictionModelType::kOdd;
+  bool offset = false;                 ///< a constant torque column per joint (not friction)
+  double velocity_window = 0.02;       ///< s, span of each zero-phase difference (q -> dq -> q'')
+  double block = 0.02;                 ///< s, block-mean (decimation) length
+  Eigen::VectorXd slip_speed;          ///< rad/s per joint (size n or 1); empty: estimated
+  double min_slip_speed = 0.02;        ///< rad/s, lower bound of the estimated slip speed
+  std::vector<TimeSegment> exclude;    ///< left out of the fit (log index 0-based or -1)
+  bool despike = true;
+  double despike_threshold = 8.0;
+  double prior_weight = 1.0;           ///< w_p, in units of the weighted data cost (chi^2)
+  double armature_scale = 1e-3;        ///< kg·m², s_a floor of the armature prior
+  double excitation_threshold = 1e-4;  ///< relative excitation below which a direction is held
+  BaseParameterOptions base;
+  int max_iterations = 200;
+};
+
+/// One joint's prediction statistics over the slip rows of a set of logs (block means).
+struct JointPrediction {
+  std::size_t rows = 0;
+  double rms = 0.0;  ///< N·m, of tau - prediction
+  double r2 = 0.0;   ///< 1 - RSS / sum (tau - mean tau)^2
+};
+
+/// The parameters of one prediction: pi (11 n) and per joint friction theta in
+/// friction_regressor()'s full column order (static friction 0: not fitted on slip rows).
+struct DynamicsParameters {
+  Eigen::VectorXd pi;
+  std::vector<Eigen::VectorXd> friction;
+};
+
+struct DynamicsFitResult {
+  BaseParameters base;
+  Eigen::VectorXd beta_urdf;        ///< r, K pi_urdf
+  Eigen::VectorXd beta_ls;          ///< r, LS with held directions at the URDF
+  Eigen::VectorXd beta_ls_stderr;   ///< r, 1-sigma (0 for a held combination)
+  Eigen::VectorXd beta;             ///< r, K pi of the consistent fit
+  Excitation excitation;            ///< of the fit logs relative to random states
+  std::vector<int> held;            ///< indices into excitation.lambda held at the prior
+  double condition = 0.0;           ///< of the column-scaled, weighted data problem in beta
+  DynamicsParameters nominal;       ///< pi_urdf + friction fitted on it
+  DynamicsParameters corrected;     ///< the consistent fit
+  Eigen::VectorXd divergence;       ///< per link, d(J_k, J0_k) of the consistent fit
+  Eigen::VectorXd sigma;            ///< per joint, the OLS residual rms used as weight, N·m
+  std::vector<JointPrediction> fit_nominal, fit_corrected;  ///< on the fit rows
+  std::vector<std::size_t> rows;    ///< per joint, slip rows used
+  Eigen::VectorXd slip_speed;       ///< per joint, rad/s
+  std::size_t samples = 0;
+  int ceres_iterations = 0;
+  std::string ceres_report;
+  std::vector<std::string> notes;
+};
+
+/// @throws InputError when a log does not match the robot or no joint has slip rows.
+[[nodiscard]] DynamicsFitResult fit_dynamics(const RobotModel& model, const std::vector<Log>& logs,
+                                             const DynamicsFitOptions& options);
+
+/// Per-joint prediction of `params` on `logs` (the same row preparation as the fit, with
+/// `slip_speed`, no exclusions).
+[[nodiscard]] std::vector<JointPrediction> predict_dynamics(const RobotModel& model, const std::vector<Log>& logs,
+                                                            const DynamicsParameters& params,
+                                                            const DynamicsFitOptions& options,
+                                                            const Eigen::VectorXd& slip_speed);
+
+}  // namespace ident
