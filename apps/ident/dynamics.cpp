@@ -120,7 +120,7 @@ int run_dynamics(const DynamicsOptions& o) {
   for (const std::string& note : res.notes) fmt::print(stderr, "note: {}\n", note);
   fmt::print("rigid-body identification: {} log(s), {} samples, {} base parameters (of {}), condition {:.4g}, {} held at the URDF\n",
              logs.size(), res.samples, res.base.rank, res.base.parameters, res.condition, res.held.size());
-  fmt::print("consistent fit: {}\n", res.ceres_report);
+  fmt::print("data cost (sum of squared weighted residuals): LS {:.6g}, physically consistent {:.6g}; {}\n", res.ls_chi2, res.consistent_chi2, res.ceres_report);
   fmt::print("{:>2} {:<22} {:>7} {:>9} {:>9} {:>8} {:>8} {:>9}\n", "j", "joint", "rows", "rms nom", "rms corr", "r2 nom", "r2 corr", "slip r/s");
   for (int j = 0; j < n; ++j) {
     const auto& nom = res.fit_nominal[static_cast<std::size_t>(j)];

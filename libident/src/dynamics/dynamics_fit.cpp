@@ -404,6 +404,15 @@ DynamicsFitResult fit_dynamics(const RobotModel& model, const std::vector<Log>& 
   const Normal normal = assemble(l, grams, res.sigma.cwiseInverse());
   ls = solve_held(l, normal, x0, V_e);
   res.condition = ls.condition;
+  {
+    // 1/2 |A x - b|^2_W - const at the LS solution, in the units of the Ceres data cost below.
+    double chi2 = 0.0;
+    for (int j = 0; j < n; ++j) {
+      const JointPrediction p = prediction(grams[static_cast<std::size_t>(j)], local(l, ls.x, j));
+      if (p.rows > 0) chi2 += static_cast<double>(p.rows) * p.rms * p.rms / (res.sigma[j] * res.sigma[j]);
+    }
+    res.ls_chi2 = chi2;
+  }
   res.beta_ls = ls.x.head(r);
   res.beta_ls_stderr = ls.cov.diagonal().head(r).cwiseMax(0.0).cwiseSqrt();
 
@@ -455,13 +464,27 @@ DynamicsFitResult fit_dynamics(const RobotModel& model, const std::vector<Log>& 
   ceres::Solver::Options so;
   so.linear_solver_type = ceres::DENSE_QR;
   so.max_num_iterations = o.max_iterations;
-  so.function_tolerance = 1e-12;
-  so.gradient_tolerance = 1e-12;
-  so.parameter_tolerance = 1e-12;
+  so.function_tolerance = 1e-9;
+  so.gradient_tolerance = 1e-10;
+  so.parameter_tolerance = 1e-10;
   ceres::Solver::Summary summary;
   ceres::Solve(so, &problem, &summary);
   res.ceres_iterations = static_cast<int>(summary.iterations.size());
   res.ceres_report = summary.BriefReport();
+  {
+    double chi2 = 0.0;
+    VectorXd xc(m);
+    VectorXd pic(11 * n);
+    for (int k = 0; k < n; ++k) pic.segment<10>(10 * k) = log_cholesky_parameters(U0[static_cast<std::size_t>(k)], theta[static_cast<std::size_t>(k)].data());
+    pic.tail(n) = arm;
+    xc.head(r) = res.base.K * pic;
+    xc.tail(m - r) = phi;
+    for (int j = 0; j < n; ++j) {
+      const JointPrediction p = prediction(grams[static_cast<std::size_t>(j)], local(l, xc, j));
+      if (p.rows > 0) chi2 += static_cast<double>(p.rows) * p.rms * p.rms / (res.sigma[j] * res.sigma[j]);
+    }
+    res.consistent_chi2 = chi2;
+  }
   if (summary.termination_type == ceres::NO_CONVERGENCE) {
     res.notes.push_back(fmt::format("consistent fit: no convergence in {} iterations ({})", o.max_iterations, summary.BriefReport()));
   }

@@ -49,10 +49,10 @@ struct DynamicsFitOptions {
   bool despike = true;
   double despike_threshold = 8.0;
   double prior_weight = 1.0;           ///< w_p, in units of the weighted data cost (chi^2)
-  double armature_scale = 1e-3;        ///< kg·m², s_a floor of the armature prior
+  double armature_scale = 0.1;         ///< kg·m², s_a floor of the armature prior (weak)
   double excitation_threshold = 1e-4;  ///< relative excitation below which a direction is held
   BaseParameterOptions base;
-  int max_iterations = 200;
+  int max_iterations = 500;
 };
 
 /// One joint's prediction statistics over the slip rows of a set of logs (block means).
@@ -86,6 +86,8 @@ struct DynamicsFitResult {
   std::vector<std::size_t> rows;    ///< per joint, slip rows used
   Eigen::VectorXd slip_speed;       ///< per joint, rad/s
   std::size_t samples = 0;
+  double ls_chi2 = 0.0;              ///< weighted data cost sum (r / sigma_j)^2 of the LS solution
+  double consistent_chi2 = 0.0;      ///< the same of the consistent fit (>= ls_chi2)
   int ceres_iterations = 0;
   std::string ceres_report;
   std::vector<std::string> notes;
