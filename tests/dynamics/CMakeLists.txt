@@ -1,2 +1,3 @@
 ident_add_test(test_regressor SOURCES test_regressor.cpp LIBS ident_dynamics ident_test_alloc)
 ident_add_test(test_base_parameters SOURCES test_base_parameters.cpp LIBS ident_dynamics)
+ident_add_test(test_dynamics_fit SOURCES test_dynamics_fit.cpp LIBS ident_dynamics)
