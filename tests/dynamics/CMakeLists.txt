@@ -1,3 +1,7 @@
 ident_add_test(test_regressor SOURCES test_regressor.cpp LIBS ident_dynamics ident_test_alloc)
 ident_add_test(test_base_parameters SOURCES test_base_parameters.cpp LIBS ident_dynamics)
 ident_add_test(test_dynamics_fit SOURCES test_dynamics_fit.cpp LIBS ident_dynamics)
+ident_add_test(test_dynamics_output SOURCES test_dynamics_output.cpp LIBS ident_dynamics)
+ident_add_test(test_dynamics_cli SOURCES test_dynamics_cli.cpp)
+target_compile_definitions(test_dynamics_cli PRIVATE IDENT_EXE="$<TARGET_FILE:ident>")
+add_dependencies(test_dynamics_cli ident)
