@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 
 #include "commands.hpp"
 #include "dynamics_options.hpp"
@@ -68,10 +69,23 @@ int run_dynamics(const DynamicsOptions& o) {
     }
     return out;
   };
-  const std::vector<Log> logs = read_all(o.logs);
-  const std::vector<Log> vlogs = read_all(o.validate);
+  std::vector<Log> logs = read_all(o.logs);
+  std::vector<Log> vlogs = read_all(o.validate);
+  const std::vector<Log> plogs = read_all(o.payload_logs);
   note_dropped_rows(logs);
   note_dropped_rows(vlogs);
+  note_dropped_rows(plogs);
+
+  // Drive gains first (docs/dynamics.md §5): every current log's torque is then rescaled by them.
+  std::optional<DriveGainResult> gains;
+  if (!plogs.empty()) {
+    gains = calibrate_drive_gains(model, logs, plogs, o.payload_mass, fo);
+    for (std::vector<Log>* set : {&logs, &vlogs}) {
+      for (Log& log : *set) {
+        if (log.tau_from_current) log.tau = gains->scale.asDiagonal() * log.tau;
+      }
+    }
+  }
 
   const DynamicsFitResult res = fit_dynamics(model, logs, fo);
 
@@ -97,11 +111,13 @@ int run_dynamics(const DynamicsOptions& o) {
   di.urdf_file_name = urdf_name;
   di.command = o.command;
   di.version = o.version;
+  if (gains) di.drive_gain = gains->gain;
   std::vector<std::string> inputs = o.logs;
   inputs.push_back(o.robot);
   inputs.push_back(model.urdf_path());
   if (!o.columns.empty()) inputs.push_back(o.columns);
   for (const auto& p : o.validate) inputs.push_back(p);
+  for (const auto& p : o.payload_logs) inputs.push_back(p);
 
   std::vector<JointPrediction> val_nominal, val_corrected;
   if (!vlogs.empty()) {
@@ -136,6 +152,16 @@ int run_dynamics(const DynamicsOptions& o) {
       const auto& cor = val_corrected[static_cast<std::size_t>(j)];
       fmt::print("{:>2} {:<22} {:>7} {} {} {} {}\n", j + 1, model.bodies()[static_cast<std::size_t>(j)].joint, nom.rows,
                  num(nom.rms, 9, 4), num(cor.rms, 9, 4), num(nom.r2, 8, 4), num(cor.r2, 8, 4));
+    }
+  }
+  if (gains) {
+    for (const std::string& note : gains->notes) fmt::print(stderr, "note: {}\n", note);
+    fmt::print("drive gains from {} payload log(s), {} kg (payload CoM on the way: [{:.4f}, {:.4f}, {:.4f}] m, tip frame):\n", plogs.size(),
+               o.payload_mass, gains->payload_com.x(), gains->payload_com.y(), gains->payload_com.z());
+    fmt::print("{:>2} {:<22} {:>12} {:>10} {:>10} {:>8}\n", "j", "joint", "gain N*m/A", "scale", "1-sigma", "rows");
+    for (int j = 0; j < n; ++j) {
+      fmt::print("{:>2} {:<22} {} {} {} {:>8}\n", j + 1, model.bodies()[static_cast<std::size_t>(j)].joint, num(gains->gain[j], 12, 5),
+                 num(gains->scale[j], 10, 4), num(gains->scale_stderr[j], 10, 2), gains->rows[static_cast<std::size_t>(j)]);
     }
   }
   fmt::print("-> {}\n-> {}\n-> {}\n", o.out, urdf_out, base_out);

@@ -105,3 +105,30 @@ TEST_CASE("a log that does not move a joint leaves its directions held at the UR
     CHECK(std::abs(G.dot(res.beta_ls - res.beta_urdf)) <= 1e-6 * std::max(1.0, std::abs(G.dot(res.beta_urdf))));
   }
 }
+
+TEST_CASE("drive gains from a known payload mass", "[dynamics][gains]") {
+  const RobotModel model = RobotModel::load(test::source_path("models/ur10e/robot.yaml"));
+  const int n = model.dof();
+  const VectorXd pi = model.inertial_parameters();
+  test::SyntheticFriction fr{VectorXd::Constant(n, 3.0), VectorXd::Constant(n, 2.0)};
+  const double mass = 2.805;
+  const Eigen::Vector3d com(0.01, -0.02, 0.06);
+  const RobotModel loaded = model.with_payload(mass, com, 0.002 * Eigen::Matrix3d::Identity());
+  Log free = test::synthetic_log(model, pi, fr, 60.0, 200.0, 0.05, 21);
+  Log load = test::synthetic_log(model, loaded.inertial_parameters(), fr, 60.0, 200.0, 0.05, 21);
+  VectorXd s_true(n);
+  s_true << 1.08, 0.95, 1.03, 0.9, 1.1, 1.0;
+  for (Log* l : {&free, &load}) {
+    l->tau = s_true.cwiseInverse().asDiagonal() * l->tau;  // the log's torque uses the wrong gains
+    l->tau_from_current = true;
+  }
+  DynamicsFitOptions o;
+  o.base.samples = 1000;
+  const DriveGainResult g = calibrate_drive_gains(model, {free}, {load}, mass, o);
+  for (int j = 0; j < n; ++j) {
+    INFO("joint " << j + 1 << " scale " << g.scale[j] << " true " << s_true[j]);
+    // Joint 1 (vertical axis) sees the payload through inertia only: looser.
+    CHECK(g.scale[j] == Approx(s_true[j]).epsilon(j == 0 ? 0.05 : 0.02));
+  }
+  CHECK((g.payload_com - com).norm() < 0.01);
+}

@@ -35,7 +35,13 @@ struct RowLayout {
   bool offset = false;
   int full = 0;                   // friction_parameter_count
   std::vector<int> friction_columns;  // into the full friction theta
+  /// Drive-gain calibration only: 10 payload columns Y_n T (T: payload parameters in the tip
+  /// frame -> body n's), between W and tau, non-zero on the logs marked loaded.
+  bool payload = false;
+  Eigen::Matrix<double, 10, 10> payload_map = Eigen::Matrix<double, 10, 10>::Identity();
+  std::vector<bool> loaded;
   [[nodiscard]] int f() const { return static_cast<int>(friction_columns.size()); }
+  [[nodiscard]] int e() const { return payload ? 10 : 0; }
   [[nodiscard]] int m() const { return r + n * f(); }
 };
 
@@ -77,13 +83,15 @@ std::vector<JointGram> accumulate_rows(const RobotModel& model, const std::vecto
                                        std::vector<std::string>* notes) {
   const int n = l.n, r = l.r, f = l.f();
   std::vector<JointGram> grams(static_cast<std::size_t>(n));
-  for (auto& g : grams) g.G = MatrixXd::Zero(r + f + 1, r + f + 1);
+  const int e = l.e();
+  for (auto& g : grams) g.G = MatrixXd::Zero(r + f + e + 1, r + f + e + 1);
   RegressorWorkspace ws(model);
   MatrixXd ysum(n, r);
   MatrixXd wsum(n, f);
   VectorXd tsum(n), first_sign(n);
   std::vector<bool> valid(static_cast<std::size_t>(n));
-  VectorXd full_row(l.full), z(r + f + 1);
+  MatrixXd lsum(n, std::max(e, 1));
+  VectorXd full_row(l.full), z(r + f + e + 1);
   for (std::size_t li = 0; li < logs.size(); ++li) {
     const Log& log = logs[li];
     if (log.n_joints != n) throw InputError(fmt::format("{}: {} joints, the robot has {}", log.path, log.n_joints, n));
@@ -100,9 +108,11 @@ std::vector<JointGram> accumulate_rows(const RobotModel& model, const std::vecto
     const std::size_t D = static_cast<std::size_t>(std::max(1.0, std::round(o.block / h)));
     const std::size_t begin = 2 * w + 1, end = N > 2 * w + 1 ? N - 2 * w - 1 : 0;
     if (samples) *samples += N;
+    const bool loaded = l.payload && li < l.loaded.size() && l.loaded[li];
     for (std::size_t k0 = begin; k0 + D <= end; k0 += D) {
       ysum.setZero();
       wsum.setZero();
+      lsum.setZero();
       tsum.setZero();
       bool block_ok = true;
       for (int j = 0; j < n; ++j) {
@@ -117,6 +127,7 @@ std::vector<JointGram> accumulate_rows(const RobotModel& model, const std::vecto
         }
         compute_regressor(model, ws, log.q.col(kk), dq.col(kk), ddq.col(kk));
         for (int i = 0; i < r; ++i) ysum.col(i) += ws.Y.col(l.base_columns[static_cast<std::size_t>(i)]);
+        if (loaded) lsum.noalias() += ws.Y.middleCols<10>(10 * (n - 1)) * l.payload_map;
         for (int j = 0; j < n; ++j) {
           const double v = dq(j, kk);
           if (std::abs(v) < eps[j] || sign_of(v) != first_sign[j]) valid[static_cast<std::size_t>(j)] = false;
@@ -131,10 +142,11 @@ std::vector<JointGram> accumulate_rows(const RobotModel& model, const std::vecto
         if (!valid[static_cast<std::size_t>(j)]) continue;
         z.head(r) = ysum.row(j).transpose() * inv;
         z.segment(r, f) = wsum.row(j).transpose() * inv;
-        z[r + f] = tsum[j] * inv;
+        if (e > 0) z.segment(r + f, e) = lsum.row(j).transpose() * inv;
+        z[r + f + e] = tsum[j] * inv;
         JointGram& g = grams[static_cast<std::size_t>(j)];
         g.G.selfadjointView<Eigen::Lower>().rankUpdate(z);
-        g.tau_sum += z[r + f];
+        g.tau_sum += z[r + f + e];
         ++g.rows;
       }
     }
@@ -536,6 +548,139 @@ DynamicsFitResult fit_dynamics(const RobotModel& model, const std::vector<Log>& 
     res.notes.push_back(fmt::format("{} of {} base-parameter directions are not excited by the logs (relative excitation < {:g}): held at the URDF's values", res.held.size(), r, o.excitation_threshold));
   }
   return res;
+}
+
+DriveGainResult calibrate_drive_gains(const RobotModel& model, const std::vector<Log>& logs,
+                                      const std::vector<Log>& payload_logs, double m_L, const DynamicsFitOptions& o) {
+  if (!(m_L > 0.0) || !std::isfinite(m_L)) throw InputError(fmt::format("--payload-mass: must be > 0 kg, got {}", m_L));
+  const int n = model.dof();
+  const VectorXd k0 = model.current_gains();
+  for (int j = 0; j < n; ++j) {
+    if (!std::isfinite(k0[j])) throw InputError(fmt::format("{}: joint '{}': drive gains need gear_ratio and torque_constant (or drive_gain)", model.robot_yaml_path(), model.drives()[static_cast<std::size_t>(j)].name));
+  }
+  std::vector<Log> all = logs;
+  for (const Log& log : payload_logs) all.push_back(log);
+  for (const Log& log : all) {
+    if (!log.tau_from_current) throw InputError(fmt::format("{}: drive gains need motor-current logs (i<j> columns)", log.path));
+  }
+  const BaseParameters base = compute_base_parameters(model, o.base);
+  RowLayout l = make_layout(model, base, o);
+  l.payload = true;
+  l.loaded.assign(all.size(), false);
+  for (std::size_t i = logs.size(); i < all.size(); ++i) l.loaded[i] = true;
+  // Payload parameters in the tip frame -> body n's frame: J' = X J X^T, X = [[R, p], [0, 1]].
+  {
+    Eigen::Matrix4d X = Eigen::Matrix4d::Identity();
+    X.topLeftCorner<3, 3>() = model.tip_offset().linear();
+    X.topRightCorner<3, 1>() = model.tip_offset().translation();
+    for (int i = 0; i < 10; ++i) {
+      Vector10d e = Vector10d::Zero();
+      e[i] = 1.0;
+      l.payload_map.col(i) = parameters_from_pseudo_inertia(X * pseudo_inertia(e) * X.transpose());
+    }
+  }
+  std::vector<Log> vlogs;
+  VectorXd eps = o.slip_speed.size() == n ? o.slip_speed : VectorXd::Constant(n, o.slip_speed.size() == 1 ? o.slip_speed[0] : o.min_slip_speed);
+  std::vector<std::string> notes;
+  const std::vector<JointGram> grams = accumulate_rows(model, all, l, o, eps, {}, nullptr, &notes);
+  const int r = l.r, f = l.f();
+  // Global unknowns x = [beta (r); phi (n f); pi_L without m (9); s (n)].
+  const int m = r + n * f + 9 + n;
+  const int local = r + f + 10 + 1;
+  // The objective, in the log's torque units (docs/dynamics.md §5):
+  //   F = sum_j sum_rows (tau_j - (Y_b beta + W phi_j + Y_L pi_L) / s_j)^2 / sigma_j^2.
+  // Minimised by alternation: for fixed s it is linear in y = [beta, phi, pi_L without m] (rows
+  // weighted 1 / (s_j sigma_j)); for fixed y each s_j has a closed form. The linear form with s
+  // among the unknowns (s_j tau_j - ... = 0) would not do: its residual is in units of s_j tau,
+  // and shrinking every s_j with beta and phi makes the unloaded rows cost nothing.
+  const int my = r + n * f + 9;
+  auto local_map = [&](int j, const VectorXd& s_cur, MatrixXd& E, VectorXd& eb) {
+    E = MatrixXd::Zero(local, my);
+    eb = VectorXd::Zero(local);
+    for (int i = 0; i < r; ++i) E(i, i) = 1.0;
+    for (int c = 0; c < f; ++c) E(r + c, r + j * f + c) = 1.0;
+    for (int c = 1; c < 10; ++c) E(r + f + c, r + n * f + c - 1) = 1.0;
+    eb[r + f] = -m_L;               // the known mass term to the right-hand side
+    eb[r + f + 10] = s_cur[j];      // s_j tau_j
+  };
+  VectorXd s_cur = VectorXd::Ones(n), sigma = VectorXd::Ones(n), y = VectorXd::Zero(my);
+  MatrixXd cov;
+  auto solve_y = [&]() {
+    MatrixXd AtA = MatrixXd::Zero(my, my);
+    VectorXd Atb = VectorXd::Zero(my);
+    for (int j = 0; j < n; ++j) {
+      MatrixXd E;
+      VectorXd eb;
+      local_map(j, s_cur, E, eb);
+      const MatrixXd& G = grams[static_cast<std::size_t>(j)].G;
+      const double w = 1.0 / (sigma[j] * s_cur[j]);
+      AtA += w * w * E.transpose() * G * E;
+      Atb += w * w * E.transpose() * G * eb;
+    }
+    cov = scaled_pinv(AtA, 1e-12);
+    y = cov * Atb;
+  };
+  // Prediction a_j = Y_b beta + W phi_j + Y_L pi_L in local coordinates (tau entry 0).
+  auto prediction_vector = [&](int j) {
+    VectorXd v = VectorXd::Zero(local);
+    v.head(r) = y.head(r);
+    v.segment(r, f) = y.segment(r + j * f, f);
+    v[r + f] = m_L;
+    v.segment(r + f + 1, 9) = y.segment(r + n * f, 9);
+    return v;
+  };
+  auto update_s = [&]() {
+    double change = 0.0;
+    for (int j = 0; j < n; ++j) {
+      const JointGram& g = grams[static_cast<std::size_t>(j)];
+      if (g.rows == 0) continue;
+      const VectorXd a = prediction_vector(j);
+      const double aa = a.dot(g.G * a), at = a.dot(g.G.col(local - 1));
+      if (!(aa > 0.0) || !(at > 0.0)) continue;
+      const double s_new = aa / at;  // u = 1 / s = a.tau / a.a
+      change = std::max(change, std::abs(s_new - s_cur[j]) / std::abs(s_cur[j]));
+      s_cur[j] = s_new;
+      // sigma_j in the log's units: rms of tau - a / s.
+      VectorXd v = a / s_cur[j];
+      v[local - 1] = -1.0;
+      sigma[j] = std::max(std::sqrt(std::max(0.0, v.dot(g.G * v)) / static_cast<double>(g.rows)), 1e-9);
+    }
+    return change;
+  };
+  solve_y();
+  int iterations = 0;
+  for (; iterations < 500; ++iterations) {
+    const double change = update_s();
+    solve_y();
+    if (change < 1e-8) break;
+  }
+  if (iterations == 500) notes.push_back("drive gains: the alternation did not settle in 500 steps");
+  // 1-sigma of s: the linear problem in (y, s) at the solution, rows weighted 1 / (s_j sigma_j).
+  VectorXd x(m);
+  x.head(my) = y;
+  x.tail(n) = s_cur;
+  {
+    MatrixXd AtA = MatrixXd::Zero(m, m);
+    for (int j = 0; j < n; ++j) {
+      MatrixXd E = MatrixXd::Zero(local, m);
+      for (int i = 0; i < r; ++i) E(i, i) = 1.0;
+      for (int c = 0; c < f; ++c) E(r + c, r + j * f + c) = 1.0;
+      for (int c = 1; c < 10; ++c) E(r + f + c, r + n * f + c - 1) = 1.0;
+      E(r + f + 10, r + n * f + 9 + j) = -1.0;
+      const double w = 1.0 / (sigma[j] * s_cur[j]);
+      AtA += w * w * E.transpose() * grams[static_cast<std::size_t>(j)].G * E;
+    }
+    cov = scaled_pinv(AtA, 1e-12);
+  }
+  DriveGainResult out;
+  out.notes = notes;
+  out.scale = x.tail(n);
+  out.scale_stderr = cov.diagonal().tail(n).cwiseMax(0.0).cwiseSqrt();
+  // sigma^2 = 1 by the weights (one per row); rescale by the weighted residual.
+  out.gain = out.scale.cwiseProduct(k0);
+  out.payload_com = x.segment(r + n * f, 3) / m_L;
+  for (int j = 0; j < n; ++j) out.rows.push_back(grams[static_cast<std::size_t>(j)].rows);
+  return out;
 }
 
 std::vector<JointPrediction> predict_dynamics(const RobotModel& model, const std::vector<Log>& logs,

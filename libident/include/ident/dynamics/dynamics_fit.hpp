@@ -93,6 +93,26 @@ struct DynamicsFitResult {
   std::vector<std::string> notes;
 };
 
+/// Drive gains from logs with a payload of known mass (docs/dynamics.md §5). With currents,
+/// tau_log = k0 i (k0 = robot.yaml's gain) and the true torque is s_j tau_log,j; on every slip row
+///   s_j tau_log,j = Y_b,j beta + W_j phi_j + [loaded] (Y_L,j,m m_L + Y_L,j,rest pi_L,rest)
+/// is linear in (s, beta, phi, pi_L without its mass) once the known m_L term is the right-hand
+/// side: one weighted LS over the unloaded and the loaded logs together. pi_L is the payload's
+/// [m, m c, I] in the tip frame (its CoM and inertia are estimated on the way, not used).
+struct DriveGainResult {
+  Eigen::VectorXd scale;         ///< per joint, s_j = true gain / robot.yaml's
+  Eigen::VectorXd scale_stderr;  ///< 1-sigma
+  Eigen::VectorXd gain;          ///< N·m/A per joint, s_j k0_j
+  Eigen::Vector3d payload_com = Eigen::Vector3d::Zero();  ///< tip frame, m
+  std::vector<std::size_t> rows;     ///< per joint, loaded slip rows
+  std::vector<std::string> notes;
+};
+/// @pre every log has currents (tau_from_current) and robot.yaml gives every joint's gain.
+/// @throws InputError otherwise, or for payload_mass <= 0.
+[[nodiscard]] DriveGainResult calibrate_drive_gains(const RobotModel& model, const std::vector<Log>& logs,
+                                                    const std::vector<Log>& payload_logs, double payload_mass,
+                                                    const DynamicsFitOptions& options);
+
 /// @throws InputError when a log does not match the robot or no joint has slip rows.
 [[nodiscard]] DynamicsFitResult fit_dynamics(const RobotModel& model, const std::vector<Log>& logs,
                                              const DynamicsFitOptions& options);
