@@ -21,3 +21,8 @@ target_compile_definitions(ident_eval_detector PRIVATE IDENT_SOURCE_DIR="${PROJE
 add_executable(ident_eval_reaction eval_reaction.cpp)
 target_link_libraries(ident_eval_reaction PRIVATE ident_runtime ident_fit ident_sim fmt::fmt ident_warnings)
 target_compile_definitions(ident_eval_reaction PRIVATE IDENT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# Rigid-body identification on a long synthetic log: wall time of fit_dynamics (docs/dynamics.md).
+add_executable(ident_bench_dynamics_fit bench_dynamics_fit.cpp)
+target_link_libraries(ident_bench_dynamics_fit PRIVATE ident_dynamics ident_warnings)
+target_compile_definitions(ident_bench_dynamics_fit PRIVATE IDENT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -132,3 +132,18 @@ TEST_CASE("drive gains from a known payload mass", "[dynamics][gains]") {
   }
   CHECK((g.payload_com - com).norm() < 0.01);
 }
+
+TEST_CASE("a non-realizable URDF body is named in a note and the result is realizable", "[dynamics][fit]") {
+  const RobotModel base = RobotModel::load(test::source_path("models/planar2/robot.yaml"));
+  VectorXd pi = base.inertial_parameters();
+  // Body 2: principal moments 0.001, 0.001, 0.08 about the CoM violate the triangle inequality.
+  pi.segment<10>(10) = body_inertial_parameters(1.5, Eigen::Vector3d(0.4, 0, 0), Eigen::Vector3d(0.001, 0.001, 0.08).asDiagonal());
+  const RobotModel nominal = base.with_inertial_parameters(pi);
+  test::SyntheticFriction fr{VectorXd::Constant(2, 1.0), VectorXd::Constant(2, 0.5)};
+  const Log log = test::synthetic_log(base, base.inertial_parameters(), fr, 20.0, 250.0, 0.01, 6);
+  const DynamicsFitResult res = fit_dynamics(nominal, {log}, DynamicsFitOptions{});
+  bool named = false;
+  for (const auto& s : res.notes) named = named || (s.find("'link2'") != std::string::npos && s.find("not physically realizable") != std::string::npos);
+  CHECK(named);
+  for (int k = 0; k < 2; ++k) CHECK(realizability_margin(res.corrected.pi.segment<10>(10 * k)) > 0.0);
+}
