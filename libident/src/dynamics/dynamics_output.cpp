@@ -232,7 +232,17 @@ std::string format_base_parameter_yaml(const DynamicsOutputInputs& in) {
   }
   s += "relative_excitation: [";
   for (int i = 0; i < r; ++i) s += (i ? ", " : "") + fmt::format("{:.3g}", f.excitation.lambda[i]);
-  s += "]\nlinks:\n";
+  s += "]\n";
+  // Friction fitted jointly with the body (slip law only: static friction is not in these rows).
+  s += "# friction: the slip-law parameters fitted jointly with the body (observe/friction_model.hpp\n";
+  s += "# column order; static friction is a rest quantity and not fitted here: 0)\nfriction:\n";
+  for (int j = 0; j < model.dof(); ++j) {
+    const Eigen::VectorXd& th = f.corrected.friction[static_cast<std::size_t>(j)];
+    s += fmt::format("  - joint: {}\n    theta: [", model.bodies()[static_cast<std::size_t>(j)].joint);
+    for (Eigen::Index c = 0; c < th.size(); ++c) s += (c ? ", " : "") + yaml_number(th[c]);
+    s += "]\n";
+  }
+  s += "links:\n";
   for (int k = 0; k < model.dof(); ++k) {
     const BodyInfo& b = model.bodies()[static_cast<std::size_t>(k)];
     const Vector10d p = f.corrected.pi.segment<10>(10 * k);
