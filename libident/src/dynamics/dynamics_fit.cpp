@@ -676,7 +676,7 @@ DriveGainResult calibrate_drive_gains(const RobotModel& model, const std::vector
   out.notes = notes;
   out.scale = x.tail(n);
   out.scale_stderr = cov.diagonal().tail(n).cwiseMax(0.0).cwiseSqrt();
-  // sigma^2 = 1 by the weights (one per row); rescale by the weighted residual.
+  // The weights make sigma = 1 per row: cov is the covariance as it stands (independent rows assumed).
   out.gain = out.scale.cwiseProduct(k0);
   out.payload_com = x.segment(r + n * f, 3) / m_L;
   for (int j = 0; j < n; ++j) out.rows.push_back(grams[static_cast<std::size_t>(j)].rows);

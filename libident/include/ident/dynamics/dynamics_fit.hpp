@@ -77,7 +77,7 @@ struct DynamicsFitResult {
   Eigen::VectorXd beta;             ///< r, K pi of the consistent fit
   Excitation excitation;            ///< of the fit logs relative to random states
   std::vector<int> held;            ///< indices into excitation.lambda held at the prior
-  double condition = 0.0;           ///< of the column-scaled, weighted data problem in beta
+  double condition = 0.0;           ///< of the column-scaled, weighted LS (beta + friction, held removed)
   DynamicsParameters nominal;       ///< pi_urdf + friction fitted on it
   DynamicsParameters corrected;     ///< the consistent fit
   Eigen::VectorXd divergence;       ///< per link, d(J_k, J0_k) of the consistent fit
