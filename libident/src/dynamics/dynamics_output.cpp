@@ -15,7 +15,8 @@
 namespace ident {
 namespace {
 
-std::string g17(double v) { return fmt::format("{:.10g}", v); }
+// Full precision: a body written is the body identified (a thin one stays realizable).
+std::string g17(double v) { return fmt::format("{:.17g}", v); }
 
 std::string yaml_number(double v) {
   if (std::isnan(v)) return ".nan";
