@@ -37,7 +37,6 @@ int run_dynamics(const DynamicsOptions& o) {
   const int n = model.dof();
   if (o.logs.empty()) throw InputError("--log: at least one log is needed");
   if (o.out.empty()) throw InputError("--out: an output file is needed");
-  if (!o.report.empty()) throw UsageError("--report: not available for `ident dynamics` yet (use --validate and --metrics)");
   if (!o.payload_logs.empty() && !(o.payload_mass > 0.0)) throw UsageError("--payload-log needs --payload-mass KG > 0");
   if (o.payload_logs.empty() && o.payload_mass != 0.0) throw UsageError("--payload-mass needs at least one --payload-log");
   if (o.torque_timing != "sampled" && o.torque_timing != "held") throw InputError(fmt::format("--torque-timing '{}': expected sampled or held", o.torque_timing));
@@ -130,6 +129,7 @@ int run_dynamics(const DynamicsOptions& o) {
   outputs.add(urdf_out, format_corrected_urdf(di));
   outputs.add(base_out, format_base_parameter_yaml(di));
   if (!o.metrics.empty()) outputs.add(o.metrics, format_dynamics_metrics(di, val_nominal, val_corrected));
+  if (!o.report.empty()) outputs.add(o.report, format_dynamics_report(di, val_nominal, val_corrected, o.validate));
   outputs.commit();
 
   for (const std::string& note : model.notes()) fmt::print(stderr, "note: {}\n", note);
@@ -166,6 +166,7 @@ int run_dynamics(const DynamicsOptions& o) {
   }
   fmt::print("-> {}\n-> {}\n-> {}\n", o.out, urdf_out, base_out);
   if (!o.metrics.empty()) fmt::print("metrics -> {}\n", o.metrics);
+  if (!o.report.empty()) fmt::print("report -> {}\n", o.report);
   return 0;
 }
 

@@ -149,7 +149,7 @@ int main(int argc, char** argv) {
   cmd_dyn->add_option("--prior-weight", dyn.prior_weight, "weight of the entropic divergence to the URDF's bodies against the noise-weighted data cost (docs/dynamics.md)")->capture_default_str();
   cmd_dyn->add_option("--validate", dyn.validate, "held-out log: print per-joint rms and r2 of the torque prediction, nominal vs corrected")->check(CLI::ExistingFile);
   cmd_dyn->add_option("--metrics", dyn.metrics, "metrics.yaml to write: per joint rms and r2, nominal and corrected, fit and held out");
-  cmd_dyn->add_option("--report", dyn.report, "HTML report (not available yet for this command)");
+  cmd_dyn->add_option("--report", dyn.report, "HTML report to write: per-joint prediction nominal vs corrected (fit and held out), per-link inertials, base parameters (tables; self-contained)");
   cmd_dyn->add_option("--payload-log", dyn.payload_logs, "log recorded with a payload of known mass (--payload-mass): calibrates the drive gains")->check(CLI::ExistingFile);
   cmd_dyn->add_option("--payload-mass", dyn.payload_mass, "kg, the known payload mass of the --payload-log logs");
 

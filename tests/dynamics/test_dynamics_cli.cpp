@@ -15,12 +15,16 @@ TEST_CASE("ident dynamics on datasets/ur10e_friction.csv", "[dynamics][cli]") {
   const std::string out = (dir / "R2.robot.yaml").string();
   const auto r = run_ident("dynamics --robot " + source_path("models/ur10e/robot.yaml") + " --log " +
                            source_path("datasets/ur10e_friction.csv") + " --torque-timing held --out " + out +
-                           " --validate " + source_path("datasets/ur10e_friction.csv") + " --metrics " + (dir / "m.yaml").string());
+                           " --validate " + source_path("datasets/ur10e_friction.csv") + " --metrics " + (dir / "m.yaml").string() +
+                           " --report " + (dir / "r.html").string());
   INFO(r.out << r.err);
   REQUIRE(r.code == 0);
   CHECK(std::filesystem::exists(dir / "R2.urdf"));
   CHECK(std::filesystem::exists(dir / "R2.base_parameters.yaml"));
   CHECK(std::filesystem::exists(dir / "m.yaml"));
+  const std::string html = ident::test::read_all((dir / "r.html").string());
+  CHECK(html.find("Links: URDF and corrected") != std::string::npos);
+  CHECK(html.find("Held out") != std::string::npos);
   CHECK(r.out.find("held-out prediction") != std::string::npos);
   const auto f = run_ident("friction --robot " + out + " --log " + source_path("datasets/ur10e_friction.csv") +
                            " --torque-timing held --out " + (dir / "friction.yaml").string());

@@ -277,4 +277,83 @@ std::string format_dynamics_metrics(const DynamicsOutputInputs& in, const std::v
   return s;
 }
 
+namespace {
+
+std::string html_escape(const std::string& in) {
+  std::string out;
+  for (char c : in) {
+    switch (c) {
+      case '&': out += "&amp;"; break;
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '"': out += "&quot;"; break;
+      default: out += c;
+    }
+  }
+  return out;
+}
+
+std::string cell(double v, int precision = 4) {
+  if (!std::isfinite(v)) return "<td>-</td>";
+  return fmt::format("<td>{:.{}g}</td>", v, precision);
+}
+
+}  // namespace
+
+std::string format_dynamics_report(const DynamicsOutputInputs& in, const std::vector<JointPrediction>& vn,
+                                   const std::vector<JointPrediction>& vc, const std::vector<std::string>& vlogs) {
+  const RobotModel& model = *in.model;
+  const DynamicsFitResult& f = *in.fit;
+  const int n = model.dof();
+  std::string h = "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>ident dynamics</title>\n"
+                  "<style>body{font-family:sans-serif;margin:2em}table{border-collapse:collapse;margin:1em 0}"
+                  "td,th{border:1px solid #bbb;padding:2px 8px;text-align:right}th{background:#eee}"
+                  "td.l{text-align:left}</style></head><body>\n";
+  h += "<h1>Rigid-body model identification</h1>\n";
+  h += fmt::format("<p>robot: {}<br>command: <code>{}</code><br>version: {}</p>\n", html_escape(model.robot_yaml_path()),
+                   html_escape(in.command), html_escape(in.version));
+  h += fmt::format("<p>{} samples; {} base parameters of {}; condition number {:.4g}; {} direction(s) held at the URDF; "
+                   "weighted data cost LS {:.6g}, physically consistent {:.6g}.</p>\n",
+                   f.samples, f.base.rank, f.base.parameters, f.condition, f.held.size(), f.ls_chi2, f.consistent_chi2);
+  auto joint_table = [&](const char* title, const std::vector<JointPrediction>& nom, const std::vector<JointPrediction>& cor) {
+    h += fmt::format("<h2>{}</h2>\n<table><tr><th>j</th><th>joint</th><th>rows</th><th>rms nominal N·m</th>"
+                     "<th>rms corrected N·m</th><th>r2 nominal</th><th>r2 corrected</th></tr>\n", title);
+    for (std::size_t j = 0; j < nom.size(); ++j) {
+      h += fmt::format("<tr><td>{}</td><td class=\"l\">{}</td><td>{}</td>", j + 1, html_escape(model.bodies()[j].joint), nom[j].rows);
+      h += cell(nom[j].rms) + cell(cor[j].rms) + cell(nom[j].r2) + cell(cor[j].r2) + "</tr>\n";
+    }
+    h += "</table>\n";
+  };
+  joint_table("Torque prediction on the fit rows (tau = Y pi + friction)", f.fit_nominal, f.fit_corrected);
+  if (!vn.empty()) {
+    std::string names;
+    for (const auto& p : vlogs) names += (names.empty() ? "" : ", ") + p;
+    joint_table(("Held out: " + html_escape(names)).c_str(), vn, vc);
+  }
+  h += "<h2>Links: URDF and corrected</h2>\n<table><tr><th>link</th><th>mass URDF kg</th><th>mass kg</th>"
+       "<th>CoM URDF m</th><th>CoM m</th><th>armature URDF kg·m²</th><th>armature kg·m²</th><th>divergence</th></tr>\n";
+  for (int k = 0; k < n; ++k) {
+    const BodyInfo& b = model.bodies()[static_cast<std::size_t>(k)];
+    const Vector10d p = f.corrected.pi.segment<10>(10 * k);
+    const Eigen::Vector3d c = p.segment<3>(1) / p[0];
+    h += fmt::format("<tr><td class=\"l\">{}</td>", html_escape(b.link)) + cell(b.mass) + cell(p[0]);
+    h += fmt::format("<td>{:.4f} {:.4f} {:.4f}</td><td>{:.4f} {:.4f} {:.4f}</td>", b.com.x(), b.com.y(), b.com.z(), c.x(), c.y(), c.z());
+    h += cell(model.drives()[static_cast<std::size_t>(k)].armature) + cell(f.corrected.pi[10 * n + k]) + cell(f.divergence[k]) + "</tr>\n";
+  }
+  h += "</table>\n<h2>Base parameters</h2>\n<table><tr><th>combination</th><th>URDF</th><th>LS</th><th>1-sigma</th>"
+       "<th>consistent</th></tr>\n";
+  for (int i = 0; i < f.base.rank; ++i) {
+    h += fmt::format("<tr><td class=\"l\">{}</td>", html_escape(f.base.names[static_cast<std::size_t>(i)])) + cell(f.beta_urdf[i], 6) +
+         cell(f.beta_ls[i], 6) + cell(f.beta_ls_stderr[i], 2) + cell(f.beta[i], 6) + "</tr>\n";
+  }
+  h += "</table>\n";
+  if (!f.notes.empty()) {
+    h += "<h2>Notes</h2>\n<ul>\n";
+    for (const auto& note : f.notes) h += "<li>" + html_escape(note) + "</li>\n";
+    h += "</ul>\n";
+  }
+  h += "</body></html>\n";
+  return h;
+}
+
 }  // namespace ident

@@ -11,6 +11,7 @@
 //                                 value, LS value and 1-sigma, URDF value; rank, condition number,
 //                                 the directions held at the URDF, per link the divergence.
 //   format_dynamics_metrics       per joint rms / r2, nominal and corrected, fit and held out.
+//   format_dynamics_report        the same and the per-link inertials as one HTML page.
 //
 // Every function is pure (text out); the caller writes atomically (core/atomic_file.hpp).
 
@@ -39,6 +40,14 @@ struct DynamicsOutputInputs {
 [[nodiscard]] std::string format_dynamics_metrics(const DynamicsOutputInputs& in,
                                                   const std::vector<JointPrediction>& validate_nominal,
                                                   const std::vector<JointPrediction>& validate_corrected);
+
+/// A self-contained HTML page (no scripts, no external files): the fit's summary, per joint rms and
+/// r2 nominal vs corrected (fit rows and held out), per link the URDF's and the corrected inertials,
+/// the base parameters and the held directions. Tables only (no plots yet).
+[[nodiscard]] std::string format_dynamics_report(const DynamicsOutputInputs& in,
+                                                 const std::vector<JointPrediction>& validate_nominal,
+                                                 const std::vector<JointPrediction>& validate_corrected,
+                                                 const std::vector<std::string>& validate_logs);
 
 /// The URDF text `urdf` with link `link`'s <inertial> element replaced by `inertial` (a complete
 /// element, or empty to remove it); inserted as the link's first child when it has none.
