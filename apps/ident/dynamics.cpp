@@ -16,6 +16,7 @@
 #include "ident/dynamics/dynamics_output.hpp"
 #include "ident/dynamics/regressor.hpp"
 #include "log_input.hpp"
+#include "notes.hpp"
 
 namespace ident::app {
 namespace {
@@ -59,7 +60,8 @@ int run_dynamics(const DynamicsOptions& o) {
   fo.slip_speed = Eigen::Map<const Eigen::VectorXd>(o.slip_speed.data(), static_cast<Eigen::Index>(o.slip_speed.size()));
   for (const std::string& e : o.exclude) fo.exclude.push_back(parse_time_segment(e));
 
-  const LogInput input(model, o.columns, o.allow_nan, o.skip_rows);
+  const LogInput input(model, o.columns, o.allow_nan, o.skip_rows, o.drop_invalid_rows);
+  Notes notes;
   auto read_all = [&](const std::vector<std::string>& paths) {
     std::vector<Log> out;
     for (const std::string& p : paths) {
@@ -71,9 +73,9 @@ int run_dynamics(const DynamicsOptions& o) {
   std::vector<Log> logs = read_all(o.logs);
   std::vector<Log> vlogs = read_all(o.validate);
   const std::vector<Log> plogs = read_all(o.payload_logs);
-  note_dropped_rows(logs);
-  note_dropped_rows(vlogs);
-  note_dropped_rows(plogs);
+  for (const std::vector<Log>* set : std::initializer_list<const std::vector<Log>*>{&logs, &vlogs, &plogs}) {
+    for (const Log& l : *set) notes.add_dropped_rows(l);
+  }
 
   // Drive gains first (docs/dynamics.md §5): every current log's torque is then rescaled by them.
   std::optional<DriveGainResult> gains;
@@ -132,8 +134,9 @@ int run_dynamics(const DynamicsOptions& o) {
   if (!o.report.empty()) outputs.add(o.report, format_dynamics_report(di, val_nominal, val_corrected, o.validate));
   outputs.commit();
 
-  for (const std::string& note : model.notes()) fmt::print(stderr, "note: {}\n", note);
-  for (const std::string& note : res.notes) fmt::print(stderr, "note: {}\n", note);
+  notes.set_logs(o.logs);
+  for (const std::string& note : model.notes()) notes.add(note);
+  for (const std::string& note : res.notes) notes.add(note);
   fmt::print("rigid-body identification: {} log(s), {} samples, {} base parameters (of {}), condition {:.4g}, {} held at the URDF\n",
              logs.size(), res.samples, res.base.rank, res.base.parameters, res.condition, res.held.size());
   fmt::print("data cost (sum of squared weighted residuals): LS {:.6g}, physically consistent {:.6g}; {}\n", res.ls_chi2, res.consistent_chi2, res.ceres_report);
@@ -155,7 +158,7 @@ int run_dynamics(const DynamicsOptions& o) {
     }
   }
   if (gains) {
-    for (const std::string& note : gains->notes) fmt::print(stderr, "note: {}\n", note);
+    for (const std::string& note : gains->notes) notes.add(note);
     fmt::print("drive gains from {} payload log(s), {} kg (payload CoM on the way: [{:.4f}, {:.4f}, {:.4f}] m, tip frame):\n", plogs.size(),
                o.payload_mass, gains->payload_com.x(), gains->payload_com.y(), gains->payload_com.z());
     fmt::print("{:>2} {:<22} {:>12} {:>10} {:>10} {:>8}\n", "j", "joint", "gain N*m/A", "scale", "1-sigma", "rows");
@@ -167,6 +170,7 @@ int run_dynamics(const DynamicsOptions& o) {
   fmt::print("-> {}\n-> {}\n-> {}\n", o.out, urdf_out, base_out);
   if (!o.metrics.empty()) fmt::print("metrics -> {}\n", o.metrics);
   if (!o.report.empty()) fmt::print("report -> {}\n", o.report);
+  notes.print();
   return 0;
 }
 

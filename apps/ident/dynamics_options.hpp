@@ -26,6 +26,7 @@ struct DynamicsOptions {
   std::string columns;
   std::size_t skip_rows = 0;
   bool allow_nan = false;
+  bool drop_invalid_rows = false;
   std::string torque_timing = "sampled";  // sampled | held
   std::string despike = "on";
   std::vector<std::string> exclude;

@@ -149,6 +149,7 @@ int main(int argc, char** argv) {
   cmd_dyn->add_option("--columns", dyn.columns, "column map for logs with other names or no header (INTERFACES §2)")->check(CLI::ExistingFile);
   cmd_dyn->add_option("--skip-rows", dyn.skip_rows, "ignore this many data rows at the start of every log (junk rows)")->capture_default_str();
   cmd_dyn->add_flag("--allow-nan", dyn.allow_nan, "drop rows with NaN/inf cells instead of failing (reported)");
+  cmd_dyn->add_flag("--drop-invalid-rows", dyn.drop_invalid_rows, kDropInvalidRowsHelp);
   cmd_dyn->add_option("--torque-timing", dyn.torque_timing, "sampled (tau/current measures a continuous signal) or held (a command held until the next sample: centred by half a step)")->check(CLI::IsMember({"sampled", "held"}))->capture_default_str();
   cmd_dyn->add_option("--despike", dyn.despike, "on: replace single-sample spikes of the drive torque (Hampel, 8 robust sigma); off")->check(CLI::IsMember({"on", "off"}))->capture_default_str();
   cmd_dyn->add_option("--exclude", dyn.exclude, "leave a time segment out of the fit: t0:t1 (every log) or k:t0:t1 (log k, 1-based), s in the log's clock");
