@@ -4,6 +4,7 @@
 // (exit 1), bad usage by throwing UsageError (exit 2).
 
 #include <stdexcept>
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -59,5 +60,29 @@ struct SimulateOptions {
   std::string command;  // the command line, recorded in the outputs
 };
 int run_simulate(const SimulateOptions& opt);
+
+struct ExciteOptions {  // ident excite (docs/excite.md)
+  std::string robot;
+  std::string out;        // traj.csv; traj.yaml is written beside it
+  std::string check;      // a log to score instead of designing
+  std::string columns;
+  std::size_t skip_rows = 0;
+  bool allow_nan = false;
+  std::string for_set = "friction,payload";
+  double duration = 60.0;
+  int harmonics = 5;
+  double base_frequency = 0.1;
+  double rate = 500.0;
+  std::vector<double> start;
+  unsigned long long seed = 1;
+  std::vector<double> velocity_limit;
+  std::vector<double> acceleration_limit{3.0};
+  double margin = 0.05;
+  int starts = 4;
+  int max_evaluations = 60;
+  double noise = 0.01;
+  double deadband = 0.01;
+};
+int run_excite(const ExciteOptions& opt);
 
 }  // namespace ident::app

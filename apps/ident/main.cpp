@@ -172,6 +172,29 @@ int main(int argc, char** argv) {
   cmd_val->add_option("--skip-rows", val.skip_rows, "ignore this many data rows at the start of every log (junk rows)")->capture_default_str();
   cmd_val->add_flag("--allow-nan", val.allow_nan, "drop rows with NaN/inf cells instead of failing (reported)");
 
+  ExciteOptions ex;
+  auto* cmd_ex = app.add_subcommand("excite", "Design an excitation trajectory (traj.csv + traj.yaml) for friction, payload and rigid-body identification, or score a log with --check (docs/excite.md)");
+  cmd_ex->add_option("--robot", ex.robot, "robot.yaml (INTERFACES §1)")->required()->check(CLI::ExistingFile);
+  cmd_ex->add_option("--out", ex.out, "traj.csv to write (t,q<j>,dq<j>,ddq<j>); traj.yaml (the closed form) beside it");
+  cmd_ex->add_option("--check", ex.check, "score this log instead of designing: criterion, expected standard deviations, unidentified parameters")->check(CLI::ExistingFile);
+  cmd_ex->add_option("--columns", ex.columns, "column map for --check logs with other names or no header (INTERFACES §2)")->check(CLI::ExistingFile);
+  cmd_ex->add_option("--skip-rows", ex.skip_rows, "--check: ignore this many data rows at the start of the log")->capture_default_str();
+  cmd_ex->add_flag("--allow-nan", ex.allow_nan, "--check: drop rows with NaN/inf cells instead of failing (reported)");
+  cmd_ex->add_option("--for", ex.for_set, "parameters to identify: any of friction,payload,dynamics")->capture_default_str();
+  cmd_ex->add_option("--duration", ex.duration, "s, total length")->check(CLI::PositiveNumber)->capture_default_str();
+  cmd_ex->add_option("--harmonics", ex.harmonics, "Fourier harmonics per joint")->check(CLI::Range(2, 20))->capture_default_str();
+  cmd_ex->add_option("--base-frequency", ex.base_frequency, "Hz (adjusted to whole periods)")->check(CLI::PositiveNumber)->capture_default_str();
+  cmd_ex->add_option("--rate", ex.rate, "Hz of the rows of traj.csv (every row is checked against every limit)")->check(CLI::PositiveNumber)->capture_default_str();
+  cmd_ex->add_option("--start", ex.start, "start and end pose q1,..,qn, rad (default: the middle of each joint's range)")->delimiter(',');
+  cmd_ex->add_option("--seed", ex.seed, "seed of the random starts")->capture_default_str();
+  cmd_ex->add_option("--velocity-limit", ex.velocity_limit, "rad/s, one value or one per joint (default: the URDF's velocity)")->delimiter(',');
+  cmd_ex->add_option("--acceleration-limit", ex.acceleration_limit, "rad/s², one value or one per joint")->delimiter(',')->capture_default_str();
+  cmd_ex->add_option("--margin", ex.margin, "rad kept from both ends of every position range")->check(CLI::NonNegativeNumber)->capture_default_str();
+  cmd_ex->add_option("--starts", ex.starts, "random starts of the optimizer")->check(CLI::Range(1, 100))->capture_default_str();
+  cmd_ex->add_option("--max-evaluations", ex.max_evaluations, "optimizer evaluations per start")->check(CLI::Range(1, 100000))->capture_default_str();
+  cmd_ex->add_option("--noise", ex.noise, "assumed torque noise, fraction of torque_limit (scales the standard deviations)")->check(CLI::PositiveNumber)->capture_default_str();
+  cmd_ex->add_option("--deadband", ex.deadband, "rad/s: slower is at rest (friction regions)")->check(CLI::PositiveNumber)->capture_default_str();
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -210,6 +233,7 @@ int main(int argc, char** argv) {
       det.version = IDENT_VERSION;
       return run_detect(det);
     }
+    if (cmd_ex->parsed()) return run_excite(ex);
     if (cmd_sim->parsed()) {
       for (int k = 0; k < argc; ++k) sim.command += (k ? " " : "") + std::string(k ? argv[k] : "ident");
       return run_simulate(sim);

@@ -50,7 +50,8 @@ class Problem {
   }
 
   [[nodiscard]] int variables() const { return n_ * m_; }
-  [[nodiscard]] int constraints() const { return 4 * n_ * K_; }
+  [[nodiscard]] int samples_constraints() const { return 8 * n_ * K_; }
+  [[nodiscard]] int constraints() const { return samples_constraints(); }
   int evaluations = 0;
   std::function<void(double)> on_evaluation;
 
@@ -129,12 +130,19 @@ class Problem {
     return ws_.M * ddq + ws_.c + ws_.g;
   }
 
-  // Constraint c = 4 (k n + j) + {0 position, 1 velocity, 2 acceleration, 3 torque}, each
-  // (value / limit)^2 - 1 <= 0.
+  // Constraint c = 8 (k n + j) + 2 kind + side, kind {0 position, 1 velocity, 2 acceleration,
+  // 3 torque}, side 0: value/limit - 1 <= 0, side 1: -value/limit - 1 <= 0. Both sides are
+  // linear in the coefficients (the torque nearly so), so that SLSQP's linearization is exact:
+  // a squared ratio's underestimates far from the limit, and an aggregate (KS) of the samples
+  // follows only the largest one; both let the first steps go far outside.
   void constraint_values(const double* x, double* c, double* grad) {
+    sample_constraints(x, c, grad);
+  }
+
+  void sample_constraints(const double* x, double* c, double* grad) {
     states(x);
     const int nx = variables();
-    if (grad) std::fill(grad, grad + static_cast<std::size_t>(constraints()) * nx, 0.0);
+    if (grad) std::fill(grad, grad + static_cast<std::size_t>(samples_constraints()) * nx, 0.0);
     Eigen::VectorXd q(n_), dq(n_), ddq(n_);
     Eigen::MatrixXd Tq(n_, n_), Td(n_, n_);
     for (int k = 0; k < K_; ++k) {
@@ -154,37 +162,41 @@ class Problem {
         }
       }
       for (int j = 0; j < n_; ++j) {
-        const int base = 4 * (k * n_ + j);
+        const int base = 8 * (k * n_ + j);
         const double rp = (q_(j, k) - mid_[j]) / half_[j], rv = dq_(j, k) / vel_[j];
         const double ra = ddq_(j, k) / acc_[j];
         const bool has_tau = std::isfinite(tau_[j]);
         const double rt = has_tau ? tau0[j] / tau_[j] : 0.0;
-        c[base] = rp * rp - 1.0;
-        c[base + 1] = rv * rv - 1.0;
-        c[base + 2] = ra * ra - 1.0;
-        c[base + 3] = rt * rt - 1.0;
+        const double r[4] = {rp, rv, ra, rt};
+        for (int kind = 0; kind < 4; ++kind) {
+          c[base + 2 * kind] = r[kind] - 1.0;
+          c[base + 2 * kind + 1] = -r[kind] - 1.0;
+        }
         if (!grad) continue;
         double* g0 = grad + static_cast<std::size_t>(base) * nx;
         for (int i = 0; i < m_; ++i) {
-          g0[j * m_ + i] = 2.0 * rp / half_[j] * B_.Q(k, i);
-          g0[nx + j * m_ + i] = 2.0 * rv / vel_[j] * B_.D(k, i);
-          g0[2 * nx + j * m_ + i] = 2.0 * ra / acc_[j] * B_.A(k, i);
+          g0[j * m_ + i] = B_.Q(k, i) / half_[j];
+          g0[2 * nx + j * m_ + i] = B_.D(k, i) / vel_[j];
+          g0[4 * nx + j * m_ + i] = B_.A(k, i) / acc_[j];
         }
-        if (!has_tau) continue;
-        double* gt = g0 + 3 * nx;
-        const double f = 2.0 * rt / tau_[j];
-        for (int jj = 0; jj < n_; ++jj)
-          for (int i = 0; i < m_; ++i)
-            gt[jj * m_ + i] = f * (Tq(j, jj) * B_.Q(k, i) + Td(j, jj) * B_.D(k, i) +
-                                   M(j, jj) * B_.A(k, i));
+        if (has_tau) {
+          double* gt = g0 + 6 * nx;
+          const double f = 1.0 / tau_[j];
+          for (int jj = 0; jj < n_; ++jj)
+            for (int i = 0; i < m_; ++i)
+              gt[jj * m_ + i] = f * (Tq(j, jj) * B_.Q(k, i) + Td(j, jj) * B_.D(k, i) +
+                                     M(j, jj) * B_.A(k, i));
+        }
+        for (int kind = 0; kind < 4; ++kind)  // the lower side: the negated gradient
+          for (int i = 0; i < nx; ++i) g0[(2 * kind + 1) * nx + i] = -g0[2 * kind * nx + i];
       }
     }
   }
 
-  // Largest constraint value (<= 0: feasible on the grid).
+  // Largest sample constraint value (<= 0: feasible on the grid).
   double violation(const std::vector<double>& x) {
-    std::vector<double> c(static_cast<std::size_t>(constraints()));
-    constraint_values(x.data(), c.data(), nullptr);
+    std::vector<double> c(static_cast<std::size_t>(samples_constraints()));
+    sample_constraints(x.data(), c.data(), nullptr);
     return *std::max_element(c.begin(), c.end());
   }
 
@@ -337,7 +349,7 @@ DesignResult design_excitation(const RobotModel& model, const Limits& L, Informa
     nlopt::opt opt(nlopt::LD_SLSQP, static_cast<unsigned>(nx));
     opt.set_max_objective(objective_cb, &prob);
     opt.add_inequality_mconstraint(constraints_cb, &prob,
-                                   std::vector<double>(static_cast<std::size_t>(prob.constraints()), 1e-7));
+                                   std::vector<double>(static_cast<std::size_t>(prob.constraints()), 1e-4));
     opt.set_maxeval(o.max_evaluations);
     opt.set_ftol_rel(1e-6);
     opt.set_xtol_rel(1e-6);
@@ -350,15 +362,23 @@ DesignResult design_excitation(const RobotModel& model, const Limits& L, Informa
     };
     std::vector<double> x_opt = x;
     double value = start_value;
+    std::string outcome = "ok";
     try {
       opt.optimize(x_opt, value);
     } catch (const nlopt::roundoff_limited&) {
+      outcome = "roundoff-limited";
     } catch (const nlopt::forced_stop&) {
-    } catch (const std::runtime_error&) {
+      outcome = "stopped";
+    } catch (const std::runtime_error& e) {
+      outcome = e.what();
     }
     prob.on_evaluation = nullptr;
-    if (prob.violation(x_opt) > 1e-6) x_opt = x;  // infeasible end point: keep the start
+    const double violation = prob.violation(x_opt);
+    if (violation > 1e-3) x_opt = x;  // infeasible end point: keep the start
     value = prob.objective(x_opt.data(), nullptr);
+    res.notes.push_back(fmt::format("start {}: log det {:.2f} -> {:.2f} ({} evaluations, {}, "
+                                    "largest constraint {:.2g})", s + 1, start_value, value,
+                                    evals, outcome, violation));
     res.optimized_criteria.push_back(value);
     if (value > best) {
       best = value;

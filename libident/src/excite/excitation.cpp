@@ -11,7 +11,8 @@ namespace ident::excite {
 
 namespace {
 constexpr double kPeakVelocity = 1.875;        // max s'(tau)
-constexpr double kPeakAcceleration = 5.7735;   // max |s''(tau)| = 10 sqrt(3) / 3
+constexpr double kPeakAcceleration = 5.773502691896258;  // max |s''(tau)| = 10 sqrt(3) / 3
+constexpr double kMaxMove = 1.2;               // s, longest move at the full plan
 
 void min_jerk(double tau, double& s, double& ds, double& dds) {
   const double t2 = tau * tau, t3 = t2 * tau;
@@ -82,7 +83,12 @@ std::vector<RestToMotionMove> plan_rest_to_motion(
     Eigen::VectorXd d(n);
     double T = 0.3;
     for (Eigen::Index j = 0; j < n; ++j) {
-      const double v = f_v * velocity_limit[j], a = f_a * acceleration_limit[j];
+      // A slow acceleration to a high speed takes long (T = 3.08 v / a): raise it so that no
+      // move takes more than kMaxMove s, within the acceleration limit.
+      const double v = f_v * velocity_limit[j];
+      const double a = std::min(0.999 * acceleration_limit[j],
+                                std::max(f_a * acceleration_limit[j],
+                                         kPeakAcceleration / kPeakVelocity * v / kMaxMove));
       const double room = 0.95 * std::max(0.0, dir > 0 ? upper[j] - start[j] : start[j] - lower[j]);
       const double dj = scale * std::min(kPeakAcceleration / (kPeakVelocity * kPeakVelocity) * v * v / a, room);
       d[j] = dir * dj;

@@ -39,7 +39,7 @@ struct DesignOptions {
   int grid = 100;                ///< samples of one period in the optimization
   double tighten = 0.97;         ///< limits used in the optimization, fraction of the real ones
   int rest_pairs = 6;            ///< friction: out-and-back move pairs (2 breakaways each)
-  double rest = 0.5;             ///< s of standstill before every move
+  double rest = 0.4;             ///< s of standstill before every move (> the fits' 0.2 s)
   /// Called after every evaluation with a one-line status (for a progress line); may be empty.
   std::function<void(const std::string&)> progress;
 };

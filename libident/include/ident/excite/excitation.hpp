@@ -54,7 +54,8 @@ struct TrajectorySamples {
 /// acceleration limits (rad/s, rad/s²), and `scale` in (0, 1] multiplying the displacements
 /// (to shorten the section or lower its torques). Pair i moves out in direction (-1)^i, its peak
 /// speed target is (0.2 + 0.75 i/(pairs-1)) of each joint's velocity limit, its acceleration
-/// target cycles through 1, 0.55, 0.3 of the acceleration limit. `rest` s of standstill precede
+/// target cycles through 1, 0.55, 0.3 of the acceleration limit (raised where needed so that
+/// no move takes longer than 1.2 s; at most 0.999 of the limit). `rest` s of standstill precede
 /// every move and follow the last one. Returns the moves; *end receives the section's end time.
 [[nodiscard]] std::vector<RestToMotionMove> plan_rest_to_motion(
     const Eigen::VectorXd& start, const Eigen::VectorXd& lower, const Eigen::VectorXd& upper,
