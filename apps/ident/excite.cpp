@@ -34,9 +34,15 @@ std::string joined(const std::vector<int>& v) {
   return s;
 }
 
-void print_information(const InformationReport& r, const char* what) {
-  fmt::print("{}: log det F {:.3f}, condition {:.4g}, rank {}/{}, {} samples\n", what, r.log_det,
-             r.condition, r.rank, r.names.size(), r.samples);
+// log det F grows by p log c when the data are repeated c times: the per-sample figure,
+// log det (F / K), the information of an average sample, compares logs of different lengths and
+// rates (for the same torque noise per sample).
+void print_information(const InformationReport& r, const char* what, double seconds) {
+  const double per_sample =
+      r.log_det - static_cast<double>(r.names.size()) * std::log(static_cast<double>(r.samples));
+  fmt::print("{}: log det F {:.3f} ({:.3f} per sample), condition {:.4g}, rank {}/{}, "
+             "{} samples over {:.1f} s\n", what, r.log_det, per_sample, r.condition, r.rank,
+             r.names.size(), r.samples, seconds);
 }
 
 void print_parameters(const InformationReport& r, double noise) {
@@ -86,7 +92,7 @@ int run_excite(const ExciteOptions& o) {
     note_dropped_rows({log});
     const InformationReport r = info.score(log);
     fmt::print("check {} for {}\n", o.check, to_string(set));
-    print_information(r, "criterion");
+    print_information(r, "criterion", log.t.back() - log.t.front());
     print_parameters(r, o.noise);
     return 0;
   }
@@ -123,8 +129,8 @@ int run_excite(const ExciteOptions& o) {
   fmt::print("excite: {} joints for {}: {:g} s = {} periods of {:.4g} Hz ({} harmonics) + "
              "{} rest-to-motion moves\n", model.dof(), to_string(set), e.duration, e.periods,
              e.fourier.base_frequency, e.fourier.harmonics(), e.moves.size());
-  print_information(r.report, "designed");
-  print_information(r.random_report, "best random start");
+  print_information(r.report, "designed", e.duration);
+  print_information(r.random_report, "best random start", e.duration);
   print_parameters(r.report, o.noise);
   fmt::print("limits used (max over rows, fraction of each joint's limit):\n");
   for (int j = 0; j < model.dof(); ++j)
