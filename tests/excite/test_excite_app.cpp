@@ -1,0 +1,75 @@
+// `ident excite` end to end (run_excite): traj.csv + traj.yaml written, impossible limits leave
+// nothing behind, --check on a shipped dataset.
+
+#include <catch2/catch.hpp>
+
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <sys/stat.h>
+
+#include "commands.hpp"
+#include "ident/core/error.hpp"
+
+using namespace ident;
+
+namespace {
+bool exists(const std::string& p) {
+  struct stat st {};
+  return ::stat(p.c_str(), &st) == 0;
+}
+std::string first_line(const std::string& p) {
+  std::ifstream in(p);
+  std::string line;
+  std::getline(in, line);
+  return line;
+}
+app::ExciteOptions base() {
+  app::ExciteOptions o;
+  o.robot = std::string(IDENT_SOURCE_DIR) + "/models/ur10e/robot.yaml";
+  o.for_set = "payload";
+  o.duration = 20.0;
+  o.starts = 1;
+  o.max_evaluations = 5;
+  o.rate = 100.0;
+  return o;
+}
+}  // namespace
+
+TEST_CASE("ident excite writes traj.csv and traj.yaml beside it", "[excite][app]") {
+  app::ExciteOptions o = base();
+  o.out = std::string(IDENT_BINARY_DIR) + "/excite_app_traj.csv";
+  const std::string yaml = std::string(IDENT_BINARY_DIR) + "/excite_app_traj.yaml";
+  std::remove(o.out.c_str());
+  std::remove(yaml.c_str());
+  REQUIRE(app::run_excite(o) == 0);
+  CHECK(first_line(o.out) ==
+        "t,q1,q2,q3,q4,q5,q6,dq1,dq2,dq3,dq4,dq5,dq6,ddq1,ddq2,ddq3,ddq4,ddq5,ddq6");
+  CHECK(first_line(yaml) == "format: ident-excite/1");
+  std::ifstream in(o.out);
+  std::size_t rows = 0;
+  for (std::string line; std::getline(in, line);) ++rows;
+  CHECK(rows == 1 + 2001);  // header + 20 s at 100 Hz, both ends included
+  std::remove(o.out.c_str());
+  std::remove(yaml.c_str());
+}
+
+TEST_CASE("ident excite: impossible limits are one error and write nothing", "[excite][app]") {
+  app::ExciteOptions o = base();
+  o.out = std::string(IDENT_BINARY_DIR) + "/excite_app_bad.csv";
+  std::remove(o.out.c_str());
+  o.margin = 3.2;
+  CHECK_THROWS_WITH(app::run_excite(o), Catch::Contains("elbow_joint") && Catch::Contains("margin"));
+  CHECK_FALSE(exists(o.out));
+  CHECK_FALSE(exists(std::string(IDENT_BINARY_DIR) + "/excite_app_bad.yaml"));
+  o.margin = 0.05;
+  o.for_set = "friction,inertia";
+  CHECK_THROWS_AS(app::run_excite(o), app::UsageError);
+}
+
+TEST_CASE("ident excite --check scores a shipped log", "[excite][app]") {
+  app::ExciteOptions o = base();
+  o.check = std::string(IDENT_SOURCE_DIR) + "/datasets/ur10e_friction.csv";
+  o.for_set = "friction,payload";
+  CHECK(app::run_excite(o) == 0);
+}
