@@ -6,6 +6,7 @@
 
 #include <cstdio>
 #include <fstream>
+#include <random>
 #include <sstream>
 
 #include "ident/core/error.hpp"
@@ -210,4 +211,41 @@ TEST_CASE("--check scores a shipped log: the friction dataset identifies every f
   CHECK(std::isfinite(r.log_det));
   for (int b : r.breakaways) CHECK(b >= 1);
   for (Eigen::Index i = 0; i < r.stddev.size(); ++i) CHECK(r.stddev[i] > 0.0);
+}
+
+TEST_CASE("The optimizer's gradients match finite differences", "[excite][design]") {
+  const RobotModel m = RobotModel::load(model_path("panda"));
+  const Limits L = make_limits(m, LimitOptions{});
+  InformationOptions io;
+  io.velocity_limit = L.velocity;
+  // Payload and rigid-body columns: smooth in the coefficients. (Friction columns jump where a
+  // sample crosses the deadband or changes direction: there a difference quotient sees the jump
+  // and the analytic gradient, rightly, does not.)
+  InformationModel info(m, ParameterSet{false, true, true}, io);
+  FourierTrajectory shape;
+  shape.base_frequency = 0.1;
+  shape.start = L.start;
+  shape.a = Eigen::MatrixXd::Zero(7, 4);
+  shape.b = shape.a;
+  const int nx = 7 * fourier_free_count(4);
+  std::mt19937 rng(9);
+  std::normal_distribution<double> g(0.0, 0.1);
+  const Eigen::VectorXd x = Eigen::VectorXd::NullaryExpr(nx, [&] { return g(rng); });
+  const ProblemEvaluation e = evaluate_design_problem(m, L, info, shape, 30, 0.97, x);
+  REQUIRE(std::isfinite(e.value));
+  const double h = 1e-6;
+  for (int i = 0; i < nx; i += 5) {
+    Eigen::VectorXd xp = x;
+    xp[i] += h;
+    const ProblemEvaluation ep = evaluate_design_problem(m, L, info, shape, 30, 0.97, xp);
+    INFO("coefficient " << i);
+    // Forward differences of the objective: O(h) truncation; the analytic one uses forward
+    // differences of the regressor inside (1e-6 steps): agreement to ~1e-3 relative, or 1e-4
+    // of the largest gradient entry for the small ones.
+    const double fd = (ep.value - e.value) / h;
+    CHECK(e.gradient[i] == Approx(fd).epsilon(2e-3).margin(1e-4 * e.gradient.cwiseAbs().maxCoeff()));
+    const Eigen::VectorXd cfd = (ep.constraints - e.constraints) / h;
+    CHECK((cfd - e.jacobian.col(i)).cwiseAbs().maxCoeff() <
+          1e-3 * (1.0 + e.jacobian.col(i).cwiseAbs().maxCoeff()));
+  }
 }

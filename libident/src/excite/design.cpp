@@ -260,6 +260,26 @@ Excitation make_excitation(const Limits& L, int harmonics, double f, int periods
 
 }  // namespace
 
+ProblemEvaluation evaluate_design_problem(const RobotModel& model, const Limits& limits,
+                                          InformationModel& info, const FourierTrajectory& shape,
+                                          int grid, double tighten, const Eigen::VectorXd& x) {
+  const int p = info.columns();
+  Problem prob(model, limits, info, shape, grid, 1.0, Eigen::MatrixXd::Zero(p, p), tighten);
+  if (x.size() != prob.variables())
+    throw_size_mismatch("evaluate_design_problem x", static_cast<std::size_t>(prob.variables()),
+                        static_cast<std::size_t>(x.size()));
+  ProblemEvaluation e;
+  e.gradient.resize(x.size());
+  e.value = prob.objective(x.data(), e.gradient.data());
+  e.constraints.resize(prob.constraints());
+  // NLopt's layout: row i (constraint) contiguous, i.e. a row-major m×nx matrix.
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> J(prob.constraints(),
+                                                                           x.size());
+  prob.constraint_values(x.data(), e.constraints.data(), J.data());
+  e.jacobian = J;
+  return e;
+}
+
 DesignResult design_excitation(const RobotModel& model, const Limits& L, InformationModel& info,
                                const DesignOptions& o) {
   const auto t_begin = std::chrono::steady_clock::now();

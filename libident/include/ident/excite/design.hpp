@@ -57,6 +57,22 @@ struct DesignResult {
   std::vector<std::string> notes;
 };
 
+/// What the optimizer sees at the free coefficients x of `shape` (fourier.hpp) on a grid of
+/// `grid` samples of one period (no friction section, weight 1, limits tightened to `tighten`):
+/// the objective log det F with its analytic gradient, and the per-sample constraints
+/// (8 per sample and joint, see design.cpp) with their Jacobian (rows = constraints). For tests.
+struct ProblemEvaluation {
+  double value = 0.0;
+  Eigen::VectorXd gradient;
+  Eigen::VectorXd constraints;
+  Eigen::MatrixXd jacobian;
+};
+[[nodiscard]] ProblemEvaluation evaluate_design_problem(const RobotModel& model,
+                                                        const Limits& limits,
+                                                        InformationModel& info,
+                                                        const FourierTrajectory& shape, int grid,
+                                                        double tighten, const Eigen::VectorXd& x);
+
 /// @throws InputError when the duration cannot hold the rest-to-motion section and one period,
 ///   or no start could be scaled into the limits.
 [[nodiscard]] DesignResult design_excitation(const RobotModel& model, const Limits& limits,
