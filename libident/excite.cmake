@@ -17,7 +17,8 @@ add_library(ident_excite
   ${CMAKE_CURRENT_LIST_DIR}/src/excite/limits.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/excite/design.cpp
 )
-target_include_directories(ident_excite PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_LIST_DIR}/include> $<INSTALL_INTERFACE:include>)
+target_include_directories(ident_excite PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_LIST_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_link_libraries(ident_excite PUBLIC ident_observe ident_model ident_io Eigen3::Eigen
   PRIVATE ${IDENT_NLOPT} fmt::fmt ident_warnings)
 add_library(ident::excite ALIAS ident_excite)

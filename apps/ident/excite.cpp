@@ -8,13 +8,13 @@
 #include <cstdio>
 
 #include "commands.hpp"
-#include "log_input.hpp"
 #include "ident/core/atomic_file.hpp"
 #include "ident/core/error.hpp"
 #include "ident/excite/design.hpp"
 #include "ident/excite/information.hpp"
 #include "ident/excite/limits.hpp"
 #include "ident/model/robot_model.hpp"
+#include "log_input.hpp"
 
 namespace ident::app {
 namespace {
@@ -40,20 +40,24 @@ std::string joined(const std::vector<int>& v) {
 void print_information(const InformationReport& r, const char* what, double seconds) {
   const double per_sample =
       r.log_det - static_cast<double>(r.names.size()) * std::log(static_cast<double>(r.samples));
-  fmt::print("{}: log det F {:.3f} ({:.3f} per sample), condition {:.4g}, rank {}/{}, "
-             "{} samples over {:.1f} s\n", what, r.log_det, per_sample, r.condition, r.rank,
-             r.names.size(), r.samples, seconds);
+  fmt::print(
+      "{}: log det F {:.3f} ({:.3f} per sample), condition {:.4g}, rank {}/{}, "
+      "{} samples over {:.1f} s\n",
+      what, r.log_det, per_sample, r.condition, r.rank, r.names.size(), r.samples, seconds);
 }
 
 void print_parameters(const InformationReport& r, double noise) {
   fmt::print("expected 1-sigma per parameter (white torque noise {:g} of torque_limit):\n", noise);
   for (std::size_t i = 0; i < r.names.size(); ++i) {
     const double s = r.stddev[static_cast<Eigen::Index>(i)];
-    if (std::isnan(s)) fmt::print("  {:<18} NOT IDENTIFIED\n", r.names[i]);
-    else fmt::print("  {:<18} {:.4g}\n", r.names[i], s);
+    if (std::isnan(s))
+      fmt::print("  {:<18} NOT IDENTIFIED\n", r.names[i]);
+    else
+      fmt::print("  {:<18} {:.4g}\n", r.names[i], s);
   }
   if (!r.breakaways.empty()) fmt::print("breakaway events per joint: {}\n", joined(r.breakaways));
-  if (r.unidentified.empty()) fmt::print("every parameter identified\n");
+  if (r.unidentified.empty())
+    fmt::print("every parameter identified\n");
   else {
     std::string s;
     for (const auto& n : r.unidentified) s += (s.empty() ? "" : ", ") + n;
@@ -66,8 +70,10 @@ void print_parameters(const InformationReport& r, double noise) {
 int run_excite(const ExciteOptions& o) {
   ParameterSet set;
   if (!parse_parameter_set(o.for_set, set))
-    throw UsageError(fmt::format("--for: expected a comma-separated list of friction, payload, "
-                                 "dynamics, got '{}'", o.for_set));
+    throw UsageError(
+        fmt::format("--for: expected a comma-separated list of friction, payload, "
+                    "dynamics, got '{}'",
+                    o.for_set));
   const RobotModel model = RobotModel::load(o.robot);
   LimitOptions lo;
   lo.margin = o.margin;
@@ -98,7 +104,8 @@ int run_excite(const ExciteOptions& o) {
   }
 
   if (o.out.empty()) throw UsageError("--out is required (or --check LOG)");
-  const Limits limits = make_limits(model, lo);  // impossible limits: one-line error, nothing written
+  const Limits limits =
+      make_limits(model, lo);  // impossible limits: one-line error, nothing written
   io.velocity_limit = limits.velocity;
   InformationModel info(model, set, io);
   DesignOptions d;
@@ -119,26 +126,31 @@ int run_excite(const ExciteOptions& o) {
   std::string extra = fmt::format(
       "design:\n  for: {}\n  seed: {}\n  rate: {:g}\n  log_det: {:.6g}\n  condition: {:.6g}\n"
       "  random_start_log_det: {:.6g}\n  random_start_condition: {:.6g}\n  seconds: {:.3g}\n",
-      to_string(set), o.seed, o.rate, r.report.log_det, r.report.condition,
-      r.random_report.log_det, r.random_report.condition, r.seconds);
+      to_string(set), o.seed, o.rate, r.report.log_det, r.report.condition, r.random_report.log_det,
+      r.random_report.condition, r.seconds);
   OutputSet outs({o.robot});
   outs.add(o.out, format_trajectory_csv(s));
   outs.add(yaml_path_beside(o.out), format_trajectory_yaml(e, extra));
   outs.commit();
 
-  fmt::print("excite: {} joints for {}: {:g} s = {} periods of {:.4g} Hz ({} harmonics) + "
-             "{} rest-to-motion moves\n", model.dof(), to_string(set), e.duration, e.periods,
-             e.fourier.base_frequency, e.fourier.harmonics(), e.moves.size());
+  fmt::print(
+      "excite: {} joints for {}: {:g} s = {} periods of {:.4g} Hz ({} harmonics) + "
+      "{} rest-to-motion moves\n",
+      model.dof(), to_string(set), e.duration, e.periods, e.fourier.base_frequency,
+      e.fourier.harmonics(), e.moves.size());
   print_information(r.report, "designed", e.duration);
   print_information(r.random_report, "best random start", e.duration);
   print_parameters(r.report, o.noise);
   fmt::print("limits used (max over rows, fraction of each joint's limit):\n");
   for (int j = 0; j < model.dof(); ++j)
-    fmt::print("  joint {}: position to within {:.3f} rad of its limit, velocity {:.3f}, "
-               "acceleration {:.3f}, torque {:.3f}\n", j + 1, -r.use.position_excess[j],
-               r.use.velocity[j], r.use.acceleration[j], r.use.torque[j]);
+    fmt::print(
+        "  joint {}: position to within {:.3f} rad of its limit, velocity {:.3f}, "
+        "acceleration {:.3f}, torque {:.3f}\n",
+        j + 1, -r.use.position_excess[j], r.use.velocity[j], r.use.acceleration[j],
+        r.use.torque[j]);
   for (const auto& n : r.notes) fmt::print("note: {}\n", n);
-  fmt::print("design time {:.1f} s ({} starts, {} evaluations)\n", r.seconds, o.starts, r.evaluations);
+  fmt::print("design time {:.1f} s ({} starts, {} evaluations)\n", r.seconds, o.starts,
+             r.evaluations);
   fmt::print("wrote {} ({} rows) and {}\n", o.out, s.size(), yaml_path_beside(o.out));
   return 0;
 }

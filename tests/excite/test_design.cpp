@@ -3,7 +3,6 @@
 // friction, designed >= random, determinism, impossible limits, and --check on logs.
 
 #include <catch2/catch.hpp>
-
 #include <cstdio>
 #include <fstream>
 #include <random>
@@ -34,7 +33,8 @@ DesignOptions quick(double duration) {
 
 // Every row against the URDF limits minus the margin, the velocity and acceleration limits and
 // the torque limit, with tau = M q'' + C q' + g from dynamics.hpp.
-void require_within_limits(const RobotModel& m, const LimitOptions& lo, const TrajectorySamples& s) {
+void require_within_limits(const RobotModel& m, const LimitOptions& lo,
+                           const TrajectorySamples& s) {
   const int n = m.dof();
   DynamicsWorkspace ws(m);
   for (Eigen::Index k = 0; k < s.size(); ++k) {
@@ -69,7 +69,8 @@ std::string write_temp(const std::string& name, const std::string& text) {
 }
 }  // namespace
 
-TEST_CASE("Designed trajectories respect every limit at every row and rest at the start pose", "[excite][design]") {
+TEST_CASE("Designed trajectories respect every limit at every row and rest at the start pose",
+          "[excite][design]") {
   for (const std::string name : {"ur10e", "panda"}) {
     INFO(name);
     const RobotModel m = RobotModel::load(model_path(name));
@@ -90,7 +91,8 @@ TEST_CASE("Designed trajectories respect every limit at every row and rest at th
   }
 }
 
-TEST_CASE("Friction designs rest before moves: >= 10 breakaways per joint in both directions", "[excite][design]") {
+TEST_CASE("Friction designs rest before moves: >= 10 breakaways per joint in both directions",
+          "[excite][design]") {
   const RobotModel m = RobotModel::load(model_path("panda"));
   const LimitOptions lo;
   const Limits L = make_limits(m, lo);
@@ -130,7 +132,7 @@ TEST_CASE("A Fourier motion alone has no breakaway event", "[excite][design]") {
   e.fourier.start = L.start;
   e.fourier.a = Eigen::MatrixXd::Zero(6, 3);
   e.fourier.b = e.fourier.a;
-  e.fourier.a.col(0).setConstant(1.0);  // dq = cos wt - cos 3wt: below 0.01 rad/s for 0.08 s
+  e.fourier.a.col(0).setConstant(1.0);   // dq = cos wt - cos 3wt: below 0.01 rad/s for 0.08 s
   e.fourier.a.col(2).setConstant(-1.0);  // on each side of a period boundary (< 0.2 s)
   e.periods = 2;
   e.duration = 20.0;
@@ -182,7 +184,8 @@ TEST_CASE("Impossible limits: one-line errors naming the joint and the limit", "
   REQUIRE(at != std::string::npos);
   const auto lim = text.find("torque_limit: 330", at);
   text.replace(lim, 17, "torque_limit: 20");
-  text.replace(text.find("urdf: ur10e.urdf"), 16, "urdf: " + std::string(IDENT_SOURCE_DIR) + "/models/ur10e/ur10e.urdf");
+  text.replace(text.find("urdf: ur10e.urdf"), 16,
+               "urdf: " + std::string(IDENT_SOURCE_DIR) + "/models/ur10e/ur10e.urdf");
   const std::string path = write_temp("excite_weak_shoulder.robot.yaml", text);
   const RobotModel weak = RobotModel::load(path);
   try {
@@ -197,7 +200,8 @@ TEST_CASE("Impossible limits: one-line errors naming the joint and the limit", "
   std::remove(path.c_str());
 }
 
-TEST_CASE("--check scores a shipped log: the friction dataset identifies every friction parameter", "[excite][design]") {
+TEST_CASE("--check scores a shipped log: the friction dataset identifies every friction parameter",
+          "[excite][design]") {
   const RobotModel m = RobotModel::load(model_path("ur10e"));
   LogOptions lopt;
   lopt.n_joints = m.dof();
@@ -243,7 +247,8 @@ TEST_CASE("The optimizer's gradients match finite differences", "[excite][design
     // differences of the regressor inside (1e-6 steps): agreement to ~1e-3 relative, or 1e-4
     // of the largest gradient entry for the small ones.
     const double fd = (ep.value - e.value) / h;
-    CHECK(e.gradient[i] == Approx(fd).epsilon(2e-3).margin(1e-4 * e.gradient.cwiseAbs().maxCoeff()));
+    CHECK(e.gradient[i] ==
+          Approx(fd).epsilon(2e-3).margin(1e-4 * e.gradient.cwiseAbs().maxCoeff()));
     const Eigen::VectorXd cfd = (ep.constraints - e.constraints) / h;
     CHECK((cfd - e.jacobian.col(i)).cwiseAbs().maxCoeff() <
           1e-3 * (1.0 + e.jacobian.col(i).cwiseAbs().maxCoeff()));

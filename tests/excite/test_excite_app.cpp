@@ -1,12 +1,12 @@
 // `ident excite` end to end (run_excite): traj.csv + traj.yaml written, impossible limits leave
 // nothing behind, --check on a shipped dataset.
 
-#include <catch2/catch.hpp>
+#include <sys/stat.h>
 
+#include <catch2/catch.hpp>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
-#include <sys/stat.h>
 
 #include "commands.hpp"
 #include "ident/core/error.hpp"
@@ -59,7 +59,8 @@ TEST_CASE("ident excite: impossible limits are one error and write nothing", "[e
   o.out = std::string(IDENT_BINARY_DIR) + "/excite_app_bad.csv";
   std::remove(o.out.c_str());
   o.margin = 3.2;
-  CHECK_THROWS_WITH(app::run_excite(o), Catch::Contains("elbow_joint") && Catch::Contains("margin"));
+  CHECK_THROWS_WITH(app::run_excite(o),
+                    Catch::Contains("elbow_joint") && Catch::Contains("margin"));
   CHECK_FALSE(exists(o.out));
   CHECK_FALSE(exists(std::string(IDENT_BINARY_DIR) + "/excite_app_bad.yaml"));
   o.margin = 0.05;

@@ -2,7 +2,6 @@
 // rest at both ends, the free-coefficient basis against evaluate().
 
 #include <catch2/catch.hpp>
-
 #include <random>
 
 #include "ident/excite/excitation.hpp"
@@ -19,7 +18,8 @@ FourierTrajectory random_fourier(int n, int N, unsigned seed) {
   f.start = Eigen::VectorXd::NullaryExpr(n, [&] { return g(rng); });
   f.a = Eigen::MatrixXd::Zero(n, N);
   f.b = f.a;
-  Eigen::VectorXd x = Eigen::VectorXd::NullaryExpr(n * fourier_free_count(N), [&] { return g(rng); });
+  Eigen::VectorXd x =
+      Eigen::VectorXd::NullaryExpr(n * fourier_free_count(N), [&] { return g(rng); });
   fourier_from_free(x, f);
   return f;
 }
@@ -39,7 +39,8 @@ TEST_CASE("Fourier derivatives match central differences of the closed form", "[
   }
 }
 
-TEST_CASE("Fourier trajectories rest at the start pose at both ends of every period", "[excite][fourier]") {
+TEST_CASE("Fourier trajectories rest at the start pose at both ends of every period",
+          "[excite][fourier]") {
   const FourierTrajectory f = random_fourier(4, 6, 11);
   Eigen::VectorXd q(4), dq(4), ddq(4);
   for (double t : {0.0, 1.0 / f.base_frequency, 3.0 / f.base_frequency}) {
@@ -58,7 +59,8 @@ TEST_CASE("Fourier trajectories rest at the start pose at both ends of every per
   for (int j = 0; j < 4; ++j) {
     double qs = q0[j];
     for (int l = 1; l <= 6; ++l)
-      qs += f.a(j, l - 1) / (w * l) * std::sin(w * l * t) - f.b(j, l - 1) / (w * l) * std::cos(w * l * t);
+      qs += f.a(j, l - 1) / (w * l) * std::sin(w * l * t) -
+            f.b(j, l - 1) / (w * l) * std::cos(w * l * t);
     CHECK(qs == Approx(q[j]).margin(1e-12));
   }
 }
@@ -81,7 +83,8 @@ TEST_CASE("The free-coefficient basis reproduces evaluate()", "[excite][fourier]
   }
 }
 
-TEST_CASE("Rest-to-motion moves respect their speed and acceleration targets and return home", "[excite][fourier]") {
+TEST_CASE("Rest-to-motion moves respect their speed and acceleration targets and return home",
+          "[excite][fourier]") {
   Eigen::VectorXd start(2), lo(2), hi(2), v(2), a(2);
   start << 0.0, 0.5;
   lo << -1.0, 0.0;

@@ -3,7 +3,6 @@
 // payload's parameters are the torque that payload adds; the criterion's bookkeeping.
 
 #include <catch2/catch.hpp>
-
 #include <random>
 
 #include "ident/excite/inertial_regressor.hpp"
@@ -28,7 +27,8 @@ Eigen::VectorXd torque(const RobotModel& m, const Eigen::VectorXd& q, const Eige
 }
 }  // namespace
 
-TEST_CASE("Link regressor times the URDF parameters is the model's inverse dynamics", "[excite][regressor]") {
+TEST_CASE("Link regressor times the URDF parameters is the model's inverse dynamics",
+          "[excite][regressor]") {
   for (const char* name : {"ur10e", "panda"}) {
     const RobotModel m = RobotModel::load(model_path(name));
     const int n = m.dof();
@@ -75,7 +75,8 @@ TEST_CASE("Payload torque columns give the torque a payload adds", "[excite][reg
   }
 }
 
-TEST_CASE("Base set: the payload is not separable from the last link; friction columns kept", "[excite][regressor]") {
+TEST_CASE("Base set: the payload is not separable from the last link; friction columns kept",
+          "[excite][regressor]") {
   const RobotModel m = RobotModel::load(model_path("panda"));
   InformationOptions o;
   o.velocity_limit = Eigen::VectorXd::Constant(7, 2.0);

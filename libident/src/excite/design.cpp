@@ -4,13 +4,12 @@
 
 #include <fmt/format.h>
 
-#include <nlopt.hpp>
-
 #include <Eigen/Cholesky>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <nlopt.hpp>
 #include <random>
 
 #include "ident/core/error.hpp"
@@ -28,9 +27,15 @@ class Problem {
   Problem(const RobotModel& model, const Limits& limits, InformationModel& info,
           const FourierTrajectory& shape, int grid, double weight, Eigen::MatrixXd F_section,
           double tighten)
-      : model_(model), L_(limits), info_(info), n_(model.dof()),
-        m_(fourier_free_count(shape.harmonics())), K_(grid), w_(weight),
-        F_section_(std::move(F_section)), ws_(model) {
+      : model_(model),
+        L_(limits),
+        info_(info),
+        n_(model.dof()),
+        m_(fourier_free_count(shape.harmonics())),
+        K_(grid),
+        w_(weight),
+        F_section_(std::move(F_section)),
+        ws_(model) {
     Eigen::VectorXd t(K_);
     for (int k = 0; k < K_; ++k) t[k] = k / (K_ * shape.base_frequency);
     B_ = fourier_basis(shape.base_frequency, shape.harmonics(), t);
@@ -184,8 +189,8 @@ class Problem {
           const double f = 1.0 / tau_[j];
           for (int jj = 0; jj < n_; ++jj)
             for (int i = 0; i < m_; ++i)
-              gt[jj * m_ + i] = f * (Tq(j, jj) * B_.Q(k, i) + Td(j, jj) * B_.D(k, i) +
-                                     M(j, jj) * B_.A(k, i));
+              gt[jj * m_ + i] =
+                  f * (Tq(j, jj) * B_.Q(k, i) + Td(j, jj) * B_.D(k, i) + M(j, jj) * B_.A(k, i));
         }
         for (int kind = 0; kind < 4; ++kind)  // the lower side: the negated gradient
           for (int i = 0; i < nx; ++i) g0[(2 * kind + 1) * nx + i] = -g0[2 * kind * nx + i];
@@ -285,7 +290,8 @@ DesignResult design_excitation(const RobotModel& model, const Limits& L, Informa
   const auto t_begin = std::chrono::steady_clock::now();
   DesignResult res;
   const int n = model.dof();
-  if (o.harmonics < 2) throw InputError(fmt::format("--harmonics: at least 2, got {}", o.harmonics));
+  if (o.harmonics < 2)
+    throw InputError(fmt::format("--harmonics: at least 2, got {}", o.harmonics));
   if (!(o.duration > 0.0) || !(o.base_frequency > 0.0) || !(o.rate > 0.0))
     throw InputError("--duration, --base-frequency and --rate must be > 0");
 
@@ -302,22 +308,24 @@ DesignResult design_excitation(const RobotModel& model, const Limits& L, Informa
       const double fourier_time = o.duration - section;
       bool ok = section <= 0.4 * o.duration;
       if (ok) {
-        const Excitation e = make_excitation(L, o.harmonics, 1.0 / fourier_time, 1,
-                                             plan_rest_to_motion(L.start, L.lower, L.upper,
-                                                                 L.velocity, L.acceleration,
-                                                                 fourier_time, o.rest,
-                                                                 o.rest_pairs, scale, &end),
-                                             o.duration);
+        const Excitation e = make_excitation(
+            L, o.harmonics, 1.0 / fourier_time, 1,
+            plan_rest_to_motion(L.start, L.lower, L.upper, L.velocity, L.acceleration, fourier_time,
+                                o.rest, o.rest_pairs, scale, &end),
+            o.duration);
         ok = check_limits(model, L, sample(e, o.rate)).ok();
       }
       if (ok) break;
       scale *= 0.85;
       if (it == 39)
-        throw InputError(fmt::format(
-            "--duration: {:g} s cannot hold the rest-to-motion section of friction "
-            "({:g} s) within the limits", o.duration, section));
+        throw InputError(
+            fmt::format("--duration: {:g} s cannot hold the rest-to-motion section of friction "
+                        "({:g} s) within the limits",
+                        o.duration, section));
     }
-    if (scale < 1.0) res.notes.push_back(fmt::format("rest-to-motion moves scaled to {:.2f} of their plan", scale));
+    if (scale < 1.0)
+      res.notes.push_back(
+          fmt::format("rest-to-motion moves scaled to {:.2f} of their plan", scale));
   }
 
   // 2. Whole Fourier periods in the rest of the time.
@@ -326,8 +334,8 @@ DesignResult design_excitation(const RobotModel& model, const Limits& L, Informa
   const double f = periods / fourier_time;
   if (friction) {
     double end = 0.0;
-    moves = plan_rest_to_motion(L.start, L.lower, L.upper, L.velocity, L.acceleration,
-                                fourier_time, o.rest, o.rest_pairs, scale, &end);
+    moves = plan_rest_to_motion(L.start, L.lower, L.upper, L.velocity, L.acceleration, fourier_time,
+                                o.rest, o.rest_pairs, scale, &end);
   }
   Excitation shape = make_excitation(L, o.harmonics, f, periods, moves, o.duration);
   Eigen::MatrixXd F_section = Eigen::MatrixXd::Zero(info.columns(), info.columns());
@@ -368,8 +376,9 @@ DesignResult design_excitation(const RobotModel& model, const Limits& L, Informa
     }
     nlopt::opt opt(nlopt::LD_SLSQP, static_cast<unsigned>(nx));
     opt.set_max_objective(objective_cb, &prob);
-    opt.add_inequality_mconstraint(constraints_cb, &prob,
-                                   std::vector<double>(static_cast<std::size_t>(prob.constraints()), 1e-4));
+    opt.add_inequality_mconstraint(
+        constraints_cb, &prob,
+        std::vector<double>(static_cast<std::size_t>(prob.constraints()), 1e-4));
     opt.set_maxeval(o.max_evaluations);
     opt.set_ftol_rel(1e-6);
     opt.set_xtol_rel(1e-6);
@@ -377,8 +386,9 @@ DesignResult design_excitation(const RobotModel& model, const Limits& L, Informa
     prob.on_evaluation = [&](double v) {
       ++evals;
       if (o.progress)
-        o.progress(fmt::format("excite: start {}/{}, evaluation {}/{}: log det {:.2f} (best {:.2f})",
-                               s + 1, o.starts, evals, o.max_evaluations, v, std::max(best, start_value)));
+        o.progress(
+            fmt::format("excite: start {}/{}, evaluation {}/{}: log det {:.2f} (best {:.2f})",
+                        s + 1, o.starts, evals, o.max_evaluations, v, std::max(best, start_value)));
     };
     std::vector<double> x_opt = x;
     double value = start_value;
@@ -396,9 +406,10 @@ DesignResult design_excitation(const RobotModel& model, const Limits& L, Informa
     const double violation = prob.violation(x_opt);
     if (violation > 1e-3) x_opt = x;  // infeasible end point: keep the start
     value = prob.objective(x_opt.data(), nullptr);
-    res.notes.push_back(fmt::format("start {}: log det {:.2f} -> {:.2f} ({} evaluations, {}, "
-                                    "largest constraint {:.2g})", s + 1, start_value, value,
-                                    evals, outcome, violation));
+    res.notes.push_back(
+        fmt::format("start {}: log det {:.2f} -> {:.2f} ({} evaluations, {}, "
+                    "largest constraint {:.2g})",
+                    s + 1, start_value, value, evals, outcome, violation));
     res.optimized_criteria.push_back(value);
     if (value > best) {
       best = value;
@@ -422,7 +433,10 @@ DesignResult design_excitation(const RobotModel& model, const Limits& L, Informa
     throw InputError("the design could not be brought within the limits: " + use.first_violation());
   };
   const int shrink = finish(best_x, res.trajectory, res.use);
-  if (shrink > 0) res.notes.push_back(fmt::format("coefficients scaled by {:.3f} so that every row respects every limit", std::pow(0.98, shrink)));
+  if (shrink > 0)
+    res.notes.push_back(
+        fmt::format("coefficients scaled by {:.3f} so that every row respects every limit",
+                    std::pow(0.98, shrink)));
   LimitUse random_use;
   finish(best_random_x, res.random, random_use);
   res.report = info.score(sample(res.trajectory, o.rate));

@@ -10,9 +10,9 @@
 namespace ident::excite {
 
 namespace {
-constexpr double kPeakVelocity = 1.875;        // max s'(tau)
+constexpr double kPeakVelocity = 1.875;                  // max s'(tau)
 constexpr double kPeakAcceleration = 5.773502691896258;  // max |s''(tau)| = 10 sqrt(3) / 3
-constexpr double kMaxMove = 1.2;               // s, longest move at the full plan
+constexpr double kMaxMove = 1.2;                         // s, longest move at the full plan
 
 void min_jerk(double tau, double& s, double& ds, double& dds) {
   const double t2 = tau * tau, t3 = t2 * tau;
@@ -86,11 +86,12 @@ std::vector<RestToMotionMove> plan_rest_to_motion(
       // A slow acceleration to a high speed takes long (T = 3.08 v / a): raise it so that no
       // move takes more than kMaxMove s, within the acceleration limit.
       const double v = f_v * velocity_limit[j];
-      const double a = std::min(0.999 * acceleration_limit[j],
-                                std::max(f_a * acceleration_limit[j],
-                                         kPeakAcceleration / kPeakVelocity * v / kMaxMove));
+      const double a = std::min(
+          0.999 * acceleration_limit[j],
+          std::max(f_a * acceleration_limit[j], kPeakAcceleration / kPeakVelocity * v / kMaxMove));
       const double room = 0.95 * std::max(0.0, dir > 0 ? upper[j] - start[j] : start[j] - lower[j]);
-      const double dj = scale * std::min(kPeakAcceleration / (kPeakVelocity * kPeakVelocity) * v * v / a, room);
+      const double dj =
+          scale * std::min(kPeakAcceleration / (kPeakVelocity * kPeakVelocity) * v * v / a, room);
       d[j] = dir * dj;
       if (dj > 0.0)
         T = std::max({T, kPeakVelocity * dj / v, std::sqrt(kPeakAcceleration * dj / a)});
@@ -115,7 +116,8 @@ std::string format_trajectory_csv(const TrajectorySamples& s) {
   for (Eigen::Index k = 0; k < s.size(); ++k) {
     fmt::format_to(std::back_inserter(buf), "{:.6f}", s.t[k]);
     for (const Eigen::MatrixXd* m : {&s.q, &s.dq, &s.ddq})
-      for (Eigen::Index j = 0; j < n; ++j) fmt::format_to(std::back_inserter(buf), ",{:.9g}", (*m)(j, k));
+      for (Eigen::Index j = 0; j < n; ++j)
+        fmt::format_to(std::back_inserter(buf), ",{:.9g}", (*m)(j, k));
     buf.push_back('\n');
   }
   out.append(buf.data(), buf.size());

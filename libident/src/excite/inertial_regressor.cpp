@@ -20,13 +20,20 @@ constexpr double kTimeStep = 1e-5;
 class LinkRegressor final : public InertialRegressor {
  public:
   explicit LinkRegressor(const RobotModel& model)
-      : model_(model), ws_(model), n_(model.dof()), qp_(n_), qm_(n_),
-        Jv_(3, n_), Jw_(3, n_), dJv_(3, n_), dJw_(3, n_) {}
+      : model_(model),
+        ws_(model),
+        n_(model.dof()),
+        qp_(n_),
+        qm_(n_),
+        Jv_(3, n_),
+        Jw_(3, n_),
+        dJv_(3, n_),
+        dJw_(3, n_) {}
 
   int columns() const override { return 11 * n_; }
 
   std::vector<std::string> names() const override {
-    static const char* kNames[10] = {"m", "h_x", "h_y", "h_z", "I_xx",
+    static const char* kNames[10] = {"m",    "h_x",  "h_y",  "h_z",  "I_xx",
                                      "I_yy", "I_zz", "I_xy", "I_xz", "I_yz"};
     std::vector<std::string> out;
     for (int i = 1; i <= n_; ++i)
@@ -41,7 +48,8 @@ class LinkRegressor final : public InertialRegressor {
       const BodyInfo& b = model_.bodies()[static_cast<std::size_t>(i)];
       const Eigen::Vector3d h = b.mass * b.com;
       const Eigen::Matrix3d cx = (Eigen::Matrix3d() << 0, -b.com.z(), b.com.y(), b.com.z(), 0,
-                                  -b.com.x(), -b.com.y(), b.com.x(), 0).finished();
+                                  -b.com.x(), -b.com.y(), b.com.x(), 0)
+                                     .finished();
       const Eigen::Matrix3d I = b.inertia_com + b.mass * cx.transpose() * cx;
       pi.segment<10>(10 * i) << b.mass, h.x(), h.y(), h.z(), I(0, 0), I(1, 1), I(2, 2), I(0, 1),
           I(0, 2), I(1, 2);

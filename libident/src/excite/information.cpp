@@ -25,10 +25,14 @@ bool parse_parameter_set(const std::string& text, ParameterSet& set) {
   std::string item;
   int count = 0;
   while (std::getline(in, item, ',')) {
-    if (item == "friction") s.friction = true;
-    else if (item == "payload") s.payload = true;
-    else if (item == "dynamics") s.dynamics = true;
-    else return false;
+    if (item == "friction")
+      s.friction = true;
+    else if (item == "payload")
+      s.payload = true;
+    else if (item == "dynamics")
+      s.dynamics = true;
+    else
+      return false;
     ++count;
   }
   if (count == 0 || s.empty()) return false;
@@ -80,7 +84,8 @@ FrictionStates friction_states(const Eigen::VectorXd& t, const Eigen::MatrixXd& 
     for (Eigen::Index k = 0; k < K; ++k) {
       if (map.at(j, static_cast<std::size_t>(k)) == Region::kSlip) {
         last = sign_of(dq(j, k));
-        if (resting && t[k] - rest_since >= options.min_rest) ++st.breakaways[static_cast<std::size_t>(j)];
+        if (resting && t[k] - rest_since >= options.min_rest)
+          ++st.breakaways[static_cast<std::size_t>(j)];
         resting = false;
       } else {
         if (!resting) rest_since = t[k];
@@ -91,8 +96,10 @@ FrictionStates friction_states(const Eigen::VectorXd& t, const Eigen::MatrixXd& 
     double next = 0.0;  // breakaway: the direction of the motion that follows
     for (Eigen::Index k = K; k-- > 0;) {
       const Region r = map.at(j, static_cast<std::size_t>(k));
-      if (r == Region::kSlip) next = sign_of(dq(j, k));
-      else if (r == Region::kBreakaway) st.hold(j, k) = next;
+      if (r == Region::kSlip)
+        next = sign_of(dq(j, k));
+      else if (r == Region::kBreakaway)
+        st.hold(j, k) = next;
     }
   }
   return st;
@@ -142,7 +149,8 @@ struct InformationModel::Impl {
     if (set.payload) {
       n_payload = 10;
       payload = std::make_unique<PayloadTorqueRegressor>(model);
-      const char* pn[10] = {"m", "m c_x", "m c_y", "m c_z", "I_xx", "I_yy", "I_zz", "I_xy", "I_xz", "I_yz"};
+      const char* pn[10] = {"m",    "m c_x", "m c_y", "m c_z", "I_xx",
+                            "I_yy", "I_zz",  "I_xy",  "I_xz",  "I_yz"};
       const double pu[10] = {1, 0.1, 0.1, 0.1, 0.01, 0.01, 0.01, 0.01, 0.01, 0.01};
       for (int c = 0; c < 10; ++c) {
         all_names.push_back(fmt::format("payload.{}", pn[c]));
@@ -167,7 +175,8 @@ struct InformationModel::Impl {
     if (n_payload + n_dynamics > 0) select_base(all_u);
     for (int c : kept) names.push_back(all_names[static_cast<std::size_t>(c)]);
     units.resize(static_cast<Eigen::Index>(kept.size()));
-    for (std::size_t i = 0; i < kept.size(); ++i) units[static_cast<Eigen::Index>(i)] = all_u[kept[i]];
+    for (std::size_t i = 0; i < kept.size(); ++i)
+      units[static_cast<Eigen::Index>(i)] = all_u[kept[i]];
   }
 
   void fill_inertial(const VectorCRef& q, const VectorCRef& dq, const VectorCRef& ddq) {
@@ -205,7 +214,8 @@ struct InformationModel::Impl {
     qr.setThreshold(1e-8);
     const Eigen::Index r = qr.rank();
     std::vector<int> base;
-    for (Eigen::Index i = 0; i < r; ++i) base.push_back(n_friction + qr.colsPermutation().indices()[i]);
+    for (Eigen::Index i = 0; i < r; ++i)
+      base.push_back(n_friction + qr.colsPermutation().indices()[i]);
     std::sort(base.begin(), base.end());
     kept.insert(kept.end(), base.begin(), base.end());
   }
@@ -279,13 +289,17 @@ InformationReport InformationModel::report(const Eigen::MatrixXd& F) const {
   Eigen::MatrixXd null_proj = Eigen::MatrixXd::Zero(p, p);
   for (Eigen::Index i = 0; i < p; ++i) {
     const auto v = es.eigenvectors().col(i);
-    if (ev[i] > tol) Ginv += v * v.transpose() / ev[i];
-    else null_proj += v * v.transpose();
+    if (ev[i] > tol)
+      Ginv += v * v.transpose() / ev[i];
+    else
+      null_proj += v * v.transpose();
   }
   for (Eigen::Index i = 0; i < p; ++i) {
     const bool identified = d[i] > 0.0 && null_proj(i, i) < 1e-6;
-    if (identified) r.stddev[i] = std::sqrt(Ginv(i, i)) * dinv[i] * impl_->units[i];
-    else r.unidentified.push_back(impl_->names[static_cast<std::size_t>(i)]);
+    if (identified)
+      r.stddev[i] = std::sqrt(Ginv(i, i)) * dinv[i] * impl_->units[i];
+    else
+      r.unidentified.push_back(impl_->names[static_cast<std::size_t>(i)]);
   }
   return r;
 }
@@ -304,9 +318,15 @@ InformationReport InformationModel::score(const Log& log, double smooth) {
                       Eigen::MatrixXd::Zero(log.n_joints, K)};
   for (Eigen::Index k = 0; k < K; ++k) {
     Eigen::Index a = k, b = k;
-    while (a > 0 && log.t[static_cast<std::size_t>(k)] - log.t[static_cast<std::size_t>(a)] < smooth) --a;
-    while (b + 1 < K && log.t[static_cast<std::size_t>(b)] - log.t[static_cast<std::size_t>(k)] < smooth) ++b;
-    if (b > a) s.ddq.col(k) = (log.dq.col(b) - log.dq.col(a)) / (log.t[static_cast<std::size_t>(b)] - log.t[static_cast<std::size_t>(a)]);
+    while (a > 0 &&
+           log.t[static_cast<std::size_t>(k)] - log.t[static_cast<std::size_t>(a)] < smooth)
+      --a;
+    while (b + 1 < K &&
+           log.t[static_cast<std::size_t>(b)] - log.t[static_cast<std::size_t>(k)] < smooth)
+      ++b;
+    if (b > a)
+      s.ddq.col(k) = (log.dq.col(b) - log.dq.col(a)) /
+                     (log.t[static_cast<std::size_t>(b)] - log.t[static_cast<std::size_t>(a)]);
   }
   return score(s);
 }

@@ -43,19 +43,23 @@ Limits make_limits(const RobotModel& model, const LimitOptions& o) {
     if (hi - lo <= 2.0 * o.margin)
       throw InputError(fmt::format(
           "{}: joint '{}': position range [{:g}, {:g}] rad is not wider than twice the margin "
-          "{:g} rad", urdf, b.joint, lo, hi, o.margin));
+          "{:g} rad",
+          urdf, b.joint, lo, hi, o.margin));
     L.lower[j] = lo + o.margin;
     L.upper[j] = hi - o.margin;
     L.start[j] = o.start.empty() ? 0.5 * (lo + hi) : o.start[static_cast<std::size_t>(j)];
     if (L.start[j] < L.lower[j] || L.start[j] > L.upper[j])
       throw InputError(fmt::format(
           "--start: joint '{}': {:g} rad is outside its position limits minus the margin "
-          "[{:g}, {:g}] rad", b.joint, L.start[j], L.lower[j], L.upper[j]));
-    if (vflag.size()) L.velocity[j] = vflag[j];
-    else if (b.velocity_limit && *b.velocity_limit > 0.0) L.velocity[j] = *b.velocity_limit;
+          "[{:g}, {:g}] rad",
+          b.joint, L.start[j], L.lower[j], L.upper[j]));
+    if (vflag.size())
+      L.velocity[j] = vflag[j];
+    else if (b.velocity_limit && *b.velocity_limit > 0.0)
+      L.velocity[j] = *b.velocity_limit;
     else
-      throw InputError(fmt::format("{}: joint '{}': no velocity limit (give --velocity-limit)",
-                                   urdf, b.joint));
+      throw InputError(
+          fmt::format("{}: joint '{}': no velocity limit (give --velocity-limit)", urdf, b.joint));
     if (!(L.velocity[j] > 0.0))
       throw InputError(fmt::format("--velocity-limit: joint '{}': must be > 0, got {:g}", b.joint,
                                    L.velocity[j]));
@@ -63,9 +67,12 @@ Limits make_limits(const RobotModel& model, const LimitOptions& o) {
       throw InputError(fmt::format("--acceleration-limit: joint '{}': must be > 0, got {:g}",
                                    b.joint, L.acceleration[j]));
     const auto& tl = model.drives()[static_cast<std::size_t>(j)].torque_limit;
-    if (tl) L.torque[j] = *tl;
-    else if (b.effort_limit && *b.effort_limit > 0.0) L.torque[j] = *b.effort_limit;
-    else L.torque[j] = std::numeric_limits<double>::infinity();
+    if (tl)
+      L.torque[j] = *tl;
+    else if (b.effort_limit && *b.effort_limit > 0.0)
+      L.torque[j] = *b.effort_limit;
+    else
+      L.torque[j] = std::numeric_limits<double>::infinity();
   }
   DynamicsWorkspace ws(model);
   compute_gravity(model, ws, L.start);
@@ -115,11 +122,14 @@ bool LimitUse::ok() const { return first_violation().empty(); }
 std::string LimitUse::first_violation() const {
   for (Eigen::Index j = 0; j < velocity.size(); ++j) {
     if (position_excess[j] > 1e-9)
-      return fmt::format("joint {} position {:.3g} rad beyond its limit", j + 1, position_excess[j]);
-    if (velocity[j] > 1.0 + 1e-9) return fmt::format("joint {} velocity {:.4g} of the limit", j + 1, velocity[j]);
+      return fmt::format("joint {} position {:.3g} rad beyond its limit", j + 1,
+                         position_excess[j]);
+    if (velocity[j] > 1.0 + 1e-9)
+      return fmt::format("joint {} velocity {:.4g} of the limit", j + 1, velocity[j]);
     if (acceleration[j] > 1.0 + 1e-9)
       return fmt::format("joint {} acceleration {:.4g} of the limit", j + 1, acceleration[j]);
-    if (torque[j] > 1.0 + 1e-9) return fmt::format("joint {} torque {:.4g} of the limit", j + 1, torque[j]);
+    if (torque[j] > 1.0 + 1e-9)
+      return fmt::format("joint {} torque {:.4g} of the limit", j + 1, torque[j]);
   }
   return "";
 }

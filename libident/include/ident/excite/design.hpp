@@ -29,29 +29,29 @@
 namespace ident::excite {
 
 struct DesignOptions {
-  double duration = 60.0;        ///< s, total
-  int harmonics = 5;             ///< N
-  double base_frequency = 0.1;   ///< Hz, adjusted to whole periods (step 2)
-  double rate = 500.0;           ///< Hz of the output rows and of the final check
+  double duration = 60.0;       ///< s, total
+  int harmonics = 5;            ///< N
+  double base_frequency = 0.1;  ///< Hz, adjusted to whole periods (step 2)
+  double rate = 500.0;          ///< Hz of the output rows and of the final check
   unsigned long long seed = 1;
-  int starts = 4;                ///< random starts
-  int max_evaluations = 60;      ///< SLSQP evaluations per start
-  int grid = 100;                ///< samples of one period in the optimization
-  double tighten = 0.97;         ///< limits used in the optimization, fraction of the real ones
-  int rest_pairs = 6;            ///< friction: out-and-back move pairs (2 breakaways each)
-  double rest = 0.4;             ///< s of standstill before every move (> the fits' 0.2 s)
+  int starts = 4;            ///< random starts
+  int max_evaluations = 60;  ///< SLSQP evaluations per start
+  int grid = 100;            ///< samples of one period in the optimization
+  double tighten = 0.97;     ///< limits used in the optimization, fraction of the real ones
+  int rest_pairs = 6;        ///< friction: out-and-back move pairs (2 breakaways each)
+  double rest = 0.4;         ///< s of standstill before every move (> the fits' 0.2 s)
   /// Called after every evaluation with a one-line status (for a progress line); may be empty.
   std::function<void(const std::string&)> progress;
 };
 
 struct DesignResult {
-  Excitation trajectory;         ///< the design
-  Excitation random;             ///< the best random start (scaled into the limits)
-  InformationReport report;      ///< of `trajectory` at `rate`
-  InformationReport random_report;  ///< of `random` at `rate`
+  Excitation trajectory;               ///< the design
+  Excitation random;                   ///< the best random start (scaled into the limits)
+  InformationReport report;            ///< of `trajectory` at `rate`
+  InformationReport random_report;     ///< of `random` at `rate`
   std::vector<double> start_criteria;  ///< log det on the grid per start: random, optimized
   std::vector<double> optimized_criteria;
-  LimitUse use;                  ///< of `trajectory` at `rate`
+  LimitUse use;  ///< of `trajectory` at `rate`
   int evaluations = 0;
   double seconds = 0.0;
   std::vector<std::string> notes;

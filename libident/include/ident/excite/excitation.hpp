@@ -19,17 +19,17 @@
 namespace ident::excite {
 
 struct RestToMotionMove {
-  double t0 = 0.0;        ///< start time, s (the joint rested before it)
-  double duration = 1.0;  ///< T_k, s
-  Eigen::VectorXd from;   ///< p_k, rad
+  double t0 = 0.0;               ///< start time, s (the joint rested before it)
+  double duration = 1.0;         ///< T_k, s
+  Eigen::VectorXd from;          ///< p_k, rad
   Eigen::VectorXd displacement;  ///< d_k, rad
 };
 
 struct Excitation {
   FourierTrajectory fourier;
-  int periods = 1;             ///< whole Fourier periods on [0, periods / f)
+  int periods = 1;                      ///< whole Fourier periods on [0, periods / f)
   std::vector<RestToMotionMove> moves;  ///< after the Fourier part, in time order
-  double duration = 0.0;       ///< total, s (ends at rest at the start pose)
+  double duration = 0.0;                ///< total, s (ends at rest at the start pose)
 
   [[nodiscard]] int dof() const { return fourier.dof(); }
   [[nodiscard]] double fourier_duration() const { return periods / fourier.base_frequency; }

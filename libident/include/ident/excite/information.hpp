@@ -47,18 +47,18 @@ struct ParameterSet {
 [[nodiscard]] std::string to_string(const ParameterSet& set);
 
 struct InformationOptions {
-  double noise = 0.01;           ///< torque noise per joint, fraction of torque_limit
-  double deadband = 0.01;        ///< eps, rad/s: |dq| below is at rest (regions)
-  double lookahead = 0.1;        ///< s: rest followed by motion within this is breakaway
-  double min_rest = 0.2;         ///< s at rest before a start counts as a breakaway event
+  double noise = 0.01;             ///< torque noise per joint, fraction of torque_limit
+  double deadband = 0.01;          ///< eps, rad/s: |dq| below is at rest (regions)
+  double lookahead = 0.1;          ///< s: rest followed by motion within this is breakaway
+  double min_rest = 0.2;           ///< s at rest before a start counts as a breakaway event
   Eigen::VectorXd velocity_limit;  ///< rad/s per joint (friction column units)
 };
 
 /// Per-sample friction state: region and sgn(tau_h) per joint (n×K).
 struct FrictionStates {
-  std::vector<Region> region;     ///< column-major n×K
-  Eigen::MatrixXd hold;           ///< n×K, sgn of the holding torque in {-1, 0, 1}
-  std::vector<int> breakaways;    ///< per joint: rests of >= min_rest followed by slip
+  std::vector<Region> region;   ///< column-major n×K
+  Eigen::MatrixXd hold;         ///< n×K, sgn of the holding torque in {-1, 0, 1}
+  std::vector<int> breakaways;  ///< per joint: rests of >= min_rest followed by slip
 };
 /// Regions as the friction fit classifies them without dq_des (rest followed by motion within
 /// the lookahead is breakaway, classify_regions), hold sign = the direction of the last slip
@@ -68,13 +68,13 @@ struct FrictionStates {
 
 /// What a trajectory or a log tells about the parameters.
 struct InformationReport {
-  double log_det = 0.0;     ///< log det F (-inf when singular)
-  double condition = 0.0;   ///< cond(F)^(1/2) = cond(Ybar) over the kept columns
-  int rank = 0;             ///< numerical rank of F (relative tolerance 1e-10 on eigenvalues)
+  double log_det = 0.0;    ///< log det F (-inf when singular)
+  double condition = 0.0;  ///< cond(F)^(1/2) = cond(Ybar) over the kept columns
+  int rank = 0;            ///< numerical rank of F (relative tolerance 1e-10 on eigenvalues)
   std::vector<std::string> names;  ///< kept parameters, column order
-  Eigen::VectorXd stddev;   ///< expected 1-sigma per kept parameter, SI units (NaN: unidentified)
+  Eigen::VectorXd stddev;  ///< expected 1-sigma per kept parameter, SI units (NaN: unidentified)
   std::vector<std::string> unidentified;  ///< kept parameters the data do not determine
-  std::vector<int> breakaways;  ///< per joint (friction only)
+  std::vector<int> breakaways;            ///< per joint (friction only)
   Eigen::Index samples = 0;
 };
 

@@ -17,10 +17,10 @@
 namespace ident::excite {
 
 struct LimitOptions {
-  double margin = 0.05;               ///< rad, taken off each end of every position range
-  std::vector<double> velocity;       ///< rad/s: empty (URDF), one value, or one per joint
+  double margin = 0.05;                   ///< rad, taken off each end of every position range
+  std::vector<double> velocity;           ///< rad/s: empty (URDF), one value, or one per joint
   std::vector<double> acceleration{3.0};  ///< rad/s²: one value or one per joint
-  std::vector<double> start;          ///< rad: empty (middle of each range) or one per joint
+  std::vector<double> start;              ///< rad: empty (middle of each range) or one per joint
 };
 
 struct Limits {
