@@ -30,6 +30,7 @@ add_subdirectory(install)
 add_subdirectory(report)
 add_subdirectory(payload)
 add_subdirectory(corpus)
+add_subdirectory(excite)
 add_subdirectory(dynamics)
 
 # catch_discover_tests cuts a test name at ';' (a CMake list separator): the cut name matches no
