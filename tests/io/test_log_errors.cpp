@@ -279,3 +279,61 @@ TEST_CASE("read_log: API misuse is std::invalid_argument, not InputError", "[io]
   CHECK_THROWS_MATCHES(read_log(path, opts), std::invalid_argument,
                        Catch::Message("read_log: current_gain (one per joint): expected 2, got 3"));
 }
+
+// Offline readers are linear in their input, header width included (splitting the header used to
+// be quadratic in its field count: 5 s at 100k fields). No time is asserted: a 2M-field header
+// must simply be rejected, and ctest's timeout catches a regression.
+TEST_CASE("read_log errors: an absurdly wide header or first row fails at once", "[io]") {
+  Fixture f;
+  std::string wide;  // 2M fields, ~17 MB: a binary file or a transposed export
+  wide.reserve(18u << 20);
+  for (int k = 0; k < 2000000; ++k) wide += fmt::format("c{},", k);
+  wide.back() = '\n';
+  CHECK(f.error(wide + "0\n") ==
+        "LOG:1:1: the header has 2000000 fields, more than the 100000 a log may have (a binary "
+        "file, or a transposed export?)");
+  std::string row(2 * 2000000, '0');  // "0,0,...,0"
+  for (std::size_t k = 1; k < row.size(); k += 2) row[k] = ',';
+  row.back() = '\n';
+  const ColumnMap no_header = parse_column_map(
+      "format: ident-columns/1\nheader: false\ncolumns: {t: 1, q1: 2, q2: 3, tau1: 4, tau2: 5}\n",
+      "m.yaml");
+  LogOptions opts;
+  opts.columns = &no_header;
+  CHECK(f.error("# one row\n" + row, opts) ==
+        "LOG:2:1: the first data row has 2000000 fields, more than the 100000 a log may have (a "
+        "binary file, or a transposed export?)");
+}
+
+TEST_CASE("read_log: a header of kMaxLogFields fields is read, with character columns", "[io]") {
+  Fixture f;
+  // kMaxLogFields - 6 ignored names with a 2-byte character each, then ours and a duplicate q1.
+  std::string header;
+  std::size_t chars = 0;  // characters before the duplicate
+  for (std::size_t k = 0; k + 6 < kMaxLogFields; ++k) {
+    const std::string name = fmt::format("\xC3\xA9{},", k);  // "é<k>,"
+    header += name;
+    chars += name.size() - 1;
+  }
+  header += "t,q1,q2,tau1,tau2,";
+  chars += 18;
+  std::string row;
+  for (std::size_t k = 0; k + 1 < kMaxLogFields; ++k) row += "1,";
+  CHECK(f.error(header + "q1\n" + row + "1\n") ==
+        fmt::format("LOG:1:{}: column 'q1' appears twice in the header (fields {} and {})",
+                    chars + 1, kMaxLogFields - 4, kMaxLogFields));
+  // Two rows of ones, but t (field kMaxLogFields - 5) = 1, 2.
+  std::string ok = header + "x\n";
+  for (int r = 0; r < 2; ++r) {
+    std::string line = row + "0\n";
+    line[2 * (kMaxLogFields - 6)] = static_cast<char>('1' + r);
+    ok += line;
+  }
+  LogOptions opts;
+  opts.n_joints = 2;
+  const Log log = read_log(f.file(ok), opts);
+  REQUIRE(log.t.size() == 2);
+  CHECK(log.t[0] == 1.0);
+  CHECK(log.t[1] == 2.0);
+  CHECK(log.q(0, 1) == 1.0);
+}

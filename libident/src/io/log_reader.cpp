@@ -15,6 +15,9 @@
 #include <cstring>
 #include <memory>
 #include <stdexcept>
+#include <string_view>
+#include <unordered_map>
+#include <utility>
 
 #include "ident/core/error.hpp"
 #include "ident/io/column_names.hpp"
@@ -274,14 +277,29 @@ std::string cell_text(const char* p, const char* e) {
 // ---------------------------------------------------------------------------------------------
 // Header and columns
 
+// An absurdly wide header (or first row, without a header) fails before anything is built for
+// its fields.
+void check_width(const std::string& path, const Line& line, bool header_mode) {
+  const std::size_t fields = count_fields(line);
+  if (fields <= kMaxLogFields) return;
+  throw_input_error(path, line.no, 1,
+                    fmt::format("the {} has {} fields, more than the {} a log may have (a binary "
+                                "file, or a transposed export?)",
+                                header_mode ? "header" : "first data row", fields, kMaxLogFields));
+}
+
 struct HeaderField {
   std::string name;
   std::size_t column = 0;  // character column in the header line
 };
 
+// Character columns are counted on from the previous field's start, so the split is linear in
+// the line's length (counting each from the line's start was quadratic in the header's width).
 std::vector<HeaderField> split_header(const Line& line) {
   std::vector<HeaderField> fields;
   const char* p = line.b;
+  const char* counted = line.b;  // characters before `counted` are in `col`
+  std::size_t col = 1;
   for (;;) {
     const void* comma = std::memchr(p, ',', static_cast<std::size_t>(line.e - p));
     const char* fe = comma != nullptr ? static_cast<const char*>(comma) : line.e;
@@ -291,7 +309,10 @@ std::vector<HeaderField> split_header(const Line& line) {
       ++b;
       --e;
     }
-    fields.push_back(HeaderField{std::string(b, e), char_column(line, b)});
+    for (; counted < b; ++counted) {
+      if ((static_cast<unsigned char>(*counted) & 0xC0U) != 0x80U) ++col;
+    }
+    fields.push_back(HeaderField{std::string(b, e), col});
     if (comma == nullptr) break;
     p = fe + 1;
   }
@@ -412,6 +433,21 @@ class SlotTable {
   std::vector<long> at_;
 };
 
+// Header name -> (its first field, its second field or 0), so that a column map's names are
+// found in time linear in the header's width plus the map's size.
+using HeaderIndex =
+    std::unordered_map<std::string_view, std::pair<std::size_t, std::size_t>>;
+
+HeaderIndex index_header(const std::vector<HeaderField>& header) {
+  HeaderIndex index;
+  index.reserve(header.size());
+  for (std::size_t k = 0; k < header.size(); ++k) {
+    const auto [it, inserted] = index.try_emplace(header[k].name, k, 0);
+    if (!inserted && it->second.second == 0) it->second.second = k;
+  }
+  return index;
+}
+
 std::vector<Slot> resolve_columns(const Layout& L, SlotTable& table) {
   const int n = L.opts.n_joints;
   const ColumnMap* map = L.opts.columns;
@@ -449,6 +485,7 @@ std::vector<Slot> resolve_columns(const Layout& L, SlotTable& table) {
       add(*cn, k, 1.0, h.name);
     }
   } else {
+    HeaderIndex by_name;  // built on the first name the map looks up
     for (const auto& [ours, src] : map->columns) {
       const auto cn = parse_column_name(ours);
       if (!cn) {
@@ -480,16 +517,15 @@ std::vector<Slot> resolve_columns(const Layout& L, SlotTable& table) {
           throw_input_error(map->path, src.line, src.column,
                             "key 'columns." + ours + "': 'header: false' needs a column index");
         }
-        long found = -1;
-        for (std::size_t k = 0; k < L.header.size(); ++k) {
-          if (L.header[k].name != src.name) continue;
-          if (found >= 0) {
-            throw_input_error(L.path, L.header_line, L.header[k].column,
-                              fmt::format("column '{}' (read as {} by the column map {}) appears "
-                                          "twice in the header (fields {} and {})",
-                                          src.name, ours, where, found + 1, k + 1));
-          }
-          found = static_cast<long>(k);
+        if (by_name.empty()) by_name = index_header(L.header);
+        const auto it = by_name.find(src.name);
+        const long found = it == by_name.end() ? -1 : static_cast<long>(it->second.first);
+        if (found >= 0 && it->second.second != 0) {
+          const std::size_t k = it->second.second;
+          throw_input_error(L.path, L.header_line, L.header[k].column,
+                            fmt::format("column '{}' (read as {} by the column map {}) appears "
+                                        "twice in the header (fields {} and {})",
+                                        src.name, ours, where, found + 1, k + 1));
         }
         if (found < 0) {
           throw_input_error(L.path, L.header_line, 1,
@@ -883,6 +919,7 @@ Log read_log(const std::string& path, const LogOptions& opts) {
                         log.comments.empty() ? "empty file (no header, no data rows)"
                                              : "no header line (only comments)");
     }
+    check_width(path, line, true);
     header = split_header(line);
     header_line = line.no;
   }
@@ -908,6 +945,7 @@ Log read_log(const std::string& path, const LogOptions& opts) {
 
   const Line first_row = line;
   const LineCursor after_first = cursor;
+  if (!header_mode) check_width(path, first_row, false);
   const std::size_t width = header_mode ? header.size() : count_fields(first_row);
   const Layout layout{path, opts, header_mode, header, header_line, first_row, width};
   SlotTable table(n);

@@ -75,6 +75,11 @@ struct PlausibilityLimits {
 /// row are an error rather than dropped.
 inline constexpr std::size_t kMaxTimeOrderRun = 100;
 
+/// A header (or, without a header, the first data row) with more fields than this is an error:
+/// a log has ~7 columns per joint plus a few of its recorder's own; a wider line is a binary file
+/// or a transposed export. Checked before the line is split, so such a file fails at once.
+inline constexpr std::size_t kMaxLogFields = 100000;
+
 struct LogOptions {
   /// n, the robot's joint count (required, >= 1). q1..qn and tau1..taun (or i1..in) must all be
   /// present; a per-joint column of joint > n is an error.
