@@ -871,11 +871,10 @@ std::size_t drop_position_jumps(const LogOptions& opts, std::size_t N, LineCurso
   return kept;
 }
 
-}  // namespace
-
 // ---------------------------------------------------------------------------------------------
+// The steps of read_log
 
-Log read_log(const std::string& path, const LogOptions& opts) {
+void check_options(const LogOptions& opts) {
   const int n = opts.n_joints;
   if (n < 1)
     throw std::invalid_argument("read_log: n_joints must be >= 1, got " + std::to_string(n));
@@ -887,34 +886,33 @@ Log read_log(const std::string& path, const LogOptions& opts) {
     throw_size_mismatch("read_log: velocity_limit (one per joint)", static_cast<std::size_t>(n),
                         static_cast<std::size_t>(opts.velocity_limit.size()));
   }
-  const bool header_mode = opts.columns != nullptr ? opts.columns->header : true;
+}
 
-  const FileView file(path);
-  const char* begin = file.data();
-  const char* end = begin + file.size();
-  if (file.size() >= 3 && std::memcmp(begin, "\xEF\xBB\xBF", 3) == 0) begin += 3;
-  if (begin == end) throw_input_error(path, 1, 1, "empty file");
+// Next line that is neither blank nor a comment; comments are kept on the way.
+inline bool next_content(LineCursor& cursor, Line& line, Log& log) {
+  while (cursor.next(line)) {
+    const LineKind kind = classify(line);
+    if (kind == LineKind::kData) return true;
+    if (kind == LineKind::kComment) keep_comment(skip_blanks(line.b, line.e), line.e, log);
+  }
+  return false;
+}
 
-  Log log;
-  log.path = path;
-  log.n_joints = n;
-  LineCursor cursor(begin, end);
+// The header (in header mode) and the first data row after skip_rows.
+struct Start {
+  std::vector<HeaderField> header;
+  std::size_t header_line = 0;
+  Line first_row;
+  LineCursor after_first;  // the cursor just past first_row
+};
 
-  // Next line that is neither blank nor a comment; comments are kept on the way.
-  auto next_content = [&](Line& line) -> bool {
-    while (cursor.next(line)) {
-      const LineKind kind = classify(line);
-      if (kind == LineKind::kData) return true;
-      if (kind == LineKind::kComment) keep_comment(skip_blanks(line.b, line.e), line.e, log);
-    }
-    return false;
-  };
-
+Start read_start(const std::string& path, const LogOptions& opts, bool header_mode,
+                 LineCursor cursor, Log& log) {
   Line line;
   std::vector<HeaderField> header;
   std::size_t header_line = 0;
   if (header_mode) {
-    if (!next_content(line)) {
+    if (!next_content(cursor, line, log)) {
       throw_input_error(path, std::max<std::size_t>(cursor.lines_seen(), 1), 1,
                         log.comments.empty() ? "empty file (no header, no data rows)"
                                              : "no header line (only comments)");
@@ -924,7 +922,7 @@ Log read_log(const std::string& path, const LogOptions& opts) {
     header_line = line.no;
   }
   bool have_row = false;
-  while (next_content(line)) {
+  while (next_content(cursor, line, log)) {
     if (log.skipped_rows < opts.skip_rows) {
       ++log.skipped_rows;
       continue;
@@ -942,36 +940,32 @@ Log read_log(const std::string& path, const LogOptions& opts) {
                                                                      : "no data rows") +
                           skipped);
   }
+  if (!header_mode) check_width(path, line, false);
+  return Start{std::move(header), header_line, line, cursor};
+}
 
-  const Line first_row = line;
-  const LineCursor after_first = cursor;
-  if (!header_mode) check_width(path, first_row, false);
-  const std::size_t width = header_mode ? header.size() : count_fields(first_row);
-  const Layout layout{path, opts, header_mode, header, header_line, first_row, width};
-  SlotTable table(n);
-  const std::vector<Slot> slots = resolve_columns(layout, table);
-
-  // An incomplete last line (a recorder killed mid-write) is dropped before the pass, which then
-  // ends where that line begins: the pass itself never meets it.
-  bool cut_last = false;
-  if (end[-1] != '\n') {
-    const void* nl = memrchr(begin, '\n', static_cast<std::size_t>(end - begin));
-    Line last{nl != nullptr ? static_cast<const char*>(nl) + 1 : begin, end, 0};
-    if (last.e > last.b && last.e[-1] == '\r') --last.e;
-    if (classify(last) == LineKind::kData && is_cut(last, width, slots)) {
-      if (last.b == first_row.b) {
-        throw_input_error(path, first_row.no, 1,
-                          "no data rows left: all 1 rows were dropped (this one: incomplete last "
-                          "line)");
-      }
-      cut_last = true;
-      cursor.set_end(last.b);
-    }
+// An incomplete last line (a recorder killed mid-write) is dropped before the pass, which then
+// ends where that line begins (the cursor's end is moved): the pass itself never meets it.
+// Returns whether it was.
+bool cut_incomplete_last_line(const Layout& L, const std::vector<Slot>& slots, const char* begin,
+                              const char* end, LineCursor& cursor) {
+  if (end[-1] == '\n') return false;
+  const void* nl = memrchr(begin, '\n', static_cast<std::size_t>(end - begin));
+  Line last{nl != nullptr ? static_cast<const char*>(nl) + 1 : begin, end, 0};
+  if (last.e > last.b && last.e[-1] == '\r') --last.e;
+  if (classify(last) != LineKind::kData || !is_cut(last, L.width, slots)) return false;
+  if (last.b == L.first_row.b) {
+    throw_input_error(L.path, L.first_row.no, 1,
+                      "no data rows left: all 1 rows were dropped (this one: incomplete last "
+                      "line)");
   }
+  cursor.set_end(last.b);
+  return true;
+}
 
-  // Upper bound of the number of data rows: the lines left (std::count is vectorised). Every
-  // output buffer is allocated once at this size and shrunk in place at the end.
-  const std::size_t capacity = 2 + static_cast<std::size_t>(std::count(first_row.e, end, '\n'));
+// Every output buffer, allocated once for `capacity` samples (an upper bound) and shrunk in place
+// at the end; sets the has_* flags. Returns whether the log has dq columns.
+bool allocate_buffers(SlotTable& table, int n, std::size_t capacity, Log& log) {
   const Eigen::Index cap = static_cast<Eigen::Index>(capacity);
   const bool have_dq = table.count(ColumnKind::kDq) == n;
   log.has_dq_des = table.count(ColumnKind::kDqDes) == n;
@@ -996,10 +990,23 @@ Log read_log(const std::string& path, const LogOptions& opts) {
   if (log.has_q_des) allocate(log.q_des);
   if (log.has_tau_j) allocate(log.tau_j);
   if (have_contact) allocate_vector(log.contact);
+  return have_dq;
+}
 
-  // Hot-loop view of the slots, in field order: field, scale, limit, destination (base pointer
-  // and stride per sample: Eigen is column-major, m(j, k) is at m.data()[j + k * n]) and factor
-  // (the drive gain for currents, else 1).
+// Hot-loop view of the slots, in field order: field, scale, limit, destination (base pointer
+// and stride per sample: Eigen is column-major, m(j, k) is at m.data()[j + k * n]) and factor
+// (the drive gain for currents, else 1).
+struct RowPlan {
+  std::vector<std::size_t> order;  // slot of each entry
+  std::vector<std::size_t> field_of;
+  std::vector<double> scale_of;
+  std::vector<double> limit_of;
+  std::vector<double> factor_of;
+  std::vector<double*> dst_of;
+  std::vector<std::size_t> stride_of;
+};
+
+RowPlan plan_rows(const std::vector<Slot>& slots, const LogOptions& opts, Log& log) {
   std::array<Eigen::MatrixXd*, kKinds> matrix{};
   matrix[kind_index(ColumnKind::kQ)] = &log.q;
   matrix[kind_index(ColumnKind::kDq)] = &log.dq;
@@ -1009,39 +1016,59 @@ Log read_log(const std::string& path, const LogOptions& opts) {
   matrix[kind_index(ColumnKind::kQDes)] = &log.q_des;
   matrix[kind_index(ColumnKind::kTauJ)] = &log.tau_j;
   const std::size_t ns = slots.size();
-  std::vector<std::size_t> order(ns);
-  for (std::size_t i = 0; i < ns; ++i) order[i] = i;
-  std::stable_sort(order.begin(), order.end(),
+  RowPlan plan;
+  plan.order.resize(ns);
+  for (std::size_t i = 0; i < ns; ++i) plan.order[i] = i;
+  std::stable_sort(plan.order.begin(), plan.order.end(),
                    [&](std::size_t a, std::size_t b) { return slots[a].field < slots[b].field; });
-  std::vector<std::size_t> field_of(ns);
-  std::vector<double> scale_of(ns);
-  std::vector<double> limit_of(ns);
-  std::vector<double> factor_of(ns, 1.0);
-  std::vector<double*> dst_of(ns);
-  std::vector<std::size_t> stride_of(ns, 1);
+  plan.field_of.resize(ns);
+  plan.scale_of.resize(ns);
+  plan.limit_of.resize(ns);
+  plan.factor_of.assign(ns, 1.0);
+  plan.dst_of.resize(ns);
+  plan.stride_of.assign(ns, 1);
   for (std::size_t i = 0; i < ns; ++i) {
-    const Slot& s = slots[order[i]];
-    field_of[i] = s.field;
-    scale_of[i] = s.scale;
-    limit_of[i] = s.limit;
+    const Slot& s = slots[plan.order[i]];
+    plan.field_of[i] = s.field;
+    plan.scale_of[i] = s.scale;
+    plan.limit_of[i] = s.limit;
     if (s.kind == ColumnKind::kTime) {
-      dst_of[i] = log.t.data();
+      plan.dst_of[i] = log.t.data();
     } else if (s.kind == ColumnKind::kContact) {
-      dst_of[i] = log.contact.data();
+      plan.dst_of[i] = log.contact.data();
     } else {
-      dst_of[i] = matrix[kind_index(s.kind)]->data() + (s.joint - 1);
-      stride_of[i] = static_cast<std::size_t>(n);
-      if (s.kind == ColumnKind::kCurrent) factor_of[i] = opts.current_gain(s.joint - 1);
+      plan.dst_of[i] = matrix[kind_index(s.kind)]->data() + (s.joint - 1);
+      plan.stride_of[i] = static_cast<std::size_t>(opts.n_joints);
+      if (s.kind == ColumnKind::kCurrent) plan.factor_of[i] = opts.current_gain(s.joint - 1);
     }
   }
-  const std::size_t t_slot = static_cast<std::size_t>(table(ColumnKind::kTime, 0));
+  return plan;
+}
 
-  // The pass. A row to drop is parsed to its end, then overwritten by the next row (its sample
-  // index k is not advanced); the checks that may drop a row sit in the cold branches.
+struct PassResult {
+  std::size_t samples = 0;    // kept
+  std::size_t last_line = 0;  // line of the last kept row
+};
+
+// The pass over the data rows from `line` (the first) on. A row to drop is parsed to its end,
+// then overwritten by the next row (its sample index k is not advanced); the checks that may
+// drop a row sit in the cold branches.
+PassResult parse_rows(const Layout& L, const std::vector<Slot>& slots, const RowPlan& plan,
+                      std::size_t t_slot, LineCursor& cursor, Line line, Log& log) {
+  const std::string& path = L.path;
+  const std::size_t width = L.width;
+  const std::size_t ns = slots.size();
+  const std::size_t* const field_of = plan.field_of.data();
+  const double* const scale_of = plan.scale_of.data();
+  const double* const limit_of = plan.limit_of.data();
+  const double* const factor_of = plan.factor_of.data();
+  double* const* const dst_of = plan.dst_of.data();
+  const std::size_t* const stride_of = plan.stride_of.data();
+  const std::size_t* const order = plan.order.data();
   std::size_t k = 0;  // samples kept so far
   std::size_t prev_line = 0;
-  const bool allow_nan = opts.allow_nan;
-  const bool drop_invalid = opts.drop_invalid_rows;
+  const bool allow_nan = L.opts.allow_nan;
+  const bool drop_invalid = L.opts.drop_invalid_rows;
   TimeRun run;
   double* const t_out = log.t.data();
   do {
@@ -1093,7 +1120,7 @@ Log read_log(const std::string& path, const LogOptions& opts) {
       if (comma == nullptr) break;
       c = static_cast<const char*>(comma) + 1;
     }
-    if (field != width) fail_ragged(layout, line, field);
+    if (field != width) fail_ragged(L, line, field);
     if (bad != kRowOk) {
       note_dropped(log, line, slots[static_cast<std::size_t>(bad)]);
       continue;
@@ -1105,14 +1132,85 @@ Log read_log(const std::string& path, const LogOptions& opts) {
     }
     prev_line = line.no;
     ++k;
-  } while (next_content(line));
+  } while (next_content(cursor, line, log));
+  return PassResult{k, prev_line};
+}
+
+// Shrinks every buffer to N samples. For column-major matrices conservativeResize of the column
+// count keeps the leading columns where they are (a realloc, in place for big blocks).
+void shrink_to(std::size_t N, int n, Log& log) {
+  const Eigen::Index NN = static_cast<Eigen::Index>(N);
+  log.t.resize(N);
+  for (Eigen::MatrixXd* m : {&log.q, &log.dq, &log.tau, &log.dq_des, &log.q_des, &log.tau_j}) {
+    if (m->size() > 0) m->conservativeResize(n, NN);
+  }
+  if (!log.contact.empty()) log.contact.resize(N);
+}
+
+// Line numbers of the gaps: a second walk over the rows (gaps are few; a line number per
+// sample would cost more than this).
+void locate_gaps(LineCursor c, Line l, Log& log) {
+  if (log.gaps.empty()) return;
+  std::size_t sample = 0;
+  auto gap = log.gaps.begin();
+  auto dropped = log.dropped_rows.cbegin();
+  do {
+    if (classify(l) != LineKind::kData) continue;
+    if (dropped != log.dropped_rows.cend() && dropped->line == l.no) {
+      ++dropped;
+      continue;
+    }
+    if (sample == gap->index) {
+      gap->line = l.no;
+      if (++gap == log.gaps.end()) break;
+    }
+    ++sample;
+  } while (c.next(l));
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+
+Log read_log(const std::string& path, const LogOptions& opts) {
+  check_options(opts);
+  const int n = opts.n_joints;
+  const bool header_mode = opts.columns != nullptr ? opts.columns->header : true;
+
+  const FileView file(path);
+  const char* begin = file.data();
+  const char* end = begin + file.size();
+  if (file.size() >= 3 && std::memcmp(begin, "\xEF\xBB\xBF", 3) == 0) begin += 3;
+  if (begin == end) throw_input_error(path, 1, 1, "empty file");
+
+  Log log;
+  log.path = path;
+  log.n_joints = n;
+  const Start start = read_start(path, opts, header_mode, LineCursor(begin, end), log);
+  const Line& first_row = start.first_row;
+  const std::size_t width = header_mode ? start.header.size() : count_fields(first_row);
+  const Layout layout{path,      opts, header_mode, start.header, start.header_line,
+                      first_row, width};
+  SlotTable table(n);
+  const std::vector<Slot> slots = resolve_columns(layout, table);
+
+  LineCursor cursor = start.after_first;
+  const bool cut_last = cut_incomplete_last_line(layout, slots, begin, end, cursor);
+  // Upper bound of the number of data rows: the lines left (std::count is vectorised).
+  const std::size_t capacity = 2 + static_cast<std::size_t>(std::count(first_row.e, end, '\n'));
+  const bool have_dq = allocate_buffers(table, n, capacity, log);
+  const RowPlan plan = plan_rows(slots, opts, log);
+  const auto t_slot = static_cast<std::size_t>(table(ColumnKind::kTime, 0));
+  const PassResult pass = parse_rows(layout, slots, plan, t_slot, cursor, first_row, log);
 
   if (cut_last) {
     log.dropped_rows.push_back(
         DroppedRow{cursor.lines_seen() + 1, "", DropReason::kIncomplete, 0.0});
   }
-  std::size_t N = k;
-  if (drop_invalid && N > 1) N = drop_position_jumps(opts, N, after_first, first_row, log);
+  std::size_t N = pass.samples;
+  if (opts.drop_invalid_rows && N > 1) {
+    N = drop_position_jumps(opts, N, start.after_first, first_row, log);
+  }
   if (N == 0) {
     const DroppedRow& first = log.dropped_rows.front();
     throw_input_error(path, first.line, 1,
@@ -1121,46 +1219,17 @@ Log read_log(const std::string& path, const LogOptions& opts) {
   }
   if (!have_dq && N < 2) {
     throw_input_error(
-        path, prev_line, 1,
+        path, pass.last_line, 1,
         "dq must be differentiated from q (the log has no dq columns), which needs at "
         "least 2 samples; the log has 1");
   }
-  // Shrink to N samples. For column-major matrices conservativeResize of the column count keeps
-  // the leading columns where they are (a realloc, in place for big blocks).
-  const Eigen::Index NN = static_cast<Eigen::Index>(N);
-  log.t.resize(N);
-  for (Eigen::MatrixXd* m : {&log.q, &log.dq, &log.tau, &log.dq_des, &log.q_des, &log.tau_j}) {
-    if (m->size() > 0) m->conservativeResize(n, NN);
-  }
-  if (have_contact) log.contact.resize(N);
-
+  shrink_to(N, n, log);
   if (!have_dq) {
     log.dq = differentiate(log.t, log.q);
     log.dq_differentiated = true;
   }
   update_time_steps(log);
-
-  // Line numbers of the gaps: a second walk over the rows (gaps are few; a line number per
-  // sample would cost more than this).
-  if (!log.gaps.empty()) {
-    LineCursor c = after_first;
-    Line l = first_row;
-    std::size_t sample = 0;
-    auto gap = log.gaps.begin();
-    auto dropped = log.dropped_rows.cbegin();
-    do {
-      if (classify(l) != LineKind::kData) continue;
-      if (dropped != log.dropped_rows.cend() && dropped->line == l.no) {
-        ++dropped;
-        continue;
-      }
-      if (sample == gap->index) {
-        gap->line = l.no;
-        if (++gap == log.gaps.end()) break;
-      }
-      ++sample;
-    } while (c.next(l));
-  }
+  locate_gaps(start.after_first, first_row, log);
   return log;
 }
 
