@@ -448,6 +448,70 @@ HeaderIndex index_header(const std::vector<HeaderField>& header) {
   return index;
 }
 
+// Completeness: t, every q<j>, every tau<j> or every i<j>; optional families all or none; a
+// drive gain for every joint when the drive columns are currents.
+void check_complete(const Layout& L, SlotTable& table, const std::vector<Slot>& slots) {
+  const int n = L.opts.n_joints;
+  const ColumnMap* map = L.opts.columns;
+  if (table(ColumnKind::kTime, 0) < 0) {
+    std::string hint;
+    if (map == nullptr && looks_like_data(L.header)) {
+      hint = fmt::format(
+          "; line {} looks like data: a log without a header needs a column map "
+          "with 'header: false'",
+          L.header_line);
+    }
+    fail_missing(L, "missing required column 't'" + hint);
+  }
+  if (table.count(ColumnKind::kQ) < n) {
+    fail_missing(L, fmt::format("missing required column(s) {} (the robot has {} joints)",
+                                table.missing(ColumnKind::kQ), n));
+  }
+  const int n_tau = table.count(ColumnKind::kTau);
+  const int n_cur = table.count(ColumnKind::kCurrent);
+  if (n_tau > 0 && n_cur > 0) {
+    fail_missing(L,
+                 "both drive torques tau<j> and motor currents i<j> are present: give one of the "
+                 "two (a column map chooses)");
+  }
+  if (n_tau == 0 && n_cur == 0) {
+    fail_missing(L, fmt::format("missing required columns tau1..tau{0} (drive torque, N·m) or "
+                                "i1..i{0} (motor current, A)",
+                                n));
+  }
+  const ColumnKind drive = n_tau > 0 ? ColumnKind::kTau : ColumnKind::kCurrent;
+  if (table.count(drive) < n) {
+    fail_missing(L, fmt::format("missing required column(s) {} (the robot has {} joints)",
+                                table.missing(drive), n));
+  }
+  for (ColumnKind k : {ColumnKind::kDq, ColumnKind::kDqDes, ColumnKind::kQDes, ColumnKind::kTauJ}) {
+    const int c = table.count(k);
+    if (c > 0 && c < n) {
+      fail_missing(L, fmt::format("{}<j> columns are given for some joints only: missing {} (give "
+                                  "all {} or none)",
+                                  column_prefix(k), table.missing(k), n));
+    }
+  }
+
+  // Currents need a drive gain for every joint.
+  if (drive == ColumnKind::kCurrent) {
+    const Eigen::VectorXd& gain = L.opts.current_gain;
+    for (int j = 1; j <= n; ++j) {
+      const double g = gain.size() == 0 ? std::numeric_limits<double>::quiet_NaN() : gain(j - 1);
+      if (std::isfinite(g)) continue;
+      const Slot& s = slots[static_cast<std::size_t>(table(ColumnKind::kCurrent, j))];
+      const std::size_t line_no = L.header_mode ? L.header_line : L.first_row.no;
+      const std::size_t col = L.header_mode
+                                  ? L.header[s.field].column
+                                  : char_column(L.first_row, field_begin(L.first_row, s.field));
+      throw_input_error(L.path, line_no, col,
+                        fmt::format("{} is a motor current, but the drive gain of joint {} "
+                                    "(gear_ratio * torque_constant, N·m/A) is not known",
+                                    describe(s), j));
+    }
+  }
+}
+
 std::vector<Slot> resolve_columns(const Layout& L, SlotTable& table) {
   const int n = L.opts.n_joints;
   const ColumnMap* map = L.opts.columns;
@@ -540,64 +604,7 @@ std::vector<Slot> resolve_columns(const Layout& L, SlotTable& table) {
     }
   }
 
-  // Completeness: t, every q<j>, every tau<j> or every i<j>; optional families all or none.
-  if (table(ColumnKind::kTime, 0) < 0) {
-    std::string hint;
-    if (map == nullptr && looks_like_data(L.header)) {
-      hint = fmt::format(
-          "; line {} looks like data: a log without a header needs a column map "
-          "with 'header: false'",
-          L.header_line);
-    }
-    fail_missing(L, "missing required column 't'" + hint);
-  }
-  if (table.count(ColumnKind::kQ) < n) {
-    fail_missing(L, fmt::format("missing required column(s) {} (the robot has {} joints)",
-                                table.missing(ColumnKind::kQ), n));
-  }
-  const int n_tau = table.count(ColumnKind::kTau);
-  const int n_cur = table.count(ColumnKind::kCurrent);
-  if (n_tau > 0 && n_cur > 0) {
-    fail_missing(L,
-                 "both drive torques tau<j> and motor currents i<j> are present: give one of the "
-                 "two (a column map chooses)");
-  }
-  if (n_tau == 0 && n_cur == 0) {
-    fail_missing(L, fmt::format("missing required columns tau1..tau{0} (drive torque, N·m) or "
-                                "i1..i{0} (motor current, A)",
-                                n));
-  }
-  const ColumnKind drive = n_tau > 0 ? ColumnKind::kTau : ColumnKind::kCurrent;
-  if (table.count(drive) < n) {
-    fail_missing(L, fmt::format("missing required column(s) {} (the robot has {} joints)",
-                                table.missing(drive), n));
-  }
-  for (ColumnKind k : {ColumnKind::kDq, ColumnKind::kDqDes, ColumnKind::kQDes, ColumnKind::kTauJ}) {
-    const int c = table.count(k);
-    if (c > 0 && c < n) {
-      fail_missing(L, fmt::format("{}<j> columns are given for some joints only: missing {} (give "
-                                  "all {} or none)",
-                                  column_prefix(k), table.missing(k), n));
-    }
-  }
-
-  // Currents need a drive gain for every joint.
-  if (drive == ColumnKind::kCurrent) {
-    const Eigen::VectorXd& gain = L.opts.current_gain;
-    for (int j = 1; j <= n; ++j) {
-      const double g = gain.size() == 0 ? std::numeric_limits<double>::quiet_NaN() : gain(j - 1);
-      if (std::isfinite(g)) continue;
-      const Slot& s = slots[static_cast<std::size_t>(table(ColumnKind::kCurrent, j))];
-      const std::size_t line_no = L.header_mode ? L.header_line : L.first_row.no;
-      const std::size_t col = L.header_mode
-                                  ? L.header[s.field].column
-                                  : char_column(L.first_row, field_begin(L.first_row, s.field));
-      throw_input_error(L.path, line_no, col,
-                        fmt::format("{} is a motor current, but the drive gain of joint {} "
-                                    "(gear_ratio * torque_constant, N·m/A) is not known",
-                                    describe(s), j));
-    }
-  }
+  check_complete(L, table, slots);
   return slots;
 }
 
