@@ -13,5 +13,5 @@ add_library(ident_report
   ${CMAKE_CURRENT_LIST_DIR}/src/report/payload_report.cpp
 )
 target_include_directories(ident_report PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_LIST_DIR}/include>)
-target_link_libraries(ident_report PUBLIC ident_fit ident_payload ident_offline ident_core PRIVATE fmt::fmt ident_warnings)
+target_link_libraries(ident_report PUBLIC ident_fit ident_payload ident_offline ident_core PRIVATE ident_yaml fmt::fmt ident_warnings)
 add_library(ident::report ALIAS ident_report)

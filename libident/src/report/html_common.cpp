@@ -47,24 +47,6 @@ std::string html_provenance(const Provenance& p) {
   return o;
 }
 
-std::string yaml_number(double v) {
-  if (std::isnan(v)) return ".nan";
-  if (std::isinf(v)) return v > 0 ? ".inf" : "-.inf";
-  return fmt::format("{}", v);
-}
-
-std::string yaml_quote(const std::string& s) {
-  const bool plain = !s.empty() && s.find_first_of(":#{}[],&*!|>'\"%@`\n\t ") == std::string::npos && s.front() != '-' &&
-                     s.front() != '?' && s != "null" && s != "true" && s != "false" && s != "~";
-  if (plain) return s;
-  std::string o = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') o += '\\';
-    o += c;
-  }
-  return o + "\"";
-}
-
 }  // namespace detail
 
 void Provenance::add_input(const std::string& role, const std::string& path) { inputs.push_back({role, checksum_file(path)}); }

@@ -19,9 +19,5 @@ inline std::string num(double v, int digits = 4) { return format_number(v, digit
 [[nodiscard]] std::string html_page_begin(const std::string& title);
 /// The "Provenance" section: version, command, inputs with sizes and checksums.
 [[nodiscard]] std::string html_provenance(const Provenance& provenance);
-/// Shortest round-trip number; .nan / .inf / -.inf.
-[[nodiscard]] std::string yaml_number(double v);
-/// A plain YAML scalar when safe, else double-quoted.
-[[nodiscard]] std::string yaml_quote(const std::string& s);
 
 }  // namespace ident::report::detail

@@ -10,11 +10,9 @@
 
 #include "html_common.hpp"
 #include "ident/core/atomic_file.hpp"
+#include "yaml/strict_yaml.hpp"
 
 namespace ident::report {
-
-using detail::yaml_number;
-using detail::yaml_quote;
 
 std::vector<LogEvaluation> evaluate_logs(const RobotModel& model, const FrictionFile& friction, const std::vector<const Log*>& fit_logs,
                                          const std::vector<const Log*>& heldout_logs, const EvaluateOptions& options) {
@@ -31,20 +29,20 @@ std::vector<LogEvaluation> evaluate_logs(const RobotModel& model, const Friction
 std::string format_metrics_yaml(const FrictionFile& friction, const std::string& friction_path, const std::vector<LogEvaluation>& evaluations) {
   std::string o = "format: ident-metrics/1\n";
   auto out = std::back_inserter(o);
-  if (!friction_path.empty()) fmt::format_to(out, "friction: {}\n", yaml_quote(friction_path));
+  if (!friction_path.empty()) fmt::format_to(out, "friction: {}\n", yaml::str(friction_path));
   fmt::format_to(out, "model: {}\n", to_string(friction.model));
   o += evaluations.empty() ? "logs: []\n" : "logs:\n";
   auto part = [&](const char* name, const ResidualMetrics& m) {
-    fmt::format_to(out, "        {}: {{samples: {}, rms: {}, nrmse: {}, r2: {}, max_error: {}}}\n", name, m.samples, yaml_number(m.rms), yaml_number(m.nrmse),
-                   yaml_number(m.r2), yaml_number(m.max_error));
+    fmt::format_to(out, "        {}: {{samples: {}, rms: {}, nrmse: {}, r2: {}, max_error: {}}}\n", name, m.samples, yaml::number(m.rms), yaml::number(m.nrmse),
+                   yaml::number(m.r2), yaml::number(m.max_error));
   };
   for (const auto& e : evaluations) {
-    fmt::format_to(out, "  - path: {}\n    fitted: {}\n    joints:\n", yaml_quote(e.path), e.fitted ? "true" : "false");
+    fmt::format_to(out, "  - path: {}\n    fitted: {}\n    joints:\n", yaml::str(e.path), e.fitted ? "true" : "false");
     for (std::size_t j = 0; j < e.evaluation.joints.size(); ++j) {
       const JointMetrics& m = e.evaluation.joints[j];
       const std::string name = j < friction.joints.size() ? friction.joints[j].name : fmt::format("joint{}", j + 1);
       fmt::format_to(out, "      - name: {}\n        samples: {}\n        rms: {}\n        nrmse: {}\n        r2: {}\n        max_error: {}\n",
-                     yaml_quote(name), m.all.samples, yaml_number(m.all.rms), yaml_number(m.all.nrmse), yaml_number(m.all.r2), yaml_number(m.all.max_error));
+                     yaml::str(name), m.all.samples, yaml::number(m.all.rms), yaml::number(m.all.nrmse), yaml::number(m.all.r2), yaml::number(m.all.max_error));
       part("moving", m.moving);
       part("rest", m.rest);
     }

@@ -21,6 +21,7 @@
 #include "ident/payload/regressor_filter.hpp"
 #include "ident/report/decimate.hpp"
 #include "ident/report/svg.hpp"
+#include "yaml/strict_yaml.hpp"
 
 namespace ident::report {
 namespace {
@@ -410,41 +411,39 @@ std::string format_payload_report(const PayloadReportInputs& in, const std::vect
 
 std::string format_payload_metrics_yaml(const RobotModel& model, const FrictionFile& friction, const std::string& friction_path,
                                         const PayloadFitResult& result, const std::vector<PayloadLogEvaluation>& evaluations) {
-  using detail::yaml_number;
-  using detail::yaml_quote;
   std::string o = "format: ident-metrics/1\n";
   auto out = std::back_inserter(o);
-  if (!friction_path.empty()) fmt::format_to(out, "friction: {}\n", yaml_quote(friction_path));
+  if (!friction_path.empty()) fmt::format_to(out, "friction: {}\n", yaml::str(friction_path));
   fmt::format_to(out, "model: {}\n", to_string(friction.model));
   const PayloadValues& v = result.value;
   const PayloadValues& s = result.stderr_;
   auto vec = [&](const auto& x) {
     std::string t = "[";
-    for (Eigen::Index i = 0; i < x.size(); ++i) t += (i ? ", " : "") + yaml_number(x[i]);
+    for (Eigen::Index i = 0; i < x.size(); ++i) t += (i ? ", " : "") + yaml::number(x[i]);
     return t + "]";
   };
-  fmt::format_to(out, "payload:\n  frame: {}\n  method: {}\n  mass: {}\n  com: {}\n", yaml_quote(model.tip_link()), to_string(result.method),
-                 yaml_number(v.mass), vec(v.com));
+  fmt::format_to(out, "payload:\n  frame: {}\n  method: {}\n  mass: {}\n  com: {}\n", yaml::str(model.tip_link()), to_string(result.method),
+                 yaml::number(v.mass), vec(v.com));
   if (result.inertia) fmt::format_to(out, "  inertia: {}\n", vec(v.inertia));
-  fmt::format_to(out, "  stderr: {{mass: {}, com: {}", yaml_number(s.mass), vec(s.com));
+  fmt::format_to(out, "  stderr: {{mass: {}, com: {}", yaml::number(s.mass), vec(s.com));
   if (result.inertia) fmt::format_to(out, ", inertia: {}", vec(s.inertia));
   fmt::format_to(out, "}}\n  identifiable: {}\n  consistent: {}\n  condition: {}\n  reference_condition: {}\n  rows: {}\n  rms: {}\n",
-                 result.identifiable ? "true" : "false", result.physical.consistent ? "true" : "false", yaml_number(result.condition),
-                 yaml_number(result.reference_condition), result.rows, yaml_number(result.rms));
+                 result.identifiable ? "true" : "false", result.physical.consistent ? "true" : "false", yaml::number(result.condition),
+                 yaml::number(result.reference_condition), result.rows, yaml::number(result.rms));
   fmt::format_to(out, "  rest_poses_within_static_friction: {}\n  rest_poses_checked: {}\n", result.rest.within_band, result.rest.checked);
   o += evaluations.empty() ? "logs: []\n" : "logs:\n";
   auto part = [&](const char* indent, const char* name, const ResidualMetrics& m) {
-    fmt::format_to(out, "{}{}: {{samples: {}, rms: {}, nrmse: {}, r2: {}, max_error: {}}}\n", indent, name, m.samples, yaml_number(m.rms),
-                   yaml_number(m.nrmse), yaml_number(m.r2), yaml_number(m.max_error));
+    fmt::format_to(out, "{}{}: {{samples: {}, rms: {}, nrmse: {}, r2: {}, max_error: {}}}\n", indent, name, m.samples, yaml::number(m.rms),
+                   yaml::number(m.nrmse), yaml::number(m.r2), yaml::number(m.max_error));
   };
   for (const PayloadLogEvaluation& e : evaluations) {
-    fmt::format_to(out, "  - path: {}\n    fitted: true\n    payload_modelled: {}\n    joints:\n", yaml_quote(e.path), e.has_with ? "true" : "false");
+    fmt::format_to(out, "  - path: {}\n    fitted: true\n    payload_modelled: {}\n    joints:\n", yaml::str(e.path), e.has_with ? "true" : "false");
     for (std::size_t j = 0; j < e.without.joints.size(); ++j) {
       const JointMetrics& m = e.has_with ? e.with.joints[j] : e.without.joints[j];
       const std::string name = j < friction.joints.size() ? friction.joints[j].name : fmt::format("joint{}", j + 1);
       fmt::format_to(out, "      - name: {}\n        samples: {}\n        rms: {}\n        nrmse: {}\n        r2: {}\n        max_error: {}\n",
-                     yaml_quote(name), m.all.samples, yaml_number(m.all.rms), yaml_number(m.all.nrmse), yaml_number(m.all.r2),
-                     yaml_number(m.all.max_error));
+                     yaml::str(name), m.all.samples, yaml::number(m.all.rms), yaml::number(m.all.nrmse), yaml::number(m.all.r2),
+                     yaml::number(m.all.max_error));
       part("        ", "moving", m.moving);
       part("        ", "rest", m.rest);
       o += "        without_payload:\n";

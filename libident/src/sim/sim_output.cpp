@@ -7,6 +7,7 @@
 
 #include "ident/core/atomic_file.hpp"
 #include "ident/sim/simulator.hpp"
+#include "yaml/strict_yaml.hpp"
 
 namespace ident::sim {
 namespace {
@@ -29,15 +30,6 @@ void put(std::string& out, double v, int decimals) {
 }
 
 std::string list(const std::array<double, 3>& v) { return fmt::format("[{}, {}, {}]", v[0], v[1], v[2]); }
-
-std::string quoted(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    out += c;
-  }
-  return out + "\"";
-}
 
 }  // namespace
 
@@ -92,8 +84,8 @@ void write_sim_log(const std::string& path, const SimResult& r, const SimOptions
 
 void write_truth(const std::string& path, const RobotModel& model, const SimResult& r, const SimOptions& opt, const std::string& command) {
   std::string y = "format: ident-truth/1\n";
-  y += "robot: " + quoted(model.robot_yaml_path()) + "\n";
-  y += "command: " + quoted(command) + "\n";
+  y += "robot: " + yaml::quoted(model.robot_yaml_path()) + "\n";
+  y += "command: " + yaml::quoted(command) + "\n";
   y += fmt::format("seed: {}\n", opt.seed);
   const FrictionForm form = r.friction.empty() ? FrictionForm::kOdd : r.friction.front().form;
   y += "friction:               # the keys of friction.yaml (INTERFACES §3), plus stribeck_velocity\n";
