@@ -11,6 +11,7 @@
 #include "ident/core/error.hpp"
 #include "ident/dynamics/pseudo_inertia.hpp"
 #include "ident/dynamics/regressor.hpp"
+#include "yaml/strict_yaml.hpp"
 
 namespace ident {
 namespace {
@@ -18,20 +19,9 @@ namespace {
 // Full precision: a body written is the body identified (a thin one stays realizable).
 std::string g17(double v) { return fmt::format("{:.17g}", v); }
 
-std::string yaml_number(double v) {
-  if (std::isnan(v)) return ".nan";
-  if (std::isinf(v)) return v > 0 ? ".inf" : "-.inf";
-  return fmt::format("{:.10g}", v);
-}
-
-std::string quoted(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    out += c;
-  }
-  return out + "\"";
-}
+using yaml::quoted;
+// Shortest round-trip decimals: the robot.yaml written holds exactly the values identified.
+std::string yaml_number(double v) { return yaml::number(v); }
 
 std::string read_text(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
