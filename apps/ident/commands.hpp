@@ -56,6 +56,10 @@ struct SimulateOptions {
   std::string reaction;       // detector + reaction in the loop (none|stop|...); empty: off
   std::string friction_file;  // friction.yaml for that detector (default: no friction model)
   std::string detector_file;  // detector.yaml for it (default: thresholds 10 % of torque_limit)
+  std::string true_robot;       // physics on this robot.yaml; the controller keeps --robot
+  std::string friction_truth;   // truth.yaml or friction.yaml whose friction is simulated
+  std::vector<unsigned long long> perturb_inertials;  // seed: a perturbed --robot is the truth
+  std::string write_true_robot;  // where that perturbed robot.yaml (+ .urdf beside) is written
   std::string command;  // the command line, recorded in the outputs
 };
 int run_simulate(const SimulateOptions& opt);

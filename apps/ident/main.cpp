@@ -76,6 +76,10 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"none", "stop", "withdraw", "reflex", "float", "damper", "spring-damper", "admittance"}));
   cmd_sim->add_option("--friction", sim.friction_file, "friction.yaml for the in-loop detector (with --reaction; default: no friction model)")->check(CLI::ExistingFile);
   cmd_sim->add_option("--detector", sim.detector_file, "detector.yaml for the in-loop detector (with --reaction; default: thresholds 10 % of torque_limit)")->check(CLI::ExistingFile);
+  cmd_sim->add_option("--true-robot", sim.true_robot, "simulate the physics with this robot.yaml (its URDF's inertials, its armatures; same joints) while the controller and truth.yaml's robot stay --robot: a wrong-URDF case (docs/simulator.md)")->check(CLI::ExistingFile);
+  cmd_sim->add_option("--perturb-inertials", sim.perturb_inertials, "seed: perturb --robot's inertials (mass x0.8-1.25, CoM +-3 cm, principal inertias x0.7-1.4, armature x0.6-1.5, realizable), write it to --write-true-robot and simulate it as --true-robot")->expected(1);
+  cmd_sim->add_option("--write-true-robot", sim.write_true_robot, "robot.yaml to write the perturbed model to (its URDF beside it, <stem>.urdf); with --perturb-inertials");
+  cmd_sim->add_option("--friction-truth", sim.friction_truth, "simulate this friction instead of the seeded random one: a truth.yaml (its friction, Stribeck included) or a friction.yaml (joints by name)")->check(CLI::ExistingFile);
 
   FrictionOptions fr;
   auto* cmd_fr = app.add_subcommand("friction", "Identify joint friction from logs: momentum observer, stick/slip regressor, LS or robust fit; write friction.yaml");

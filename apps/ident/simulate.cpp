@@ -3,22 +3,50 @@
 #include <fmt/format.h>
 
 #include <cstdio>
+#include <filesystem>
 #include <optional>
 #include <stdexcept>
 
 #include "commands.hpp"
 #include "ident/core/atomic_file.hpp"
 #include "ident/core/error.hpp"
+#include "ident/dynamics/dynamics_output.hpp"
 #include "ident/observe/friction_yaml.hpp"
 #include "ident/runtime/detector_config.hpp"
 #include "ident/runtime/reaction.hpp"
 #include "ident/sim/reaction_loop.hpp"
+#include "ident/sim/perturb.hpp"
 #include "ident/sim/simulator.hpp"
 
 namespace ident::app {
 
+namespace {
+
+/// `<stem>.urdf` beside a robot.yaml path (stem without .robot.yaml / .yaml / .yml).
+std::string urdf_beside(const std::string& robot_yaml) {
+  const std::filesystem::path p(robot_yaml);
+  std::string stem = p.filename().string();
+  for (const std::string suffix : {".robot.yaml", ".yaml", ".yml"}) {
+    if (stem.size() > suffix.size() && stem.compare(stem.size() - suffix.size(), suffix.size(), suffix) == 0) {
+      stem.resize(stem.size() - suffix.size());
+      break;
+    }
+  }
+  return (p.parent_path() / (stem + ".urdf")).string();
+}
+
+}  // namespace
+
 int run_simulate(const SimulateOptions& o) {
-  const RobotModel model = RobotModel::load(o.robot);
+  const RobotModel nominal = RobotModel::load(o.robot);
+  // A true model unlike the URDF (docs/simulator.md): the physics runs on it, the controller and
+  // any in-loop detector keep the nominal robot.
+  if (!o.true_robot.empty() && !o.perturb_inertials.empty()) throw UsageError("--true-robot and --perturb-inertials exclude each other");
+  if (o.write_true_robot.empty() != o.perturb_inertials.empty()) throw UsageError("--perturb-inertials and --write-true-robot go together");
+  std::optional<RobotModel> true_model;
+  if (!o.true_robot.empty()) true_model.emplace(RobotModel::load(o.true_robot));
+  const std::string true_urdf = o.write_true_robot.empty() ? "" : urdf_beside(o.write_true_robot);
+  const RobotModel& model = true_model ? *true_model : nominal;
   sim::SimOptions s;
   s.excitation = o.excitation == "payload" ? sim::Excitation::kPayload
                  : o.excitation == "collision" ? sim::Excitation::kCollision
@@ -73,6 +101,11 @@ int run_simulate(const SimulateOptions& o) {
   s.controller.model_error = o.model_error;
   s.controller.bandwidth_hz = o.bandwidth;
   s.truth_columns = o.truth_columns;
+  if (!o.friction_truth.empty()) {
+    std::vector<std::string> names;
+    for (const auto& d : nominal.drives()) names.push_back(d.name);
+    s.friction = sim::read_friction_truth(o.friction_truth, names);
+  }
 
   std::string truth = o.truth;
   if (truth.empty()) {
@@ -82,7 +115,31 @@ int run_simulate(const SimulateOptions& o) {
   }
   if (truth == o.out) throw UsageError("--truth: must differ from --out");
   // Both outputs checked before the simulation runs (not an input, distinct, folder writable).
-  check_outputs({o.out, truth}, {o.robot, model.urdf_path()});
+  std::vector<std::string> outs{o.out, truth};
+  if (!o.write_true_robot.empty()) outs.insert(outs.end(), {o.write_true_robot, true_urdf});
+  check_outputs(outs, {o.robot, nominal.urdf_path(), model.robot_yaml_path(), model.urdf_path()});
+  if (!o.perturb_inertials.empty()) {
+    // The perturbed model in the files `ident dynamics` writes (same layout of pi), then loaded
+    // back: the simulation runs on exactly what the files say.
+    DynamicsFitResult pert;
+    pert.corrected.pi = sim::perturb_inertials(nominal, o.perturb_inertials.front());
+    DynamicsOutputInputs di;
+    di.model = &nominal;
+    di.fit = &pert;
+    di.urdf_file_name = std::filesystem::path(true_urdf).filename().string();
+    std::string yaml = format_corrected_robot_yaml(di);
+    const std::size_t body = yaml.find("\nurdf:");
+    yaml = fmt::format("format: ident-robot/1\n# written by ident simulate --perturb-inertials {} from {} (docs/simulator.md):\n"
+                       "# a TRUE model unlike that URDF: inertials and armatures perturbed.\n# command: {}{}",
+                       o.perturb_inertials.front(), o.robot, o.command, yaml.substr(body));
+    OutputSet files({o.robot, nominal.urdf_path()});
+    files.add(o.write_true_robot, yaml);
+    files.add(true_urdf, format_corrected_urdf(di));
+    files.commit();
+    true_model.emplace(RobotModel::load(o.write_true_robot));
+  }
+  const RobotModel& sim_model = true_model ? *true_model : nominal;
+  if (true_model) s.controller_model = &nominal;
 
   // The runtime detector and a reaction in the control loop (docs/detector.md, "Reactions").
   std::optional<sim::ReactionLoop> loop;
@@ -110,21 +167,21 @@ int run_simulate(const SimulateOptions& o) {
     }
     const runtime::ReactionMode mode = *runtime::parse_reaction_mode(o.reaction);
     try {
-      loop.emplace(model, friction, dc, runtime::default_reaction_params(mode, sim::inertia_diagonal(model, Eigen::VectorXd::Zero(n))), s);
+      loop.emplace(nominal, friction, dc, runtime::default_reaction_params(mode, sim::inertia_diagonal(nominal, Eigen::VectorXd::Zero(n))), s);
     } catch (const std::invalid_argument& e) {
       throw InputError(fmt::format("{}: {}", o.friction_file.empty() ? o.robot : o.friction_file, e.what()));
     }
     s.control_hook = &*loop;
   }
 
-  const sim::SimResult r = sim::simulate(model, s);
+  const sim::SimResult r = sim::simulate(sim_model, s);
   {
     // The log and its truth land together: a SIGINT/SIGTERM during the two writes is acted on
     // after both, and a failed truth write takes the log with it.
     DeferSignals hold;
     sim::write_sim_log(o.out, r, s, o.command);
     try {
-      sim::write_truth(truth, model, r, s, o.command);
+      sim::write_truth(truth, sim_model, r, s, o.command);
     } catch (...) {
       std::remove(o.out.c_str());
       throw;

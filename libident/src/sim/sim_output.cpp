@@ -92,7 +92,15 @@ void write_sim_log(const std::string& path, const SimResult& r, const SimOptions
 
 void write_truth(const std::string& path, const RobotModel& model, const SimResult& r, const SimOptions& opt, const std::string& command) {
   std::string y = "format: ident-truth/1\n";
-  y += "robot: " + quoted(model.robot_yaml_path()) + "\n";
+  if (opt.controller_model != nullptr) {
+    // A true model unlike the URDF: `robot` is the nominal one (the controller's, the one a fit
+    // is given); the physics ran on `true_robot`.
+    y += "robot: " + quoted(opt.controller_model->robot_yaml_path()) + "\n";
+    y += "true_robot: " + quoted(model.robot_yaml_path()) + "\n";
+    y += "true_urdf: " + quoted(model.urdf_path()) + "\n";
+  } else {
+    y += "robot: " + quoted(model.robot_yaml_path()) + "\n";
+  }
   y += "command: " + quoted(command) + "\n";
   y += fmt::format("seed: {}\n", opt.seed);
   const FrictionForm form = r.friction.empty() ? FrictionForm::kOdd : r.friction.front().form;

@@ -105,6 +105,16 @@ struct SimRun {
     wn = 2.0 * M_PI * opt.controller.bandwidth_hz;
     period = 1.0 / opt.rate;
     enc_step = opt.sensors.encoder_counts_per_rev > 0 ? 2.0 * M_PI / opt.sensors.encoder_counts_per_rev : 0.0;
+    if (opt.controller_model != nullptr) {
+      const RobotModel& cm = *opt.controller_model;
+      if (cm.dof() != n) throw InputError(fmt::format("{}: the controller's model has {} joints, the simulated {} has {}", cm.robot_yaml_path(), cm.dof(), robot.robot_yaml_path(), n));
+      for (int j = 0; j < n; ++j) {
+        const std::string& a = cm.drives()[static_cast<std::size_t>(j)].name;
+        const std::string& b = robot.drives()[static_cast<std::size_t>(j)].name;
+        if (a != b) throw InputError(fmt::format("{}: joint {} is '{}', in the simulated {} it is '{}'", cm.robot_yaml_path(), j + 1, a, robot.robot_yaml_path(), b));
+      }
+      ws_ctrl = std::make_unique<DynamicsWorkspace>(cm);
+    }
   }
 
   /// MuJoCo's body of robot joint j (1-based: the body it moves).
@@ -337,13 +347,15 @@ struct SimRun {
   void control(Trajectory& traj, double t) {
     traj.eval(t, q_d, dq_d, ddq_d);
     if (opt.control_enabled) {
-      compute_mass_matrix(model, ws, q_d);
-      compute_coriolis(model, ws, q_d, dq_d);
-      compute_gravity(model, ws, q_d);
+      const RobotModel& cm = opt.controller_model != nullptr ? *opt.controller_model : model;
+      DynamicsWorkspace& cw = ws_ctrl ? *ws_ctrl : ws;
+      compute_mass_matrix(cm, cw, q_d);
+      compute_coriolis(cm, cw, q_d, dq_d);
+      compute_gravity(cm, cw, q_d);
       // Inertia-scaled PD around the model feed-forward: every joint gets the same closed-loop
       // bandwidth in every pose; the model (and so the gains) is off by model_error.
       const VectorXd accel = ddq_d + wn * wn * (q_d - q_meas) + 2.0 * opt.controller.damping * wn * (dq_d - dq_meas);
-      tau_m = (1.0 + opt.controller.model_error) * (ws.M * accel + ws.c + ws.g);
+      tau_m = (1.0 + opt.controller.model_error) * (cw.M * accel + cw.c + cw.g);
       if (opt.controller.friction_feedforward) {
         for (int j = 0; j < n; ++j) tau_m[j] += res.friction[static_cast<std::size_t>(j)].slip(dq_d[j]);
       }
@@ -621,6 +633,7 @@ struct SimRun {
   std::unique_ptr<mjData, MjDeleter> d;
   std::vector<int> dof, qadr;          // MuJoCo's dof and qpos addresses of the chain's joints
   DynamicsWorkspace ws;
+  std::unique_ptr<DynamicsWorkspace> ws_ctrl;  // the controller's model's, when it has its own
   Eigen::Isometry3d world_base = Eigen::Isometry3d::Identity();
   Noise noise;
   SimResult res;

@@ -44,6 +44,16 @@ struct JointFriction {
 
 const char* form_name(FrictionForm f);
 
+/// Friction truth read from a file, to reuse one truth across simulated runs (`ident simulate
+/// --friction-truth`): a truth.yaml (ident-truth/1: its `friction:` block, stribeck_velocity
+/// included) or a friction.yaml (ident-friction/1, e.g. a fit's result: coulomb, static, viscous;
+/// no Stribeck dip; a parameter written null is an error). Joints are matched by name and
+/// returned in the order of `joint_names`.
+/// @throws InputError "path:line:column: key '...': ..." for a malformed file, a joint missing or
+///         extra, static < coulomb, a negative or non-finite value.
+std::vector<JointFriction> read_friction_truth(const std::string& path,
+                                               const std::vector<std::string>& joint_names);
+
 /// Plausible friction for a joint with rated torque `torque_limit` (N·m): Coulomb ~3 % of the
 /// rating, breakaway 1.2-1.6 x Coulomb, viscous ~1.5 % of the rating per rad/s plus a small
 /// cubic term, each varied by the seeded generator `u01` (uniform in [0, 1)).

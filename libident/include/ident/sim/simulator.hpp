@@ -108,6 +108,10 @@ struct SimOptions {
   ControllerOptions controller;
   bool truth_columns = false;   ///< also log tau_f<j> (true friction) and tau_c<j> (true contact torque)
   ControlHook* control_hook = nullptr;  ///< not owned; must outlive simulate()
+  /// The controller's model (feed-forward and gain scaling) when it is not the simulated one: with
+  /// a "true" model unlike the URDF, the nominal robot the user has (same joints; not owned, must
+  /// outlive simulate()). nullptr: the simulated model. truth.yaml then names both.
+  const RobotModel* controller_model = nullptr;
 };
 
 /// Ground truth of one contact as it happened in the simulation.
