@@ -3,3 +3,6 @@ ident_add_test(test_datasets SOURCES test_datasets.cpp LIBS ident_io ident_model
 target_compile_definitions(test_datasets PRIVATE IDENT_EXE="$<TARGET_FILE:ident>")
 add_dependencies(test_datasets ident)
 ident_add_test(test_reaction_loop SOURCES test_reaction_loop.cpp LIBS ident_sim ident_runtime ident_model)
+ident_add_test(test_truth_model SOURCES test_truth_model.cpp LIBS ident_sim ident_model yaml-cpp)
+target_compile_definitions(test_truth_model PRIVATE IDENT_EXE="$<TARGET_FILE:ident>")
+add_dependencies(test_truth_model ident)
