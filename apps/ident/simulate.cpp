@@ -14,8 +14,8 @@
 #include "ident/observe/friction_yaml.hpp"
 #include "ident/runtime/detector_config.hpp"
 #include "ident/runtime/reaction.hpp"
-#include "ident/sim/reaction_loop.hpp"
 #include "ident/sim/perturb.hpp"
+#include "ident/sim/reaction_loop.hpp"
 #include "ident/sim/simulator.hpp"
 
 namespace ident::app {
@@ -27,7 +27,8 @@ std::string urdf_beside(const std::string& robot_yaml) {
   const std::filesystem::path p(robot_yaml);
   std::string stem = p.filename().string();
   for (const std::string suffix : {".robot.yaml", ".yaml", ".yml"}) {
-    if (stem.size() > suffix.size() && stem.compare(stem.size() - suffix.size(), suffix.size(), suffix) == 0) {
+    if (stem.size() > suffix.size() &&
+        stem.compare(stem.size() - suffix.size(), suffix.size(), suffix) == 0) {
       stem.resize(stem.size() - suffix.size());
       break;
     }
@@ -41,8 +42,10 @@ int run_simulate(const SimulateOptions& o) {
   const RobotModel nominal = RobotModel::load(o.robot);
   // A true model unlike the URDF (docs/simulator.md): the physics runs on it, the controller and
   // any in-loop detector keep the nominal robot.
-  if (!o.true_robot.empty() && !o.perturb_inertials.empty()) throw UsageError("--true-robot and --perturb-inertials exclude each other");
-  if (o.write_true_robot.empty() != o.perturb_inertials.empty()) throw UsageError("--perturb-inertials and --write-true-robot go together");
+  if (!o.true_robot.empty() && !o.perturb_inertials.empty())
+    throw UsageError("--true-robot and --perturb-inertials exclude each other");
+  if (o.write_true_robot.empty() != o.perturb_inertials.empty())
+    throw UsageError("--perturb-inertials and --write-true-robot go together");
   std::optional<RobotModel> true_model;
   if (!o.true_robot.empty()) true_model.emplace(RobotModel::load(o.true_robot));
   const std::string true_urdf = o.write_true_robot.empty() ? "" : urdf_beside(o.write_true_robot);
@@ -129,9 +132,11 @@ int run_simulate(const SimulateOptions& o) {
     di.urdf_file_name = std::filesystem::path(true_urdf).filename().string();
     std::string yaml = format_corrected_robot_yaml(di);
     const std::size_t body = yaml.find("\nurdf:");
-    yaml = fmt::format("format: ident-robot/1\n# written by ident simulate --perturb-inertials {} from {} (docs/simulator.md):\n"
-                       "# a TRUE model unlike that URDF: inertials and armatures perturbed.\n# command: {}{}",
-                       o.perturb_inertials.front(), o.robot, o.command, yaml.substr(body));
+    yaml = fmt::format(
+        "format: ident-robot/1\n# written by ident simulate --perturb-inertials {} from {} "
+        "(docs/simulator.md):\n"
+        "# a TRUE model unlike that URDF: inertials and armatures perturbed.\n# command: {}{}",
+        o.perturb_inertials.front(), o.robot, o.command, yaml.substr(body));
     OutputSet files({o.robot, nominal.urdf_path()});
     files.add(o.write_true_robot, yaml);
     files.add(true_urdf, format_corrected_urdf(di));
@@ -167,7 +172,10 @@ int run_simulate(const SimulateOptions& o) {
     }
     const runtime::ReactionMode mode = *runtime::parse_reaction_mode(o.reaction);
     try {
-      loop.emplace(nominal, friction, dc, runtime::default_reaction_params(mode, sim::inertia_diagonal(nominal, Eigen::VectorXd::Zero(n))), s);
+      loop.emplace(nominal, friction, dc,
+                   runtime::default_reaction_params(
+                       mode, sim::inertia_diagonal(nominal, Eigen::VectorXd::Zero(n))),
+                   s);
     } catch (const std::invalid_argument& e) {
       throw InputError(fmt::format("{}: {}", o.friction_file.empty() ? o.robot : o.friction_file, e.what()));
     }

@@ -49,22 +49,25 @@ FrictionBranch read_branch(const yaml::Node& b, bool whole_joint) {
   const Eigen::VectorXd v = b.get("viscous").as_vector(3, " [b1, b2, b3]");
   r.viscous = {v[0], v[1], v[2]};
   if (const auto vs = b.find("stribeck_velocity")) r.stribeck_velocity = vs->as_finite();
-  if (r.coulomb < 0.0 || r.stribeck_velocity < 0.0) b.fail("coulomb and stribeck_velocity must be >= 0");
+  if (r.coulomb < 0.0 || r.stribeck_velocity < 0.0)
+    b.fail("coulomb and stribeck_velocity must be >= 0");
   if (r.static_friction < r.coulomb) b.get("static").fail("must be >= coulomb");
   return r;
 }
 
 FrictionForm form_of(FrictionModelType t) {
-  return t == FrictionModelType::kPaper ? FrictionForm::kPaper
+  return t == FrictionModelType::kPaper        ? FrictionForm::kPaper
          : t == FrictionModelType::kAsymmetric ? FrictionForm::kAsymmetric
                                                : FrictionForm::kOdd;
 }
 
 }  // namespace
 
-std::vector<JointFriction> read_friction_truth(const std::string& path, const std::vector<std::string>& joint_names) {
+std::vector<JointFriction> read_friction_truth(const std::string& path,
+                                               const std::vector<std::string>& joint_names) {
   const yaml::Node root = yaml::load_file(path);
-  if (!root.is_map()) root.fail("expected a truth.yaml (ident-truth/1) or a friction.yaml (ident-friction/1)");
+  if (!root.is_map())
+    root.fail("expected a truth.yaml (ident-truth/1) or a friction.yaml (ident-friction/1)");
   const std::string format = root.get("format").as_one_of({"ident-truth/1", "ident-friction/1"});
   std::map<std::string, JointFriction> by_name;
   if (format == "ident-friction/1") {
@@ -79,12 +82,16 @@ std::vector<JointFriction> read_friction_truth(const std::string& path, const st
         b.coulomb = s.coulomb;
         b.static_friction = s.static_friction;
         b.viscous = s.viscous;
-        if (!std::isfinite(b.coulomb) || !std::isfinite(b.static_friction) || !std::isfinite(b.viscous[0]) ||
-            !std::isfinite(b.viscous[1]) || !std::isfinite(b.viscous[2])) {
-          throw InputError(fmt::format("{}: joint '{}': a parameter is null (not identified): cannot simulate it", path, j.name));
+        if (!std::isfinite(b.coulomb) || !std::isfinite(b.static_friction) ||
+            !std::isfinite(b.viscous[0]) || !std::isfinite(b.viscous[1]) ||
+            !std::isfinite(b.viscous[2])) {
+          throw InputError(fmt::format(
+              "{}: joint '{}': a parameter is null (not identified): cannot simulate it", path,
+              j.name));
         }
         if (b.coulomb < 0.0 || b.static_friction < b.coulomb) {
-          throw InputError(fmt::format("{}: joint '{}': needs 0 <= coulomb <= static to simulate", path, j.name));
+          throw InputError(fmt::format("{}: joint '{}': needs 0 <= coulomb <= static to simulate",
+                                       path, j.name));
         }
         return b;
       };
@@ -97,7 +104,7 @@ std::vector<JointFriction> read_friction_truth(const std::string& path, const st
     if (!fr.is_map()) fr.fail("expected the friction block (keys of friction.yaml)");
     fr.check_keys({"format", "model", "joints"});
     const std::string model = fr.get("model").as_one_of({"paper", "odd", "asymmetric"});
-    const FrictionForm form = model == "paper" ? FrictionForm::kPaper
+    const FrictionForm form = model == "paper"        ? FrictionForm::kPaper
                               : model == "asymmetric" ? FrictionForm::kAsymmetric
                                                       : FrictionForm::kOdd;
     const yaml::Node joints = fr.get("joints");
@@ -122,11 +129,14 @@ std::vector<JointFriction> read_friction_truth(const std::string& path, const st
   std::vector<JointFriction> out;
   for (const std::string& name : joint_names) {
     const auto it = by_name.find(name);
-    if (it == by_name.end()) throw InputError(fmt::format("{}: no friction for joint '{}'", path, name));
+    if (it == by_name.end())
+      throw InputError(fmt::format("{}: no friction for joint '{}'", path, name));
     out.push_back(it->second);
     by_name.erase(it);
   }
-  if (!by_name.empty()) throw InputError(fmt::format("{}: joint '{}' is not on the robot's chain", path, by_name.begin()->first));
+  if (!by_name.empty())
+    throw InputError(
+        fmt::format("{}: joint '{}' is not on the robot's chain", path, by_name.begin()->first));
   return out;
 }
 

@@ -5,7 +5,8 @@
 
 namespace ident::sim {
 
-Eigen::VectorXd perturb_inertials(const RobotModel& model, std::uint64_t seed, const PerturbRanges& r) {
+Eigen::VectorXd perturb_inertials(const RobotModel& model, std::uint64_t seed,
+                                  const PerturbRanges& r) {
   const int n = model.dof();
   std::mt19937_64 rng(seed);
   // 53-bit uniforms from the raw engine: the same numbers on every platform (std::uniform_real
@@ -30,11 +31,13 @@ Eigen::VectorXd perturb_inertials(const RobotModel& model, std::uint64_t seed, c
            scaled[2] <= scaled[0] + scaled[1];
     }
     if (!ok) scaled = lambda * in(r.inertia_lo, r.inertia_hi);
-    const Eigen::Matrix3d ic = es.eigenvectors() * scaled.asDiagonal() * es.eigenvectors().transpose();
+    const Eigen::Matrix3d ic =
+        es.eigenvectors() * scaled.asDiagonal() * es.eigenvectors().transpose();
     const double m = b.mass * fm;
     const Eigen::Vector3d c = b.com + d;
     pi.segment<10>(10 * k) = body_inertial_parameters(m, c, 0.5 * (ic + ic.transpose()));
-    pi[10 * n + k] = model.drives()[static_cast<std::size_t>(k)].armature * in(r.armature_lo, r.armature_hi);
+    pi[10 * n + k] =
+        model.drives()[static_cast<std::size_t>(k)].armature * in(r.armature_lo, r.armature_hi);
   }
   return pi;
 }

@@ -107,11 +107,16 @@ struct SimRun {
     enc_step = opt.sensors.encoder_counts_per_rev > 0 ? 2.0 * M_PI / opt.sensors.encoder_counts_per_rev : 0.0;
     if (opt.controller_model != nullptr) {
       const RobotModel& cm = *opt.controller_model;
-      if (cm.dof() != n) throw InputError(fmt::format("{}: the controller's model has {} joints, the simulated {} has {}", cm.robot_yaml_path(), cm.dof(), robot.robot_yaml_path(), n));
+      if (cm.dof() != n)
+        throw InputError(
+            fmt::format("{}: the controller's model has {} joints, the simulated {} has {}",
+                        cm.robot_yaml_path(), cm.dof(), robot.robot_yaml_path(), n));
       for (int j = 0; j < n; ++j) {
         const std::string& a = cm.drives()[static_cast<std::size_t>(j)].name;
         const std::string& b = robot.drives()[static_cast<std::size_t>(j)].name;
-        if (a != b) throw InputError(fmt::format("{}: joint {} is '{}', in the simulated {} it is '{}'", cm.robot_yaml_path(), j + 1, a, robot.robot_yaml_path(), b));
+        if (a != b)
+          throw InputError(fmt::format("{}: joint {} is '{}', in the simulated {} it is '{}'",
+                                       cm.robot_yaml_path(), j + 1, a, robot.robot_yaml_path(), b));
       }
       ws_ctrl = std::make_unique<DynamicsWorkspace>(cm);
     }

@@ -14,7 +14,7 @@ namespace ident::sim {
 /// [-com_offset, com_offset] per axis.
 struct PerturbRanges {
   double mass_lo = 0.8, mass_hi = 1.25;
-  double com_offset = 0.03;  ///< m, per axis of the body frame
+  double com_offset = 0.03;                   ///< m, per axis of the body frame
   double inertia_lo = 0.7, inertia_hi = 1.4;  ///< per principal moment about the CoM
   double armature_lo = 0.6, armature_hi = 1.5;
 };
