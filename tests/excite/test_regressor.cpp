@@ -1,11 +1,12 @@
 // The criterion's regressors against the model's dynamics (identities, not tolerances of a fit):
-// the link regressor times the URDF's parameters is M q'' + C q' + g; the payload columns times a
-// payload's parameters are the torque that payload adds; the criterion's bookkeeping.
+// the rigid-body base columns times the base parameters are M q'' + C q' + g; the payload columns
+// times a payload's parameters are the torque that payload adds; the criterion's bookkeeping.
 
 #include <catch2/catch.hpp>
 #include <random>
 
-#include "ident/excite/inertial_regressor.hpp"
+#include "ident/dynamics/base_parameters.hpp"
+#include "ident/excite/payload_torque.hpp"
 #include "ident/excite/information.hpp"
 #include "ident/model/dynamics.hpp"
 #include "ident/model/payload_regressor.hpp"
@@ -27,28 +28,37 @@ Eigen::VectorXd torque(const RobotModel& m, const Eigen::VectorXd& q, const Eige
 }
 }  // namespace
 
-TEST_CASE("Link regressor times the URDF parameters is the model's inverse dynamics",
+TEST_CASE("Dynamics columns are ident/dynamics' base regressor: Ybar (beta / U) = S^-1 tau",
           "[excite][regressor]") {
+  // The criterion's `dynamics` columns, scaled by S^-1 and U, times the base parameters
+  // beta = K pi_URDF of ident/dynamics (divided by the units) are the model's inverse dynamics
+  // over the torque noise: the wiring of the regressor, its base set and the scaling at once.
   for (const char* name : {"ur10e", "panda"}) {
     const RobotModel m = RobotModel::load(model_path(name));
     const int n = m.dof();
-    auto Yr = make_link_regressor(m);
-    REQUIRE(Yr->columns() == 11 * n);
-    REQUIRE(static_cast<int>(Yr->names().size()) == 11 * n);
-    const Eigen::VectorXd pi = Yr->nominal();
+    InformationOptions o;
+    o.velocity_limit = Eigen::VectorXd::Constant(n, 2.0);
+    InformationModel info(m, ParameterSet{false, false, true}, o);
+    const BaseParameters base = compute_base_parameters(m);
+    INFO(name);
+    REQUIRE(info.columns() == base.rank);
+    const Eigen::VectorXd beta = base.K * m.inertial_parameters();
+    Eigen::VectorXd sigma(n);
+    for (int j = 0; j < n; ++j)
+      sigma[j] = o.noise * m.drives()[static_cast<std::size_t>(j)].torque_limit.value_or(100.0);
     std::mt19937 rng(3);
     std::uniform_real_distribution<double> u(-1.5, 1.5);
-    Eigen::MatrixXd Y(n, Yr->columns());
+    Eigen::MatrixXd Y(n, info.columns());
     for (int trial = 0; trial < 5; ++trial) {
       Eigen::VectorXd q = Eigen::VectorXd::NullaryExpr(n, [&] { return u(rng); });
       Eigen::VectorXd dq = Eigen::VectorXd::NullaryExpr(n, [&] { return u(rng); });
       Eigen::VectorXd ddq = Eigen::VectorXd::NullaryExpr(n, [&] { return 2 * u(rng); });
-      Yr->compute(q, dq, ddq, Y);
-      const Eigen::VectorXd tau = torque(m, q, dq, ddq);
-      INFO(name << " trial " << trial);
-      // J' q' by a central difference with h = 1e-5 s: relative error ~1e-9 of the
-      // velocity-product terms, far below 1e-6 of the torque.
-      CHECK((Y * pi - tau).cwiseAbs().maxCoeff() < 1e-6 * (1.0 + tau.cwiseAbs().maxCoeff()));
+      info.regressor(q, dq, ddq, nullptr, nullptr, Y);
+      const Eigen::VectorXd lhs = Y * beta.cwiseQuotient(info.units());
+      const Eigen::VectorXd rhs = torque(m, q, dq, ddq).cwiseQuotient(sigma);
+      INFO("trial " << trial);
+      // Both sides are exact (recursions, no differences): rounding only.
+      CHECK((lhs - rhs).cwiseAbs().maxCoeff() < 1e-8 * (1.0 + rhs.cwiseAbs().maxCoeff()));
     }
   }
 }
@@ -90,6 +100,8 @@ TEST_CASE("Base set: the payload is not separable from the last link; friction c
   CHECK(dyn.columns() < 77);
   CHECK(dyn.columns() > 30);
   CHECK(both.columns() == friction + dyn.columns());
+  InformationModel payload_dyn(m, ParameterSet{false, true, true}, o);
+  CHECK(payload_dyn.columns() == dyn.columns());
 }
 
 TEST_CASE("Parameter set parsing", "[excite][regressor]") {

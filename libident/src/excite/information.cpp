@@ -6,15 +6,17 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
-#include <Eigen/QR>
 #include <cmath>
+#include <algorithm>
 #include <limits>
 #include <random>
 #include <sstream>
 #include <stdexcept>
 
 #include "ident/core/error.hpp"
-#include "ident/excite/inertial_regressor.hpp"
+#include "ident/dynamics/base_parameters.hpp"
+#include "ident/dynamics/regressor.hpp"
+#include "ident/excite/payload_torque.hpp"
 #include "ident/observe/regions.hpp"
 
 namespace ident::excite {
@@ -111,13 +113,13 @@ struct InformationModel::Impl {
   InformationOptions options;
   int n = 0;
   int n_friction = 0, n_payload = 0, n_dynamics = 0;  // full column counts
-  std::unique_ptr<InertialRegressor> links;
+  std::unique_ptr<RegressorWorkspace> links;  // ident/dynamics/regressor.hpp
   std::unique_ptr<PayloadTorqueRegressor> payload;
   std::vector<int> kept;           // indices into the full columns
   std::vector<std::string> names;  // kept
   Eigen::VectorXd units;           // kept
   Eigen::VectorXd sigma;           // per joint, N·m
-  Eigen::MatrixXd full, Yp, Yd;
+  Eigen::MatrixXd full, Yp;
   Eigen::VectorXd row;
 
   Impl(const RobotModel& m, const ParameterSet& s, const InformationOptions& o)
@@ -158,17 +160,27 @@ struct InformationModel::Impl {
       }
     }
     if (set.dynamics) {
-      links = make_link_regressor(model);
-      n_dynamics = links->columns();
-      const auto ln = links->names();
-      const Eigen::VectorXd lu = links->units();
+      // pi of ident/dynamics/regressor.hpp: per body [m, m c, Ixx Ixy Ixz Iyy Iyz Izz], then the
+      // armatures. Units: the body's URDF mass m_i (1 kg if massless), 0.1 m_i kg·m,
+      // 0.01 m_i kg·m²; 0.01 kg·m² for armatures.
+      links = std::make_unique<RegressorWorkspace>(model);
+      n_dynamics = inertial_parameter_count(model);
+      const auto ln = inertial_parameter_names(model);
       all_names.insert(all_names.end(), ln.begin(), ln.end());
-      for (int c = 0; c < n_dynamics; ++c) all_units.push_back(lu[c]);
+      const Eigen::VectorXd pi = model.inertial_parameters();
+      for (int c = 0; c < n_dynamics; ++c) {
+        if (c >= 10 * n) {
+          all_units.push_back(0.01);
+          continue;
+        }
+        const double mass = pi[10 * (c / 10)] > 0.0 ? pi[10 * (c / 10)] : 1.0;
+        const int k = c % 10;
+        all_units.push_back(k == 0 ? mass : k < 4 ? 0.1 * mass : 0.01 * mass);
+      }
     }
     const int P = n_friction + n_payload + n_dynamics;
     full.resize(n, P);
     Yp.resize(n, 10);
-    Yd.resize(n, n_dynamics);
     row.resize(5);
     Eigen::VectorXd all_u = Eigen::Map<Eigen::VectorXd>(all_units.data(), P);
     for (int c = 0; c < n_friction; ++c) kept.push_back(c);
@@ -185,14 +197,25 @@ struct InformationModel::Impl {
       full.middleCols(n_friction, 10) = Yp;
     }
     if (links) {
-      links->compute(q, dq, ddq, Yd);
-      full.middleCols(n_friction + n_payload, n_dynamics) = Yd;
+      compute_regressor(model, *links, q, dq, ddq);
+      full.middleCols(n_friction + n_payload, n_dynamics) = links->Y;
     }
   }
 
-  // Random states over the joint ranges (fixed seed): the structural rank of the inertial columns.
+  // The inertial base set. Rigid-body columns: the base parameters of ident/dynamics (taken in
+  // pi's order, base_parameters.hpp). Payload columns: kept when independent of the columns
+  // already kept, tested by ordered orthogonalisation of Ybar stacked over random states within
+  // the joint ranges (fixed seed); with `dynamics` they are the last body's columns in another
+  // frame and all drop out (folded into body n).
   void select_base(const Eigen::VectorXd& all_u) {
-    const int Pi = n_payload + n_dynamics, states = std::max(60, 4 * Pi / std::max(n, 1));
+    std::vector<int> candidates;  // into the full columns, in the order tested
+    if (set.dynamics) {
+      const BaseParameters base = compute_base_parameters(model);
+      for (int i : base.independent) candidates.push_back(n_friction + n_payload + i);
+    }
+    for (int c = 0; c < n_payload; ++c) candidates.push_back(n_friction + c);
+    const int Pi = static_cast<int>(candidates.size());
+    const int states = std::max(60, 4 * Pi / std::max(n, 1));
     std::mt19937_64 rng(12345);
     std::uniform_real_distribution<double> u(-1.0, 1.0);
     Eigen::MatrixXd stack(states * n, Pi);
@@ -207,15 +230,26 @@ struct InformationModel::Impl {
       }
       fill_inertial(q, dq, ddq);
       for (int j = 0; j < n; ++j)
-        for (int c = 0; c < Pi; ++c)
-          stack(s * n + j, c) = full(j, n_friction + c) * all_u[n_friction + c] / sigma[j];
+        for (int i = 0; i < Pi; ++i) {
+          const int c = candidates[static_cast<std::size_t>(i)];
+          stack(s * n + j, i) = full(j, c) * all_u[c] / sigma[j];
+        }
     }
-    Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(stack);
-    qr.setThreshold(1e-8);
-    const Eigen::Index r = qr.rank();
+    // Modified Gram-Schmidt in the candidates' order (twice, for orthogonality to rounding).
+    constexpr double kTolerance = 1e-7;  // relative residual of a dependent column
+    Eigen::MatrixXd basis(stack.rows(), Pi);
+    int r = 0;
     std::vector<int> base;
-    for (Eigen::Index i = 0; i < r; ++i)
-      base.push_back(n_friction + qr.colsPermutation().indices()[i]);
+    for (int i = 0; i < Pi; ++i) {
+      Eigen::VectorXd v = stack.col(i);
+      const double norm = v.norm();
+      if (!(norm > 0.0)) continue;
+      for (int pass = 0; pass < 2; ++pass)
+        for (int b = 0; b < r; ++b) v -= basis.col(b).dot(v) * basis.col(b);
+      if (v.norm() <= kTolerance * norm) continue;
+      basis.col(r++) = v / v.norm();
+      base.push_back(candidates[static_cast<std::size_t>(i)]);
+    }
     std::sort(base.begin(), base.end());
     kept.insert(kept.end(), base.begin(), base.end());
   }

@@ -6,21 +6,22 @@
 // with Y_k (n×p) the stacked regressor of sample k, the same columns the fits use:
 //   friction  per joint j the odd-model columns [tau_c, tau_s, b1, b2, b3] of
 //             ident/observe/friction_model.hpp (5n), regions from ident/observe/regions.hpp;
-//   payload   the payload's 10 joint-torque columns (inertial_regressor.hpp, from
+//   payload   the payload's 10 joint-torque columns (payload_torque.hpp, from
 //             ident/model/payload_regressor.hpp);
-//   dynamics  the rigid-body inertial columns (InertialRegressor, 10 per link + n armatures),
-//             reduced to a base set (below);
+//   dynamics  the rigid-body inertial columns of ident/dynamics/regressor.hpp (10 per link +
+//             n armatures), reduced to its base set (below);
 // S = diag(noise * torque_limit_j) (the torque noise each joint is assumed to have) and U the
 // diagonal of parameter units (friction: 0.01 torque_limit_j N·m for tau_c and tau_s, the same
 // divided by v_lim^3, v_lim^2, v_lim for b1, b2, b3; payload: 1 kg, 0.1 kg·m, 0.01 kg·m²; links:
-// InertialRegressor::units()), so that units do not decide. F^-1 is the covariance of the
+// the URDF mass m_i, 0.1 m_i kg·m, 0.01 m_i kg·m², armatures 0.01 kg·m²), so that units do not
+// decide. F^-1 is the covariance of the
 // parameters in those units for white torque noise of that size: sqrt(diag F^-1) * U is the
 // expected standard deviation of each parameter.
 //
-// Base set: inertial columns (payload, dynamics) that no motion can separate (the base link's,
-// a payload on the last link beside that link's own parameters, ...) are found once per model
-// by QR with column pivoting of Ybar stacked over random states (Gautier 1990), and only the
-// independent ones enter F. Friction columns are always kept: whether a log supports them is a
+// Base set, once per model: the rigid-body columns are ident/dynamics/base_parameters.hpp's
+// independent ones (ordered, Gautier 1990); a payload column is kept when it is independent of
+// those (ordered orthogonalisation of Ybar over random states), so with `dynamics` the payload is
+// folded into the last link. Only the kept columns enter F. Friction columns are always kept: whether a log supports them is a
 // property of the log (report.unidentified).
 
 #include <Eigen/Core>
