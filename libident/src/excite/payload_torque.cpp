@@ -8,8 +8,8 @@ namespace ident::excite {
 
 namespace {
 
-// Step of the momentum regressor's central difference along the motion (dP/dt), s: the error is O(h^2 |q'|^2)
-// against an O(1e-16 / h) rounding error.
+// Step of the momentum regressor's central difference along the motion (dP/dt), s: the error
+// is O(h^2 |q'|^2) against an O(1e-16 / h) rounding error.
 constexpr double kTimeStep = 1e-5;
 
 }  // namespace

@@ -21,8 +21,8 @@
 // Base set, once per model: the rigid-body columns are ident/dynamics/base_parameters.hpp's
 // independent ones (ordered, Gautier 1990); a payload column is kept when it is independent of
 // those (ordered orthogonalisation of Ybar over random states), so with `dynamics` the payload is
-// folded into the last link. Only the kept columns enter F. Friction columns are always kept: whether a log supports them is a
-// property of the log (report.unidentified).
+// folded into the last link. Only the kept columns enter F. Friction columns are always kept:
+// whether a log supports them is a property of the log (report.unidentified).
 
 #include <Eigen/Core>
 #include <memory>
