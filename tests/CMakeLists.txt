@@ -34,6 +34,7 @@ add_subdirectory(excite)
 add_subdirectory(dynamics)
 
 # catch_discover_tests cuts a test name at ';' (a CMake list separator): the cut name matches no
-# Catch test case and ctest reports it passed without running it. Keep names free of ';'.
-add_test(NAME catch_test_names_have_no_semicolon
-         COMMAND bash -c "! grep -rnE 'TEST_CASE\\(\"[^\"]*;' '${PROJECT_SOURCE_DIR}/tests'")
+# Catch test case and ctest reports it passed without running it. A name starting with '-' is read
+# by Catch as an option. Keep names free of both.
+add_test(NAME catch_test_names_are_ctest_safe
+         COMMAND bash -c "! grep -rnE 'TEST_CASE\\(\"([^\"]*;|-)' '${PROJECT_SOURCE_DIR}/tests'")

@@ -85,7 +85,7 @@ TEST_CASE("Payload torque columns give the torque a payload adds", "[excite][reg
   }
 }
 
-TEST_CASE("Base set: the payload is not separable from the last link; friction columns kept",
+TEST_CASE("Base set: the payload is not separable from the last link, friction columns kept",
           "[excite][regressor]") {
   const RobotModel m = RobotModel::load(model_path("panda"));
   InformationOptions o;
