@@ -80,9 +80,14 @@ TEST_CASE("bad input is flagged as a fault and never used", "[runtime][faults]")
   CHECK_FALSE(o1.collision);
   CHECK(det.update(0.002, z, z, g, z).faults == kFaultTimeBackwards);
   CHECK(det.update(0.004, z, z, (VectorXd(2) << 60.0, 0.0).finished(), z).faults == kFaultSaturated);
-  CHECK(det.update(1.0, z, z, g, z).faults == kFaultTimeJump);  // gap > max_step: observer restarts
-  CHECK(det.update(1.001, z, z, g, z).faults == kFaultNone);
-  CHECK(det.update(1.002, VectorXd::Zero(3), z, g, z).faults == kFaultSize);
+  // A gap > max_step: flagged until kConfirmSamples samples continue from it, then a restart.
+  CHECK(det.update(1.0, z, z, g, z).faults == kFaultTimeJump);
+  CHECK(det.update(1.001, z, z, g, z).faults == kFaultTimeJump);
+  const auto& o2 = det.update(1.002, z, z, g, z);
+  CHECK(o2.faults == kFaultNone);
+  CHECK(o2.restarted);
+  CHECK_FALSE(o2.valid);
+  CHECK(det.update(1.0025, VectorXd::Zero(3), z, g, z).faults == kFaultSize);
   // After all that, a robot holding still with the right torque shows no external torque.
   for (int k = 3; k < 200; ++k) det.update(1.0 + 0.001 * k, z, z, g, z);
   CHECK(det.output().valid);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include "ident/core/error.hpp"
@@ -81,6 +82,23 @@ Detector::Detector(const RobotModel& model, const FrictionSet& friction, const D
   require_size("thresholds.slope", config_.thresholds.slope.size(), n);
   if (config.input_is_current) require_size("current_gain", config.current_gain.size(), n);
   if (config.drive_limit.size() != 0) require_size("drive_limit", config.drive_limit.size(), n);
+  if (config.velocity_limit.size() != 0) require_size("velocity_limit", config.velocity_limit.size(), n);
+  if (config.velocity_margin != 0.0 && !(config.velocity_margin >= 1.0 && std::isfinite(config.velocity_margin))) {
+    throw std::invalid_argument("detector: velocity_margin must be >= 1 (or 0: no check)");
+  }
+  if (!std::isfinite(config.position_slack) || config.position_slack < 0.0) {
+    throw std::invalid_argument("detector: position_slack must be finite and >= 0");
+  }
+  // The plausibility bound per joint, margin x v_max; +inf where there is nothing to check.
+  const double inf = std::numeric_limits<double>::infinity();
+  v_max_ = Eigen::VectorXd::Constant(n, inf);
+  for (int j = 0; j < n; ++j) {
+    const auto& urdf = model.bodies()[static_cast<std::size_t>(j)].velocity_limit;
+    const double v = config.velocity_limit.size() == n ? config.velocity_limit[j] : urdf.value_or(inf);
+    if (config.velocity_margin > 0.0 && v > 0.0 && std::isfinite(v)) v_max_[j] = config.velocity_margin * v;
+  }
+  q_ref_ = Eigen::VectorXd::Zero(n);
+  q_cand_ = Eigen::VectorXd::Zero(n);
   out_.r = Eigen::VectorXd::Zero(n);
   out_.tau_f = Eigen::VectorXd::Zero(n);
   out_.tau_ext = Eigen::VectorXd::Zero(n);
@@ -96,7 +114,18 @@ Detector::Detector(const RobotModel& model, const FrictionSet& friction, const D
 void Detector::reset() noexcept {
   observer_.reset();
   started_ = false;
+  chain_ = 0;
   hold_sign_.setZero();
+}
+
+bool Detector::continues(double t0, const Eigen::VectorXd& q0, double t, const VectorCRef& q) const noexcept {
+  const double h = t - t0;
+  if (!(h > 0.0 && h <= config_.max_step)) return false;
+  for (int j = 0; j < n_; ++j) {
+    // v_max_ = inf (unchecked) gives inf here, and inf * h with h > 0 stays inf.
+    if (std::abs(q[j] - q0[j]) > v_max_[j] * h + config_.position_slack) return false;
+  }
+  return true;
 }
 
 const DetectorOutput& Detector::update(double t, const VectorCRef& q, const VectorCRef& dq, const VectorCRef& drive, const VectorCRef& dq_des) noexcept {
@@ -111,22 +140,39 @@ const DetectorOutput& Detector::update(double t, const VectorCRef& q, const Vect
     out_.valid = false;
     return out_;
   }
+  out_.restarted = false;
   if (!std::isfinite(t) || !q.allFinite() || !dq.allFinite() || !drive.allFinite() || !dq_des.allFinite()) out_.faults |= kFaultNonFinite;
-  if (started_ && !(t > t_prev_)) out_.faults |= kFaultTimeBackwards;
   if (config_.drive_limit.size() == n) {
     for (int j = 0; j < n; ++j) {
       if (std::abs(drive[j]) >= config_.drive_limit[j]) out_.faults |= kFaultSaturated;
     }
   }
+  for (int j = 0; j < n; ++j) {
+    if (std::isfinite(dq[j]) && std::abs(dq[j]) > v_max_[j]) out_.faults |= kFaultVelocity;
+  }
   if (out_.faults != kFaultNone) {
+    // A value fault says nothing about time or position: the reference and any chain stay.
     out_.valid = false;
     return out_;
   }
-  if (started_ && t - t_prev_ > config_.max_step) {
-    out_.faults |= kFaultTimeJump;  // a gap: the integral cannot be trusted across it, restart
-    observer_.reset();
-    started_ = false;
+  // Continuity (header comment): against the reference first, then against a pending chain.
+  if (started_ && !continues(t_ref_, q_ref_, t, q)) {
+    const bool confirmed = chain_ > 0 && continues(t_cand_, q_cand_, t, q);
+    if (confirmed && chain_ >= kConfirmSamples) {
+      observer_.reset();  // a real discontinuity: the integral cannot be trusted across it
+      started_ = false;
+    } else {
+      const double h = t - t_ref_;
+      out_.faults |= !(h > 0.0) ? kFaultTimeBackwards : h > config_.max_step ? kFaultTimeJump : kFaultPosition;
+      chain_ = confirmed ? chain_ + 1 : 1;
+      t_cand_ = t;
+      q_cand_ = q;
+      out_.valid = false;
+      return out_;
+    }
   }
+  chain_ = 0;
+  out_.restarted = !started_;
   if (config_.input_is_current) {
     tau_m_ = drive.cwiseProduct(config_.current_gain);
   } else {
@@ -134,10 +180,11 @@ const DetectorOutput& Detector::update(double t, const VectorCRef& q, const Vect
   }
   // Inputs are checked above: MomentumObserver::update cannot throw here (sizes and time order).
   const bool first = !started_;
-  const double h = first ? 0.0 : t - t_prev_;
+  const double h = first ? 0.0 : t - t_ref_;
   observer_.update(t, q, dq, tau_m_);
   started_ = true;
-  t_prev_ = t;
+  t_ref_ = t;
+  q_ref_ = q;
   out_.r = observer_.residual();
   out_.sigma = observer_.energy_residual();
   out_.valid = observer_.samples() > 1;

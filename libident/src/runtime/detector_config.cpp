@@ -38,6 +38,17 @@ std::string format_detector_yaml(const DetectorFile& file) {
   y += "  slope: " + list(th.slope.size() ? th.slope : Eigen::VectorXd::Zero(th.moving.size())) +
        "\n";
   y += "max_step: " + number(c.max_step) + "\nquiet_time: " + number(file.quiet_time) + "\n";
+  const DetectorConfig defaults;
+  const bool plausibility = c.velocity_limit.size() != 0 || c.drive_limit.size() != 0 ||
+                            c.velocity_margin != defaults.velocity_margin ||
+                            c.position_slack != defaults.position_slack;
+  if (plausibility) {
+    y += "plausibility:\n";
+    if (c.velocity_limit.size() != 0) y += "  velocity_limit: " + list(c.velocity_limit) + "\n";
+    y += "  velocity_margin: " + number(c.velocity_margin) + "\n";
+    y += "  position_slack: " + number(c.position_slack) + "\n";
+    if (c.drive_limit.size() != 0) y += "  drive_limit: " + list(c.drive_limit) + "\n";
+  }
   if (!file.calibration_logs.empty()) {
     y += "calibration:\n  logs: " + list(file.calibration_logs) + "\n";
     y += "  margin: " + number(file.margin) + "\n";
@@ -53,8 +64,8 @@ void write_detector_yaml(const std::string& path, const DetectorFile& file, cons
 DetectorFile read_detector_yaml(const std::string& path, int n) {
   const yaml::Node root = yaml::load_file(path);
   if (!root.is_map()) root.fail("expected a mapping (format: ident-detector/1)");
-  root.check_keys(
-      {"format", "mode", "observer_gain", "thresholds", "max_step", "quiet_time", "calibration"});
+  root.check_keys({"format", "mode", "observer_gain", "thresholds", "max_step", "quiet_time",
+                   "plausibility", "calibration"});
   const yaml::Node format = root.get("format");
   if (format.as_string() != "ident-detector/1") {
     format.fail("expected 'ident-detector/1', got '" + format.scalar() + "'");
@@ -76,7 +87,27 @@ DetectorFile read_detector_yaml(const std::string& path, int n) {
   f.config.thresholds.moving = per_joint(th.get("moving"), n, true);
   const auto slope = th.find("slope");
   f.config.thresholds.slope = slope ? per_joint(*slope, n, false) : Eigen::VectorXd::Zero(n);
-  if (const auto s = root.find("max_step")) f.config.max_step = s->as_finite();
+  if (const auto s = root.find("max_step")) {
+    f.config.max_step = s->as_finite();
+    if (!(f.config.max_step > 0.0)) s->fail("must be positive (s)");
+  }
+  if (const auto p = root.find("plausibility")) {
+    if (!p->is_map()) {
+      p->fail("expected a mapping {velocity_limit, velocity_margin, position_slack, drive_limit}");
+    }
+    p->check_keys({"velocity_limit", "velocity_margin", "position_slack", "drive_limit"});
+    if (const auto v = p->find("velocity_limit")) f.config.velocity_limit = per_joint(*v, n, true);
+    if (const auto m = p->find("velocity_margin")) {
+      f.config.velocity_margin = m->as_finite();
+      const double x = f.config.velocity_margin;
+      if (x != 0.0 && !(x >= 1.0)) m->fail("must be >= 1 (or 0: no velocity or position check)");
+    }
+    if (const auto s = p->find("position_slack")) {
+      f.config.position_slack = s->as_finite();
+      if (f.config.position_slack < 0.0) s->fail("must be non-negative (rad)");
+    }
+    if (const auto d = p->find("drive_limit")) f.config.drive_limit = per_joint(*d, n, true);
+  }
   if (const auto q = root.find("quiet_time")) f.quiet_time = q->as_finite();
   if (const auto c = root.find("calibration")) {
     if (!c->is_map()) c->fail("expected a mapping {logs, margin, max_rest, max_moving}");
@@ -106,7 +137,7 @@ ReplayResult replay(Detector& det, const Log& log, double quiet_time) {
   for (Eigen::Index k = 0; k < N; ++k) {
     const double t = log.t[static_cast<std::size_t>(k)];
     const DetectorOutput& o = det.update(t, log.q.col(k), log.dq.col(k), drive.col(k), dq_des.col(k));
-    if (o.faults != kFaultNone && o.faults != kFaultTimeJump) ++r.faults;
+    if (o.faults != kFaultNone) ++r.faults;
     if (!o.valid) continue;
     r.tau_ext.col(k) = o.tau_ext;
     r.threshold.col(k) = o.threshold;

@@ -27,9 +27,22 @@
 // model is used). In joint-torque mode the observer runs on the link-side model
 // (RobotModel::without_armature): tau_J = tau_m - tau_f - B q'' already excludes the rotor.
 //
-// update() performs no heap allocation, takes no lock and does not throw. Bad input (NaN/inf,
-// time not increasing, a time step much longer than the usual one, a saturated drive) is flagged
-// as a fault in the output and never fed to the observer: after a time jump the observer restarts.
+// update() performs no heap allocation, takes no lock and does not throw. A sample that cannot be
+// trusted is flagged in DetectorOutput::faults and never fed to the observer, so it can never
+// count as a collision (docs/detector.md "Faults" has the table and the measured recovery):
+//   - value faults, judged on the sample alone: a NaN/inf input, a drive input at drive_limit
+//     (saturated), |dq_j| > velocity_margin * velocity_limit_j (a differentiator spike);
+//   - continuity faults, judged against the REFERENCE, the last sample fed to the observer
+//     (t_ref, q_ref): the sample continues from it when 0 < t - t_ref <= max_step and every
+//     |q_j - q_ref,j| <= velocity_margin * velocity_limit_j * (t - t_ref) + position_slack.
+//     A sample that does not is flagged (time backwards, time jump or position jump) and NOT
+//     adopted as the reference: the next sample that continues from the reference is used as
+//     usual, so a single glitched time stamp or position costs its own cycle only.
+//     A real discontinuity (a gap in the samples, a clock that was set, a re-homed encoder) is
+//     told apart by what follows: when kConfirmSamples samples in a row continue from the
+//     flagged one (each from the one before) and not from the reference, the last of them
+//     restarts the observer (DetectorOutput::restarted, valid again from the next sample).
+//   A frozen clock (every step 0) is flagged on every sample: there is no time to integrate over.
 
 #include <Eigen/Core>
 #include <cstdint>
@@ -72,18 +85,29 @@ struct DetectorConfig {
   bool input_is_current = false;     ///< update()'s drive input is motor current (A), times the gain
   Eigen::VectorXd current_gain;      ///< N·m/A per joint (with input_is_current)
   Eigen::VectorXd drive_limit;       ///< |drive input| >= this is saturation (A or N·m); empty: none
-  double max_step = 0.05;            ///< s: a longer time step is a jump (observer restarts)
+  double max_step = 0.05;            ///< s: a longer time step is a gap (see the header comment)
+  /// v_max per joint, rad/s, for the plausibility checks; empty: the URDF's velocity limits
+  /// (a joint without one, or with v_max <= 0 or inf here, is not checked).
+  Eigen::VectorXd velocity_limit;
+  double velocity_margin = 1.5;      ///< velocity/position faults beyond margin x v_max; 0: off
+  double position_slack = 0.05;      ///< rad allowed beyond margin v_max h per step (jitter)
   double energy_threshold = 0.0;     ///< W on |sigma|; 0: energy channel not used for `collision`
 };
 
 enum Fault : std::uint32_t {
   kFaultNone = 0,
   kFaultNonFinite = 1u << 0,    ///< a NaN or inf input
-  kFaultTimeBackwards = 1u << 1,  ///< t not after the previous sample
-  kFaultTimeJump = 1u << 2,     ///< t - t_prev > max_step: observer restarted
+  kFaultTimeBackwards = 1u << 1,  ///< t not after the reference sample (t_ref)
+  kFaultTimeJump = 1u << 2,     ///< t - t_ref > max_step
   kFaultSaturated = 1u << 3,    ///< drive input at its limit: the torque is not what was applied
   kFaultSize = 1u << 4,         ///< input of the wrong size
+  kFaultVelocity = 1u << 5,     ///< |dq_j| > velocity_margin * v_max_j: a velocity sensor fault
+  kFaultPosition = 1u << 6,     ///< q moved further than v_max allows since the reference
 };
+
+/// Samples in a row that must continue from a flagged sample (and not from the reference) before
+/// the detector takes them as a real discontinuity and restarts the observer.
+inline constexpr int kConfirmSamples = 2;
 
 struct DetectorOutput {
   double t = 0.0;
@@ -98,12 +122,14 @@ struct DetectorOutput {
   int isolated = 0;             ///< 1-based highest joint over threshold; 0 when none
   std::uint32_t faults = kFaultNone;  ///< Fault bits of this cycle (the sample was not used if != 0)
   bool valid = false;           ///< the observer has been running for this sample
+  bool restarted = false;       ///< the observer (re)started at this sample (first, or after a gap)
 };
 
 class Detector {
  public:
   /// `model` should include the payload (RobotModel::with_payload) when one is mounted.
-  /// @throws std::invalid_argument for inconsistent sizes (expected/got) or bad gains.
+  /// @throws std::invalid_argument for inconsistent sizes (expected/got), bad gains, or a
+  ///         velocity_margin other than 0 or finite >= 1, a position_slack < 0 or not finite.
   Detector(const RobotModel& model, const FrictionSet& friction, const DetectorConfig& config);
 
   /// One control cycle: time (s), q (rad), dq (rad/s), drive input (N·m, or A with
@@ -126,8 +152,15 @@ class Detector {
   MomentumObserver observer_;
   DetectorOutput out_;
   Eigen::VectorXd tau_m_, hold_sign_, tf_raw_, tf_filtered_;
-  double t_prev_ = 0.0;
+  Eigen::VectorXd v_max_;  ///< velocity_margin * v_max per joint, rad/s; inf: not checked
+  Eigen::VectorXd q_ref_, q_cand_;
+  double t_ref_ = 0.0;     ///< the reference: the last sample fed to the observer
+  double t_cand_ = 0.0;    ///< the last of `chain_` flagged samples that continue from each other
+  int chain_ = 0;
   bool started_ = false;
+
+  [[nodiscard]] bool continues(double t0, const Eigen::VectorXd& q0, double t,
+                               const VectorCRef& q) const noexcept;
 };
 
 /// Friction model torque for one joint at run time: slip when |dq| >= eps; else breakaway when
