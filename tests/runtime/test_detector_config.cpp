@@ -112,13 +112,40 @@ TEST_CASE("detector.yaml: exact text, and write -> read -> write is the identity
   CHECK(format_detector_yaml(plain).find("calibration") == std::string::npos);
 }
 
+TEST_CASE("detector.yaml: the plausibility keys round-trip; without them the defaults hold",
+          "[runtime][yaml]") {
+  // An old file (no plausibility block) reads with DetectorConfig's defaults and writes none.
+  const DetectorFile old = read_detector_yaml(write_temp("old.yaml", format_detector_yaml(sample())), 2);
+  const DetectorConfig defaults;
+  CHECK(old.config.velocity_limit.size() == 0);
+  CHECK(old.config.velocity_margin == defaults.velocity_margin);
+  CHECK(old.config.position_slack == defaults.position_slack);
+  CHECK(old.config.drive_limit.size() == 0);
+  CHECK(format_detector_yaml(old).find("plausibility") == std::string::npos);
+  DetectorFile f = sample();
+  f.config.velocity_limit = v2(2.0943951023931953, 3.141592653589793);
+  f.config.velocity_margin = 0.0;
+  f.config.position_slack = 0.01;
+  f.config.drive_limit = v2(330, 54);
+  const std::string text = format_detector_yaml(f);
+  CHECK(text.find("plausibility:\n  velocity_limit: [2.0943951023931953, 3.141592653589793]\n"
+                  "  velocity_margin: 0\n  position_slack: 0.01\n  drive_limit: [330, 54]\n") !=
+        std::string::npos);
+  const DetectorFile back = read_detector_yaml(write_temp("plaus.yaml", text), 2);
+  CHECK(back.config.velocity_limit == f.config.velocity_limit);
+  CHECK(back.config.velocity_margin == 0.0);
+  CHECK(back.config.position_slack == 0.01);
+  CHECK(back.config.drive_limit == f.config.drive_limit);
+  CHECK(format_detector_yaml(back) == text);
+}
+
 TEST_CASE("detector.yaml reader is strict and says where", "[runtime][yaml]") {
   const std::string good = format_detector_yaml(sample());
   CHECK(error_of(good) == "no error");
   CHECK(error_of(replace(good, "max_step:", "max_stepp:")) ==
         "d.yaml:8:1: key 'max_stepp': unknown key (allowed: format, mode, observer_gain, "
         "thresholds, max_step, "
-        "quiet_time, calibration)");
+        "quiet_time, plausibility, calibration)");
   CHECK(error_of(replace(good, "  slope:", "  slop:")) ==
         "d.yaml:7:3: key 'thresholds.slop': unknown key (allowed: rest, moving, slope)");
   CHECK(error_of(replace(good, "  margin:", "  margins:")) ==
@@ -148,6 +175,14 @@ TEST_CASE("detector.yaml reader is strict and says where", "[runtime][yaml]") {
   CHECK(error_of("") == "d.yaml:1:1: expected a mapping (format: ident-detector/1)");
   CHECK(error_of("format: [\n").rfind("d.yaml:2:1: YAML syntax error", 0) == 0);
   CHECK(error_of(replace(good, "  logs: [", "  logs: {a: [")).rfind("d.yaml:", 0) == 0);
+  CHECK(error_of(replace(good, "max_step: 0.05", "max_step: 0")) ==
+        "d.yaml:8:11: key 'max_step': must be positive (s)");
+  const std::string pl = replace(good, "quiet_time: 0.2\n", "quiet_time: 0.2\nplausibility:\n");
+  CHECK(error_of(replace(pl, "plausibility:\n", "plausibility:\n  position_slack: -1\n")) ==
+        "d.yaml:11:19: key 'plausibility.position_slack': must be non-negative (rad)");
+  CHECK(error_of(replace(pl, "plausibility:\n", "plausibility:\n  drive_limit: [1]\n")) ==
+        "d.yaml:11:16: key 'plausibility.drive_limit': expected a list of 2 numbers (one per joint), "
+        "got 1");
   const std::string missing = (test::scratch_dir("detector_config") / "none.yaml").string();
   CHECK_THROWS_WITH(read_detector_yaml(missing, 2), missing + ": no such file");
 }
