@@ -144,7 +144,7 @@ std::vector<Case> cases() {
                      [j](Sample& x, int) { x.dq[j] = 50.0; }));
   }
   c.push_back(edit("dq spike -50 rad/s j2 x5", kFaultVelocity, 5, [](Sample& x, int) { x.dq[1] = -50.0; }));
-  c.push_back(edit("dq spike 4 rad/s j2 x1", kFaultVelocity, 1, [](Sample& x, int) { x.dq[1] = 4.0; }));
+  c.push_back(edit("dq spike 10 rad/s j2 x1", kFaultVelocity, 1, [](Sample& x, int) { x.dq[1] = 10.0; }));
   c.push_back(edit("q glitch +1 rad j3 x1", kFaultPosition, 1, [](Sample& x, int) { x.q[2] += 1.0; }));
   c.push_back(edit("q glitch +0.2 rad j2 x2", kFaultPosition, 2, [](Sample& x, int) { x.q[1] += 0.2; }));
   c.push_back(edit("q reads zero x1", kFaultPosition, 1, [](Sample& x, int) { x.q.setZero(); }));

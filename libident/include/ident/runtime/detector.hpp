@@ -89,7 +89,10 @@ struct DetectorConfig {
   /// v_max per joint, rad/s, for the plausibility checks; empty: the URDF's velocity limits
   /// (a joint without one, or with v_max <= 0 or inf here, is not checked).
   Eigen::VectorXd velocity_limit;
-  double velocity_margin = 1.5;      ///< velocity/position faults beyond margin x v_max; 0: off
+  /// Velocity/position faults beyond margin x v_max; 0: off. Not tighter: a hard impact drives
+  /// joints past their rated limit (3.2 v_max on a wrist in the simulated obstacle hit,
+  /// tests/sim/test_reaction_loop.cpp), and those samples must stay usable: they are collisions.
+  double velocity_margin = 4.0;
   double position_slack = 0.05;      ///< rad allowed beyond margin v_max h per step (jitter)
   double energy_threshold = 0.0;     ///< W on |sigma|; 0: energy channel not used for `collision`
 };

@@ -17,7 +17,7 @@
 //   quiet_time: 0.2               # s below threshold before a new event may start (events.csv)
 //   plausibility:                 # optional, every key optional (sensor faults, detector.hpp)
 //     velocity_limit: [..]        # v_max per joint, rad/s; default: the URDF's velocity limits
-//     velocity_margin: 1.5        # |dq| > margin v_max, or q moving faster: a fault; >= 1, 0 = off
+//     velocity_margin: 4          # |dq| > margin v_max, or q moving faster: a fault; >= 1, 0 = off
 //     position_slack: 0.05        # rad a step may move beyond margin v_max h (jitter)
 //     drive_limit: [..]           # |drive input| >= this is saturation (N·m, or A); default none
 //   calibration:                  # how auto thresholds were made (informational, optional)
