@@ -150,7 +150,11 @@ int run_detect(const DetectOptions& o) {
                cfg.thresholds.moving[j], r.max_rest[j], r.max_moving[j]);
   }
   for (const auto& e : r.events) fmt::print("  t = {:.4f} s  joint {}  tau_ext {:.2f} N·m (threshold {:.2f})\n", e.t_detect, e.joint, e.residual, e.threshold);
-  if (r.faults) notes.add(fmt::format("{} samples flagged as faults (non-finite, time order, saturation, implausible velocity or position) were not used", r.faults));
+  if (r.faults) {
+    notes.add(fmt::format("{} samples flagged as faults (non-finite, time order, saturation, "
+                          "implausible velocity or position) were not used",
+                          r.faults));
+  }
   notes.print();
   return 0;
 }

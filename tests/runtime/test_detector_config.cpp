@@ -115,7 +115,8 @@ TEST_CASE("detector.yaml: exact text, and write -> read -> write is the identity
 TEST_CASE("detector.yaml: the plausibility keys round-trip; without them the defaults hold",
           "[runtime][yaml]") {
   // An old file (no plausibility block) reads with DetectorConfig's defaults and writes none.
-  const DetectorFile old = read_detector_yaml(write_temp("old.yaml", format_detector_yaml(sample())), 2);
+  const DetectorFile old =
+      read_detector_yaml(write_temp("old.yaml", format_detector_yaml(sample())), 2);
   const DetectorConfig defaults;
   CHECK(old.config.velocity_limit.size() == 0);
   CHECK(old.config.velocity_margin == defaults.velocity_margin);
@@ -181,8 +182,8 @@ TEST_CASE("detector.yaml reader is strict and says where", "[runtime][yaml]") {
   CHECK(error_of(replace(pl, "plausibility:\n", "plausibility:\n  position_slack: -1\n")) ==
         "d.yaml:11:19: key 'plausibility.position_slack': must be non-negative (rad)");
   CHECK(error_of(replace(pl, "plausibility:\n", "plausibility:\n  drive_limit: [1]\n")) ==
-        "d.yaml:11:16: key 'plausibility.drive_limit': expected a list of 2 numbers (one per joint), "
-        "got 1");
+        "d.yaml:11:16: key 'plausibility.drive_limit': expected a list of 2 numbers (one per "
+        "joint), got 1");
   const std::string missing = (test::scratch_dir("detector_config") / "none.yaml").string();
   CHECK_THROWS_WITH(read_detector_yaml(missing, 2), missing + ": no such file");
 }

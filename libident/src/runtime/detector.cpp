@@ -82,8 +82,11 @@ Detector::Detector(const RobotModel& model, const FrictionSet& friction, const D
   require_size("thresholds.slope", config_.thresholds.slope.size(), n);
   if (config.input_is_current) require_size("current_gain", config.current_gain.size(), n);
   if (config.drive_limit.size() != 0) require_size("drive_limit", config.drive_limit.size(), n);
-  if (config.velocity_limit.size() != 0) require_size("velocity_limit", config.velocity_limit.size(), n);
-  if (config.velocity_margin != 0.0 && !(config.velocity_margin >= 1.0 && std::isfinite(config.velocity_margin))) {
+  if (config.velocity_limit.size() != 0) {
+    require_size("velocity_limit", config.velocity_limit.size(), n);
+  }
+  const double margin = config.velocity_margin;
+  if (margin != 0.0 && !(margin >= 1.0 && std::isfinite(margin))) {
     throw std::invalid_argument("detector: velocity_margin must be >= 1 (or 0: no check)");
   }
   if (!std::isfinite(config.position_slack) || config.position_slack < 0.0) {
@@ -94,8 +97,9 @@ Detector::Detector(const RobotModel& model, const FrictionSet& friction, const D
   v_max_ = Eigen::VectorXd::Constant(n, inf);
   for (int j = 0; j < n; ++j) {
     const auto& urdf = model.bodies()[static_cast<std::size_t>(j)].velocity_limit;
-    const double v = config.velocity_limit.size() == n ? config.velocity_limit[j] : urdf.value_or(inf);
-    if (config.velocity_margin > 0.0 && v > 0.0 && std::isfinite(v)) v_max_[j] = config.velocity_margin * v;
+    const double v =
+        config.velocity_limit.size() == n ? config.velocity_limit[j] : urdf.value_or(inf);
+    if (margin > 0.0 && v > 0.0 && std::isfinite(v)) v_max_[j] = margin * v;
   }
   q_ref_ = Eigen::VectorXd::Zero(n);
   q_cand_ = Eigen::VectorXd::Zero(n);
@@ -118,7 +122,8 @@ void Detector::reset() noexcept {
   hold_sign_.setZero();
 }
 
-bool Detector::continues(double t0, const Eigen::VectorXd& q0, double t, const VectorCRef& q) const noexcept {
+bool Detector::continues(double t0, const Eigen::VectorXd& q0, double t,
+                         const VectorCRef& q) const noexcept {
   const double h = t - t0;
   if (!(h > 0.0 && h <= config_.max_step)) return false;
   for (int j = 0; j < n_; ++j) {
@@ -163,7 +168,9 @@ const DetectorOutput& Detector::update(double t, const VectorCRef& q, const Vect
       started_ = false;
     } else {
       const double h = t - t_ref_;
-      out_.faults |= !(h > 0.0) ? kFaultTimeBackwards : h > config_.max_step ? kFaultTimeJump : kFaultPosition;
+      out_.faults |= !(h > 0.0)               ? kFaultTimeBackwards
+                     : h > config_.max_step ? kFaultTimeJump
+                                            : kFaultPosition;
       chain_ = confirmed ? chain_ + 1 : 1;
       t_cand_ = t;
       q_cand_ = q;
