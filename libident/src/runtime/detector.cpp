@@ -140,12 +140,12 @@ const DetectorOutput& Detector::update(double t, const VectorCRef& q, const Vect
   out_.collision = false;
   out_.isolated = 0;
   out_.over.setZero();
+  out_.restarted = false;
   if (q.size() != n || dq.size() != n || drive.size() != n || dq_des.size() != n) {
     out_.faults |= kFaultSize;
     out_.valid = false;
     return out_;
   }
-  out_.restarted = false;
   if (!std::isfinite(t) || !q.allFinite() || !dq.allFinite() || !drive.allFinite() || !dq_des.allFinite()) out_.faults |= kFaultNonFinite;
   if (config_.drive_limit.size() == n) {
     for (int j = 0; j < n; ++j) {
