@@ -21,6 +21,12 @@
 
 #include "ident/core/error.hpp"
 
+#include <Eigen/Core>
+#include <cstdint>
+#include <limits>
+
+#include "ident/io/log_reader.hpp"
+
 namespace ident::fuzz {
 
 inline const std::string& temp_dir() {
@@ -81,6 +87,25 @@ void expect_input_error_only(F&& f) {
     }
   } catch (const std::invalid_argument&) {
   }
+}
+
+
+/// LogOptions from a fuzz input's first byte: bits 0-1 joints - 1, bit 2 allow_nan, bits 3-4
+/// skip_rows, bit 5 current gains (bit 6: the first one NaN), bit 7 no plausibility limits.
+inline LogOptions log_options_from_byte(std::uint8_t b) {
+  LogOptions opts;
+  opts.n_joints = 1 + (b & 3);
+  opts.allow_nan = (b & 4) != 0;
+  opts.skip_rows = (b >> 3) & 3U;
+  if ((b & 32) != 0) {
+    opts.current_gain = Eigen::VectorXd::Constant(opts.n_joints, 10.0);
+    if ((b & 64) != 0) opts.current_gain(0) = std::numeric_limits<double>::quiet_NaN();
+  }
+  if ((b & 128) != 0) {
+    const double inf = std::numeric_limits<double>::infinity();
+    opts.limits = PlausibilityLimits{inf, inf, inf, inf};
+  }
+  return opts;
 }
 
 }  // namespace ident::fuzz

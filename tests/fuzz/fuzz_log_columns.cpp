@@ -24,18 +24,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::string_view map_text = sep == std::string_view::npos ? rest : rest.substr(0, sep);
   const std::string_view log_text = sep == std::string_view::npos ? kDefaultLog : rest.substr(sep + kSeparator.size());
 
-  ident::LogOptions opts;
-  opts.n_joints = 1 + (b & 3);
-  opts.allow_nan = (b & 4) != 0;
-  opts.skip_rows = (b >> 3) & 3U;
-  if ((b & 32) != 0) {
-    opts.current_gain = Eigen::VectorXd::Constant(opts.n_joints, 10.0);
-    if ((b & 64) != 0) opts.current_gain(0) = std::numeric_limits<double>::quiet_NaN();
-  }
-  if ((b & 128) != 0) {
-    const double inf = std::numeric_limits<double>::infinity();
-    opts.limits = ident::PlausibilityLimits{inf, inf, inf, inf};
-  }
+  ident::LogOptions opts = ident::fuzz::log_options_from_byte(b);
   const std::string log_path = ident::fuzz::write_temp("log.csv", log_text);
   ident::fuzz::expect_input_error_only([&] {
     const ident::ColumnMap map = ident::parse_column_map(map_text, "map.yaml");

@@ -16,18 +16,7 @@
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   if (size == 0) return 0;
   const std::uint8_t b = data[0];
-  ident::LogOptions opts;
-  opts.n_joints = 1 + (b & 3);
-  opts.allow_nan = (b & 4) != 0;
-  opts.skip_rows = (b >> 3) & 3U;
-  if ((b & 32) != 0) {
-    opts.current_gain = Eigen::VectorXd::Constant(opts.n_joints, 10.0);
-    if ((b & 64) != 0) opts.current_gain(0) = std::numeric_limits<double>::quiet_NaN();
-  }
-  if ((b & 128) != 0) {
-    const double inf = std::numeric_limits<double>::infinity();
-    opts.limits = ident::PlausibilityLimits{inf, inf, inf, inf};
-  }
+  ident::LogOptions opts = ident::fuzz::log_options_from_byte(b);
   const std::string path = ident::fuzz::write_temp(
       "log.csv", std::string_view(reinterpret_cast<const char*>(data) + 1, size - 1));
   ident::fuzz::expect_input_error_only([&] {

@@ -8,6 +8,7 @@
 
 #include "../support/alloc_counter.hpp"
 #include "../support/paths.hpp"
+#include "../support/truth_friction.hpp"
 #include "ident/fit/friction_fit.hpp"
 #include "ident/runtime/detector_config.hpp"
 #include "ident/sim/simulator.hpp"
@@ -18,18 +19,7 @@ using Eigen::VectorXd;
 
 namespace {
 
-FrictionSet truth_friction(const std::vector<sim::JointFriction>& truth) {
-  FrictionSet f;
-  f.model = FrictionModelType::kOdd;
-  f.velocity_deadband = VectorXd::Constant(static_cast<Eigen::Index>(truth.size()), 0.01);
-  for (const auto& j : truth) {
-    JointFrictionParameters p;
-    p.positive = {j.positive.coulomb, j.positive.static_friction, j.positive.viscous};
-    p.negative = p.positive;
-    f.joints.push_back(p);
-  }
-  return f;
-}
+using test::truth_friction;
 
 DetectorConfig constant_thresholds(int n, double th) {
   DetectorConfig c;
