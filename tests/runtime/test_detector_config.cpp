@@ -112,7 +112,7 @@ TEST_CASE("detector.yaml: exact text, and write -> read -> write is the identity
   CHECK(format_detector_yaml(plain).find("calibration") == std::string::npos);
 }
 
-TEST_CASE("detector.yaml: the plausibility keys round-trip; without them the defaults hold",
+TEST_CASE("detector.yaml: the plausibility keys round-trip, without them the defaults hold",
           "[runtime][yaml]") {
   // An old file (no plausibility block) reads with DetectorConfig's defaults and writes none.
   const DetectorFile old =
