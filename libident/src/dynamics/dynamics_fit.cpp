@@ -337,42 +337,38 @@ class ArmaturePrior final : public ceres::CostFunction {
   double sw_;
 };
 
-}  // namespace
+// The steps of fit_dynamics, in the order it calls them.
 
-DynamicsFitResult fit_dynamics(const RobotModel& model, const std::vector<Log>& logs, const DynamicsFitOptions& o) {
-  if (logs.empty()) throw InputError("fit_dynamics: no logs given");
-  const int n = model.dof();
-  DynamicsFitResult res;
-
-  // 1. Base parameters.
-  res.base = compute_base_parameters(model, o.base);
-  const RowLayout l = make_layout(model, res.base, o);
-  const int r = l.r, f = l.f(), m = l.m();
-  const VectorXd pi0 = model.inertial_parameters();
-  res.beta_urdf = res.base.K * pi0;
-
-  // 2-3. Slip speed, rows, Grams.
+/// Step 2: per-joint slip speed: given (one value or one per joint), or twice the deadband the
+/// logs show (on the smoothed velocity the rows use), at least o.min_slip_speed.
+VectorXd resolve_slip_speed(const std::vector<Log>& logs, int n, const DynamicsFitOptions& o) {
   if (o.slip_speed.size() == 1 || o.slip_speed.size() == n) {
-    res.slip_speed = o.slip_speed.size() == 1 ? VectorXd::Constant(n, o.slip_speed[0]) : o.slip_speed;
-  } else if (o.slip_speed.size() == 0) {
-    std::vector<Log> vlogs;
-    for (const Log& log : logs) {  // the velocity the rows use, with q (standstill is judged on q)
-      Log v;
-      v.n_joints = log.n_joints;
-      v.t = log.t;
-      v.q = log.q;
-      v.dq = log.n_samples() >= 2 ? smoothed_velocity(log.t, log.q, o.velocity_window) : log.dq;
-      v.dt_median = log.dt_median;
-      vlogs.push_back(std::move(v));
-    }
-    std::vector<const Log*> ptrs;
-    for (const Log& v : vlogs) ptrs.push_back(&v);
-    const DeadbandEstimate dead = estimate_deadband(ptrs, DeadbandOptions{});
-    res.slip_speed = (2.0 * dead.eps).cwiseMax(o.min_slip_speed);
-  } else {
+    return o.slip_speed.size() == 1 ? VectorXd::Constant(n, o.slip_speed[0]) : o.slip_speed;
+  }
+  if (o.slip_speed.size() != 0) {
     throw InputError(fmt::format("slip speed: expected 1 or {} values, got {}", n, o.slip_speed.size()));
   }
-  const std::vector<JointGram> grams = accumulate_rows(model, logs, l, o, res.slip_speed, o.exclude, &res.samples, &res.notes);
+  std::vector<Log> vlogs;
+  for (const Log& log : logs) {  // the velocity the rows use, with q (standstill is judged on q)
+    Log v;
+    v.n_joints = log.n_joints;
+    v.t = log.t;
+    v.q = log.q;
+    v.dq = log.n_samples() >= 2 ? smoothed_velocity(log.t, log.q, o.velocity_window) : log.dq;
+    v.dt_median = log.dt_median;
+    vlogs.push_back(std::move(v));
+  }
+  std::vector<const Log*> ptrs;
+  for (const Log& v : vlogs) ptrs.push_back(&v);
+  const DeadbandEstimate dead = estimate_deadband(ptrs, DeadbandOptions{});
+  return (2.0 * dead.eps).cwiseMax(o.min_slip_speed);
+}
+
+/// Step 3b: records each joint's slip-row count (with a note for the joints too thin to fit);
+/// returns the total. @throws InputError when no joint has a slip row.
+std::size_t count_rows(const RobotModel& model, const std::vector<JointGram>& grams,
+                       DynamicsFitResult& res) {
+  const int n = model.dof();
   std::size_t total_rows = 0;
   for (int j = 0; j < n; ++j) {
     res.rows.push_back(grams[static_cast<std::size_t>(j)].rows);
@@ -382,8 +378,14 @@ DynamicsFitResult fit_dynamics(const RobotModel& model, const std::vector<Log>& 
     }
   }
   if (total_rows == 0) throw InputError("fit_dynamics: no joint moves in the logs (no slip rows): nothing to identify");
+  return total_rows;
+}
 
-  // Relative excitation of beta with friction eliminated (Schur complement per joint).
+/// Step 3c: relative excitation of beta with friction eliminated (Schur complement per joint);
+/// fills res.excitation and res.held, returns the excited directions as columns.
+MatrixXd split_excited(const RowLayout& l, const std::vector<JointGram>& grams,
+                       std::size_t total_rows, double threshold, DynamicsFitResult& res) {
+  const int r = l.r, f = l.f();
   MatrixXd info = MatrixXd::Zero(r, r);
   for (const JointGram& g : grams) {
     if (g.rows == 0) continue;
@@ -395,7 +397,7 @@ DynamicsFitResult fit_dynamics(const RobotModel& model, const std::vector<Log>& 
   res.excitation = relative_excitation(res.base, info);
   std::vector<int> excited;
   for (int i = 0; i < r; ++i) {
-    if (res.excitation.lambda[i] < o.excitation_threshold) {
+    if (res.excitation.lambda[i] < threshold) {
       res.held.push_back(i);
     } else {
       excited.push_back(i);
@@ -403,10 +405,30 @@ DynamicsFitResult fit_dynamics(const RobotModel& model, const std::vector<Log>& 
   }
   MatrixXd V_e(r, static_cast<Eigen::Index>(excited.size()));
   for (std::size_t i = 0; i < excited.size(); ++i) V_e.col(static_cast<Eigen::Index>(i)) = res.excitation.directions.col(excited[i]);
+  return V_e;
+}
 
-  // 4. LS: unweighted, then weighted by each joint's residual rms.
-  VectorXd x0 = VectorXd::Zero(m);
-  x0.head(r) = res.beta_urdf;
+/// 1/2 |A x - b|^2_W - const at x, in the units of the Ceres data cost.
+double weighted_chi2(const RowLayout& l, const std::vector<JointGram>& grams, const VectorXd& x,
+                     const VectorXd& sigma) {
+  double chi2 = 0.0;
+  for (int j = 0; j < l.n; ++j) {
+    const JointPrediction p = prediction(grams[static_cast<std::size_t>(j)], local(l, x, j));
+    if (p.rows > 0) chi2 += static_cast<double>(p.rows) * p.rms * p.rms / (sigma[j] * sigma[j]);
+  }
+  return chi2;
+}
+
+struct WeightedLs {
+  LsSolution ls;
+  Normal normal;  ///< weighted by 1/sigma
+};
+
+/// Step 4: LS, unweighted, then weighted by each joint's residual rms; fills res.sigma,
+/// condition, ls_chi2, beta_ls and its standard errors.
+WeightedLs weighted_ls(const RowLayout& l, const std::vector<JointGram>& grams,
+                       const VectorXd& x0, const MatrixXd& V_e, DynamicsFitResult& res) {
+  const int n = l.n, r = l.r;
   LsSolution ls = solve_held(l, assemble(l, grams, VectorXd::Ones(n)), x0, V_e);
   res.sigma = VectorXd::Ones(n);
   for (int j = 0; j < n; ++j) {
@@ -416,29 +438,40 @@ DynamicsFitResult fit_dynamics(const RobotModel& model, const std::vector<Log>& 
   const Normal normal = assemble(l, grams, res.sigma.cwiseInverse());
   ls = solve_held(l, normal, x0, V_e);
   res.condition = ls.condition;
-  {
-    // 1/2 |A x - b|^2_W - const at the LS solution, in the units of the Ceres data cost below.
-    double chi2 = 0.0;
-    for (int j = 0; j < n; ++j) {
-      const JointPrediction p = prediction(grams[static_cast<std::size_t>(j)], local(l, ls.x, j));
-      if (p.rows > 0) chi2 += static_cast<double>(p.rows) * p.rms * p.rms / (res.sigma[j] * res.sigma[j]);
-    }
-    res.ls_chi2 = chi2;
-  }
+  res.ls_chi2 = weighted_chi2(l, grams, ls.x, res.sigma);
   res.beta_ls = ls.x.head(r);
   res.beta_ls_stderr = ls.cov.diagonal().head(r).cwiseMax(0.0).cwiseSqrt();
+  return {std::move(ls), normal};
+}
 
-  // 5. Consistent fit.
+/// Step 5a: upper Cholesky factors of the URDF's pseudo-inertias (the prior bodies), made
+/// realizable where the URDF's are not (with a note).
+std::vector<Eigen::Matrix4d> prior_bodies(const RobotModel& model, const VectorXd& pi0,
+                                          std::vector<std::string>& notes) {
+  const int n = model.dof();
   std::vector<Eigen::Matrix4d> U0(static_cast<std::size_t>(n));
   for (int k = 0; k < n; ++k) {
     const Vector10d p = pi0.segment<10>(10 * k);
     Eigen::Matrix4d J0 = pseudo_inertia(p);
     if (realizability_margin(p) < 1e-9) {
       J0 = make_realizable(J0);
-      res.notes.push_back(fmt::format("link '{}': the URDF's inertial is not physically realizable (pseudo-inertia not positive definite); the prior uses the nearest realizable body", model.bodies()[static_cast<std::size_t>(k)].link));
+      notes.push_back(fmt::format("link '{}': the URDF's inertial is not physically realizable (pseudo-inertia not positive definite); the prior uses the nearest realizable body", model.bodies()[static_cast<std::size_t>(k)].link));
     }
     U0[static_cast<std::size_t>(k)] = upper_cholesky(J0);
   }
+  return U0;
+}
+
+/// The weighted normal equations as a square root: |LT x - c|^2 = x' AtA x - 2 x' Atb + const,
+/// with LT's base block mapped onto pi (LT_pi) and its friction block (LT_phi).
+struct DataRoot {
+  MatrixXd LT_pi, LT_phi;
+  VectorXd c;
+};
+
+/// Step 5b: the square root of the normal equations over AtA's non-null eigen-directions.
+DataRoot data_root(const RowLayout& l, const Normal& normal, const MatrixXd& K) {
+  const int r = l.r, m = l.m();
   const Eigen::SelfAdjointEigenSolver<MatrixXd> es(normal.AtA);
   const double top = es.eigenvalues().maxCoeff();
   std::vector<Eigen::Index> keep;
@@ -453,26 +486,41 @@ DynamicsFitResult fit_dynamics(const RobotModel& model, const std::vector<Log>& 
     LT.row(row) = s * es.eigenvectors().col(keep[i]).transpose();
     c[row] = es.eigenvectors().col(keep[i]).dot(normal.Atb) / s;
   }
-  const MatrixXd LT_pi = LT.leftCols(r) * res.base.K;
-  const MatrixXd LT_phi = LT.rightCols(m - r);
+  return {LT.leftCols(r) * K, LT.rightCols(m - r), c};
+}
 
-  std::vector<std::array<double, 10>> theta(static_cast<std::size_t>(n));
-  for (auto& t : theta) t.fill(0.0);
-  VectorXd arm = pi0.tail(n);
-  VectorXd phi = ls.x.tail(m - r);
+/// The consistent fit's unknowns: log-Cholesky offsets per body, armatures, friction.
+struct ConsistentUnknowns {
+  std::vector<std::array<double, 10>> theta;
+  VectorXd arm;
+  VectorXd phi;
+};
+
+/// Step 5c: the consistent fit (Ceres): data cost plus the divergence and armature priors, from
+/// the URDF's bodies and the LS friction; fills the Ceres fields of res and its consistent_chi2.
+ConsistentUnknowns consistent_fit(const RowLayout& l, const std::vector<JointGram>& grams,
+                                  const DataRoot& root, const std::vector<Eigen::Matrix4d>& U0,
+                                  const VectorXd& pi0, const VectorXd& phi_ls,
+                                  const DynamicsFitOptions& o, DynamicsFitResult& res) {
+  const int n = l.n, r = l.r, m = l.m();
+  ConsistentUnknowns u;
+  u.theta.resize(static_cast<std::size_t>(n));
+  for (auto& t : u.theta) t.fill(0.0);
+  u.arm = pi0.tail(n);
+  u.phi = phi_ls;
   ceres::Problem problem;
   std::vector<double*> blocks;
-  for (auto& t : theta) blocks.push_back(t.data());
-  blocks.push_back(arm.data());
-  blocks.push_back(phi.data());
-  problem.AddResidualBlock(new DataCost(l, LT_pi, LT_phi, c, U0), nullptr, blocks);
+  for (auto& t : u.theta) blocks.push_back(t.data());
+  blocks.push_back(u.arm.data());
+  blocks.push_back(u.phi.data());
+  problem.AddResidualBlock(new DataCost(l, root.LT_pi, root.LT_phi, root.c, U0), nullptr, blocks);
   const double sw = std::sqrt(std::max(o.prior_weight, 0.0));
-  for (auto& t : theta) {
+  for (auto& t : u.theta) {
     problem.AddResidualBlock(new ceres::AutoDiffCostFunction<DivergenceCost, 10, 10>(new DivergenceCost(sw)), nullptr, t.data());
   }
-  problem.AddResidualBlock(new ArmaturePrior(pi0.tail(n), pi0.tail(n).cwiseMax(o.armature_scale), sw), nullptr, arm.data());
-  for (int j = 0; j < n; ++j) problem.SetParameterLowerBound(arm.data(), j, 0.0);
-  if (m - r == 0) problem.SetParameterBlockConstant(phi.data());
+  problem.AddResidualBlock(new ArmaturePrior(pi0.tail(n), pi0.tail(n).cwiseMax(o.armature_scale), sw), nullptr, u.arm.data());
+  for (int j = 0; j < n; ++j) problem.SetParameterLowerBound(u.arm.data(), j, 0.0);
+  if (m - r == 0) problem.SetParameterBlockConstant(u.phi.data());
   ceres::Solver::Options so;
   so.linear_solver_type = ceres::DENSE_QR;
   so.max_num_iterations = o.max_iterations;
@@ -484,26 +532,28 @@ DynamicsFitResult fit_dynamics(const RobotModel& model, const std::vector<Log>& 
   res.ceres_iterations = static_cast<int>(summary.iterations.size());
   res.ceres_report = summary.BriefReport();
   {
-    double chi2 = 0.0;
     VectorXd xc(m);
     VectorXd pic(11 * n);
-    for (int k = 0; k < n; ++k) pic.segment<10>(10 * k) = log_cholesky_parameters(U0[static_cast<std::size_t>(k)], theta[static_cast<std::size_t>(k)].data());
-    pic.tail(n) = arm;
+    for (int k = 0; k < n; ++k) pic.segment<10>(10 * k) = log_cholesky_parameters(U0[static_cast<std::size_t>(k)], u.theta[static_cast<std::size_t>(k)].data());
+    pic.tail(n) = u.arm;
     xc.head(r) = res.base.K * pic;
-    xc.tail(m - r) = phi;
-    for (int j = 0; j < n; ++j) {
-      const JointPrediction p = prediction(grams[static_cast<std::size_t>(j)], local(l, xc, j));
-      if (p.rows > 0) chi2 += static_cast<double>(p.rows) * p.rms * p.rms / (res.sigma[j] * res.sigma[j]);
-    }
-    res.consistent_chi2 = chi2;
+    xc.tail(m - r) = u.phi;
+    res.consistent_chi2 = weighted_chi2(l, grams, xc, res.sigma);
   }
   if (summary.termination_type == ceres::NO_CONVERGENCE) {
     res.notes.push_back(fmt::format("consistent fit: no convergence in {} iterations ({})", o.max_iterations, summary.BriefReport()));
   }
+  return u;
+}
+
+/// Step 5d: the fitted bodies' parameters pi (and beta, each body's divergence from its prior).
+VectorXd fitted_bodies(const RowLayout& l, const ConsistentUnknowns& u,
+                       const std::vector<Eigen::Matrix4d>& U0, DynamicsFitResult& res) {
+  const int n = l.n;
   VectorXd pi(11 * n);
   res.divergence.resize(n);
   for (int k = 0; k < n; ++k) {
-    const auto& t = theta[static_cast<std::size_t>(k)];
+    const auto& t = u.theta[static_cast<std::size_t>(k)];
     pi.segment<10>(10 * k) = log_cholesky_parameters(U0[static_cast<std::size_t>(k)], t.data());
     double rr[10];
     divergence_residuals(t.data(), rr);
@@ -511,35 +561,78 @@ DynamicsFitResult fit_dynamics(const RobotModel& model, const std::vector<Log>& 
     for (double v : rr) d += 0.5 * v * v;
     res.divergence[k] = d;
   }
-  pi.tail(n) = arm;
+  pi.tail(n) = u.arm;
   res.beta = res.base.K * pi;
+  return pi;
+}
 
-  auto to_full = [&](const VectorXd& x) {
-    std::vector<VectorXd> out;
-    for (int j = 0; j < n; ++j) {
-      VectorXd th = VectorXd::Zero(l.full);
-      for (int cidx = 0; cidx < f; ++cidx) th[l.friction_columns[static_cast<std::size_t>(cidx)]] = x[r + j * f + cidx];
-      out.push_back(th);
-    }
-    return out;
-  };
-  VectorXd x_corr(m);
-  x_corr.head(r) = res.beta;
-  x_corr.tail(m - r) = phi;
-  res.corrected.pi = pi;
-  res.corrected.friction = to_full(x_corr);
+/// Each joint's full friction theta from the stacked unknowns x (zero in unused columns).
+std::vector<VectorXd> full_friction(const RowLayout& l, const VectorXd& x) {
+  const int r = l.r, f = l.f();
+  std::vector<VectorXd> out;
+  for (int j = 0; j < l.n; ++j) {
+    VectorXd th = VectorXd::Zero(l.full);
+    for (int cidx = 0; cidx < f; ++cidx) th[l.friction_columns[static_cast<std::size_t>(cidx)]] = x[r + j * f + cidx];
+    out.push_back(th);
+  }
+  return out;
+}
 
-  // 6. Nominal: friction alone on the URDF's body parameters.
+/// Step 6: nominal: friction alone on the URDF's body parameters (x0's base part).
+VectorXd nominal_friction(const RowLayout& l, const std::vector<JointGram>& grams,
+                          const VectorXd& x0, const VectorXd& beta_urdf) {
+  const int r = l.r, f = l.f();
   VectorXd x_nom = x0;
-  for (int j = 0; j < n; ++j) {
+  for (int j = 0; j < l.n; ++j) {
     const MatrixXd& G = grams[static_cast<std::size_t>(j)].G;
     if (grams[static_cast<std::size_t>(j)].rows == 0) continue;
     const MatrixXd Hff = G.block(r, r, f, f);
-    const VectorXd g = G.block(r, r + f, f, 1) - G.block(r, 0, f, r) * res.beta_urdf;
+    const VectorXd g = G.block(r, r + f, f, 1) - G.block(r, 0, f, r) * beta_urdf;
     x_nom.segment(r + j * f, f) = scaled_pinv(Hff, 1e-12) * g;
   }
+  return x_nom;
+}
+
+}  // namespace
+
+DynamicsFitResult fit_dynamics(const RobotModel& model, const std::vector<Log>& logs, const DynamicsFitOptions& o) {
+  if (logs.empty()) throw InputError("fit_dynamics: no logs given");
+  const int n = model.dof();
+  DynamicsFitResult res;
+
+  // 1. Base parameters.
+  res.base = compute_base_parameters(model, o.base);
+  const RowLayout l = make_layout(model, res.base, o);
+  const int r = l.r, m = l.m();
+  const VectorXd pi0 = model.inertial_parameters();
+  res.beta_urdf = res.base.K * pi0;
+
+  // 2-3. Slip speed, rows, Grams, excited directions.
+  res.slip_speed = resolve_slip_speed(logs, n, o);
+  const std::vector<JointGram> grams = accumulate_rows(model, logs, l, o, res.slip_speed, o.exclude, &res.samples, &res.notes);
+  const std::size_t total_rows = count_rows(model, grams, res);
+  const MatrixXd V_e = split_excited(l, grams, total_rows, o.excitation_threshold, res);
+
+  // 4. LS: unweighted, then weighted by each joint's residual rms.
+  VectorXd x0 = VectorXd::Zero(m);
+  x0.head(r) = res.beta_urdf;
+  const WeightedLs wls = weighted_ls(l, grams, x0, V_e, res);
+
+  // 5. Consistent fit.
+  const std::vector<Eigen::Matrix4d> U0 = prior_bodies(model, pi0, res.notes);
+  const DataRoot root = data_root(l, wls.normal, res.base.K);
+  const ConsistentUnknowns u = consistent_fit(l, grams, root, U0, pi0, wls.ls.x.tail(m - r), o, res);
+  const VectorXd pi = fitted_bodies(l, u, U0, res);
+  VectorXd x_corr(m);
+  x_corr.head(r) = res.beta;
+  x_corr.tail(m - r) = u.phi;
+  res.corrected.pi = pi;
+  res.corrected.friction = full_friction(l, x_corr);
+
+  // 6. Nominal: friction alone on the URDF's body parameters.
+  const VectorXd x_nom = nominal_friction(l, grams, x0, res.beta_urdf);
   res.nominal.pi = pi0;
-  res.nominal.friction = to_full(x_nom);
+  res.nominal.friction = full_friction(l, x_nom);
   for (int j = 0; j < n; ++j) {
     res.fit_nominal.push_back(prediction(grams[static_cast<std::size_t>(j)], local(l, x_nom, j)));
     res.fit_corrected.push_back(prediction(grams[static_cast<std::size_t>(j)], local(l, x_corr, j)));

@@ -263,6 +263,196 @@ Excitation make_excitation(const Limits& L, int harmonics, double f, int periods
   return e;
 }
 
+// The steps of design_excitation, in the order it calls them.
+
+/// The rest-to-motion section of friction: its length (s) and the scale of its moves.
+struct Section {
+  double seconds = 0.0;
+  double scale = 1.0;
+};
+
+/// Step 1: shrinks the rest-to-motion moves until they fit in 40 % of the duration and, followed
+/// by a still Fourier part, within the limits. @throws InputError when 40 shrinks do not suffice.
+Section plan_section(const RobotModel& model, const Limits& L, const DesignOptions& o,
+                     std::vector<std::string>& notes) {
+  Section sec;
+  for (int it = 0; it < 40; ++it) {
+    double end = 0.0;
+    static_cast<void>(plan_rest_to_motion(L.start, L.lower, L.upper, L.velocity, L.acceleration,
+                                          0.0, o.rest, o.rest_pairs, sec.scale, &end));
+    sec.seconds = end;
+    const double fourier_time = o.duration - sec.seconds;
+    bool ok = sec.seconds <= 0.4 * o.duration;
+    if (ok) {
+      const Excitation e = make_excitation(
+          L, o.harmonics, 1.0 / fourier_time, 1,
+          plan_rest_to_motion(L.start, L.lower, L.upper, L.velocity, L.acceleration, fourier_time,
+                              o.rest, o.rest_pairs, sec.scale, &end),
+          o.duration);
+      ok = check_limits(model, L, sample(e, o.rate)).ok();
+    }
+    if (ok) break;
+    sec.scale *= 0.85;
+    if (it == 39)
+      throw InputError(
+          fmt::format("--duration: {:g} s cannot hold the rest-to-motion section of friction "
+                      "({:g} s) within the limits",
+                      o.duration, sec.seconds));
+  }
+  if (sec.scale < 1.0)
+    notes.push_back(fmt::format("rest-to-motion moves scaled to {:.2f} of their plan", sec.scale));
+  return sec;
+}
+
+/// The design's frame: the section's moves, then whole Fourier periods (coefficients zero).
+struct Shape {
+  Excitation excitation;
+  int periods = 1;
+  double frequency = 0.0;      ///< Hz, the Fourier base frequency
+  Eigen::MatrixXd F_section;   ///< information of the section's samples (zero without one)
+};
+
+/// Step 2: whole Fourier periods in the time the section leaves, and the section's information.
+Shape fourier_shape(const Limits& L, InformationModel& info, const DesignOptions& o,
+                    bool friction, const Section& sec) {
+  Shape sh;
+  const double fourier_time = o.duration - sec.seconds;
+  sh.periods = std::max(1, static_cast<int>(std::lround(fourier_time * o.base_frequency)));
+  sh.frequency = sh.periods / fourier_time;
+  std::vector<RestToMotionMove> moves;
+  if (friction) {
+    double end = 0.0;
+    moves = plan_rest_to_motion(L.start, L.lower, L.upper, L.velocity, L.acceleration, fourier_time,
+                                o.rest, o.rest_pairs, sec.scale, &end);
+  }
+  sh.excitation = make_excitation(L, o.harmonics, sh.frequency, sh.periods, moves, o.duration);
+  sh.F_section = Eigen::MatrixXd::Zero(info.columns(), info.columns());
+  if (friction) {
+    const TrajectorySamples s = sample(sh.excitation, o.rate);
+    Eigen::Index first = 0;
+    while (first < s.size() && s.t[first] < fourier_time) ++first;
+    sh.F_section = information_from(info, s, first);
+  }
+  return sh;
+}
+
+/// Step 3a: a random start (harmonic l's coefficients ~ N(0, 1/l^2)) scaled to 90 % of the
+/// linear limits, then shrunk into the grid constraints; empty when it cannot be.
+std::vector<double> random_start(Problem& prob, std::mt19937_64& rng,
+                                 std::normal_distribution<double>& normal, int n, int harmonics) {
+  const int nx = prob.variables(), m = fourier_free_count(harmonics);
+  std::vector<double> x(static_cast<std::size_t>(nx));
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < m; ++i) {
+      const int l = i < harmonics - 1 ? i + 1 : i - harmonics + 3;  // harmonic of x_i
+      x[static_cast<std::size_t>(j * m + i)] = normal(rng) / l;
+    }
+  const double r = prob.linear_ratio(x);
+  double alpha = r > 0.0 ? 0.9 / r : 0.0;
+  for (double& v : x) v *= alpha;
+  for (int it = 0; it < 40 && prob.violation(x) > 0.0; ++it)
+    for (double& v : x) v *= 0.85;
+  if (prob.violation(x) > 0.0) return {};
+  return x;
+}
+
+/// Step 3b: SLSQP from start x (start number s, 0-based); returns the end point, or x when the
+/// end point is infeasible, and notes the start's outcome. `best` is the best value so far.
+std::vector<double> optimize_start(Problem& prob, const std::vector<double>& x,
+                                   double start_value, int s, double best,
+                                   const DesignOptions& o, std::vector<std::string>& notes,
+                                   double& value) {
+  const int nx = prob.variables();
+  nlopt::opt opt(nlopt::LD_SLSQP, static_cast<unsigned>(nx));
+  opt.set_max_objective(objective_cb, &prob);
+  opt.add_inequality_mconstraint(
+      constraints_cb, &prob,
+      std::vector<double>(static_cast<std::size_t>(prob.constraints()), 1e-4));
+  opt.set_maxeval(o.max_evaluations);
+  opt.set_ftol_rel(1e-6);
+  opt.set_xtol_rel(1e-6);
+  int evals = 0;
+  prob.on_evaluation = [&](double v) {
+    ++evals;
+    if (o.progress)
+      o.progress(
+          fmt::format("excite: start {}/{}, evaluation {}/{}: log det {:.2f} (best {:.2f})",
+                      s + 1, o.starts, evals, o.max_evaluations, v, std::max(best, start_value)));
+  };
+  std::vector<double> x_opt = x;
+  value = start_value;
+  std::string outcome = "ok";
+  try {
+    opt.optimize(x_opt, value);
+  } catch (const nlopt::roundoff_limited&) {
+    outcome = "roundoff-limited";
+  } catch (const nlopt::forced_stop&) {
+    outcome = "stopped";
+  } catch (const std::runtime_error& e) {
+    outcome = e.what();
+  }
+  prob.on_evaluation = nullptr;
+  const double violation = prob.violation(x_opt);
+  if (violation > 1e-3) x_opt = x;  // infeasible end point: keep the start
+  value = prob.objective(x_opt.data(), nullptr);
+  notes.push_back(
+      fmt::format("start {}: log det {:.2f} -> {:.2f} ({} evaluations, {}, "
+                  "largest constraint {:.2g})",
+                  s + 1, start_value, value, evals, outcome, violation));
+  return x_opt;
+}
+
+/// The best optimized design and the best random start (the baseline it is compared with).
+struct Starts {
+  std::vector<double> best_x, best_random_x;
+};
+
+/// Step 3: multi-start SLSQP; fills the start and optimized criteria and the notes of res.
+/// @throws InputError when no random start fits the limits.
+Starts multi_start(Problem& prob, int n, const DesignOptions& o, DesignResult& res) {
+  std::mt19937_64 rng(o.seed);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  nlopt::srand(o.seed);
+  Starts st;
+  double best = -std::numeric_limits<double>::infinity(), best_random = best;
+  for (int s = 0; s < o.starts; ++s) {
+    const std::vector<double> x = random_start(prob, rng, normal, n, o.harmonics);
+    if (x.empty()) continue;
+    const double start_value = prob.objective(x.data(), nullptr);
+    res.start_criteria.push_back(start_value);
+    if (start_value > best_random) {
+      best_random = start_value;
+      st.best_random_x = x;
+    }
+    double value = start_value;
+    std::vector<double> x_opt = optimize_start(prob, x, start_value, s, best, o, res.notes, value);
+    res.optimized_criteria.push_back(value);
+    if (value > best) {
+      best = value;
+      st.best_x = std::move(x_opt);
+    }
+  }
+  res.evaluations = prob.evaluations;
+  if (st.best_x.empty())
+    throw InputError("the limits admit no motion: no random start could be scaled into them");
+  return st;
+}
+
+/// Step 4: the design with free coefficients x, sampled at the output rate and scaled down
+/// (by 0.98 a step) until every row respects every limit; returns the number of steps.
+int within_limits(const RobotModel& model, const Limits& L, const Excitation& shape,
+                  const std::vector<double>& x, double rate, Excitation& e, LimitUse& use) {
+  e = shape;
+  Eigen::VectorXd xv = Eigen::Map<const Eigen::VectorXd>(x.data(), static_cast<Eigen::Index>(x.size()));
+  for (int it = 0; it < 200; ++it) {
+    fourier_from_free(xv, e.fourier);
+    use = check_limits(model, L, sample(e, rate));
+    if (use.ok()) return it;
+    xv *= 0.98;
+  }
+  throw InputError("the design could not be brought within the limits: " + use.first_violation());
+}
+
 }  // namespace
 
 ProblemEvaluation evaluate_design_problem(const RobotModel& model, const Limits& limits,
@@ -296,149 +486,27 @@ DesignResult design_excitation(const RobotModel& model, const Limits& L, Informa
     throw InputError("--duration, --base-frequency and --rate must be > 0");
 
   // 1. The rest-to-motion section (friction), shrunk into the limits and 40 % of the duration.
-  std::vector<RestToMotionMove> moves;
-  double section = 0.0, scale = 1.0;
   const bool friction = info.set().friction;
-  if (friction) {
-    for (int it = 0; it < 40; ++it) {
-      double end = 0.0;
-      moves = plan_rest_to_motion(L.start, L.lower, L.upper, L.velocity, L.acceleration, 0.0,
-                                  o.rest, o.rest_pairs, scale, &end);
-      section = end;
-      const double fourier_time = o.duration - section;
-      bool ok = section <= 0.4 * o.duration;
-      if (ok) {
-        const Excitation e = make_excitation(
-            L, o.harmonics, 1.0 / fourier_time, 1,
-            plan_rest_to_motion(L.start, L.lower, L.upper, L.velocity, L.acceleration, fourier_time,
-                                o.rest, o.rest_pairs, scale, &end),
-            o.duration);
-        ok = check_limits(model, L, sample(e, o.rate)).ok();
-      }
-      if (ok) break;
-      scale *= 0.85;
-      if (it == 39)
-        throw InputError(
-            fmt::format("--duration: {:g} s cannot hold the rest-to-motion section of friction "
-                        "({:g} s) within the limits",
-                        o.duration, section));
-    }
-    if (scale < 1.0)
-      res.notes.push_back(
-          fmt::format("rest-to-motion moves scaled to {:.2f} of their plan", scale));
-  }
+  const Section section = friction ? plan_section(model, L, o, res.notes) : Section{};
 
   // 2. Whole Fourier periods in the rest of the time.
-  const double fourier_time = o.duration - section;
-  const int periods = std::max(1, static_cast<int>(std::lround(fourier_time * o.base_frequency)));
-  const double f = periods / fourier_time;
-  if (friction) {
-    double end = 0.0;
-    moves = plan_rest_to_motion(L.start, L.lower, L.upper, L.velocity, L.acceleration, fourier_time,
-                                o.rest, o.rest_pairs, scale, &end);
-  }
-  Excitation shape = make_excitation(L, o.harmonics, f, periods, moves, o.duration);
-  Eigen::MatrixXd F_section = Eigen::MatrixXd::Zero(info.columns(), info.columns());
-  if (friction) {
-    const TrajectorySamples s = sample(shape, o.rate);
-    Eigen::Index first = 0;
-    while (first < s.size() && s.t[first] < fourier_time) ++first;
-    F_section = information_from(info, s, first);
-  }
+  const Shape shape = fourier_shape(L, info, o, friction, section);
 
   // 3. Multi-start SLSQP.
-  const double weight = periods * o.rate / (f * o.grid);
-  Problem prob(model, L, info, shape.fourier, o.grid, weight, F_section, o.tighten);
-  const int nx = prob.variables(), m = fourier_free_count(o.harmonics);
-  std::mt19937_64 rng(o.seed);
-  std::normal_distribution<double> normal(0.0, 1.0);
-  nlopt::srand(o.seed);
-  std::vector<double> best_x, best_random_x;
-  double best = -std::numeric_limits<double>::infinity(), best_random = best;
-  for (int s = 0; s < o.starts; ++s) {
-    std::vector<double> x(static_cast<std::size_t>(nx));
-    for (int j = 0; j < n; ++j)
-      for (int i = 0; i < m; ++i) {
-        const int l = i < o.harmonics - 1 ? i + 1 : i - o.harmonics + 3;  // harmonic of x_i
-        x[static_cast<std::size_t>(j * m + i)] = normal(rng) / l;
-      }
-    const double r = prob.linear_ratio(x);
-    double alpha = r > 0.0 ? 0.9 / r : 0.0;
-    for (double& v : x) v *= alpha;
-    for (int it = 0; it < 40 && prob.violation(x) > 0.0; ++it)
-      for (double& v : x) v *= 0.85;
-    if (prob.violation(x) > 0.0) continue;
-    const double start_value = prob.objective(x.data(), nullptr);
-    res.start_criteria.push_back(start_value);
-    if (start_value > best_random) {
-      best_random = start_value;
-      best_random_x = x;
-    }
-    nlopt::opt opt(nlopt::LD_SLSQP, static_cast<unsigned>(nx));
-    opt.set_max_objective(objective_cb, &prob);
-    opt.add_inequality_mconstraint(
-        constraints_cb, &prob,
-        std::vector<double>(static_cast<std::size_t>(prob.constraints()), 1e-4));
-    opt.set_maxeval(o.max_evaluations);
-    opt.set_ftol_rel(1e-6);
-    opt.set_xtol_rel(1e-6);
-    int evals = 0;
-    prob.on_evaluation = [&](double v) {
-      ++evals;
-      if (o.progress)
-        o.progress(
-            fmt::format("excite: start {}/{}, evaluation {}/{}: log det {:.2f} (best {:.2f})",
-                        s + 1, o.starts, evals, o.max_evaluations, v, std::max(best, start_value)));
-    };
-    std::vector<double> x_opt = x;
-    double value = start_value;
-    std::string outcome = "ok";
-    try {
-      opt.optimize(x_opt, value);
-    } catch (const nlopt::roundoff_limited&) {
-      outcome = "roundoff-limited";
-    } catch (const nlopt::forced_stop&) {
-      outcome = "stopped";
-    } catch (const std::runtime_error& e) {
-      outcome = e.what();
-    }
-    prob.on_evaluation = nullptr;
-    const double violation = prob.violation(x_opt);
-    if (violation > 1e-3) x_opt = x;  // infeasible end point: keep the start
-    value = prob.objective(x_opt.data(), nullptr);
-    res.notes.push_back(
-        fmt::format("start {}: log det {:.2f} -> {:.2f} ({} evaluations, {}, "
-                    "largest constraint {:.2g})",
-                    s + 1, start_value, value, evals, outcome, violation));
-    res.optimized_criteria.push_back(value);
-    if (value > best) {
-      best = value;
-      best_x = x_opt;
-    }
-  }
-  res.evaluations = prob.evaluations;
-  if (best_x.empty())
-    throw InputError("the limits admit no motion: no random start could be scaled into them");
+  const double weight = shape.periods * o.rate / (shape.frequency * o.grid);
+  Problem prob(model, L, info, shape.excitation.fourier, o.grid, weight, shape.F_section,
+               o.tighten);
+  const Starts starts = multi_start(prob, n, o, res);
 
   // 4. Sample at the output rate; scale down until every row respects every limit.
-  auto finish = [&](const std::vector<double>& x, Excitation& e, LimitUse& use) {
-    e = shape;
-    Eigen::VectorXd xv = Eigen::Map<const Eigen::VectorXd>(x.data(), nx);
-    for (int it = 0; it < 200; ++it) {
-      fourier_from_free(xv, e.fourier);
-      use = check_limits(model, L, sample(e, o.rate));
-      if (use.ok()) return it;
-      xv *= 0.98;
-    }
-    throw InputError("the design could not be brought within the limits: " + use.first_violation());
-  };
-  const int shrink = finish(best_x, res.trajectory, res.use);
+  const int shrink =
+      within_limits(model, L, shape.excitation, starts.best_x, o.rate, res.trajectory, res.use);
   if (shrink > 0)
     res.notes.push_back(
         fmt::format("coefficients scaled by {:.3f} so that every row respects every limit",
                     std::pow(0.98, shrink)));
   LimitUse random_use;
-  finish(best_random_x, res.random, random_use);
+  within_limits(model, L, shape.excitation, starts.best_random_x, o.rate, res.random, random_use);
   res.report = info.score(sample(res.trajectory, o.rate));
   res.random_report = info.score(sample(res.random, o.rate));
   res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_begin).count();
