@@ -518,7 +518,9 @@ ConsistentUnknowns consistent_fit(const RowLayout& l, const std::vector<JointGra
   for (auto& t : u.theta) {
     problem.AddResidualBlock(new ceres::AutoDiffCostFunction<DivergenceCost, 10, 10>(new DivergenceCost(sw)), nullptr, t.data());
   }
-  problem.AddResidualBlock(new ArmaturePrior(pi0.tail(n), pi0.tail(n).cwiseMax(o.armature_scale), sw), nullptr, u.arm.data());
+  problem.AddResidualBlock(
+      new ArmaturePrior(pi0.tail(n), pi0.tail(n).cwiseMax(o.armature_scale), sw), nullptr,
+      u.arm.data());
   for (int j = 0; j < n; ++j) problem.SetParameterLowerBound(u.arm.data(), j, 0.0);
   if (m - r == 0) problem.SetParameterBlockConstant(u.phi.data());
   ceres::Solver::Options so;
@@ -534,7 +536,10 @@ ConsistentUnknowns consistent_fit(const RowLayout& l, const std::vector<JointGra
   {
     VectorXd xc(m);
     VectorXd pic(11 * n);
-    for (int k = 0; k < n; ++k) pic.segment<10>(10 * k) = log_cholesky_parameters(U0[static_cast<std::size_t>(k)], u.theta[static_cast<std::size_t>(k)].data());
+    for (int k = 0; k < n; ++k) {
+      const auto ks = static_cast<std::size_t>(k);
+      pic.segment<10>(10 * k) = log_cholesky_parameters(U0[ks], u.theta[ks].data());
+    }
     pic.tail(n) = u.arm;
     xc.head(r) = res.base.K * pic;
     xc.tail(m - r) = u.phi;
@@ -572,7 +577,8 @@ std::vector<VectorXd> full_friction(const RowLayout& l, const VectorXd& x) {
   std::vector<VectorXd> out;
   for (int j = 0; j < l.n; ++j) {
     VectorXd th = VectorXd::Zero(l.full);
-    for (int cidx = 0; cidx < f; ++cidx) th[l.friction_columns[static_cast<std::size_t>(cidx)]] = x[r + j * f + cidx];
+    for (int cidx = 0; cidx < f; ++cidx)
+      th[l.friction_columns[static_cast<std::size_t>(cidx)]] = x[r + j * f + cidx];
     out.push_back(th);
   }
   return out;
@@ -621,7 +627,8 @@ DynamicsFitResult fit_dynamics(const RobotModel& model, const std::vector<Log>& 
   // 5. Consistent fit.
   const std::vector<Eigen::Matrix4d> U0 = prior_bodies(model, pi0, res.notes);
   const DataRoot root = data_root(l, wls.normal, res.base.K);
-  const ConsistentUnknowns u = consistent_fit(l, grams, root, U0, pi0, wls.ls.x.tail(m - r), o, res);
+  const ConsistentUnknowns u =
+      consistent_fit(l, grams, root, U0, pi0, wls.ls.x.tail(m - r), o, res);
   const VectorXd pi = fitted_bodies(l, u, U0, res);
   VectorXd x_corr(m);
   x_corr.head(r) = res.beta;

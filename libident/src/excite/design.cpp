@@ -443,7 +443,8 @@ Starts multi_start(Problem& prob, int n, const DesignOptions& o, DesignResult& r
 int within_limits(const RobotModel& model, const Limits& L, const Excitation& shape,
                   const std::vector<double>& x, double rate, Excitation& e, LimitUse& use) {
   e = shape;
-  Eigen::VectorXd xv = Eigen::Map<const Eigen::VectorXd>(x.data(), static_cast<Eigen::Index>(x.size()));
+  Eigen::VectorXd xv =
+      Eigen::Map<const Eigen::VectorXd>(x.data(), static_cast<Eigen::Index>(x.size()));
   for (int it = 0; it < 200; ++it) {
     fourier_from_free(xv, e.fourier);
     use = check_limits(model, L, sample(e, rate));
