@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <optional>
 
+#include "flag_enum.hpp"
 #include "commands.hpp"
 #include "dynamics_options.hpp"
 #include "ident/core/atomic_file.hpp"
@@ -40,10 +41,10 @@ int run_dynamics(const DynamicsOptions& o) {
   if (o.out.empty()) throw InputError("--out: an output file is needed");
   if (!o.payload_logs.empty() && !(o.payload_mass > 0.0)) throw UsageError("--payload-log needs --payload-mass KG > 0");
   if (o.payload_logs.empty() && o.payload_mass != 0.0) throw UsageError("--payload-mass needs at least one --payload-log");
-  if (o.torque_timing != "sampled" && o.torque_timing != "held") throw InputError(fmt::format("--torque-timing '{}': expected sampled or held", o.torque_timing));
+  const TorqueTiming timing = flag_enum<TorqueTiming>("--torque-timing", o.torque_timing);
 
   DynamicsFitOptions fo;
-  if (!parse_friction_model_type(o.model, fo.friction)) throw InputError(fmt::format("--model '{}': expected paper, odd or asymmetric", o.model));
+  fo.friction = flag_enum<FrictionModelType>("--model", o.model);
   if (!(o.velocity_window > 0.0) || !std::isfinite(o.velocity_window)) throw InputError(fmt::format("--velocity-window: must be finite and > 0 (s), got {}", o.velocity_window));
   if (!(o.block > 0.0) || !std::isfinite(o.block)) throw InputError(fmt::format("--block: must be finite and > 0 (s), got {}", o.block));
   if (!(o.prior_weight >= 0.0) || !std::isfinite(o.prior_weight)) throw InputError(fmt::format("--prior-weight: must be finite and >= 0, got {}", o.prior_weight));
@@ -66,7 +67,7 @@ int run_dynamics(const DynamicsOptions& o) {
     std::vector<Log> out;
     for (const std::string& p : paths) {
       out.push_back(input.read(p));
-      if (o.torque_timing == "held") center_held_torque(out.back());
+      if (timing == TorqueTiming::kHeld) center_held_torque(out.back());
     }
     return out;
   };

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "flag_enum.hpp"
 #include "friction_options.hpp"
 #include "ident/core/error.hpp"
 #include "ident/fit/evaluate.hpp"
@@ -27,13 +28,6 @@ std::string cell(double v, int width, int precision = 4) {
   return fmt::format("{:>{}.{}g}", v, width, precision);
 }
 
-template <typename Enum, typename Parse>
-Enum choose(const std::string& flag, const std::string& value, Parse parse) {
-  Enum e{};
-  if (!parse(value, e)) throw InputError(fmt::format("{} '{}': not a valid choice", flag, value));
-  return e;
-}
-
 }  // namespace
 
 int run_friction(const FrictionOptions& o) {
@@ -43,63 +37,22 @@ int run_friction(const FrictionOptions& o) {
   if (o.out.empty()) throw InputError("--out: an output file is needed");
 
   FrictionFitOptions fo;
-  fo.model = choose<FrictionModelType>("--model", o.model, [](const std::string& s, FrictionModelType& t) { return parse_friction_model_type(s, t); });
-  fo.method = choose<FitMethod>("--method", o.method, [](const std::string& s, FitMethod& m) {
-    if (s == "ls") m = FitMethod::kLeastSquares;
-    else if (s == "huber") m = FitMethod::kHuber;
-    else if (s == "cauchy") m = FitMethod::kCauchy;
-    else return false;
-    return true;
-  });
-  fo.regressor = choose<RegressorKind>("--regressor", o.regressor, [](const std::string& s, RegressorKind& k) {
-    if (s == "filtered") k = RegressorKind::kFiltered;
-    else if (s == "plain") k = RegressorKind::kPlain;
-    else return false;
-    return true;
-  });
-  fo.observer.discretization = choose<Discretization>("--discretization", o.discretization, [](const std::string& s, Discretization& d) {
-    if (s == "exact") d = Discretization::kExact;
-    else if (s == "euler") d = Discretization::kEuler;
-    else return false;
-    return true;
-  });
-  fo.rest = choose<RestSamples>("--rest", o.rest, [](const std::string& s, RestSamples& r) {
-    if (s == "measured") r = RestSamples::kMeasured;
-    else if (s == "model") r = RestSamples::kModel;
-    else return false;
-    return true;
-  });
-  fo.observer_velocity = choose<ObserverVelocity>("--observer-velocity", o.observer_velocity, [](const std::string& s, ObserverVelocity& v) {
-    if (s == "logged") v = ObserverVelocity::kLogged;
-    else if (s == "from-positions") v = ObserverVelocity::kFromPositions;
-    else if (s == "lag-corrected") v = ObserverVelocity::kLagCorrected;
-    else return false;
-    return true;
-  });
-  fo.regressor_velocity = choose<RegressorVelocity>("--regressor-velocity", o.regressor_velocity, [](const std::string& s, RegressorVelocity& v) {
-    if (s == "logged") v = RegressorVelocity::kLogged;
-    else if (s == "from-positions") v = RegressorVelocity::kFromPositions;
-    else return false;
-    return true;
-  });
+  fo.model = flag_enum<FrictionModelType>("--model", o.model);
+  fo.method = flag_enum<FitMethod>("--method", o.method);
+  fo.regressor = flag_enum<RegressorKind>("--regressor", o.regressor);
+  fo.observer.discretization = flag_enum<Discretization>("--discretization", o.discretization);
+  fo.rest = flag_enum<RestSamples>("--rest", o.rest);
+  fo.observer_velocity = flag_enum<ObserverVelocity>("--observer-velocity", o.observer_velocity);
+  fo.regressor_velocity =
+      flag_enum<RegressorVelocity>("--regressor-velocity", o.regressor_velocity);
   if (!(o.velocity_window > 0.0) || !std::isfinite(o.velocity_window)) {
     throw InputError(fmt::format("--velocity-window: must be finite and > 0 (s), got {}", o.velocity_window));
   }
   fo.velocity_window = o.velocity_window;
   fo.despike = o.despike == "on";
   fo.auto_exclude = o.auto_exclude;
-  fo.observer.torque_timing = choose<TorqueTiming>("--torque-timing", o.torque_timing, [](const std::string& s, TorqueTiming& t) {
-    if (s == "sampled") t = TorqueTiming::kSampled;
-    else if (s == "held") t = TorqueTiming::kHeld;
-    else return false;
-    return true;
-  });
-  fo.source = choose<FrictionSource>("--source", o.source, [](const std::string& s, FrictionSource& f) {
-    if (s == "sensorless") f = FrictionSource::kSensorless;
-    else if (s == "torque-sensor") f = FrictionSource::kTorqueSensor;
-    else return false;
-    return true;
-  });
+  fo.observer.torque_timing = flag_enum<TorqueTiming>("--torque-timing", o.torque_timing);
+  fo.source = flag_enum<FrictionSource>("--source", o.source);
   if (o.gain.size() != 1 && o.gain.size() != static_cast<std::size_t>(n)) {
     throw InputError(fmt::format("--gain: expected 1 or {} values (one per joint), got {}", n, o.gain.size()));
   }
@@ -121,7 +74,7 @@ int run_friction(const FrictionOptions& o) {
   for (const std::string& path : o.logs) {
     logs.push_back(input.read(path));
     if (fo.source == FrictionSource::kTorqueSensor && !logs.back().has_tau_j) {
-      throw InputError(fmt::format("{}: --source torque-sensor needs joint torque columns tau_j1..tau_j{} (map them with --columns if they have other names)", path, n));
+      throw InputError(fmt::format("{}: --source torque_sensor needs joint torque columns tau_j1..tau_j{} (map them with --columns if they have other names)", path, n));
     }
   }
 
@@ -175,7 +128,9 @@ int run_friction(const FrictionOptions& o) {
 
 
   const bool asym = fo.model == FrictionModelType::kAsymmetric;
-  fmt::print("friction model '{}', fit {}, {} regressor, source {}, {} log(s) -> {}\n", o.model, o.method, o.regressor, o.source, logs.size(), o.out);
+  fmt::print("friction model '{}', fit {}, {} regressor, source {}, {} log(s) -> {}\n",
+             to_string(fo.model), to_string(fo.method), to_string(fo.regressor),
+             to_string(fo.source), logs.size(), o.out);
   fmt::print("{:>2} {:<20} {:>4} {:>9} {:>9} {:>10} {:>10} {:>10} {:>8} {:>7} {:>6} {:>8} {}\n", "j", "name", "side", "coulomb", "static",
              "b1", "b2", "b3", "rms", "r2", "events", "eps", "identifiable");
   for (int j = 0; j < n; ++j) {

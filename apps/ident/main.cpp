@@ -5,6 +5,8 @@
 #include <fmt/format.h>
 
 #include <cstdio>
+#include <optional>
+#include <string>
 
 #include "commands.hpp"
 #include "detect_options.hpp"
@@ -14,6 +16,14 @@
 #include "validate_options.hpp"
 #include "ident/core/atomic_file.hpp"
 #include "ident/core/error.hpp"
+#include "ident/fit/fit_method.hpp"
+#include "ident/fit/friction_source.hpp"
+#include "ident/fit/regressor_kind.hpp"
+#include "ident/fit/rest_samples.hpp"
+#include "ident/fit/velocity_source.hpp"
+#include "ident/observe/discretization.hpp"
+#include "ident/observe/friction_model_type.hpp"
+#include "ident/observe/torque_timing.hpp"
 
 namespace {
 constexpr const char* kDropInvalidRowsHelp =
@@ -21,6 +31,24 @@ constexpr const char* kDropInvalidRowsHelp =
     "|dq| > 100 rad/s, |tau| > 1e5 N·m, |i| > 1e4 A, time not after the previous row, or a joint "
     "moved more than 2 x its URDF velocity limit x dt + 0.05 rad from its neighbours "
     "(docs/formats.md)";
+
+/// Accepts the names of E ('-' read as '_', docs/formats.md "Enum spellings") and stores the
+/// name as files write it; --help lists the names.
+template <typename E>
+CLI::Validator enum_choice() {
+  std::string names;
+  for (const auto& entry : ident::EnumNames<E>::kNames) {
+    names += (names.empty() ? "" : ",") + std::string(entry.second);
+  }
+  return CLI::Validator(
+      [names](std::string& value) -> std::string {
+        const std::optional<E> e = ident::parse<E>(value);
+        if (!e) return fmt::format("{} not in {{{}}}", value, names);
+        value = ident::to_string(*e);
+        return "";
+      },
+      "{" + names + "}");
+}
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -84,26 +112,26 @@ int main(int argc, char** argv) {
   cmd_fr->add_option("--out", fr.out, "friction.yaml to write (atomically; never one of the inputs)")->required();
   cmd_fr->add_option("--columns", fr.columns, "column map for logs with other names or no header (INTERFACES §2)")->check(CLI::ExistingFile);
   cmd_fr->add_option("--model", fr.model, "friction model: paper (Lee & Song Eq. 18, b2 dq^2), odd (b2 dq|dq|), asymmetric (separate sets for dq > 0 and dq < 0)")
-      ->check(CLI::IsMember({"paper", "odd", "asymmetric"}))->capture_default_str();
+      ->check(enum_choice<ident::FrictionModelType>())->capture_default_str();
   cmd_fr->add_option("--method", fr.method, "fit: ls (least squares), huber or cauchy (robust, from the LS solution, scale from the MAD)")
-      ->check(CLI::IsMember({"ls", "huber", "cauchy"}))->capture_default_str();
+      ->check(enum_choice<ident::FitMethod>())->capture_default_str();
   cmd_fr->add_option("--gain", fr.gain, "observer gain K in 1/s: one value for every joint, or K1,..,Kn")->delimiter(',')->capture_default_str();
   cmd_fr->add_option("--deadband", fr.deadband, "velocity deadband eps in rad/s: one value or eps1,..,epsn (default: estimated from standstill segments)")->delimiter(',');
   cmd_fr->add_option("--regressor", fr.regressor, "filtered: filter the regressor with the observer's own filter (no lag bias); plain: fit W theta = r")
-      ->check(CLI::IsMember({"filtered", "plain"}))->capture_default_str();
+      ->check(enum_choice<ident::RegressorKind>())->capture_default_str();
   cmd_fr->add_option("--discretization", fr.discretization, "observer step: exact (first-order hold, any K*dt) or euler (Lee & Song Eq. 16, needs K*dt < 1)")
-      ->check(CLI::IsMember({"exact", "euler"}))->capture_default_str();
+      ->check(enum_choice<ident::Discretization>())->capture_default_str();
   cmd_fr->add_option("--rest", fr.rest, "samples at rest: measured (their holding torque is taken from the data, only the slip law is fitted) or model (fit the paper's stick/breakaway columns as printed)")
-      ->check(CLI::IsMember({"measured", "model"}))->capture_default_str();
-  cmd_fr->add_option("--source", fr.source, "where the friction torque is observed: sensorless (momentum observer on the drive torque; needs the rigid-body model) or torque-sensor (motor side, tau_m - tau_J from the logs' tau_j<j> columns; needs only the armature)")
-      ->check(CLI::IsMember({"sensorless", "torque-sensor"}))->capture_default_str();
-  cmd_fr->add_option("--observer-velocity", fr.observer_velocity, "velocity in the observer's momentum p = M dq: logged (the log's dq; a filtered velocity's lag biases the viscous terms), from-positions (zero-phase central difference of q), or lag-corrected (the logged dq advanced by its own lag, measured against q). Breakaway events always use the logged dq (docs/identification.md \"Time alignment\")")
-      ->check(CLI::IsMember({"logged", "from-positions", "lag-corrected"}))->capture_default_str();
-  cmd_fr->add_option("--regressor-velocity", fr.regressor_velocity, "velocity of the stick/slip regions and the friction regressor: logged (the log's dq) or from-positions ((q[k+w] - q[k-w]) / (t[k+w] - t[k-w]) over --velocity-window: zero phase, the encoder's quantization averaged out)")
-      ->check(CLI::IsMember({"logged", "from-positions"}))->capture_default_str();
-  cmd_fr->add_option("--velocity-window", fr.velocity_window, "s: span of the from-positions difference of --regressor-velocity (w = max(1, floor(window / 2 dt)) samples each side)")->check(CLI::PositiveNumber)->capture_default_str();
+      ->check(enum_choice<ident::RestSamples>())->capture_default_str();
+  cmd_fr->add_option("--source", fr.source, "where the friction torque is observed: sensorless (momentum observer on the drive torque; needs the rigid-body model) or torque_sensor (motor side, tau_m - tau_J from the logs' tau_j<j> columns; needs only the armature)")
+      ->check(enum_choice<ident::FrictionSource>())->capture_default_str();
+  cmd_fr->add_option("--observer-velocity", fr.observer_velocity, "velocity in the observer's momentum p = M dq: logged (the log's dq; a filtered velocity's lag biases the viscous terms), from_positions (zero-phase central difference of q), or lag_corrected (the logged dq advanced by its own lag, measured against q). Breakaway events always use the logged dq (docs/identification.md \"Time alignment\")")
+      ->check(enum_choice<ident::ObserverVelocity>())->capture_default_str();
+  cmd_fr->add_option("--regressor-velocity", fr.regressor_velocity, "velocity of the stick/slip regions and the friction regressor: logged (the log's dq) or from_positions ((q[k+w] - q[k-w]) / (t[k+w] - t[k-w]) over --velocity-window: zero phase, the encoder's quantization averaged out)")
+      ->check(enum_choice<ident::RegressorVelocity>())->capture_default_str();
+  cmd_fr->add_option("--velocity-window", fr.velocity_window, "s: span of the from_positions difference of --regressor-velocity (w = max(1, floor(window / 2 dt)) samples each side)")->check(CLI::PositiveNumber)->capture_default_str();
   cmd_fr->add_option("--torque-timing", fr.torque_timing, "what a logged torque/current sample is: sampled (a measurement of a continuous signal, e.g. a measured current) or held (a command applied until the next sample, e.g. ident simulate's logs); the wrong one shifts the torque by half a sample and biases the viscous terms")
-      ->check(CLI::IsMember({"sampled", "held"}))->capture_default_str();
+      ->check(enum_choice<ident::TorqueTiming>())->capture_default_str();
   cmd_fr->add_flag("--offset", fr.offset, "add a constant torque column (absorbs a constant model error; reported as offset)");
   cmd_fr->add_option("--despike", fr.despike, "on: before the observer, replace single-sample spikes of the drive torque (further than 8 robust sigma from the median of their +-3-sample neighbourhood; current-sensor glitches) by that median, counted in a note; off: use the torque as logged")
       ->check(CLI::IsMember({"on", "off"}))->capture_default_str();

@@ -4,9 +4,11 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <optional>
 #include <cstdio>
 #include <utility>
 
+#include "flag_enum.hpp"
 #include "commands.hpp"
 #include "log_input.hpp"
 #include "notes.hpp"
@@ -124,12 +126,13 @@ int run_payload(const PayloadOptions& o) {
   if (o.out.empty()) throw UsageError("--out is required: the payload.yaml to write");
 
   PayloadFitOptions fo;
-  if (o.solver == "ls") fo.solver = FitMethod::kLeastSquares;
-  else if (o.solver == "huber") fo.solver = FitMethod::kHuber;
-  else if (o.solver == "cauchy") fo.solver = FitMethod::kCauchy;
-  else throw InputError(fmt::format("--solver '{}': expected ls, huber or cauchy", o.solver));
-  if (o.method != "static" && o.method != "dynamic" && o.method != "both") {
-    throw InputError(fmt::format("--method '{}': expected static, dynamic or both", o.method));
+  fo.solver = flag_enum<FitMethod>("--solver", o.solver);
+  // --method both: the dynamic fit written, the static one as its cross-check.
+  const bool both = o.method == "both";
+  if (!both) {
+    const std::optional<PayloadMethod> m = parse<PayloadMethod>(o.method);
+    if (!m) throw InputError(fmt::format("--method '{}': expected static, dynamic or both", o.method));
+    fo.method = *m;
   }
   if (!o.gain.empty()) {
     if (o.gain.size() != 1 && o.gain.size() != static_cast<std::size_t>(n)) {
@@ -166,8 +169,7 @@ int run_payload(const PayloadOptions& o) {
   notes.set_logs(o.logs);
   for (const Log& l : logs) notes.add_dropped_rows(l);
 
-  const bool both = o.method == "both";
-  fo.method = o.method == "static" ? PayloadMethod::kStatic : PayloadMethod::kDynamic;
+  if (both) fo.method = PayloadMethod::kDynamic;
   const PayloadFitResult main = fit_payload(model, logs, friction, fo);
   PayloadFitResult cross;
   if (both) {

@@ -23,8 +23,8 @@ FrictionFile sample_file(FrictionModelType type) {
   f.model = type;
   f.velocity_deadband = (Eigen::VectorXd(2) << 0.002, 1.0 / 3.0).finished();
   f.observer_gain = (Eigen::VectorXd(2) << 25.0, 12.5).finished();
-  f.regressor = "filtered";
-  f.discretization = "exact";
+  f.regressor = RegressorKind::kFiltered;
+  f.discretization = Discretization::kExact;
   f.logs = {"a b.csv", "run/2.csv"};
   for (int j = 0; j < 2; ++j) {
     JointFriction jf;
@@ -185,20 +185,20 @@ TEST_CASE("friction.yaml time-alignment keys: round trip, absent in older files,
   const std::string old_text = format_friction_yaml(f);
   CHECK(old_text.find("torque_timing") == std::string::npos);  // not written when unset
   const FrictionFile old = parse_friction_yaml(old_text, "f.yaml");
-  CHECK(old.torque_timing.empty());
-  CHECK(old.observer_velocity.empty());
-  CHECK(old.regressor_velocity.empty());
+  CHECK_FALSE(old.torque_timing);
+  CHECK_FALSE(old.observer_velocity);
+  CHECK_FALSE(old.regressor_velocity);
   CHECK(old.velocity_window == 0.0);
-  f.torque_timing = "held";
-  f.observer_velocity = "lag_corrected";
-  f.regressor_velocity = "from_positions";
+  f.torque_timing = TorqueTiming::kHeld;
+  f.observer_velocity = ObserverVelocity::kLagCorrected;
+  f.regressor_velocity = RegressorVelocity::kFromPositions;
   f.velocity_window = 0.005;
   const std::string text = format_friction_yaml(f);
   CHECK_THAT(text, Catch::Contains("torque_timing: held\nobserver_velocity: lag_corrected\nregressor_velocity: from_positions\nvelocity_window: 0.005\n"));
   const FrictionFile g = parse_friction_yaml(text, "f.yaml");
-  CHECK(g.torque_timing == "held");
-  CHECK(g.observer_velocity == "lag_corrected");
-  CHECK(g.regressor_velocity == "from_positions");
+  CHECK(g.torque_timing == TorqueTiming::kHeld);
+  CHECK(g.observer_velocity == ObserverVelocity::kLagCorrected);
+  CHECK(g.regressor_velocity == RegressorVelocity::kFromPositions);
   CHECK(g.velocity_window == 0.005);
   CHECK(format_friction_yaml(g) == text);
   CHECK_THAT(error_of(replace(text, "torque_timing: held", "torque_timing: zoh")),

@@ -105,8 +105,8 @@ TEST_CASE("UR10e with torque sensors: motor-side friction recovers the truth at 
   const FrictionFitResult sl = fit_friction(model, {run.log}, o);
   o.source = FrictionSource::kTorqueSensor;
   const FrictionFitResult ts = fit_friction(model, {run.log}, o);
-  CHECK(sl.file.source == "sensorless");
-  CHECK(ts.file.source == "torque_sensor");
+  CHECK(sl.file.source == FrictionSource::kSensorless);
+  CHECK(ts.file.source == FrictionSource::kTorqueSensor);
   for (int j = 0; j < model.dof(); ++j) {
     const auto ju = static_cast<std::size_t>(j);
     const double vmax = run.log.dq.row(j).cwiseAbs().maxCoeff();
@@ -197,9 +197,9 @@ TEST_CASE("friction.yaml records the source, files without it read as sensorless
   const std::string old_text = format_friction_yaml(f);
   CHECK(old_text.find("source") == std::string::npos);
   const FrictionFile old_read = parse_friction_yaml(old_text, "old.yaml");
-  CHECK(old_read.source.empty());
+  CHECK_FALSE(old_read.source);
   CHECK_FALSE(old_read.from_torque_sensor());
-  f.source = "torque_sensor";
+  f.source = FrictionSource::kTorqueSensor;
   const std::string text = format_friction_yaml(f);
   CHECK(text.find("source: torque_sensor\n") != std::string::npos);
   const FrictionFile back = parse_friction_yaml(text, "new.yaml");

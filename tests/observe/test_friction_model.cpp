@@ -74,8 +74,6 @@ TEST_CASE("friction models: closed-form values (Eq. 18) and the column order", "
   friction_regressor(FrictionModelType::kPaper, false, Region::kBreakaway, 0.0, -1.0, row);
   CHECK(row.isApprox((Eigen::VectorXd(5) << 0.0, -1.0, 0.0, 0.0, 0.0).finished()));
   CHECK_THROWS_AS(friction_regressor(FrictionModelType::kPaper, true, Region::kSlip, 1.0, 1.0, row), std::invalid_argument);
-  FrictionModelType t = FrictionModelType::kPaper;
-  CHECK(parse_friction_model_type("asymmetric", t));
-  CHECK(t == FrictionModelType::kAsymmetric);
-  CHECK_FALSE(parse_friction_model_type("Paper", t));
+  CHECK(parse<FrictionModelType>("asymmetric") == FrictionModelType::kAsymmetric);
+  CHECK_FALSE(parse<FrictionModelType>("Paper"));
 }

@@ -57,8 +57,8 @@ inline FrictionFile friction_file(const RobotModel& model, const std::vector<Joi
   f.model = FrictionModelType::kOdd;
   f.velocity_deadband = Eigen::VectorXd::Constant(model.dof(), 1e-3);
   f.observer_gain = Eigen::VectorXd::Constant(model.dof(), 25.0);
-  f.regressor = "filtered";
-  f.discretization = "exact";
+  f.regressor = RegressorKind::kFiltered;
+  f.discretization = Discretization::kExact;
   for (int j = 0; j < model.dof(); ++j) {
     JointFriction jf;
     jf.name = model.drives()[static_cast<std::size_t>(j)].name;

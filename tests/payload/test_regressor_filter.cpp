@@ -156,11 +156,8 @@ TEST_CASE("PayloadRegressorFilter::step performs no heap allocation", "[payload]
 }
 
 TEST_CASE("payload method names", "[payload]") {
-  PayloadMethod m = PayloadMethod::kStatic;
-  CHECK(parse_payload_method("dynamic", m));
-  CHECK(m == PayloadMethod::kDynamic);
+  CHECK(parse<PayloadMethod>("dynamic") == PayloadMethod::kDynamic);
   CHECK(std::string(to_string(PayloadMethod::kStatic)) == "static");
-  CHECK_FALSE(parse_payload_method("Static", m));
-  CHECK(m == PayloadMethod::kDynamic);
+  CHECK_FALSE(parse<PayloadMethod>("Static"));
   CHECK(std::string(payload_parameter_symbols()[3]) == "m c_z");
 }

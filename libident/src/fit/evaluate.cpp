@@ -37,19 +37,17 @@ FrictionEvaluation evaluate_friction(const RobotModel& model, const FrictionFile
   }
   ObserverOptions oo;
   oo.gain = friction.observer_gain;
-  oo.discretization = friction.discretization == "euler" ? Discretization::kEuler : Discretization::kExact;
-  oo.torque_timing = friction.torque_timing == "held" ? TorqueTiming::kHeld : TorqueTiming::kSampled;
+  oo.discretization = friction.discretization.value_or(Discretization::kExact);
+  oo.torque_timing = friction.torque_timing.value_or(TorqueTiming::kSampled);
   // The velocities the fit used (friction.yaml's keys; older files: the logged dq everywhere).
-  const ObserverVelocity ov = friction.observer_velocity == "from_positions" ? ObserverVelocity::kFromPositions
-                              : friction.observer_velocity == "lag_corrected" ? ObserverVelocity::kLagCorrected
-                                                                              : ObserverVelocity::kLogged;
+  const ObserverVelocity ov = friction.observer_velocity.value_or(ObserverVelocity::kLogged);
   const Eigen::MatrixXd v_observer = ov != ObserverVelocity::kLogged && log.n_samples() >= 3 ? observer_velocity(log, ov) : Eigen::MatrixXd();
   const Eigen::MatrixXd& dq_observer = v_observer.size() ? v_observer : log.dq;
   // A friction model from the torque sensor is scored against the motor-side observer r_F (the
   // same friction, without the rigid-body model's error); the log then needs tau_j columns.
   const ObserverRun run = friction.from_torque_sensor() ? run_motor_observer(model.armature(), log, oo, dq_observer, log.tau)
                                                         : run_observer(model, log, oo, dq_observer, log.tau);
-  const Log vel = friction.regressor_velocity == "from_positions" && log.n_samples() >= 3
+  const Log vel = friction.regressor_velocity == RegressorVelocity::kFromPositions && log.n_samples() >= 3
                       ? velocity_log(log, friction.velocity_window > 0.0 ? friction.velocity_window : 0.005)
                       : Log();
   const Log& vlog = vel.n_samples() ? vel : log;

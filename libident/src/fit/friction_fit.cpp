@@ -22,30 +22,6 @@ Eigen::MatrixXd observer_velocity(const Log& log, ObserverVelocity kind, std::st
   return lag_corrected_velocity(log, note);
 }
 
-const char* to_string(ObserverVelocity v) {
-  switch (v) {
-    case ObserverVelocity::kLogged: return "logged";
-    case ObserverVelocity::kFromPositions: return "from_positions";
-    case ObserverVelocity::kLagCorrected: return "lag_corrected";
-  }
-  return "logged";
-}
-const char* to_string(RegressorVelocity v) { return v == RegressorVelocity::kFromPositions ? "from_positions" : "logged"; }
-
-const char* to_string(FitMethod method) {
-  switch (method) {
-    case FitMethod::kLeastSquares: return "ls";
-    case FitMethod::kHuber: return "huber";
-    case FitMethod::kCauchy: return "cauchy";
-  }
-  return "ls";
-}
-
-const char* to_string(FrictionSource source) { return source == FrictionSource::kTorqueSensor ? "torque_sensor" : "sensorless"; }
-
-const char* to_string(RegressorKind kind) { return kind == RegressorKind::kFiltered ? "filtered" : "plain"; }
-const char* to_string(Discretization d) { return d == Discretization::kExact ? "exact" : "euler"; }
-
 TimeSegment parse_time_segment(const std::string& text) {
   auto fail = [&](const std::string& why) -> TimeSegment {
     throw InputError(fmt::format("--exclude '{}': {} (expected t0:t1 or k:t0:t1, seconds in the log's clock, k the 1-based log)", text, why));
@@ -158,12 +134,12 @@ void describe_fit(FrictionFile& file, const std::vector<Log>& logs, const Fricti
   file.model = opt.model;
   file.velocity_deadband = eps;
   file.observer_gain = K;
-  file.regressor = to_string(opt.regressor);
-  file.discretization = to_string(opt.observer.discretization);
-  file.source = to_string(opt.source);
-  file.torque_timing = to_string(opt.observer.torque_timing);
-  file.observer_velocity = to_string(opt.observer_velocity);
-  file.regressor_velocity = to_string(opt.regressor_velocity);
+  file.regressor = opt.regressor;
+  file.discretization = opt.observer.discretization;
+  file.source = opt.source;
+  file.torque_timing = opt.observer.torque_timing;
+  file.observer_velocity = opt.observer_velocity;
+  file.regressor_velocity = opt.regressor_velocity;
   if (opt.regressor_velocity == RegressorVelocity::kFromPositions) file.velocity_window = opt.velocity_window;
   for (std::size_t li = 0; li < logs.size(); ++li) {
     file.logs.push_back(logs[li].path.empty() ? fmt::format("log {} (in memory)", li + 1) : logs[li].path);

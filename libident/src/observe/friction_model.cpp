@@ -8,23 +8,6 @@
 
 namespace ident {
 
-const char* to_string(FrictionModelType type) {
-  switch (type) {
-    case FrictionModelType::kPaper: return "paper";
-    case FrictionModelType::kOdd: return "odd";
-    case FrictionModelType::kAsymmetric: return "asymmetric";
-  }
-  return "paper";
-}
-
-bool parse_friction_model_type(const std::string& text, FrictionModelType& type) {
-  if (text == "paper") type = FrictionModelType::kPaper;
-  else if (text == "odd") type = FrictionModelType::kOdd;
-  else if (text == "asymmetric") type = FrictionModelType::kAsymmetric;
-  else return false;
-  return true;
-}
-
 int friction_parameter_count(FrictionModelType type, bool with_offset) {
   return (type == FrictionModelType::kAsymmetric ? 10 : 5) + (with_offset ? 1 : 0);
 }

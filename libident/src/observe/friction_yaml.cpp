@@ -45,12 +45,12 @@ std::string format_friction_yaml(const FrictionFile& f) {
   y += std::string("model: ") + to_string(f.model) + "\n";
   y += "velocity_deadband: " + yaml::list(f.velocity_deadband) + "\n";
   y += "observer_gain: " + yaml::list(f.observer_gain) + "\n";
-  if (!f.regressor.empty()) y += "regressor: " + str(f.regressor) + "\n";
-  if (!f.discretization.empty()) y += "discretization: " + str(f.discretization) + "\n";
-  if (!f.source.empty()) y += "source: " + str(f.source) + "\n";
-  if (!f.torque_timing.empty()) y += "torque_timing: " + str(f.torque_timing) + "\n";
-  if (!f.observer_velocity.empty()) y += "observer_velocity: " + str(f.observer_velocity) + "\n";
-  if (!f.regressor_velocity.empty()) y += "regressor_velocity: " + str(f.regressor_velocity) + "\n";
+  if (f.regressor) y += std::string("regressor: ") + to_string(*f.regressor) + "\n";
+  if (f.discretization) y += std::string("discretization: ") + to_string(*f.discretization) + "\n";
+  if (f.source) y += std::string("source: ") + to_string(*f.source) + "\n";
+  if (f.torque_timing) y += std::string("torque_timing: ") + to_string(*f.torque_timing) + "\n";
+  if (f.observer_velocity) y += std::string("observer_velocity: ") + to_string(*f.observer_velocity) + "\n";
+  if (f.regressor_velocity) y += std::string("regressor_velocity: ") + to_string(*f.regressor_velocity) + "\n";
   if (f.velocity_window > 0.0) y += "velocity_window: " + number(f.velocity_window) + "\n";
   if (!f.logs.empty()) y += "logs: " + yaml::list(f.logs) + "\n";
   y += "joints:\n";
@@ -260,6 +260,22 @@ void check_per_joint(const yaml::Node& list, const Eigen::VectorXd& v, std::size
   }
 }
 
+/// The optional key `key` of `root` as an enum (the spelling of docs/formats.md "Enum spellings";
+/// '-' reads as '_'); `out` untouched when the key is absent.
+template <typename E>
+void read_enum(const yaml::Node& root, const char* key, std::optional<E>& out) {
+  const auto v = root.find(key);
+  if (!v) return;
+  const std::string text = v->as_string();
+  out = parse<E>(text);
+  if (out) return;
+  std::string names;
+  for (const auto& entry : EnumNames<E>::kNames) {
+    names += (names.empty() ? "" : ", ") + std::string(entry.second);
+  }
+  v->fail(fmt::format("expected one of {}, got '{}'", names, text));
+}
+
 FrictionFile read_root(const yaml::Node& root) {
   if (!root.is_map()) {
     root.fail(
@@ -276,24 +292,23 @@ FrictionFile read_root(const yaml::Node& root) {
   }
   f.robot = root.get("robot").as_string();
   const yaml::Node model = root.get("model");
-  if (!model.is_scalar() || !parse_friction_model_type(model.scalar(), f.model)) {
-    model.fail(fmt::format("expected paper, odd or asymmetric, got '{}'",
+  const std::optional<FrictionModelType> type =
+      model.is_scalar() ? parse<FrictionModelType>(model.scalar()) : std::nullopt;
+  if (!type) {
+    model.fail(fmt::format("expected {}, got '{}'", enum_choices<FrictionModelType>(),
                            model.is_scalar() ? model.scalar() : std::string("?")));
   }
+  f.model = *type;
   const yaml::Node deadband = root.get("velocity_deadband");
   const yaml::Node gain = root.get("observer_gain");
   f.velocity_deadband = deadband.as_vector(", one per joint");
   f.observer_gain = gain.as_vector(", one per joint");
-  auto one_of = [&](const char* key, std::string& out,
-                    std::initializer_list<std::string_view> allowed) {
-    if (const auto v = root.find(key)) out = v->as_one_of(allowed);
-  };
-  one_of("regressor", f.regressor, {"filtered", "plain"});
-  one_of("discretization", f.discretization, {"exact", "euler"});
-  one_of("source", f.source, {"sensorless", "torque_sensor"});
-  one_of("torque_timing", f.torque_timing, {"sampled", "held"});
-  one_of("observer_velocity", f.observer_velocity, {"logged", "from_positions", "lag_corrected"});
-  one_of("regressor_velocity", f.regressor_velocity, {"logged", "from_positions"});
+  read_enum(root, "regressor", f.regressor);
+  read_enum(root, "discretization", f.discretization);
+  read_enum(root, "source", f.source);
+  read_enum(root, "torque_timing", f.torque_timing);
+  read_enum(root, "observer_velocity", f.observer_velocity);
+  read_enum(root, "regressor_velocity", f.regressor_velocity);
   if (const auto w = root.find("velocity_window")) {
     f.velocity_window = w->as_number();
     if (!(f.velocity_window > 0.0) || !std::isfinite(f.velocity_window)) {

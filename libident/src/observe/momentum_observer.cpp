@@ -13,8 +13,6 @@
 
 namespace ident {
 
-const char* to_string(TorqueTiming timing) { return timing == TorqueTiming::kHeld ? "held" : "sampled"; }
-
 Eigen::VectorXd observer_gains(const ObserverOptions& options, int n) {
   const Eigen::Index size = options.gain.size();
   if (size != 1 && size != n) throw_size_mismatch("ObserverOptions::gain (one K, or one per joint)", static_cast<std::size_t>(n), static_cast<std::size_t>(size));

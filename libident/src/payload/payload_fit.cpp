@@ -57,8 +57,7 @@ PayloadSetup payload_setup(const RobotModel& model, const FrictionFile& friction
   // Observer settings from the friction file unless overridden.
   ObserverOptions obs;
   obs.gain = opt.gain.size() > 0 ? opt.gain : friction.observer_gain;
-  obs.discretization = opt.discretization ? *opt.discretization
-                                          : (friction.discretization == "euler" ? Discretization::kEuler : Discretization::kExact);
+  obs.discretization = opt.discretization.value_or(friction.discretization.value_or(Discretization::kExact));
   Eigen::VectorXd K;
   try {
     K = observer_gains(obs, n);

@@ -6,15 +6,6 @@
 
 namespace ident {
 
-const char* to_string(PayloadMethod method) { return method == PayloadMethod::kStatic ? "static" : "dynamic"; }
-
-bool parse_payload_method(const std::string& text, PayloadMethod& method) {
-  if (text == "static") method = PayloadMethod::kStatic;
-  else if (text == "dynamic") method = PayloadMethod::kDynamic;
-  else return false;
-  return true;
-}
-
 const std::array<const char*, 10>& payload_parameter_symbols() {
   static const std::array<const char*, 10> names = {"m", "m c_x", "m c_y", "m c_z", "I_xx", "I_yy", "I_zz", "I_xy", "I_xz", "I_yz"};
   return names;

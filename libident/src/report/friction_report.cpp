@@ -338,8 +338,8 @@ std::string format_friction_report(const FrictionReportInputs& in, const std::ve
   std::string o = detail::html_page_begin(in.title);
   auto out = std::back_inserter(o);
   fmt::format_to(out, "<h1>{}</h1>\n<p class=\"sub\">model <b>{}</b>, {} joints; {} fitting log(s), {} held-out log(s); regressor {}, observer {}</p>\n",
-                 esc(in.title), to_string(type), n, in.fit_logs.size(), in.heldout_logs.size(), esc(ff.regressor.empty() ? "-" : ff.regressor),
-                 esc(ff.discretization.empty() ? "-" : ff.discretization));
+                 esc(in.title), to_string(type), n, in.fit_logs.size(), in.heldout_logs.size(), ff.regressor ? to_string(*ff.regressor) : "-",
+                 ff.discretization ? to_string(*ff.discretization) : "-");
 
   o += overview_html(in, evaluations);
   for (int j = 0; j < n; ++j) {

@@ -52,6 +52,11 @@
 #include "ident/io/log.hpp"
 #include "ident/model/robot_model.hpp"
 #include "ident/observe/friction_model.hpp"
+#include "ident/fit/fit_method.hpp"
+#include "ident/fit/friction_source.hpp"
+#include "ident/fit/regressor_kind.hpp"
+#include "ident/fit/rest_samples.hpp"
+#include "ident/fit/velocity_source.hpp"
 #include "ident/observe/momentum_observer.hpp"
 #include "ident/observe/observer_run.hpp"
 #include "ident/observe/regions.hpp"
@@ -59,20 +64,6 @@
 
 namespace ident {
 
-enum class FitMethod { kLeastSquares, kHuber, kCauchy };
-enum class RegressorKind { kFiltered, kPlain };
-enum class RestSamples { kMeasured, kModel };
-/// Velocity the observer's momentum p = M dq uses: the logged dq, the zero-phase central
-/// difference of q (offline only; removes the lag of a causally filtered velocity from r), or
-/// the logged dq advanced by its own lag, measured per joint against the central difference of
-/// q (dq + lag * q'': keeps the logged velocity's low noise, removes most of its lag).
-enum class ObserverVelocity { kLogged, kFromPositions, kLagCorrected };
-/// Velocity the regions (stick/slip) and the friction regressor use: the logged dq, or the
-/// zero-phase difference of q over FrictionFitOptions::velocity_window.
-enum class RegressorVelocity { kLogged, kFromPositions };
-/// friction.yaml spellings: logged, from_positions, lag_corrected.
-[[nodiscard]] const char* to_string(ObserverVelocity v);
-[[nodiscard]] const char* to_string(RegressorVelocity v);
 /// The velocity the observer's momentum uses for `log` (the logged dq for kLogged or fewer than 3
 /// samples). kLagCorrected (lag_corrected_velocity(), observe/velocity.hpp) writes the lags it
 /// measured into *note (when note is not null).
@@ -84,13 +75,7 @@ enum class RegressorVelocity { kLogged, kFromPositions };
 ///                  r_F -> tau_f; needs tau_j<j> columns in every log and only the armature B of
 ///                  robot.yaml: no mass, gravity or Coriolis term enters. Regions, regressor, fits
 ///                  and static friction are the same as for kSensorless.
-enum class FrictionSource { kSensorless, kTorqueSensor };
-
-[[nodiscard]] const char* to_string(FrictionSource source);  ///< "sensorless", "torque_sensor"
-
-[[nodiscard]] const char* to_string(FitMethod method);     ///< "ls", "huber", "cauchy"
-[[nodiscard]] const char* to_string(RegressorKind kind);   ///< "filtered", "plain"
-[[nodiscard]] const char* to_string(Discretization d);     ///< "exact", "euler"
+/// (FrictionSource, fit/friction_source.hpp)
 
 /// A time interval [t0, t1] (s, in the log's own clock) left out of the fit (the observer still
 /// runs through it). log = 0-based index into the logs, or -1 for every log.

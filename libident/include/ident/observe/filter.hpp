@@ -18,9 +18,10 @@
 
 #include <cmath>
 
+#include "ident/observe/discretization.hpp"
+
 namespace ident {
 
-enum class Discretization { kExact, kEuler };
 
 /// Coefficients of one filter step: y_{k+1} = a y_k + b0 x_k + b1 x_{k+1}; `slope` = (1 - a)/h
 /// multiplies the increment of an integrated input (the momentum p in the observer).

@@ -34,16 +34,12 @@
 #include <string>
 #include <vector>
 
+#include "ident/observe/friction_model_type.hpp"
+
 namespace ident {
 
 enum class Region : std::uint8_t { kStick = 0, kBreakaway = 1, kSlip = 2 };
 
-enum class FrictionModelType { kPaper, kOdd, kAsymmetric };
-
-/// "paper", "odd", "asymmetric".
-[[nodiscard]] const char* to_string(FrictionModelType type);
-/// Inverse of to_string; false (and `type` untouched) for any other text.
-[[nodiscard]] bool parse_friction_model_type(const std::string& text, FrictionModelType& type);
 
 /// One direction's parameters (all N·m-based: coulomb, static in N·m; viscous b1 in N·m·s³/rad³,
 /// b2 in N·m·s²/rad², b3 in N·m·s/rad). NaN marks a parameter the data could not identify.

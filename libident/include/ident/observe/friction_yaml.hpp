@@ -41,11 +41,18 @@
 #include <Eigen/Core>
 #include <cstddef>
 #include <map>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
 
+#include "ident/fit/fit_method.hpp"
+#include "ident/fit/friction_source.hpp"
+#include "ident/fit/regressor_kind.hpp"
+#include "ident/fit/velocity_source.hpp"
+#include "ident/observe/discretization.hpp"
 #include "ident/observe/friction_model.hpp"
+#include "ident/observe/torque_timing.hpp"
 
 namespace ident {
 
@@ -76,16 +83,16 @@ struct FrictionFile {
   FrictionModelType model = FrictionModelType::kPaper;
   Eigen::VectorXd velocity_deadband;  ///< rad/s, per joint
   Eigen::VectorXd observer_gain;      ///< 1/s, per joint
-  std::string regressor;              ///< "filtered" | "plain" | "" (not written)
-  std::string discretization;         ///< "exact" | "euler" | "" (not written)
-  /// "sensorless" | "torque_sensor" | "" (not written; a file without the key is sensorless).
-  std::string source;
-  [[nodiscard]] bool from_torque_sensor() const { return source == "torque_sensor"; }
-  /// How the fit read the logs' time (docs/identification.md "Time alignment"); "" = not written,
-  /// read as sampled / logged / logged (the behaviour before these keys existed).
-  std::string torque_timing;         ///< "sampled" | "held" | ""
-  std::string observer_velocity;     ///< "logged" | "from_positions" | "lag_corrected" | ""
-  std::string regressor_velocity;    ///< "logged" | "from_positions" | ""
+  std::optional<RegressorKind> regressor;        ///< nullopt: not written
+  std::optional<Discretization> discretization;  ///< nullopt: not written (read as exact)
+  /// nullopt: not written; a file without the key is sensorless.
+  std::optional<FrictionSource> source;
+  [[nodiscard]] bool from_torque_sensor() const { return source == FrictionSource::kTorqueSensor; }
+  /// How the fit read the logs' time (docs/identification.md "Time alignment"); nullopt = not
+  /// written, read as sampled / logged / logged (the behaviour before these keys existed).
+  std::optional<TorqueTiming> torque_timing;
+  std::optional<ObserverVelocity> observer_velocity;
+  std::optional<RegressorVelocity> regressor_velocity;
   double velocity_window = 0.0;      ///< s; 0 = not written
   std::vector<std::string> logs;      ///< not written when empty
   std::vector<JointFriction> joints;

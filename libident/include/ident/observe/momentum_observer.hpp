@@ -52,12 +52,11 @@
 #include "ident/model/robot_model.hpp"
 #include "ident/observe/filter.hpp"
 #include "ident/observe/observer_step.hpp"
+#include "ident/observe/torque_timing.hpp"
 
 namespace ident {
 
 /// How a logged drive torque relates to the torque between samples (see the header comment).
-enum class TorqueTiming { kSampled, kHeld };
-[[nodiscard]] const char* to_string(TorqueTiming timing);
 struct ObserverOptions {
   /// K per joint, 1/s: size n, or size 1 (the same K for every joint). Each > 0.
   Eigen::VectorXd gain = Eigen::VectorXd::Constant(1, 25.0);

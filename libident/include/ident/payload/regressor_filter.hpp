@@ -26,17 +26,10 @@
 
 #include "ident/model/payload_regressor.hpp"
 #include "ident/observe/filter.hpp"
+#include "ident/payload/payload_method.hpp"
 
 namespace ident {
 
-enum class PayloadMethod {
-  kStatic,   ///< gravity regressor only, slow slip samples (4 parameters)
-  kDynamic,  ///< full acceleration-free regressor, every slip sample (4 or 10 parameters)
-};
-
-[[nodiscard]] const char* to_string(PayloadMethod method);  ///< "static", "dynamic"
-/// Inverse of to_string; false (and `method` untouched) for any other text.
-[[nodiscard]] bool parse_payload_method(const std::string& text, PayloadMethod& method);
 
 /// Symbols of pi's entries in column order: "m", "m c_x", "m c_y", "m c_z", "I_xx", "I_yy",
 /// "I_zz", "I_xy", "I_xz", "I_yz" (inertia about the tip origin).
