@@ -13,10 +13,10 @@
 //   --regressor       string    "filtered"          "filtered: filter the regressor with the observer's own filter (no lag bias); plain: fit W theta = r" [IsMember filtered, plain]
 //   --discretization  string    "exact"             "observer step: exact (first-order hold, any K*dt) or euler (Lee & Song Eq. 16, needs K*dt < 1)" [IsMember exact, euler]
 //   --rest            string    "measured"          "samples at rest: measured (their holding torque is taken from the data, only the slip law is fitted) or model (fit the paper's stick/breakaway columns as printed)" [IsMember measured, model]
-//   --source          string    "sensorless"        "where the friction torque is observed: sensorless (momentum observer on the drive torque, needs the rigid-body model) or torque-sensor (motor side, tau_m - tau_J from tau_j<j> columns, needs only the armature)" [IsMember sensorless, torque-sensor]
-//   --observer-velocity string "from-positions"   "velocity in the observer's momentum: logged, from-positions or lag-corrected" [IsMember]
-//   --regressor-velocity string "from-positions"  "velocity of the stick/slip regions and the regressor: logged or from-positions" [IsMember]
-//   --velocity-window double  0.005               "s: span of the from-positions difference of the regions and the regressor" [CLI::PositiveNumber]
+//   --source          string    "sensorless"        "where the friction torque is observed: sensorless (momentum observer on the drive torque, needs the rigid-body model) or torque_sensor (motor side, tau_m - tau_J from tau_j<j> columns, needs only the armature)" [enum_choice]
+//   --observer-velocity string "from_positions"   "velocity in the observer's momentum: logged, from_positions or lag_corrected" [enum_choice]
+//   --regressor-velocity string "from_positions"  "velocity of the stick/slip regions and the regressor: logged or from_positions" [enum_choice]
+//   --velocity-window double  0.005               "s: span of the from_positions difference of the regions and the regressor" [CLI::PositiveNumber]
 //   --torque-timing   string    "sampled"           "sampled (tau/current is a measurement of a continuous signal) or held (a command held until the next sample)" [IsMember]
 //   --offset          flag      false               "add a constant torque column (absorbs a constant model error; reported as offset)"
 //   --despike         string    "on"                "on: replace single-sample spikes of the drive torque (Hampel, 8 robust sigma) before the observer; off" [IsMember on, off]
@@ -53,9 +53,9 @@ struct FrictionOptions {
   std::string regressor = "filtered";
   std::string discretization = "exact";
   std::string rest = "measured";
-  std::string source = "sensorless";  // sensorless | torque-sensor
-  std::string observer_velocity = "from-positions";   // logged | from-positions | lag-corrected
-  std::string regressor_velocity = "from-positions";  // logged | from-positions
+  std::string source = "sensorless";  // sensorless | torque_sensor
+  std::string observer_velocity = "from_positions";   // logged | from_positions | lag_corrected
+  std::string regressor_velocity = "from_positions";  // logged | from_positions
   double velocity_window = 0.005;                     // s
   std::string torque_timing = "sampled";              // sampled | held
   bool offset = false;

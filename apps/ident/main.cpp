@@ -25,6 +25,8 @@
 #include "ident/observe/friction_model_type.hpp"
 #include "ident/observe/torque_timing.hpp"
 
+using namespace ident::app;
+
 namespace {
 constexpr const char* kDropInvalidRowsHelp =
     "drop rows that cannot be real samples instead of failing, and list them: |q| > 100 rad, "
@@ -49,24 +51,19 @@ CLI::Validator enum_choice() {
       },
       "{" + names + "}");
 }
-}  // namespace
-
-int main(int argc, char** argv) {
-  using namespace ident::app;
-  ident::remove_temporaries_on_signal();  // SIGINT/SIGTERM: no partial output, no temporary file left
-  CLI::App app{"ident: joint-friction and payload identification for sensorless collision detection"};
-  app.set_version_flag("--version", std::string("ident ") + IDENT_VERSION);
-  app.require_subcommand(1);
-
-  InspectOptions inspect;
+/// `ident inspect`: its options, bound to `inspect`.
+CLI::App* add_inspect_command(CLI::App& app, InspectOptions& inspect) {
   auto* cmd_inspect = app.add_subcommand(
       "inspect", "Print the robot's chain, joints and masses, and M, g, C dq, C^T dq at a state");
   cmd_inspect->add_option("--robot", inspect.robot, "robot.yaml (INTERFACES §1)")->required()->check(CLI::ExistingFile);
   cmd_inspect->add_option("--q", inspect.q, "joint positions q1,..,qn in rad (default: zeros)")->delimiter(',');
   cmd_inspect->add_option("--dq", inspect.dq, "joint velocities dq1,..,dqn in rad/s (default: zeros)")->delimiter(',');
   cmd_inspect->add_option("--format", inspect.format, "output format")->check(CLI::IsMember({"text", "yaml"}))->capture_default_str();
+  return cmd_inspect;
+}
 
-  SimulateOptions sim;
+/// `ident simulate`: its options, bound to `sim`.
+CLI::App* add_simulate_command(CLI::App& app, SimulateOptions& sim) {
   auto* cmd_sim = app.add_subcommand("simulate", "Simulate a robot (MuJoCo) with known friction, payload and contacts; write a log and its truth.yaml");
   cmd_sim->add_option("--robot", sim.robot, "robot.yaml (INTERFACES §1)")->required()->check(CLI::ExistingFile);
   cmd_sim->add_option("--out", sim.out, "log to write (CSV, INTERFACES §2)")->required();
@@ -104,8 +101,11 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"none", "stop", "withdraw", "reflex", "float", "damper", "spring-damper", "admittance"}));
   cmd_sim->add_option("--friction", sim.friction_file, "friction.yaml for the in-loop detector (with --reaction; default: no friction model)")->check(CLI::ExistingFile);
   cmd_sim->add_option("--detector", sim.detector_file, "detector.yaml for the in-loop detector (with --reaction; default: thresholds 10 % of torque_limit)")->check(CLI::ExistingFile);
+  return cmd_sim;
+}
 
-  FrictionOptions fr;
+/// `ident friction`: its options, bound to `fr`.
+CLI::App* add_friction_command(CLI::App& app, FrictionOptions& fr) {
   auto* cmd_fr = app.add_subcommand("friction", "Identify joint friction from logs: momentum observer, stick/slip regressor, LS or robust fit; write friction.yaml");
   cmd_fr->add_option("--robot", fr.robot, "robot.yaml (INTERFACES §1)")->required()->check(CLI::ExistingFile);
   cmd_fr->add_option("--log", fr.logs, "trajectory log (CSV, INTERFACES §2); repeat for several logs fitted together")->required()->check(CLI::ExistingFile);
@@ -145,8 +145,11 @@ int main(int argc, char** argv) {
   cmd_fr->add_flag("--drop-invalid-rows", fr.drop_invalid_rows, kDropInvalidRowsHelp);
   cmd_fr->add_option("--report", fr.report, "HTML report to write (fit logs and --validate logs; self-contained)");
   cmd_fr->add_option("--metrics", fr.metrics, "metrics.yaml to write: per log and joint rms, nrmse, r2, max_error");
+  return cmd_fr;
+}
 
-  DetectOptions det;
+/// `ident detect`: its options, bound to `det`.
+CLI::App* add_detect_command(CLI::App& app, DetectOptions& det) {
   auto* cmd_det = app.add_subcommand("detect", "Replay a log through the runtime collision detector; write events.csv (t_detect,joint,residual,threshold)");
   cmd_det->add_option("--robot", det.robot, "robot.yaml (INTERFACES §1)")->required()->check(CLI::ExistingFile);
   cmd_det->add_option("--friction", det.friction, "friction.yaml from 'ident friction' (required unless --mode joint-torque)")->check(CLI::ExistingFile);
@@ -168,8 +171,11 @@ int main(int argc, char** argv) {
   cmd_det->add_flag("--allow-nan", det.allow_nan, "drop rows with NaN/inf cells instead of failing (reported)");
   cmd_det->add_flag("--drop-invalid-rows", det.drop_invalid_rows, kDropInvalidRowsHelp);
   cmd_det->add_option("--report", det.report, "HTML report to write: tau_ext over time with thresholds and events");
+  return cmd_det;
+}
 
-  DynamicsOptions dyn;
+/// `ident dynamics`: its options, bound to `dyn`.
+CLI::App* add_dynamics_command(CLI::App& app, DynamicsOptions& dyn) {
   auto* cmd_dyn = app.add_subcommand("dynamics", "Identify the rigid-body model (base parameters, physically consistent inertials, armature) jointly with friction; write a corrected robot.yaml + URDF");
   cmd_dyn->add_option("--robot", dyn.robot, "robot.yaml (INTERFACES §1) whose URDF is to be corrected")->required()->check(CLI::ExistingFile);
   cmd_dyn->add_option("--log", dyn.logs, "trajectory log (CSV, INTERFACES §2); repeat for several logs fitted together")->required()->check(CLI::ExistingFile);
@@ -191,8 +197,11 @@ int main(int argc, char** argv) {
   cmd_dyn->add_option("--report", dyn.report, "HTML report to write: per-joint prediction nominal vs corrected (fit and held out), per-link inertials, base parameters (tables; self-contained)");
   cmd_dyn->add_option("--payload-log", dyn.payload_logs, "log recorded with a payload of known mass (--payload-mass): calibrates the drive gains")->check(CLI::ExistingFile);
   cmd_dyn->add_option("--payload-mass", dyn.payload_mass, "kg, the known payload mass of the --payload-log logs");
+  return cmd_dyn;
+}
 
-  PayloadOptions pl;
+/// `ident payload`: its options, bound to `pl`.
+CLI::App* add_payload_command(CLI::App& app, PayloadOptions& pl) {
   auto* cmd_pl = app.add_subcommand("payload", "Identify the payload (mass, centre of mass, optionally inertia) on the tip link; write payload.yaml");
   cmd_pl->add_option("--robot", pl.robot, "robot.yaml (INTERFACES §1)")->required()->check(CLI::ExistingFile);
   cmd_pl->add_option("--friction", pl.friction, "friction.yaml from 'ident friction' on payload-free logs of the same robot")->check(CLI::ExistingFile);
@@ -222,8 +231,11 @@ int main(int argc, char** argv) {
   cmd_pl->add_option("--pose-range", pl.pose_range, "with --poses: fraction of each joint's range (about its middle, at most +-pi) to draw from")->check(CLI::Range(0.01, 1.0))->capture_default_str();
   cmd_pl->add_option("--report", pl.report, "HTML report to write: estimate, identifiability, consistency, fit quality without/with the payload (self-contained, atomically)");
   cmd_pl->add_option("--metrics", pl.metrics, "metrics.yaml to write: the payload and, per log and joint, rms, nrmse, r2, max_error with and without it");
+  return cmd_pl;
+}
 
-  ValidateOptions val;
+/// `ident validate`: its options, bound to `val`.
+CLI::App* add_validate_command(CLI::App& app, ValidateOptions& val) {
   auto* cmd_val = app.add_subcommand("validate", "Predict the observer residual of logs with a fitted friction model; print metrics per joint, write report.html and metrics.yaml");
   cmd_val->add_option("--robot", val.robot, "robot.yaml (INTERFACES §1)")->required()->check(CLI::ExistingFile);
   cmd_val->add_option("--friction", val.friction, "friction.yaml from 'ident friction'")->required()->check(CLI::ExistingFile);
@@ -235,6 +247,37 @@ int main(int argc, char** argv) {
   cmd_val->add_option("--skip-rows", val.skip_rows, "ignore this many data rows at the start of every log (junk rows)")->capture_default_str();
   cmd_val->add_flag("--allow-nan", val.allow_nan, "drop rows with NaN/inf cells instead of failing (reported)");
   cmd_val->add_flag("--drop-invalid-rows", val.drop_invalid_rows, kDropInvalidRowsHelp);
+  return cmd_val;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  ident::remove_temporaries_on_signal();  // SIGINT/SIGTERM: no partial output, no temporary file left
+  CLI::App app{"ident: joint-friction and payload identification for sensorless collision detection"};
+  app.set_version_flag("--version", std::string("ident ") + IDENT_VERSION);
+  app.require_subcommand(1);
+
+  InspectOptions inspect;
+  CLI::App* cmd_inspect = add_inspect_command(app, inspect);
+
+  SimulateOptions sim;
+  CLI::App* cmd_sim = add_simulate_command(app, sim);
+
+  FrictionOptions fr;
+  CLI::App* cmd_fr = add_friction_command(app, fr);
+
+  DetectOptions det;
+  CLI::App* cmd_det = add_detect_command(app, det);
+
+  DynamicsOptions dyn;
+  CLI::App* cmd_dyn = add_dynamics_command(app, dyn);
+
+  PayloadOptions pl;
+  CLI::App* cmd_pl = add_payload_command(app, pl);
+
+  ValidateOptions val;
+  CLI::App* cmd_val = add_validate_command(app, val);
 
   try {
     app.parse(argc, argv);

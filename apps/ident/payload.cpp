@@ -37,13 +37,13 @@ std::string value_text(double v, double s, int decimals, const char* unit) {
 void print_result(const PayloadFitResult& r, const std::string& frame) {
   fmt::print("{} ({}): {} rows, condition {:.3g}, rank {}, rms {:.3g} N·m, r2 {:.4f}{}\n", to_string(r.method), to_string(r.solver), r.rows,
              r.condition, r.rank, r.rms, r.r2, r.identifiable ? "" : "  -- NOT FULLY IDENTIFIABLE");
-  fmt::print("  mass       {}\n", value_text(r.value.mass, r.stderr_.mass, 4, "kg"));
+  fmt::print("  mass       {}\n", value_text(r.value.mass, r.standard_error.mass, 4, "kg"));
   const char* axis[3] = {"x", "y", "z"};
-  for (int a = 0; a < 3; ++a) fmt::print("  com {}      {}   ({} frame)\n", axis[a], value_text(r.value.com[a], r.stderr_.com[a], 5, "m"), frame);
+  for (int a = 0; a < 3; ++a) fmt::print("  com {}      {}   ({} frame)\n", axis[a], value_text(r.value.com[a], r.standard_error.com[a], 5, "m"), frame);
   if (r.inertia) {
     const char* names[6] = {"xx", "yy", "zz", "xy", "xz", "yz"};
     for (int a = 0; a < 6; ++a) {
-      fmt::print("  inertia {}  {}   (about the com)\n", names[a], value_text(r.value.inertia[a], r.stderr_.inertia[a], 5, "kg·m²"));
+      fmt::print("  inertia {}  {}   (about the com)\n", names[a], value_text(r.value.inertia[a], r.standard_error.inertia[a], 5, "kg·m²"));
     }
   }
   for (const UnobservedDirections& u : r.unobserved) {
@@ -115,6 +115,12 @@ int run_poses(const PayloadOptions& o, const RobotModel& model) {
   return 0;
 }
 
+/// --method static|dynamic (both is handled by the caller).
+PayloadMethod payload_method(const std::string& text) {
+  if (const std::optional<PayloadMethod> m = parse<PayloadMethod>(text)) return *m;
+  throw InputError(fmt::format("--method '{}': expected static, dynamic or both", text));
+}
+
 }  // namespace
 
 int run_payload(const PayloadOptions& o) {
@@ -129,11 +135,7 @@ int run_payload(const PayloadOptions& o) {
   fo.solver = flag_enum<FitMethod>("--solver", o.solver);
   // --method both: the dynamic fit written, the static one as its cross-check.
   const bool both = o.method == "both";
-  if (!both) {
-    const std::optional<PayloadMethod> m = parse<PayloadMethod>(o.method);
-    if (!m) throw InputError(fmt::format("--method '{}': expected static, dynamic or both", o.method));
-    fo.method = *m;
-  }
+  fo.method = both ? PayloadMethod::kDynamic : payload_method(o.method);
   if (!o.gain.empty()) {
     if (o.gain.size() != 1 && o.gain.size() != static_cast<std::size_t>(n)) {
       throw InputError(fmt::format("--gain: expected 1 or {} values (one per joint), got {}", n, o.gain.size()));
@@ -169,7 +171,6 @@ int run_payload(const PayloadOptions& o) {
   notes.set_logs(o.logs);
   for (const Log& l : logs) notes.add_dropped_rows(l);
 
-  if (both) fo.method = PayloadMethod::kDynamic;
   const PayloadFitResult main = fit_payload(model, logs, friction, fo);
   PayloadFitResult cross;
   if (both) {
@@ -238,7 +239,7 @@ int run_payload(const PayloadOptions& o) {
     print_result(cross, model.tip_link());
     if (std::isfinite(main.value.mass) && std::isfinite(cross.value.mass)) {
       const double dm = cross.value.mass - main.value.mass;
-      const double sm = std::hypot(main.stderr_.mass, cross.stderr_.mass);
+      const double sm = std::hypot(main.standard_error.mass, cross.standard_error.mass);
       fmt::print("static - dynamic: mass {:+.4f} kg ({:+.2f} %, {:.1f} sigma)", dm, main.value.mass != 0.0 ? 100.0 * dm / main.value.mass : 0.0,
                  sm > 0.0 ? std::abs(dm) / sm : 0.0);
       if (main.value.com.allFinite() && cross.value.com.allFinite()) fmt::print(", com {:.2f} mm apart", 1000.0 * (cross.value.com - main.value.com).norm());

@@ -165,7 +165,7 @@ TEST_CASE("static friction from breakaway events in a stick-slip simulation, LS 
         std::printf("[numbers] stick-slip joint %d (dq_des %d, rest %s): %zu events, static %.4f (true %.2f, stderr %.4f), "
                     "observer peak %.3f, mean holding torque at breakaway %.3f, coulomb %.4f (true %.2f), slip error %.3f, r2 %.5f\n",
                     j + 1, dq_des ? 1 : 0, rest == RestSamples::kMeasured ? "measured" : "model", d.events.size(),
-                    jf.params.positive.static_friction, tr.static_friction, jf.stderr_.positive.static_friction, peak_obs, d.static_ls[0],
+                    jf.params.positive.static_friction, tr.static_friction, jf.standard_error->positive.static_friction, peak_obs, d.static_ls[0],
                     jf.params.positive.coulomb, tr.coulomb, slip_err, jf.fit.r2);
         INFO("joint " << j + 1 << " dq_des " << dq_des << " rest " << (rest == RestSamples::kMeasured ? "measured" : "model"));
         // Every planned move starts with a breakaway; joint 2 also breaks away when joint 1's
@@ -275,7 +275,7 @@ TEST_CASE("robust fits: Huber and Cauchy resist spikes on 2 % of the samples, LS
       const JointFriction& jf = res.file.joints[static_cast<std::size_t>(j)];
       err[mi] = std::max(err[mi], std::abs(jf.params.positive.coulomb - truth.joints[static_cast<std::size_t>(j)].positive.coulomb));
       if (mi > 0) CHECK(res.joints[static_cast<std::size_t>(j)].robust_used);
-      CHECK(jf.fit.method == to_string(methods[mi]));
+      CHECK(jf.fit.method == methods[mi]);
     }
     std::printf("[numbers] spikes on %.2f %% of the samples: %s max |coulomb error| %.4f N·m\n",
                 100.0 * static_cast<double>(spikes) / (2.0 * static_cast<double>(log.tau.cols())), to_string(methods[mi]), err[mi]);

@@ -32,12 +32,12 @@ FrictionFile sample_file(FrictionModelType type) {
     jf.params.positive = {3.1 + j, 4.0 / 3.0, {-1e-7, 0.1 + 0.2, 1e22}};
     jf.params.negative = {2.9, 3.5, {0.0, -0.0, 7.0}};
     if (type != FrictionModelType::kAsymmetric) jf.params.negative = jf.params.positive;
-    jf.stderr_.positive = {0.01, std::numeric_limits<double>::quiet_NaN(), {1e-3, 2e-3, 3e-3}};
-    jf.stderr_.negative = type == FrictionModelType::kAsymmetric ? FrictionSide{0.02, 0.2, {1, 2, 3}} : jf.stderr_.positive;
+    jf.standard_error->positive = {0.01, std::numeric_limits<double>::quiet_NaN(), {1e-3, 2e-3, 3e-3}};
+    jf.standard_error->negative = type == FrictionModelType::kAsymmetric ? FrictionSide{0.02, 0.2, {1, 2, 3}} : jf.standard_error->positive;
     jf.has_offset = j == 1;
     jf.params.offset = j == 1 ? -0.25 : 0.0;
-    jf.stderr_.offset = j == 1 ? 0.01 : 0.0;
-    jf.fit.method = "huber";
+    jf.standard_error->offset = j == 1 ? 0.01 : 0.0;
+    jf.fit.method = FitMethod::kHuber;
     jf.fit.samples = 51234;
     jf.fit.rms = 0.21;
     jf.fit.condition = 37.5;
@@ -97,11 +97,11 @@ TEST_CASE("friction.yaml round trip: write -> read gives the same model, write a
       CHECK(g.joints[j].name == f.joints[j].name);
       check_same(g.joints[j].params.positive, f.joints[j].params.positive);
       check_same(g.joints[j].params.negative, f.joints[j].params.negative);
-      check_same(g.joints[j].stderr_.positive, f.joints[j].stderr_.positive);
-      check_same(g.joints[j].stderr_.negative, f.joints[j].stderr_.negative);
+      check_same(g.joints[j].standard_error->positive, f.joints[j].standard_error->positive);
+      check_same(g.joints[j].standard_error->negative, f.joints[j].standard_error->negative);
       CHECK(g.joints[j].has_offset == f.joints[j].has_offset);
       CHECK(same(g.joints[j].params.offset, f.joints[j].params.offset));
-      CHECK(g.joints[j].fit.method == "huber");
+      CHECK(g.joints[j].fit.method == FitMethod::kHuber);
       CHECK(g.joints[j].fit.samples == 51234);
       CHECK(g.joints[j].fit.identifiable == f.joints[j].fit.identifiable);
       CHECK(g.joints[j].fit.breakaway_events == 12);
@@ -203,9 +203,47 @@ TEST_CASE("friction.yaml time-alignment keys: round trip, absent in older files,
   CHECK(format_friction_yaml(g) == text);
   CHECK_THAT(error_of(replace(text, "torque_timing: held", "torque_timing: zoh")),
              Catch::Contains("key 'torque_timing': expected one of sampled, held, got 'zoh'"));
-  CHECK_THAT(error_of(replace(text, "observer_velocity: lag_corrected", "observer_velocity: from-positions")),
-             Catch::Contains("key 'observer_velocity': expected one of logged, from_positions, lag_corrected, got 'from-positions'"));
+  // '-' reads as '_' (docs/formats.md "Enum spellings"); the file is written back with '_'.
+  const FrictionFile hyphen = parse_friction_yaml(replace(text, "observer_velocity: lag_corrected", "observer_velocity: from-positions"), "f.yaml");
+  CHECK(hyphen.observer_velocity == ObserverVelocity::kFromPositions);
+  CHECK(format_friction_yaml(hyphen) == replace(text, "observer_velocity: lag_corrected", "observer_velocity: from_positions"));
+  CHECK_THAT(error_of(replace(text, "observer_velocity: lag_corrected", "observer_velocity: lag corrected")),
+             Catch::Contains("key 'observer_velocity': expected one of logged, from_positions, lag_corrected, got 'lag corrected'"));
   CHECK_THAT(error_of(replace(text, "regressor_velocity: from_positions", "regressor_velocity: smooth")),
              Catch::Contains("key 'regressor_velocity': expected one of logged, from_positions, got 'smooth'"));
   CHECK_THAT(error_of(replace(text, "velocity_window: 0.005", "velocity_window: -1")), Catch::Contains("key 'velocity_window': expected a number > 0 (s)"));
+}
+
+namespace {
+// Every name of E parses back to its value, with '-' for '_' too; nothing else parses.
+template <typename E>
+void check_names_round_trip() {
+  for (const auto& [value, name] : EnumNames<E>::kNames) {
+    CHECK(std::string(to_string(value)) == name);
+    CHECK(parse<E>(name) == value);
+    std::string hyphen = name;
+    for (char& c : hyphen) c = c == '_' ? '-' : c;
+    CHECK(parse<E>(hyphen) == value);
+    CHECK_FALSE(parse<E>(std::string(name) + "x"));
+    CHECK(std::string(name).find('-') == std::string::npos);
+  }
+  CHECK_FALSE(parse<E>(""));
+}
+}  // namespace
+
+TEST_CASE("option enums: one spelling each, '-' read as '_'", "[friction][yaml]") {
+  check_names_round_trip<FrictionModelType>();
+  check_names_round_trip<FitMethod>();
+  check_names_round_trip<RegressorKind>();
+  check_names_round_trip<RestSamples>();
+  check_names_round_trip<FrictionSource>();
+  check_names_round_trip<ObserverVelocity>();
+  check_names_round_trip<RegressorVelocity>();
+  check_names_round_trip<Discretization>();
+  check_names_round_trip<TorqueTiming>();
+  CHECK(parse<FrictionSource>("torque-sensor") == FrictionSource::kTorqueSensor);
+  CHECK_FALSE(parse<FrictionModelType>("Paper"));
+  CHECK(enum_choices<ObserverVelocity>() == "logged, from_positions or lag_corrected");
+  CHECK_THROWS_WITH(parse_or_throw<TorqueTiming>("zoh", "--torque-timing"),
+                    "--torque-timing 'zoh': expected sampled or held");
 }

@@ -50,7 +50,7 @@ TEST_CASE("streaming LS equals the dense solution, with sigma^2 (W^T W)^-1 and t
     const LeastSquaresSolution s = ls.solve();
     INFO("block " << block);
     CHECK((s.theta - dense).cwiseAbs().maxCoeff() < 1e-10 * dense.cwiseAbs().maxCoeff());
-    for (int i = 0; i < 5; ++i) CHECK(s.stderr_[i] == Approx(std::sqrt(cov(i, i))).epsilon(1e-8));
+    for (int i = 0; i < 5; ++i) CHECK(s.standard_error[i] == Approx(std::sqrt(cov(i, i))).epsilon(1e-8));
     CHECK(s.condition == Approx(cond).epsilon(1e-8));
     CHECK(s.rank == 5);
     CHECK(s.rss == Approx(e.squaredNorm()).epsilon(1e-8));

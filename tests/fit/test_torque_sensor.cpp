@@ -192,7 +192,7 @@ TEST_CASE("friction.yaml records the source, files without it read as sensorless
   j.name = "joint1";
   j.params.positive = {1.0, 1.5, {0.0, 0.1, 0.5}};
   j.params.negative = j.params.positive;
-  j.stderr_ = j.params;
+  j.standard_error = j.params;
   f.joints.push_back(j);
   const std::string old_text = format_friction_yaml(f);
   CHECK(old_text.find("source") == std::string::npos);

@@ -112,7 +112,7 @@ TEST_CASE("slow rest-to-rest moves: both methods, holding torques at rest, rest-
     const PayloadFitResult r = fit_payload(model, {log}, ff, o);
     std::printf("[payload] synthetic slow moves, %s: mass %.4f (%+.3f %%) ± %.4f, com error %.3f mm, rows %zu, condition %.3g, rest poses %zu, "
                 "holding friction within tau_s at %zu/%zu; rest-only mass %.3f ± %.3f (bound)\n",
-                to_string(method), r.value.mass, 100.0 * (r.value.mass / kMass - 1.0), r.stderr_.mass, com_error_mm(r), r.rows, r.condition,
+                to_string(method), r.value.mass, 100.0 * (r.value.mass / kMass - 1.0), r.standard_error.mass, com_error_mm(r), r.rows, r.condition,
                 r.rest.poses.size(), r.rest.within_band, r.rest.checked, r.rest.rest_only[0], r.rest.rest_only_bound[0]);
     REQUIRE(r.identifiable);
     CHECK(std::abs(r.value.mass / kMass - 1.0) < 0.005);
@@ -305,7 +305,7 @@ TEST_CASE("robust solver and unweighted rows agree with LS on clean data", "[pay
   CHECK(hub.robust_used);
   CHECK(std::abs(hub.value.mass - ls.value.mass) < 0.01);
   CHECK((hub.value.com - ls.value.com).norm() < 1e-3);
-  CHECK(std::isfinite(hub.stderr_.mass));
+  CHECK(std::isfinite(hub.standard_error.mass));
   o.solver = FitMethod::kLeastSquares;
   o.weights = false;
   const PayloadFitResult flat = fit_payload(model, {log}, ff, o);
@@ -331,7 +331,7 @@ TEST_CASE("bad input is an InputError naming it", "[payload][fit]") {
   ff = test::friction_file(model, fr, {});
   PayloadFitOptions o;
   o.gain = VectorXd::Constant(2, 25.0);
-  CHECK_THROWS_WITH(fit_payload(model, {log}, ff, o), Catch::Contains("--gain"));
+  CHECK_THROWS_WITH(fit_payload(model, {log}, ff, o), Catch::Contains("gain: "));
   CHECK_THROWS_AS(fit_payload(model, {}, ff, PayloadFitOptions{}), InputError);
   // A joint whose friction is unknown contributes nothing, and a note says so.
   ff.joints[5].params.positive.coulomb = std::numeric_limits<double>::quiet_NaN();

@@ -55,7 +55,7 @@ TEST_CASE("UR10e without payload: the estimate stays near zero mass", "[payload]
       const PayloadFitResult r = fit_payload(model, {log}, friction, PayloadFitOptions{});
       const double mc = (r.value.mass * r.value.com).norm();
       std::printf("[payload-real] %-42s %5.1f s dynamic: mass %+.3f ± %.3f kg, |m c| %.3f kg·m, rms %.2f N·m, condition %.3g, %zu rows\n", name,
-                  log.t.back() - log.t.front(), r.value.mass, r.stderr_.mass, mc, r.rms, r.condition, r.rows);
+                  log.t.back() - log.t.front(), r.value.mass, r.standard_error.mass, mc, r.rms, r.condition, r.rows);
       INFO(name);
       REQUIRE(r.identifiable);
       CHECK(std::abs(r.value.mass) < 0.4);  // UR10e rated payload 12.5 kg: < 3.2 % of it

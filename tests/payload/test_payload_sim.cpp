@@ -89,7 +89,7 @@ void check_case(const std::string& robot, const sim::Payload& p, std::uint64_t s
     std::printf("[payload-sim] %-6s %.1f kg com (%+.2f, %+.2f, %+.2f) seed %2llu %-7s: mass %.4f (%+.2f %%, ±%.4f), com err %.2f mm "
                 "(±%.2f), %zu rows, condition %.3g, rest poses %zu (holding within tau_s %zu/%zu)\n",
                 robot.c_str(), p.mass, p.com.x(), p.com.y(), p.com.z(), static_cast<unsigned long long>(seed), to_string(method), r.value.mass,
-                mass_pct(r, p), r.stderr_.mass, com_mm(r, p), 1000.0 * r.stderr_.com.norm(), r.rows, r.condition, r.rest.poses.size(),
+                mass_pct(r, p), r.standard_error.mass, com_mm(r, p), 1000.0 * r.standard_error.com.norm(), r.rows, r.condition, r.rest.poses.size(),
                 r.rest.within_band, r.rest.checked);
     INFO(robot << " " << to_string(method) << " " << p.mass << " kg");
     REQUIRE(r.identifiable);
@@ -199,7 +199,7 @@ TEST_CASE("UR10e, inertia from a Fourier excitation (dynamic method, --inertia)"
   std::printf("[payload-sim] ur10e 6.0 kg fourier dynamic+inertia: mass %+.2f %%, com err %.2f mm, inertia about com [%.4f %.4f %.4f %.4f %.4f %.4f] "
               "(true [0.05 0.04 0.03 0 0 0], ±[%.4f %.4f %.4f]), reference condition %.3g\n",
               mass_pct(r, p), com_mm(r, p), r.value.inertia[0], r.value.inertia[1], r.value.inertia[2], r.value.inertia[3], r.value.inertia[4],
-              r.value.inertia[5], r.stderr_.inertia[0], r.stderr_.inertia[1], r.stderr_.inertia[2], r.reference_condition);
+              r.value.inertia[5], r.standard_error.inertia[0], r.standard_error.inertia[1], r.standard_error.inertia[2], r.reference_condition);
   REQUIRE(r.identifiable);
   CHECK(std::abs(mass_pct(r, p)) <= 2.0);
   CHECK(com_mm(r, p) <= 5.0);

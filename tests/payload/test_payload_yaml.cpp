@@ -24,9 +24,9 @@ PayloadFile full_file() {
   f.value.com = Eigen::Vector3d(0.001, -0.002, kNaN);
   f.has_inertia = true;
   f.value.inertia << 0.006, 0.0061, 0.004, -0.0, 1e-22, kNaN;
-  f.stderr_.mass = 0.004;
-  f.stderr_.com = Eigen::Vector3d(1e-4, 2e-4, kNaN);
-  f.stderr_.inertia << 1e-4, 1e-4, 1e-4, 2e-5, 2e-5, kNaN;
+  f.standard_error.mass = 0.004;
+  f.standard_error.com = Eigen::Vector3d(1e-4, 2e-4, kNaN);
+  f.standard_error.inertia << 1e-4, 1e-4, 1e-4, 2e-5, 2e-5, kNaN;
   f.fit.method = "dynamic";
   f.fit.samples = 41250;
   f.fit.rms = 0.0612;
@@ -47,8 +47,8 @@ PayloadFile full_file() {
   PayloadCrossCheck c;
   c.value.mass = 2.02;
   c.value.com = Eigen::Vector3d(0.0011, -0.0019, kNaN);
-  c.stderr_.mass = 0.005;
-  c.stderr_.com = Eigen::Vector3d(1e-4, 1e-4, kNaN);
+  c.standard_error.mass = 0.005;
+  c.standard_error.com = Eigen::Vector3d(1e-4, 1e-4, kNaN);
   c.fit.method = "static";
   c.fit.samples = 30000;
   c.fit.rms = 0.07;

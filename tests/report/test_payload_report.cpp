@@ -57,7 +57,7 @@ TEST_CASE("payload report: sections, numbers, plots, provenance, deterministic",
     CHECK(html.find(section) != std::string::npos);
   }
   // The estimate and its 1-sigma, as the table formats them; the cross-check's mass too.
-  CHECK(html.find("<td>" + report::format_number(p.dynamic.value.mass, 5) + "</td><td>" + report::format_number(p.dynamic.stderr_.mass, 3) + "</td>") !=
+  CHECK(html.find("<td>" + report::format_number(p.dynamic.value.mass, 5) + "</td><td>" + report::format_number(p.dynamic.standard_error.mass, 3) + "</td>") !=
         std::string::npos);
   CHECK(html.find("<td>" + report::format_number(p.statics.value.mass, 5) + "</td>") != std::string::npos);
   CHECK(html.find("Every parameter is identifiable") != std::string::npos);
@@ -111,7 +111,7 @@ TEST_CASE("payload metrics.yaml carries the estimate and both evaluations exactl
   CHECK(pl["frame"].as<std::string>() == f.model.tip_link());
   CHECK(pl["mass"].as<double>() == p.dynamic.value.mass);
   for (int a = 0; a < 3; ++a) CHECK(pl["com"][a].as<double>() == p.dynamic.value.com[a]);
-  CHECK(pl["stderr"]["mass"].as<double>() == p.dynamic.stderr_.mass);
+  CHECK(pl["stderr"]["mass"].as<double>() == p.dynamic.standard_error.mass);
   CHECK(pl["identifiable"].as<bool>());
   CHECK(pl["consistent"].as<bool>() == p.dynamic.physical.consistent);
   REQUIRE(y["logs"].size() == 1);
@@ -144,7 +144,7 @@ TEST_CASE("payload report names an unobserved combination, its reason and the po
   r.unobserved = {u};
   r.identifiable = false;
   r.value.com[2] = NAN;
-  r.stderr_.com[2] = NAN;
+  r.standard_error.com[2] = NAN;
   r.not_identifiable["com.z"] = u.reason;
   const auto ev = report::evaluate_payload_logs(f.model, f.fit.file, r, {&p.log});
   REQUIRE(ev[0].has_with);  // com.z taken as 0 for the "with" model

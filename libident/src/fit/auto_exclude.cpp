@@ -128,8 +128,8 @@ void auto_exclude(int j, std::size_t n_logs, double K, const FrictionFitOptions&
     std::vector<TimeSegment> seg = auto_exclude_pass(a.rows, a.row_t, a.row_v, a.row_log, d, K, opt, &fraction, refit);
     if (seg.empty()) break;
     if (fraction > opt.auto_exclude_max_fraction) {
-      notes.push_back(fmt::format("joint {}: --auto-exclude: the residual jumps on {:.1f} % of the rows (more than {:.0f} %): no more "
-                                  "left out (check the model; --exclude for known contacts)", j + 1, 100.0 * fraction,
+      notes.push_back(fmt::format("joint {}: auto-exclusion: the residual jumps on {:.1f} % of the rows (more than {:.0f} %): no more "
+                                  "left out (check the model; exclude known contacts)", j + 1, 100.0 * fraction,
                                   100.0 * opt.auto_exclude_max_fraction));
       break;
     }
@@ -153,7 +153,7 @@ void auto_exclude(int j, std::size_t n_logs, double K, const FrictionFitOptions&
     const TimeSegment& sg = d.auto_excluded[g];
     list += fmt::format("{}{}{:.3f}-{:.3f} s", g ? ", " : "", n_logs > 1 ? fmt::format("log {} ", sg.log + 1) : "", sg.t0, sg.t1);
   }
-  notes.push_back(fmt::format("joint {}: --auto-exclude left out {} ({:.1f} % of the rows; residual above {} robust sigma of its "
+  notes.push_back(fmt::format("joint {}: auto-exclusion left out {} ({:.1f} % of the rows; residual above {} robust sigma of its "
                               "speed band for >= 2/K): {}{}", j + 1, count_text(d.auto_excluded.size(), "segment"),
                               100.0 * static_cast<double>(rows0 - a.rows.rows()) / static_cast<double>(rows0), opt.auto_exclude_sigma,
                               list, d.auto_excluded.size() > 5 ? ", ..." : ""));

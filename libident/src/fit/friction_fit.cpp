@@ -24,7 +24,7 @@ Eigen::MatrixXd observer_velocity(const Log& log, ObserverVelocity kind, std::st
 
 TimeSegment parse_time_segment(const std::string& text) {
   auto fail = [&](const std::string& why) -> TimeSegment {
-    throw InputError(fmt::format("--exclude '{}': {} (expected t0:t1 or k:t0:t1, seconds in the log's clock, k the 1-based log)", text, why));
+    throw InputError(fmt::format("exclude '{}': {} (expected t0:t1 or k:t0:t1, seconds in the log's clock, k the 1-based log)", text, why));
   };
   std::vector<std::string> parts;
   std::size_t start = 0;
@@ -81,7 +81,7 @@ void check_fit_inputs(const RobotModel& model, const std::vector<Log>& logs, con
   }
   for (const TimeSegment& s : opt.exclude) {
     if (s.log >= static_cast<int>(logs.size())) {
-      throw InputError(fmt::format("--exclude {}:{}:{}: there are only {} logs", s.log + 1, s.t0, s.t1, logs.size()));
+      throw InputError(fmt::format("exclude {}:{}:{}: there are only {} logs", s.log + 1, s.t0, s.t1, logs.size()));
     }
   }
 }
@@ -105,7 +105,7 @@ Eigen::VectorXd fit_deadband(const std::vector<Log>& logs, const FrictionFitOpti
   } else if (opt.deadband.size() == n) {
     eps = opt.deadband;
   } else {
-    throw InputError(fmt::format("--deadband: expected 1 or {} values (one per joint), got {}", n, opt.deadband.size()));
+    throw InputError(fmt::format("deadband: expected 1 or {} values (one per joint), got {}", n, opt.deadband.size()));
   }
   if (result.deadband_estimated && opt.regressor_velocity == RegressorVelocity::kFromPositions) {
     // A resting joint on an encoder edge flips q by one step: the positions' velocity then reads
@@ -123,7 +123,7 @@ Eigen::VectorXd fit_deadband(const std::vector<Log>& logs, const FrictionFitOpti
     }
   }
   for (int j = 0; j < n; ++j) {
-    if (!(eps[j] >= 0.0) || !std::isfinite(eps[j])) throw InputError(fmt::format("--deadband: joint {}: must be finite and >= 0, got {}", j + 1, eps[j]));
+    if (!(eps[j] >= 0.0) || !std::isfinite(eps[j])) throw InputError(fmt::format("deadband: joint {}: must be finite and >= 0, got {}", j + 1, eps[j]));
   }
   return eps;
 }

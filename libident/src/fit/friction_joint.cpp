@@ -55,7 +55,7 @@ void solve_joint(const StreamingLeastSquares& ls, const RegressionRows& rows, co
     }
   }
   d.theta = d.ls.theta;
-  d.stderr_ = d.ls.stderr_;
+  d.standard_error = d.ls.standard_error;
   d.rms = d.ls.rms;
   d.r2 = d.ls.r2;
   bool any = false;
@@ -66,7 +66,7 @@ void solve_joint(const StreamingLeastSquares& ls, const RegressionRows& rows, co
     d.robust = fit_robust(rows, cols.select, d.ls.theta.unaryExpr([](double v) { return std::isfinite(v) ? v : 0.0; }), ro);
     d.robust_used = true;
     d.theta = d.robust.theta;
-    d.stderr_ = d.robust.stderr_;
+    d.standard_error = d.robust.standard_error;
     d.rms = d.robust.rms;
     d.r2 = d.robust.r2;
   }
@@ -78,10 +78,10 @@ JointFriction joint_friction(const RobotModel& model, int j, const FrictionFitOp
   JointFriction jf;
   jf.name = model.drives()[static_cast<std::size_t>(j)].name;
   jf.params = friction_parameters(opt.model, d.theta, opt.offset);
-  jf.stderr_ = friction_parameters(opt.model, d.stderr_, opt.offset);
+  jf.standard_error = friction_parameters(opt.model, d.standard_error, opt.offset);
   jf.has_offset = opt.offset;
   jf.not_identifiable = cols.reasons;
-  jf.fit.method = to_string(opt.method);
+  jf.fit.method = opt.method;
   jf.fit.samples = d.ls.rows;
   jf.fit.rms = d.rms;
   jf.fit.r2 = d.r2;
@@ -117,7 +117,7 @@ void fit_joint(const RobotModel& model, int j, std::size_t n_logs, const Frictio
   for (int c = 0; c < m; ++c) {
     if (cols.reasons.count(cols.names[static_cast<std::size_t>(c)]) != 0) {
       d.theta[c] = kNaN;
-      d.stderr_[c] = kNaN;
+      d.standard_error[c] = kNaN;
     }
   }
   result.file.joints.push_back(joint_friction(model, j, opt, d, cols, used_events));

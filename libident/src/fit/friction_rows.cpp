@@ -93,7 +93,7 @@ ObservedLog observe_log(const RobotModel& model, const Log& log, const std::stri
     std::size_t spikes = 0;
     despiked = despike(log.tau, opt.despike_threshold, &spikes);
     if (spikes > 0) {
-      notes.push_back(fmt::format("{}: --despike replaced {} drive torque {} (single-sample spikes above {} robust sigma of their "
+      notes.push_back(fmt::format("{}: despiking replaced {} drive torque {} (single-sample spikes above {} robust sigma of their "
                                   "+-3-sample neighbourhood) by the neighbourhood's median",
                                   name, spikes, spikes == 1 ? "sample" : "samples", opt.despike_threshold));
     } else {

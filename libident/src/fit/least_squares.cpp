@@ -87,7 +87,7 @@ LeastSquaresSolution StreamingLeastSquares::solve(const std::vector<bool>& selec
 
   LeastSquaresSolution sol;
   sol.theta = Eigen::VectorXd::Constant(m_, kNaN);
-  sol.stderr_ = Eigen::VectorXd::Constant(m_, kNaN);
+  sol.standard_error = Eigen::VectorXd::Constant(m_, kNaN);
   sol.covariance = Eigen::MatrixXd::Constant(m_, m_, kNaN);
   sol.dropped.assign(static_cast<std::size_t>(m_), false);
   sol.rows = rows_;
@@ -159,7 +159,7 @@ LeastSquaresSolution StreamingLeastSquares::solve(const std::vector<bool>& selec
     for (int a = 0; a < s; ++a) {
       const Eigen::Index ia = cols[static_cast<std::size_t>(a)];
       sol.theta[ia] = th[a];
-      sol.stderr_[ia] = std::sqrt(cov(a, a));
+      sol.standard_error[ia] = std::sqrt(cov(a, a));
       for (int b = 0; b < s; ++b) sol.covariance(ia, cols[static_cast<std::size_t>(b)]) = cov(a, b);
     }
     break;

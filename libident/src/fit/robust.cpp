@@ -82,7 +82,7 @@ RobustSolution fit_robust(const RegressionRows& rows, const std::vector<bool>& s
   const std::size_t N = rows.rows();
   RobustSolution out;
   out.theta = Eigen::VectorXd::Constant(m, kNaN);
-  out.stderr_ = Eigen::VectorXd::Constant(m, kNaN);
+  out.standard_error = Eigen::VectorXd::Constant(m, kNaN);
   if (cols.empty() || N == 0) {
     out.message = "nothing to fit";
     return out;
@@ -168,7 +168,7 @@ RobustSolution fit_robust(const RegressionRows& rows, const std::vector<bool>& s
   cov *= dof > 0.0 ? sum_we2 / dof : kNaN;
   for (int a = 0; a < s; ++a) {
     out.theta[cols[static_cast<std::size_t>(a)]] = th[static_cast<std::size_t>(a)];
-    out.stderr_[cols[static_cast<std::size_t>(a)]] = std::sqrt(cov(a, a));
+    out.standard_error[cols[static_cast<std::size_t>(a)]] = std::sqrt(cov(a, a));
   }
   out.rms = std::sqrt(sse / dNs);
   const double tss = sum_y2 - sum_y * sum_y / dNs;

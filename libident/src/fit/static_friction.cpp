@@ -72,7 +72,7 @@ std::size_t static_friction(int j, const FrictionFitOptions& opt, const JointAcc
     }
     if (peaks.empty()) {
       d.theta[col] = kNaN;
-      d.stderr_[col] = kNaN;
+      d.standard_error[col] = kNaN;
       columns.select[static_cast<std::size_t>(col)] = false;
       columns.reasons[names[static_cast<std::size_t>(col)]] =
           unresolved > 0
@@ -87,7 +87,7 @@ std::size_t static_friction(int j, const FrictionFitOptions& opt, const JointAcc
     double var = 0.0;
     for (double p : peaks) var += (p - mean) * (p - mean);
     d.theta[col] = mean;
-    d.stderr_[col] = peaks.size() > 1 ? std::sqrt(var / static_cast<double>(peaks.size() - 1) / static_cast<double>(peaks.size())) : kNaN;
+    d.standard_error[col] = peaks.size() > 1 ? std::sqrt(var / static_cast<double>(peaks.size() - 1) / static_cast<double>(peaks.size())) : kNaN;
     columns.reasons.erase(names[static_cast<std::size_t>(col)]);  // events identify it even without LS support
   }
   return used_events;

@@ -66,16 +66,17 @@ std::string format_friction_yaml(const FrictionFile& f) {
       y += fmt::format("    viscous: [{}, {}, {}]\n", param(p.viscous[0]), param(p.viscous[1]), param(p.viscous[2]));
     }
     if (j.has_offset) y += "    offset: " + param(j.params.offset) + "\n";
-    if (j.has_stderr) {
-      const FrictionSide& s = j.stderr_.positive;
+    if (j.standard_error) {
+      const JointFrictionParameters& se = *j.standard_error;
+      const FrictionSide& s = se.positive;
       std::string body;
       if (asym) {
-        body = "positive: " + side_flow(j.stderr_.positive) + ", negative: " + side_flow(j.stderr_.negative);
+        body = "positive: " + side_flow(se.positive) + ", negative: " + side_flow(se.negative);
       } else {
         body = fmt::format("coulomb: {}, static: {}, viscous: [{}, {}, {}]", param(s.coulomb), param(s.static_friction),
                            param(s.viscous[0]), param(s.viscous[1]), param(s.viscous[2]));
       }
-      if (j.has_offset) body += ", offset: " + param(j.stderr_.offset);
+      if (j.has_offset) body += ", offset: " + param(se.offset);
       y += "    stderr: {" + body + "}\n";
     }
     if (j.has_fit) {
@@ -83,7 +84,7 @@ std::string format_friction_yaml(const FrictionFile& f) {
       y += fmt::format(
           "    fit: {{method: {}, samples: {}, rms: {}, condition: {}, identifiable: {}, rank: {}, "
           "r2: {}, breakaway_events: {}}}\n",
-          str(fi.method), fi.samples, number(fi.rms), number(fi.condition),
+          to_string(fi.method), fi.samples, number(fi.rms), number(fi.condition),
           fi.identifiable ? "true" : "false", fi.rank, number(fi.r2), fi.breakaway_events);
     }
     if (!j.not_identifiable.empty()) {
@@ -148,19 +149,20 @@ FrictionSide get_side(const yaml::Node& map, const std::string& name_prefix, Nul
 
 void read_stderr(const yaml::Node& s, bool asym, JointFriction& j) {
   if (!s.is_map()) s.fail("expected a mapping of the parameters' 1-sigma errors");
+  JointFrictionParameters& se = j.standard_error.emplace();
   if (asym) {
     s.check_keys({"positive", "negative", "offset"});
-    j.stderr_.positive = get_side(s.get("positive"), "", nullptr, {"coulomb", "static", "viscous"});
-    j.stderr_.negative = get_side(s.get("negative"), "", nullptr, {"coulomb", "static", "viscous"});
+    se.positive = get_side(s.get("positive"), "", nullptr, {"coulomb", "static", "viscous"});
+    se.negative = get_side(s.get("negative"), "", nullptr, {"coulomb", "static", "viscous"});
   } else {
-    j.stderr_.positive = get_side(s, "", nullptr, {"coulomb", "static", "viscous", "offset"});
-    j.stderr_.negative = j.stderr_.positive;
+    se.positive = get_side(s, "", nullptr, {"coulomb", "static", "viscous", "offset"});
+    se.negative = se.positive;
   }
   if (const auto o = s.find("offset")) {
     if (!j.has_offset) o->fail("given, but the joint has no offset");
-    j.stderr_.offset = o->as_number_or_nan();
+    se.offset = o->as_number_or_nan();
   } else if (j.has_offset) {
-    j.stderr_.offset = kNaN;
+    se.offset = kNaN;
   }
 }
 
@@ -170,10 +172,10 @@ FrictionFitInfo read_fit(const yaml::Node& fn) {
       {"method", "samples", "rms", "condition", "identifiable", "rank", "r2", "breakaway_events"});
   FrictionFitInfo fi;
   const yaml::Node method = fn.get("method");
-  fi.method = method.as_string();
-  if (fi.method != "ls" && fi.method != "huber" && fi.method != "cauchy") {
-    method.fail("expected ls, huber or cauchy, got '" + fi.method + "'");
-  }
+  const std::string method_text = method.as_string();
+  const std::optional<FitMethod> m = parse<FitMethod>(method_text);
+  if (!m) method.fail("expected " + enum_choices<FitMethod>() + ", got '" + method_text + "'");
+  fi.method = *m;
   fi.samples = fn.get("samples").as_count();
   fi.rms = fn.get("rms").as_number_or_nan();
   fi.condition = fn.get("condition").as_number_or_nan();
@@ -217,9 +219,8 @@ JointFriction read_joint(const yaml::Node& jn, FrictionModelType model) {
     j.has_offset = true;
     j.params.offset = get_param(*o, nulls, "offset");
   }
-  j.has_stderr = false;
+  j.standard_error.reset();
   if (const auto s = jn.find("stderr")) {
-    j.has_stderr = true;
     read_stderr(*s, asym, j);
   }
   j.has_fit = false;

@@ -36,10 +36,10 @@ void check_payload_inputs(const RobotModel& model, const std::vector<Log>& logs,
     if (fname != rname) throw InputError(fmt::format("friction file: key 'joints[{}].name': '{}' is not the robot's joint {} '{}'", j, fname, j + 1, rname));
   }
   for (const TimeSegment& s : opt.exclude) {
-    if (s.log >= static_cast<int>(logs.size())) throw InputError(fmt::format("--exclude {}:{}:{}: there are only {} logs", s.log + 1, s.t0, s.t1, logs.size()));
+    if (s.log >= static_cast<int>(logs.size())) throw InputError(fmt::format("exclude {}:{}:{}: there are only {} logs", s.log + 1, s.t0, s.t1, logs.size()));
   }
-  if (!(opt.max_condition > 1.0)) throw InputError(fmt::format("--max-condition: must be > 1, got {}", opt.max_condition));
-  if (!(opt.max_condition_inertia > 1.0)) throw InputError(fmt::format("--max-condition-inertia: must be > 1, got {}", opt.max_condition_inertia));
+  if (!(opt.max_condition > 1.0)) throw InputError(fmt::format("max_condition: must be > 1, got {}", opt.max_condition));
+  if (!(opt.max_condition_inertia > 1.0)) throw InputError(fmt::format("max_condition_inertia: must be > 1, got {}", opt.max_condition_inertia));
 }
 
 PayloadSetup payload_setup(const RobotModel& model, const FrictionFile& friction, const PayloadFitOptions& opt, PayloadFitResult& res) {
@@ -62,12 +62,12 @@ PayloadSetup payload_setup(const RobotModel& model, const FrictionFile& friction
   try {
     K = observer_gains(obs, n);
   } catch (const std::invalid_argument& e) {
-    throw InputError(fmt::format("--gain: {}", e.what()));
+    throw InputError(fmt::format("gain: {}", e.what()));
   }
   res.gain = K;
   const Eigen::VectorXd& eps = friction.velocity_deadband;
   if (eps.size() != n) throw InputError(fmt::format("friction file: velocity_deadband has {} entries, the robot has {} joints", eps.size(), n));
-  if (!(opt.min_speed >= 0.0)) throw InputError(fmt::format("--min-speed: must be >= 0 rad/s, got {}", opt.min_speed));
+  if (!(opt.min_speed >= 0.0)) throw InputError(fmt::format("min_speed: must be >= 0 rad/s, got {}", opt.min_speed));
   const Eigen::VectorXd vmin = eps.cwiseMax(opt.min_speed);
 
   // Friction law and weight per joint.
@@ -165,7 +165,7 @@ void solve_payload(const PayloadSetup& setup, const PayloadFitOptions& opt, cons
     for (int i = 0; i < m; ++i) {
       if (sel[static_cast<std::size_t>(i)]) {
         for (int c = 0; c < m; ++c) cov(i, c) = sel[static_cast<std::size_t>(c)] ? 0.0 : kNaN;
-        cov(i, i) = res.robust.stderr_[i] * res.robust.stderr_[i];
+        cov(i, i) = res.robust.standard_error[i] * res.robust.standard_error[i];
       }
     }
     if (!res.robust.converged) res.notes.push_back("robust fit did not converge: " + res.robust.message);
@@ -229,7 +229,7 @@ PayloadFile payload_file(const RobotModel& model, const PayloadFitResult& r, con
   f.value = r.value;
   f.has_inertia = r.inertia;
   f.has_stderr = true;
-  f.stderr_ = r.stderr_;
+  f.standard_error = r.standard_error;
   f.has_fit = true;
   f.fit = fit_info(r);
   f.not_identifiable = r.not_identifiable;
@@ -241,7 +241,7 @@ PayloadFile payload_file(const RobotModel& model, const PayloadFitResult& r, con
     PayloadCrossCheck c;
     c.value = cross->value;
     c.has_inertia = cross->inertia;
-    c.stderr_ = cross->stderr_;
+    c.standard_error = cross->standard_error;
     c.fit = fit_info(*cross);
     f.cross_check = c;
   }

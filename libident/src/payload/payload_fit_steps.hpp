@@ -122,7 +122,7 @@ void diagnose_identifiability(const RobotModel& model, const PayloadSetup& setup
 void residual_rms(const PayloadSetup& setup, const PayloadRows& rows, PayloadFitResult& res);
 
 /// Mass, centre of mass, inertia about it (res.value) with first-order standard errors
-/// (res.stderr_).
+/// (res.standard_error).
 void payload_values(const PayloadSetup& setup, PayloadFitResult& res);
 
 /// res.not_identifiable (payload.yaml keys) and res.identifiable, from the parameters' reasons.

@@ -147,7 +147,7 @@ UnobservedDirections describe_unobserved(const RobotModel& model, const ScaledSp
   for (int i : ud.confounded) inertia_part = inertia_part || i >= 4;
   if (inertia_part) {
     text += "; the flange did not rotate fast enough (or about enough axes) for the inertia to show in the torques: add a faster "
-            "excitation that turns the wrist about all three axes, or fit without --inertia";
+            "excitation that turns the wrist about all three axes, or fit without the inertia terms";
   }
   ud.reason = text;
   return ud;

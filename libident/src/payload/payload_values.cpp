@@ -23,7 +23,7 @@ Eigen::Matrix<double, 6, 1> inertia_about_com(const Eigen::VectorXd& th) {
   return ic;
 }
 
-/// First-order standard errors of com and inertia about the com (res.stderr_) from theta's
+/// First-order standard errors of com and inertia about the com (res.standard_error) from theta's
 /// covariance; th = theta padded to 10 entries with NaN.
 void value_stderr(const PayloadSetup& setup, const Eigen::VectorXd& th, PayloadFitResult& res) {
   const int m = setup.m;
@@ -57,8 +57,8 @@ void value_stderr(const PayloadSetup& setup, const Eigen::VectorXd& th, PayloadF
   const Eigen::VectorXd val = values(t0);
   for (int i = 0; i < nv; ++i) {
     const double s = std::isfinite(val[i]) ? std::sqrt(std::max(var[i], 0.0)) : kNaN;
-    if (i < 3) res.stderr_.com[i] = s;
-    else res.stderr_.inertia[i - 3] = s;
+    if (i < 3) res.standard_error.com[i] = s;
+    else res.standard_error.inertia[i - 3] = s;
   }
 }
 
@@ -91,9 +91,9 @@ void payload_values(const PayloadSetup& setup, PayloadFitResult& res) {
   res.value.mass = th[0];
   res.value.com = th.segment<3>(1) / th[0];
   res.value.inertia = with_inertia ? inertia_about_com(th) : Eigen::Matrix<double, 6, 1>::Constant(kNaN);
-  res.stderr_.mass = res.theta_stderr[0];
-  res.stderr_.com.setConstant(kNaN);
-  res.stderr_.inertia.setConstant(kNaN);
+  res.standard_error.mass = res.theta_stderr[0];
+  res.standard_error.com.setConstant(kNaN);
+  res.standard_error.inertia.setConstant(kNaN);
   value_stderr(setup, th, res);
 }
 

@@ -63,7 +63,7 @@ std::string format_payload_yaml(const PayloadFile& f) {
   y += "mass: " + num(f.value.mass) + "\n";
   y += "com: " + list(f.value.com) + "\n";
   if (f.has_inertia) y += "inertia: " + list(f.value.inertia) + "\n";
-  if (f.has_stderr) y += "stderr: " + stderr_flow(f.stderr_, f.has_inertia) + "\n";
+  if (f.has_stderr) y += "stderr: " + stderr_flow(f.standard_error, f.has_inertia) + "\n";
   if (f.has_fit) y += "fit: " + fit_flow(f.fit) + "\n";
   if (!f.robot.empty()) y += "robot: " + str(f.robot) + "\n";
   if (!f.friction.empty()) y += "friction: " + str(f.friction) + "\n";
@@ -87,7 +87,7 @@ std::string format_payload_yaml(const PayloadFile& f) {
     y += "  mass: " + num(c.value.mass) + "\n";
     y += "  com: " + list(c.value.com) + "\n";
     if (c.has_inertia) y += "  inertia: " + list(c.value.inertia) + "\n";
-    y += "  stderr: " + stderr_flow(c.stderr_, c.has_inertia) + "\n";
+    y += "  stderr: " + stderr_flow(c.standard_error, c.has_inertia) + "\n";
     y += "  fit: " + fit_flow(c.fit) + "\n";
   }
   return y;
@@ -229,7 +229,7 @@ PayloadCrossCheck read_cross_check(const yaml::Node& cc) {
   const auto inertia = cc.find("inertia");
   c.has_inertia = inertia.has_value();
   if (inertia) c.value.inertia = get_inertia(*inertia, nullptr, false);
-  c.stderr_ = get_stderr(cc.get("stderr"), c.has_inertia);
+  c.standard_error = get_stderr(cc.get("stderr"), c.has_inertia);
   c.fit = get_fit(cc.get("fit"));
   return c;
 }
@@ -254,11 +254,11 @@ PayloadFile read_root(const yaml::Node& root) {
   const auto stderr_node = root.find("stderr");
   f.has_stderr = stderr_node.has_value();
   if (stderr_node) {
-    f.stderr_ = get_stderr(*stderr_node, f.has_inertia);
+    f.standard_error = get_stderr(*stderr_node, f.has_inertia);
   } else {
-    f.stderr_.mass = kNaN;
-    f.stderr_.com.setConstant(kNaN);
-    f.stderr_.inertia.setConstant(kNaN);
+    f.standard_error.mass = kNaN;
+    f.standard_error.com.setConstant(kNaN);
+    f.standard_error.inertia.setConstant(kNaN);
   }
   const auto fit = root.find("fit");
   f.has_fit = fit.has_value();

@@ -74,7 +74,7 @@ struct JointView {
   JointView(const FrictionFile& ff, int j)
       : ju(static_cast<std::size_t>(j)), jf(ff.joints[ju]), off(jf.has_offset), names(friction_parameter_names(ff.model, off)),
         theta(friction_theta(ff.model, jf.params, off)), theta0(zero_nan(theta)),
-        se(jf.has_stderr ? friction_theta(ff.model, jf.stderr_, off) : Eigen::VectorXd::Constant(theta.size(), NAN)),
+        se(jf.standard_error ? friction_theta(ff.model, *jf.standard_error, off) : Eigen::VectorXd::Constant(theta.size(), NAN)),
         eps(ff.velocity_deadband[j]) {}
   std::size_t ju;
   const JointFriction& jf;
@@ -246,7 +246,7 @@ std::string parameter_table(const FrictionReportInputs& in, int j, const JointVi
   fmt::format_to(out, "<tr><td class=\"l\">eps (deadband)</td><td>{}</td><td></td><td class=\"l\">rad/s</td></tr>\n", num(eps));
   fmt::format_to(out, "<tr><td class=\"l\">K (observer)</td><td>{}</td><td></td><td class=\"l\">1/s</td></tr>\n</table>\n", num(ff.observer_gain[j]));
   if (jf.has_fit) {
-    fmt::format_to(out, "<p>fit: {}, {} rows, rms {} N·m, R² {}, rank {}, condition {}, {} breakaway events</p>\n", esc(jf.fit.method),
+    fmt::format_to(out, "<p>fit: {}, {} rows, rms {} N·m, R² {}, rank {}, condition {}, {} breakaway events</p>\n", to_string(jf.fit.method),
                    jf.fit.samples, num(jf.fit.rms), num(jf.fit.r2), jf.fit.rank, num(jf.fit.condition, 3), jf.fit.breakaway_events);
   }
   if (in.fit != nullptr && ju < in.fit->joints.size()) {

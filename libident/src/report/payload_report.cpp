@@ -172,10 +172,10 @@ std::string format_payload_report(const PayloadReportInputs& in, const std::vect
   std::vector<ValueRow> cross_rows;
   if (cc != nullptr) {
     fmt::format_to(out, "<th>{} (cross-check)</th><th>1σ</th><th>difference / σ</th>", to_string(cc->method));
-    cross_rows = value_rows(cc->value, cc->stderr_, r.inertia && cc->inertia);
+    cross_rows = value_rows(cc->value, cc->standard_error, r.inertia && cc->inertia);
   }
   o += "</tr>\n";
-  const std::vector<ValueRow> rows = value_rows(r.value, r.stderr_, r.inertia);
+  const std::vector<ValueRow> rows = value_rows(r.value, r.standard_error, r.inertia);
   for (std::size_t i = 0; i < rows.size(); ++i) {
     const ValueRow& v = rows[i];
     const auto reason = r.not_identifiable.find(v.name);
@@ -363,7 +363,7 @@ std::string format_payload_metrics_yaml(const RobotModel& model, const FrictionF
   if (!friction_path.empty()) fmt::format_to(out, "friction: {}\n", yaml_quote(friction_path));
   fmt::format_to(out, "model: {}\n", to_string(friction.model));
   const PayloadValues& v = result.value;
-  const PayloadValues& s = result.stderr_;
+  const PayloadValues& s = result.standard_error;
   auto vec = [&](const auto& x) {
     std::string t = "[";
     for (Eigen::Index i = 0; i < x.size(); ++i) t += (i ? ", " : "") + yaml_number(x[i]);

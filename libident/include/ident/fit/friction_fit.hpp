@@ -122,7 +122,7 @@ struct JointFitDetail {
   bool robust_used = false;
   RobustSolution robust;                 ///< when method is huber or cauchy
   Eigen::VectorXd theta;                 ///< the final theta (method's), NaN where not identifiable
-  Eigen::VectorXd stderr_;
+  Eigen::VectorXd standard_error;
   std::vector<BreakawayEvent> events;    ///< this joint's events over all logs (also unused ones)
   /// The mean holding torque over the breakaway samples, sgn(r) u_direct (what LS of the breakaway
   /// column gives): 1 value (symmetric) or 2 (+, -). With RestSamples::kModel, the LS coefficient.

@@ -26,7 +26,7 @@ namespace ident {
 
 struct LeastSquaresSolution {
   Eigen::VectorXd theta;       ///< size m; NaN for columns not selected or dropped
-  Eigen::VectorXd stderr_;     ///< 1-sigma, size m; NaN likewise
+  Eigen::VectorXd standard_error;     ///< 1-sigma, size m; NaN likewise
   Eigen::MatrixXd covariance;  ///< m×m; NaN rows/columns likewise
   std::vector<bool> dropped;   ///< selected but dropped as linearly dependent
   int rank = 0;                ///< number of columns solved for (selected minus dropped)

@@ -41,7 +41,7 @@ struct RobustOptions {
 
 struct RobustSolution {
   Eigen::VectorXd theta;     ///< size m; NaN for columns not selected
-  Eigen::VectorXd stderr_;   ///< 1-sigma, NaN likewise
+  Eigen::VectorXd standard_error;   ///< 1-sigma, NaN likewise
   double scale = 0.0;        ///< the scale used (MAD-based unless given)
   double rms = 0.0;          ///< sqrt(mean e_i^2) over all rows at theta
   double r2 = 0.0;           ///< 1 - sum e^2 / sum (y - mean)^2

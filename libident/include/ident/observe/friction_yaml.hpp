@@ -57,7 +57,7 @@
 namespace ident {
 
 struct FrictionFitInfo {
-  std::string method = "ls";   ///< ls | huber | cauchy
+  FitMethod method = FitMethod::kLeastSquares;
   std::size_t samples = 0;     ///< rows fitted
   double rms = 0.0;            ///< N·m, residual RMS of the fit
   double condition = 0.0;      ///< of the column-scaled regressor
@@ -70,9 +70,9 @@ struct FrictionFitInfo {
 struct JointFriction {
   std::string name;
   JointFrictionParameters params;   ///< NaN: not identifiable
-  JointFrictionParameters stderr_;  ///< 1-sigma; NaN where unknown
+  /// 1-sigma, NaN where unknown; nullopt: no `stderr` key (the key is written when present).
+  std::optional<JointFrictionParameters> standard_error = JointFrictionParameters{};
   bool has_offset = false;          ///< params.offset was fitted (offset column)
-  bool has_stderr = true;
   bool has_fit = true;
   FrictionFitInfo fit;
   std::map<std::string, std::string> not_identifiable;  ///< parameter name -> reason

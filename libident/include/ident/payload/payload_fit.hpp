@@ -146,7 +146,7 @@ struct PayloadFitResult {
   Eigen::VectorXd theta_stderr;  ///< 1-sigma, inflated (see header)
   Eigen::MatrixXd covariance;  ///< of theta, inflated; NaN rows/cols likewise (diagonal only for robust fits)
   PayloadValues value;         ///< mass, com, inertia about the com (NaN where unknown)
-  PayloadValues stderr_;
+  PayloadValues standard_error;
   LeastSquaresSolution ls;
   bool robust_used = false;
   RobustSolution robust;

@@ -65,7 +65,7 @@ struct PayloadFitInfo {
 struct PayloadCrossCheck {
   PayloadValues value;
   bool has_inertia = false;
-  PayloadValues stderr_;
+  PayloadValues standard_error;
   PayloadFitInfo fit;
 };
 
@@ -74,7 +74,7 @@ struct PayloadFile {
   PayloadValues value;
   bool has_inertia = false;
   bool has_stderr = true;
-  PayloadValues stderr_;
+  PayloadValues standard_error;
   bool has_fit = true;
   PayloadFitInfo fit;
   // Extensions ("" / empty = not written).
