@@ -87,12 +87,12 @@ TEST_CASE("ident payload on the shipped UR10e payload dataset (2.5 kg at (0.01, 
               p.value.mass, p.value.com.x(), p.value.com.y(), p.value.com.z(), p.cross_check->value.mass, p.cross_check->value.com.x(),
               p.cross_check->value.com.y(), p.cross_check->value.com.z());
   CHECK(p.frame == "flange");
-  CHECK(p.fit.method == "dynamic");
+  CHECK(p.fit.method == PayloadMethod::kDynamic);
   CHECK(p.fit.identifiable);
   CHECK(std::abs(p.value.mass / 2.5 - 1.0) < 0.01);
   CHECK(1000.0 * (p.value.com - com).norm() < 2.0);
   REQUIRE(p.cross_check);
-  CHECK(p.cross_check->fit.method == "static");
+  CHECK(p.cross_check->fit.method == PayloadMethod::kStatic);
   CHECK(std::abs(p.cross_check->value.mass / 2.5 - 1.0) < 0.01);
   CHECK(1000.0 * (p.cross_check->value.com - com).norm() < 2.0);
   CHECK(p.has_physical);

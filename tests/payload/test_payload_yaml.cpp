@@ -27,10 +27,10 @@ PayloadFile full_file() {
   f.standard_error.mass = 0.004;
   f.standard_error.com = Eigen::Vector3d(1e-4, 2e-4, kNaN);
   f.standard_error.inertia << 1e-4, 1e-4, 1e-4, 2e-5, 2e-5, kNaN;
-  f.fit.method = "dynamic";
+  f.fit.method = PayloadMethod::kDynamic;
   f.fit.samples = 41250;
   f.fit.rms = 0.0612;
-  f.fit.solver = "huber";
+  f.fit.solver = FitMethod::kHuber;
   f.fit.condition = 7.93;
   f.fit.rank = 8;
   f.fit.r2 = 0.93;
@@ -49,10 +49,10 @@ PayloadFile full_file() {
   c.value.com = Eigen::Vector3d(0.0011, -0.0019, kNaN);
   c.standard_error.mass = 0.005;
   c.standard_error.com = Eigen::Vector3d(1e-4, 1e-4, kNaN);
-  c.fit.method = "static";
+  c.fit.method = PayloadMethod::kStatic;
   c.fit.samples = 30000;
   c.fit.rms = 0.07;
-  c.fit.solver = "ls";
+  c.fit.solver = FitMethod::kLeastSquares;
   c.fit.condition = 8.1;
   c.fit.rank = 3;
   c.fit.r2 = 0.9;
@@ -85,13 +85,13 @@ TEST_CASE("payload.yaml round trip is byte-identical", "[payload][yaml]") {
   CHECK(g.value.mass == f.value.mass);
   CHECK(std::isnan(g.value.com.z()));
   CHECK(g.value.inertia[4] == 1e-22);
-  CHECK(g.fit.solver == "huber");
+  CHECK(g.fit.solver == FitMethod::kHuber);
   CHECK(g.friction == "my friction: v2.yaml");
   CHECK(g.logs[1] == "dir with space/b.csv");
   CHECK(g.not_identifiable.at("inertia.yz") == "the flange did not rotate \"fast\" enough");
   CHECK_FALSE(g.physical_consistent);
   REQUIRE(g.cross_check);
-  CHECK(g.cross_check->fit.method == "static");
+  CHECK(g.cross_check->fit.method == PayloadMethod::kStatic);
   CHECK(std::isnan(g.cross_check->value.com.z()));
   // The INTERFACES §4 keys come first, in its order.
   CHECK(a.rfind("format: ident-payload/1\nframe: flange\nmass: 2.013\ncom: [0.001, -0.002, null]\ninertia: ", 0) == 0);

@@ -214,10 +214,10 @@ PayloadFitResult fit_payload(const RobotModel& model, const std::vector<Log>& lo
 PayloadFile payload_file(const RobotModel& model, const PayloadFitResult& r, const PayloadFitResult* cross) {
   auto fit_info = [](const PayloadFitResult& x) {
     PayloadFitInfo f;
-    f.method = to_string(x.method);
+    f.method = x.method;
     f.samples = x.rows;
     f.rms = x.rms;
-    f.solver = to_string(x.solver);
+    f.solver = x.solver;
     f.condition = x.condition;
     f.rank = x.rank;
     f.r2 = x.r2;

@@ -36,9 +36,9 @@ std::string stderr_flow(const PayloadValues& s, bool inertia) {
 }
 
 std::string fit_flow(const PayloadFitInfo& f) {
-  std::string out = fmt::format("{{method: {}, samples: {}, rms: {}", str(f.method), f.samples, num(f.rms));
+  std::string out = fmt::format("{{method: {}, samples: {}, rms: {}", to_string(f.method), f.samples, num(f.rms));
   if (f.has_extensions) {
-    out += fmt::format(", solver: {}, condition: {}, rank: {}, r2: {}, identifiable: {}", str(f.solver.empty() ? "ls" : f.solver),
+    out += fmt::format(", solver: {}, condition: {}, rank: {}, r2: {}, identifiable: {}", to_string(f.solver),
                        num(f.condition), f.rank, num(f.r2), f.identifiable ? "true" : "false");
   }
   return out + "}";
@@ -162,10 +162,11 @@ PayloadFitInfo get_fit(const yaml::Node& n) {
   if (!n.is_map()) n.fail("expected a mapping {method, samples, rms}");
   n.check_keys({"method", "samples", "rms", "solver", "condition", "rank", "r2", "identifiable"});
   PayloadFitInfo f;
-  f.method = n.get("method").as_string();
-  if (f.method != "static" && f.method != "dynamic") {
-    n.get("method").fail("expected static or dynamic, got '" + f.method + "'");
-  }
+  const yaml::Node method = n.get("method");
+  const std::string method_text = method.as_string();
+  const std::optional<PayloadMethod> m = parse<PayloadMethod>(method_text);
+  if (!m) method.fail("expected " + enum_choices<PayloadMethod>() + ", got '" + method_text + "'");
+  f.method = *m;
   f.samples = n.get("samples").as_count();
   f.rms = n.get("rms").as_number_or_nan();
   int extensions = 0;
@@ -178,10 +179,10 @@ PayloadFitInfo get_fit(const yaml::Node& n) {
   }
   if (f.has_extensions) {
     const yaml::Node solver = n.get("solver");
-    f.solver = solver.as_string();
-    if (f.solver != "ls" && f.solver != "huber" && f.solver != "cauchy") {
-      solver.fail("expected ls, huber or cauchy, got '" + f.solver + "'");
-    }
+    const std::string solver_text = solver.as_string();
+    const std::optional<FitMethod> s = parse<FitMethod>(solver_text);
+    if (!s) solver.fail("expected " + enum_choices<FitMethod>() + ", got '" + solver_text + "'");
+    f.solver = *s;
     f.condition = n.get("condition").as_number_or_nan();
     f.rank = static_cast<int>(n.get("rank").as_count());
     f.r2 = n.get("r2").as_number_or_nan();

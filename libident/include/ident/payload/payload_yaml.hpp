@@ -40,6 +40,9 @@
 #include <string_view>
 #include <vector>
 
+#include "ident/fit/fit_method.hpp"
+#include "ident/payload/payload_method.hpp"
+
 namespace ident {
 
 /// mass (kg), com (m, tip frame), inertia about the com (kg·m², [xx, yy, zz, xy, xz, yz]).
@@ -51,10 +54,10 @@ struct PayloadValues {
 };
 
 struct PayloadFitInfo {
-  std::string method = "dynamic";  ///< static | dynamic
+  PayloadMethod method = PayloadMethod::kDynamic;
   std::size_t samples = 0;         ///< regression rows (joint-samples) fitted
   double rms = 0.0;                ///< N·m, residual RMS over those rows
-  std::string solver;              ///< extension: ls | huber | cauchy ("" = not written)
+  FitMethod solver = FitMethod::kLeastSquares;  ///< extension (written with the others)
   double condition = 0.0;          ///< extension: of the column-scaled regressor (NaN = not written)
   int rank = 0;                    ///< extension
   double r2 = 0.0;                 ///< extension (NaN = null)
