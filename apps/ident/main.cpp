@@ -5,6 +5,8 @@
 #include <fmt/format.h>
 
 #include <cstdio>
+#include <optional>
+#include <string>
 
 #include "commands.hpp"
 #include "detect_options.hpp"
@@ -14,6 +16,16 @@
 #include "validate_options.hpp"
 #include "ident/core/atomic_file.hpp"
 #include "ident/core/error.hpp"
+#include "ident/fit/fit_method.hpp"
+#include "ident/fit/friction_source.hpp"
+#include "ident/fit/regressor_kind.hpp"
+#include "ident/fit/rest_samples.hpp"
+#include "ident/fit/velocity_source.hpp"
+#include "ident/observe/discretization.hpp"
+#include "ident/observe/friction_model_type.hpp"
+#include "ident/observe/torque_timing.hpp"
+
+using namespace ident::app;
 
 namespace {
 constexpr const char* kDropInvalidRowsHelp =
@@ -21,24 +33,37 @@ constexpr const char* kDropInvalidRowsHelp =
     "|dq| > 100 rad/s, |tau| > 1e5 N·m, |i| > 1e4 A, time not after the previous row, or a joint "
     "moved more than 2 x its URDF velocity limit x dt + 0.05 rad from its neighbours "
     "(docs/formats.md)";
-}  // namespace
 
-int main(int argc, char** argv) {
-  using namespace ident::app;
-  ident::remove_temporaries_on_signal();  // SIGINT/SIGTERM: no partial output, no temporary file left
-  CLI::App app{"ident: joint-friction and payload identification for sensorless collision detection"};
-  app.set_version_flag("--version", std::string("ident ") + IDENT_VERSION);
-  app.require_subcommand(1);
-
-  InspectOptions inspect;
+/// Accepts the names of E ('-' read as '_', docs/formats.md "Enum spellings") and stores the
+/// name as files write it; --help lists the names.
+template <typename E>
+CLI::Validator enum_choice() {
+  std::string names;
+  for (const auto& entry : ident::EnumNames<E>::kNames) {
+    names += (names.empty() ? "" : ",") + std::string(entry.second);
+  }
+  return CLI::Validator(
+      [names](std::string& value) -> std::string {
+        const std::optional<E> e = ident::parse<E>(value);
+        if (!e) return fmt::format("{} not in {{{}}}", value, names);
+        value = ident::to_string(*e);
+        return "";
+      },
+      "{" + names + "}");
+}
+/// `ident inspect`: its options, bound to `inspect`.
+CLI::App* add_inspect_command(CLI::App& app, InspectOptions& inspect) {
   auto* cmd_inspect = app.add_subcommand(
       "inspect", "Print the robot's chain, joints and masses, and M, g, C dq, C^T dq at a state");
   cmd_inspect->add_option("--robot", inspect.robot, "robot.yaml (INTERFACES §1)")->required()->check(CLI::ExistingFile);
   cmd_inspect->add_option("--q", inspect.q, "joint positions q1,..,qn in rad (default: zeros)")->delimiter(',');
   cmd_inspect->add_option("--dq", inspect.dq, "joint velocities dq1,..,dqn in rad/s (default: zeros)")->delimiter(',');
   cmd_inspect->add_option("--format", inspect.format, "output format")->check(CLI::IsMember({"text", "yaml"}))->capture_default_str();
+  return cmd_inspect;
+}
 
-  SimulateOptions sim;
+/// `ident simulate`: its options, bound to `sim`.
+CLI::App* add_simulate_command(CLI::App& app, SimulateOptions& sim) {
   auto* cmd_sim = app.add_subcommand("simulate", "Simulate a robot (MuJoCo) with known friction, payload and contacts; write a log and its truth.yaml");
   cmd_sim->add_option("--robot", sim.robot, "robot.yaml (INTERFACES §1)")->required()->check(CLI::ExistingFile);
   cmd_sim->add_option("--out", sim.out, "log to write (CSV, INTERFACES §2)")->required();
@@ -80,34 +105,37 @@ int main(int argc, char** argv) {
   cmd_sim->add_option("--perturb-inertials", sim.perturb_inertials, "seed: perturb --robot's inertials (mass x0.8-1.25, CoM +-3 cm, principal inertias x0.7-1.4, armature x0.6-1.5, realizable), write it to --write-true-robot and simulate it as --true-robot")->expected(1);
   cmd_sim->add_option("--write-true-robot", sim.write_true_robot, "robot.yaml to write the perturbed model to (its URDF beside it, <stem>.urdf); with --perturb-inertials");
   cmd_sim->add_option("--friction-truth", sim.friction_truth, "simulate this friction instead of the seeded random one: a truth.yaml (its friction, Stribeck included) or a friction.yaml (joints by name)")->check(CLI::ExistingFile);
+  return cmd_sim;
+}
 
-  FrictionOptions fr;
+/// `ident friction`: its options, bound to `fr`.
+CLI::App* add_friction_command(CLI::App& app, FrictionOptions& fr) {
   auto* cmd_fr = app.add_subcommand("friction", "Identify joint friction from logs: momentum observer, stick/slip regressor, LS or robust fit; write friction.yaml");
   cmd_fr->add_option("--robot", fr.robot, "robot.yaml (INTERFACES §1)")->required()->check(CLI::ExistingFile);
   cmd_fr->add_option("--log", fr.logs, "trajectory log (CSV, INTERFACES §2); repeat for several logs fitted together")->required()->check(CLI::ExistingFile);
   cmd_fr->add_option("--out", fr.out, "friction.yaml to write (atomically; never one of the inputs)")->required();
   cmd_fr->add_option("--columns", fr.columns, "column map for logs with other names or no header (INTERFACES §2)")->check(CLI::ExistingFile);
   cmd_fr->add_option("--model", fr.model, "friction model: paper (Lee & Song Eq. 18, b2 dq^2), odd (b2 dq|dq|), asymmetric (separate sets for dq > 0 and dq < 0)")
-      ->check(CLI::IsMember({"paper", "odd", "asymmetric"}))->capture_default_str();
+      ->check(enum_choice<ident::FrictionModelType>())->capture_default_str();
   cmd_fr->add_option("--method", fr.method, "fit: ls (least squares), huber or cauchy (robust, from the LS solution, scale from the MAD)")
-      ->check(CLI::IsMember({"ls", "huber", "cauchy"}))->capture_default_str();
+      ->check(enum_choice<ident::FitMethod>())->capture_default_str();
   cmd_fr->add_option("--gain", fr.gain, "observer gain K in 1/s: one value for every joint, or K1,..,Kn")->delimiter(',')->capture_default_str();
   cmd_fr->add_option("--deadband", fr.deadband, "velocity deadband eps in rad/s: one value or eps1,..,epsn (default: estimated from standstill segments)")->delimiter(',');
   cmd_fr->add_option("--regressor", fr.regressor, "filtered: filter the regressor with the observer's own filter (no lag bias); plain: fit W theta = r")
-      ->check(CLI::IsMember({"filtered", "plain"}))->capture_default_str();
+      ->check(enum_choice<ident::RegressorKind>())->capture_default_str();
   cmd_fr->add_option("--discretization", fr.discretization, "observer step: exact (first-order hold, any K*dt) or euler (Lee & Song Eq. 16, needs K*dt < 1)")
-      ->check(CLI::IsMember({"exact", "euler"}))->capture_default_str();
+      ->check(enum_choice<ident::Discretization>())->capture_default_str();
   cmd_fr->add_option("--rest", fr.rest, "samples at rest: measured (their holding torque is taken from the data, only the slip law is fitted) or model (fit the paper's stick/breakaway columns as printed)")
-      ->check(CLI::IsMember({"measured", "model"}))->capture_default_str();
-  cmd_fr->add_option("--source", fr.source, "where the friction torque is observed: sensorless (momentum observer on the drive torque; needs the rigid-body model) or torque-sensor (motor side, tau_m - tau_J from the logs' tau_j<j> columns; needs only the armature)")
-      ->check(CLI::IsMember({"sensorless", "torque-sensor"}))->capture_default_str();
-  cmd_fr->add_option("--observer-velocity", fr.observer_velocity, "velocity in the observer's momentum p = M dq: logged (the log's dq; a filtered velocity's lag biases the viscous terms), from-positions (zero-phase central difference of q), or lag-corrected (the logged dq advanced by its own lag, measured against q). Breakaway events always use the logged dq (docs/identification.md \"Time alignment\")")
-      ->check(CLI::IsMember({"logged", "from-positions", "lag-corrected"}))->capture_default_str();
-  cmd_fr->add_option("--regressor-velocity", fr.regressor_velocity, "velocity of the stick/slip regions and the friction regressor: logged (the log's dq) or from-positions ((q[k+w] - q[k-w]) / (t[k+w] - t[k-w]) over --velocity-window: zero phase, the encoder's quantization averaged out)")
-      ->check(CLI::IsMember({"logged", "from-positions"}))->capture_default_str();
-  cmd_fr->add_option("--velocity-window", fr.velocity_window, "s: span of the from-positions difference of --regressor-velocity (w = max(1, floor(window / 2 dt)) samples each side)")->check(CLI::PositiveNumber)->capture_default_str();
+      ->check(enum_choice<ident::RestSamples>())->capture_default_str();
+  cmd_fr->add_option("--source", fr.source, "where the friction torque is observed: sensorless (momentum observer on the drive torque; needs the rigid-body model) or torque_sensor (motor side, tau_m - tau_J from the logs' tau_j<j> columns; needs only the armature)")
+      ->check(enum_choice<ident::FrictionSource>())->capture_default_str();
+  cmd_fr->add_option("--observer-velocity", fr.observer_velocity, "velocity in the observer's momentum p = M dq: logged (the log's dq; a filtered velocity's lag biases the viscous terms), from_positions (zero-phase central difference of q), or lag_corrected (the logged dq advanced by its own lag, measured against q). Breakaway events always use the logged dq (docs/identification.md \"Time alignment\")")
+      ->check(enum_choice<ident::ObserverVelocity>())->capture_default_str();
+  cmd_fr->add_option("--regressor-velocity", fr.regressor_velocity, "velocity of the stick/slip regions and the friction regressor: logged (the log's dq) or from_positions ((q[k+w] - q[k-w]) / (t[k+w] - t[k-w]) over --velocity-window: zero phase, the encoder's quantization averaged out)")
+      ->check(enum_choice<ident::RegressorVelocity>())->capture_default_str();
+  cmd_fr->add_option("--velocity-window", fr.velocity_window, "s: span of the from_positions difference of --regressor-velocity (w = max(1, floor(window / 2 dt)) samples each side)")->check(CLI::PositiveNumber)->capture_default_str();
   cmd_fr->add_option("--torque-timing", fr.torque_timing, "what a logged torque/current sample is: sampled (a measurement of a continuous signal, e.g. a measured current) or held (a command applied until the next sample, e.g. ident simulate's logs); the wrong one shifts the torque by half a sample and biases the viscous terms")
-      ->check(CLI::IsMember({"sampled", "held"}))->capture_default_str();
+      ->check(enum_choice<ident::TorqueTiming>())->capture_default_str();
   cmd_fr->add_flag("--offset", fr.offset, "add a constant torque column (absorbs a constant model error; reported as offset)");
   cmd_fr->add_option("--despike", fr.despike, "on: before the observer, replace single-sample spikes of the drive torque (further than 8 robust sigma from the median of their +-3-sample neighbourhood; current-sensor glitches) by that median, counted in a note; off: use the torque as logged")
       ->check(CLI::IsMember({"on", "off"}))->capture_default_str();
@@ -121,8 +149,11 @@ int main(int argc, char** argv) {
   cmd_fr->add_flag("--drop-invalid-rows", fr.drop_invalid_rows, kDropInvalidRowsHelp);
   cmd_fr->add_option("--report", fr.report, "HTML report to write (fit logs and --validate logs; self-contained)");
   cmd_fr->add_option("--metrics", fr.metrics, "metrics.yaml to write: per log and joint rms, nrmse, r2, max_error");
+  return cmd_fr;
+}
 
-  DetectOptions det;
+/// `ident detect`: its options, bound to `det`.
+CLI::App* add_detect_command(CLI::App& app, DetectOptions& det) {
   auto* cmd_det = app.add_subcommand("detect", "Replay a log through the runtime collision detector; write events.csv (t_detect,joint,residual,threshold)");
   cmd_det->add_option("--robot", det.robot, "robot.yaml (INTERFACES §1)")->required()->check(CLI::ExistingFile);
   cmd_det->add_option("--friction", det.friction, "friction.yaml from 'ident friction' (required unless --mode joint-torque)")->check(CLI::ExistingFile);
@@ -144,8 +175,11 @@ int main(int argc, char** argv) {
   cmd_det->add_flag("--allow-nan", det.allow_nan, "drop rows with NaN/inf cells instead of failing (reported)");
   cmd_det->add_flag("--drop-invalid-rows", det.drop_invalid_rows, kDropInvalidRowsHelp);
   cmd_det->add_option("--report", det.report, "HTML report to write: tau_ext over time with thresholds and events");
+  return cmd_det;
+}
 
-  DynamicsOptions dyn;
+/// `ident dynamics`: its options, bound to `dyn`.
+CLI::App* add_dynamics_command(CLI::App& app, DynamicsOptions& dyn) {
   auto* cmd_dyn = app.add_subcommand("dynamics", "Identify the rigid-body model (base parameters, physically consistent inertials, armature) jointly with friction; write a corrected robot.yaml + URDF");
   cmd_dyn->add_option("--robot", dyn.robot, "robot.yaml (INTERFACES §1) whose URDF is to be corrected")->required()->check(CLI::ExistingFile);
   cmd_dyn->add_option("--log", dyn.logs, "trajectory log (CSV, INTERFACES §2); repeat for several logs fitted together")->required()->check(CLI::ExistingFile);
@@ -167,8 +201,11 @@ int main(int argc, char** argv) {
   cmd_dyn->add_option("--report", dyn.report, "HTML report to write: per-joint prediction nominal vs corrected (fit and held out), per-link inertials, base parameters (tables; self-contained)");
   cmd_dyn->add_option("--payload-log", dyn.payload_logs, "log recorded with a payload of known mass (--payload-mass): calibrates the drive gains")->check(CLI::ExistingFile);
   cmd_dyn->add_option("--payload-mass", dyn.payload_mass, "kg, the known payload mass of the --payload-log logs");
+  return cmd_dyn;
+}
 
-  PayloadOptions pl;
+/// `ident payload`: its options, bound to `pl`.
+CLI::App* add_payload_command(CLI::App& app, PayloadOptions& pl) {
   auto* cmd_pl = app.add_subcommand("payload", "Identify the payload (mass, centre of mass, optionally inertia) on the tip link; write payload.yaml");
   cmd_pl->add_option("--robot", pl.robot, "robot.yaml (INTERFACES §1)")->required()->check(CLI::ExistingFile);
   cmd_pl->add_option("--friction", pl.friction, "friction.yaml from 'ident friction' on payload-free logs of the same robot")->check(CLI::ExistingFile);
@@ -198,8 +235,11 @@ int main(int argc, char** argv) {
   cmd_pl->add_option("--pose-range", pl.pose_range, "with --poses: fraction of each joint's range (about its middle, at most +-pi) to draw from")->check(CLI::Range(0.01, 1.0))->capture_default_str();
   cmd_pl->add_option("--report", pl.report, "HTML report to write: estimate, identifiability, consistency, fit quality without/with the payload (self-contained, atomically)");
   cmd_pl->add_option("--metrics", pl.metrics, "metrics.yaml to write: the payload and, per log and joint, rms, nrmse, r2, max_error with and without it");
+  return cmd_pl;
+}
 
-  ValidateOptions val;
+/// `ident validate`: its options, bound to `val`.
+CLI::App* add_validate_command(CLI::App& app, ValidateOptions& val) {
   auto* cmd_val = app.add_subcommand("validate", "Predict the observer residual of logs with a fitted friction model; print metrics per joint, write report.html and metrics.yaml");
   cmd_val->add_option("--robot", val.robot, "robot.yaml (INTERFACES §1)")->required()->check(CLI::ExistingFile);
   cmd_val->add_option("--friction", val.friction, "friction.yaml from 'ident friction'")->required()->check(CLI::ExistingFile);
@@ -211,8 +251,12 @@ int main(int argc, char** argv) {
   cmd_val->add_option("--skip-rows", val.skip_rows, "ignore this many data rows at the start of every log (junk rows)")->capture_default_str();
   cmd_val->add_flag("--allow-nan", val.allow_nan, "drop rows with NaN/inf cells instead of failing (reported)");
   cmd_val->add_flag("--drop-invalid-rows", val.drop_invalid_rows, kDropInvalidRowsHelp);
+  return cmd_val;
+}
 
-  ExciteOptions ex;
+
+/// `ident excite`: its options, bound to `ex`.
+CLI::App* add_excite_command(CLI::App& app, ExciteOptions& ex) {
   auto* cmd_ex = app.add_subcommand("excite", "Design an excitation trajectory (traj.csv + traj.yaml) for friction, payload and rigid-body identification, or score a log with --check (docs/excite.md)");
   cmd_ex->add_option("--robot", ex.robot, "robot.yaml (INTERFACES §1)")->required()->check(CLI::ExistingFile);
   cmd_ex->add_option("--out", ex.out, "traj.csv to write (t,q<j>,dq<j>,ddq<j>); traj.yaml (the closed form) beside it");
@@ -235,6 +279,40 @@ int main(int argc, char** argv) {
   cmd_ex->add_option("--max-evaluations", ex.max_evaluations, "optimizer evaluations per start")->check(CLI::Range(1, 100000))->capture_default_str();
   cmd_ex->add_option("--noise", ex.noise, "assumed torque noise, fraction of torque_limit (scales the standard deviations)")->check(CLI::PositiveNumber)->capture_default_str();
   cmd_ex->add_option("--deadband", ex.deadband, "rad/s: slower is at rest (friction regions)")->check(CLI::PositiveNumber)->capture_default_str();
+  return cmd_ex;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  ident::remove_temporaries_on_signal();  // SIGINT/SIGTERM: no partial output, no temporary file left
+  CLI::App app{"ident: joint-friction and payload identification for sensorless collision detection"};
+  app.set_version_flag("--version", std::string("ident ") + IDENT_VERSION);
+  app.require_subcommand(1);
+
+  InspectOptions inspect;
+  CLI::App* cmd_inspect = add_inspect_command(app, inspect);
+
+  SimulateOptions sim;
+  CLI::App* cmd_sim = add_simulate_command(app, sim);
+
+  FrictionOptions fr;
+  CLI::App* cmd_fr = add_friction_command(app, fr);
+
+  DetectOptions det;
+  CLI::App* cmd_det = add_detect_command(app, det);
+
+  DynamicsOptions dyn;
+  CLI::App* cmd_dyn = add_dynamics_command(app, dyn);
+
+  PayloadOptions pl;
+  CLI::App* cmd_pl = add_payload_command(app, pl);
+
+  ValidateOptions val;
+  CLI::App* cmd_val = add_validate_command(app, val);
+
+  ExciteOptions ex;
+  CLI::App* cmd_ex = add_excite_command(app, ex);
 
   try {
     app.parse(argc, argv);

@@ -22,33 +22,9 @@ Eigen::MatrixXd observer_velocity(const Log& log, ObserverVelocity kind, std::st
   return lag_corrected_velocity(log, note);
 }
 
-const char* to_string(ObserverVelocity v) {
-  switch (v) {
-    case ObserverVelocity::kLogged: return "logged";
-    case ObserverVelocity::kFromPositions: return "from_positions";
-    case ObserverVelocity::kLagCorrected: return "lag_corrected";
-  }
-  return "logged";
-}
-const char* to_string(RegressorVelocity v) { return v == RegressorVelocity::kFromPositions ? "from_positions" : "logged"; }
-
-const char* to_string(FitMethod method) {
-  switch (method) {
-    case FitMethod::kLeastSquares: return "ls";
-    case FitMethod::kHuber: return "huber";
-    case FitMethod::kCauchy: return "cauchy";
-  }
-  return "ls";
-}
-
-const char* to_string(FrictionSource source) { return source == FrictionSource::kTorqueSensor ? "torque_sensor" : "sensorless"; }
-
-const char* to_string(RegressorKind kind) { return kind == RegressorKind::kFiltered ? "filtered" : "plain"; }
-const char* to_string(Discretization d) { return d == Discretization::kExact ? "exact" : "euler"; }
-
 TimeSegment parse_time_segment(const std::string& text) {
   auto fail = [&](const std::string& why) -> TimeSegment {
-    throw InputError(fmt::format("--exclude '{}': {} (expected t0:t1 or k:t0:t1, seconds in the log's clock, k the 1-based log)", text, why));
+    throw InputError(fmt::format("exclude '{}': {} (expected t0:t1 or k:t0:t1, seconds in the log's clock, k the 1-based log)", text, why));
   };
   std::vector<std::string> parts;
   std::size_t start = 0;
@@ -105,7 +81,7 @@ void check_fit_inputs(const RobotModel& model, const std::vector<Log>& logs, con
   }
   for (const TimeSegment& s : opt.exclude) {
     if (s.log >= static_cast<int>(logs.size())) {
-      throw InputError(fmt::format("--exclude {}:{}:{}: there are only {} logs", s.log + 1, s.t0, s.t1, logs.size()));
+      throw InputError(fmt::format("exclude {}:{}:{}: there are only {} logs", s.log + 1, s.t0, s.t1, logs.size()));
     }
   }
 }
@@ -129,7 +105,7 @@ Eigen::VectorXd fit_deadband(const std::vector<Log>& logs, const FrictionFitOpti
   } else if (opt.deadband.size() == n) {
     eps = opt.deadband;
   } else {
-    throw InputError(fmt::format("--deadband: expected 1 or {} values (one per joint), got {}", n, opt.deadband.size()));
+    throw InputError(fmt::format("deadband: expected 1 or {} values (one per joint), got {}", n, opt.deadband.size()));
   }
   if (result.deadband_estimated && opt.regressor_velocity == RegressorVelocity::kFromPositions) {
     // A resting joint on an encoder edge flips q by one step: the positions' velocity then reads
@@ -147,7 +123,7 @@ Eigen::VectorXd fit_deadband(const std::vector<Log>& logs, const FrictionFitOpti
     }
   }
   for (int j = 0; j < n; ++j) {
-    if (!(eps[j] >= 0.0) || !std::isfinite(eps[j])) throw InputError(fmt::format("--deadband: joint {}: must be finite and >= 0, got {}", j + 1, eps[j]));
+    if (!(eps[j] >= 0.0) || !std::isfinite(eps[j])) throw InputError(fmt::format("deadband: joint {}: must be finite and >= 0, got {}", j + 1, eps[j]));
   }
   return eps;
 }
@@ -158,12 +134,12 @@ void describe_fit(FrictionFile& file, const std::vector<Log>& logs, const Fricti
   file.model = opt.model;
   file.velocity_deadband = eps;
   file.observer_gain = K;
-  file.regressor = to_string(opt.regressor);
-  file.discretization = to_string(opt.observer.discretization);
-  file.source = to_string(opt.source);
-  file.torque_timing = to_string(opt.observer.torque_timing);
-  file.observer_velocity = to_string(opt.observer_velocity);
-  file.regressor_velocity = to_string(opt.regressor_velocity);
+  file.regressor = opt.regressor;
+  file.discretization = opt.observer.discretization;
+  file.source = opt.source;
+  file.torque_timing = opt.observer.torque_timing;
+  file.observer_velocity = opt.observer_velocity;
+  file.regressor_velocity = opt.regressor_velocity;
   if (opt.regressor_velocity == RegressorVelocity::kFromPositions) file.velocity_window = opt.velocity_window;
   for (std::size_t li = 0; li < logs.size(); ++li) {
     file.logs.push_back(logs[li].path.empty() ? fmt::format("log {} (in memory)", li + 1) : logs[li].path);

@@ -45,12 +45,12 @@ std::string format_friction_yaml(const FrictionFile& f) {
   y += std::string("model: ") + to_string(f.model) + "\n";
   y += "velocity_deadband: " + yaml::list(f.velocity_deadband) + "\n";
   y += "observer_gain: " + yaml::list(f.observer_gain) + "\n";
-  if (!f.regressor.empty()) y += "regressor: " + str(f.regressor) + "\n";
-  if (!f.discretization.empty()) y += "discretization: " + str(f.discretization) + "\n";
-  if (!f.source.empty()) y += "source: " + str(f.source) + "\n";
-  if (!f.torque_timing.empty()) y += "torque_timing: " + str(f.torque_timing) + "\n";
-  if (!f.observer_velocity.empty()) y += "observer_velocity: " + str(f.observer_velocity) + "\n";
-  if (!f.regressor_velocity.empty()) y += "regressor_velocity: " + str(f.regressor_velocity) + "\n";
+  if (f.regressor) y += std::string("regressor: ") + to_string(*f.regressor) + "\n";
+  if (f.discretization) y += std::string("discretization: ") + to_string(*f.discretization) + "\n";
+  if (f.source) y += std::string("source: ") + to_string(*f.source) + "\n";
+  if (f.torque_timing) y += std::string("torque_timing: ") + to_string(*f.torque_timing) + "\n";
+  if (f.observer_velocity) y += std::string("observer_velocity: ") + to_string(*f.observer_velocity) + "\n";
+  if (f.regressor_velocity) y += std::string("regressor_velocity: ") + to_string(*f.regressor_velocity) + "\n";
   if (f.velocity_window > 0.0) y += "velocity_window: " + number(f.velocity_window) + "\n";
   if (!f.logs.empty()) y += "logs: " + yaml::list(f.logs) + "\n";
   y += "joints:\n";
@@ -66,16 +66,17 @@ std::string format_friction_yaml(const FrictionFile& f) {
       y += fmt::format("    viscous: [{}, {}, {}]\n", param(p.viscous[0]), param(p.viscous[1]), param(p.viscous[2]));
     }
     if (j.has_offset) y += "    offset: " + param(j.params.offset) + "\n";
-    if (j.has_stderr) {
-      const FrictionSide& s = j.stderr_.positive;
+    if (j.standard_error) {
+      const JointFrictionParameters& se = *j.standard_error;
+      const FrictionSide& s = se.positive;
       std::string body;
       if (asym) {
-        body = "positive: " + side_flow(j.stderr_.positive) + ", negative: " + side_flow(j.stderr_.negative);
+        body = "positive: " + side_flow(se.positive) + ", negative: " + side_flow(se.negative);
       } else {
         body = fmt::format("coulomb: {}, static: {}, viscous: [{}, {}, {}]", param(s.coulomb), param(s.static_friction),
                            param(s.viscous[0]), param(s.viscous[1]), param(s.viscous[2]));
       }
-      if (j.has_offset) body += ", offset: " + param(j.stderr_.offset);
+      if (j.has_offset) body += ", offset: " + param(se.offset);
       y += "    stderr: {" + body + "}\n";
     }
     if (j.has_fit) {
@@ -83,7 +84,7 @@ std::string format_friction_yaml(const FrictionFile& f) {
       y += fmt::format(
           "    fit: {{method: {}, samples: {}, rms: {}, condition: {}, identifiable: {}, rank: {}, "
           "r2: {}, breakaway_events: {}}}\n",
-          str(fi.method), fi.samples, number(fi.rms), number(fi.condition),
+          to_string(fi.method), fi.samples, number(fi.rms), number(fi.condition),
           fi.identifiable ? "true" : "false", fi.rank, number(fi.r2), fi.breakaway_events);
     }
     if (!j.not_identifiable.empty()) {
@@ -148,19 +149,20 @@ FrictionSide get_side(const yaml::Node& map, const std::string& name_prefix, Nul
 
 void read_stderr(const yaml::Node& s, bool asym, JointFriction& j) {
   if (!s.is_map()) s.fail("expected a mapping of the parameters' 1-sigma errors");
+  JointFrictionParameters& se = j.standard_error.emplace();
   if (asym) {
     s.check_keys({"positive", "negative", "offset"});
-    j.stderr_.positive = get_side(s.get("positive"), "", nullptr, {"coulomb", "static", "viscous"});
-    j.stderr_.negative = get_side(s.get("negative"), "", nullptr, {"coulomb", "static", "viscous"});
+    se.positive = get_side(s.get("positive"), "", nullptr, {"coulomb", "static", "viscous"});
+    se.negative = get_side(s.get("negative"), "", nullptr, {"coulomb", "static", "viscous"});
   } else {
-    j.stderr_.positive = get_side(s, "", nullptr, {"coulomb", "static", "viscous", "offset"});
-    j.stderr_.negative = j.stderr_.positive;
+    se.positive = get_side(s, "", nullptr, {"coulomb", "static", "viscous", "offset"});
+    se.negative = se.positive;
   }
   if (const auto o = s.find("offset")) {
     if (!j.has_offset) o->fail("given, but the joint has no offset");
-    j.stderr_.offset = o->as_number_or_nan();
+    se.offset = o->as_number_or_nan();
   } else if (j.has_offset) {
-    j.stderr_.offset = kNaN;
+    se.offset = kNaN;
   }
 }
 
@@ -170,10 +172,10 @@ FrictionFitInfo read_fit(const yaml::Node& fn) {
       {"method", "samples", "rms", "condition", "identifiable", "rank", "r2", "breakaway_events"});
   FrictionFitInfo fi;
   const yaml::Node method = fn.get("method");
-  fi.method = method.as_string();
-  if (fi.method != "ls" && fi.method != "huber" && fi.method != "cauchy") {
-    method.fail("expected ls, huber or cauchy, got '" + fi.method + "'");
-  }
+  const std::string method_text = method.as_string();
+  const std::optional<FitMethod> m = parse<FitMethod>(method_text);
+  if (!m) method.fail("expected " + enum_choices<FitMethod>() + ", got '" + method_text + "'");
+  fi.method = *m;
   fi.samples = fn.get("samples").as_count();
   fi.rms = fn.get("rms").as_number_or_nan();
   fi.condition = fn.get("condition").as_number_or_nan();
@@ -217,9 +219,8 @@ JointFriction read_joint(const yaml::Node& jn, FrictionModelType model) {
     j.has_offset = true;
     j.params.offset = get_param(*o, nulls, "offset");
   }
-  j.has_stderr = false;
+  j.standard_error.reset();
   if (const auto s = jn.find("stderr")) {
-    j.has_stderr = true;
     read_stderr(*s, asym, j);
   }
   j.has_fit = false;
@@ -260,6 +261,22 @@ void check_per_joint(const yaml::Node& list, const Eigen::VectorXd& v, std::size
   }
 }
 
+/// The optional key `key` of `root` as an enum (the spelling of docs/formats.md "Enum spellings";
+/// '-' reads as '_'); `out` untouched when the key is absent.
+template <typename E>
+void read_enum(const yaml::Node& root, const char* key, std::optional<E>& out) {
+  const auto v = root.find(key);
+  if (!v) return;
+  const std::string text = v->as_string();
+  out = parse<E>(text);
+  if (out) return;
+  std::string names;
+  for (const auto& entry : EnumNames<E>::kNames) {
+    names += (names.empty() ? "" : ", ") + std::string(entry.second);
+  }
+  v->fail(fmt::format("expected one of {}, got '{}'", names, text));
+}
+
 FrictionFile read_root(const yaml::Node& root) {
   if (!root.is_map()) {
     root.fail(
@@ -276,24 +293,23 @@ FrictionFile read_root(const yaml::Node& root) {
   }
   f.robot = root.get("robot").as_string();
   const yaml::Node model = root.get("model");
-  if (!model.is_scalar() || !parse_friction_model_type(model.scalar(), f.model)) {
-    model.fail(fmt::format("expected paper, odd or asymmetric, got '{}'",
+  const std::optional<FrictionModelType> type =
+      model.is_scalar() ? parse<FrictionModelType>(model.scalar()) : std::nullopt;
+  if (!type) {
+    model.fail(fmt::format("expected {}, got '{}'", enum_choices<FrictionModelType>(),
                            model.is_scalar() ? model.scalar() : std::string("?")));
   }
+  f.model = *type;
   const yaml::Node deadband = root.get("velocity_deadband");
   const yaml::Node gain = root.get("observer_gain");
   f.velocity_deadband = deadband.as_vector(", one per joint");
   f.observer_gain = gain.as_vector(", one per joint");
-  auto one_of = [&](const char* key, std::string& out,
-                    std::initializer_list<std::string_view> allowed) {
-    if (const auto v = root.find(key)) out = v->as_one_of(allowed);
-  };
-  one_of("regressor", f.regressor, {"filtered", "plain"});
-  one_of("discretization", f.discretization, {"exact", "euler"});
-  one_of("source", f.source, {"sensorless", "torque_sensor"});
-  one_of("torque_timing", f.torque_timing, {"sampled", "held"});
-  one_of("observer_velocity", f.observer_velocity, {"logged", "from_positions", "lag_corrected"});
-  one_of("regressor_velocity", f.regressor_velocity, {"logged", "from_positions"});
+  read_enum(root, "regressor", f.regressor);
+  read_enum(root, "discretization", f.discretization);
+  read_enum(root, "source", f.source);
+  read_enum(root, "torque_timing", f.torque_timing);
+  read_enum(root, "observer_velocity", f.observer_velocity);
+  read_enum(root, "regressor_velocity", f.regressor_velocity);
   if (const auto w = root.find("velocity_window")) {
     f.velocity_window = w->as_number();
     if (!(f.velocity_window > 0.0) || !std::isfinite(f.velocity_window)) {

@@ -36,9 +36,9 @@ std::string stderr_flow(const PayloadValues& s, bool inertia) {
 }
 
 std::string fit_flow(const PayloadFitInfo& f) {
-  std::string out = fmt::format("{{method: {}, samples: {}, rms: {}", str(f.method), f.samples, num(f.rms));
+  std::string out = fmt::format("{{method: {}, samples: {}, rms: {}", to_string(f.method), f.samples, num(f.rms));
   if (f.has_extensions) {
-    out += fmt::format(", solver: {}, condition: {}, rank: {}, r2: {}, identifiable: {}", str(f.solver.empty() ? "ls" : f.solver),
+    out += fmt::format(", solver: {}, condition: {}, rank: {}, r2: {}, identifiable: {}", to_string(f.solver),
                        num(f.condition), f.rank, num(f.r2), f.identifiable ? "true" : "false");
   }
   return out + "}";
@@ -63,7 +63,7 @@ std::string format_payload_yaml(const PayloadFile& f) {
   y += "mass: " + num(f.value.mass) + "\n";
   y += "com: " + list(f.value.com) + "\n";
   if (f.has_inertia) y += "inertia: " + list(f.value.inertia) + "\n";
-  if (f.has_stderr) y += "stderr: " + stderr_flow(f.stderr_, f.has_inertia) + "\n";
+  if (f.has_stderr) y += "stderr: " + stderr_flow(f.standard_error, f.has_inertia) + "\n";
   if (f.has_fit) y += "fit: " + fit_flow(f.fit) + "\n";
   if (!f.robot.empty()) y += "robot: " + str(f.robot) + "\n";
   if (!f.friction.empty()) y += "friction: " + str(f.friction) + "\n";
@@ -87,7 +87,7 @@ std::string format_payload_yaml(const PayloadFile& f) {
     y += "  mass: " + num(c.value.mass) + "\n";
     y += "  com: " + list(c.value.com) + "\n";
     if (c.has_inertia) y += "  inertia: " + list(c.value.inertia) + "\n";
-    y += "  stderr: " + stderr_flow(c.stderr_, c.has_inertia) + "\n";
+    y += "  stderr: " + stderr_flow(c.standard_error, c.has_inertia) + "\n";
     y += "  fit: " + fit_flow(c.fit) + "\n";
   }
   return y;
@@ -162,10 +162,11 @@ PayloadFitInfo get_fit(const yaml::Node& n) {
   if (!n.is_map()) n.fail("expected a mapping {method, samples, rms}");
   n.check_keys({"method", "samples", "rms", "solver", "condition", "rank", "r2", "identifiable"});
   PayloadFitInfo f;
-  f.method = n.get("method").as_string();
-  if (f.method != "static" && f.method != "dynamic") {
-    n.get("method").fail("expected static or dynamic, got '" + f.method + "'");
-  }
+  const yaml::Node method = n.get("method");
+  const std::string method_text = method.as_string();
+  const std::optional<PayloadMethod> m = parse<PayloadMethod>(method_text);
+  if (!m) method.fail("expected " + enum_choices<PayloadMethod>() + ", got '" + method_text + "'");
+  f.method = *m;
   f.samples = n.get("samples").as_count();
   f.rms = n.get("rms").as_number_or_nan();
   int extensions = 0;
@@ -178,10 +179,10 @@ PayloadFitInfo get_fit(const yaml::Node& n) {
   }
   if (f.has_extensions) {
     const yaml::Node solver = n.get("solver");
-    f.solver = solver.as_string();
-    if (f.solver != "ls" && f.solver != "huber" && f.solver != "cauchy") {
-      solver.fail("expected ls, huber or cauchy, got '" + f.solver + "'");
-    }
+    const std::string solver_text = solver.as_string();
+    const std::optional<FitMethod> s = parse<FitMethod>(solver_text);
+    if (!s) solver.fail("expected " + enum_choices<FitMethod>() + ", got '" + solver_text + "'");
+    f.solver = *s;
     f.condition = n.get("condition").as_number_or_nan();
     f.rank = static_cast<int>(n.get("rank").as_count());
     f.r2 = n.get("r2").as_number_or_nan();
@@ -229,7 +230,7 @@ PayloadCrossCheck read_cross_check(const yaml::Node& cc) {
   const auto inertia = cc.find("inertia");
   c.has_inertia = inertia.has_value();
   if (inertia) c.value.inertia = get_inertia(*inertia, nullptr, false);
-  c.stderr_ = get_stderr(cc.get("stderr"), c.has_inertia);
+  c.standard_error = get_stderr(cc.get("stderr"), c.has_inertia);
   c.fit = get_fit(cc.get("fit"));
   return c;
 }
@@ -254,11 +255,11 @@ PayloadFile read_root(const yaml::Node& root) {
   const auto stderr_node = root.find("stderr");
   f.has_stderr = stderr_node.has_value();
   if (stderr_node) {
-    f.stderr_ = get_stderr(*stderr_node, f.has_inertia);
+    f.standard_error = get_stderr(*stderr_node, f.has_inertia);
   } else {
-    f.stderr_.mass = kNaN;
-    f.stderr_.com.setConstant(kNaN);
-    f.stderr_.inertia.setConstant(kNaN);
+    f.standard_error.mass = kNaN;
+    f.standard_error.com.setConstant(kNaN);
+    f.standard_error.inertia.setConstant(kNaN);
   }
   const auto fit = root.find("fit");
   f.has_fit = fit.has_value();
