@@ -36,20 +36,8 @@ std::string urdf_beside(const std::string& robot_yaml) {
   return (p.parent_path() / (stem + ".urdf")).string();
 }
 
-}  // namespace
-
-int run_simulate(const SimulateOptions& o) {
-  const RobotModel nominal = RobotModel::load(o.robot);
-  // A true model unlike the URDF (docs/simulator.md): the physics runs on it, the controller and
-  // any in-loop detector keep the nominal robot.
-  if (!o.true_robot.empty() && !o.perturb_inertials.empty())
-    throw UsageError("--true-robot and --perturb-inertials exclude each other");
-  if (o.write_true_robot.empty() != o.perturb_inertials.empty())
-    throw UsageError("--perturb-inertials and --write-true-robot go together");
-  std::optional<RobotModel> true_model;
-  if (!o.true_robot.empty()) true_model.emplace(RobotModel::load(o.true_robot));
-  const std::string true_urdf = o.write_true_robot.empty() ? "" : urdf_beside(o.write_true_robot);
-  const RobotModel& model = true_model ? *true_model : nominal;
+/// SimOptions from the command's options (`model`: the robot simulated, `nominal`: the controller's).
+sim::SimOptions sim_options(const SimulateOptions& o, const RobotModel& nominal, const RobotModel& model) {
   sim::SimOptions s;
   s.excitation = o.excitation == "payload" ? sim::Excitation::kPayload
                  : o.excitation == "collision" ? sim::Excitation::kCollision
@@ -109,7 +97,11 @@ int run_simulate(const SimulateOptions& o) {
     for (const auto& d : nominal.drives()) names.push_back(d.name);
     s.friction = sim::read_friction_truth(o.friction_truth, names);
   }
+  return s;
+}
 
+/// truth.yaml's path: --truth, or the log's path with .csv replaced by .truth.yaml.
+std::string truth_path(const SimulateOptions& o) {
   std::string truth = o.truth;
   if (truth.empty()) {
     truth = o.out;
@@ -117,30 +109,107 @@ int run_simulate(const SimulateOptions& o) {
     truth += ".truth.yaml";
   }
   if (truth == o.out) throw UsageError("--truth: must differ from --out");
+  return truth;
+}
+
+/// --perturb-inertials: the perturbed model written to --write-true-robot and its URDF.
+void write_perturbed_model(const SimulateOptions& o, const RobotModel& nominal, const std::string& true_urdf) {
+  // The perturbed model in the files `ident dynamics` writes (same layout of pi), then loaded
+  // back: the simulation runs on exactly what the files say.
+  DynamicsFitResult pert;
+  pert.corrected.pi = sim::perturb_inertials(nominal, o.perturb_inertials.front());
+  DynamicsOutputInputs di;
+  di.model = &nominal;
+  di.fit = &pert;
+  di.urdf_file_name = std::filesystem::path(true_urdf).filename().string();
+  std::string yaml = format_corrected_robot_yaml(di);
+  const std::size_t body = yaml.find("\nurdf:");
+  yaml = fmt::format(
+      "format: ident-robot/1\n# written by ident simulate --perturb-inertials {} from {} "
+      "(docs/simulator.md):\n"
+      "# a TRUE model unlike that URDF: inertials and armatures perturbed.\n# command: {}{}",
+      o.perturb_inertials.front(), o.robot, o.command, yaml.substr(body));
+  OutputSet files({o.robot, nominal.urdf_path()});
+  files.add(o.write_true_robot, yaml);
+  files.add(true_urdf, format_corrected_urdf(di));
+  files.commit();
+}
+
+/// --reaction: the runtime detector and the reaction law in the control loop, hooked into `s`.
+void add_reaction_loop(const SimulateOptions& o, const RobotModel& nominal, const RobotModel& model,
+                       sim::SimOptions& s, std::optional<sim::ReactionLoop>& loop) {
+  const int n = model.dof();
+  runtime::FrictionSet friction;
+  if (!o.friction_file.empty()) {
+    friction = runtime::friction_set(read_friction_yaml(o.friction_file));
+  } else {
+    friction.joints.assign(static_cast<std::size_t>(n), JointFrictionParameters{});
+    friction.velocity_deadband = Eigen::VectorXd::Constant(n, 1e-3);
+  }
+  runtime::DetectorConfig dc;
+  if (!o.detector_file.empty()) {
+    dc = runtime::read_detector_yaml(o.detector_file, n).config;
+  } else {
+    Eigen::VectorXd th(n);
+    for (int j = 0; j < n; ++j) {
+      const auto& lim = model.drives()[static_cast<std::size_t>(j)].torque_limit;
+      if (!lim) throw UsageError(fmt::format("joint {} has no torque_limit in {}: give --detector", j + 1, o.robot));
+      th[j] = 0.1 * *lim;  // Cho et al. 2012: 10 % of the rated torque
+    }
+    dc.thresholds = {th, th, Eigen::VectorXd::Zero(n)};
+  }
+  const runtime::ReactionMode mode = *runtime::parse_reaction_mode(o.reaction);
+  try {
+    loop.emplace(nominal, friction, dc,
+                 runtime::default_reaction_params(
+                     mode, sim::inertia_diagonal(nominal, Eigen::VectorXd::Zero(n))),
+                 s);
+  } catch (const std::invalid_argument& e) {
+    throw InputError(fmt::format("{}: {}", o.friction_file.empty() ? o.robot : o.friction_file, e.what()));
+  }
+  s.control_hook = &*loop;
+}
+
+/// The one-line summary of the run on stdout (and the in-loop detector's outcome).
+void print_summary(const SimulateOptions& o, const sim::SimOptions& s, const sim::SimResult& r,
+                   const std::string& truth, const sim::ReactionLoop* loop) {
+  const double span = r.log.n_samples() > 1 ? r.log.t.back() - r.log.t.front() : 0.0;
+  std::fprintf(stdout, "%s", fmt::format("wrote {} ({} samples, {:.1f} s, {} contacts) and {}\nsimulated in {:.2f} s ({:.0f}x real time); {} breakaways, {} stops\n",
+                                         o.out, r.log.n_samples(), span, r.contacts.size(), truth, r.wall_seconds,
+                                         r.wall_seconds > 0 ? span / r.wall_seconds : 0.0, r.breakaway_events, r.stick_events).c_str());
+  if (loop != nullptr) {
+    const auto& tr = loop->trace();
+    if (tr.t_detect) {
+      std::fprintf(stdout, "%s", fmt::format("detector: collision at t = {:.3f} s (joint {}), reaction {} from t = {:.3f} s\n", *tr.t_detect, tr.isolated, o.reaction, *tr.t_detect + 1.0 / s.rate).c_str());
+    } else {
+      std::fprintf(stdout, "detector: no collision detected (reaction %s never engaged)\n", o.reaction.c_str());
+    }
+  }
+}
+
+}  // namespace
+
+int run_simulate(const SimulateOptions& o) {
+  const RobotModel nominal = RobotModel::load(o.robot);
+  // A true model unlike the URDF (docs/simulator.md): the physics runs on it, the controller and
+  // any in-loop detector keep the nominal robot.
+  if (!o.true_robot.empty() && !o.perturb_inertials.empty())
+    throw UsageError("--true-robot and --perturb-inertials exclude each other");
+  if (o.write_true_robot.empty() != o.perturb_inertials.empty())
+    throw UsageError("--perturb-inertials and --write-true-robot go together");
+  std::optional<RobotModel> true_model;
+  if (!o.true_robot.empty()) true_model.emplace(RobotModel::load(o.true_robot));
+  const std::string true_urdf = o.write_true_robot.empty() ? "" : urdf_beside(o.write_true_robot);
+  const RobotModel& model = true_model ? *true_model : nominal;
+  sim::SimOptions s = sim_options(o, nominal, model);
+
+  const std::string truth = truth_path(o);
   // Both outputs checked before the simulation runs (not an input, distinct, folder writable).
   std::vector<std::string> outs{o.out, truth};
   if (!o.write_true_robot.empty()) outs.insert(outs.end(), {o.write_true_robot, true_urdf});
   check_outputs(outs, {o.robot, nominal.urdf_path(), model.robot_yaml_path(), model.urdf_path()});
   if (!o.perturb_inertials.empty()) {
-    // The perturbed model in the files `ident dynamics` writes (same layout of pi), then loaded
-    // back: the simulation runs on exactly what the files say.
-    DynamicsFitResult pert;
-    pert.corrected.pi = sim::perturb_inertials(nominal, o.perturb_inertials.front());
-    DynamicsOutputInputs di;
-    di.model = &nominal;
-    di.fit = &pert;
-    di.urdf_file_name = std::filesystem::path(true_urdf).filename().string();
-    std::string yaml = format_corrected_robot_yaml(di);
-    const std::size_t body = yaml.find("\nurdf:");
-    yaml = fmt::format(
-        "format: ident-robot/1\n# written by ident simulate --perturb-inertials {} from {} "
-        "(docs/simulator.md):\n"
-        "# a TRUE model unlike that URDF: inertials and armatures perturbed.\n# command: {}{}",
-        o.perturb_inertials.front(), o.robot, o.command, yaml.substr(body));
-    OutputSet files({o.robot, nominal.urdf_path()});
-    files.add(o.write_true_robot, yaml);
-    files.add(true_urdf, format_corrected_urdf(di));
-    files.commit();
+    write_perturbed_model(o, nominal, true_urdf);
     true_model.emplace(RobotModel::load(o.write_true_robot));
   }
   const RobotModel& sim_model = true_model ? *true_model : nominal;
@@ -150,36 +219,7 @@ int run_simulate(const SimulateOptions& o) {
   std::optional<sim::ReactionLoop> loop;
   if (o.reaction.empty() && (!o.friction_file.empty() || !o.detector_file.empty())) throw UsageError("--friction/--detector need --reaction");
   if (!o.reaction.empty()) {
-    const int n = model.dof();
-    runtime::FrictionSet friction;
-    if (!o.friction_file.empty()) {
-      friction = runtime::friction_set(read_friction_yaml(o.friction_file));
-    } else {
-      friction.joints.assign(static_cast<std::size_t>(n), JointFrictionParameters{});
-      friction.velocity_deadband = Eigen::VectorXd::Constant(n, 1e-3);
-    }
-    runtime::DetectorConfig dc;
-    if (!o.detector_file.empty()) {
-      dc = runtime::read_detector_yaml(o.detector_file, n).config;
-    } else {
-      Eigen::VectorXd th(n);
-      for (int j = 0; j < n; ++j) {
-        const auto& lim = model.drives()[static_cast<std::size_t>(j)].torque_limit;
-        if (!lim) throw UsageError(fmt::format("joint {} has no torque_limit in {}: give --detector", j + 1, o.robot));
-        th[j] = 0.1 * *lim;  // Cho et al. 2012: 10 % of the rated torque
-      }
-      dc.thresholds = {th, th, Eigen::VectorXd::Zero(n)};
-    }
-    const runtime::ReactionMode mode = *runtime::parse_reaction_mode(o.reaction);
-    try {
-      loop.emplace(nominal, friction, dc,
-                   runtime::default_reaction_params(
-                       mode, sim::inertia_diagonal(nominal, Eigen::VectorXd::Zero(n))),
-                   s);
-    } catch (const std::invalid_argument& e) {
-      throw InputError(fmt::format("{}: {}", o.friction_file.empty() ? o.robot : o.friction_file, e.what()));
-    }
-    s.control_hook = &*loop;
+    add_reaction_loop(o, nominal, model, s, loop);
   }
 
   const sim::SimResult r = sim::simulate(sim_model, s);
@@ -195,18 +235,7 @@ int run_simulate(const SimulateOptions& o) {
       throw;
     }
   }
-  const double span = r.log.n_samples() > 1 ? r.log.t.back() - r.log.t.front() : 0.0;
-  std::fprintf(stdout, "%s", fmt::format("wrote {} ({} samples, {:.1f} s, {} contacts) and {}\nsimulated in {:.2f} s ({:.0f}x real time); {} breakaways, {} stops\n",
-                                         o.out, r.log.n_samples(), span, r.contacts.size(), truth, r.wall_seconds,
-                                         r.wall_seconds > 0 ? span / r.wall_seconds : 0.0, r.breakaway_events, r.stick_events).c_str());
-  if (loop) {
-    const auto& tr = loop->trace();
-    if (tr.t_detect) {
-      std::fprintf(stdout, "%s", fmt::format("detector: collision at t = {:.3f} s (joint {}), reaction {} from t = {:.3f} s\n", *tr.t_detect, tr.isolated, o.reaction, *tr.t_detect + 1.0 / s.rate).c_str());
-    } else {
-      std::fprintf(stdout, "detector: no collision detected (reaction %s never engaged)\n", o.reaction.c_str());
-    }
-  }
+  print_summary(o, s, r, truth, loop ? &*loop : nullptr);
   return 0;
 }
 
