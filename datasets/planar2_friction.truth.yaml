@@ -2,7 +2,7 @@ format: ident-truth/1
 robot: "models/planar2/robot.yaml"
 command: "ident simulate --robot models/planar2/robot.yaml --excitation friction --duration 20 --log-every 5 --seed 15 --out datasets/planar2_friction.csv"
 seed: 15
-friction:               # the keys of friction.yaml (INTERFACES §3), plus stribeck_velocity
+friction:               # the keys of friction.yaml (docs/formats.md), plus stribeck_velocity
   format: ident-friction/1
   model: odd
   joints:

@@ -2,7 +2,7 @@ format: ident-truth/1
 robot: "models/ur10e/robot.yaml"
 command: "ident simulate --robot models/ur10e/robot.yaml --excitation collision --duration 20 --log-every 4 --seed 13 --pulses 5 --out datasets/ur10e_collision.csv"
 seed: 13
-friction:               # the keys of friction.yaml (INTERFACES §3), plus stribeck_velocity
+friction:               # the keys of friction.yaml (docs/formats.md), plus stribeck_velocity
   format: ident-friction/1
   model: odd
   joints:

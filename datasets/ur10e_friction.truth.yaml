@@ -2,7 +2,7 @@ format: ident-truth/1
 robot: "models/ur10e/robot.yaml"
 command: "ident simulate --robot models/ur10e/robot.yaml --excitation friction --duration 60 --log-every 10 --seed 11 --out datasets/ur10e_friction.csv"
 seed: 11
-friction:               # the keys of friction.yaml (INTERFACES §3), plus stribeck_velocity
+friction:               # the keys of friction.yaml (docs/formats.md), plus stribeck_velocity
   format: ident-friction/1
   model: odd
   joints:

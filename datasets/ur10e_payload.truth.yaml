@@ -2,7 +2,7 @@ format: ident-truth/1
 robot: "models/ur10e/robot.yaml"
 command: "ident simulate --robot models/ur10e/robot.yaml --excitation payload --duration 30 --log-every 10 --seed 12 --payload-mass 2.5 --payload-com 0.01,-0.02,0.08 --payload-inertia 0.006,0.006,0.004 --out datasets/ur10e_payload.csv"
 seed: 12
-friction:               # the keys of friction.yaml (INTERFACES §3), plus stribeck_velocity
+friction:               # the keys of friction.yaml (docs/formats.md), plus stribeck_velocity
   format: ident-friction/1
   model: odd
   joints:
@@ -36,7 +36,7 @@ friction:               # the keys of friction.yaml (INTERFACES §3), plus strib
       static: 2.232013304654045
       viscous: [0.03577657790387518, 0.05273223081492144, 0.9428999617041025]
       stribeck_velocity: 0
-payload:                # the keys of payload.yaml (INTERFACES §4)
+payload:                # the keys of payload.yaml (docs/formats.md)
   format: ident-payload/1
   frame: flange
   mass: 2.5

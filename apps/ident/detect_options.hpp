@@ -1,5 +1,5 @@
 #pragma once
-// `ident detect`: replay a log through the runtime detector and write events.csv (INTERFACES §6).
+// `ident detect`: replay a log through the runtime detector and write events.csv (docs/formats.md).
 
 #include <cstddef>
 #include <string>

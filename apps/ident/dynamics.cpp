@@ -1,5 +1,5 @@
 // `ident dynamics`: robot + logs -> corrected URDF + R2.robot.yaml + base parameters
-// (INTERFACES §7, docs/dynamics.md). Thin: options -> library -> outputs.
+// (docs/dynamics.mddocs/dynamics.md). Thin: options -> library -> outputs.
 
 #include <fmt/format.h>
 

@@ -1,4 +1,4 @@
-// `ident friction`: robot + logs -> friction.yaml (INTERFACES §3, §5). Thin: options -> library.
+// `ident friction`: robot + logs -> friction.yaml (docs/formats.md, docs/cli.md). Thin: options -> library.
 
 #include <fmt/format.h>
 

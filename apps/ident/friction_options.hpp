@@ -2,10 +2,10 @@
 // `ident friction`: options and runner (main.cpp wires the flags; this file sees no CLI11).
 //
 // Flags (name, type, default, help text) for main.cpp, in this order:
-//   --robot           string    required            "robot.yaml (INTERFACES §1)"   [CLI::ExistingFile]
-//   --log             string[]  required, repeat    "trajectory log (CSV, INTERFACES §2); repeat for several logs fitted together" [CLI::ExistingFile]
+//   --robot           string    required            "robot.yaml (docs/formats.md)"   [CLI::ExistingFile]
+//   --log             string[]  required, repeat    "trajectory log (CSV, docs/formats.md); repeat for several logs fitted together" [CLI::ExistingFile]
 //   --out             string    required            "friction.yaml to write (atomically; never one of the inputs)"
-//   --columns         string    ""                  "column map for logs with other names or no header (INTERFACES §2)" [CLI::ExistingFile]
+//   --columns         string    ""                  "column map for logs with other names or no header (docs/formats.md)" [CLI::ExistingFile]
 //   --model           string    "odd"               "friction model: paper (Lee & Song Eq. 18), odd (b2 dq|dq|), asymmetric (separate sets for dq > 0 and dq < 0)" [IsMember paper, odd, asymmetric]
 //   --method          string    "ls"                "fit: ls (least squares), huber or cauchy (robust, from the LS solution, scale from the MAD)" [IsMember ls, huber, cauchy]
 //   --gain            double[]  {25}                "observer gain K in 1/s: one value for every joint, or K1,..,Kn" [delimiter ',']

@@ -16,7 +16,7 @@ namespace ident::app {
 
 class LogInput {
  public:
-  /// `columns` empty: the log's own header names (INTERFACES §2).
+  /// `columns` empty: the log's own header names (docs/formats.md).
   LogInput(const RobotModel& model, const std::string& columns, bool allow_nan,
            std::size_t skip_rows, bool drop_invalid_rows)
       : model_(model) {

@@ -55,7 +55,7 @@ CLI::Validator enum_choice() {
 CLI::App* add_inspect_command(CLI::App& app, InspectOptions& inspect) {
   auto* cmd_inspect = app.add_subcommand(
       "inspect", "Print the robot's chain, joints and masses, and M, g, C dq, C^T dq at a state");
-  cmd_inspect->add_option("--robot", inspect.robot, "robot.yaml (INTERFACES §1)")->required()->check(CLI::ExistingFile);
+  cmd_inspect->add_option("--robot", inspect.robot, "robot.yaml (docs/formats.md)")->required()->check(CLI::ExistingFile);
   cmd_inspect->add_option("--q", inspect.q, "joint positions q1,..,qn in rad (default: zeros)")->delimiter(',');
   cmd_inspect->add_option("--dq", inspect.dq, "joint velocities dq1,..,dqn in rad/s (default: zeros)")->delimiter(',');
   cmd_inspect->add_option("--format", inspect.format, "output format")->check(CLI::IsMember({"text", "yaml"}))->capture_default_str();
@@ -65,8 +65,8 @@ CLI::App* add_inspect_command(CLI::App& app, InspectOptions& inspect) {
 /// `ident simulate`: its options, bound to `sim`.
 CLI::App* add_simulate_command(CLI::App& app, SimulateOptions& sim) {
   auto* cmd_sim = app.add_subcommand("simulate", "Simulate a robot (MuJoCo) with known friction, payload and contacts; write a log and its truth.yaml");
-  cmd_sim->add_option("--robot", sim.robot, "robot.yaml (INTERFACES §1)")->required()->check(CLI::ExistingFile);
-  cmd_sim->add_option("--out", sim.out, "log to write (CSV, INTERFACES §2)")->required();
+  cmd_sim->add_option("--robot", sim.robot, "robot.yaml (docs/formats.md)")->required()->check(CLI::ExistingFile);
+  cmd_sim->add_option("--out", sim.out, "log to write (CSV, docs/formats.md)")->required();
   cmd_sim->add_option("--truth", sim.truth, "ground truth to write (default: the log's name with .truth.yaml)");
   cmd_sim->add_option("--excitation", sim.excitation, "trajectory: friction (velocity ladder + Fourier + point-to-point with rests), payload (~10 static poses), collision (point-to-point with contacts), fourier")
       ->check(CLI::IsMember({"friction", "payload", "collision", "fourier"}))->capture_default_str();
@@ -111,10 +111,10 @@ CLI::App* add_simulate_command(CLI::App& app, SimulateOptions& sim) {
 /// `ident friction`: its options, bound to `fr`.
 CLI::App* add_friction_command(CLI::App& app, FrictionOptions& fr) {
   auto* cmd_fr = app.add_subcommand("friction", "Identify joint friction from logs: momentum observer, stick/slip regressor, LS or robust fit; write friction.yaml");
-  cmd_fr->add_option("--robot", fr.robot, "robot.yaml (INTERFACES §1)")->required()->check(CLI::ExistingFile);
-  cmd_fr->add_option("--log", fr.logs, "trajectory log (CSV, INTERFACES §2); repeat for several logs fitted together")->required()->check(CLI::ExistingFile);
+  cmd_fr->add_option("--robot", fr.robot, "robot.yaml (docs/formats.md)")->required()->check(CLI::ExistingFile);
+  cmd_fr->add_option("--log", fr.logs, "trajectory log (CSV, docs/formats.md); repeat for several logs fitted together")->required()->check(CLI::ExistingFile);
   cmd_fr->add_option("--out", fr.out, "friction.yaml to write (atomically; never one of the inputs)")->required();
-  cmd_fr->add_option("--columns", fr.columns, "column map for logs with other names or no header (INTERFACES §2)")->check(CLI::ExistingFile);
+  cmd_fr->add_option("--columns", fr.columns, "column map for logs with other names or no header (docs/formats.md)")->check(CLI::ExistingFile);
   cmd_fr->add_option("--model", fr.model, "friction model: paper (Lee & Song Eq. 18, b2 dq^2), odd (b2 dq|dq|), asymmetric (separate sets for dq > 0 and dq < 0)")
       ->check(enum_choice<ident::FrictionModelType>())->capture_default_str();
   cmd_fr->add_option("--method", fr.method, "fit: ls (least squares), huber or cauchy (robust, from the LS solution, scale from the MAD)")
@@ -155,10 +155,10 @@ CLI::App* add_friction_command(CLI::App& app, FrictionOptions& fr) {
 /// `ident detect`: its options, bound to `det`.
 CLI::App* add_detect_command(CLI::App& app, DetectOptions& det) {
   auto* cmd_det = app.add_subcommand("detect", "Replay a log through the runtime collision detector; write events.csv (t_detect,joint,residual,threshold)");
-  cmd_det->add_option("--robot", det.robot, "robot.yaml (INTERFACES §1)")->required()->check(CLI::ExistingFile);
+  cmd_det->add_option("--robot", det.robot, "robot.yaml (docs/formats.md)")->required()->check(CLI::ExistingFile);
   cmd_det->add_option("--friction", det.friction, "friction.yaml from 'ident friction' (required unless --mode joint-torque)")->check(CLI::ExistingFile);
   cmd_det->add_option("--payload", det.payload, "payload.yaml from 'ident payload': the payload's dynamics are compensated")->check(CLI::ExistingFile);
-  cmd_det->add_option("--log", det.log, "trajectory log (CSV, INTERFACES §2)")->required()->check(CLI::ExistingFile);
+  cmd_det->add_option("--log", det.log, "trajectory log (CSV, docs/formats.md)")->required()->check(CLI::ExistingFile);
   cmd_det->add_option("--out", det.out, "events.csv to write (atomically)")->required();
   cmd_det->add_option("--columns", det.columns, "column map for logs with other names or no header")->check(CLI::ExistingFile);
   cmd_det->add_option("--threshold", det.threshold, "N·m on every joint, or 'auto' (from --calibration-log); default 10 % of each joint's torque_limit");
@@ -181,10 +181,10 @@ CLI::App* add_detect_command(CLI::App& app, DetectOptions& det) {
 /// `ident dynamics`: its options, bound to `dyn`.
 CLI::App* add_dynamics_command(CLI::App& app, DynamicsOptions& dyn) {
   auto* cmd_dyn = app.add_subcommand("dynamics", "Identify the rigid-body model (base parameters, physically consistent inertials, armature) jointly with friction; write a corrected robot.yaml + URDF");
-  cmd_dyn->add_option("--robot", dyn.robot, "robot.yaml (INTERFACES §1) whose URDF is to be corrected")->required()->check(CLI::ExistingFile);
-  cmd_dyn->add_option("--log", dyn.logs, "trajectory log (CSV, INTERFACES §2); repeat for several logs fitted together")->required()->check(CLI::ExistingFile);
+  cmd_dyn->add_option("--robot", dyn.robot, "robot.yaml (docs/formats.md) whose URDF is to be corrected")->required()->check(CLI::ExistingFile);
+  cmd_dyn->add_option("--log", dyn.logs, "trajectory log (CSV, docs/formats.md); repeat for several logs fitted together")->required()->check(CLI::ExistingFile);
   cmd_dyn->add_option("--out", dyn.out, "corrected robot.yaml to write; the URDF (<stem>.urdf) and base parameters (<stem>.base_parameters.yaml) go beside it")->required();
-  cmd_dyn->add_option("--columns", dyn.columns, "column map for logs with other names or no header (INTERFACES §2)")->check(CLI::ExistingFile);
+  cmd_dyn->add_option("--columns", dyn.columns, "column map for logs with other names or no header (docs/formats.md)")->check(CLI::ExistingFile);
   cmd_dyn->add_option("--skip-rows", dyn.skip_rows, "ignore this many data rows at the start of every log (junk rows)")->capture_default_str();
   cmd_dyn->add_flag("--allow-nan", dyn.allow_nan, "drop rows with NaN/inf cells instead of failing (reported)");
   cmd_dyn->add_flag("--drop-invalid-rows", dyn.drop_invalid_rows, kDropInvalidRowsHelp);
@@ -207,11 +207,11 @@ CLI::App* add_dynamics_command(CLI::App& app, DynamicsOptions& dyn) {
 /// `ident payload`: its options, bound to `pl`.
 CLI::App* add_payload_command(CLI::App& app, PayloadOptions& pl) {
   auto* cmd_pl = app.add_subcommand("payload", "Identify the payload (mass, centre of mass, optionally inertia) on the tip link; write payload.yaml");
-  cmd_pl->add_option("--robot", pl.robot, "robot.yaml (INTERFACES §1)")->required()->check(CLI::ExistingFile);
+  cmd_pl->add_option("--robot", pl.robot, "robot.yaml (docs/formats.md)")->required()->check(CLI::ExistingFile);
   cmd_pl->add_option("--friction", pl.friction, "friction.yaml from 'ident friction' on payload-free logs of the same robot")->check(CLI::ExistingFile);
-  cmd_pl->add_option("--log", pl.logs, "trajectory log with the payload on the tip (CSV, INTERFACES §2); repeat for several logs fitted together")->check(CLI::ExistingFile);
+  cmd_pl->add_option("--log", pl.logs, "trajectory log with the payload on the tip (CSV, docs/formats.md); repeat for several logs fitted together")->check(CLI::ExistingFile);
   cmd_pl->add_option("--out", pl.out, "payload.yaml to write (atomically; never one of the inputs)");
-  cmd_pl->add_option("--columns", pl.columns, "column map for logs with other names or no header (INTERFACES §2)")->check(CLI::ExistingFile);
+  cmd_pl->add_option("--columns", pl.columns, "column map for logs with other names or no header (docs/formats.md)")->check(CLI::ExistingFile);
   cmd_pl->add_option("--method", pl.method, "static: gravity regressor on slow slip samples; dynamic: acceleration-free filtered regressor on every slip sample; both: dynamic written, static as cross_check")->check(CLI::IsMember({"static", "dynamic", "both"}))->capture_default_str();
   cmd_pl->add_flag("--inertia", pl.inertia, "dynamic method: also fit the 6 inertia terms (needs fast motion that turns the wrist)");
   cmd_pl->add_option("--solver", pl.solver, "ls (least squares), huber or cauchy (robust, from the LS solution)")->check(CLI::IsMember({"ls", "huber", "cauchy"}))->capture_default_str();
@@ -241,13 +241,13 @@ CLI::App* add_payload_command(CLI::App& app, PayloadOptions& pl) {
 /// `ident validate`: its options, bound to `val`.
 CLI::App* add_validate_command(CLI::App& app, ValidateOptions& val) {
   auto* cmd_val = app.add_subcommand("validate", "Predict the observer residual of logs with a fitted friction model; print metrics per joint, write report.html and metrics.yaml");
-  cmd_val->add_option("--robot", val.robot, "robot.yaml (INTERFACES §1)")->required()->check(CLI::ExistingFile);
+  cmd_val->add_option("--robot", val.robot, "robot.yaml (docs/formats.md)")->required()->check(CLI::ExistingFile);
   cmd_val->add_option("--friction", val.friction, "friction.yaml from 'ident friction'")->required()->check(CLI::ExistingFile);
   cmd_val->add_option("--payload", val.payload, "payload.yaml from 'ident payload' (added to the tip link)")->check(CLI::ExistingFile);
-  cmd_val->add_option("--log", val.logs, "log to predict (CSV, INTERFACES §2); repeatable; logs listed in the friction file count as fitting logs, others as held out")->required()->check(CLI::ExistingFile);
+  cmd_val->add_option("--log", val.logs, "log to predict (CSV, docs/formats.md); repeatable; logs listed in the friction file count as fitting logs, others as held out")->required()->check(CLI::ExistingFile);
   cmd_val->add_option("--report", val.report, "HTML report to write (self-contained, atomically)");
   cmd_val->add_option("--metrics", val.metrics, "metrics.yaml to write: per log and joint rms, nrmse, r2, max_error (atomically)");
-  cmd_val->add_option("--columns", val.columns, "column map for logs with other names or no header (INTERFACES §2)")->check(CLI::ExistingFile);
+  cmd_val->add_option("--columns", val.columns, "column map for logs with other names or no header (docs/formats.md)")->check(CLI::ExistingFile);
   cmd_val->add_option("--skip-rows", val.skip_rows, "ignore this many data rows at the start of every log (junk rows)")->capture_default_str();
   cmd_val->add_flag("--allow-nan", val.allow_nan, "drop rows with NaN/inf cells instead of failing (reported)");
   cmd_val->add_flag("--drop-invalid-rows", val.drop_invalid_rows, kDropInvalidRowsHelp);
@@ -258,10 +258,10 @@ CLI::App* add_validate_command(CLI::App& app, ValidateOptions& val) {
 /// `ident excite`: its options, bound to `ex`.
 CLI::App* add_excite_command(CLI::App& app, ExciteOptions& ex) {
   auto* cmd_ex = app.add_subcommand("excite", "Design an excitation trajectory (traj.csv + traj.yaml) for friction, payload and rigid-body identification, or score a log with --check (docs/excite.md)");
-  cmd_ex->add_option("--robot", ex.robot, "robot.yaml (INTERFACES §1)")->required()->check(CLI::ExistingFile);
+  cmd_ex->add_option("--robot", ex.robot, "robot.yaml (docs/formats.md)")->required()->check(CLI::ExistingFile);
   cmd_ex->add_option("--out", ex.out, "traj.csv to write (t,q<j>,dq<j>,ddq<j>); traj.yaml (the closed form) beside it");
   cmd_ex->add_option("--check", ex.check, "score this log instead of designing: criterion, expected standard deviations, unidentified parameters")->check(CLI::ExistingFile);
-  cmd_ex->add_option("--columns", ex.columns, "column map for --check logs with other names or no header (INTERFACES §2)")->check(CLI::ExistingFile);
+  cmd_ex->add_option("--columns", ex.columns, "column map for --check logs with other names or no header (docs/formats.md)")->check(CLI::ExistingFile);
   cmd_ex->add_option("--skip-rows", ex.skip_rows, "--check: ignore this many data rows at the start of the log")->capture_default_str();
   cmd_ex->add_flag("--allow-nan", ex.allow_nan, "--check: drop rows with NaN/inf cells instead of failing (reported)");
   cmd_ex->add_flag("--drop-invalid-rows", ex.drop_invalid_rows, kDropInvalidRowsHelp);

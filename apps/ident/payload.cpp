@@ -1,4 +1,4 @@
-// `ident payload`: robot + friction + logs -> payload.yaml (INTERFACES §4, §5); `--poses N`: the
+// `ident payload`: robot + friction + logs -> payload.yaml (docs/formats.md, docs/cli.md); `--poses N`: the
 // poses to record. Thin: options -> library -> summary.
 
 #include <fmt/format.h>

@@ -2,11 +2,11 @@
 // `ident payload`: options and runner (main.cpp wires the flags; this file sees no CLI11).
 //
 // Flags (name, type, default, help text) for main.cpp, in this order:
-//   --robot              string    required             "robot.yaml (INTERFACES §1)" [CLI::ExistingFile]
+//   --robot              string    required             "robot.yaml (docs/formats.md)" [CLI::ExistingFile]
 //   --friction           string    "" (required unless --poses)  "friction.yaml from 'ident friction' on payload-free logs of the same robot" [CLI::ExistingFile]
-//   --log                string[]  {} (required unless --poses), repeat  "trajectory log with the payload on the tip (CSV, INTERFACES §2); repeat for several logs fitted together" [CLI::ExistingFile]
+//   --log                string[]  {} (required unless --poses), repeat  "trajectory log with the payload on the tip (CSV, docs/formats.md); repeat for several logs fitted together" [CLI::ExistingFile]
 //   --out                string    "" (required unless --poses)  "payload.yaml to write (atomically; never one of the inputs)"
-//   --columns            string    ""                   "column map for logs with other names or no header (INTERFACES §2)" [CLI::ExistingFile]
+//   --columns            string    ""                   "column map for logs with other names or no header (docs/formats.md)" [CLI::ExistingFile]
 //   --method             string    "both"               "static: gravity regressor on slow slip samples; dynamic: acceleration-free filtered regressor on every slip sample; both: dynamic written, static as cross_check" [IsMember static, dynamic, both]
 //   --inertia            flag      false                "dynamic method: also fit the 6 inertia terms (needs fast motion that turns the wrist)"
 //   --solver             string    "ls"                 "ls (least squares), huber or cauchy (robust, from the LS solution)" [IsMember ls, huber, cauchy]

@@ -3,10 +3,10 @@
 // metrics.yaml (main.cpp wires the flags; this file sees no CLI11).
 //
 // Flags for main.cpp:
-//   --robot     string    required           "robot.yaml (INTERFACES §1)" [CLI::ExistingFile]
+//   --robot     string    required           "robot.yaml (docs/formats.md)" [CLI::ExistingFile]
 //   --friction  string    required           "friction.yaml from 'ident friction'" [CLI::ExistingFile]
 //   --payload   string    ""                 "payload.yaml from 'ident payload' (added to the tip link)" [CLI::ExistingFile]
-//   --log       string[]  required, repeat   "log to predict (CSV, INTERFACES §2); repeatable" [CLI::ExistingFile]
+//   --log       string[]  required, repeat   "log to predict (CSV, docs/formats.md); repeatable" [CLI::ExistingFile]
 //   --report    string    ""                 "HTML report to write (self-contained, atomically)"
 //   --metrics   string    ""                 "metrics.yaml to write: per log and joint rms, nrmse, r2, max_error (atomically)"
 //   --columns   string    ""                 "column map for logs with other names or no header" [CLI::ExistingFile]

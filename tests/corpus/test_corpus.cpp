@@ -1,7 +1,7 @@
 // The bad-input corpus (tests/corpus/cases.txt): every row is a test case, run through the
 // library (read_log, load_column_map, RobotModel::load) and through the real `ident` binary.
 //
-// Contract checked for every bad input (INTERFACES §5, core/error.hpp):
+// Contract checked for every bad input (docs/cli.mdcore/error.hpp):
 // - the library throws ident::InputError (nothing else) whose message is one line that starts with
 //   the offending file and the place in it ("path:line:column: " or "path: key '...'"; URDF
 //   messages name the link or joint, urdfdom reports no lines) and contains the row's fragment;

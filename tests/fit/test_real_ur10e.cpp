@@ -63,7 +63,7 @@ TEST_CASE("UR10e real logs: fit, parameters, and prediction on held-out logs", "
       CHECK(jf.fit.identifiable);
       CHECK(s.coulomb > 0.0);
       CHECK(jf.fit.breakaway_events >= 9);  // every log starts from rest
-      // What the model explains while the robot moves (METHOD §3: ~0.98 on most joints, ~0.8 on
+      // What the model explains while the robot moves (docs/theory.md: ~0.98 on most joints, ~0.8 on
       // the shoulder, whose gravity model is off). Thresholds a little below what was measured.
       const double r2_min = j == 1 ? 0.8 : 0.9;
       CHECK(jf.fit.r2 > r2_min);

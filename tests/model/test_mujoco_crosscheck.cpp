@@ -57,7 +57,7 @@ namespace {
 // importer diagonalises every full tensor into principal moments plus a quaternion, apparently
 // with an iterative 3x3 eigen solver and a loose stopping rule. On the Panda (Gaz et al. tensors, with products of
 // inertia and near-equal moments) the tensor MuJoCo then uses differs from the URDF's by up to
-// 6.5e-7 relative (link 1), which reaches M at ~3e-8 relative and C dq at ~1e-9. (METHOD.md's
+// 6.5e-7 relative (link 1), which reaches M at ~3e-8 relative and C dq at ~1e-9. (docs/theory.md
 // ~5e-9 on the UR10e was against another Newton-Euler code; against KDL the UR10e, whose tensors
 // are diagonal, agrees to ~2e-15.) A flat 1e-9 would thus fail on the Panda for a reason that is
 // MuJoCo's import, not ident's dynamics. The test therefore

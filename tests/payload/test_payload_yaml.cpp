@@ -93,7 +93,7 @@ TEST_CASE("payload.yaml round trip is byte-identical", "[payload][yaml]") {
   REQUIRE(g.cross_check);
   CHECK(g.cross_check->fit.method == PayloadMethod::kStatic);
   CHECK(std::isnan(g.cross_check->value.com.z()));
-  // The INTERFACES §4 keys come first, in its order.
+  // The docs/formats.md keys come first, in its order.
   CHECK(a.rfind("format: ident-payload/1\nframe: flange\nmass: 2.013\ncom: [0.001, -0.002, null]\ninertia: ", 0) == 0);
 }
 
@@ -106,7 +106,7 @@ TEST_CASE("payload.yaml: a minimal hand-written file reads and writes back", "[p
   CHECK_FALSE(f.has_stderr);
   CHECK_FALSE(f.has_fit);
   CHECK(format_payload_yaml(f) == kMinimal);
-  // fit with only the INTERFACES keys.
+  // fit with only the keys docs/formats.md lists first.
   const std::string with_fit = kMinimal + "fit: {method: static, samples: 12, rms: 0.5}\n";
   const PayloadFile g = parse_payload_yaml(with_fit, "m.yaml");
   CHECK_FALSE(g.fit.has_extensions);

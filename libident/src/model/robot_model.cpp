@@ -1,4 +1,4 @@
-// robot.yaml + URDF -> RobotModel (INTERFACES §1).
+// robot.yaml + URDF -> RobotModel (docs/formats.md).
 //
 // The URDF is parsed by urdfdom; the KDL chain is built here (no kdl_parser): one KDL segment per
 // movable joint of the path base_link -> tip_link, whose inertia is the composite of every link

@@ -96,7 +96,7 @@ void write_truth(const std::string& path, const RobotModel& model, const SimResu
   y += "command: " + yaml::quoted(command) + "\n";
   y += fmt::format("seed: {}\n", opt.seed);
   const FrictionForm form = r.friction.empty() ? FrictionForm::kOdd : r.friction.front().form;
-  y += "friction:               # the keys of friction.yaml (INTERFACES §3), plus stribeck_velocity\n";
+  y += "friction:               # the keys of friction.yaml (docs/formats.md), plus stribeck_velocity\n";
   y += fmt::format("  format: ident-friction/1\n  model: {}\n  joints:\n", form_name(form));
   auto branch = [&](const FrictionBranch& b, const char* indent) {
     std::string s;
@@ -115,7 +115,7 @@ void write_truth(const std::string& path, const RobotModel& model, const SimResu
   }
   if (r.payload) {
     const Payload& p = *r.payload;
-    y += fmt::format("payload:                # the keys of payload.yaml (INTERFACES §4)\n  format: ident-payload/1\n  frame: {}\n  mass: {}\n", model.tip_link(), p.mass);
+    y += fmt::format("payload:                # the keys of payload.yaml (docs/formats.md)\n  format: ident-payload/1\n  frame: {}\n  mass: {}\n", model.tip_link(), p.mass);
     y += fmt::format("  com: [{}, {}, {}]\n", p.com.x(), p.com.y(), p.com.z());
     y += fmt::format("  inertia: [{}, {}, {}, {}, {}, {}]\n", p.inertia(0, 0), p.inertia(1, 1), p.inertia(2, 2), p.inertia(0, 1), p.inertia(0, 2), p.inertia(1, 2));
   } else {

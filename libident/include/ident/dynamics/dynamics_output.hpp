@@ -1,5 +1,5 @@
 #pragma once
-// What `ident dynamics` writes (INTERFACES §7 as documented in docs/dynamics.md §6):
+// What `ident dynamics` writes (docs/dynamics.md as documented in docs/dynamics.md §6):
 //
 //   format_corrected_robot_yaml   ident-robot/1: the input's keys, `urdf:` naming the corrected
 //                                 URDF, `armature` (and `drive_gain` when given) updated.

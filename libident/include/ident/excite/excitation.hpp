@@ -62,7 +62,7 @@ struct TrajectorySamples {
     const Eigen::VectorXd& velocity_limit, const Eigen::VectorXd& acceleration_limit,
     double t_begin, double rest, int pairs, double scale, double* end);
 
-/// traj.csv (INTERFACES §8): header t,q1..qn,dq1..dqn,ddq1..ddqn, one row per sample.
+/// traj.csv (docs/excite.md): header t,q1..qn,dq1..dqn,ddq1..ddqn, one row per sample.
 [[nodiscard]] std::string format_trajectory_csv(const TrajectorySamples& s);
 /// traj.yaml: the closed form (format ident-excite/1): base frequency, periods, harmonics, start
 /// pose, Swevers's offset q0, a and b per joint, the rest-to-motion moves, and `extra` (already

@@ -1,5 +1,5 @@
 #pragma once
-// Column map (`--columns map.yaml`, INTERFACES §2): how to read a log whose columns have other
+// Column map (`--columns map.yaml`, docs/formats.md): how to read a log whose columns have other
 // names, other units or no header at all, without editing it.
 //
 //   format: ident-columns/1

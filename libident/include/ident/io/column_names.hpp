@@ -1,5 +1,5 @@
 #pragma once
-// The column names of the trajectory log contract (INTERFACES §2):
+// The column names of the trajectory log contract (docs/formats.md):
 //
 //   t            time, s (strictly increasing)
 //   q<j>         joint position, rad            (required, every joint)

@@ -1,5 +1,5 @@
 #pragma once
-// A trajectory log in memory (INTERFACES §2), as read by read_log() or built by a simulator.
+// A trajectory log in memory (docs/formats.md), as read by read_log() or built by a simulator.
 //
 // Layout: every per-joint quantity is an n×N Eigen matrix (n = n_joints rows, N = samples
 // columns), column k = sample k, so one sample's n values are contiguous (Eigen is column-major):

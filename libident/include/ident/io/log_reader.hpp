@@ -1,5 +1,5 @@
 #pragma once
-// read_log(): the CSV trajectory log of INTERFACES §2 -> Log.
+// read_log(): the CSV trajectory log of docs/formats.md -> Log.
 //
 // File format accepted
 // - UTF-8 text (a leading BOM is skipped), fields separated by ',', lines ended by "\n" or

@@ -1,5 +1,5 @@
 #pragma once
-// write_log(): Log -> the CSV of INTERFACES §2, readable by read_log() without a column map.
+// write_log(): Log -> the CSV of docs/formats.mdreadable by read_log() without a column map.
 //
 // Layout: the comments first, one "# <comment>" line each (then any metadata entry that no
 // comment carries, as "# key: value"), then the header

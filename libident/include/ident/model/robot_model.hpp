@@ -1,5 +1,5 @@
 #pragma once
-// The robot: robot.yaml (INTERFACES §1) + its URDF, reduced to the serial chain
+// The robot: robot.yaml (docs/formats.md) + its URDF, reduced to the serial chain
 // base_link -> tip_link with fixed joints folded into their neighbouring links.
 //
 // RobotModel is immutable after loading and cheap to copy (shared, read-only state).

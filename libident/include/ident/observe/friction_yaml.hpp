@@ -1,5 +1,5 @@
 #pragma once
-// friction.yaml (INTERFACES §3): the result of `ident friction`, read back by detection.
+// friction.yaml (docs/formats.md): the result of `ident friction`, read back by detection.
 //
 //   format: ident-friction/1
 //   robot: robot.yaml                 # as given

@@ -1,5 +1,5 @@
 #pragma once
-// payload.yaml (INTERFACES §4): the result of `ident payload`, read back by detection.
+// payload.yaml (docs/formats.md): the result of `ident payload`, read back by detection.
 //
 //   format: ident-payload/1
 //   frame: flange                      # the tip link; the frame of com and inertia

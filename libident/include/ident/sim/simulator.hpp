@@ -142,7 +142,7 @@ struct SimResult {
 /// options cannot work (current logging without drive gains, pulse on a missing body, ...).
 SimResult simulate(const RobotModel& model, const SimOptions& options);
 
-/// Writes the log as CSV (INTERFACES §2; i<j> or tau<j>, dq_des, q_des, contact, optional truth
+/// Writes the log as CSV (docs/formats.md; i<j> or tau<j>, dq_des, q_des, contact, optional truth
 /// columns), numbers at the sensors' resolution, atomically.
 void write_sim_log(const std::string& path, const SimResult& result, const SimOptions& options, const std::string& command);
 
