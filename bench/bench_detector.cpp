@@ -26,14 +26,16 @@ void BM_DetectorUpdate(benchmark::State& state, const char* rel) {
     f.joints.push_back(p);
   }
   ident::runtime::DetectorConfig c;
-  c.thresholds = {Eigen::VectorXd::Constant(n, 5.0), Eigen::VectorXd::Constant(n, 5.0), Eigen::VectorXd::Zero(n)};
+  c.thresholds = {Eigen::VectorXd::Constant(n, 5.0), Eigen::VectorXd::Constant(n, 5.0),
+                  Eigen::VectorXd::Zero(n)};
   ident::runtime::Detector det(model, f, c);
   const auto& log = run.log;
   const auto N = static_cast<Eigen::Index>(log.n_samples());
   Eigen::Index k = 0;
   double t_offset = 0.0;
   for (auto _ : state) {
-    const auto& out = det.update(log.t[static_cast<std::size_t>(k)] + t_offset, log.q.col(k), log.dq.col(k), log.tau.col(k), log.dq_des.col(k));
+    const auto& out = det.update(log.t[static_cast<std::size_t>(k)] + t_offset, log.q.col(k),
+                                 log.dq.col(k), log.tau.col(k), log.dq_des.col(k));
     benchmark::DoNotOptimize(out.tau_ext.data());
     if (++k == N) {
       k = 0;
@@ -42,7 +44,9 @@ void BM_DetectorUpdate(benchmark::State& state, const char* rel) {
     }
   }
 }
-BENCHMARK_CAPTURE(BM_DetectorUpdate, ur10e, "models/ur10e/robot.yaml")->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(BM_DetectorUpdate, panda, "models/panda/robot.yaml")->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_DetectorUpdate, ur10e, "models/ur10e/robot.yaml")
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_DetectorUpdate, panda, "models/panda/robot.yaml")
+    ->Unit(benchmark::kMicrosecond);
 
 }  // namespace

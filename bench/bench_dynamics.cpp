@@ -55,12 +55,17 @@ void inverse_dynamics_by_parts(Setup& s, const Eigen::VectorXd& q, const Eigen::
   s.ws.tau += s.ws.c + s.ws.g;
 }
 
-#define IDENT_DYN_BENCH(name, body)                                                                           \
-  void BM_Dynamics_##name(benchmark::State& st, const char* model) {                                          \
-    run(st, model, [](Setup& s, const Eigen::VectorXd& q, [[maybe_unused]] const Eigen::VectorXd& dq) { body; });        \
-  }                                                                                                           \
-  BENCHMARK_CAPTURE(BM_Dynamics_##name, ur10e, "models/ur10e/robot.yaml")->Unit(benchmark::kMicrosecond);     \
-  BENCHMARK_CAPTURE(BM_Dynamics_##name, panda, "models/panda/robot.yaml")->Unit(benchmark::kMicrosecond);
+#define IDENT_DYN_BENCH(name, body)                                                          \
+  void BM_Dynamics_##name(benchmark::State& st, const char* model) {                         \
+    run(st, model,                                                                           \
+        [](Setup& s, const Eigen::VectorXd& q, [[maybe_unused]] const Eigen::VectorXd& dq) { \
+          body;                                                                              \
+        });                                                                                  \
+  }                                                                                          \
+  BENCHMARK_CAPTURE(BM_Dynamics_##name, ur10e, "models/ur10e/robot.yaml")                    \
+      ->Unit(benchmark::kMicrosecond);                                                       \
+  BENCHMARK_CAPTURE(BM_Dynamics_##name, panda, "models/panda/robot.yaml")                    \
+      ->Unit(benchmark::kMicrosecond);
 
 IDENT_DYN_BENCH(full, ident::compute_dynamics(s.model, s.ws, q, dq))
 IDENT_DYN_BENCH(M, ident::compute_mass_matrix(s.model, s.ws, q))

@@ -21,7 +21,8 @@ namespace {
 using namespace ident;
 
 struct BenchData {
-  BenchData() : model(RobotModel::load(std::string(IDENT_SOURCE_DIR) + "/models/ur10e/robot.yaml")) {
+  BenchData()
+      : model(RobotModel::load(std::string(IDENT_SOURCE_DIR) + "/models/ur10e/robot.yaml")) {
     // q_j = 0.4 sin(w_j t + j) + 0.2 sin(2.7 w_j t), w_j = 0.5 + 0.13 j, at 1 kHz; the drive torque
     // adds the odd friction law fr and white noise (sigma 0.1 N·m) on every joint.
     test::SineMotion motion;
@@ -66,8 +67,10 @@ void BM_Fit_EndToEnd_600k_6dof(benchmark::State& state) {
   // Outside the timed loop: the fit is right (tau_c = 5 N·m in the generator on every joint).
   const FrictionFitResult check = fit_friction(d.model, logs, o);
   double worst = 0.0;
-  for (const auto& j : check.file.joints) worst = std::max(worst, std::abs(j.params.positive.coulomb - 5.0));
-  std::fprintf(stderr, "600k samples, 6 joints: max |tau_c - 5| = %.2e N·m, r2 j1 = %.6f\n", worst, check.file.joints[0].fit.r2);
+  for (const auto& j : check.file.joints)
+    worst = std::max(worst, std::abs(j.params.positive.coulomb - 5.0));
+  std::fprintf(stderr, "600k samples, 6 joints: max |tau_c - 5| = %.2e N·m, r2 j1 = %.6f\n", worst,
+               check.file.joints[0].fit.r2);
   state.counters["samples"] = static_cast<double>(d.log.n_samples());
 }
 BENCHMARK(BM_Fit_EndToEnd_600k_6dof)->Unit(benchmark::kMillisecond)->Iterations(3);
@@ -89,7 +92,8 @@ void BM_Fit_StreamingLS_1M_rows_5(benchmark::State& state) {
   for (double& v : rows) v = g(rng);
   for (auto _ : state) {
     StreamingLeastSquares ls(5);
-    for (int i = 0; i < 1000000; ++i) ls.add(rows.data() + 5 * (i & 1023), rows[static_cast<std::size_t>(i & 1023)]);
+    for (int i = 0; i < 1000000; ++i)
+      ls.add(rows.data() + 5 * (i & 1023), rows[static_cast<std::size_t>(i & 1023)]);
     benchmark::DoNotOptimize(ls.solve().theta.data());
   }
 }

@@ -155,7 +155,9 @@ Measured measure(std::vector<std::string> argv, bool quiet = true) {
   ::wait4(pid, &m.status, 0, &ru);
   m.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   m.peak_mb = static_cast<double>(ru.ru_maxrss) / 1024.0;  // KiB on Linux
-  auto sec = [](const timeval& tv) { return static_cast<double>(tv.tv_sec) + 1e-6 * static_cast<double>(tv.tv_usec); };
+  auto sec = [](const timeval& tv) {
+    return static_cast<double>(tv.tv_sec) + 1e-6 * static_cast<double>(tv.tv_usec);
+  };
   m.cpu = sec(ru.ru_utime) + sec(ru.ru_stime);
   return m;
 }
@@ -178,10 +180,14 @@ int main(int argc, char** argv) {
   std::string ident_exe = IDENT_EXE;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--rows" && i + 1 < argc) sizes.push_back(std::atol(argv[++i]));
-    else if (a == "--dir" && i + 1 < argc) dir = argv[++i];
-    else if (a == "--ident" && i + 1 < argc) ident_exe = argv[++i];
-    else if (a == "--keep") keep = true;
+    if (a == "--rows" && i + 1 < argc)
+      sizes.push_back(std::atol(argv[++i]));
+    else if (a == "--dir" && i + 1 < argc)
+      dir = argv[++i];
+    else if (a == "--ident" && i + 1 < argc)
+      ident_exe = argv[++i];
+    else if (a == "--keep")
+      keep = true;
     else {
       std::fprintf(stderr, "usage: %s [--rows N]... [--dir D] [--keep] [--ident PATH]\n", argv[0]);
       return 2;
@@ -200,8 +206,8 @@ int main(int argc, char** argv) {
   fs::create_directories(dir);
   const std::string self = self_exe();
 
-  std::printf("%10s %8s | %7s %7s | %7s %7s %8s | %7s %7s %8s | %11s\n", "rows", "file MB", "gen s", "gen MB", "read s", "cpu s", "read MB",
-              "fric s", "cpu s", "fric MB", "matrices MB");
+  std::printf("%10s %8s | %7s %7s | %7s %7s %8s | %7s %7s %8s | %11s\n", "rows", "file MB", "gen s",
+              "gen MB", "read s", "cpu s", "read MB", "fric s", "cpu s", "fric MB", "matrices MB");
   int status = 0;
   for (const long rows : sizes) {
     const std::string log = (dir / ("log_" + std::to_string(rows) + ".csv")).string();
@@ -209,10 +215,12 @@ int main(int argc, char** argv) {
     const Measured g = measure({self, "--generate", log, std::to_string(rows)});
     const double file_mb = static_cast<double>(fs::file_size(log)) / 1e6;
     const Measured r = measure({self, "--read", log});
-    const Measured f = measure({ident_exe, "friction", "--robot", robot, "--log", log, "--out", out});
+    const Measured f =
+        measure({ident_exe, "friction", "--robot", robot, "--log", log, "--out", out});
     const double matrices_mb = static_cast<double>(rows) * 19.0 * 8.0 / (1024.0 * 1024.0);
-    std::printf("%10ld %8.0f | %7.1f %7.0f | %7.2f %7.2f %8.0f | %7.1f %7.1f %8.0f | %11.0f\n", rows, file_mb, g.seconds, g.peak_mb, r.seconds, r.cpu,
-                r.peak_mb, f.seconds, f.cpu, f.peak_mb, matrices_mb);
+    std::printf("%10ld %8.0f | %7.1f %7.0f | %7.2f %7.2f %8.0f | %7.1f %7.1f %8.0f | %11.0f\n",
+                rows, file_mb, g.seconds, g.peak_mb, r.seconds, r.cpu, r.peak_mb, f.seconds, f.cpu,
+                f.peak_mb, matrices_mb);
     std::fflush(stdout);
     for (const Measured* m : {&g, &r, &f}) {
       if (!WIFEXITED(m->status) || WEXITSTATUS(m->status) != 0) status = 1;

@@ -20,7 +20,11 @@ void BM_Simulate(benchmark::State& state, const char* rel) {
   }
   state.counters["realtime_factor"] = benchmark::Counter(simulated, benchmark::Counter::kIsRate);
 }
-BENCHMARK_CAPTURE(BM_Simulate, ur10e, "models/ur10e/robot.yaml")->Unit(benchmark::kMillisecond)->Iterations(3);
-BENCHMARK_CAPTURE(BM_Simulate, panda, "models/panda/robot.yaml")->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK_CAPTURE(BM_Simulate, ur10e, "models/ur10e/robot.yaml")
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(3);
+BENCHMARK_CAPTURE(BM_Simulate, panda, "models/panda/robot.yaml")
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(3);
 
 }  // namespace

@@ -24,7 +24,8 @@ double median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
-sim::SimResult simulate(const RobotModel& m, sim::Excitation e, double duration, std::uint64_t seed, int pulses, double force) {
+sim::SimResult simulate(const RobotModel& m, sim::Excitation e, double duration, std::uint64_t seed,
+                        int pulses, double force) {
   sim::SimOptions o;
   o.excitation = e;
   o.duration = duration;
@@ -36,7 +37,8 @@ sim::SimResult simulate(const RobotModel& m, sim::Excitation e, double duration,
 }
 
 struct Score {
-  int contacts = 0, detectable = 0, detected = 0, isolated_exact = 0, isolated_bound = 0, false_alarms = 0;
+  int contacts = 0, detectable = 0, detected = 0, isolated_exact = 0, isolated_bound = 0,
+      false_alarms = 0;
   std::vector<double> delay_touch, delay_cross;
 };
 
@@ -45,7 +47,8 @@ Score score(Detector& det, const sim::SimResult& run, const Thresholds& th) {
   Score s;
   for (const auto& c : run.contacts) {
     ++s.contacts;
-    // When the true contact torque first exceeds a threshold (the detector's own lag is measured from there).
+    // When the true contact torque first exceeds a threshold (the detector's own lag is measured
+    // from there).
     double t_cross = std::nan("");
     for (std::size_t k = 0; k < run.log.n_samples(); ++k) {
       if (run.log.t[k] < c.onset || run.log.t[k] > c.end) continue;
@@ -68,17 +71,21 @@ Score score(Detector& det, const sim::SimResult& run, const Thresholds& th) {
   }
   for (const auto& e : r.events) {
     bool explained = false;
-    for (const auto& c : run.contacts) explained = explained || (e.t_detect >= c.onset && e.t_detect <= c.end + 0.3);
+    for (const auto& c : run.contacts)
+      explained = explained || (e.t_detect >= c.onset && e.t_detect <= c.end + 0.3);
     s.false_alarms += explained ? 0 : 1;
   }
   return s;
 }
 
 void print(const char* label, const Score& s) {
-  std::printf("  %-28s contacts %3d  torque over threshold %3d  detected %3d  isolation exact %3d, on-or-before %3d  "
-              "delay from touch median %5.1f ms, from threshold crossing median %5.1f ms  false alarms %d\n",
-              label, s.contacts, s.detectable, s.detected, s.isolated_exact, s.isolated_bound, 1e3 * median(s.delay_touch),
-              1e3 * median(s.delay_cross), s.false_alarms);
+  std::printf(
+      "  %-28s contacts %3d  torque over threshold %3d  detected %3d  isolation exact %3d, "
+      "on-or-before %3d  "
+      "delay from touch median %5.1f ms, from threshold crossing median %5.1f ms  false alarms "
+      "%d\n",
+      label, s.contacts, s.detectable, s.detected, s.isolated_exact, s.isolated_bound,
+      1e3 * median(s.delay_touch), 1e3 * median(s.delay_cross), s.false_alarms);
 }
 
 void print_th(const char* label, const Thresholds& th) {
@@ -92,9 +99,12 @@ void print_th(const char* label, const Thresholds& th) {
 }  // namespace
 
 int main() {
-  const RobotModel model = RobotModel::load(std::string(IDENT_SOURCE_DIR) + "/models/ur10e/robot.yaml");
+  const RobotModel model =
+      RobotModel::load(std::string(IDENT_SOURCE_DIR) + "/models/ur10e/robot.yaml");
   const int n = model.dof();
-  std::printf("UR10e-class arm, 1 kHz, default sensors; friction identified on a 60 s friction run (seed 301)\n");
+  std::printf(
+      "UR10e-class arm, 1 kHz, default sensors; friction identified on a 60 s friction run (seed "
+      "301)\n");
   const auto friction_run = simulate(model, sim::Excitation::kFriction, 60, 301, 0, 0);
   FrictionFitOptions fo;
   fo.model = FrictionModelType::kOdd;
@@ -130,18 +140,24 @@ int main() {
   {
     Detector det(model, identified, cfg);
     const ReplayResult r = replay(det, quiet.log, 0.2);
-    std::printf("  collision-free run: %.0f s, %zu false alarms\n", quiet.log.t.back(), r.events.size());
+    std::printf("  collision-free run: %.0f s, %zu false alarms\n", quiet.log.t.back(),
+                r.events.size());
   }
-  std::printf(" contact pulses (half-sine 50-300 ms, random links 2-6, random direction, force +-30 %%), 120 s each:\n");
+  std::printf(
+      " contact pulses (half-sine 50-300 ms, random links 2-6, random direction, force +-30 %%), "
+      "120 s each:\n");
   for (const double force : {20.0, 40.0, 80.0}) {
-    const auto hits = simulate(model, sim::Excitation::kCollision, 120, 304 + static_cast<std::uint64_t>(force), 24, force);
+    const auto hits = simulate(model, sim::Excitation::kCollision, 120,
+                               304 + static_cast<std::uint64_t>(force), 24, force);
     Detector det(model, identified, cfg);
     char label[64];
     std::snprintf(label, sizeof label, "%.0f N pulses", force);
     print(label, score(det, hits, cfg.thresholds));
   }
 
-  std::printf(" the friction model's worth: lowest false-alarm-free thresholds on the calibration run (margin 1, no floor)\n");
+  std::printf(
+      " the friction model's worth: lowest false-alarm-free thresholds on the calibration run "
+      "(margin 1, no floor)\n");
   DetectorConfig tight = cfg;
   tight.thresholds = auto_thresholds(model, identified, cfg, {calibration.log}, 1.0, 0.0);
   DetectorConfig bare = cfg;
@@ -149,7 +165,8 @@ int main() {
   print_th("identified friction", tight.thresholds);
   print_th("no friction model", bare.thresholds);
   std::printf("  ratio (no model / identified), moving:");
-  for (int j = 0; j < n; ++j) std::printf(" %.1f", bare.thresholds.moving[j] / tight.thresholds.moving[j]);
+  for (int j = 0; j < n; ++j)
+    std::printf(" %.1f", bare.thresholds.moving[j] / tight.thresholds.moving[j]);
   std::printf("\n");
   const auto hits = simulate(model, sim::Excitation::kCollision, 120, 399, 24, 60);
   {
@@ -173,9 +190,12 @@ int main() {
       if (p.find("harm") == std::string::npos) continue;  // the Fourier logs
       ident_logs.push_back(read_log(p, lo));
     }
-    for (const auto& e : std::filesystem::directory_iterator(shared + "/ur10e/validation")) valid_logs.push_back(read_log(e.path().string(), lo));
-    std::sort(ident_logs.begin(), ident_logs.end(), [](const Log& a, const Log& b) { return a.path < b.path; });
-    std::sort(valid_logs.begin(), valid_logs.end(), [](const Log& a, const Log& b) { return a.path < b.path; });
+    for (const auto& e : std::filesystem::directory_iterator(shared + "/ur10e/validation"))
+      valid_logs.push_back(read_log(e.path().string(), lo));
+    std::sort(ident_logs.begin(), ident_logs.end(),
+              [](const Log& a, const Log& b) { return a.path < b.path; });
+    std::sort(valid_logs.begin(), valid_logs.end(),
+              [](const Log& a, const Log& b) { return a.path < b.path; });
     const FrictionFitResult rf = fit_friction(ur, ident_logs, fo);
     const FrictionSet f = friction_set(rf.file);
     DetectorConfig c;
@@ -189,9 +209,13 @@ int main() {
       const ReplayResult r = replay(det, l, 0.2);
       minutes += (l.t.back() - l.t.front()) / 60.0;
       alarms += r.events.size();
-      std::printf("    %s: %.1f s, %zu alarms\n", std::filesystem::path(l.path).filename().c_str(), l.t.back() - l.t.front(), r.events.size());
+      std::printf("    %s: %.1f s, %zu alarms\n", std::filesystem::path(l.path).filename().c_str(),
+                  l.t.back() - l.t.front(), r.events.size());
     }
-    std::printf("  real UR10e validation logs: %.1f min, %zu false alarms (%zu identification logs fitted)\n", minutes, alarms, ident_logs.size());
+    std::printf(
+        "  real UR10e validation logs: %.1f min, %zu false alarms (%zu identification logs "
+        "fitted)\n",
+        minutes, alarms, ident_logs.size());
   } else {
     std::printf("  (../shared/data absent: real-data check skipped)\n");
   }

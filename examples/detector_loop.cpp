@@ -32,7 +32,10 @@ int main(int argc, char** argv) {
     cfg.observer_gain = friction.observer_gain;
     const double th = argc > 4 ? std::atof(argv[4]) : 0.0;
     Eigen::VectorXd threshold(n);
-    for (int j = 0; j < n; ++j) threshold[j] = th > 0 ? th : 0.1 * robot.drives()[static_cast<std::size_t>(j)].torque_limit.value_or(10.0);
+    for (int j = 0; j < n; ++j)
+      threshold[j] =
+          th > 0 ? th
+                 : 0.1 * robot.drives()[static_cast<std::size_t>(j)].torque_limit.value_or(10.0);
     cfg.thresholds = {threshold, threshold, Eigen::VectorXd::Zero(n)};
     ident::runtime::Detector detector(robot, ident::runtime::friction_set(friction), cfg);
 
@@ -40,13 +43,17 @@ int main(int argc, char** argv) {
     bool in_collision = false;
     int events = 0;
     for (Eigen::Index k = 0; k < static_cast<Eigen::Index>(log.n_samples()); ++k) {
-      const auto& out = detector.update(log.t[static_cast<std::size_t>(k)], log.q.col(k), log.dq.col(k), log.tau.col(k),
-                                        log.has_dq_des ? log.dq_des.col(k) : log.dq.col(k));
-      if (out.faults != ident::runtime::kFaultNone) continue;  // e.g. stop the robot on a sensor fault
+      const auto& out =
+          detector.update(log.t[static_cast<std::size_t>(k)], log.q.col(k), log.dq.col(k),
+                          log.tau.col(k), log.has_dq_des ? log.dq_des.col(k) : log.dq.col(k));
+      if (out.faults != ident::runtime::kFaultNone)
+        continue;  // e.g. stop the robot on a sensor fault
       if (out.collision && !in_collision) {
         ++events;
-        std::printf("collision at t = %.3f s, contact on link %d or beyond (tau_ext %.2f N·m)\n", out.t, out.isolated,
-                    out.tau_ext[out.isolated - 1]);  // here a controller would switch to a reaction law
+        std::printf(
+            "collision at t = %.3f s, contact on link %d or beyond (tau_ext %.2f N·m)\n", out.t,
+            out.isolated,
+            out.tau_ext[out.isolated - 1]);  // here a controller would switch to a reaction law
       }
       in_collision = out.collision;
     }

@@ -7,6 +7,7 @@
 add_library(ident_core src/core/error.cpp src/core/atomic_file.cpp)
 target_sources(ident_core PUBLIC FILE_SET HEADERS BASE_DIRS include FILES
   include/ident/core/atomic_file.hpp
+  include/ident/core/enum_text.hpp
   include/ident/core/error.hpp)
 target_link_libraries(ident_core PUBLIC fmt::fmt PRIVATE ident_warnings)
 add_library(ident::core ALIAS ident_core)

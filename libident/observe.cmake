@@ -10,7 +10,15 @@ add_library(ident_observe
   src/observe/velocity.cpp
   src/observe/despike.cpp
 )
+# The option enums friction.yaml records (header-only) are observe's: friction.yaml names them.
 target_sources(ident_observe PUBLIC FILE_SET HEADERS BASE_DIRS include FILES
+  include/ident/observe/discretization.hpp
+  include/ident/observe/friction_model_type.hpp
+  include/ident/observe/torque_timing.hpp
+  include/ident/observe/fit_method.hpp
+  include/ident/observe/friction_source.hpp
+  include/ident/observe/regressor_kind.hpp
+  include/ident/observe/velocity_source.hpp
   include/ident/observe/filter.hpp
   include/ident/observe/friction_model.hpp
   include/ident/observe/friction_yaml.hpp

@@ -13,6 +13,7 @@ add_library(ident_payload_io
 )
 target_sources(ident_payload_io PUBLIC FILE_SET HEADERS BASE_DIRS ${CMAKE_CURRENT_LIST_DIR}/include FILES
   ${CMAKE_CURRENT_LIST_DIR}/include/ident/payload/consistency.hpp
+  ${CMAKE_CURRENT_LIST_DIR}/include/ident/payload/payload_method.hpp
   ${CMAKE_CURRENT_LIST_DIR}/include/ident/payload/payload_yaml.hpp)
 target_link_libraries(ident_payload_io PUBLIC ident_core Eigen3::Eigen PRIVATE ident_yaml fmt::fmt ident_warnings)
 add_library(ident::payload_io ALIAS ident_payload_io)

@@ -49,26 +49,26 @@ struct SimulateOptions {
   double jitter = 0.0;
   double drop = 0.0;
   bool log_torque = false;
-  bool torque_sensor = false;         // tau_j<j> columns (joint torque sensors)
-  double torque_sensor_noise = 0.001; // sigma as a fraction of torque_limit
+  bool torque_sensor = false;          // tau_j<j> columns (joint torque sensors)
+  double torque_sensor_noise = 0.001;  // sigma as a fraction of torque_limit
   double model_error = 0.05;
   double bandwidth = 10.0;
   bool truth_columns = false;
-  std::string reaction;       // detector + reaction in the loop (none|stop|...); empty: off
-  std::string friction_file;  // friction.yaml for that detector (default: no friction model)
-  std::string detector_file;  // detector.yaml for it (default: thresholds 10 % of torque_limit)
-  std::string true_robot;       // physics on this robot.yaml; the controller keeps --robot
-  std::string friction_truth;   // truth.yaml or friction.yaml whose friction is simulated
+  std::string reaction;        // detector + reaction in the loop (none|stop|...); empty: off
+  std::string friction_file;   // friction.yaml for that detector (default: no friction model)
+  std::string detector_file;   // detector.yaml for it (default: thresholds 10 % of torque_limit)
+  std::string true_robot;      // physics on this robot.yaml; the controller keeps --robot
+  std::string friction_truth;  // truth.yaml or friction.yaml whose friction is simulated
   std::vector<unsigned long long> perturb_inertials;  // seed: a perturbed --robot is the truth
   std::string write_true_robot;  // where that perturbed robot.yaml (+ .urdf beside) is written
-  std::string command;  // the command line, recorded in the outputs
+  std::string command;           // the command line, recorded in the outputs
 };
 int run_simulate(const SimulateOptions& opt);
 
 struct ExciteOptions {  // ident excite (docs/excite.md)
   std::string robot;
-  std::string out;        // traj.csv; traj.yaml is written beside it
-  std::string check;      // a log to score instead of designing
+  std::string out;    // traj.csv; traj.yaml is written beside it
+  std::string check;  // a log to score instead of designing
   std::string columns;
   std::size_t skip_rows = 0;
   bool allow_nan = false;

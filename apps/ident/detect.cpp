@@ -26,41 +26,59 @@ int run_detect(const DetectOptions& o) {
     // The payload goes into the model: the observer then expects its dynamics.
     const PayloadFile pf = read_payload_yaml(o.payload);
     if (pf.frame != model.tip_link()) {
-      throw InputError(fmt::format("{}: payload frame '{}' is not this robot's tip link '{}': a payload file for another robot?", o.payload, pf.frame, model.tip_link()));
+      throw InputError(
+          fmt::format("{}: payload frame '{}' is not this robot's tip link '{}': a payload file "
+                      "for another robot?",
+                      o.payload, pf.frame, model.tip_link()));
     }
-    if (!std::isfinite(pf.value.mass) || !pf.value.com.allFinite()) throw InputError(o.payload + ": mass or com not identified (null): cannot compensate it");
+    if (!std::isfinite(pf.value.mass) || !pf.value.com.allFinite())
+      throw InputError(o.payload + ": mass or com not identified (null): cannot compensate it");
     const Eigen::Matrix<double, 6, 1>& I = pf.value.inertia;  // ixx, iyy, izz, ixy, ixz, iyz
     Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();
-    if (pf.has_inertia && I.allFinite()) inertia << I[0], I[3], I[4], I[3], I[1], I[5], I[4], I[5], I[2];
+    if (pf.has_inertia && I.allFinite())
+      inertia << I[0], I[3], I[4], I[3], I[1], I[5], I[4], I[5], I[2];
     model = model.with_payload(pf.value.mass, pf.value.com, inertia);
   }
   const int n = model.dof();
   runtime::DetectorFile df;
   runtime::DetectorConfig& cfg = df.config;
-  cfg.mode = o.mode == "joint-torque" ? runtime::DetectorMode::kJointTorque : runtime::DetectorMode::kMotorTorque;
+  cfg.mode = o.mode == "joint-torque" ? runtime::DetectorMode::kJointTorque
+                                      : runtime::DetectorMode::kMotorTorque;
   runtime::FrictionSet friction;
   std::vector<std::string> inputs = {o.robot, o.log};
   if (!o.payload.empty()) inputs.push_back(o.payload);
   if (!o.friction.empty()) {
     const FrictionFile ff = read_friction_yaml(o.friction);
-    if (static_cast<int>(ff.joints.size()) != n) throw InputError(fmt::format("{}: has {} joints, the robot has {}", o.friction, ff.joints.size(), n));
+    if (static_cast<int>(ff.joints.size()) != n)
+      throw InputError(
+          fmt::format("{}: has {} joints, the robot has {}", o.friction, ff.joints.size(), n));
     for (int j = 0; j < n; ++j) {
-      if (ff.joints[static_cast<std::size_t>(j)].name != model.drives()[static_cast<std::size_t>(j)].name) {
-        throw InputError(fmt::format("{}: joint {} is '{}', the robot's is '{}': friction identified for another robot?", o.friction, j + 1,
-                                     ff.joints[static_cast<std::size_t>(j)].name, model.drives()[static_cast<std::size_t>(j)].name));
+      if (ff.joints[static_cast<std::size_t>(j)].name !=
+          model.drives()[static_cast<std::size_t>(j)].name) {
+        throw InputError(fmt::format(
+            "{}: joint {} is '{}', the robot's is '{}': friction identified for another robot?",
+            o.friction, j + 1, ff.joints[static_cast<std::size_t>(j)].name,
+            model.drives()[static_cast<std::size_t>(j)].name));
       }
     }
     friction = runtime::friction_set(ff);
     cfg.observer_gain = ff.observer_gain;
     if (cfg.mode == runtime::DetectorMode::kJointTorque) {
-      // tau_J excludes the drive's friction (sensorless or torque-sensor file alike): nothing to compensate.
-      fmt::print(stderr, "note: {}: --mode joint-torque uses no friction model; only its observer gain is taken\n", o.friction);
+      // tau_J excludes the drive's friction (sensorless or torque-sensor file alike): nothing to
+      // compensate.
+      fmt::print(
+          stderr,
+          "note: {}: --mode joint-torque uses no friction model; only its observer gain is taken\n",
+          o.friction);
     }
     inputs.push_back(o.friction);
   } else if (cfg.mode == runtime::DetectorMode::kMotorTorque) {
-    throw UsageError("--friction is required (or --mode joint-torque for a joint-torque-sensor log)");
+    throw UsageError(
+        "--friction is required (or --mode joint-torque for a joint-torque-sensor log)");
   }
-  if (!o.gain.empty()) cfg.observer_gain = Eigen::Map<const Eigen::VectorXd>(o.gain.data(), static_cast<Eigen::Index>(o.gain.size()));
+  if (!o.gain.empty())
+    cfg.observer_gain =
+        Eigen::Map<const Eigen::VectorXd>(o.gain.data(), static_cast<Eigen::Index>(o.gain.size()));
 
   const LogInput input(model, o.columns, o.allow_nan, o.skip_rows, o.drop_invalid_rows);
   Notes notes;
@@ -69,25 +87,32 @@ int run_detect(const DetectOptions& o) {
   }
   const Log log = input.read(o.log);
   notes.add_dropped_rows(log);
-  if (cfg.mode == runtime::DetectorMode::kJointTorque && !log.has_tau_j) throw InputError(o.log + ": --mode joint-torque needs tau_j<j> columns");
+  if (cfg.mode == runtime::DetectorMode::kJointTorque && !log.has_tau_j)
+    throw InputError(o.log + ": --mode joint-torque needs tau_j<j> columns");
 
   if (!o.config.empty()) {
     if (!o.threshold.empty()) throw UsageError("--config and --threshold exclude each other");
     const runtime::DetectorFile read = runtime::read_detector_yaml(o.config, n);
     const auto mode = cfg.mode;
     df = read;
-    if (!o.gain.empty()) cfg.observer_gain = Eigen::Map<const Eigen::VectorXd>(o.gain.data(), static_cast<Eigen::Index>(o.gain.size()));
-    if (read.config.mode != mode) throw InputError(fmt::format("{}: its mode differs from --mode", o.config));
+    if (!o.gain.empty())
+      cfg.observer_gain = Eigen::Map<const Eigen::VectorXd>(
+          o.gain.data(), static_cast<Eigen::Index>(o.gain.size()));
+    if (read.config.mode != mode)
+      throw InputError(fmt::format("{}: its mode differs from --mode", o.config));
     inputs.push_back(o.config);
   } else if (o.threshold == "auto") {
-    if (o.calibration_logs.empty()) throw UsageError("--threshold auto needs --calibration-log (one or more collision-free logs)");
+    if (o.calibration_logs.empty())
+      throw UsageError(
+          "--threshold auto needs --calibration-log (one or more collision-free logs)");
     std::vector<Log> cal;
     for (const auto& p : o.calibration_logs) {
       cal.push_back(input.read(p));
       notes.add_dropped_rows(cal.back());
       inputs.push_back(p);
     }
-    cfg.thresholds = runtime::auto_thresholds(model, friction, cfg, cal, o.margin, o.floor, &df.max_rest, &df.max_moving);
+    cfg.thresholds = runtime::auto_thresholds(model, friction, cfg, cal, o.margin, o.floor,
+                                              &df.max_rest, &df.max_moving);
     df.calibration_logs = o.calibration_logs;
     df.margin = o.margin;
   } else {
@@ -96,7 +121,9 @@ int run_detect(const DetectOptions& o) {
       // Cho et al. 2012: 10 % of the rated torque.
       for (int j = 0; j < n; ++j) {
         const auto& lim = model.drives()[static_cast<std::size_t>(j)].torque_limit;
-        if (!lim) throw UsageError(fmt::format("joint {} has no torque_limit in {}: give --threshold", j + 1, o.robot));
+        if (!lim)
+          throw UsageError(
+              fmt::format("joint {} has no torque_limit in {}: give --threshold", j + 1, o.robot));
         th[j] = 0.1 * *lim;
       }
     } else {
@@ -106,9 +133,11 @@ int run_detect(const DetectOptions& o) {
         v = std::stod(o.threshold, &used);
         if (used != o.threshold.size()) throw std::invalid_argument("trailing");
       } catch (const std::exception&) {
-        throw UsageError(fmt::format("--threshold: expected a torque in N·m or 'auto', got '{}'", o.threshold));
+        throw UsageError(
+            fmt::format("--threshold: expected a torque in N·m or 'auto', got '{}'", o.threshold));
       }
-      if (!(v > 0.0) || !std::isfinite(v)) throw UsageError("--threshold: must be a positive torque in N·m");
+      if (!(v > 0.0) || !std::isfinite(v))
+        throw UsageError("--threshold: must be a positive torque in N·m");
       th.setConstant(v);
     }
     cfg.thresholds = {th, th, Eigen::VectorXd::Zero(n)};
@@ -120,7 +149,8 @@ int run_detect(const DetectOptions& o) {
 
   std::string html;
   if (!o.report.empty()) {
-    if (o.report == o.out || o.report == o.write_config) throw UsageError("--report must differ from --out and --write-config");
+    if (o.report == o.out || o.report == o.write_config)
+      throw UsageError("--report must differ from --out and --write-config");
     report::DetectionReportInputs di;
     for (const auto& d : model.drives()) di.joint_names.push_back(d.name);
     di.log = &log;
@@ -131,7 +161,9 @@ int run_detect(const DetectOptions& o) {
     html = report::format_detection_report(di);
   }
   std::string csv = "t_detect,joint,residual,threshold\n";
-  for (const auto& e : r.events) fmt::format_to(std::back_inserter(csv), "{:.6f},{},{:.4f},{:.4f}\n", e.t_detect, e.joint, e.residual, e.threshold);
+  for (const auto& e : r.events)
+    fmt::format_to(std::back_inserter(csv), "{:.6f},{},{:.4f},{:.4f}\n", e.t_detect, e.joint,
+                   e.residual, e.threshold);
   // All outputs checked (against the inputs and each other), then all written: a refused output
   // means no output at all.
   OutputSet outputs(inputs);
@@ -144,16 +176,21 @@ int run_detect(const DetectOptions& o) {
   outputs.commit();
 
   fmt::print("{} samples, {} collision events -> {}\n", log.n_samples(), r.events.size(), o.out);
-  fmt::print("{:>2} {:<20} {:>10} {:>10} {:>12} {:>12}\n", "j", "joint", "th rest", "th moving", "max|ext| rest", "max|ext| mov");
+  fmt::print("{:>2} {:<20} {:>10} {:>10} {:>12} {:>12}\n", "j", "joint", "th rest", "th moving",
+             "max|ext| rest", "max|ext| mov");
   for (int j = 0; j < n; ++j) {
-    fmt::print("{:>2} {:<20} {:>10.3f} {:>10.3f} {:>12.3f} {:>12.3f}\n", j + 1, model.drives()[static_cast<std::size_t>(j)].name, cfg.thresholds.rest[j],
+    fmt::print("{:>2} {:<20} {:>10.3f} {:>10.3f} {:>12.3f} {:>12.3f}\n", j + 1,
+               model.drives()[static_cast<std::size_t>(j)].name, cfg.thresholds.rest[j],
                cfg.thresholds.moving[j], r.max_rest[j], r.max_moving[j]);
   }
-  for (const auto& e : r.events) fmt::print("  t = {:.4f} s  joint {}  tau_ext {:.2f} N·m (threshold {:.2f})\n", e.t_detect, e.joint, e.residual, e.threshold);
+  for (const auto& e : r.events)
+    fmt::print("  t = {:.4f} s  joint {}  tau_ext {:.2f} N·m (threshold {:.2f})\n", e.t_detect,
+               e.joint, e.residual, e.threshold);
   if (r.faults) {
-    notes.add(fmt::format("{} samples flagged as faults (non-finite, time order, saturation, "
-                          "implausible velocity or position) were not used",
-                          r.faults));
+    notes.add(
+        fmt::format("{} samples flagged as faults (non-finite, time order, saturation, "
+                    "implausible velocity or position) were not used",
+                    r.faults));
   }
   notes.print();
   return 0;

@@ -9,18 +9,18 @@ namespace ident::app {
 
 struct DetectOptions {
   std::string robot;
-  std::string friction;       // required in motor-torque mode
-  std::string payload;        // payload.yaml (optional)
+  std::string friction;  // required in motor-torque mode
+  std::string payload;   // payload.yaml (optional)
   std::string log;
   std::string out;
   std::string columns;
-  std::string threshold;      // "" (10 % of torque_limit), a number (N·m, every joint), or "auto"
+  std::string threshold;  // "" (10 % of torque_limit), a number (N·m, every joint), or "auto"
   std::vector<std::string> calibration_logs;  // collision-free logs for --threshold auto
   double margin = 1.5;
-  double floor = 0.02;        // fraction of torque_limit
-  std::string config;         // detector.yaml to read
-  std::string write_config;   // detector.yaml to write
-  std::vector<double> gain;   // default: friction.yaml's observer_gain
+  double floor = 0.02;       // fraction of torque_limit
+  std::string config;        // detector.yaml to read
+  std::string write_config;  // detector.yaml to write
+  std::vector<double> gain;  // default: friction.yaml's observer_gain
   double quiet_time = 0.2;
   std::string mode = "motor";  // motor | joint-torque
   std::size_t skip_rows = 0;

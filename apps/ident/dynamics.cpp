@@ -29,7 +29,8 @@ std::string num(double v, int width, int precision = 4) {
 
 /// A held (zero-order-hold) torque acts over [t_k, t_k+1): at t_k the mean of the two steps.
 void center_held_torque(Log& log) {
-  for (Eigen::Index k = log.tau.cols() - 1; k >= 1; --k) log.tau.col(k) = 0.5 * (log.tau.col(k) + log.tau.col(k - 1));
+  for (Eigen::Index k = log.tau.cols() - 1; k >= 1; --k)
+    log.tau.col(k) = 0.5 * (log.tau.col(k) + log.tau.col(k - 1));
 }
 
 }  // namespace
@@ -39,26 +40,37 @@ int run_dynamics(const DynamicsOptions& o) {
   const int n = model.dof();
   if (o.logs.empty()) throw InputError("--log: at least one log is needed");
   if (o.out.empty()) throw InputError("--out: an output file is needed");
-  if (!o.payload_logs.empty() && !(o.payload_mass > 0.0)) throw UsageError("--payload-log needs --payload-mass KG > 0");
-  if (o.payload_logs.empty() && o.payload_mass != 0.0) throw UsageError("--payload-mass needs at least one --payload-log");
+  if (!o.payload_logs.empty() && !(o.payload_mass > 0.0))
+    throw UsageError("--payload-log needs --payload-mass KG > 0");
+  if (o.payload_logs.empty() && o.payload_mass != 0.0)
+    throw UsageError("--payload-mass needs at least one --payload-log");
   const TorqueTiming timing = flag_enum<TorqueTiming>("--torque-timing", o.torque_timing);
 
   DynamicsFitOptions fo;
   fo.friction = flag_enum<FrictionModelType>("--model", o.model);
-  if (!(o.velocity_window > 0.0) || !std::isfinite(o.velocity_window)) throw InputError(fmt::format("--velocity-window: must be finite and > 0 (s), got {}", o.velocity_window));
-  if (!(o.block > 0.0) || !std::isfinite(o.block)) throw InputError(fmt::format("--block: must be finite and > 0 (s), got {}", o.block));
-  if (!(o.prior_weight >= 0.0) || !std::isfinite(o.prior_weight)) throw InputError(fmt::format("--prior-weight: must be finite and >= 0, got {}", o.prior_weight));
-  if (!o.slip_speed.empty() && o.slip_speed.size() != 1 && o.slip_speed.size() != static_cast<std::size_t>(n)) {
-    throw InputError(fmt::format("--slip-speed: expected 1 or {} values (one per joint), got {}", n, o.slip_speed.size()));
+  if (!(o.velocity_window > 0.0) || !std::isfinite(o.velocity_window))
+    throw InputError(
+        fmt::format("--velocity-window: must be finite and > 0 (s), got {}", o.velocity_window));
+  if (!(o.block > 0.0) || !std::isfinite(o.block))
+    throw InputError(fmt::format("--block: must be finite and > 0 (s), got {}", o.block));
+  if (!(o.prior_weight >= 0.0) || !std::isfinite(o.prior_weight))
+    throw InputError(
+        fmt::format("--prior-weight: must be finite and >= 0, got {}", o.prior_weight));
+  if (!o.slip_speed.empty() && o.slip_speed.size() != 1 &&
+      o.slip_speed.size() != static_cast<std::size_t>(n)) {
+    throw InputError(fmt::format("--slip-speed: expected 1 or {} values (one per joint), got {}", n,
+                                 o.slip_speed.size()));
   }
   for (double v : o.slip_speed) {
-    if (!(v > 0.0) || !std::isfinite(v)) throw InputError(fmt::format("--slip-speed: must be finite and > 0 (rad/s), got {}", v));
+    if (!(v > 0.0) || !std::isfinite(v))
+      throw InputError(fmt::format("--slip-speed: must be finite and > 0 (rad/s), got {}", v));
   }
   fo.velocity_window = o.velocity_window;
   fo.block = o.block;
   fo.prior_weight = o.prior_weight;
   fo.despike = o.despike == "on";
-  fo.slip_speed = Eigen::Map<const Eigen::VectorXd>(o.slip_speed.data(), static_cast<Eigen::Index>(o.slip_speed.size()));
+  fo.slip_speed = Eigen::Map<const Eigen::VectorXd>(o.slip_speed.data(),
+                                                    static_cast<Eigen::Index>(o.slip_speed.size()));
   for (const std::string& e : o.exclude) fo.exclude.push_back(parse_time_segment(e));
 
   const LogInput input(model, o.columns, o.allow_nan, o.skip_rows, o.drop_invalid_rows);
@@ -74,7 +86,8 @@ int run_dynamics(const DynamicsOptions& o) {
   std::vector<Log> logs = read_all(o.logs);
   std::vector<Log> vlogs = read_all(o.validate);
   const std::vector<Log> plogs = read_all(o.payload_logs);
-  for (const std::vector<Log>* set : std::initializer_list<const std::vector<Log>*>{&logs, &vlogs, &plogs}) {
+  for (const std::vector<Log>* set :
+       std::initializer_list<const std::vector<Log>*>{&logs, &vlogs, &plogs}) {
     for (const Log& l : *set) notes.add_dropped_rows(l);
   }
 
@@ -131,41 +144,60 @@ int run_dynamics(const DynamicsOptions& o) {
   outputs.add(o.out, format_corrected_robot_yaml(di));
   outputs.add(urdf_out, format_corrected_urdf(di));
   outputs.add(base_out, format_base_parameter_yaml(di));
-  if (!o.metrics.empty()) outputs.add(o.metrics, format_dynamics_metrics(di, val_nominal, val_corrected));
-  if (!o.report.empty()) outputs.add(o.report, format_dynamics_report(di, val_nominal, val_corrected, o.validate));
+  if (!o.metrics.empty())
+    outputs.add(o.metrics, format_dynamics_metrics(di, val_nominal, val_corrected));
+  if (!o.report.empty())
+    outputs.add(o.report, format_dynamics_report(di, val_nominal, val_corrected, o.validate));
   outputs.commit();
 
   notes.set_logs(o.logs);
   for (const std::string& note : model.notes()) notes.add(note);
   for (const std::string& note : res.notes) notes.add(note);
-  fmt::print("rigid-body identification: {} log(s), {} samples, {} base parameters (of {}), condition {:.4g}, {} held at the URDF\n",
-             logs.size(), res.samples, res.base.rank, res.base.parameters, res.condition, res.held.size());
-  fmt::print("data cost (sum of squared weighted residuals): LS {:.6g}, physically consistent {:.6g}; {}\n", res.ls_chi2, res.consistent_chi2, res.ceres_report);
-  fmt::print("{:>2} {:<22} {:>7} {:>9} {:>9} {:>8} {:>8} {:>9}\n", "j", "joint", "rows", "rms nom", "rms corr", "r2 nom", "r2 corr", "slip r/s");
+  fmt::print(
+      "rigid-body identification: {} log(s), {} samples, {} base parameters (of {}), condition "
+      "{:.4g}, {} held at the URDF\n",
+      logs.size(), res.samples, res.base.rank, res.base.parameters, res.condition, res.held.size());
+  fmt::print(
+      "data cost (sum of squared weighted residuals): LS {:.6g}, physically consistent {:.6g}; "
+      "{}\n",
+      res.ls_chi2, res.consistent_chi2, res.ceres_report);
+  fmt::print("{:>2} {:<22} {:>7} {:>9} {:>9} {:>8} {:>8} {:>9}\n", "j", "joint", "rows", "rms nom",
+             "rms corr", "r2 nom", "r2 corr", "slip r/s");
   for (int j = 0; j < n; ++j) {
     const auto& nom = res.fit_nominal[static_cast<std::size_t>(j)];
     const auto& cor = res.fit_corrected[static_cast<std::size_t>(j)];
-    fmt::print("{:>2} {:<22} {:>7} {} {} {} {} {}\n", j + 1, model.bodies()[static_cast<std::size_t>(j)].joint, nom.rows,
-               num(nom.rms, 9, 4), num(cor.rms, 9, 4), num(nom.r2, 8, 4), num(cor.r2, 8, 4), num(res.slip_speed[j], 9, 3));
+    fmt::print("{:>2} {:<22} {:>7} {} {} {} {} {}\n", j + 1,
+               model.bodies()[static_cast<std::size_t>(j)].joint, nom.rows, num(nom.rms, 9, 4),
+               num(cor.rms, 9, 4), num(nom.r2, 8, 4), num(cor.r2, 8, 4),
+               num(res.slip_speed[j], 9, 3));
   }
   if (!vlogs.empty()) {
-    fmt::print("held-out prediction (tau = Y pi + friction, slip rows of {} log(s)):\n", vlogs.size());
-    fmt::print("{:>2} {:<22} {:>7} {:>9} {:>9} {:>8} {:>8}\n", "j", "joint", "rows", "rms nom", "rms corr", "r2 nom", "r2 corr");
+    fmt::print("held-out prediction (tau = Y pi + friction, slip rows of {} log(s)):\n",
+               vlogs.size());
+    fmt::print("{:>2} {:<22} {:>7} {:>9} {:>9} {:>8} {:>8}\n", "j", "joint", "rows", "rms nom",
+               "rms corr", "r2 nom", "r2 corr");
     for (int j = 0; j < n; ++j) {
       const auto& nom = val_nominal[static_cast<std::size_t>(j)];
       const auto& cor = val_corrected[static_cast<std::size_t>(j)];
-      fmt::print("{:>2} {:<22} {:>7} {} {} {} {}\n", j + 1, model.bodies()[static_cast<std::size_t>(j)].joint, nom.rows,
-                 num(nom.rms, 9, 4), num(cor.rms, 9, 4), num(nom.r2, 8, 4), num(cor.r2, 8, 4));
+      fmt::print("{:>2} {:<22} {:>7} {} {} {} {}\n", j + 1,
+                 model.bodies()[static_cast<std::size_t>(j)].joint, nom.rows, num(nom.rms, 9, 4),
+                 num(cor.rms, 9, 4), num(nom.r2, 8, 4), num(cor.r2, 8, 4));
     }
   }
   if (gains) {
     for (const std::string& note : gains->notes) notes.add(note);
-    fmt::print("drive gains from {} payload log(s), {} kg (payload CoM on the way: [{:.4f}, {:.4f}, {:.4f}] m, tip frame):\n", plogs.size(),
-               o.payload_mass, gains->payload_com.x(), gains->payload_com.y(), gains->payload_com.z());
-    fmt::print("{:>2} {:<22} {:>12} {:>10} {:>10} {:>8}\n", "j", "joint", "gain N*m/A", "scale", "1-sigma", "rows");
+    fmt::print(
+        "drive gains from {} payload log(s), {} kg (payload CoM on the way: [{:.4f}, {:.4f}, "
+        "{:.4f}] m, tip frame):\n",
+        plogs.size(), o.payload_mass, gains->payload_com.x(), gains->payload_com.y(),
+        gains->payload_com.z());
+    fmt::print("{:>2} {:<22} {:>12} {:>10} {:>10} {:>8}\n", "j", "joint", "gain N*m/A", "scale",
+               "1-sigma", "rows");
     for (int j = 0; j < n; ++j) {
-      fmt::print("{:>2} {:<22} {} {} {} {:>8}\n", j + 1, model.bodies()[static_cast<std::size_t>(j)].joint, num(gains->gain[j], 12, 5),
-                 num(gains->scale[j], 10, 4), num(gains->scale_stderr[j], 10, 2), gains->rows[static_cast<std::size_t>(j)]);
+      fmt::print("{:>2} {:<22} {} {} {} {:>8}\n", j + 1,
+                 model.bodies()[static_cast<std::size_t>(j)].joint, num(gains->gain[j], 12, 5),
+                 num(gains->scale[j], 10, 4), num(gains->scale_stderr[j], 10, 2),
+                 gains->rows[static_cast<std::size_t>(j)]);
     }
   }
   fmt::print("-> {}\n-> {}\n-> {}\n", o.out, urdf_out, base_out);

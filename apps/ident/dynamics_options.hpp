@@ -4,7 +4,8 @@
 // Flags (name, type, default) for main.cpp; the log options mean what they mean for
 // `ident friction`:
 //   --robot, --log (repeat), --out R2.robot.yaml, --columns, --skip-rows, --allow-nan,
-//   --torque-timing sampled|held, --despike on|off, --exclude (repeat), --model paper|odd|asymmetric,
+//   --torque-timing sampled|held, --despike on|off, --exclude (repeat), --model
+//   paper|odd|asymmetric,
 //   --velocity-window s (span of each zero-phase difference q -> dq -> q''), --block s,
 //   --slip-speed rad/s (one or per joint), --prior-weight W, --validate (repeat), --metrics,
 //   --payload-log (repeat) with --payload-mass KG, --report.

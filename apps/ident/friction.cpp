@@ -1,4 +1,5 @@
-// `ident friction`: robot + logs -> friction.yaml (docs/formats.md, docs/cli.md). Thin: options -> library.
+// `ident friction`: robot + logs -> friction.yaml (docs/formats.md, docs/cli.md). Thin: options ->
+// library.
 
 #include <fmt/format.h>
 
@@ -46,7 +47,8 @@ int run_friction(const FrictionOptions& o) {
   fo.regressor_velocity =
       flag_enum<RegressorVelocity>("--regressor-velocity", o.regressor_velocity);
   if (!(o.velocity_window > 0.0) || !std::isfinite(o.velocity_window)) {
-    throw InputError(fmt::format("--velocity-window: must be finite and > 0 (s), got {}", o.velocity_window));
+    throw InputError(
+        fmt::format("--velocity-window: must be finite and > 0 (s), got {}", o.velocity_window));
   }
   fo.velocity_window = o.velocity_window;
   fo.despike = o.despike == "on";
@@ -54,17 +56,23 @@ int run_friction(const FrictionOptions& o) {
   fo.observer.torque_timing = flag_enum<TorqueTiming>("--torque-timing", o.torque_timing);
   fo.source = flag_enum<FrictionSource>("--source", o.source);
   if (o.gain.size() != 1 && o.gain.size() != static_cast<std::size_t>(n)) {
-    throw InputError(fmt::format("--gain: expected 1 or {} values (one per joint), got {}", n, o.gain.size()));
+    throw InputError(
+        fmt::format("--gain: expected 1 or {} values (one per joint), got {}", n, o.gain.size()));
   }
   for (double k : o.gain) {
-    if (!(k > 0.0) || !std::isfinite(k)) throw InputError(fmt::format("--gain: K must be finite and > 0 (1/s), got {}", k));
+    if (!(k > 0.0) || !std::isfinite(k))
+      throw InputError(fmt::format("--gain: K must be finite and > 0 (1/s), got {}", k));
   }
-  fo.observer.gain = Eigen::Map<const Eigen::VectorXd>(o.gain.data(), static_cast<Eigen::Index>(o.gain.size()));
-  fo.deadband = Eigen::Map<const Eigen::VectorXd>(o.deadband.data(), static_cast<Eigen::Index>(o.deadband.size()));
+  fo.observer.gain =
+      Eigen::Map<const Eigen::VectorXd>(o.gain.data(), static_cast<Eigen::Index>(o.gain.size()));
+  fo.deadband = Eigen::Map<const Eigen::VectorXd>(o.deadband.data(),
+                                                  static_cast<Eigen::Index>(o.deadband.size()));
   fo.offset = o.offset;
   for (const std::string& e : o.exclude) fo.exclude.push_back(parse_time_segment(e));
-  if (!(o.lookahead > 0.0)) throw InputError(fmt::format("--lookahead: must be > 0 s, got {}", o.lookahead));
-  if (!(o.min_rest > 0.0)) throw InputError(fmt::format("--min-rest: must be > 0 s, got {}", o.min_rest));
+  if (!(o.lookahead > 0.0))
+    throw InputError(fmt::format("--lookahead: must be > 0 s, got {}", o.lookahead));
+  if (!(o.min_rest > 0.0))
+    throw InputError(fmt::format("--min-rest: must be > 0 s, got {}", o.min_rest));
   fo.lookahead = o.lookahead;
   fo.breakaway.min_rest = o.min_rest;
 
@@ -74,7 +82,10 @@ int run_friction(const FrictionOptions& o) {
   for (const std::string& path : o.logs) {
     logs.push_back(input.read(path));
     if (fo.source == FrictionSource::kTorqueSensor && !logs.back().has_tau_j) {
-      throw InputError(fmt::format("{}: --source torque_sensor needs joint torque columns tau_j1..tau_j{} (map them with --columns if they have other names)", path, n));
+      throw InputError(
+          fmt::format("{}: --source torque_sensor needs joint torque columns tau_j1..tau_j{} (map "
+                      "them with --columns if they have other names)",
+                      path, n));
     }
   }
 
@@ -84,8 +95,10 @@ int run_friction(const FrictionOptions& o) {
   inputs.push_back(o.robot);
   if (!o.columns.empty()) inputs.push_back(o.columns);
   for (const auto& p : o.validate) inputs.push_back(p);
-  if (!o.report.empty() && (o.report == o.out || o.report == o.metrics)) throw UsageError("--report must differ from --out and --metrics");
-  if (!o.metrics.empty() && o.metrics == o.out) throw UsageError("--metrics must differ from --out");
+  if (!o.report.empty() && (o.report == o.out || o.report == o.metrics))
+    throw UsageError("--report must differ from --out and --metrics");
+  if (!o.metrics.empty() && o.metrics == o.out)
+    throw UsageError("--metrics must differ from --out");
 
   // Everything is computed before anything is written: a failure leaves no partial output.
   std::vector<Log> vlogs;
@@ -97,7 +110,9 @@ int run_friction(const FrictionOptions& o) {
   for (const Log& l : vlogs) held_out.push_back(&l);
   const bool evaluate = !o.validate.empty() || !o.report.empty() || !o.metrics.empty();
   const std::vector<report::LogEvaluation> evals =
-      evaluate ? report::evaluate_logs(model, res.file, fit_logs, held_out, EvaluateOptions{fo.lookahead, 5.0}) : std::vector<report::LogEvaluation>{};
+      evaluate ? report::evaluate_logs(model, res.file, fit_logs, held_out,
+                                       EvaluateOptions{fo.lookahead, 5.0})
+               : std::vector<report::LogEvaluation>{};
   std::string html;
   if (!o.report.empty()) {
     report::FrictionReportInputs ri;
@@ -122,27 +137,31 @@ int run_friction(const FrictionOptions& o) {
   // means no output at all.
   OutputSet outputs(inputs);
   outputs.add(o.out, format_friction_yaml(res.file));
-  if (!o.metrics.empty()) outputs.add(o.metrics, report::format_metrics_yaml(res.file, o.out, evals));
+  if (!o.metrics.empty())
+    outputs.add(o.metrics, report::format_metrics_yaml(res.file, o.out, evals));
   if (!o.report.empty()) outputs.add(o.report, html);
   outputs.commit();
-
 
   const bool asym = fo.model == FrictionModelType::kAsymmetric;
   fmt::print("friction model '{}', fit {}, {} regressor, source {}, {} log(s) -> {}\n",
              to_string(fo.model), to_string(fo.method), to_string(fo.regressor),
              to_string(fo.source), logs.size(), o.out);
-  fmt::print("{:>2} {:<20} {:>4} {:>9} {:>9} {:>10} {:>10} {:>10} {:>8} {:>7} {:>6} {:>8} {}\n", "j", "name", "side", "coulomb", "static",
-             "b1", "b2", "b3", "rms", "r2", "events", "eps", "identifiable");
+  fmt::print("{:>2} {:<20} {:>4} {:>9} {:>9} {:>10} {:>10} {:>10} {:>8} {:>7} {:>6} {:>8} {}\n",
+             "j", "name", "side", "coulomb", "static", "b1", "b2", "b3", "rms", "r2", "events",
+             "eps", "identifiable");
   for (int j = 0; j < n; ++j) {
     const JointFriction& jf = res.file.joints[static_cast<std::size_t>(j)];
     for (int side = 0; side < (asym ? 2 : 1); ++side) {
       const FrictionSide& s = side == 0 ? jf.params.positive : jf.params.negative;
-      fmt::print("{:>2} {:<20} {:>4} {} {} {} {} {} {} {} {:>6} {} {}\n", j + 1, side == 0 ? jf.name : "", asym ? (side == 0 ? "+" : "-") : "",
-                 cell(s.coulomb, 9), cell(s.static_friction, 9), cell(s.viscous[0], 10), cell(s.viscous[1], 10), cell(s.viscous[2], 10),
-                 cell(jf.fit.rms, 8, 3), cell(jf.fit.r2, 7, 3), jf.fit.breakaway_events, cell(res.file.velocity_deadband[j], 8, 2),
+      fmt::print("{:>2} {:<20} {:>4} {} {} {} {} {} {} {} {:>6} {} {}\n", j + 1,
+                 side == 0 ? jf.name : "", asym ? (side == 0 ? "+" : "-") : "", cell(s.coulomb, 9),
+                 cell(s.static_friction, 9), cell(s.viscous[0], 10), cell(s.viscous[1], 10),
+                 cell(s.viscous[2], 10), cell(jf.fit.rms, 8, 3), cell(jf.fit.r2, 7, 3),
+                 jf.fit.breakaway_events, cell(res.file.velocity_deadband[j], 8, 2),
                  side == 0 ? (jf.fit.identifiable ? "yes" : "no") : "");
     }
-    for (const auto& [param, reason] : jf.not_identifiable) fmt::print("     {}: not identifiable: {}\n", param, reason);
+    for (const auto& [param, reason] : jf.not_identifiable)
+      fmt::print("     {}: not identifiable: {}\n", param, reason);
   }
 
   if (!evals.empty()) fmt::print("{}", report::format_metrics_summary(res.file, evals));

@@ -33,7 +33,8 @@ class LogInput {
     options_.allow_nan = allow_nan;
     options_.skip_rows = skip_rows;
     options_.drop_invalid_rows = drop_invalid_rows;
-    options_.velocity_limit = Eigen::VectorXd::Constant(model.dof(), std::numeric_limits<double>::quiet_NaN());
+    options_.velocity_limit =
+        Eigen::VectorXd::Constant(model.dof(), std::numeric_limits<double>::quiet_NaN());
     for (int j = 0; j < model.dof(); ++j) {
       const auto& v = model.bodies()[static_cast<std::size_t>(j)].velocity_limit;
       if (v) options_.velocity_limit(j) = *v;

@@ -16,11 +16,11 @@
 #include "validate_options.hpp"
 #include "ident/core/atomic_file.hpp"
 #include "ident/core/error.hpp"
-#include "ident/fit/fit_method.hpp"
-#include "ident/fit/friction_source.hpp"
-#include "ident/fit/regressor_kind.hpp"
+#include "ident/observe/fit_method.hpp"
+#include "ident/observe/friction_source.hpp"
+#include "ident/observe/regressor_kind.hpp"
 #include "ident/fit/rest_samples.hpp"
-#include "ident/fit/velocity_source.hpp"
+#include "ident/observe/velocity_source.hpp"
 #include "ident/observe/discretization.hpp"
 #include "ident/observe/friction_model_type.hpp"
 #include "ident/observe/torque_timing.hpp"
@@ -55,238 +55,738 @@ CLI::Validator enum_choice() {
 CLI::App* add_inspect_command(CLI::App& app, InspectOptions& inspect) {
   auto* cmd_inspect = app.add_subcommand(
       "inspect", "Print the robot's chain, joints and masses, and M, g, C dq, C^T dq at a state");
-  cmd_inspect->add_option("--robot", inspect.robot, "robot.yaml (docs/formats.md)")->required()->check(CLI::ExistingFile);
-  cmd_inspect->add_option("--q", inspect.q, "joint positions q1,..,qn in rad (default: zeros)")->delimiter(',');
-  cmd_inspect->add_option("--dq", inspect.dq, "joint velocities dq1,..,dqn in rad/s (default: zeros)")->delimiter(',');
-  cmd_inspect->add_option("--format", inspect.format, "output format")->check(CLI::IsMember({"text", "yaml"}))->capture_default_str();
+  cmd_inspect->add_option("--robot", inspect.robot, "robot.yaml (docs/formats.md)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd_inspect->add_option("--q", inspect.q, "joint positions q1,..,qn in rad (default: zeros)")
+      ->delimiter(',');
+  cmd_inspect
+      ->add_option("--dq", inspect.dq, "joint velocities dq1,..,dqn in rad/s (default: zeros)")
+      ->delimiter(',');
+  cmd_inspect->add_option("--format", inspect.format, "output format")
+      ->check(CLI::IsMember({"text", "yaml"}))
+      ->capture_default_str();
   return cmd_inspect;
 }
 
 /// `ident simulate`: its options, bound to `sim`.
 CLI::App* add_simulate_command(CLI::App& app, SimulateOptions& sim) {
-  auto* cmd_sim = app.add_subcommand("simulate", "Simulate a robot (MuJoCo) with known friction, payload and contacts; write a log and its truth.yaml");
-  cmd_sim->add_option("--robot", sim.robot, "robot.yaml (docs/formats.md)")->required()->check(CLI::ExistingFile);
+  auto* cmd_sim = app.add_subcommand("simulate",
+                                     "Simulate a robot (MuJoCo) with known friction, payload and "
+                                     "contacts; write a log and its truth.yaml");
+  cmd_sim->add_option("--robot", sim.robot, "robot.yaml (docs/formats.md)")
+      ->required()
+      ->check(CLI::ExistingFile);
   cmd_sim->add_option("--out", sim.out, "log to write (CSV, docs/formats.md)")->required();
-  cmd_sim->add_option("--truth", sim.truth, "ground truth to write (default: the log's name with .truth.yaml)");
-  cmd_sim->add_option("--excitation", sim.excitation, "trajectory: friction (velocity ladder + Fourier + point-to-point with rests), payload (~10 static poses), collision (point-to-point with contacts), fourier")
-      ->check(CLI::IsMember({"friction", "payload", "collision", "fourier"}))->capture_default_str();
-  cmd_sim->add_option("--duration", sim.duration, "approximate length, s (a trajectory pattern is completed)")->check(CLI::PositiveNumber)->capture_default_str();
-  cmd_sim->add_option("--rate", sim.rate, "control rate, Hz")->check(CLI::PositiveNumber)->capture_default_str();
-  cmd_sim->add_option("--log-every", sim.log_every, "log every n-th control sample (log rate = rate / n)")->check(CLI::Range(1, 1000))->capture_default_str();
-  cmd_sim->add_option("--substeps", sim.substeps, "physics steps per control period")->check(CLI::Range(1, 100))->capture_default_str();
-  cmd_sim->add_option("--seed", sim.seed, "random seed (trajectory, friction truth, noise, contacts)")->capture_default_str();
-  cmd_sim->add_option("--friction-model", sim.friction_model, "form of the true friction law")->check(CLI::IsMember({"paper", "odd", "asymmetric"}))->capture_default_str();
-  cmd_sim->add_flag("--stribeck", sim.stribeck, "add a Stribeck dip from static to Coulomb friction");
+  cmd_sim->add_option("--truth", sim.truth,
+                      "ground truth to write (default: the log's name with .truth.yaml)");
+  cmd_sim
+      ->add_option("--excitation", sim.excitation,
+                   "trajectory: friction (velocity ladder + Fourier + point-to-point with rests), "
+                   "payload (~10 static poses), collision (point-to-point with contacts), fourier")
+      ->check(CLI::IsMember({"friction", "payload", "collision", "fourier"}))
+      ->capture_default_str();
+  cmd_sim
+      ->add_option("--duration", sim.duration,
+                   "approximate length, s (a trajectory pattern is completed)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cmd_sim->add_option("--rate", sim.rate, "control rate, Hz")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cmd_sim
+      ->add_option("--log-every", sim.log_every,
+                   "log every n-th control sample (log rate = rate / n)")
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
+  cmd_sim->add_option("--substeps", sim.substeps, "physics steps per control period")
+      ->check(CLI::Range(1, 100))
+      ->capture_default_str();
+  cmd_sim
+      ->add_option("--seed", sim.seed, "random seed (trajectory, friction truth, noise, contacts)")
+      ->capture_default_str();
+  cmd_sim->add_option("--friction-model", sim.friction_model, "form of the true friction law")
+      ->check(CLI::IsMember({"paper", "odd", "asymmetric"}))
+      ->capture_default_str();
+  cmd_sim->add_flag("--stribeck", sim.stribeck,
+                    "add a Stribeck dip from static to Coulomb friction");
   cmd_sim->add_flag("--no-friction", sim.no_friction, "simulate without friction");
-  cmd_sim->add_option("--payload-mass", sim.payload_mass, "payload on the tip link, kg (0: none)")->check(CLI::NonNegativeNumber);
-  cmd_sim->add_option("--payload-com", sim.payload_com, "payload centre of mass x,y,z in the tip frame, m")->delimiter(',')->expected(3);
-  cmd_sim->add_option("--payload-inertia", sim.payload_inertia, "payload inertia about its com: ixx,iyy,izz[,ixy,ixz,iyz], kg·m²")->delimiter(',');
-  cmd_sim->add_option("--pulses", sim.pulses, "random contact force pulses (default: 6 per minute with --excitation collision, else 0)");
-  cmd_sim->add_option("--pulse-force", sim.pulse_force, "peak force of the random pulses, N (varied +-30 %)")->check(CLI::PositiveNumber)->capture_default_str();
-  cmd_sim->add_option("--pulse-body", sim.pulse_body, "put the random pulses on this body (joint index 1..n whose link is pushed; default: random among 2..n)")->check(CLI::NonNegativeNumber);
-  cmd_sim->add_option("--obstacle-at", sim.obstacle_at, "place a sphere where the tip is commanded to be at this time, s: the robot runs into it (MuJoCo contact)")->expected(1);
-  cmd_sim->add_option("--obstacle-radius", sim.obstacle_radius, "radius of that sphere, m")->check(CLI::PositiveNumber)->capture_default_str();
-  cmd_sim->add_option("--current-noise", sim.current_noise, "current noise sigma as a fraction of the rated current")->check(CLI::NonNegativeNumber)->capture_default_str();
-  cmd_sim->add_option("--encoder-counts", sim.encoder_counts, "encoder counts per joint revolution (0: no quantization)")->check(CLI::NonNegativeNumber)->capture_default_str();
-  cmd_sim->add_option("--velocity-filter", sim.velocity_filter, "low-pass cut-off of the velocity estimate, Hz (0: true velocity)")->check(CLI::NonNegativeNumber)->capture_default_str();
-  cmd_sim->add_option("--jitter", sim.jitter, "sigma of the control period's variation, s")->check(CLI::NonNegativeNumber)->capture_default_str();
-  cmd_sim->add_option("--drop", sim.drop, "probability that a sample is missing from the log")->check(CLI::Range(0.0, 0.5))->capture_default_str();
-  cmd_sim->add_flag("--log-torque", sim.log_torque, "log joint torques tau<j> instead of motor currents i<j>");
-  cmd_sim->add_flag("--torque-sensor", sim.torque_sensor, "also log joint torque sensors tau_j<j>: the torque after the gear, tau_m - tau_f - armature q''");
-  cmd_sim->add_option("--torque-sensor-noise", sim.torque_sensor_noise, "joint torque sensor noise sigma as a fraction of the joint's torque_limit")->check(CLI::NonNegativeNumber)->capture_default_str();
-  cmd_sim->add_option("--model-error", sim.model_error, "relative error of the controller's feed-forward model")->capture_default_str();
-  cmd_sim->add_option("--bandwidth", sim.bandwidth, "position controller bandwidth, Hz")->check(CLI::PositiveNumber)->capture_default_str();
-  cmd_sim->add_flag("--truth-columns", sim.truth_columns, "also log the true friction tau_f<j> and contact torque tau_c<j> (u = tau_f + tau_c)");
-  cmd_sim->add_option("--reaction", sim.reaction, "run the runtime collision detector in the control loop and switch to this reaction when it fires: none|stop|withdraw|reflex|float|damper|spring-damper|admittance (docs/detector.md)")
-      ->check(CLI::IsMember({"none", "stop", "withdraw", "reflex", "float", "damper", "spring-damper", "admittance"}));
-  cmd_sim->add_option("--friction", sim.friction_file, "friction.yaml for the in-loop detector (with --reaction; default: no friction model)")->check(CLI::ExistingFile);
-  cmd_sim->add_option("--detector", sim.detector_file, "detector.yaml for the in-loop detector (with --reaction; default: thresholds 10 % of torque_limit)")->check(CLI::ExistingFile);
-  cmd_sim->add_option("--true-robot", sim.true_robot, "simulate the physics with this robot.yaml (its URDF's inertials, its armatures; same joints) while the controller and truth.yaml's robot stay --robot: a wrong-URDF case (docs/simulator.md)")->check(CLI::ExistingFile);
-  cmd_sim->add_option("--perturb-inertials", sim.perturb_inertials, "seed: perturb --robot's inertials (mass x0.8-1.25, CoM +-3 cm, principal inertias x0.7-1.4, armature x0.6-1.5, realizable), write it to --write-true-robot and simulate it as --true-robot")->expected(1);
-  cmd_sim->add_option("--write-true-robot", sim.write_true_robot, "robot.yaml to write the perturbed model to (its URDF beside it, <stem>.urdf); with --perturb-inertials");
-  cmd_sim->add_option("--friction-truth", sim.friction_truth, "simulate this friction instead of the seeded random one: a truth.yaml (its friction, Stribeck included) or a friction.yaml (joints by name)")->check(CLI::ExistingFile);
+  cmd_sim->add_option("--payload-mass", sim.payload_mass, "payload on the tip link, kg (0: none)")
+      ->check(CLI::NonNegativeNumber);
+  cmd_sim
+      ->add_option("--payload-com", sim.payload_com,
+                   "payload centre of mass x,y,z in the tip frame, m")
+      ->delimiter(',')
+      ->expected(3);
+  cmd_sim
+      ->add_option("--payload-inertia", sim.payload_inertia,
+                   "payload inertia about its com: ixx,iyy,izz[,ixy,ixz,iyz], kg·m²")
+      ->delimiter(',');
+  cmd_sim->add_option(
+      "--pulses", sim.pulses,
+      "random contact force pulses (default: 6 per minute with --excitation collision, else 0)");
+  cmd_sim
+      ->add_option("--pulse-force", sim.pulse_force,
+                   "peak force of the random pulses, N (varied +-30 %)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cmd_sim
+      ->add_option("--pulse-body", sim.pulse_body,
+                   "put the random pulses on this body (joint index 1..n whose link is pushed; "
+                   "default: random among 2..n)")
+      ->check(CLI::NonNegativeNumber);
+  cmd_sim
+      ->add_option("--obstacle-at", sim.obstacle_at,
+                   "place a sphere where the tip is commanded to be at this time, s: the robot "
+                   "runs into it (MuJoCo contact)")
+      ->expected(1);
+  cmd_sim->add_option("--obstacle-radius", sim.obstacle_radius, "radius of that sphere, m")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cmd_sim
+      ->add_option("--current-noise", sim.current_noise,
+                   "current noise sigma as a fraction of the rated current")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  cmd_sim
+      ->add_option("--encoder-counts", sim.encoder_counts,
+                   "encoder counts per joint revolution (0: no quantization)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  cmd_sim
+      ->add_option("--velocity-filter", sim.velocity_filter,
+                   "low-pass cut-off of the velocity estimate, Hz (0: true velocity)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  cmd_sim->add_option("--jitter", sim.jitter, "sigma of the control period's variation, s")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  cmd_sim->add_option("--drop", sim.drop, "probability that a sample is missing from the log")
+      ->check(CLI::Range(0.0, 0.5))
+      ->capture_default_str();
+  cmd_sim->add_flag("--log-torque", sim.log_torque,
+                    "log joint torques tau<j> instead of motor currents i<j>");
+  cmd_sim->add_flag("--torque-sensor", sim.torque_sensor,
+                    "also log joint torque sensors tau_j<j>: the torque after the gear, tau_m - "
+                    "tau_f - armature q''");
+  cmd_sim
+      ->add_option("--torque-sensor-noise", sim.torque_sensor_noise,
+                   "joint torque sensor noise sigma as a fraction of the joint's torque_limit")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  cmd_sim
+      ->add_option("--model-error", sim.model_error,
+                   "relative error of the controller's feed-forward model")
+      ->capture_default_str();
+  cmd_sim->add_option("--bandwidth", sim.bandwidth, "position controller bandwidth, Hz")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cmd_sim->add_flag(
+      "--truth-columns", sim.truth_columns,
+      "also log the true friction tau_f<j> and contact torque tau_c<j> (u = tau_f + tau_c)");
+  cmd_sim
+      ->add_option(
+          "--reaction", sim.reaction,
+          "run the runtime collision detector in the control loop and switch to this reaction when "
+          "it fires: none|stop|withdraw|reflex|float|damper|spring-damper|admittance "
+          "(docs/detector.md)")
+      ->check(CLI::IsMember({"none", "stop", "withdraw", "reflex", "float", "damper",
+                             "spring-damper", "admittance"}));
+  cmd_sim
+      ->add_option(
+          "--friction", sim.friction_file,
+          "friction.yaml for the in-loop detector (with --reaction; default: no friction model)")
+      ->check(CLI::ExistingFile);
+  cmd_sim
+      ->add_option("--detector", sim.detector_file,
+                   "detector.yaml for the in-loop detector (with --reaction; default: thresholds "
+                   "10 % of torque_limit)")
+      ->check(CLI::ExistingFile);
+  cmd_sim
+      ->add_option("--true-robot", sim.true_robot,
+                   "simulate the physics with this robot.yaml (its URDF's inertials, its "
+                   "armatures; same joints) while the controller and truth.yaml's robot stay "
+                   "--robot: a wrong-URDF case (docs/simulator.md)")
+      ->check(CLI::ExistingFile);
+  cmd_sim
+      ->add_option("--perturb-inertials", sim.perturb_inertials,
+                   "seed: perturb --robot's inertials (mass x0.8-1.25, CoM +-3 cm, principal "
+                   "inertias x0.7-1.4, armature x0.6-1.5, realizable), write it to "
+                   "--write-true-robot and simulate it as --true-robot")
+      ->expected(1);
+  cmd_sim->add_option("--write-true-robot", sim.write_true_robot,
+                      "robot.yaml to write the perturbed model to (its URDF beside it, "
+                      "<stem>.urdf); with --perturb-inertials");
+  cmd_sim
+      ->add_option("--friction-truth", sim.friction_truth,
+                   "simulate this friction instead of the seeded random one: a truth.yaml (its "
+                   "friction, Stribeck included) or a friction.yaml (joints by name)")
+      ->check(CLI::ExistingFile);
   return cmd_sim;
 }
 
 /// `ident friction`: its options, bound to `fr`.
 CLI::App* add_friction_command(CLI::App& app, FrictionOptions& fr) {
-  auto* cmd_fr = app.add_subcommand("friction", "Identify joint friction from logs: momentum observer, stick/slip regressor, LS or robust fit; write friction.yaml");
-  cmd_fr->add_option("--robot", fr.robot, "robot.yaml (docs/formats.md)")->required()->check(CLI::ExistingFile);
-  cmd_fr->add_option("--log", fr.logs, "trajectory log (CSV, docs/formats.md); repeat for several logs fitted together")->required()->check(CLI::ExistingFile);
-  cmd_fr->add_option("--out", fr.out, "friction.yaml to write (atomically; never one of the inputs)")->required();
-  cmd_fr->add_option("--columns", fr.columns, "column map for logs with other names or no header (docs/formats.md)")->check(CLI::ExistingFile);
-  cmd_fr->add_option("--model", fr.model, "friction model: paper (Lee & Song Eq. 18, b2 dq^2), odd (b2 dq|dq|), asymmetric (separate sets for dq > 0 and dq < 0)")
-      ->check(enum_choice<ident::FrictionModelType>())->capture_default_str();
-  cmd_fr->add_option("--method", fr.method, "fit: ls (least squares), huber or cauchy (robust, from the LS solution, scale from the MAD)")
-      ->check(enum_choice<ident::FitMethod>())->capture_default_str();
-  cmd_fr->add_option("--gain", fr.gain, "observer gain K in 1/s: one value for every joint, or K1,..,Kn")->delimiter(',')->capture_default_str();
-  cmd_fr->add_option("--deadband", fr.deadband, "velocity deadband eps in rad/s: one value or eps1,..,epsn (default: estimated from standstill segments)")->delimiter(',');
-  cmd_fr->add_option("--regressor", fr.regressor, "filtered: filter the regressor with the observer's own filter (no lag bias); plain: fit W theta = r")
-      ->check(enum_choice<ident::RegressorKind>())->capture_default_str();
-  cmd_fr->add_option("--discretization", fr.discretization, "observer step: exact (first-order hold, any K*dt) or euler (Lee & Song Eq. 16, needs K*dt < 1)")
-      ->check(enum_choice<ident::Discretization>())->capture_default_str();
-  cmd_fr->add_option("--rest", fr.rest, "samples at rest: measured (their holding torque is taken from the data, only the slip law is fitted) or model (fit the paper's stick/breakaway columns as printed)")
-      ->check(enum_choice<ident::RestSamples>())->capture_default_str();
-  cmd_fr->add_option("--source", fr.source, "where the friction torque is observed: sensorless (momentum observer on the drive torque; needs the rigid-body model) or torque_sensor (motor side, tau_m - tau_J from the logs' tau_j<j> columns; needs only the armature)")
-      ->check(enum_choice<ident::FrictionSource>())->capture_default_str();
-  cmd_fr->add_option("--observer-velocity", fr.observer_velocity, "velocity in the observer's momentum p = M dq: logged (the log's dq; a filtered velocity's lag biases the viscous terms), from_positions (zero-phase central difference of q), or lag_corrected (the logged dq advanced by its own lag, measured against q). Breakaway events always use the logged dq (docs/identification.md \"Time alignment\")")
-      ->check(enum_choice<ident::ObserverVelocity>())->capture_default_str();
-  cmd_fr->add_option("--regressor-velocity", fr.regressor_velocity, "velocity of the stick/slip regions and the friction regressor: logged (the log's dq) or from_positions ((q[k+w] - q[k-w]) / (t[k+w] - t[k-w]) over --velocity-window: zero phase, the encoder's quantization averaged out)")
-      ->check(enum_choice<ident::RegressorVelocity>())->capture_default_str();
-  cmd_fr->add_option("--velocity-window", fr.velocity_window, "s: span of the from_positions difference of --regressor-velocity (w = max(1, floor(window / 2 dt)) samples each side)")->check(CLI::PositiveNumber)->capture_default_str();
-  cmd_fr->add_option("--torque-timing", fr.torque_timing, "what a logged torque/current sample is: sampled (a measurement of a continuous signal, e.g. a measured current) or held (a command applied until the next sample, e.g. ident simulate's logs); the wrong one shifts the torque by half a sample and biases the viscous terms")
-      ->check(enum_choice<ident::TorqueTiming>())->capture_default_str();
-  cmd_fr->add_flag("--offset", fr.offset, "add a constant torque column (absorbs a constant model error; reported as offset)");
-  cmd_fr->add_option("--despike", fr.despike, "on: before the observer, replace single-sample spikes of the drive torque (further than 8 robust sigma from the median of their +-3-sample neighbourhood; current-sensor glitches) by that median, counted in a note; off: use the torque as logged")
-      ->check(CLI::IsMember({"on", "off"}))->capture_default_str();
-  cmd_fr->add_flag("--auto-exclude", fr.auto_exclude, "leave out, per joint, the segments where the fit's residual jumps above 6 robust sigma of its speed band (contacts, a collision), widened by 3/K, and refit; the segments are listed as notes; nothing is left out if that would be more than 20 % of the rows");
-  cmd_fr->add_option("--exclude", fr.exclude, "leave a time segment out of the fit: t0:t1 (every log) or k:t0:t1 (log k, 1-based), s in the log's clock");
-  cmd_fr->add_option("--lookahead", fr.lookahead, "s: without dq_des, rest followed by motion within this is breakaway")->check(CLI::PositiveNumber)->capture_default_str();
-  cmd_fr->add_option("--min-rest", fr.min_rest, "s at rest before a start counts as a breakaway event (static friction)")->check(CLI::PositiveNumber)->capture_default_str();
-  cmd_fr->add_option("--validate", fr.validate, "also predict the observer residual on this log and print rms, nrmse, r2 per joint")->check(CLI::ExistingFile);
-  cmd_fr->add_option("--skip-rows", fr.skip_rows, "ignore this many data rows at the start of every log (junk rows)")->capture_default_str();
-  cmd_fr->add_flag("--allow-nan", fr.allow_nan, "drop rows with NaN/inf cells instead of failing (reported)");
+  auto* cmd_fr = app.add_subcommand("friction",
+                                    "Identify joint friction from logs: momentum observer, "
+                                    "stick/slip regressor, LS or robust fit; write friction.yaml");
+  cmd_fr->add_option("--robot", fr.robot, "robot.yaml (docs/formats.md)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd_fr
+      ->add_option("--log", fr.logs,
+                   "trajectory log (CSV, docs/formats.md); repeat for several logs fitted together")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd_fr
+      ->add_option("--out", fr.out, "friction.yaml to write (atomically; never one of the inputs)")
+      ->required();
+  cmd_fr
+      ->add_option("--columns", fr.columns,
+                   "column map for logs with other names or no header (docs/formats.md)")
+      ->check(CLI::ExistingFile);
+  cmd_fr
+      ->add_option("--model", fr.model,
+                   "friction model: paper (Lee & Song Eq. 18, b2 dq^2), odd (b2 dq|dq|), "
+                   "asymmetric (separate sets for dq > 0 and dq < 0)")
+      ->check(enum_choice<ident::FrictionModelType>())
+      ->capture_default_str();
+  cmd_fr
+      ->add_option("--method", fr.method,
+                   "fit: ls (least squares), huber or cauchy (robust, from the LS solution, scale "
+                   "from the MAD)")
+      ->check(enum_choice<ident::FitMethod>())
+      ->capture_default_str();
+  cmd_fr
+      ->add_option("--gain", fr.gain,
+                   "observer gain K in 1/s: one value for every joint, or K1,..,Kn")
+      ->delimiter(',')
+      ->capture_default_str();
+  cmd_fr
+      ->add_option("--deadband", fr.deadband,
+                   "velocity deadband eps in rad/s: one value or eps1,..,epsn (default: estimated "
+                   "from standstill segments)")
+      ->delimiter(',');
+  cmd_fr
+      ->add_option("--regressor", fr.regressor,
+                   "filtered: filter the regressor with the observer's own filter (no lag bias); "
+                   "plain: fit W theta = r")
+      ->check(enum_choice<ident::RegressorKind>())
+      ->capture_default_str();
+  cmd_fr
+      ->add_option("--discretization", fr.discretization,
+                   "observer step: exact (first-order hold, any K*dt) or euler (Lee & Song Eq. 16, "
+                   "needs K*dt < 1)")
+      ->check(enum_choice<ident::Discretization>())
+      ->capture_default_str();
+  cmd_fr
+      ->add_option(
+          "--rest", fr.rest,
+          "samples at rest: measured (their holding torque is taken from the data, only the slip "
+          "law is fitted) or model (fit the paper's stick/breakaway columns as printed)")
+      ->check(enum_choice<ident::RestSamples>())
+      ->capture_default_str();
+  cmd_fr
+      ->add_option("--source", fr.source,
+                   "where the friction torque is observed: sensorless (momentum observer on the "
+                   "drive torque; needs the rigid-body model) or torque_sensor (motor side, tau_m "
+                   "- tau_J from the logs' tau_j<j> columns; needs only the armature)")
+      ->check(enum_choice<ident::FrictionSource>())
+      ->capture_default_str();
+  cmd_fr
+      ->add_option(
+          "--observer-velocity", fr.observer_velocity,
+          "velocity in the observer's momentum p = M dq: logged (the log's dq; a filtered "
+          "velocity's lag biases the viscous terms), from_positions (zero-phase central difference "
+          "of q), or lag_corrected (the logged dq advanced by its own lag, measured against q). "
+          "Breakaway events always use the logged dq (docs/identification.md \"Time alignment\")")
+      ->check(enum_choice<ident::ObserverVelocity>())
+      ->capture_default_str();
+  cmd_fr
+      ->add_option("--regressor-velocity", fr.regressor_velocity,
+                   "velocity of the stick/slip regions and the friction regressor: logged (the "
+                   "log's dq) or from_positions ((q[k+w] - q[k-w]) / (t[k+w] - t[k-w]) over "
+                   "--velocity-window: zero phase, the encoder's quantization averaged out)")
+      ->check(enum_choice<ident::RegressorVelocity>())
+      ->capture_default_str();
+  cmd_fr
+      ->add_option("--velocity-window", fr.velocity_window,
+                   "s: span of the from_positions difference of --regressor-velocity (w = max(1, "
+                   "floor(window / 2 dt)) samples each side)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cmd_fr
+      ->add_option("--torque-timing", fr.torque_timing,
+                   "what a logged torque/current sample is: sampled (a measurement of a continuous "
+                   "signal, e.g. a measured current) or held (a command applied until the next "
+                   "sample, e.g. ident simulate's logs); the wrong one shifts the torque by half a "
+                   "sample and biases the viscous terms")
+      ->check(enum_choice<ident::TorqueTiming>())
+      ->capture_default_str();
+  cmd_fr->add_flag(
+      "--offset", fr.offset,
+      "add a constant torque column (absorbs a constant model error; reported as offset)");
+  cmd_fr
+      ->add_option(
+          "--despike", fr.despike,
+          "on: before the observer, replace single-sample spikes of the drive torque (further than "
+          "8 robust sigma from the median of their +-3-sample neighbourhood; current-sensor "
+          "glitches) by that median, counted in a note; off: use the torque as logged")
+      ->check(CLI::IsMember({"on", "off"}))
+      ->capture_default_str();
+  cmd_fr->add_flag(
+      "--auto-exclude", fr.auto_exclude,
+      "leave out, per joint, the segments where the fit's residual jumps above 6 robust sigma of "
+      "its speed band (contacts, a collision), widened by 3/K, and refit; the segments are listed "
+      "as notes; nothing is left out if that would be more than 20 % of the rows");
+  cmd_fr->add_option("--exclude", fr.exclude,
+                     "leave a time segment out of the fit: t0:t1 (every log) or k:t0:t1 (log k, "
+                     "1-based), s in the log's clock");
+  cmd_fr
+      ->add_option("--lookahead", fr.lookahead,
+                   "s: without dq_des, rest followed by motion within this is breakaway")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cmd_fr
+      ->add_option("--min-rest", fr.min_rest,
+                   "s at rest before a start counts as a breakaway event (static friction)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cmd_fr
+      ->add_option(
+          "--validate", fr.validate,
+          "also predict the observer residual on this log and print rms, nrmse, r2 per joint")
+      ->check(CLI::ExistingFile);
+  cmd_fr
+      ->add_option("--skip-rows", fr.skip_rows,
+                   "ignore this many data rows at the start of every log (junk rows)")
+      ->capture_default_str();
+  cmd_fr->add_flag("--allow-nan", fr.allow_nan,
+                   "drop rows with NaN/inf cells instead of failing (reported)");
   cmd_fr->add_flag("--drop-invalid-rows", fr.drop_invalid_rows, kDropInvalidRowsHelp);
-  cmd_fr->add_option("--report", fr.report, "HTML report to write (fit logs and --validate logs; self-contained)");
-  cmd_fr->add_option("--metrics", fr.metrics, "metrics.yaml to write: per log and joint rms, nrmse, r2, max_error");
+  cmd_fr->add_option("--report", fr.report,
+                     "HTML report to write (fit logs and --validate logs; self-contained)");
+  cmd_fr->add_option("--metrics", fr.metrics,
+                     "metrics.yaml to write: per log and joint rms, nrmse, r2, max_error");
   return cmd_fr;
 }
 
 /// `ident detect`: its options, bound to `det`.
 CLI::App* add_detect_command(CLI::App& app, DetectOptions& det) {
-  auto* cmd_det = app.add_subcommand("detect", "Replay a log through the runtime collision detector; write events.csv (t_detect,joint,residual,threshold)");
-  cmd_det->add_option("--robot", det.robot, "robot.yaml (docs/formats.md)")->required()->check(CLI::ExistingFile);
-  cmd_det->add_option("--friction", det.friction, "friction.yaml from 'ident friction' (required unless --mode joint-torque)")->check(CLI::ExistingFile);
-  cmd_det->add_option("--payload", det.payload, "payload.yaml from 'ident payload': the payload's dynamics are compensated")->check(CLI::ExistingFile);
-  cmd_det->add_option("--log", det.log, "trajectory log (CSV, docs/formats.md)")->required()->check(CLI::ExistingFile);
+  auto* cmd_det = app.add_subcommand("detect",
+                                     "Replay a log through the runtime collision detector; write "
+                                     "events.csv (t_detect,joint,residual,threshold)");
+  cmd_det->add_option("--robot", det.robot, "robot.yaml (docs/formats.md)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd_det
+      ->add_option("--friction", det.friction,
+                   "friction.yaml from 'ident friction' (required unless --mode joint-torque)")
+      ->check(CLI::ExistingFile);
+  cmd_det
+      ->add_option("--payload", det.payload,
+                   "payload.yaml from 'ident payload': the payload's dynamics are compensated")
+      ->check(CLI::ExistingFile);
+  cmd_det->add_option("--log", det.log, "trajectory log (CSV, docs/formats.md)")
+      ->required()
+      ->check(CLI::ExistingFile);
   cmd_det->add_option("--out", det.out, "events.csv to write (atomically)")->required();
-  cmd_det->add_option("--columns", det.columns, "column map for logs with other names or no header")->check(CLI::ExistingFile);
-  cmd_det->add_option("--threshold", det.threshold, "N·m on every joint, or 'auto' (from --calibration-log); default 10 % of each joint's torque_limit");
-  cmd_det->add_option("--calibration-log", det.calibration_logs, "collision-free log for --threshold auto (repeatable)")->check(CLI::ExistingFile);
-  cmd_det->add_option("--margin", det.margin, "auto thresholds: this times the largest |tau_ext| seen, per joint and mode")->check(CLI::PositiveNumber)->capture_default_str();
-  cmd_det->add_option("--floor", det.floor, "auto thresholds: at least this fraction of the joint's torque_limit (0.5 N·m without one)")->check(CLI::NonNegativeNumber)->capture_default_str();
-  cmd_det->add_option("--config", det.config, "detector.yaml with thresholds and gains (from --write-config)")->check(CLI::ExistingFile);
-  cmd_det->add_option("--write-config", det.write_config, "write the thresholds and gains used to this detector.yaml");
-  cmd_det->add_option("--gain", det.gain, "observer gain K in 1/s, one value or K1,..,Kn (default: friction.yaml's)")->delimiter(',');
-  cmd_det->add_option("--quiet-time", det.quiet_time, "s below threshold before a new event can start")->check(CLI::NonNegativeNumber)->capture_default_str();
-  cmd_det->add_option("--mode", det.mode, "motor: drive torque with the friction model; joint-torque: tau_j<j> columns, no friction model")
-      ->check(CLI::IsMember({"motor", "joint-torque"}))->capture_default_str();
-  cmd_det->add_option("--skip-rows", det.skip_rows, "ignore this many data rows at the start of the log")->capture_default_str();
-  cmd_det->add_flag("--allow-nan", det.allow_nan, "drop rows with NaN/inf cells instead of failing (reported)");
+  cmd_det->add_option("--columns", det.columns, "column map for logs with other names or no header")
+      ->check(CLI::ExistingFile);
+  cmd_det->add_option("--threshold", det.threshold,
+                      "N·m on every joint, or 'auto' (from --calibration-log); default 10 % of "
+                      "each joint's torque_limit");
+  cmd_det
+      ->add_option("--calibration-log", det.calibration_logs,
+                   "collision-free log for --threshold auto (repeatable)")
+      ->check(CLI::ExistingFile);
+  cmd_det
+      ->add_option("--margin", det.margin,
+                   "auto thresholds: this times the largest |tau_ext| seen, per joint and mode")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cmd_det
+      ->add_option("--floor", det.floor,
+                   "auto thresholds: at least this fraction of the joint's torque_limit (0.5 N·m "
+                   "without one)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  cmd_det
+      ->add_option("--config", det.config,
+                   "detector.yaml with thresholds and gains (from --write-config)")
+      ->check(CLI::ExistingFile);
+  cmd_det->add_option("--write-config", det.write_config,
+                      "write the thresholds and gains used to this detector.yaml");
+  cmd_det
+      ->add_option("--gain", det.gain,
+                   "observer gain K in 1/s, one value or K1,..,Kn (default: friction.yaml's)")
+      ->delimiter(',');
+  cmd_det
+      ->add_option("--quiet-time", det.quiet_time, "s below threshold before a new event can start")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  cmd_det
+      ->add_option("--mode", det.mode,
+                   "motor: drive torque with the friction model; joint-torque: tau_j<j> columns, "
+                   "no friction model")
+      ->check(CLI::IsMember({"motor", "joint-torque"}))
+      ->capture_default_str();
+  cmd_det
+      ->add_option("--skip-rows", det.skip_rows,
+                   "ignore this many data rows at the start of the log")
+      ->capture_default_str();
+  cmd_det->add_flag("--allow-nan", det.allow_nan,
+                    "drop rows with NaN/inf cells instead of failing (reported)");
   cmd_det->add_flag("--drop-invalid-rows", det.drop_invalid_rows, kDropInvalidRowsHelp);
-  cmd_det->add_option("--report", det.report, "HTML report to write: tau_ext over time with thresholds and events");
+  cmd_det->add_option("--report", det.report,
+                      "HTML report to write: tau_ext over time with thresholds and events");
   return cmd_det;
 }
 
 /// `ident dynamics`: its options, bound to `dyn`.
 CLI::App* add_dynamics_command(CLI::App& app, DynamicsOptions& dyn) {
-  auto* cmd_dyn = app.add_subcommand("dynamics", "Identify the rigid-body model (base parameters, physically consistent inertials, armature) jointly with friction; write a corrected robot.yaml + URDF");
-  cmd_dyn->add_option("--robot", dyn.robot, "robot.yaml (docs/formats.md) whose URDF is to be corrected")->required()->check(CLI::ExistingFile);
-  cmd_dyn->add_option("--log", dyn.logs, "trajectory log (CSV, docs/formats.md); repeat for several logs fitted together")->required()->check(CLI::ExistingFile);
-  cmd_dyn->add_option("--out", dyn.out, "corrected robot.yaml to write; the URDF (<stem>.urdf) and base parameters (<stem>.base_parameters.yaml) go beside it")->required();
-  cmd_dyn->add_option("--columns", dyn.columns, "column map for logs with other names or no header (docs/formats.md)")->check(CLI::ExistingFile);
-  cmd_dyn->add_option("--skip-rows", dyn.skip_rows, "ignore this many data rows at the start of every log (junk rows)")->capture_default_str();
-  cmd_dyn->add_flag("--allow-nan", dyn.allow_nan, "drop rows with NaN/inf cells instead of failing (reported)");
+  auto* cmd_dyn = app.add_subcommand(
+      "dynamics",
+      "Identify the rigid-body model (base parameters, physically consistent inertials, armature) "
+      "jointly with friction; write a corrected robot.yaml + URDF");
+  cmd_dyn
+      ->add_option("--robot", dyn.robot,
+                   "robot.yaml (docs/formats.md) whose URDF is to be corrected")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd_dyn
+      ->add_option("--log", dyn.logs,
+                   "trajectory log (CSV, docs/formats.md); repeat for several logs fitted together")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd_dyn
+      ->add_option("--out", dyn.out,
+                   "corrected robot.yaml to write; the URDF (<stem>.urdf) and base parameters "
+                   "(<stem>.base_parameters.yaml) go beside it")
+      ->required();
+  cmd_dyn
+      ->add_option("--columns", dyn.columns,
+                   "column map for logs with other names or no header (docs/formats.md)")
+      ->check(CLI::ExistingFile);
+  cmd_dyn
+      ->add_option("--skip-rows", dyn.skip_rows,
+                   "ignore this many data rows at the start of every log (junk rows)")
+      ->capture_default_str();
+  cmd_dyn->add_flag("--allow-nan", dyn.allow_nan,
+                    "drop rows with NaN/inf cells instead of failing (reported)");
   cmd_dyn->add_flag("--drop-invalid-rows", dyn.drop_invalid_rows, kDropInvalidRowsHelp);
-  cmd_dyn->add_option("--torque-timing", dyn.torque_timing, "sampled (tau/current measures a continuous signal) or held (a command held until the next sample: centred by half a step)")->check(CLI::IsMember({"sampled", "held"}))->capture_default_str();
-  cmd_dyn->add_option("--despike", dyn.despike, "on: replace single-sample spikes of the drive torque (Hampel, 8 robust sigma); off")->check(CLI::IsMember({"on", "off"}))->capture_default_str();
-  cmd_dyn->add_option("--exclude", dyn.exclude, "leave a time segment out of the fit: t0:t1 (every log) or k:t0:t1 (log k, 1-based), s in the log's clock");
-  cmd_dyn->add_option("--model", dyn.model, "friction model fitted jointly: paper, odd or asymmetric (as for `ident friction`)")->check(CLI::IsMember({"paper", "odd", "asymmetric"}))->capture_default_str();
-  cmd_dyn->add_option("--velocity-window", dyn.velocity_window, "s: span of each zero-phase difference q -> dq -> q''")->check(CLI::PositiveNumber)->capture_default_str();
-  cmd_dyn->add_option("--block", dyn.block, "s: block-mean length (low-pass + decimation of tau and the regressor alike)")->check(CLI::PositiveNumber)->capture_default_str();
-  cmd_dyn->add_option("--slip-speed", dyn.slip_speed, "rad/s: |dq| above which a joint's samples are rows (one value or one per joint; default: 2 x the estimated deadband, at least 0.02)")->delimiter(',');
-  cmd_dyn->add_option("--prior-weight", dyn.prior_weight, "weight of the entropic divergence to the URDF's bodies against the noise-weighted data cost (docs/dynamics.md)")->capture_default_str();
-  cmd_dyn->add_option("--validate", dyn.validate, "held-out log: print per-joint rms and r2 of the torque prediction, nominal vs corrected")->check(CLI::ExistingFile);
-  cmd_dyn->add_option("--metrics", dyn.metrics, "metrics.yaml to write: per joint rms and r2, nominal and corrected, fit and held out");
-  cmd_dyn->add_option("--report", dyn.report, "HTML report to write: per-joint prediction nominal vs corrected (fit and held out), per-link inertials, base parameters (tables; self-contained)");
-  cmd_dyn->add_option("--payload-log", dyn.payload_logs, "log recorded with a payload of known mass (--payload-mass): calibrates the drive gains")->check(CLI::ExistingFile);
-  cmd_dyn->add_option("--payload-mass", dyn.payload_mass, "kg, the known payload mass of the --payload-log logs");
+  cmd_dyn
+      ->add_option("--torque-timing", dyn.torque_timing,
+                   "sampled (tau/current measures a continuous signal) or held (a command held "
+                   "until the next sample: centred by half a step)")
+      ->check(CLI::IsMember({"sampled", "held"}))
+      ->capture_default_str();
+  cmd_dyn
+      ->add_option(
+          "--despike", dyn.despike,
+          "on: replace single-sample spikes of the drive torque (Hampel, 8 robust sigma); off")
+      ->check(CLI::IsMember({"on", "off"}))
+      ->capture_default_str();
+  cmd_dyn->add_option("--exclude", dyn.exclude,
+                      "leave a time segment out of the fit: t0:t1 (every log) or k:t0:t1 (log k, "
+                      "1-based), s in the log's clock");
+  cmd_dyn
+      ->add_option(
+          "--model", dyn.model,
+          "friction model fitted jointly: paper, odd or asymmetric (as for `ident friction`)")
+      ->check(CLI::IsMember({"paper", "odd", "asymmetric"}))
+      ->capture_default_str();
+  cmd_dyn
+      ->add_option("--velocity-window", dyn.velocity_window,
+                   "s: span of each zero-phase difference q -> dq -> q''")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cmd_dyn
+      ->add_option("--block", dyn.block,
+                   "s: block-mean length (low-pass + decimation of tau and the regressor alike)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cmd_dyn
+      ->add_option("--slip-speed", dyn.slip_speed,
+                   "rad/s: |dq| above which a joint's samples are rows (one value or one per "
+                   "joint; default: 2 x the estimated deadband, at least 0.02)")
+      ->delimiter(',');
+  cmd_dyn
+      ->add_option("--prior-weight", dyn.prior_weight,
+                   "weight of the entropic divergence to the URDF's bodies against the "
+                   "noise-weighted data cost (docs/dynamics.md)")
+      ->capture_default_str();
+  cmd_dyn
+      ->add_option(
+          "--validate", dyn.validate,
+          "held-out log: print per-joint rms and r2 of the torque prediction, nominal vs corrected")
+      ->check(CLI::ExistingFile);
+  cmd_dyn->add_option(
+      "--metrics", dyn.metrics,
+      "metrics.yaml to write: per joint rms and r2, nominal and corrected, fit and held out");
+  cmd_dyn->add_option("--report", dyn.report,
+                      "HTML report to write: per-joint prediction nominal vs corrected (fit and "
+                      "held out), per-link inertials, base parameters (tables; self-contained)");
+  cmd_dyn
+      ->add_option(
+          "--payload-log", dyn.payload_logs,
+          "log recorded with a payload of known mass (--payload-mass): calibrates the drive gains")
+      ->check(CLI::ExistingFile);
+  cmd_dyn->add_option("--payload-mass", dyn.payload_mass,
+                      "kg, the known payload mass of the --payload-log logs");
   return cmd_dyn;
 }
 
 /// `ident payload`: its options, bound to `pl`.
 CLI::App* add_payload_command(CLI::App& app, PayloadOptions& pl) {
-  auto* cmd_pl = app.add_subcommand("payload", "Identify the payload (mass, centre of mass, optionally inertia) on the tip link; write payload.yaml");
-  cmd_pl->add_option("--robot", pl.robot, "robot.yaml (docs/formats.md)")->required()->check(CLI::ExistingFile);
-  cmd_pl->add_option("--friction", pl.friction, "friction.yaml from 'ident friction' on payload-free logs of the same robot")->check(CLI::ExistingFile);
-  cmd_pl->add_option("--log", pl.logs, "trajectory log with the payload on the tip (CSV, docs/formats.md); repeat for several logs fitted together")->check(CLI::ExistingFile);
-  cmd_pl->add_option("--out", pl.out, "payload.yaml to write (atomically; never one of the inputs)");
-  cmd_pl->add_option("--columns", pl.columns, "column map for logs with other names or no header (docs/formats.md)")->check(CLI::ExistingFile);
-  cmd_pl->add_option("--method", pl.method, "static: gravity regressor on slow slip samples; dynamic: acceleration-free filtered regressor on every slip sample; both: dynamic written, static as cross_check")->check(CLI::IsMember({"static", "dynamic", "both"}))->capture_default_str();
-  cmd_pl->add_flag("--inertia", pl.inertia, "dynamic method: also fit the 6 inertia terms (needs fast motion that turns the wrist)");
-  cmd_pl->add_option("--solver", pl.solver, "ls (least squares), huber or cauchy (robust, from the LS solution)")->check(CLI::IsMember({"ls", "huber", "cauchy"}))->capture_default_str();
-  cmd_pl->add_option("--gain", pl.gain, "observer gain K in 1/s: one value or K1,..,Kn (default: the friction file's observer_gain)")->delimiter(',');
-  cmd_pl->add_option("--min-speed", pl.min_speed, "rad/s: rows only where a joint slips at least this fast (real friction near standstill follows no law)")->check(CLI::NonNegativeNumber)->capture_default_str();
-  cmd_pl->add_option("--slow-velocity", pl.slow_velocity, "static method: rad/s, every joint at most this fast")->check(CLI::PositiveNumber)->capture_default_str();
-  cmd_pl->add_option("--slow-acceleration", pl.slow_acceleration, "static method: rad/s², every joint at most this much acceleration")->check(CLI::PositiveNumber)->capture_default_str();
-  cmd_pl->add_option("--max-condition", pl.max_condition, "condition number (in units of 1 kg, 0.1 kg·m) beyond which a direction of [m, m c] is reported not identifiable; a good excitation gives 2-4")->check(CLI::Range(1.0, 1e12))->capture_default_str();
-  cmd_pl->add_option("--max-condition-inertia", pl.max_condition_inertia, "the same for directions mostly in the inertia terms (--inertia; units of 0.01 kg·m²)")->check(CLI::Range(1.0, 1e12))->capture_default_str();
-  cmd_pl->add_option("--max-com-radius", pl.max_com_radius, "m: a centre of mass farther from the tip frame's origin is reported implausible")->check(CLI::PositiveNumber)->capture_default_str();
-  cmd_pl->add_flag("--no-weights", pl.no_weights, "weight every joint equally (default: 1 / the friction fit's rms of the joint)");
-  cmd_pl->add_option("--exclude", pl.exclude, "leave a time segment out of the fit: t0:t1 (every log) or k:t0:t1 (log k, 1-based), s in the log's clock");
-  cmd_pl->add_option("--min-rest", pl.min_rest, "s: every joint at rest this long makes a rest pose (checked, not fitted)")->check(CLI::PositiveNumber)->capture_default_str();
-  cmd_pl->add_option("--skip-rows", pl.skip_rows, "ignore this many data rows at the start of every log (junk rows)")->capture_default_str();
-  cmd_pl->add_flag("--allow-nan", pl.allow_nan, "drop rows with NaN/inf cells instead of failing (reported)");
+  auto* cmd_pl = app.add_subcommand("payload",
+                                    "Identify the payload (mass, centre of mass, optionally "
+                                    "inertia) on the tip link; write payload.yaml");
+  cmd_pl->add_option("--robot", pl.robot, "robot.yaml (docs/formats.md)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd_pl
+      ->add_option("--friction", pl.friction,
+                   "friction.yaml from 'ident friction' on payload-free logs of the same robot")
+      ->check(CLI::ExistingFile);
+  cmd_pl
+      ->add_option("--log", pl.logs,
+                   "trajectory log with the payload on the tip (CSV, docs/formats.md); repeat for "
+                   "several logs fitted together")
+      ->check(CLI::ExistingFile);
+  cmd_pl->add_option("--out", pl.out,
+                     "payload.yaml to write (atomically; never one of the inputs)");
+  cmd_pl
+      ->add_option("--columns", pl.columns,
+                   "column map for logs with other names or no header (docs/formats.md)")
+      ->check(CLI::ExistingFile);
+  cmd_pl
+      ->add_option(
+          "--method", pl.method,
+          "static: gravity regressor on slow slip samples; dynamic: acceleration-free filtered "
+          "regressor on every slip sample; both: dynamic written, static as cross_check")
+      ->check(CLI::IsMember({"static", "dynamic", "both"}))
+      ->capture_default_str();
+  cmd_pl->add_flag(
+      "--inertia", pl.inertia,
+      "dynamic method: also fit the 6 inertia terms (needs fast motion that turns the wrist)");
+  cmd_pl
+      ->add_option("--solver", pl.solver,
+                   "ls (least squares), huber or cauchy (robust, from the LS solution)")
+      ->check(CLI::IsMember({"ls", "huber", "cauchy"}))
+      ->capture_default_str();
+  cmd_pl
+      ->add_option("--gain", pl.gain,
+                   "observer gain K in 1/s: one value or K1,..,Kn (default: the friction file's "
+                   "observer_gain)")
+      ->delimiter(',');
+  cmd_pl
+      ->add_option("--min-speed", pl.min_speed,
+                   "rad/s: rows only where a joint slips at least this fast (real friction near "
+                   "standstill follows no law)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  cmd_pl
+      ->add_option("--slow-velocity", pl.slow_velocity,
+                   "static method: rad/s, every joint at most this fast")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cmd_pl
+      ->add_option("--slow-acceleration", pl.slow_acceleration,
+                   "static method: rad/s², every joint at most this much acceleration")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cmd_pl
+      ->add_option("--max-condition", pl.max_condition,
+                   "condition number (in units of 1 kg, 0.1 kg·m) beyond which a direction of [m, "
+                   "m c] is reported not identifiable; a good excitation gives 2-4")
+      ->check(CLI::Range(1.0, 1e12))
+      ->capture_default_str();
+  cmd_pl
+      ->add_option(
+          "--max-condition-inertia", pl.max_condition_inertia,
+          "the same for directions mostly in the inertia terms (--inertia; units of 0.01 kg·m²)")
+      ->check(CLI::Range(1.0, 1e12))
+      ->capture_default_str();
+  cmd_pl
+      ->add_option(
+          "--max-com-radius", pl.max_com_radius,
+          "m: a centre of mass farther from the tip frame's origin is reported implausible")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cmd_pl->add_flag("--no-weights", pl.no_weights,
+                   "weight every joint equally (default: 1 / the friction fit's rms of the joint)");
+  cmd_pl->add_option("--exclude", pl.exclude,
+                     "leave a time segment out of the fit: t0:t1 (every log) or k:t0:t1 (log k, "
+                     "1-based), s in the log's clock");
+  cmd_pl
+      ->add_option("--min-rest", pl.min_rest,
+                   "s: every joint at rest this long makes a rest pose (checked, not fitted)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cmd_pl
+      ->add_option("--skip-rows", pl.skip_rows,
+                   "ignore this many data rows at the start of every log (junk rows)")
+      ->capture_default_str();
+  cmd_pl->add_flag("--allow-nan", pl.allow_nan,
+                   "drop rows with NaN/inf cells instead of failing (reported)");
   cmd_pl->add_flag("--drop-invalid-rows", pl.drop_invalid_rows, kDropInvalidRowsHelp);
-  cmd_pl->add_option("--poses", pl.poses, "print this many joint configurations that identify [m, m c] well (greedy D-optimal) and exit; needs only --robot")->check(CLI::NonNegativeNumber);
-  cmd_pl->add_option("--poses-out", pl.poses_out, "with --poses: also write them as CSV (pose,q1,..,qn)");
-  cmd_pl->add_option("--candidates", pl.candidates, "with --poses: random candidate configurations to choose from")->check(CLI::PositiveNumber)->capture_default_str();
-  cmd_pl->add_option("--seed", pl.seed, "with --poses: seed of the candidates")->capture_default_str();
-  cmd_pl->add_option("--pose-range", pl.pose_range, "with --poses: fraction of each joint's range (about its middle, at most +-pi) to draw from")->check(CLI::Range(0.01, 1.0))->capture_default_str();
-  cmd_pl->add_option("--report", pl.report, "HTML report to write: estimate, identifiability, consistency, fit quality without/with the payload (self-contained, atomically)");
-  cmd_pl->add_option("--metrics", pl.metrics, "metrics.yaml to write: the payload and, per log and joint, rms, nrmse, r2, max_error with and without it");
+  cmd_pl
+      ->add_option("--poses", pl.poses,
+                   "print this many joint configurations that identify [m, m c] well (greedy "
+                   "D-optimal) and exit; needs only --robot")
+      ->check(CLI::NonNegativeNumber);
+  cmd_pl->add_option("--poses-out", pl.poses_out,
+                     "with --poses: also write them as CSV (pose,q1,..,qn)");
+  cmd_pl
+      ->add_option("--candidates", pl.candidates,
+                   "with --poses: random candidate configurations to choose from")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cmd_pl->add_option("--seed", pl.seed, "with --poses: seed of the candidates")
+      ->capture_default_str();
+  cmd_pl
+      ->add_option("--pose-range", pl.pose_range,
+                   "with --poses: fraction of each joint's range (about its middle, at most +-pi) "
+                   "to draw from")
+      ->check(CLI::Range(0.01, 1.0))
+      ->capture_default_str();
+  cmd_pl->add_option("--report", pl.report,
+                     "HTML report to write: estimate, identifiability, consistency, fit quality "
+                     "without/with the payload (self-contained, atomically)");
+  cmd_pl->add_option("--metrics", pl.metrics,
+                     "metrics.yaml to write: the payload and, per log and joint, rms, nrmse, r2, "
+                     "max_error with and without it");
   return cmd_pl;
 }
 
 /// `ident validate`: its options, bound to `val`.
 CLI::App* add_validate_command(CLI::App& app, ValidateOptions& val) {
-  auto* cmd_val = app.add_subcommand("validate", "Predict the observer residual of logs with a fitted friction model; print metrics per joint, write report.html and metrics.yaml");
-  cmd_val->add_option("--robot", val.robot, "robot.yaml (docs/formats.md)")->required()->check(CLI::ExistingFile);
-  cmd_val->add_option("--friction", val.friction, "friction.yaml from 'ident friction'")->required()->check(CLI::ExistingFile);
-  cmd_val->add_option("--payload", val.payload, "payload.yaml from 'ident payload' (added to the tip link)")->check(CLI::ExistingFile);
-  cmd_val->add_option("--log", val.logs, "log to predict (CSV, docs/formats.md); repeatable; logs listed in the friction file count as fitting logs, others as held out")->required()->check(CLI::ExistingFile);
+  auto* cmd_val =
+      app.add_subcommand("validate",
+                         "Predict the observer residual of logs with a fitted friction model; "
+                         "print metrics per joint, write report.html and metrics.yaml");
+  cmd_val->add_option("--robot", val.robot, "robot.yaml (docs/formats.md)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd_val->add_option("--friction", val.friction, "friction.yaml from 'ident friction'")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd_val
+      ->add_option("--payload", val.payload,
+                   "payload.yaml from 'ident payload' (added to the tip link)")
+      ->check(CLI::ExistingFile);
+  cmd_val
+      ->add_option("--log", val.logs,
+                   "log to predict (CSV, docs/formats.md); repeatable; logs listed in the friction "
+                   "file count as fitting logs, others as held out")
+      ->required()
+      ->check(CLI::ExistingFile);
   cmd_val->add_option("--report", val.report, "HTML report to write (self-contained, atomically)");
-  cmd_val->add_option("--metrics", val.metrics, "metrics.yaml to write: per log and joint rms, nrmse, r2, max_error (atomically)");
-  cmd_val->add_option("--columns", val.columns, "column map for logs with other names or no header (docs/formats.md)")->check(CLI::ExistingFile);
-  cmd_val->add_option("--skip-rows", val.skip_rows, "ignore this many data rows at the start of every log (junk rows)")->capture_default_str();
-  cmd_val->add_flag("--allow-nan", val.allow_nan, "drop rows with NaN/inf cells instead of failing (reported)");
+  cmd_val->add_option(
+      "--metrics", val.metrics,
+      "metrics.yaml to write: per log and joint rms, nrmse, r2, max_error (atomically)");
+  cmd_val
+      ->add_option("--columns", val.columns,
+                   "column map for logs with other names or no header (docs/formats.md)")
+      ->check(CLI::ExistingFile);
+  cmd_val
+      ->add_option("--skip-rows", val.skip_rows,
+                   "ignore this many data rows at the start of every log (junk rows)")
+      ->capture_default_str();
+  cmd_val->add_flag("--allow-nan", val.allow_nan,
+                    "drop rows with NaN/inf cells instead of failing (reported)");
   cmd_val->add_flag("--drop-invalid-rows", val.drop_invalid_rows, kDropInvalidRowsHelp);
   return cmd_val;
 }
 
-
 /// `ident excite`: its options, bound to `ex`.
 CLI::App* add_excite_command(CLI::App& app, ExciteOptions& ex) {
-  auto* cmd_ex = app.add_subcommand("excite", "Design an excitation trajectory (traj.csv + traj.yaml) for friction, payload and rigid-body identification, or score a log with --check (docs/excite.md)");
-  cmd_ex->add_option("--robot", ex.robot, "robot.yaml (docs/formats.md)")->required()->check(CLI::ExistingFile);
-  cmd_ex->add_option("--out", ex.out, "traj.csv to write (t,q<j>,dq<j>,ddq<j>); traj.yaml (the closed form) beside it");
-  cmd_ex->add_option("--check", ex.check, "score this log instead of designing: criterion, expected standard deviations, unidentified parameters")->check(CLI::ExistingFile);
-  cmd_ex->add_option("--columns", ex.columns, "column map for --check logs with other names or no header (docs/formats.md)")->check(CLI::ExistingFile);
-  cmd_ex->add_option("--skip-rows", ex.skip_rows, "--check: ignore this many data rows at the start of the log")->capture_default_str();
-  cmd_ex->add_flag("--allow-nan", ex.allow_nan, "--check: drop rows with NaN/inf cells instead of failing (reported)");
+  auto* cmd_ex = app.add_subcommand(
+      "excite",
+      "Design an excitation trajectory (traj.csv + traj.yaml) for friction, payload and rigid-body "
+      "identification, or score a log with --check (docs/excite.md)");
+  cmd_ex->add_option("--robot", ex.robot, "robot.yaml (docs/formats.md)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd_ex->add_option(
+      "--out", ex.out,
+      "traj.csv to write (t,q<j>,dq<j>,ddq<j>); traj.yaml (the closed form) beside it");
+  cmd_ex
+      ->add_option("--check", ex.check,
+                   "score this log instead of designing: criterion, expected standard deviations, "
+                   "unidentified parameters")
+      ->check(CLI::ExistingFile);
+  cmd_ex
+      ->add_option("--columns", ex.columns,
+                   "column map for --check logs with other names or no header (docs/formats.md)")
+      ->check(CLI::ExistingFile);
+  cmd_ex
+      ->add_option("--skip-rows", ex.skip_rows,
+                   "--check: ignore this many data rows at the start of the log")
+      ->capture_default_str();
+  cmd_ex->add_flag("--allow-nan", ex.allow_nan,
+                   "--check: drop rows with NaN/inf cells instead of failing (reported)");
   cmd_ex->add_flag("--drop-invalid-rows", ex.drop_invalid_rows, kDropInvalidRowsHelp);
-  cmd_ex->add_option("--for", ex.for_set, "parameters to identify: any of friction,payload,dynamics")->capture_default_str();
-  cmd_ex->add_option("--duration", ex.duration, "s, total length")->check(CLI::PositiveNumber)->capture_default_str();
-  cmd_ex->add_option("--harmonics", ex.harmonics, "Fourier harmonics per joint")->check(CLI::Range(2, 20))->capture_default_str();
-  cmd_ex->add_option("--base-frequency", ex.base_frequency, "Hz (adjusted to whole periods)")->check(CLI::PositiveNumber)->capture_default_str();
-  cmd_ex->add_option("--rate", ex.rate, "Hz of the rows of traj.csv (every row is checked against every limit)")->check(CLI::PositiveNumber)->capture_default_str();
-  cmd_ex->add_option("--start", ex.start, "start and end pose q1,..,qn, rad (default: the middle of each joint's range)")->delimiter(',');
+  cmd_ex
+      ->add_option("--for", ex.for_set, "parameters to identify: any of friction,payload,dynamics")
+      ->capture_default_str();
+  cmd_ex->add_option("--duration", ex.duration, "s, total length")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cmd_ex->add_option("--harmonics", ex.harmonics, "Fourier harmonics per joint")
+      ->check(CLI::Range(2, 20))
+      ->capture_default_str();
+  cmd_ex->add_option("--base-frequency", ex.base_frequency, "Hz (adjusted to whole periods)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cmd_ex
+      ->add_option("--rate", ex.rate,
+                   "Hz of the rows of traj.csv (every row is checked against every limit)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cmd_ex
+      ->add_option("--start", ex.start,
+                   "start and end pose q1,..,qn, rad (default: the middle of each joint's range)")
+      ->delimiter(',');
   cmd_ex->add_option("--seed", ex.seed, "seed of the random starts")->capture_default_str();
-  cmd_ex->add_option("--velocity-limit", ex.velocity_limit, "rad/s, one value or one per joint (default: the URDF's velocity)")->delimiter(',');
-  cmd_ex->add_option("--acceleration-limit", ex.acceleration_limit, "rad/s², one value or one per joint")->delimiter(',')->capture_default_str();
-  cmd_ex->add_option("--margin", ex.margin, "rad kept from both ends of every position range")->check(CLI::NonNegativeNumber)->capture_default_str();
-  cmd_ex->add_option("--starts", ex.starts, "random starts of the optimizer")->check(CLI::Range(1, 100))->capture_default_str();
-  cmd_ex->add_option("--max-evaluations", ex.max_evaluations, "optimizer evaluations per start")->check(CLI::Range(1, 100000))->capture_default_str();
-  cmd_ex->add_option("--noise", ex.noise, "assumed torque noise, fraction of torque_limit (scales the standard deviations)")->check(CLI::PositiveNumber)->capture_default_str();
-  cmd_ex->add_option("--deadband", ex.deadband, "rad/s: slower is at rest (friction regions)")->check(CLI::PositiveNumber)->capture_default_str();
+  cmd_ex
+      ->add_option("--velocity-limit", ex.velocity_limit,
+                   "rad/s, one value or one per joint (default: the URDF's velocity)")
+      ->delimiter(',');
+  cmd_ex
+      ->add_option("--acceleration-limit", ex.acceleration_limit,
+                   "rad/s², one value or one per joint")
+      ->delimiter(',')
+      ->capture_default_str();
+  cmd_ex->add_option("--margin", ex.margin, "rad kept from both ends of every position range")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  cmd_ex->add_option("--starts", ex.starts, "random starts of the optimizer")
+      ->check(CLI::Range(1, 100))
+      ->capture_default_str();
+  cmd_ex->add_option("--max-evaluations", ex.max_evaluations, "optimizer evaluations per start")
+      ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
+  cmd_ex
+      ->add_option(
+          "--noise", ex.noise,
+          "assumed torque noise, fraction of torque_limit (scales the standard deviations)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cmd_ex->add_option("--deadband", ex.deadband, "rad/s: slower is at rest (friction regions)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   return cmd_ex;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  ident::remove_temporaries_on_signal();  // SIGINT/SIGTERM: no partial output, no temporary file left
-  CLI::App app{"ident: joint-friction and payload identification for sensorless collision detection"};
+  ident::remove_temporaries_on_signal();  // SIGINT/SIGTERM: no partial output, no temporary file
+                                          // left
+  CLI::App app{
+      "ident: joint-friction and payload identification for sensorless collision detection"};
   app.set_version_flag("--version", std::string("ident ") + IDENT_VERSION);
   app.require_subcommand(1);
 
@@ -359,7 +859,8 @@ int main(int argc, char** argv) {
     }
     if (cmd_ex->parsed()) return run_excite(ex);
     if (cmd_sim->parsed()) {
-      for (int k = 0; k < argc; ++k) sim.command += (k ? " " : "") + std::string(k ? argv[k] : "ident");
+      for (int k = 0; k < argc; ++k)
+        sim.command += (k ? " " : "") + std::string(k ? argv[k] : "ident");
       return run_simulate(sim);
     }
   } catch (const UsageError& e) {

@@ -59,7 +59,7 @@ class Notes {
   std::vector<std::string> paths_;
   std::vector<std::string> order_;  // kinds' keys, in order of first appearance
   std::map<std::string, Kind> kinds_;
-  std::vector<std::string> log_notes_;                            // reader notes, one per log
+  std::vector<std::string> log_notes_;                           // reader notes, one per log
   std::vector<std::pair<std::string, std::size_t>> incomplete_;  // path, line
 };
 

@@ -1,5 +1,5 @@
-// `ident payload`: robot + friction + logs -> payload.yaml (docs/formats.md, docs/cli.md); `--poses N`: the
-// poses to record. Thin: options -> library -> summary.
+// `ident payload`: robot + friction + logs -> payload.yaml (docs/formats.md, docs/cli.md); `--poses
+// N`: the poses to record. Thin: options -> library -> summary.
 
 #include <fmt/format.h>
 
@@ -35,20 +35,26 @@ std::string value_text(double v, double s, int decimals, const char* unit) {
 }
 
 void print_result(const PayloadFitResult& r, const std::string& frame) {
-  fmt::print("{} ({}): {} rows, condition {:.3g}, rank {}, rms {:.3g} N·m, r2 {:.4f}{}\n", to_string(r.method), to_string(r.solver), r.rows,
-             r.condition, r.rank, r.rms, r.r2, r.identifiable ? "" : "  -- NOT FULLY IDENTIFIABLE");
+  fmt::print("{} ({}): {} rows, condition {:.3g}, rank {}, rms {:.3g} N·m, r2 {:.4f}{}\n",
+             to_string(r.method), to_string(r.solver), r.rows, r.condition, r.rank, r.rms, r.r2,
+             r.identifiable ? "" : "  -- NOT FULLY IDENTIFIABLE");
   fmt::print("  mass       {}\n", value_text(r.value.mass, r.standard_error.mass, 4, "kg"));
   const char* axis[3] = {"x", "y", "z"};
-  for (int a = 0; a < 3; ++a) fmt::print("  com {}      {}   ({} frame)\n", axis[a], value_text(r.value.com[a], r.standard_error.com[a], 5, "m"), frame);
+  for (int a = 0; a < 3; ++a)
+    fmt::print("  com {}      {}   ({} frame)\n", axis[a],
+               value_text(r.value.com[a], r.standard_error.com[a], 5, "m"), frame);
   if (r.inertia) {
     const char* names[6] = {"xx", "yy", "zz", "xy", "xz", "yz"};
     for (int a = 0; a < 6; ++a) {
-      fmt::print("  inertia {}  {}   (about the com)\n", names[a], value_text(r.value.inertia[a], r.standard_error.inertia[a], 5, "kg·m²"));
+      fmt::print("  inertia {}  {}   (about the com)\n", names[a],
+                 value_text(r.value.inertia[a], r.standard_error.inertia[a], 5, "kg·m²"));
     }
   }
   for (const UnobservedDirections& u : r.unobserved) {
     std::string names;
-    for (int i : u.confounded) names += (names.empty() ? "" : ", ") + std::string(payload_parameter_symbols()[static_cast<std::size_t>(i)]);
+    for (int i : u.confounded)
+      names += (names.empty() ? "" : ", ") +
+               std::string(payload_parameter_symbols()[static_cast<std::size_t>(i)]);
     fmt::print("  {}: {}\n", names, u.reason);
   }
   fmt::print("  physical consistency: {}", r.physical.consistent ? "ok" : "VIOLATED");
@@ -67,7 +73,9 @@ int run_poses(const PayloadOptions& o, const RobotModel& model) {
   po.candidates = o.candidates;
   po.seed = o.seed;
   po.range = o.pose_range;
-  if (o.candidates < o.poses) throw InputError(fmt::format("--candidates {}: must be at least --poses {}", o.candidates, o.poses));
+  if (o.candidates < o.poses)
+    throw InputError(
+        fmt::format("--candidates {}: must be at least --poses {}", o.candidates, o.poses));
   if (!o.friction.empty()) {
     const FrictionFile f = read_friction_yaml(o.friction);
     if (static_cast<int>(f.joints.size()) == model.dof()) {
@@ -80,13 +88,19 @@ int run_poses(const PayloadOptions& o, const RobotModel& model) {
   }
   const PoseSelection sel = select_payload_poses(model, po);
   const int n = model.dof();
-  fmt::print("{} poses for the payload's [m, m c] on {} (greedy D-optimal from {} random candidates in {:g} % of the joint ranges, seed {}):\n",
-             o.poses, model.robot_yaml_path(), o.candidates, 100.0 * o.pose_range, o.seed);
+  fmt::print(
+      "{} poses for the payload's [m, m c] on {} (greedy D-optimal from {} random candidates in "
+      "{:g} % of the joint ranges, seed {}):\n",
+      o.poses, model.robot_yaml_path(), o.candidates, 100.0 * o.pose_range, o.seed);
   std::string head = fmt::format("{:>4}", "pose");
   for (int j = 0; j < n; ++j) head += fmt::format(" {:>8}", fmt::format("q{}", j + 1));
   fmt::print("{}  {:>10}\n", head, "condition");
-  std::string csv = fmt::format("# ident payload --poses {}: greedy D-optimal poses for [m, m c], robot {}, seed {}\n", o.poses, model.robot_yaml_path(), o.seed);
-  csv += fmt::format("# condition number (column-scaled): {:.4g}; median of 50 random {}-pose sets: {:.4g}\n", sel.final_condition, o.poses, sel.random_condition);
+  std::string csv = fmt::format(
+      "# ident payload --poses {}: greedy D-optimal poses for [m, m c], robot {}, seed {}\n",
+      o.poses, model.robot_yaml_path(), o.seed);
+  csv += fmt::format(
+      "# condition number (column-scaled): {:.4g}; median of 50 random {}-pose sets: {:.4g}\n",
+      sel.final_condition, o.poses, sel.random_condition);
   csv += "pose";
   for (int j = 0; j < n; ++j) csv += fmt::format(",q{}", j + 1);
   csv += "\n";
@@ -100,10 +114,14 @@ int run_poses(const PayloadOptions& o, const RobotModel& model) {
     csv += "\n";
     fmt::print("{}  {:>10.4g}\n", line, sel.condition[i]);
   }
-  fmt::print("condition number (column-scaled) of all {}: {:.4g}; median of 50 random {}-pose sets: {:.4g}\n", o.poses, sel.final_condition,
-             o.poses, sel.random_condition);
-  fmt::print("record a slow move through each pose with a rest of ~2 s there (every joint moving between poses); check every pose for\n"
-             "reachability and collisions in your cell first\n");
+  fmt::print(
+      "condition number (column-scaled) of all {}: {:.4g}; median of 50 random {}-pose sets: "
+      "{:.4g}\n",
+      o.poses, sel.final_condition, o.poses, sel.random_condition);
+  fmt::print(
+      "record a slow move through each pose with a rest of ~2 s there (every joint moving between "
+      "poses); check every pose for\n"
+      "reachability and collisions in your cell first\n");
   if (!o.poses_out.empty()) {
     std::vector<std::string> inputs = {o.robot};
     if (!o.friction.empty()) inputs.push_back(o.friction);
@@ -127,8 +145,11 @@ int run_payload(const PayloadOptions& o) {
   const RobotModel model = RobotModel::load(o.robot);
   const int n = model.dof();
   if (o.poses > 0) return run_poses(o, model);
-  if (o.friction.empty()) throw UsageError("--friction is required (friction.yaml from 'ident friction' on payload-free logs)");
-  if (o.logs.empty()) throw UsageError("--log is required: at least one log with the payload on the tip");
+  if (o.friction.empty())
+    throw UsageError(
+        "--friction is required (friction.yaml from 'ident friction' on payload-free logs)");
+  if (o.logs.empty())
+    throw UsageError("--log is required: at least one log with the payload on the tip");
   if (o.out.empty()) throw UsageError("--out is required: the payload.yaml to write");
 
   PayloadFitOptions fo;
@@ -138,20 +159,27 @@ int run_payload(const PayloadOptions& o) {
   fo.method = both ? PayloadMethod::kDynamic : payload_method(o.method);
   if (!o.gain.empty()) {
     if (o.gain.size() != 1 && o.gain.size() != static_cast<std::size_t>(n)) {
-      throw InputError(fmt::format("--gain: expected 1 or {} values (one per joint), got {}", n, o.gain.size()));
+      throw InputError(
+          fmt::format("--gain: expected 1 or {} values (one per joint), got {}", n, o.gain.size()));
     }
-    fo.gain = Eigen::Map<const Eigen::VectorXd>(o.gain.data(), static_cast<Eigen::Index>(o.gain.size()));
+    fo.gain =
+        Eigen::Map<const Eigen::VectorXd>(o.gain.data(), static_cast<Eigen::Index>(o.gain.size()));
   }
   auto positive = [](const char* flag, double v) {
-    if (!(v > 0.0) || !std::isfinite(v)) throw InputError(fmt::format("{}: must be finite and > 0, got {}", flag, v));
+    if (!(v > 0.0) || !std::isfinite(v))
+      throw InputError(fmt::format("{}: must be finite and > 0, got {}", flag, v));
   };
-  if (!(o.min_speed >= 0.0) || !std::isfinite(o.min_speed)) throw InputError(fmt::format("--min-speed: must be finite and >= 0, got {}", o.min_speed));
+  if (!(o.min_speed >= 0.0) || !std::isfinite(o.min_speed))
+    throw InputError(fmt::format("--min-speed: must be finite and >= 0, got {}", o.min_speed));
   positive("--slow-velocity", o.slow_velocity);
   positive("--slow-acceleration", o.slow_acceleration);
   positive("--max-com-radius", o.max_com_radius);
   positive("--min-rest", o.min_rest);
-  if (!(o.max_condition > 1.0)) throw InputError(fmt::format("--max-condition: must be > 1, got {}", o.max_condition));
-  if (!(o.max_condition_inertia > 1.0)) throw InputError(fmt::format("--max-condition-inertia: must be > 1, got {}", o.max_condition_inertia));
+  if (!(o.max_condition > 1.0))
+    throw InputError(fmt::format("--max-condition: must be > 1, got {}", o.max_condition));
+  if (!(o.max_condition_inertia > 1.0))
+    throw InputError(
+        fmt::format("--max-condition-inertia: must be > 1, got {}", o.max_condition_inertia));
   fo.inertia = o.inertia;
   fo.min_speed = o.min_speed;
   fo.slow_velocity = o.slow_velocity;
@@ -215,7 +243,9 @@ int run_payload(const PayloadOptions& o) {
       const std::string html = report::format_payload_report(ri, evals);
       outputs_staged.emplace_back(o.report, html);
     }
-    if (!o.metrics.empty()) outputs_staged.emplace_back(o.metrics, report::format_payload_metrics_yaml(model, friction, o.friction, main, evals));
+    if (!o.metrics.empty())
+      outputs_staged.emplace_back(
+          o.metrics, report::format_payload_metrics_yaml(model, friction, o.friction, main, evals));
   }
   OutputSet outputs(inputs);  // checked (folder, inputs) before it is written
   outputs.add(o.out, format_payload_yaml(file));
@@ -230,40 +260,54 @@ int run_payload(const PayloadOptions& o) {
   std::string k = fmt::format("{:g}", main.gain[0]);
   if ((main.gain.array() != main.gain[0]).any()) {
     k.clear();
-    for (Eigen::Index j = 0; j < main.gain.size(); ++j) k += fmt::format("{}{:g}", j ? "," : "", main.gain[j]);
+    for (Eigen::Index j = 0; j < main.gain.size(); ++j)
+      k += fmt::format("{}{:g}", j ? "," : "", main.gain[j]);
   }
-  fmt::print("payload on '{}': {} log(s), friction {} (model {}), K = {} 1/s -> {}\n", model.tip_link(), logs.size(), o.friction,
-             to_string(friction.model), k, o.out);
+  fmt::print("payload on '{}': {} log(s), friction {} (model {}), K = {} 1/s -> {}\n",
+             model.tip_link(), logs.size(), o.friction, to_string(friction.model), k, o.out);
   print_result(main, model.tip_link());
   if (both) {
     print_result(cross, model.tip_link());
     if (std::isfinite(main.value.mass) && std::isfinite(cross.value.mass)) {
       const double dm = cross.value.mass - main.value.mass;
       const double sm = std::hypot(main.standard_error.mass, cross.standard_error.mass);
-      fmt::print("static - dynamic: mass {:+.4f} kg ({:+.2f} %, {:.1f} sigma)", dm, main.value.mass != 0.0 ? 100.0 * dm / main.value.mass : 0.0,
+      fmt::print("static - dynamic: mass {:+.4f} kg ({:+.2f} %, {:.1f} sigma)", dm,
+                 main.value.mass != 0.0 ? 100.0 * dm / main.value.mass : 0.0,
                  sm > 0.0 ? std::abs(dm) / sm : 0.0);
-      if (main.value.com.allFinite() && cross.value.com.allFinite()) fmt::print(", com {:.2f} mm apart", 1000.0 * (cross.value.com - main.value.com).norm());
+      if (main.value.com.allFinite() && cross.value.com.allFinite())
+        fmt::print(", com {:.2f} mm apart", 1000.0 * (cross.value.com - main.value.com).norm());
       fmt::print("\n");
     }
   }
   const RestPoseCheck& rc = main.rest;
   if (!rc.poses.empty()) {
-    fmt::print("rest poses: {} (not fitted: at rest the friction is an unknown holding torque up to tau_s)\n", rc.poses.size());
+    fmt::print(
+        "rest poses: {} (not fitted: at rest the friction is an unknown holding torque up to "
+        "tau_s)\n",
+        rc.poses.size());
     if (rc.checked > 0) {
-      fmt::print("  holding friction implied by the estimate within +-tau_s at {} of {} joint-poses (max {:.2f} tau_s)\n", rc.within_band,
-                 rc.checked, rc.max_ratio);
+      fmt::print(
+          "  holding friction implied by the estimate within +-tau_s at {} of {} joint-poses (max "
+          "{:.2f} tau_s)\n",
+          rc.within_band, rc.checked, rc.max_ratio);
     }
     if (rc.rest_only_available) {
-      fmt::print("  rest poses alone, |holding friction| <= tau_s: mass {:.3f} kg, worst-case error ±{:.3f} kg (condition {:.3g}); not used\n",
-                 rc.rest_only[0], rc.rest_only_bound[0], rc.rest_only_condition);
+      fmt::print(
+          "  rest poses alone, |holding friction| <= tau_s: mass {:.3f} kg, worst-case error "
+          "±{:.3f} kg (condition {:.3g}); not used\n",
+          rc.rest_only[0], rc.rest_only_bound[0], rc.rest_only_condition);
     }
   }
   fmt::print("per joint ({}): ", to_string(main.method));
   for (int j = 0; j < n; ++j) {
     const JointRows& jr = main.joints[static_cast<std::size_t>(j)];
-    fmt::print("{}j{} {} rows / {} segments, rms {:.3g} N·m", j ? "; " : "", j + 1, jr.rows, jr.segments, jr.rms);
+    fmt::print("{}j{} {} rows / {} segments, rms {:.3g} N·m", j ? "; " : "", j + 1, jr.rows,
+               jr.segments, jr.rms);
   }
-  fmt::print("\nstandard errors: least squares x {:.2f} for the filtered residual's correlation (docs/payload.md §3)\n", main.stderr_inflation);
+  fmt::print(
+      "\nstandard errors: least squares x {:.2f} for the filtered residual's correlation "
+      "(docs/payload.md §3)\n",
+      main.stderr_inflation);
   if (!evals.empty()) fmt::print("{}", report::format_payload_fit_summary(friction, evals));
   if (!o.report.empty()) fmt::print("report -> {}\n", o.report);
   if (!o.metrics.empty()) fmt::print("metrics -> {}\n", o.metrics);

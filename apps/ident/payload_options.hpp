@@ -2,34 +2,66 @@
 // `ident payload`: options and runner (main.cpp wires the flags; this file sees no CLI11).
 //
 // Flags (name, type, default, help text) for main.cpp, in this order:
-//   --robot              string    required             "robot.yaml (docs/formats.md)" [CLI::ExistingFile]
-//   --friction           string    "" (required unless --poses)  "friction.yaml from 'ident friction' on payload-free logs of the same robot" [CLI::ExistingFile]
-//   --log                string[]  {} (required unless --poses), repeat  "trajectory log with the payload on the tip (CSV, docs/formats.md); repeat for several logs fitted together" [CLI::ExistingFile]
-//   --out                string    "" (required unless --poses)  "payload.yaml to write (atomically; never one of the inputs)"
-//   --columns            string    ""                   "column map for logs with other names or no header (docs/formats.md)" [CLI::ExistingFile]
-//   --method             string    "both"               "static: gravity regressor on slow slip samples; dynamic: acceleration-free filtered regressor on every slip sample; both: dynamic written, static as cross_check" [IsMember static, dynamic, both]
-//   --inertia            flag      false                "dynamic method: also fit the 6 inertia terms (needs fast motion that turns the wrist)"
-//   --solver             string    "ls"                 "ls (least squares), huber or cauchy (robust, from the LS solution)" [IsMember ls, huber, cauchy]
-//   --gain               double[]  {} (friction.yaml's) "observer gain K in 1/s: one value or K1,..,Kn (default: the friction file's observer_gain)" [delimiter ',']
-//   --min-speed          double    0.05                 "rad/s: rows only where a joint slips at least this fast (real friction near standstill follows no law)" [CLI::NonNegativeNumber]
-//   --slow-velocity      double    0.5                  "static method: rad/s, every joint at most this fast" [CLI::PositiveNumber]
-//   --slow-acceleration  double    0.5                  "static method: rad/s², every joint at most this much acceleration" [CLI::PositiveNumber]
-//   --max-condition      double    100                  "condition number (in units of 1 kg, 0.1 kg·m) beyond which a direction of [m, m c] is reported not identifiable; a good excitation gives 2-4" [CLI::Range(1.0, 1e12)]
-//   --max-condition-inertia double 1000                 "the same for directions mostly in the inertia terms (--inertia; units of 0.01 kg·m²)" [CLI::Range(1.0, 1e12)]
-//   --max-com-radius     double    0.5                  "m: a centre of mass farther from the tip frame's origin is reported implausible" [CLI::PositiveNumber]
-//   --no-weights         flag      false                "weight every joint equally (default: 1 / the friction fit's rms of the joint)"
-//   --exclude            string[]  {}, repeat           "leave a time segment out of the fit: t0:t1 (every log) or k:t0:t1 (log k, 1-based), s in the log's clock"
-//   --min-rest           double    0.5                  "s: every joint at rest this long makes a rest pose (checked, not fitted)" [CLI::PositiveNumber]
-//   --skip-rows          size_t    0                    "ignore this many data rows at the start of every log (junk rows)"
-//   --allow-nan          flag      false                "drop rows with NaN/inf cells instead of failing (reported)"
-//   --drop-invalid-rows flag false "drop rows with implausible values, time not increasing or position jumps (listed)"
-//   --poses              int       0                    "print this many joint configurations that identify [m, m c] well (greedy D-optimal) and exit; needs only --robot" [CLI::NonNegativeNumber]
-//   --poses-out          string    ""                   "with --poses: also write them as CSV (pose,q1,..,qn)"
-//   --candidates         int       2000                 "with --poses: random candidate configurations to choose from" [CLI::PositiveNumber]
+//   --robot              string    required             "robot.yaml (docs/formats.md)"
+//   [CLI::ExistingFile]
+//   --friction           string    "" (required unless --poses)  "friction.yaml from 'ident
+//   friction' on payload-free logs of the same robot" [CLI::ExistingFile]
+//   --log                string[]  {} (required unless --poses), repeat  "trajectory log with the
+//   payload on the tip (CSV, docs/formats.md); repeat for several logs fitted together"
+//   [CLI::ExistingFile]
+//   --out                string    "" (required unless --poses)  "payload.yaml to write
+//   (atomically; never one of the inputs)"
+//   --columns            string    ""                   "column map for logs with other names or no
+//   header (docs/formats.md)" [CLI::ExistingFile]
+//   --method             string    "both"               "static: gravity regressor on slow slip
+//   samples; dynamic: acceleration-free filtered regressor on every slip sample; both: dynamic
+//   written, static as cross_check" [IsMember static, dynamic, both]
+//   --inertia            flag      false                "dynamic method: also fit the 6 inertia
+//   terms (needs fast motion that turns the wrist)"
+//   --solver             string    "ls"                 "ls (least squares), huber or cauchy
+//   (robust, from the LS solution)" [IsMember ls, huber, cauchy]
+//   --gain               double[]  {} (friction.yaml's) "observer gain K in 1/s: one value or
+//   K1,..,Kn (default: the friction file's observer_gain)" [delimiter ',']
+//   --min-speed          double    0.05                 "rad/s: rows only where a joint slips at
+//   least this fast (real friction near standstill follows no law)" [CLI::NonNegativeNumber]
+//   --slow-velocity      double    0.5                  "static method: rad/s, every joint at most
+//   this fast" [CLI::PositiveNumber]
+//   --slow-acceleration  double    0.5                  "static method: rad/s², every joint at most
+//   this much acceleration" [CLI::PositiveNumber]
+//   --max-condition      double    100                  "condition number (in units of 1 kg, 0.1
+//   kg·m) beyond which a direction of [m, m c] is reported not identifiable; a good excitation
+//   gives 2-4" [CLI::Range(1.0, 1e12)]
+//   --max-condition-inertia double 1000                 "the same for directions mostly in the
+//   inertia terms (--inertia; units of 0.01 kg·m²)" [CLI::Range(1.0, 1e12)]
+//   --max-com-radius     double    0.5                  "m: a centre of mass farther from the tip
+//   frame's origin is reported implausible" [CLI::PositiveNumber]
+//   --no-weights         flag      false                "weight every joint equally (default: 1 /
+//   the friction fit's rms of the joint)"
+//   --exclude            string[]  {}, repeat           "leave a time segment out of the fit: t0:t1
+//   (every log) or k:t0:t1 (log k, 1-based), s in the log's clock"
+//   --min-rest           double    0.5                  "s: every joint at rest this long makes a
+//   rest pose (checked, not fitted)" [CLI::PositiveNumber]
+//   --skip-rows          size_t    0                    "ignore this many data rows at the start of
+//   every log (junk rows)"
+//   --allow-nan          flag      false                "drop rows with NaN/inf cells instead of
+//   failing (reported)"
+//   --drop-invalid-rows flag false "drop rows with implausible values, time not increasing or
+//   position jumps (listed)"
+//   --poses              int       0                    "print this many joint configurations that
+//   identify [m, m c] well (greedy D-optimal) and exit; needs only --robot"
+//   [CLI::NonNegativeNumber]
+//   --poses-out          string    ""                   "with --poses: also write them as CSV
+//   (pose,q1,..,qn)"
+//   --candidates         int       2000                 "with --poses: random candidate
+//   configurations to choose from" [CLI::PositiveNumber]
 //   --seed               uint64    1                    "with --poses: seed of the candidates"
-//   --pose-range         double    0.8                  "with --poses: fraction of each joint's range (about its middle, at most +-pi) to draw from" [CLI::Range(0.01, 1.0)]
-//   --report             string    ""                   "HTML report to write: estimate, identifiability, consistency, fit quality without/with the payload (self-contained, atomically)"
-//   --metrics            string    ""                   "metrics.yaml to write: the payload and, per log and joint, rms, nrmse, r2, max_error with and without it"
+//   --pose-range         double    0.8                  "with --poses: fraction of each joint's
+//   range (about its middle, at most +-pi) to draw from" [CLI::Range(0.01, 1.0)]
+//   --report             string    ""                   "HTML report to write: estimate,
+//   identifiability, consistency, fit quality without/with the payload (self-contained,
+//   atomically)"
+//   --metrics            string    ""                   "metrics.yaml to write: the payload and,
+//   per log and joint, rms, nrmse, r2, max_error with and without it"
 //
 // run_payload: loads the robot, the friction file and the logs (tau from current via the
 // robot's drive gains), fits (ident/payload/payload_fit.hpp), writes payload.yaml, prints a

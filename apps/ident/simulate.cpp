@@ -36,19 +36,21 @@ std::string urdf_beside(const std::string& robot_yaml) {
   return (p.parent_path() / (stem + ".urdf")).string();
 }
 
-/// SimOptions from the command's options (`model`: the robot simulated, `nominal`: the controller's).
-sim::SimOptions sim_options(const SimulateOptions& o, const RobotModel& nominal, const RobotModel& model) {
+/// SimOptions from the command's options (`model`: the robot simulated, `nominal`: the
+/// controller's).
+sim::SimOptions sim_options(const SimulateOptions& o, const RobotModel& nominal,
+                            const RobotModel& model) {
   sim::SimOptions s;
-  s.excitation = o.excitation == "payload" ? sim::Excitation::kPayload
+  s.excitation = o.excitation == "payload"     ? sim::Excitation::kPayload
                  : o.excitation == "collision" ? sim::Excitation::kCollision
-                 : o.excitation == "fourier" ? sim::Excitation::kFourier
-                                             : sim::Excitation::kFriction;
+                 : o.excitation == "fourier"   ? sim::Excitation::kFourier
+                                               : sim::Excitation::kFriction;
   s.duration = o.duration;
   s.rate = o.rate;
   s.log_every = o.log_every;
   s.substeps = o.substeps;
   s.seed = o.seed;
-  s.friction_form = o.friction_model == "paper" ? sim::FrictionForm::kPaper
+  s.friction_form = o.friction_model == "paper"        ? sim::FrictionForm::kPaper
                     : o.friction_model == "asymmetric" ? sim::FrictionForm::kAsymmetric
                                                        : sim::FrictionForm::kOdd;
   s.stribeck = o.stribeck;
@@ -56,9 +58,11 @@ sim::SimOptions sim_options(const SimulateOptions& o, const RobotModel& nominal,
   if (o.payload_mass > 0.0) {
     sim::Payload p;
     p.mass = o.payload_mass;
-    if (!o.payload_com.empty()) p.com = Eigen::Vector3d(o.payload_com[0], o.payload_com[1], o.payload_com[2]);
+    if (!o.payload_com.empty())
+      p.com = Eigen::Vector3d(o.payload_com[0], o.payload_com[1], o.payload_com[2]);
     if (!o.payload_inertia.empty()) {
-      if (o.payload_inertia.size() != 3 && o.payload_inertia.size() != 6) throw UsageError("--payload-inertia: expected 3 or 6 values");
+      if (o.payload_inertia.size() != 3 && o.payload_inertia.size() != 6)
+        throw UsageError("--payload-inertia: expected 3 or 6 values");
       const auto& v = o.payload_inertia;
       p.inertia << v[0], 0, 0, 0, v[1], 0, 0, 0, v[2];
       if (v.size() == 6) {
@@ -71,10 +75,14 @@ sim::SimOptions sim_options(const SimulateOptions& o, const RobotModel& nominal,
   } else if (!o.payload_com.empty() || !o.payload_inertia.empty()) {
     throw UsageError("--payload-com/--payload-inertia need --payload-mass > 0");
   }
-  s.random_pulses = o.pulses >= 0 ? o.pulses : (s.excitation == sim::Excitation::kCollision ? static_cast<int>(std::max(1.0, o.duration / 10.0)) : 0);
+  s.random_pulses = o.pulses >= 0 ? o.pulses
+                                  : (s.excitation == sim::Excitation::kCollision
+                                         ? static_cast<int>(std::max(1.0, o.duration / 10.0))
+                                         : 0);
   s.random_pulse_force = o.pulse_force;
   s.pulse_body = o.pulse_body;
-  if (o.pulse_body > model.dof()) throw UsageError(fmt::format("--pulse-body: the robot has bodies 1..{}", model.dof()));
+  if (o.pulse_body > model.dof())
+    throw UsageError(fmt::format("--pulse-body: the robot has bodies 1..{}", model.dof()));
   if (!o.obstacle_at.empty()) {
     sim::Obstacle ob;
     ob.at_time = o.obstacle_at.front();
@@ -105,7 +113,8 @@ std::string truth_path(const SimulateOptions& o) {
   std::string truth = o.truth;
   if (truth.empty()) {
     truth = o.out;
-    if (truth.size() > 4 && truth.compare(truth.size() - 4, 4, ".csv") == 0) truth.resize(truth.size() - 4);
+    if (truth.size() > 4 && truth.compare(truth.size() - 4, 4, ".csv") == 0)
+      truth.resize(truth.size() - 4);
     truth += ".truth.yaml";
   }
   if (truth == o.out) throw UsageError("--truth: must differ from --out");
@@ -113,7 +122,8 @@ std::string truth_path(const SimulateOptions& o) {
 }
 
 /// --perturb-inertials: the perturbed model written to --write-true-robot and its URDF.
-void write_perturbed_model(const SimulateOptions& o, const RobotModel& nominal, const std::string& true_urdf) {
+void write_perturbed_model(const SimulateOptions& o, const RobotModel& nominal,
+                           const std::string& true_urdf) {
   // The perturbed model in the files `ident dynamics` writes (same layout of pi), then loaded
   // back: the simulation runs on exactly what the files say.
   DynamicsFitResult pert;
@@ -153,7 +163,9 @@ void add_reaction_loop(const SimulateOptions& o, const RobotModel& nominal, cons
     Eigen::VectorXd th(n);
     for (int j = 0; j < n; ++j) {
       const auto& lim = model.drives()[static_cast<std::size_t>(j)].torque_limit;
-      if (!lim) throw UsageError(fmt::format("joint {} has no torque_limit in {}: give --detector", j + 1, o.robot));
+      if (!lim)
+        throw UsageError(
+            fmt::format("joint {} has no torque_limit in {}: give --detector", j + 1, o.robot));
       th[j] = 0.1 * *lim;  // Cho et al. 2012: 10 % of the rated torque
     }
     dc.thresholds = {th, th, Eigen::VectorXd::Zero(n)};
@@ -165,7 +177,8 @@ void add_reaction_loop(const SimulateOptions& o, const RobotModel& nominal, cons
                      mode, sim::inertia_diagonal(nominal, Eigen::VectorXd::Zero(n))),
                  s);
   } catch (const std::invalid_argument& e) {
-    throw InputError(fmt::format("{}: {}", o.friction_file.empty() ? o.robot : o.friction_file, e.what()));
+    throw InputError(
+        fmt::format("{}: {}", o.friction_file.empty() ? o.robot : o.friction_file, e.what()));
   }
   s.control_hook = &*loop;
 }
@@ -174,15 +187,25 @@ void add_reaction_loop(const SimulateOptions& o, const RobotModel& nominal, cons
 void print_summary(const SimulateOptions& o, const sim::SimOptions& s, const sim::SimResult& r,
                    const std::string& truth, const sim::ReactionLoop* loop) {
   const double span = r.log.n_samples() > 1 ? r.log.t.back() - r.log.t.front() : 0.0;
-  std::fprintf(stdout, "%s", fmt::format("wrote {} ({} samples, {:.1f} s, {} contacts) and {}\nsimulated in {:.2f} s ({:.0f}x real time); {} breakaways, {} stops\n",
-                                         o.out, r.log.n_samples(), span, r.contacts.size(), truth, r.wall_seconds,
-                                         r.wall_seconds > 0 ? span / r.wall_seconds : 0.0, r.breakaway_events, r.stick_events).c_str());
+  std::fprintf(stdout, "%s",
+               fmt::format("wrote {} ({} samples, {:.1f} s, {} contacts) and {}\nsimulated in "
+                           "{:.2f} s ({:.0f}x real time); {} breakaways, {} stops\n",
+                           o.out, r.log.n_samples(), span, r.contacts.size(), truth, r.wall_seconds,
+                           r.wall_seconds > 0 ? span / r.wall_seconds : 0.0, r.breakaway_events,
+                           r.stick_events)
+                   .c_str());
   if (loop != nullptr) {
     const auto& tr = loop->trace();
     if (tr.t_detect) {
-      std::fprintf(stdout, "%s", fmt::format("detector: collision at t = {:.3f} s (joint {}), reaction {} from t = {:.3f} s\n", *tr.t_detect, tr.isolated, o.reaction, *tr.t_detect + 1.0 / s.rate).c_str());
+      std::fprintf(
+          stdout, "%s",
+          fmt::format(
+              "detector: collision at t = {:.3f} s (joint {}), reaction {} from t = {:.3f} s\n",
+              *tr.t_detect, tr.isolated, o.reaction, *tr.t_detect + 1.0 / s.rate)
+              .c_str());
     } else {
-      std::fprintf(stdout, "detector: no collision detected (reaction %s never engaged)\n", o.reaction.c_str());
+      std::fprintf(stdout, "detector: no collision detected (reaction %s never engaged)\n",
+                   o.reaction.c_str());
     }
   }
 }
@@ -217,7 +240,8 @@ int run_simulate(const SimulateOptions& o) {
 
   // The runtime detector and a reaction in the control loop (docs/detector.md, "Reactions").
   std::optional<sim::ReactionLoop> loop;
-  if (o.reaction.empty() && (!o.friction_file.empty() || !o.detector_file.empty())) throw UsageError("--friction/--detector need --reaction");
+  if (o.reaction.empty() && (!o.friction_file.empty() || !o.detector_file.empty()))
+    throw UsageError("--friction/--detector need --reaction");
   if (!o.reaction.empty()) {
     add_reaction_loop(o, nominal, model, s, loop);
   }

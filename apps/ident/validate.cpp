@@ -22,7 +22,8 @@ namespace ident::app {
 
 int run_validate(const ValidateOptions& o) {
   if (o.logs.empty()) throw InputError("--log: at least one log is needed");
-  if (!o.report.empty() && o.report == o.metrics) throw UsageError("--report and --metrics must be different files");
+  if (!o.report.empty() && o.report == o.metrics)
+    throw UsageError("--report and --metrics must be different files");
   RobotModel model = RobotModel::load(o.robot);
   std::vector<std::string> inputs = {o.robot, o.friction};
   report::Provenance prov;
@@ -35,13 +36,16 @@ int run_validate(const ValidateOptions& o) {
     const Eigen::Matrix<double, 6, 1>& I = pf.value.inertia;  // ixx, iyy, izz, ixy, ixz, iyz
     Eigen::Matrix3d inertia;
     inertia << I[0], I[3], I[4], I[3], I[1], I[5], I[4], I[5], I[2];
-    model = model.with_payload(pf.value.mass, pf.value.com, pf.has_inertia ? inertia : Eigen::Matrix3d::Zero());
+    model = model.with_payload(pf.value.mass, pf.value.com,
+                               pf.has_inertia ? inertia : Eigen::Matrix3d::Zero());
     inputs.push_back(o.payload);
     prov.add_input("payload", o.payload);
   }
   const int n = model.dof();
   const FrictionFile ff = read_friction_yaml(o.friction);
-  if (static_cast<int>(ff.joints.size()) != n) throw InputError(fmt::format("{}: has {} joints, the robot has {}", o.friction, ff.joints.size(), n));
+  if (static_cast<int>(ff.joints.size()) != n)
+    throw InputError(
+        fmt::format("{}: has {} joints, the robot has {}", o.friction, ff.joints.size(), n));
 
   const LogInput input(model, o.columns, o.allow_nan, o.skip_rows, o.drop_invalid_rows);
   if (!o.columns.empty()) {
@@ -66,7 +70,8 @@ int run_validate(const ValidateOptions& o) {
   // All outputs checked (against the inputs and each other), then all written: a refused output
   // means no output at all.
   OutputSet outputs(inputs);
-  if (!o.metrics.empty()) outputs.add(o.metrics, report::format_metrics_yaml(ff, o.friction, evaluations));
+  if (!o.metrics.empty())
+    outputs.add(o.metrics, report::format_metrics_yaml(ff, o.friction, evaluations));
   if (!o.report.empty()) {
     report::FrictionReportInputs ri;
     ri.model = &model;

@@ -4,15 +4,22 @@
 //
 // Flags for main.cpp:
 //   --robot     string    required           "robot.yaml (docs/formats.md)" [CLI::ExistingFile]
-//   --friction  string    required           "friction.yaml from 'ident friction'" [CLI::ExistingFile]
-//   --payload   string    ""                 "payload.yaml from 'ident payload' (added to the tip link)" [CLI::ExistingFile]
-//   --log       string[]  required, repeat   "log to predict (CSV, docs/formats.md); repeatable" [CLI::ExistingFile]
+//   --friction  string    required           "friction.yaml from 'ident friction'"
+//   [CLI::ExistingFile]
+//   --payload   string    ""                 "payload.yaml from 'ident payload' (added to the tip
+//   link)" [CLI::ExistingFile]
+//   --log       string[]  required, repeat   "log to predict (CSV, docs/formats.md); repeatable"
+//   [CLI::ExistingFile]
 //   --report    string    ""                 "HTML report to write (self-contained, atomically)"
-//   --metrics   string    ""                 "metrics.yaml to write: per log and joint rms, nrmse, r2, max_error (atomically)"
-//   --columns   string    ""                 "column map for logs with other names or no header" [CLI::ExistingFile]
+//   --metrics   string    ""                 "metrics.yaml to write: per log and joint rms, nrmse,
+//   r2, max_error (atomically)"
+//   --columns   string    ""                 "column map for logs with other names or no header"
+//   [CLI::ExistingFile]
 //   --skip-rows size_t    0                  "ignore this many data rows at the start of every log"
-//   --allow-nan flag      false              "drop rows with NaN/inf cells instead of failing (reported)"
-//   --drop-invalid-rows flag false "drop rows with implausible values, time not increasing or position jumps (listed)"
+//   --allow-nan flag      false              "drop rows with NaN/inf cells instead of failing
+//   (reported)"
+//   --drop-invalid-rows flag false "drop rows with implausible values, time not increasing or
+//   position jumps (listed)"
 //
 // Logs named in the friction file's `logs:` count as fitting logs (same path as given), the rest
 // as held out. Returns 0. @throws ident::InputError for bad input (exit 1).

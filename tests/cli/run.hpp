@@ -29,7 +29,8 @@ inline RunResult run_ident(const std::string& args) {
   static int counter = 0;
   static const auto dir = scratch_dir("cli-runs");
   const std::string base = (dir / std::to_string(counter++)).string();
-  const std::string cmd = std::string("'") + IDENT_EXE + "' " + args + " >'" + base + ".out' 2>'" + base + ".err'";
+  const std::string cmd =
+      std::string("'") + IDENT_EXE + "' " + args + " >'" + base + ".out' 2>'" + base + ".err'";
   const int status = std::system(cmd.c_str());
   RunResult r;
   r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;

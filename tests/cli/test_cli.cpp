@@ -23,9 +23,11 @@ TEST_CASE("ident --help and subcommand help exit 0 and describe the options", "[
   CHECK_THAT(sub.out, Contains("--format"));
 }
 
-TEST_CASE("ident inspect --format yaml gives M, g, c, ct matching the planar2 closed form", "[cli][inspect]") {
+TEST_CASE("ident inspect --format yaml gives M, g, c, ct matching the planar2 closed form",
+          "[cli][inspect]") {
   const double q1 = 0.3, q2 = -1.2, d1 = 0.8, d2 = -1.5;
-  const auto r = run_ident("inspect --robot '" + source_path("models/planar2/robot.yaml") + "' --q 0.3,-1.2 --dq 0.8,-1.5 --format yaml");
+  const auto r = run_ident("inspect --robot '" + source_path("models/planar2/robot.yaml") +
+                           "' --q 0.3,-1.2 --dq 0.8,-1.5 --format yaml");
   REQUIRE(r.code == 0);
   CHECK(r.err.empty());
   const YAML::Node y = YAML::Load(r.out);
@@ -49,7 +51,8 @@ TEST_CASE("ident inspect --format yaml gives M, g, c, ct matching the planar2 cl
 TEST_CASE("ident inspect text output on every shipped model", "[cli][inspect]") {
   for (const char* m : {"planar2", "ur10e", "panda"}) {
     INFO(m);
-    const auto r = run_ident(std::string("inspect --robot '") + source_path(std::string("models/") + m + "/robot.yaml") + "'");
+    const auto r = run_ident(std::string("inspect --robot '") +
+                             source_path(std::string("models/") + m + "/robot.yaml") + "'");
     CHECK(r.code == 0);
     CHECK_THAT(r.out, Contains("M(q) [kg·m²]"));
     CHECK_THAT(r.out, Contains("g(q)"));
@@ -72,16 +75,17 @@ TEST_CASE("usage errors exit 2, bad input exits 1, each with a one-line error", 
     const auto r = run_ident("inspect --robot '" + robot + "' --bogus");
     CHECK(r.code == 2);
   }
-  SECTION("no subcommand") {
-    CHECK(run_ident("").code == 2);
-  }
+  SECTION("no subcommand") { CHECK(run_ident("").code == 2); }
   SECTION("bad robot.yaml") {
     const auto dir = scratch_dir("cli_bad_robot");
     const auto path = (dir / "robot.yaml").string();
-    std::ofstream(path) << "format: ident-robot/1\nurdf: x.urdf\nbase_link: a\ntip_link: b\njoints: []\n";
+    std::ofstream(path)
+        << "format: ident-robot/1\nurdf: x.urdf\nbase_link: a\ntip_link: b\njoints: []\n";
     const auto r = run_ident("inspect --robot '" + path + "'");
     CHECK(r.code == 1);
-    CHECK(r.err == "error: " + path + ":5:9: key 'joints': expected a non-empty list, one entry per movable joint\n");
+    CHECK(r.err ==
+          "error: " + path +
+              ":5:9: key 'joints': expected a non-empty list, one entry per movable joint\n");
     CHECK(r.out.empty());
   }
 }
@@ -89,7 +93,8 @@ TEST_CASE("usage errors exit 2, bad input exits 1, each with a one-line error", 
 TEST_CASE("ident simulate writes a log and its truth that read back", "[cli][simulate]") {
   const auto dir = scratch_dir("cli_simulate");
   const auto out = (dir / "s.csv").string();
-  const auto r = run_ident("simulate --robot '" + source_path("models/planar2/robot.yaml") + "' --duration 3 --excitation fourier --out '" + out + "'");
+  const auto r = run_ident("simulate --robot '" + source_path("models/planar2/robot.yaml") +
+                           "' --duration 3 --excitation fourier --out '" + out + "'");
   REQUIRE(r.code == 0);
   CHECK_THAT(r.out, Contains("samples"));
   const YAML::Node truth = YAML::LoadFile((dir / "s.truth.yaml").string());
@@ -98,40 +103,47 @@ TEST_CASE("ident simulate writes a log and its truth that read back", "[cli][sim
   const auto robot_copy = (dir / "robot.yaml").string();
   std::filesystem::copy_file(source_path("models/planar2/robot.yaml"), robot_copy);
   std::filesystem::copy_file(source_path("models/planar2/planar2.urdf"), dir / "planar2.urdf");
-  const auto bad = run_ident("simulate --robot '" + robot_copy + "' --duration 1 --out '" + robot_copy + "'");
+  const auto bad =
+      run_ident("simulate --robot '" + robot_copy + "' --duration 1 --out '" + robot_copy + "'");
   CHECK(bad.code == 1);
   CHECK_THAT(bad.err, Contains("output path is also an input"));
   CHECK(read_all(robot_copy) == read_all(source_path("models/planar2/robot.yaml")));
 }
 
-TEST_CASE("ident friction on a shipped dataset recovers the truth's Coulomb friction", "[cli][friction]") {
+TEST_CASE("ident friction on a shipped dataset recovers the truth's Coulomb friction",
+          "[cli][friction]") {
   const auto dir = scratch_dir("cli_friction");
   const auto out = (dir / "friction.yaml").string();
-  const auto r = run_ident("friction --robot '" + source_path("models/ur10e/robot.yaml") + "' --log '" + source_path("datasets/ur10e_friction.csv") +
-                           "' --out '" + out + "' --metrics '" + (dir / "m.yaml").string() + "'");
+  const auto r = run_ident("friction --robot '" + source_path("models/ur10e/robot.yaml") +
+                           "' --log '" + source_path("datasets/ur10e_friction.csv") + "' --out '" +
+                           out + "' --metrics '" + (dir / "m.yaml").string() + "'");
   REQUIRE(r.code == 0);
   const YAML::Node fit = YAML::LoadFile(out);
   const YAML::Node truth = YAML::LoadFile(source_path("datasets/ur10e_friction.truth.yaml"));
   REQUIRE(fit["joints"].size() == 6);
   for (std::size_t j = 0; j < 6; ++j) {
     INFO("joint " << j + 1);
-    const double c_fit = fit["joints"][j]["coulomb"].as<double>(), c_true = truth["friction"]["joints"][j]["coulomb"].as<double>();
+    const double c_fit = fit["joints"][j]["coulomb"].as<double>(),
+                 c_true = truth["friction"]["joints"][j]["coulomb"].as<double>();
     // 100 Hz log, 63 s: the Coulomb level is the best-supported parameter (docs/identification.md).
     CHECK(std::abs(c_fit - c_true) <= 0.05 * c_true);
   }
   CHECK(YAML::LoadFile((dir / "m.yaml").string())["format"].as<std::string>() == "ident-metrics/1");
   // A bad log: one-line error naming the file and the place, exit 1, no output written.
   const auto bad_log = (dir / "bad.csv").string();
-  std::ofstream(bad_log) << "t,q1,q2,q3,q4,q5,q6,tau1,tau2,tau3,tau4,tau5,tau6\n0,0,0,0,0,0,0,1,1,1,1,1,1\n0.001,0,0,abc,0,0,0,1,1,1,1,1,1\n";
+  std::ofstream(bad_log) << "t,q1,q2,q3,q4,q5,q6,tau1,tau2,tau3,tau4,tau5,tau6\n0,0,0,0,0,0,0,1,1,"
+                            "1,1,1,1\n0.001,0,0,abc,0,0,0,1,1,1,1,1,1\n";
   const auto out2 = (dir / "f2.yaml").string();
-  const auto b = run_ident("friction --robot '" + source_path("models/ur10e/robot.yaml") + "' --log '" + bad_log + "' --out '" + out2 + "'");
+  const auto b = run_ident("friction --robot '" + source_path("models/ur10e/robot.yaml") +
+                           "' --log '" + bad_log + "' --out '" + out2 + "'");
   CHECK(b.code == 1);
   CHECK_THAT(b.err, StartsWith("error: " + bad_log + ":3:"));
   CHECK(std::count(b.err.begin(), b.err.end(), '\n') == 1);
   CHECK_FALSE(std::filesystem::exists(out2));
 }
 
-TEST_CASE("junk rows and a killed recorder's last line: --drop-invalid-rows, notes after the table", "[cli][friction][io]") {
+TEST_CASE("junk rows and a killed recorder's last line: --drop-invalid-rows, notes after the table",
+          "[cli][friction][io]") {
   for (const char* cmd : {"friction", "payload", "validate", "detect"}) {
     INFO(cmd);
     CHECK_THAT(run_ident(std::string(cmd) + " --help").out, Contains("--drop-invalid-rows"));
@@ -146,51 +158,66 @@ TEST_CASE("junk rows and a killed recorder's last line: --drop-invalid-rows, not
     ++header_line;
     if (text[p] != '#') break;
   }
-  text.insert(header_end, "-0.015,253,253,0,0,0,0,0,0,0,0,0\n"
-                          "-0.010,0,0,0,0,1e180,0,0,0,0,0,0\n"
-                          "-0.005,1.5,0,0,0,0,0,0,0,0,0,0\n");
-  text.pop_back();                                        // the last line end
+  text.insert(header_end,
+              "-0.015,253,253,0,0,0,0,0,0,0,0,0\n"
+              "-0.010,0,0,0,0,1e180,0,0,0,0,0,0\n"
+              "-0.005,1.5,0,0,0,0,0,0,0,0,0,0\n");
+  text.pop_back();                                                  // the last line end
   text.resize(text.size() - (text.size() - text.rfind('\n')) / 2);  // half the last line
   const auto log = (dir / "junk.csv").string();
   std::ofstream(log, std::ios::binary) << text;
-  const std::size_t last_line = static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n')) + 1;
+  const std::size_t last_line =
+      static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n')) + 1;
   const std::string robot = source_path("models/planar2/robot.yaml");
   const auto out = (dir / "friction.yaml").string();
 
-  const auto refused = run_ident("friction --robot '" + robot + "' --log '" + log + "' --out '" + out + "'");
+  const auto refused =
+      run_ident("friction --robot '" + robot + "' --log '" + log + "' --out '" + out + "'");
   CHECK(refused.code == 1);
-  CHECK(refused.err == "error: " + log + ":" + std::to_string(header_line + 1) +
-                           ":8: q1 (field 2) = 253 is not plausible (|q| > 100 rad): the row looks like junk; "
-                           "drop_invalid_rows (--drop-invalid-rows) drops such rows\n");
+  CHECK(refused.err ==
+        "error: " + log + ":" + std::to_string(header_line + 1) +
+            ":8: q1 (field 2) = 253 is not plausible (|q| > 100 rad): the row looks like junk; "
+            "drop_invalid_rows (--drop-invalid-rows) drops such rows\n");
   CHECK_FALSE(std::filesystem::exists(out));
 
-  const auto r = run_ident("friction --robot '" + robot + "' --log '" + log + "' --out '" + out + "' --drop-invalid-rows");
+  const auto r = run_ident("friction --robot '" + robot + "' --log '" + log + "' --out '" + out +
+                           "' --drop-invalid-rows");
   REQUIRE(r.code == 0);
   CHECK_THAT(r.out, StartsWith("friction model"));
   const std::size_t a = header_line + 1;
   const std::string rows = std::to_string(last_line - header_line);  // the cut one included
-  CHECK_THAT(r.err, StartsWith("note: " + log + ": dropped 3 of " + rows + " rows: implausible value at lines " + std::to_string(a) + "-" +
-                               std::to_string(a + 1) + " (first: q1 = 253 at line " + std::to_string(a) + "); position jump at line " +
-                               std::to_string(a + 2) + " (first: q1 = 1.5 at line " + std::to_string(a + 2) + ")\n" + "note: " + log +
-                               ": dropped its incomplete last line " + std::to_string(last_line) + " (cut short, no line end)\n"));
+  CHECK_THAT(
+      r.err,
+      StartsWith("note: " + log + ": dropped 3 of " + rows + " rows: implausible value at lines " +
+                 std::to_string(a) + "-" + std::to_string(a + 1) + " (first: q1 = 253 at line " +
+                 std::to_string(a) + "); position jump at line " + std::to_string(a + 2) +
+                 " (first: q1 = 1.5 at line " + std::to_string(a + 2) + ")\n" + "note: " + log +
+                 ": dropped its incomplete last line " + std::to_string(last_line) +
+                 " (cut short, no line end)\n"));
   const YAML::Node fit = YAML::LoadFile(out);
   const YAML::Node truth = YAML::LoadFile(source_path("datasets/planar2_friction.truth.yaml"));
   REQUIRE(fit["joints"].size() == 2);
   for (std::size_t j = 0; j < 2; ++j) {
     INFO("joint " << j + 1);
-    const double c_fit = fit["joints"][j]["coulomb"].as<double>(), c_true = truth["friction"]["joints"][j]["coulomb"].as<double>();
+    const double c_fit = fit["joints"][j]["coulomb"].as<double>(),
+                 c_true = truth["friction"]["joints"][j]["coulomb"].as<double>();
     CHECK(std::abs(c_fit - c_true) <= 0.05 * c_true);
   }
 }
 
-TEST_CASE("ident detect finds the shipped collision dataset's contacts and only them", "[cli][detect]") {
+TEST_CASE("ident detect finds the shipped collision dataset's contacts and only them",
+          "[cli][detect]") {
   const auto dir = scratch_dir("cli_detect");
   const auto fr = (dir / "friction.yaml").string();
-  REQUIRE(run_ident("friction --robot '" + source_path("models/ur10e/robot.yaml") + "' --log '" + source_path("datasets/ur10e_friction.csv") + "' --out '" + fr + "'").code == 0);
+  REQUIRE(run_ident("friction --robot '" + source_path("models/ur10e/robot.yaml") + "' --log '" +
+                    source_path("datasets/ur10e_friction.csv") + "' --out '" + fr + "'")
+              .code == 0);
   const auto events = (dir / "events.csv").string();
-  const auto r = run_ident("detect --robot '" + source_path("models/ur10e/robot.yaml") + "' --friction '" + fr + "' --log '" +
-                           source_path("datasets/ur10e_collision.csv") + "' --threshold auto --calibration-log '" +
-                           source_path("datasets/ur10e_friction.csv") + "' --write-config '" + (dir / "detector.yaml").string() + "' --out '" + events + "'");
+  const auto r = run_ident(
+      "detect --robot '" + source_path("models/ur10e/robot.yaml") + "' --friction '" + fr +
+      "' --log '" + source_path("datasets/ur10e_collision.csv") +
+      "' --threshold auto --calibration-log '" + source_path("datasets/ur10e_friction.csv") +
+      "' --write-config '" + (dir / "detector.yaml").string() + "' --out '" + events + "'");
   REQUIRE(r.code == 0);
   const YAML::Node truth = YAML::LoadFile(source_path("datasets/ur10e_collision.truth.yaml"));
   std::ifstream in(events);
@@ -202,37 +229,49 @@ TEST_CASE("ident detect finds the shipped collision dataset's contacts and only 
     ++rows;
     const double t = std::stod(line.substr(0, line.find(',')));
     bool inside = false;
-    for (const auto& c : truth["contacts"]) inside = inside || (t >= c["onset"].as<double>() && t <= c["end"].as<double>() + 0.1);
+    for (const auto& c : truth["contacts"])
+      inside = inside || (t >= c["onset"].as<double>() && t <= c["end"].as<double>() + 0.1);
     CHECK(inside);
   }
   CHECK(rows == truth["contacts"].size());
   // The thresholds written can be read back and give the same events.
   const auto events2 = (dir / "events2.csv").string();
-  REQUIRE(run_ident("detect --robot '" + source_path("models/ur10e/robot.yaml") + "' --friction '" + fr + "' --log '" +
-                    source_path("datasets/ur10e_collision.csv") + "' --config '" + (dir / "detector.yaml").string() + "' --out '" + events2 + "'").code == 0);
+  REQUIRE(run_ident("detect --robot '" + source_path("models/ur10e/robot.yaml") + "' --friction '" +
+                    fr + "' --log '" + source_path("datasets/ur10e_collision.csv") +
+                    "' --config '" + (dir / "detector.yaml").string() + "' --out '" + events2 + "'")
+              .code == 0);
   CHECK(read_all(events2) == read_all(events));
 }
 
-TEST_CASE("ident payload then ident detect --payload: the payload is not mistaken for a collision", "[cli][payload][detect]") {
+TEST_CASE("ident payload then ident detect --payload: the payload is not mistaken for a collision",
+          "[cli][payload][detect]") {
   const auto dir = scratch_dir("cli_payload_detect");
   const std::string robot = source_path("models/ur10e/robot.yaml");
   const auto fr = (dir / "friction.yaml").string(), pl = (dir / "payload.yaml").string();
-  REQUIRE(run_ident("friction --robot '" + robot + "' --log '" + source_path("datasets/ur10e_friction.csv") + "' --out '" + fr + "'").code == 0);
-  REQUIRE(run_ident("payload --robot '" + robot + "' --friction '" + fr + "' --log '" + source_path("datasets/ur10e_payload.csv") + "' --out '" + pl + "'").code == 0);
+  REQUIRE(run_ident("friction --robot '" + robot + "' --log '" +
+                    source_path("datasets/ur10e_friction.csv") + "' --out '" + fr + "'")
+              .code == 0);
+  REQUIRE(run_ident("payload --robot '" + robot + "' --friction '" + fr + "' --log '" +
+                    source_path("datasets/ur10e_payload.csv") + "' --out '" + pl + "'")
+              .code == 0);
   // The shipped payload is 2.5 kg; friction comes from another run with other truth parameters
   // (docs/payload.md), so allow 5 %.
   CHECK(YAML::LoadFile(pl)["mass"].as<double>() == Approx(2.5).epsilon(0.05));
   auto events = [&](const std::string& extra) {
     const auto out = (dir / "events.csv").string();
-    const auto r = run_ident("detect --robot '" + robot + "' --friction '" + fr + "' " + extra + " --log '" + source_path("datasets/ur10e_payload.csv") + "' --out '" + out + "'");
+    const auto r =
+        run_ident("detect --robot '" + robot + "' --friction '" + fr + "' " + extra + " --log '" +
+                  source_path("datasets/ur10e_payload.csv") + "' --out '" + out + "'");
     REQUIRE(r.code == 0);
     const std::string text = read_all(out);
     return std::count(text.begin(), text.end(), '\n') - 1;  // rows after the header
   };
   CHECK(events("--payload '" + pl + "'") == 0);  // the payload run has no contacts
-  CHECK(events("") > 0);                          // without the payload its torques look like contacts
-  const auto r = run_ident("detect --robot '" + source_path("models/panda/robot.yaml") + "' --friction '" + fr + "' --payload '" + pl +
-                           "' --log '" + source_path("datasets/panda_friction.csv") + "' --out '" + (dir / "x.csv").string() + "'");
+  CHECK(events("") > 0);  // without the payload its torques look like contacts
+  const auto r = run_ident("detect --robot '" + source_path("models/panda/robot.yaml") +
+                           "' --friction '" + fr + "' --payload '" + pl + "' --log '" +
+                           source_path("datasets/panda_friction.csv") + "' --out '" +
+                           (dir / "x.csv").string() + "'");
   CHECK(r.code == 1);
   CHECK_THAT(r.err, Contains("a payload file for another robot?"));
   CHECK_FALSE(std::filesystem::exists(dir / "x.csv"));

@@ -64,7 +64,8 @@ std::string q(const fs::path& p) { return q(p.string()); }
 
 }  // namespace
 
-TEST_CASE("every ident subcommand writes byte-identical files from the same inputs", "[cli][determinism]") {
+TEST_CASE("every ident subcommand writes byte-identical files from the same inputs",
+          "[cli][determinism]") {
   const fs::path root = scratch_dir("cli_determinism");
   const std::string robot = q(source_path("models/ur10e/robot.yaml"));
   const std::string friction_log = q(source_path("datasets/ur10e_friction.csv"));
@@ -72,40 +73,50 @@ TEST_CASE("every ident subcommand writes byte-identical files from the same inpu
   // A fitted friction.yaml outside the output folders, as the input of the later commands.
   const fs::path inputs = root / "inputs";
   fs::create_directories(inputs);
-  REQUIRE(run_ident("friction --robot " + robot + " --log " + friction_log + " --out " + q(inputs / "friction.yaml")).code == 0);
+  REQUIRE(run_ident("friction --robot " + robot + " --log " + friction_log + " --out " +
+                    q(inputs / "friction.yaml"))
+              .code == 0);
   const std::string fr = q(inputs / "friction.yaml");
 
   SECTION("friction: friction.yaml, metrics.yaml, report.html") {
     const fs::path d = root / "friction";
-    const auto names = twice(d, "friction --robot " + robot + " --log " + friction_log + " --validate " + q(source_path("datasets/ur10e_payload.csv")) +
-                                    " --out " + q(d / "friction.yaml") + " --metrics " + q(d / "metrics.yaml") + " --report " + q(d / "report.html"));
+    const auto names = twice(d, "friction --robot " + robot + " --log " + friction_log +
+                                    " --validate " + q(source_path("datasets/ur10e_payload.csv")) +
+                                    " --out " + q(d / "friction.yaml") + " --metrics " +
+                                    q(d / "metrics.yaml") + " --report " + q(d / "report.html"));
     CHECK(names == std::vector<std::string>{"friction.yaml", "metrics.yaml", "report.html"});
   }
   SECTION("validate: metrics.yaml, report.html") {
     const fs::path d = root / "validate";
-    const auto names = twice(d, "validate --robot " + robot + " --friction " + fr + " --log " + friction_log + " --metrics " + q(d / "metrics.yaml") +
-                                    " --report " + q(d / "report.html"));
+    const auto names =
+        twice(d, "validate --robot " + robot + " --friction " + fr + " --log " + friction_log +
+                     " --metrics " + q(d / "metrics.yaml") + " --report " + q(d / "report.html"));
     CHECK(names == std::vector<std::string>{"metrics.yaml", "report.html"});
   }
   SECTION("detect: events.csv, detector.yaml, report.html") {
     const fs::path d = root / "detect";
-    const auto names = twice(d, "detect --robot " + robot + " --friction " + fr + " --log " + q(source_path("datasets/ur10e_collision.csv")) +
-                                    " --threshold auto --calibration-log " + friction_log + " --write-config " + q(d / "detector.yaml") +
-                                    " --report " + q(d / "report.html") + " --out " + q(d / "events.csv"));
+    const auto names = twice(d, "detect --robot " + robot + " --friction " + fr + " --log " +
+                                    q(source_path("datasets/ur10e_collision.csv")) +
+                                    " --threshold auto --calibration-log " + friction_log +
+                                    " --write-config " + q(d / "detector.yaml") + " --report " +
+                                    q(d / "report.html") + " --out " + q(d / "events.csv"));
     CHECK(names == std::vector<std::string>{"detector.yaml", "events.csv", "report.html"});
   }
   SECTION("payload: payload.yaml; --poses: poses.csv") {
     const fs::path d = root / "payload";
-    auto names = twice(d, "payload --robot " + robot + " --friction " + fr + " --log " + q(source_path("datasets/ur10e_payload.csv")) +
+    auto names = twice(d, "payload --robot " + robot + " --friction " + fr + " --log " +
+                              q(source_path("datasets/ur10e_payload.csv")) +
                               " --method both --out " + q(d / "payload.yaml"));
     CHECK(names == std::vector<std::string>{"payload.yaml"});
-    names = twice(d, "payload --robot " + robot + " --friction " + fr + " --poses 12 --poses-out " + q(d / "poses.csv"));
+    names = twice(d, "payload --robot " + robot + " --friction " + fr + " --poses 12 --poses-out " +
+                         q(d / "poses.csv"));
     CHECK(names == std::vector<std::string>{"poses.csv"});
   }
   SECTION("simulate: the log and its truth") {
     const fs::path d = root / "simulate";
-    const auto names = twice(d, "simulate --robot " + q(source_path("models/planar2/robot.yaml")) + " --duration 2 --seed 7 --excitation collision --out " +
-                                    q(d / "log.csv"));
+    const auto names =
+        twice(d, "simulate --robot " + q(source_path("models/planar2/robot.yaml")) +
+                     " --duration 2 --seed 7 --excitation collision --out " + q(d / "log.csv"));
     CHECK(names == std::vector<std::string>{"log.csv", "log.truth.yaml"});
   }
 }

@@ -30,13 +30,15 @@ namespace {
 
 std::map<std::string, std::string> files_in(const fs::path& dir) {
   std::map<std::string, std::string> m;
-  for (const auto& e : fs::directory_iterator(dir)) m[e.path().filename().string()] = read_all(e.path().string());
+  for (const auto& e : fs::directory_iterator(dir))
+    m[e.path().filename().string()] = read_all(e.path().string());
   return m;
 }
 
 bool has_temporary(const fs::path& dir) {
   std::error_code ec;
-  for (auto it = fs::directory_iterator(dir, ec); !ec && it != fs::directory_iterator(); it.increment(ec)) {
+  for (auto it = fs::directory_iterator(dir, ec); !ec && it != fs::directory_iterator();
+       it.increment(ec)) {
     if (it->path().filename().string().find(".tmp-") != std::string::npos) return true;
   }
   return false;
@@ -53,7 +55,9 @@ pid_t spawn(const std::vector<std::string>& args) {
     argv.push_back(nullptr);
     // A test run in the background may have SIGINT ignored, which exec would pass on.
     for (int sig : {SIGINT, SIGTERM, SIGHUP}) std::signal(sig, SIG_DFL);
-    if (std::freopen("/dev/null", "w", stdout) == nullptr || std::freopen("/dev/null", "w", stderr) == nullptr) ::_exit(126);
+    if (std::freopen("/dev/null", "w", stdout) == nullptr ||
+        std::freopen("/dev/null", "w", stderr) == nullptr)
+      ::_exit(126);
     ::execv(exe.c_str(), argv.data());
     ::_exit(127);
   }
@@ -62,9 +66,9 @@ pid_t spawn(const std::vector<std::string>& args) {
 
 struct Moment {
   std::string what;
-  double fraction = 0.0;   // of T, when !on_temporary
+  double fraction = 0.0;  // of T, when !on_temporary
   bool on_temporary = false;
-  int extra_ms = 0;        // after the first temporary file
+  int extra_ms = 0;  // after the first temporary file
   int sig = SIGINT;
 };
 
@@ -73,12 +77,15 @@ struct Outcome {
   bool saw_temporary = false;
 };
 
-Outcome interrupt(const std::vector<std::string>& args, const fs::path& out_dir, const Moment& m, double T) {
+Outcome interrupt(const std::vector<std::string>& args, const fs::path& out_dir, const Moment& m,
+                  double T) {
   Outcome o;
   const auto t0 = Clock::now();
   const pid_t pid = spawn(args);
   REQUIRE(pid > 0);
-  const auto deadline = t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(m.on_temporary ? 10.0 * T + 30.0 : m.fraction * T));
+  const auto deadline =
+      t0 + std::chrono::duration_cast<Clock::duration>(
+               std::chrono::duration<double>(m.on_temporary ? 10.0 * T + 30.0 : m.fraction * T));
   int status = 0;
   bool done = false;
   while (Clock::now() < deadline) {
@@ -102,7 +109,8 @@ Outcome interrupt(const std::vector<std::string>& args, const fs::path& out_dir,
 }
 
 // Runs `args` once uninterrupted (the reference files and T), then interrupted at every moment.
-void check_interrupts(const std::string& name, const fs::path& out_dir, const std::vector<std::string>& args) {
+void check_interrupts(const std::string& name, const fs::path& out_dir,
+                      const std::vector<std::string>& args) {
   fs::create_directories(out_dir);
   const auto t0 = Clock::now();
   const pid_t pid = spawn(args);
@@ -116,11 +124,15 @@ void check_interrupts(const std::string& name, const fs::path& out_dir, const st
   REQUIRE(!reference.empty());
   for (const auto& [f, bytes] : reference) REQUIRE(!bytes.empty());
 
-  const std::vector<Moment> moments = {
-      {"10 % of T", 0.10}, {"50 % of T", 0.50}, {"90 % of T", 0.90}, {"98 % of T", 0.98},
-      {"first temporary file", 0, true, 0}, {"first temporary file + 1 ms", 0, true, 1},
-      {"first temporary file + 5 ms", 0, true, 5}, {"first temporary file, SIGTERM", 0, true, 0, SIGTERM},
-      {"50 % of T, SIGTERM", 0.50, false, 0, SIGTERM}};
+  const std::vector<Moment> moments = {{"10 % of T", 0.10},
+                                       {"50 % of T", 0.50},
+                                       {"90 % of T", 0.90},
+                                       {"98 % of T", 0.98},
+                                       {"first temporary file", 0, true, 0},
+                                       {"first temporary file + 1 ms", 0, true, 1},
+                                       {"first temporary file + 5 ms", 0, true, 5},
+                                       {"first temporary file, SIGTERM", 0, true, 0, SIGTERM},
+                                       {"50 % of T, SIGTERM", 0.50, false, 0, SIGTERM}};
   int complete = 0, nothing = 0, temporaries_seen = 0;
   for (const Moment& m : moments) {
     fs::remove_all(out_dir);
@@ -148,25 +160,32 @@ void check_interrupts(const std::string& name, const fs::path& out_dir, const st
   // The moments did cover the writing phase, and both outcomes occurred.
   CHECK(temporaries_seen >= 1);
   CHECK(nothing >= 1);
-  WARN(name << ": T = " << T << " s, " << complete << " complete, " << nothing << " with no output, " << temporaries_seen << " saw a temporary file");
+  WARN(name << ": T = " << T << " s, " << complete << " complete, " << nothing
+            << " with no output, " << temporaries_seen << " saw a temporary file");
 }
 
 }  // namespace
 
-TEST_CASE("an interrupted ident simulate leaves its log and truth complete, or nothing", "[cli][signal]") {
+TEST_CASE("an interrupted ident simulate leaves its log and truth complete, or nothing",
+          "[cli][signal]") {
   const fs::path dir = scratch_dir("cli_interrupt_simulate");
   const fs::path out = dir / "out";
   // 2-DoF, 40 s at 1 kHz: a run of about a second (Release), writing ~5 MB of CSV at the end.
-  check_interrupts("simulate", out, {"simulate", "--robot", source_path("models/planar2/robot.yaml"), "--duration", "40", "--seed", "3",
-                                     "--out", (out / "log.csv").string()});
+  check_interrupts("simulate", out,
+                   {"simulate", "--robot", source_path("models/planar2/robot.yaml"), "--duration",
+                    "40", "--seed", "3", "--out", (out / "log.csv").string()});
 }
 
-TEST_CASE("an interrupted ident friction leaves friction.yaml, metrics and report complete, or nothing", "[cli][signal]") {
+TEST_CASE(
+    "an interrupted ident friction leaves friction.yaml, metrics and report complete, or nothing",
+    "[cli][signal]") {
   const fs::path dir = scratch_dir("cli_interrupt_friction");
   const fs::path out = dir / "out";
   const std::string robot = source_path("models/ur10e/robot.yaml");
   const std::string log = source_path("datasets/ur10e_friction.csv");
-  check_interrupts("friction", out, {"friction", "--robot", robot, "--log", log, "--validate", source_path("datasets/ur10e_payload.csv"),
-                                     "--out", (out / "friction.yaml").string(), "--metrics", (out / "metrics.yaml").string(),
-                                     "--report", (out / "report.html").string()});
+  check_interrupts(
+      "friction", out,
+      {"friction", "--robot", robot, "--log", log, "--validate",
+       source_path("datasets/ur10e_payload.csv"), "--out", (out / "friction.yaml").string(),
+       "--metrics", (out / "metrics.yaml").string(), "--report", (out / "report.html").string()});
 }

@@ -28,7 +28,8 @@ std::string slurp(const fs::path& p) {
   return ss.str();
 }
 std::size_t entries(const fs::path& dir) {
-  return static_cast<std::size_t>(std::distance(fs::directory_iterator(dir), fs::directory_iterator()));
+  return static_cast<std::size_t>(
+      std::distance(fs::directory_iterator(dir), fs::directory_iterator()));
 }
 }  // namespace
 
@@ -51,10 +52,12 @@ TEST_CASE("atomic write refuses to overwrite an input", "[core][atomic]") {
   CHECK(slurp(in) == "t,q1\n");
 }
 
-TEST_CASE("atomic write into a missing folder fails with the path and leaves nothing", "[core][atomic]") {
+TEST_CASE("atomic write into a missing folder fails with the path and leaves nothing",
+          "[core][atomic]") {
   const auto dir = test::scratch_dir("atomic_missing");
   const auto out = (dir / "no" / "such" / "out.yaml").string();
-  CHECK_THROWS_WITH(write_file_atomically(out, "x"), Catch::Matchers::StartsWith(out + ": cannot create a file in"));
+  CHECK_THROWS_WITH(write_file_atomically(out, "x"),
+                    Catch::Matchers::StartsWith(out + ": cannot create a file in"));
   CHECK(entries(dir) == 0);
 }
 
@@ -67,23 +70,30 @@ TEST_CASE("located() formats the place of an error", "[core][error]") {
 // ---------------------------------------------------------------------------------------------
 // Several outputs: all checked before any is written.
 
-TEST_CASE("check_outputs refuses an input, a duplicate, a folder and a missing folder, naming the output", "[core][atomic]") {
+TEST_CASE(
+    "check_outputs refuses an input, a duplicate, a folder and a missing folder, naming the output",
+    "[core][atomic]") {
   const auto dir = test::scratch_dir("atomic_check");
   const auto in = (dir / "log.csv").string();
   std::ofstream(in) << "t,q1\n";
   const auto a = (dir / "a.yaml").string();
   CHECK_NOTHROW(check_outputs({a, (dir / "b.html").string()}, {in}));
   CHECK_THROWS_WITH(check_outputs({a, (dir / "." / "log.csv").string()}, {in}),
-                    StartsWith((dir / "." / "log.csv").string() + ": output path is also an input ('" + in + "')"));
+                    StartsWith((dir / "." / "log.csv").string() +
+                               ": output path is also an input ('" + in + "')"));
   // Two outputs that are one file, spelled differently, before either exists.
   const auto a2 = (dir / "sub" / ".." / "a.yaml").string();
   fs::create_directories(dir / "sub");
-  CHECK_THROWS_WITH(check_outputs({a, a2}, {}), Equals(a2 + ": the same file as the output '" + a + "'"));
-  CHECK_THROWS_WITH(check_outputs({(dir / "sub").string()}, {}), Equals((dir / "sub").string() + ": is a folder, not a file"));
+  CHECK_THROWS_WITH(check_outputs({a, a2}, {}),
+                    Equals(a2 + ": the same file as the output '" + a + "'"));
+  CHECK_THROWS_WITH(check_outputs({(dir / "sub").string()}, {}),
+                    Equals((dir / "sub").string() + ": is a folder, not a file"));
   const auto missing = (dir / "no" / "x.yaml").string();
   CHECK_THROWS_WITH(check_outputs({a, missing}, {}),
-                    Equals(missing + ": cannot create a file in '" + (dir / "no").string() + "': No such file or directory"));
-  CHECK_THROWS_WITH(check_outputs({(dir / "log.csv" / "x").string()}, {}), Contains("Not a directory"));
+                    Equals(missing + ": cannot create a file in '" + (dir / "no").string() +
+                           "': No such file or directory"));
+  CHECK_THROWS_WITH(check_outputs({(dir / "log.csv" / "x").string()}, {}),
+                    Contains("Not a directory"));
   CHECK(entries(dir) == 2);  // log.csv, sub: nothing written
 }
 
@@ -137,7 +147,8 @@ bool wait_for_temporary(const fs::path& dir, std::chrono::seconds timeout) {
   const auto end = std::chrono::steady_clock::now() + timeout;
   while (std::chrono::steady_clock::now() < end) {
     std::error_code ec;
-    for (auto it = fs::recursive_directory_iterator(dir, ec); !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
+    for (auto it = fs::recursive_directory_iterator(dir, ec);
+         !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
       if (it->path().filename().string().find(".tmp-") != std::string::npos) return true;
     }
     std::this_thread::sleep_for(std::chrono::microseconds(200));
@@ -156,7 +167,8 @@ std::vector<fs::path> temporaries(const fs::path& dir) {
 // A child that writes `files` outputs of `bytes` each, over and over, into dir/set-<k>/ (one
 // OutputSet per set when `together`, else one write_file_atomically per file). Interrupted by
 // `sig` as soon as a temporary file exists, plus `extra` later.
-Child interrupt_writer(const fs::path& dir, bool handler, bool together, int sig, std::chrono::microseconds extra) {
+Child interrupt_writer(const fs::path& dir, bool handler, bool together, int sig,
+                       std::chrono::microseconds extra) {
   constexpr std::size_t kBytes = 4u << 20;
   Child c;
   c.pid = ::fork();
@@ -172,7 +184,8 @@ Child interrupt_writer(const fs::path& dir, bool handler, bool together, int sig
         for (int f = 0; f < 3; ++f) outs.add((set / ("out-" + std::to_string(f))).string(), body);
         outs.commit();
       } else {
-        for (int f = 0; f < 3; ++f) write_file_atomically((set / ("out-" + std::to_string(f))).string(), body);
+        for (int f = 0; f < 3; ++f)
+          write_file_atomically((set / ("out-" + std::to_string(f))).string(), body);
       }
     }
     ::_exit(0);
@@ -186,12 +199,14 @@ Child interrupt_writer(const fs::path& dir, bool handler, bool together, int sig
   return c;
 }
 
-// Every file in dir/set-*/ (temporaries aside) is complete; with `together`, every set holds all three or none.
+// Every file in dir/set-*/ (temporaries aside) is complete; with `together`, every set holds all
+// three or none.
 void check_complete(const fs::path& dir, bool together) {
   for (const auto& set : fs::directory_iterator(dir)) {
     std::size_t files = 0;
     for (const auto& f : fs::directory_iterator(set.path())) {
-      if (f.path().filename().string().find(".tmp-") != std::string::npos) continue;  // counted by temporaries()
+      if (f.path().filename().string().find(".tmp-") != std::string::npos)
+        continue;  // counted by temporaries()
       INFO(f.path());
       CHECK(f.path().filename().string().rfind("out-", 0) == 0);
       CHECK(fs::file_size(f.path()) == (4u << 20));
@@ -206,14 +221,17 @@ void check_complete(const fs::path& dir, bool together) {
 
 }  // namespace
 
-TEST_CASE("SIGINT/SIGTERM during atomic writes: complete files or none, no temporary left", "[core][atomic][signal]") {
+TEST_CASE("SIGINT/SIGTERM during atomic writes: complete files or none, no temporary left",
+          "[core][atomic][signal]") {
   int trial = 0;
   for (const bool together : {false, true}) {
     for (const int sig : {SIGINT, SIGTERM}) {
       for (const int extra_us : {0, 700, 3000}) {
         const auto dir = test::scratch_dir("atomic_signal_" + std::to_string(trial++));
-        INFO("together " << together << ", signal " << sig << ", " << extra_us << " us after the first temporary");
-        const Child c = interrupt_writer(dir, true, together, sig, std::chrono::microseconds(extra_us));
+        INFO("together " << together << ", signal " << sig << ", " << extra_us
+                         << " us after the first temporary");
+        const Child c =
+            interrupt_writer(dir, true, together, sig, std::chrono::microseconds(extra_us));
         CHECK(WIFSIGNALED(c.status));
         CHECK(WTERMSIG(c.status) == sig);  // the handler re-raises: the parent sees the signal
         CHECK(temporaries(dir).empty());
@@ -224,7 +242,9 @@ TEST_CASE("SIGINT/SIGTERM during atomic writes: complete files or none, no tempo
   }
 }
 
-TEST_CASE("without remove_temporaries_on_signal a SIGINT leaves the temporary (the test above can fail)", "[core][atomic][signal]") {
+TEST_CASE(
+    "without remove_temporaries_on_signal a SIGINT leaves the temporary (the test above can fail)",
+    "[core][atomic][signal]") {
   std::size_t left = 0;
   for (int trial = 0; trial < 3; ++trial) {
     const auto dir = test::scratch_dir("atomic_nosignal_" + std::to_string(trial));

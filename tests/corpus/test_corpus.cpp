@@ -78,7 +78,8 @@ using Vars = std::map<std::string, std::string>;
 std::string expand(std::string s, const Vars& vars) {
   for (const auto& [name, value] : vars) {
     const std::string key = "{" + name + "}";
-    for (auto p = s.find(key); p != std::string::npos; p = s.find(key, p + value.size())) s.replace(p, key.size(), value);
+    for (auto p = s.find(key); p != std::string::npos; p = s.find(key, p + value.size()))
+      s.replace(p, key.size(), value);
   }
   return s;
 }
@@ -104,7 +105,9 @@ bool names_file_and_place(const std::string& msg, const std::string& path) {
   if (msg.compare(0, path.size(), path) != 0) return false;
   const std::string rest = msg.substr(path.size());
   if (rest.compare(0, 7, ": key '") == 0) return true;
-  if (path.size() > 5 && path.compare(path.size() - 5, 5, ".urdf") == 0 && rest.compare(0, 2, ": ") == 0) return true;
+  if (path.size() > 5 && path.compare(path.size() - 5, 5, ".urdf") == 0 &&
+      rest.compare(0, 2, ": ") == 0)
+    return true;
   if (rest.empty() || rest[0] != ':') return false;
   const auto c1 = rest.find(':', 1);
   if (c1 == std::string::npos || !is_digits(rest, 1, c1)) return false;
@@ -114,8 +117,8 @@ bool names_file_and_place(const std::string& msg, const std::string& path) {
 }
 
 // The library's message: one line, the fragment, and (unless waived) file and place first.
-void check_message(const std::string& msg, const std::string& expected, const std::vector<std::string>& files,
-                   const std::string& waiver) {
+void check_message(const std::string& msg, const std::string& expected,
+                   const std::vector<std::string>& files, const std::string& waiver) {
   INFO("message: " << msg);
   CHECK(msg.find('\n') == std::string::npos);
   CHECK_THAT(msg, Contains(expected));
@@ -223,7 +226,8 @@ Vars base_vars() {
 }
 
 // The binary failed as it should: exit code, one "error: " line with the fragment, no new file.
-void check_cli_failure(const std::string& args, int code, const std::string& expected, const Scratch& s) {
+void check_cli_failure(const std::string& args, int code, const std::string& expected,
+                       const Scratch& s) {
   const auto before = snapshot(s.dir);
   const RunResult r = run_ident(args, s.io);
   INFO("ident " << args);
@@ -235,7 +239,8 @@ void check_cli_failure(const std::string& args, int code, const std::string& exp
   REQUIRE(!lines.empty());
   CHECK_THAT(lines[0], StartsWith("error: "));
   CHECK_THAT(lines[0], Contains(expected));
-  const bool hint = kUsageHintTolerated && r.code == 2 && lines.size() == 2 && lines[1] == "Run '" + kExe + " --help' for usage.";
+  const bool hint = kUsageHintTolerated && r.code == 2 && lines.size() == 2 &&
+                    lines[1] == "Run '" + kExe + " --help' for usage.";
   CHECK((lines.size() == 1 || hint));
   CHECK(r.err.back() == '\n');
   const auto after = snapshot(s.dir);
@@ -268,7 +273,9 @@ struct GapRow {
   std::vector<ident::Gap> gaps;  // index, line, dt (t unused)
 };
 
-std::string corpus_path(const std::string& rel) { return rel == "-" ? std::string() : kCorpus + "/" + rel; }
+std::string corpus_path(const std::string& rel) {
+  return rel == "-" ? std::string() : kCorpus + "/" + rel;
+}
 std::string robot_path(const std::string& rel) {
   return rel == "-" ? ident::test::source_path("models/planar2/robot.yaml") : corpus_path(rel);
 }
@@ -319,11 +326,13 @@ Outcome call_library_isolated(const std::function<void()>& call) {
   ::close(fds[1]);
   std::string msg;
   char buf[4096];
-  for (ssize_t r; (r = ::read(fds[0], buf, sizeof buf)) > 0;) msg.append(buf, static_cast<std::size_t>(r));
+  for (ssize_t r; (r = ::read(fds[0], buf, sizeof buf)) > 0;)
+    msg.append(buf, static_cast<std::size_t>(r));
   ::close(fds[0]);
   int status = 0;
   ::waitpid(pid, &status, 0);
-  if (WIFSIGNALED(status)) return {Outcome::kCrashed, "died of signal " + std::to_string(WTERMSIG(status))};
+  if (WIFSIGNALED(status))
+    return {Outcome::kCrashed, "died of signal " + std::to_string(WTERMSIG(status))};
   if (msg.empty()) return {Outcome::kCrashed, "exited without a result"};
   return {static_cast<Outcome::Kind>(msg[0]), msg.substr(1)};
 }
@@ -438,8 +447,12 @@ void run_cli(const CliRow& row) {
   Vars v = base_vars();
   v["scratch"] = s.dir.string();
   v["out"] = (s.dir / "out.csv").string();
-  if (row.args.find("{scratch}/friction.yaml") != std::string::npos) {  // a valid input for detect, payload, validate
-    const RunResult fit = run_ident("friction --robot " + v["scratch"] + "/robot.yaml --log " + v["scratch"] + "/log.csv --out " + v["scratch"] + "/friction.yaml", s.io);
+  if (row.args.find("{scratch}/friction.yaml") !=
+      std::string::npos) {  // a valid input for detect, payload, validate
+    const RunResult fit =
+        run_ident("friction --robot " + v["scratch"] + "/robot.yaml --log " + v["scratch"] +
+                      "/log.csv --out " + v["scratch"] + "/friction.yaml",
+                  s.io);
     INFO(fit.err);
     REQUIRE(fit.code == 0);
   }
@@ -478,12 +491,14 @@ struct Registrar {
   void add(std::string name, const std::string& tags, std::size_t line, std::function<void()> fn) {
     if (used[name]++ > 0) name += " (line " + std::to_string(line) + ")";
     names.push_back(name);
-    Catch::getMutableRegistryHub().registerTest(Catch::makeTestCase(
-        new Invoker(std::move(fn)), "", Catch::NameAndTags(names.back(), tags), Catch::SourceLineInfo(kCasesFile.c_str(), line)));
+    Catch::getMutableRegistryHub().registerTest(
+        Catch::makeTestCase(new Invoker(std::move(fn)), "", Catch::NameAndTags(names.back(), tags),
+                            Catch::SourceLineInfo(kCasesFile.c_str(), line)));
   }
 
   void fail(std::size_t line, const std::string& what) {
-    add("corpus cases.txt line " + std::to_string(line), "[corpus]", line, [what] { FAIL("cases.txt: " + what); });
+    add("corpus cases.txt line " + std::to_string(line), "[corpus]", line,
+        [what] { FAIL("cases.txt: " + what); });
   }
 
   Registrar() {
@@ -493,7 +508,9 @@ struct Registrar {
       return;
     }
     const std::vector<std::string> subcommands = ident_subcommands();
-    auto listed = [&](const std::string& name) { return std::find(subcommands.begin(), subcommands.end(), name) != subcommands.end(); };
+    auto listed = [&](const std::string& name) {
+      return std::find(subcommands.begin(), subcommands.end(), name) != subcommands.end();
+    };
     const bool friction = listed("friction");
     std::size_t no = 0;
     for (std::string line; std::getline(in, line);) {
@@ -517,7 +534,9 @@ struct Registrar {
         return true;
       };
       // A known bug keeps its row (the input stays in the corpus) but may fail: [!mayfail].
-      auto tags = [&](const std::string& t) { return known_bug.empty() ? t : t + "[!mayfail][known-bug]"; };
+      auto tags = [&](const std::string& t) {
+        return known_bug.empty() ? t : t + "[!mayfail][known-bug]";
+      };
       auto named = [&](const std::string& n) { return known_bug.empty() ? n : n + " known-bug"; };
       auto wrap = [&](std::function<void()> fn) -> std::function<void()> {
         if (known_bug.empty()) return fn;
@@ -529,14 +548,18 @@ struct Registrar {
       if (kind == "log" && f.size() >= 5 && options_from(5)) {
         const LogRow row{f[1], f[2], f[3], f[4], waiver, !known_bug.empty()};
         const std::string id = row.log + (row.map != "-" ? "+" + row.map : "");
-        add(named("corpus " + id + " read_log"), tags("[corpus][log]"), no, wrap([row] { run_log_library(row); }));
+        add(named("corpus " + id + " read_log"), tags("[corpus][log]"), no,
+            wrap([row] { run_log_library(row); }));
         if (friction) {
-          add(named("corpus " + id + " ident friction"), tags("[corpus][log][cli]"), no, wrap([row, no] { run_log_cli(row, "log-" + std::to_string(no)); }));
+          add(named("corpus " + id + " ident friction"), tags("[corpus][log][cli]"), no,
+              wrap([row, no] { run_log_cli(row, "log-" + std::to_string(no)); }));
         }
       } else if (kind == "robot" && f.size() >= 3 && options_from(3)) {
         const RobotRow row{f[1], f[2], waiver, !known_bug.empty()};
-        add(named("corpus " + row.robot + " RobotModel::load"), tags("[corpus][robot]"), no, wrap([row] { run_robot_library(row); }));
-        add(named("corpus " + row.robot + " ident inspect"), tags("[corpus][robot][cli]"), no, wrap([row, no] { run_robot_cli(row, "robot-" + std::to_string(no)); }));
+        add(named("corpus " + row.robot + " RobotModel::load"), tags("[corpus][robot]"), no,
+            wrap([row] { run_robot_library(row); }));
+        add(named("corpus " + row.robot + " ident inspect"), tags("[corpus][robot][cli]"), no,
+            wrap([row, no] { run_robot_cli(row, "robot-" + std::to_string(no)); }));
       } else if ((kind == "friction" || kind == "payload" || kind == "detector") && f.size() >= 3 &&
                  options_from(3)) {
         const FileRow row{kind, f[1], f[2], waiver, !known_bug.empty()};
@@ -555,10 +578,12 @@ struct Registrar {
         }
         // Subcommands still being written are tested once `ident --help` lists them.
         const std::string first = row.args.substr(0, row.args.find(' '));
-        const bool gated = first == "friction" || first == "detect" || first == "payload" || first == "validate";
+        const bool gated =
+            first == "friction" || first == "detect" || first == "payload" || first == "validate";
         if (gated && !listed(first)) continue;
         if (row.args.find("{scratch}/friction.yaml") != std::string::npos && !friction) continue;
-        add(named("corpus cli " + row.name), tags("[corpus][cli]"), no, wrap([row] { run_cli(row); }));
+        add(named("corpus cli " + row.name), tags("[corpus][cli]"), no,
+            wrap([row] { run_cli(row); }));
       } else if (kind == "gap" && f.size() == 4) {
         GapRow row{f[1], f[2], {}};
         for (const auto& g : split(f[3], " ")) {  // index@line~dt

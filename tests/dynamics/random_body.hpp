@@ -12,12 +12,17 @@ namespace ident::test {
 /// m (tr(S) 1 - S) rotated, S = diag of second moments in [1e-3, 4e-2] m² (so the triangle
 /// inequality holds by construction).
 inline Eigen::Matrix<double, 10, 1> random_body(std::mt19937& rng) {
-  std::uniform_real_distribution<double> mass(0.5, 5.0), com(-0.2, 0.2), second(1e-3, 4e-2), unit(-1.0, 1.0);
+  std::uniform_real_distribution<double> mass(0.5, 5.0), com(-0.2, 0.2), second(1e-3, 4e-2),
+      unit(-1.0, 1.0);
   const double m = mass(rng);
   const Eigen::Vector3d c(com(rng), com(rng), com(rng));
   const Eigen::Vector3d s(second(rng), second(rng), second(rng));
-  const Eigen::Matrix3d r = Eigen::Quaterniond(Eigen::Vector4d(unit(rng), unit(rng), unit(rng), unit(rng)).normalized()).toRotationMatrix();
-  const Eigen::Matrix3d ic = m * r * (s.sum() * Eigen::Matrix3d::Identity() - Eigen::Matrix3d(s.asDiagonal())) * r.transpose();
+  const Eigen::Matrix3d r =
+      Eigen::Quaterniond(Eigen::Vector4d(unit(rng), unit(rng), unit(rng), unit(rng)).normalized())
+          .toRotationMatrix();
+  const Eigen::Matrix3d ic =
+      m * r * (s.sum() * Eigen::Matrix3d::Identity() - Eigen::Matrix3d(s.asDiagonal())) *
+      r.transpose();
   return body_inertial_parameters(m, c, ic);
 }
 

@@ -17,8 +17,9 @@ struct SyntheticFriction {
 
 /// tau = Y(q, dq, ddq) pi_true + coulomb sgn(dq) + viscous dq + N(0, noise^2); q_j = sum of 4
 /// sines per joint (amplitudes ~0.6 rad, 0.05-0.4 Hz), phases from `seed`; rate Hz, duration s.
-inline Log synthetic_log(const RobotModel& model, const Eigen::VectorXd& pi_true, const SyntheticFriction& fr,
-                         double duration, double rate, double noise, unsigned seed) {
+inline Log synthetic_log(const RobotModel& model, const Eigen::VectorXd& pi_true,
+                         const SyntheticFriction& fr, double duration, double rate, double noise,
+                         unsigned seed) {
   const int n = model.dof();
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> phase(0.0, 2.0 * M_PI), amp(0.5, 1.0);
@@ -69,15 +70,18 @@ inline Log synthetic_log(const RobotModel& model, const Eigen::VectorXd& pi_true
 /// the CoM x[0.7, 1.4] (one factor per principal axis, kept realizable), armature x[0.6, 1.5].
 inline Eigen::VectorXd perturbed_parameters(const RobotModel& model, unsigned seed) {
   std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> mass(0.8, 1.25), com(-0.03, 0.03), inertia(0.7, 1.4), arm(0.6, 1.5);
+  std::uniform_real_distribution<double> mass(0.8, 1.25), com(-0.03, 0.03), inertia(0.7, 1.4),
+      arm(0.6, 1.5);
   const int n = model.dof();
   Eigen::VectorXd pi(11 * n);
   for (int k = 0; k < n; ++k) {
     const BodyInfo& b = model.bodies()[static_cast<std::size_t>(k)];
     const double m = b.mass * mass(rng);
     const Eigen::Vector3d c = b.com + Eigen::Vector3d(com(rng), com(rng), com(rng));
-    // Scale the second moments (S = 1/2 tr(I) - I, all >= 0 for a realizable body): stays realizable.
-    const Eigen::Matrix3d S = 0.5 * b.inertia_com.trace() * Eigen::Matrix3d::Identity() - b.inertia_com;
+    // Scale the second moments (S = 1/2 tr(I) - I, all >= 0 for a realizable body): stays
+    // realizable.
+    const Eigen::Matrix3d S =
+        0.5 * b.inertia_com.trace() * Eigen::Matrix3d::Identity() - b.inertia_com;
     const Eigen::Vector3d f(inertia(rng), inertia(rng), inertia(rng));
     const Eigen::Matrix3d Sf = f.cwiseSqrt().asDiagonal() * S * f.cwiseSqrt().asDiagonal();
     const Eigen::Matrix3d ic = Sf.trace() * Eigen::Matrix3d::Identity() - Sf;

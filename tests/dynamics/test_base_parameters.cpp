@@ -37,8 +37,10 @@ TEST_CASE("planar2 has the 7 base parameters of a planar two-link arm", "[dynami
   CHECK(iyy1);
 }
 
-TEST_CASE("Y pi == Y_b K pi on fresh states, and the rank is the stacked regressor's", "[dynamics][base]") {
-  for (const char* name : {"models/planar2/robot.yaml", "models/ur10e/robot.yaml", "models/panda/robot.yaml"}) {
+TEST_CASE("Y pi == Y_b K pi on fresh states, and the rank is the stacked regressor's",
+          "[dynamics][base]") {
+  for (const char* name :
+       {"models/planar2/robot.yaml", "models/ur10e/robot.yaml", "models/panda/robot.yaml"}) {
     INFO(name);
     const RobotModel model = RobotModel::load(test::source_path(name));
     BaseParameterOptions bo;
@@ -62,7 +64,8 @@ TEST_CASE("Y pi == Y_b K pi on fresh states, and the rank is the stacked regress
       stacked.middleRows(s * n, n) = ws.Y;
       const VectorXd pi = test::random_parameters(model, rng);
       MatrixXd Yb(n, base.rank);
-      for (int i = 0; i < base.rank; ++i) Yb.col(i) = ws.Y.col(base.independent[static_cast<std::size_t>(i)]);
+      for (int i = 0; i < base.rank; ++i)
+        Yb.col(i) = ws.Y.col(base.independent[static_cast<std::size_t>(i)]);
       const VectorXd full = ws.Y * pi;
       CHECK((Yb * (base.K * pi) - full).norm() <= 1e-9 * (ws.Y.cwiseAbs() * pi.cwiseAbs()).norm());
     }
@@ -101,7 +104,8 @@ TEST_CASE("relative excitation finds a direction a log does not move", "[dynamic
     const VectorXd ddq = (VectorXd(2) << 2.0 * u(rng), 0.0).finished();
     compute_regressor(model, ws, q, dq, ddq);
     MatrixXd Yb(2, base.rank);
-    for (int i = 0; i < base.rank; ++i) Yb.col(i) = ws.Y.col(base.independent[static_cast<std::size_t>(i)]);
+    for (int i = 0; i < base.rank; ++i)
+      Yb.col(i) = ws.Y.col(base.independent[static_cast<std::size_t>(i)]);
     gram += Yb.transpose() * Yb / 1000.0;
   }
   const Excitation e = relative_excitation(base, gram);

@@ -13,10 +13,11 @@ using ident::test::source_path;
 TEST_CASE("ident dynamics on datasets/ur10e_friction.csv", "[dynamics][cli]") {
   const auto dir = ident::test::scratch_dir("dynamics-cli");
   const std::string out = (dir / "R2.robot.yaml").string();
-  const auto r = run_ident("dynamics --robot " + source_path("models/ur10e/robot.yaml") + " --log " +
-                           source_path("datasets/ur10e_friction.csv") + " --torque-timing held --out " + out +
-                           " --validate " + source_path("datasets/ur10e_friction.csv") + " --metrics " + (dir / "m.yaml").string() +
-                           " --report " + (dir / "r.html").string());
+  const auto r =
+      run_ident("dynamics --robot " + source_path("models/ur10e/robot.yaml") + " --log " +
+                source_path("datasets/ur10e_friction.csv") + " --torque-timing held --out " + out +
+                " --validate " + source_path("datasets/ur10e_friction.csv") + " --metrics " +
+                (dir / "m.yaml").string() + " --report " + (dir / "r.html").string());
   INFO(r.out << r.err);
   REQUIRE(r.code == 0);
   CHECK(std::filesystem::exists(dir / "R2.urdf"));
@@ -26,16 +27,18 @@ TEST_CASE("ident dynamics on datasets/ur10e_friction.csv", "[dynamics][cli]") {
   CHECK(html.find("Links: URDF and corrected") != std::string::npos);
   CHECK(html.find("Held out") != std::string::npos);
   CHECK(r.out.find("held-out prediction") != std::string::npos);
-  const auto f = run_ident("friction --robot " + out + " --log " + source_path("datasets/ur10e_friction.csv") +
-                           " --torque-timing held --out " + (dir / "friction.yaml").string());
+  const auto f =
+      run_ident("friction --robot " + out + " --log " + source_path("datasets/ur10e_friction.csv") +
+                " --torque-timing held --out " + (dir / "friction.yaml").string());
   INFO(f.out << f.err);
   CHECK(f.code == 0);
 }
 
 TEST_CASE("ident dynamics: bad input is one line, no output", "[dynamics][cli]") {
   const auto dir = ident::test::scratch_dir("dynamics-cli-bad");
-  const std::string base = "dynamics --robot " + source_path("models/ur10e/robot.yaml") + " --log " +
-                           source_path("datasets/ur10e_friction.csv") + " --out " + (dir / "R2.robot.yaml").string();
+  const std::string base = "dynamics --robot " + source_path("models/ur10e/robot.yaml") +
+                           " --log " + source_path("datasets/ur10e_friction.csv") + " --out " +
+                           (dir / "R2.robot.yaml").string();
   const auto a = run_ident(base + " --prior-weight -1");
   CHECK(a.code == 1);
   CHECK(a.err.find("--prior-weight") != std::string::npos);

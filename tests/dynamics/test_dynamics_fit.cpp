@@ -12,7 +12,8 @@
 using namespace ident;
 using Eigen::VectorXd;
 
-TEST_CASE("log-Cholesky coordinates: theta = 0 is the reference, the divergence is exact", "[dynamics][consistency]") {
+TEST_CASE("log-Cholesky coordinates: theta = 0 is the reference, the divergence is exact",
+          "[dynamics][consistency]") {
   std::mt19937 rng(8);
   std::uniform_real_distribution<double> u(-0.7, 0.7);
   for (int trial = 0; trial < 20; ++trial) {
@@ -34,11 +35,13 @@ TEST_CASE("log-Cholesky coordinates: theta = 0 is the reference, the divergence 
     CHECK(d == Approx(entropic_divergence(pseudo_inertia(p), J0)).epsilon(1e-9));
   }
   // A body violating the triangle inequality is not realizable.
-  Vector10d bad = body_inertial_parameters(1.0, Eigen::Vector3d::Zero(), Eigen::Vector3d(1.0, 1.0, 3.0).asDiagonal());
+  Vector10d bad = body_inertial_parameters(1.0, Eigen::Vector3d::Zero(),
+                                           Eigen::Vector3d(1.0, 1.0, 3.0).asDiagonal());
   CHECK(realizability_margin(bad) < 0.0);
 }
 
-TEST_CASE("wrong URDF: the corrected model predicts like the truth, friction recovered", "[dynamics][fit]") {
+TEST_CASE("wrong URDF: the corrected model predicts like the truth, friction recovered",
+          "[dynamics][fit]") {
   const RobotModel nominal = RobotModel::load(test::source_path("models/ur10e/robot.yaml"));
   const int n = nominal.dof();
   const VectorXd pi_true = test::perturbed_parameters(nominal, 17);
@@ -46,13 +49,16 @@ TEST_CASE("wrong URDF: the corrected model predicts like the truth, friction rec
   fr.coulomb << 12.0, 11.0, 6.0, 2.5, 2.2, 2.0;
   fr.viscous << 9.0, 8.0, 4.0, 1.2, 1.0, 0.9;
   const double noise = 0.05;  // N·m
-  const std::vector<Log> fit_logs = {test::synthetic_log(nominal, pi_true, fr, 60.0, 250.0, noise, 1)};
-  const std::vector<Log> held_out = {test::synthetic_log(nominal, pi_true, fr, 30.0, 250.0, noise, 2)};
+  const std::vector<Log> fit_logs = {
+      test::synthetic_log(nominal, pi_true, fr, 60.0, 250.0, noise, 1)};
+  const std::vector<Log> held_out = {
+      test::synthetic_log(nominal, pi_true, fr, 30.0, 250.0, noise, 2)};
   DynamicsFitOptions o;
   o.base.samples = 1000;
   const DynamicsFitResult res = fit_dynamics(nominal, fit_logs, o);
   INFO(res.ceres_report);
-  for (int k = 0; k < n; ++k) CHECK(realizability_margin(res.corrected.pi.segment<10>(10 * k)) > 0.0);
+  for (int k = 0; k < n; ++k)
+    CHECK(realizability_margin(res.corrected.pi.segment<10>(10 * k)) > 0.0);
   CHECK(res.corrected.pi.tail(n).minCoeff() >= 0.0);
 
   // The truth with its own friction, evaluated by the same row preparation, is the reference.
@@ -68,7 +74,8 @@ TEST_CASE("wrong URDF: the corrected model predicts like the truth, friction rec
   const auto p_cor = predict_dynamics(nominal, held_out, res.corrected, o, res.slip_speed);
   for (int j = 0; j < n; ++j) {
     const auto uj = static_cast<std::size_t>(j);
-    INFO("joint " << j + 1 << ": rms true " << p_true[uj].rms << " nominal " << p_nom[uj].rms << " corrected " << p_cor[uj].rms);
+    INFO("joint " << j + 1 << ": rms true " << p_true[uj].rms << " nominal " << p_nom[uj].rms
+                  << " corrected " << p_cor[uj].rms);
     // The corrected model's error is the truth's (noise and q'' estimation) within 20 %, and far
     // below the nominal model's.
     CHECK(p_cor[uj].rms <= 1.2 * p_true[uj].rms + 0.01);
@@ -79,11 +86,14 @@ TEST_CASE("wrong URDF: the corrected model predicts like the truth, friction rec
     CHECK(th[4] == Approx(fr.viscous[j]).epsilon(0.05));
   }
   double nominal_worst = 0.0;
-  for (int j = 0; j < n; ++j) nominal_worst = std::max(nominal_worst, p_nom[static_cast<std::size_t>(j)].rms / p_true[static_cast<std::size_t>(j)].rms);
+  for (int j = 0; j < n; ++j)
+    nominal_worst = std::max(nominal_worst, p_nom[static_cast<std::size_t>(j)].rms /
+                                                p_true[static_cast<std::size_t>(j)].rms);
   CHECK(nominal_worst > 3.0);  // the perturbation is visible: the test can fail
 }
 
-TEST_CASE("a log that does not move a joint leaves its directions held at the URDF", "[dynamics][fit]") {
+TEST_CASE("a log that does not move a joint leaves its directions held at the URDF",
+          "[dynamics][fit]") {
   const RobotModel nominal = RobotModel::load(test::source_path("models/planar2/robot.yaml"));
   const VectorXd pi_true = test::perturbed_parameters(nominal, 3);
   test::SyntheticFriction fr{VectorXd::Constant(2, 1.0), VectorXd::Constant(2, 0.5)};
@@ -102,7 +112,8 @@ TEST_CASE("a log that does not move a joint leaves its directions held at the UR
   for (int h : res.held) {
     const VectorXd v = res.excitation.directions.col(h);
     const VectorXd G = res.base.gram * v;  // G_random-dual of the direction
-    CHECK(std::abs(G.dot(res.beta_ls - res.beta_urdf)) <= 1e-6 * std::max(1.0, std::abs(G.dot(res.beta_urdf))));
+    CHECK(std::abs(G.dot(res.beta_ls - res.beta_urdf)) <=
+          1e-6 * std::max(1.0, std::abs(G.dot(res.beta_urdf))));
   }
 }
 
@@ -133,17 +144,22 @@ TEST_CASE("drive gains from a known payload mass", "[dynamics][gains]") {
   CHECK((g.payload_com - com).norm() < 0.01);
 }
 
-TEST_CASE("a non-realizable URDF body is named in a note and the result is realizable", "[dynamics][fit]") {
+TEST_CASE("a non-realizable URDF body is named in a note and the result is realizable",
+          "[dynamics][fit]") {
   const RobotModel base = RobotModel::load(test::source_path("models/planar2/robot.yaml"));
   VectorXd pi = base.inertial_parameters();
   // Body 2: principal moments 0.001, 0.001, 0.08 about the CoM violate the triangle inequality.
-  pi.segment<10>(10) = body_inertial_parameters(1.5, Eigen::Vector3d(0.4, 0, 0), Eigen::Vector3d(0.001, 0.001, 0.08).asDiagonal());
+  pi.segment<10>(10) = body_inertial_parameters(1.5, Eigen::Vector3d(0.4, 0, 0),
+                                                Eigen::Vector3d(0.001, 0.001, 0.08).asDiagonal());
   const RobotModel nominal = base.with_inertial_parameters(pi);
   test::SyntheticFriction fr{VectorXd::Constant(2, 1.0), VectorXd::Constant(2, 0.5)};
   const Log log = test::synthetic_log(base, base.inertial_parameters(), fr, 20.0, 250.0, 0.01, 6);
   const DynamicsFitResult res = fit_dynamics(nominal, {log}, DynamicsFitOptions{});
   bool named = false;
-  for (const auto& s : res.notes) named = named || (s.find("'link2'") != std::string::npos && s.find("not physically realizable") != std::string::npos);
+  for (const auto& s : res.notes)
+    named = named || (s.find("'link2'") != std::string::npos &&
+                      s.find("not physically realizable") != std::string::npos);
   CHECK(named);
-  for (int k = 0; k < 2; ++k) CHECK(realizability_margin(res.corrected.pi.segment<10>(10 * k)) > 0.0);
+  for (int k = 0; k < 2; ++k)
+    CHECK(realizability_margin(res.corrected.pi.segment<10>(10 * k)) > 0.0);
 }

@@ -38,20 +38,26 @@ std::string without_inertials(std::string s) {
 
 TEST_CASE("replace_link_inertial edits one element and nothing else", "[dynamics][output]") {
   const std::string urdf =
-      "<robot name=\"r\">\n  <!-- <link name=\"a\"> in a comment -->\n  <link name=\"a\">\n    <inertial>\n      <mass value=\"1\"/>\n"
+      "<robot name=\"r\">\n  <!-- <link name=\"a\"> in a comment -->\n  <link name=\"a\">\n    "
+      "<inertial>\n      <mass value=\"1\"/>\n"
       "    </inertial>\n    <visual/>\n  </link>\n  <link name=\"b\"/>\n</robot>\n";
-  const std::string out = replace_link_inertial(urdf, "a", "<inertial><mass value=\"2\"/></inertial>", "x.urdf");
-  CHECK(out == "<robot name=\"r\">\n  <!-- <link name=\"a\"> in a comment -->\n  <link name=\"a\">\n    <inertial><mass value=\"2\"/></inertial>\n"
-               "    <visual/>\n  </link>\n  <link name=\"b\"/>\n</robot>\n");
+  const std::string out =
+      replace_link_inertial(urdf, "a", "<inertial><mass value=\"2\"/></inertial>", "x.urdf");
+  CHECK(out ==
+        "<robot name=\"r\">\n  <!-- <link name=\"a\"> in a comment -->\n  <link name=\"a\">\n    "
+        "<inertial><mass value=\"2\"/></inertial>\n"
+        "    <visual/>\n  </link>\n  <link name=\"b\"/>\n</robot>\n");
   const std::string inserted = replace_link_inertial(urdf, "b", "<inertial/>", "x.urdf");
   CHECK(inserted.find("<link name=\"b\">\n    <inertial/>\n  </link>") != std::string::npos);
   const std::string removed = replace_link_inertial(urdf, "a", "", "x.urdf");
   CHECK(removed.find("<inertial>") == std::string::npos);
   CHECK(removed.find("<visual/>") != std::string::npos);
-  CHECK_THROWS_WITH(replace_link_inertial(urdf, "c", "", "x.urdf"), Catch::Contains("x.urdf") && Catch::Contains("\"c\""));
+  CHECK_THROWS_WITH(replace_link_inertial(urdf, "c", "", "x.urdf"),
+                    Catch::Contains("x.urdf") && Catch::Contains("\"c\""));
 }
 
-TEST_CASE("corrected robot.yaml + URDF load and carry the identified parameters", "[dynamics][output]") {
+TEST_CASE("corrected robot.yaml + URDF load and carry the identified parameters",
+          "[dynamics][output]") {
   for (const char* name : {"models/ur10e/robot.yaml", "models/panda/robot.yaml"}) {
     INFO(name);
     const RobotModel nominal = RobotModel::load(test::source_path(name));
@@ -77,7 +83,8 @@ TEST_CASE("corrected robot.yaml + URDF load and carry the identified parameters"
       CHECK((a - b).norm() <= 1e-8 * b.norm());
       CHECK(realizability_margin(a) > 0.0);
     }
-    CHECK((back.tail(n) - res.corrected.pi.tail(n)).norm() <= 1e-9 * (1.0 + res.corrected.pi.tail(n).norm()));
+    CHECK((back.tail(n) - res.corrected.pi.tail(n)).norm() <=
+          1e-9 * (1.0 + res.corrected.pi.tail(n).norm()));
     // Everything but the inertials is the input's text, byte for byte.
     CHECK(without_inertials(urdf) == without_inertials(read(nominal.urdf_path())));
     CHECK(corrected.notes().size() == nominal.notes().size());

@@ -65,8 +65,9 @@ TEST_CASE("regressor layout and names", "[dynamics][regressor]") {
   RegressorWorkspace ws(model);
   CHECK(ws.Y.rows() == 6);
   CHECK(ws.Y.cols() == 66);
-  CHECK_THROWS_WITH(compute_regressor(model, ws, VectorXd::Zero(5), VectorXd::Zero(6), VectorXd::Zero(6)),
-                    Catch::Contains("expected 6, got 5"));
+  CHECK_THROWS_WITH(
+      compute_regressor(model, ws, VectorXd::Zero(5), VectorXd::Zero(6), VectorXd::Zero(6)),
+      Catch::Contains("expected 6, got 5"));
 }
 
 TEST_CASE("planar2: Y pi equals the closed-form two-link dynamics", "[dynamics][regressor]") {
@@ -81,7 +82,8 @@ TEST_CASE("planar2: Y pi equals the closed-form two-link dynamics", "[dynamics][
     const double c12 = std::cos(s.q[0] + s.q[1]);
     Eigen::Matrix2d M;
     M << 2.536666666666667 + 1.2 * c2, 0.32 + 0.6 * c2, 0.32 + 0.6 * c2, 0.32;
-    const Eigen::Vector2d c(-0.6 * s2 * (2.0 * s.dq[0] * s.dq[1] + s.dq[1] * s.dq[1]), 0.6 * s2 * s.dq[0] * s.dq[0]);
+    const Eigen::Vector2d c(-0.6 * s2 * (2.0 * s.dq[0] * s.dq[1] + s.dq[1] * s.dq[1]),
+                            0.6 * s2 * s.dq[0] * s.dq[0]);
     const Eigen::Vector2d g(-24.525 * c1 - 5.886 * c12, -5.886 * c12);
     const Eigen::Vector2d tau = M * s.ddq + c + g;
     compute_regressor(model, ws, s.q, s.dq, s.ddq);
@@ -90,28 +92,34 @@ TEST_CASE("planar2: Y pi equals the closed-form two-link dynamics", "[dynamics][
   }
 }
 
-TEST_CASE("Y pi equals KDL's M ddq + C dq + g for random realizable parameters", "[dynamics][regressor]") {
-  for (const char* name : {"models/planar2/robot.yaml", "models/ur10e/robot.yaml", "models/panda/robot.yaml"}) {
+TEST_CASE("Y pi equals KDL's M ddq + C dq + g for random realizable parameters",
+          "[dynamics][regressor]") {
+  for (const char* name :
+       {"models/planar2/robot.yaml", "models/ur10e/robot.yaml", "models/panda/robot.yaml"}) {
     INFO(name);
     const RobotModel nominal = RobotModel::load(test::source_path(name));
     RegressorWorkspace ws(nominal);
     std::mt19937 rng(2026);
     for (int trial = 0; trial < 20; ++trial) {
-      const VectorXd pi = trial == 0 ? nominal.inertial_parameters() : test::random_parameters(nominal, rng);
+      const VectorXd pi =
+          trial == 0 ? nominal.inertial_parameters() : test::random_parameters(nominal, rng);
       const RobotModel model = nominal.with_inertial_parameters(pi);
       // Round trip of the model accessors.
       REQUIRE((model.inertial_parameters() - pi).norm() <= 1e-12 * pi.norm());
       const State s = random_state(nominal.dof(), rng);
       compute_regressor(nominal, ws, s.q, s.dq, s.ddq);
       const VectorXd tau = model_torque(model, s);
-      INFO("trial " << trial << " error " << (ws.Y * pi - tau).norm() << " scale " << torque_scale(model, s));
+      INFO("trial " << trial << " error " << (ws.Y * pi - tau).norm() << " scale "
+                    << torque_scale(model, s));
       CHECK((ws.Y * pi - tau).norm() <= 1e-9 * torque_scale(model, s));
     }
   }
 }
 
-TEST_CASE("each regressor column is the finite-difference derivative of KDL's dynamics", "[dynamics][regressor]") {
-  for (const char* name : {"models/planar2/robot.yaml", "models/ur10e/robot.yaml", "models/panda/robot.yaml"}) {
+TEST_CASE("each regressor column is the finite-difference derivative of KDL's dynamics",
+          "[dynamics][regressor]") {
+  for (const char* name :
+       {"models/planar2/robot.yaml", "models/ur10e/robot.yaml", "models/panda/robot.yaml"}) {
     INFO(name);
     const RobotModel nominal = RobotModel::load(test::source_path(name));
     RegressorWorkspace ws(nominal);
@@ -129,7 +137,8 @@ TEST_CASE("each regressor column is the finite-difference derivative of KDL's dy
         plus[k] += h;
         minus[k] -= h;
         const VectorXd fd = (model_torque(nominal.with_inertial_parameters(plus), s) -
-                             model_torque(nominal.with_inertial_parameters(minus), s)) / (2.0 * h);
+                             model_torque(nominal.with_inertial_parameters(minus), s)) /
+                            (2.0 * h);
         INFO("column " << k << " trial " << trial);
         CHECK((ws.Y.col(k) - fd).norm() <= 1e-8 * std::max(1.0, scale));
       }

@@ -200,8 +200,9 @@ TEST_CASE("Impossible limits: one-line errors naming the joint and the limit", "
   std::remove(path.c_str());
 }
 
-TEST_CASE("check mode scores a shipped log: the friction dataset identifies every friction parameter",
-          "[excite][design]") {
+TEST_CASE(
+    "check mode scores a shipped log: the friction dataset identifies every friction parameter",
+    "[excite][design]") {
   const RobotModel m = RobotModel::load(model_path("ur10e"));
   LogOptions lopt;
   lopt.n_joints = m.dof();

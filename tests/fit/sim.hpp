@@ -53,7 +53,8 @@ struct TrueFriction {
   bool offset = false;
   std::vector<JointFrictionParameters> joints;
   [[nodiscard]] double slip(int j, double dq) const {
-    return friction_torque(type, joints[static_cast<std::size_t>(j)], offset, Region::kSlip, dq, 0.0);
+    return friction_torque(type, joints[static_cast<std::size_t>(j)], offset, Region::kSlip, dq,
+                           0.0);
   }
 };
 
@@ -77,9 +78,9 @@ struct Move {
 };
 
 struct PdOptions {
-  double T = 10.0;          ///< s simulated
-  double dt_sim = 1e-4;     ///< s, integration step
-  int decimate = 10;        ///< log every decimate-th step
+  double T = 10.0;       ///< s simulated
+  double dt_sim = 1e-4;  ///< s, integration step
+  int decimate = 10;     ///< log every decimate-th step
   std::vector<double> kp, kd;
   bool log_dq_des = false;
   double stick_speed = 1e-6;  ///< rad/s: |dq| below this after a sign change locks the joint
@@ -87,11 +88,12 @@ struct PdOptions {
 
 /// Karnopp stick-slip simulation (see the header comment). fr.joints[j].positive.static_friction
 /// is tau_s, coulomb is tau_c, viscous the slip law's.
-inline Log simulate_pd(const RobotModel& model, const std::vector<Move>& moves, const Eigen::VectorXd& q_start, const TrueFriction& fr,
-                       const PdOptions& o) {
+inline Log simulate_pd(const RobotModel& model, const std::vector<Move>& moves,
+                       const Eigen::VectorXd& q_start, const TrueFriction& fr, const PdOptions& o) {
   const int n = model.dof();
   DynamicsWorkspace ws(model);
-  Eigen::VectorXd q = q_start, dq = Eigen::VectorXd::Zero(n), qd(n), dqd(n), tau(n), f(n), a(n), qdd(n);
+  Eigen::VectorXd q = q_start, dq = Eigen::VectorXd::Zero(n), qd(n), dqd(n), tau(n), f(n), a(n),
+                  qdd(n);
   std::vector<bool> stuck(static_cast<std::size_t>(n), true);
   Log log;
   log.n_joints = n;
@@ -126,7 +128,8 @@ inline Log simulate_pd(const RobotModel& model, const std::vector<Move>& moves, 
     compute_coriolis(model, ws, q, dq);
     compute_gravity(model, ws, q);
     for (int j = 0; j < n; ++j) {
-      tau[j] = ws.g[j] + o.kp[static_cast<std::size_t>(j)] * (qd[j] - q[j]) + o.kd[static_cast<std::size_t>(j)] * (dqd[j] - dq[j]);
+      tau[j] = ws.g[j] + o.kp[static_cast<std::size_t>(j)] * (qd[j] - q[j]) +
+               o.kd[static_cast<std::size_t>(j)] * (dqd[j] - dq[j]);
     }
     a = tau - ws.c - ws.g;  // = M qdd + f
     // Solve with the stuck joints locked; release any whose holding torque exceeds tau_s.
@@ -143,11 +146,14 @@ inline Log simulate_pd(const RobotModel& model, const std::vector<Move>& moves, 
         // A free joint at exactly zero speed (just released) slips in the direction it is pushed.
         const double dir = dq[j] != 0.0 ? dq[j] : a[j];
         f[j] = fr.slip(j, dq[j] != 0.0 ? dq[j] : 0.0);
-        if (dq[j] == 0.0) f[j] = fr.joints[static_cast<std::size_t>(j)].positive.coulomb * sign_of(dir);
+        if (dq[j] == 0.0)
+          f[j] = fr.joints[static_cast<std::size_t>(j)].positive.coulomb * sign_of(dir);
         rhs[x] = a[j] - f[j];
-        for (Eigen::Index y = 0; y < nf; ++y) Mff(x, y) = ws.M(j, freej[static_cast<std::size_t>(y)]);
+        for (Eigen::Index y = 0; y < nf; ++y)
+          Mff(x, y) = ws.M(j, freej[static_cast<std::size_t>(y)]);
       }
-      const Eigen::VectorXd qdd_f = nf > 0 ? Eigen::VectorXd(Mff.ldlt().solve(rhs)) : Eigen::VectorXd();
+      const Eigen::VectorXd qdd_f =
+          nf > 0 ? Eigen::VectorXd(Mff.ldlt().solve(rhs)) : Eigen::VectorXd();
       qdd.setZero();
       for (Eigen::Index x = 0; x < nf; ++x) qdd[freej[static_cast<std::size_t>(x)]] = qdd_f[x];
       bool released = false;

@@ -32,8 +32,11 @@ FrictionFile sample_file(FrictionModelType type) {
     jf.params.positive = {3.1 + j, 4.0 / 3.0, {-1e-7, 0.1 + 0.2, 1e22}};
     jf.params.negative = {2.9, 3.5, {0.0, -0.0, 7.0}};
     if (type != FrictionModelType::kAsymmetric) jf.params.negative = jf.params.positive;
-    jf.standard_error->positive = {0.01, std::numeric_limits<double>::quiet_NaN(), {1e-3, 2e-3, 3e-3}};
-    jf.standard_error->negative = type == FrictionModelType::kAsymmetric ? FrictionSide{0.02, 0.2, {1, 2, 3}} : jf.standard_error->positive;
+    jf.standard_error->positive = {
+        0.01, std::numeric_limits<double>::quiet_NaN(), {1e-3, 2e-3, 3e-3}};
+    jf.standard_error->negative = type == FrictionModelType::kAsymmetric
+                                      ? FrictionSide{0.02, 0.2, {1, 2, 3}}
+                                      : jf.standard_error->positive;
     jf.has_offset = j == 1;
     jf.params.offset = j == 1 ? -0.25 : 0.0;
     jf.standard_error->offset = j == 1 ? 0.01 : 0.0;
@@ -47,7 +50,8 @@ FrictionFile sample_file(FrictionModelType type) {
     if (j == 1) {
       jf.params.positive.static_friction = std::numeric_limits<double>::quiet_NaN();
       if (type != FrictionModelType::kAsymmetric) jf.params.negative = jf.params.positive;
-      jf.not_identifiable[type == FrictionModelType::kAsymmetric ? "positive.static" : "static"] = "no breakaway events";
+      jf.not_identifiable[type == FrictionModelType::kAsymmetric ? "positive.static" : "static"] =
+          "no breakaway events";
       jf.fit.identifiable = false;
     }
     f.joints.push_back(jf);
@@ -80,8 +84,11 @@ std::string error_of(const std::string& yaml) {
 
 }  // namespace
 
-TEST_CASE("friction.yaml round trip: write -> read gives the same model, write again the same bytes", "[fit][yaml]") {
-  for (FrictionModelType type : {FrictionModelType::kPaper, FrictionModelType::kOdd, FrictionModelType::kAsymmetric}) {
+TEST_CASE(
+    "friction.yaml round trip: write -> read gives the same model, write again the same bytes",
+    "[fit][yaml]") {
+  for (FrictionModelType type :
+       {FrictionModelType::kPaper, FrictionModelType::kOdd, FrictionModelType::kAsymmetric}) {
     const FrictionFile f = sample_file(type);
     const std::string text = format_friction_yaml(f);
     const FrictionFile g = parse_friction_yaml(text, "f.yaml");
@@ -109,21 +116,25 @@ TEST_CASE("friction.yaml round trip: write -> read gives the same model, write a
     }
   }
   const std::string paper = format_friction_yaml(sample_file(FrictionModelType::kPaper));
-  CHECK_THAT(paper, Catch::Contains("format: ident-friction/1\nrobot: models/planar2/robot.yaml\nmodel: paper\n"));
+  CHECK_THAT(paper,
+             Catch::Contains(
+                 "format: ident-friction/1\nrobot: models/planar2/robot.yaml\nmodel: paper\n"));
   CHECK_THAT(paper, Catch::Contains("velocity_deadband: [0.002, 0.3333333333333333]"));
   CHECK_THAT(paper, Catch::Contains("    static: null\n"));
   CHECK_THAT(paper, Catch::Contains("not_identifiable: {static: \"no breakaway events\"}"));
   CHECK_THAT(paper, Catch::Contains("logs: [\"a b.csv\", run/2.csv]"));
 }
 
-TEST_CASE("friction.yaml from a fit is deterministic and written atomically, never over an input", "[fit][yaml]") {
+TEST_CASE("friction.yaml from a fit is deterministic and written atomically, never over an input",
+          "[fit][yaml]") {
   const RobotModel model = RobotModel::load(test::source_path("models/planar2/robot.yaml"));
   test::TrueFriction truth;
   truth.type = FrictionModelType::kPaper;
   JointFrictionParameters p;
   p.positive = {2.0, 0.0, {-0.4, 0.3, 1.5}};
   truth.joints = {p, p};
-  const Log log = test::inverse_dynamics_log(model, test::random_motion(2, 3), truth, 5.0, 1e-3, 0.2);
+  const Log log =
+      test::inverse_dynamics_log(model, test::random_motion(2, 3), truth, 5.0, 1e-3, 0.2);
   FrictionFitOptions o;
   o.deadband = Eigen::VectorXd::Constant(1, 1e-9);
   FrictionFitResult a = fit_friction(model, {log}, o);
@@ -151,36 +162,51 @@ TEST_CASE("friction.yaml reader is strict and says where", "[fit][yaml]") {
   const std::string good = format_friction_yaml(sample_file(FrictionModelType::kPaper));
   CHECK(error_of(good) == "no error");
   CHECK(error_of(replace(good, "    coulomb: 4.1\n", "    colomb: 4.1\n")) ==
-        "f.yaml:17:5: key 'joints[1].colomb': unknown key (allowed: name, coulomb, static, viscous, positive, negative, offset, "
+        "f.yaml:17:5: key 'joints[1].colomb': unknown key (allowed: name, coulomb, static, "
+        "viscous, positive, negative, offset, "
         "stderr, fit, not_identifiable)");
   CHECK_THAT(error_of(replace(good, "format: ident-friction/1", "format: ident-friction/2")),
              Catch::StartsWith("f.yaml:1:9: key 'format': expected 'ident-friction/1'"));
-  CHECK_THAT(error_of(replace(good, "model: paper", "model: linear")), Catch::Contains("key 'model': expected paper, odd or asymmetric, got 'linear'"));
-  CHECK_THAT(error_of(replace(good, "velocity_deadband: [0.002, 0.3333333333333333]", "velocity_deadband: [0.002]")),
+  CHECK_THAT(error_of(replace(good, "model: paper", "model: linear")),
+             Catch::Contains("key 'model': expected paper, odd or asymmetric, got 'linear'"));
+  CHECK_THAT(error_of(replace(good, "velocity_deadband: [0.002, 0.3333333333333333]",
+                              "velocity_deadband: [0.002]")),
              Catch::Contains("key 'velocity_deadband': expected 2 entries (one per joint), got 1"));
-  CHECK_THAT(error_of(replace(good, "observer_gain: [25, 12.5]", "observer_gain: [25, -1]")), Catch::Contains("key 'observer_gain[1]': must be finite and > 0"));
-  CHECK_THAT(error_of(replace(good, "    coulomb: 3.1\n", "    coulomb: abc\n")), Catch::Contains("key 'joints[0].coulomb': expected a number, got 'abc'"));
+  CHECK_THAT(error_of(replace(good, "observer_gain: [25, 12.5]", "observer_gain: [25, -1]")),
+             Catch::Contains("key 'observer_gain[1]': must be finite and > 0"));
+  CHECK_THAT(error_of(replace(good, "    coulomb: 3.1\n", "    coulomb: abc\n")),
+             Catch::Contains("key 'joints[0].coulomb': expected a number, got 'abc'"));
   CHECK_THAT(error_of(replace(good, "    coulomb: 3.1\n", "    coulomb: null\n")),
-             Catch::Contains("f.yaml:11:14: key 'joints[0].coulomb': null (not identifiable) needs a reason in not_identifiable"));
-  CHECK_THAT(error_of(replace(good, "    coulomb: 3.1\n", "")), Catch::Contains("key 'joints[0].coulomb': missing"));
-  CHECK_THAT(error_of(replace(good, "viscous: [-1e-07, 0.30000000000000004, 1e+22]\n", "viscous: [1, 2]\n")),
+             Catch::Contains("f.yaml:11:14: key 'joints[0].coulomb': null (not identifiable) needs "
+                             "a reason in not_identifiable"));
+  CHECK_THAT(error_of(replace(good, "    coulomb: 3.1\n", "")),
+             Catch::Contains("key 'joints[0].coulomb': missing"));
+  CHECK_THAT(error_of(replace(good, "viscous: [-1e-07, 0.30000000000000004, 1e+22]\n",
+                              "viscous: [1, 2]\n")),
              Catch::Contains("key 'joints[0].viscous': expected a list of 3 numbers"));
-  CHECK_THAT(error_of(replace(good, "not_identifiable: {static:", "not_identifiable: {statik:")),
-             Catch::Contains("key 'joints[1].not_identifiable.statik': not a parameter of model paper"));
-  CHECK_THAT(error_of(replace(good, "method: huber", "method: l2")), Catch::Contains("key 'joints[0].fit.method': expected ls, huber or cauchy"));
-  CHECK_THAT(error_of(replace(good, "samples: 51234", "samples: -3")), Catch::Contains("key 'joints[0].fit.samples': expected a non-negative integer"));
-  CHECK_THAT(error_of(replace(good, "  - name: joint1\n", "  - name: joint1\n    positive: {coulomb: 1, static: 1, viscous: [0, 0, 0]}\n")),
+  CHECK_THAT(
+      error_of(replace(good, "not_identifiable: {static:", "not_identifiable: {statik:")),
+      Catch::Contains("key 'joints[1].not_identifiable.statik': not a parameter of model paper"));
+  CHECK_THAT(error_of(replace(good, "method: huber", "method: l2")),
+             Catch::Contains("key 'joints[0].fit.method': expected ls, huber or cauchy"));
+  CHECK_THAT(error_of(replace(good, "samples: 51234", "samples: -3")),
+             Catch::Contains("key 'joints[0].fit.samples': expected a non-negative integer"));
+  CHECK_THAT(error_of(replace(
+                 good, "  - name: joint1\n",
+                 "  - name: joint1\n    positive: {coulomb: 1, static: 1, viscous: [0, 0, 0]}\n")),
              Catch::Contains("key 'joints[0].positive': only used by model asymmetric"));
   CHECK_THAT(error_of(good + "extra: 1\n"), Catch::Contains("key 'extra': unknown key"));
   CHECK_THAT(error_of("format: [\n"), Catch::StartsWith("f.yaml:2:1: YAML syntax error"));
   const std::string asym = format_friction_yaml(sample_file(FrictionModelType::kAsymmetric));
   CHECK_THAT(error_of(replace(asym, "  - name: joint1\n", "  - name: joint1\n    coulomb: 1\n")),
              Catch::Contains("key 'joints[0].coulomb': not used by model asymmetric"));
-  CHECK_THAT(error_of(replace(asym, "positive: {coulomb: 3.1,", "positive: {coulomb: 3.1, stribeck: 1,")),
-             Catch::Contains("key 'joints[0].positive.stribeck': unknown key"));
+  CHECK_THAT(
+      error_of(replace(asym, "positive: {coulomb: 3.1,", "positive: {coulomb: 3.1, stribeck: 1,")),
+      Catch::Contains("key 'joints[0].positive.stribeck': unknown key"));
 }
 
-TEST_CASE("friction.yaml time-alignment keys: round trip, absent in older files, strict values", "[fit][yaml]") {
+TEST_CASE("friction.yaml time-alignment keys: round trip, absent in older files, strict values",
+          "[fit][yaml]") {
   FrictionFile f = sample_file(FrictionModelType::kOdd);
   const std::string old_text = format_friction_yaml(f);
   CHECK(old_text.find("torque_timing") == std::string::npos);  // not written when unset
@@ -194,7 +220,9 @@ TEST_CASE("friction.yaml time-alignment keys: round trip, absent in older files,
   f.regressor_velocity = RegressorVelocity::kFromPositions;
   f.velocity_window = 0.005;
   const std::string text = format_friction_yaml(f);
-  CHECK_THAT(text, Catch::Contains("torque_timing: held\nobserver_velocity: lag_corrected\nregressor_velocity: from_positions\nvelocity_window: 0.005\n"));
+  CHECK_THAT(text, Catch::Contains(
+                       "torque_timing: held\nobserver_velocity: lag_corrected\nregressor_velocity: "
+                       "from_positions\nvelocity_window: 0.005\n"));
   const FrictionFile g = parse_friction_yaml(text, "f.yaml");
   CHECK(g.torque_timing == TorqueTiming::kHeld);
   CHECK(g.observer_velocity == ObserverVelocity::kLagCorrected);
@@ -204,14 +232,22 @@ TEST_CASE("friction.yaml time-alignment keys: round trip, absent in older files,
   CHECK_THAT(error_of(replace(text, "torque_timing: held", "torque_timing: zoh")),
              Catch::Contains("key 'torque_timing': expected one of sampled, held, got 'zoh'"));
   // '-' reads as '_' (docs/formats.md "Enum spellings"); the file is written back with '_'.
-  const FrictionFile hyphen = parse_friction_yaml(replace(text, "observer_velocity: lag_corrected", "observer_velocity: from-positions"), "f.yaml");
+  const FrictionFile hyphen = parse_friction_yaml(
+      replace(text, "observer_velocity: lag_corrected", "observer_velocity: from-positions"),
+      "f.yaml");
   CHECK(hyphen.observer_velocity == ObserverVelocity::kFromPositions);
-  CHECK(format_friction_yaml(hyphen) == replace(text, "observer_velocity: lag_corrected", "observer_velocity: from_positions"));
-  CHECK_THAT(error_of(replace(text, "observer_velocity: lag_corrected", "observer_velocity: lag corrected")),
-             Catch::Contains("key 'observer_velocity': expected one of logged, from_positions, lag_corrected, got 'lag corrected'"));
-  CHECK_THAT(error_of(replace(text, "regressor_velocity: from_positions", "regressor_velocity: smooth")),
-             Catch::Contains("key 'regressor_velocity': expected one of logged, from_positions, got 'smooth'"));
-  CHECK_THAT(error_of(replace(text, "velocity_window: 0.005", "velocity_window: -1")), Catch::Contains("key 'velocity_window': expected a number > 0 (s)"));
+  CHECK(format_friction_yaml(hyphen) ==
+        replace(text, "observer_velocity: lag_corrected", "observer_velocity: from_positions"));
+  CHECK_THAT(error_of(replace(text, "observer_velocity: lag_corrected",
+                              "observer_velocity: lag corrected")),
+             Catch::Contains("key 'observer_velocity': expected one of logged, from_positions, "
+                             "lag_corrected, got 'lag corrected'"));
+  CHECK_THAT(
+      error_of(replace(text, "regressor_velocity: from_positions", "regressor_velocity: smooth")),
+      Catch::Contains(
+          "key 'regressor_velocity': expected one of logged, from_positions, got 'smooth'"));
+  CHECK_THAT(error_of(replace(text, "velocity_window: 0.005", "velocity_window: -1")),
+             Catch::Contains("key 'velocity_window': expected a number > 0 (s)"));
 }
 
 namespace {

@@ -34,7 +34,9 @@ Problem make_problem(int N, int m, unsigned seed, double noise) {
 }
 }  // namespace
 
-TEST_CASE("streaming LS equals the dense solution, with sigma^2 (W^T W)^-1 and the scaled condition", "[fit][ls]") {
+TEST_CASE(
+    "streaming LS equals the dense solution, with sigma^2 (W^T W)^-1 and the scaled condition",
+    "[fit][ls]") {
   const Problem p = make_problem(1000, 5, 5, 0.1);
   const VectorXd dense = p.W.colPivHouseholderQr().solve(p.y);
   const VectorXd e = p.W * dense - p.y;
@@ -50,7 +52,8 @@ TEST_CASE("streaming LS equals the dense solution, with sigma^2 (W^T W)^-1 and t
     const LeastSquaresSolution s = ls.solve();
     INFO("block " << block);
     CHECK((s.theta - dense).cwiseAbs().maxCoeff() < 1e-10 * dense.cwiseAbs().maxCoeff());
-    for (int i = 0; i < 5; ++i) CHECK(s.standard_error[i] == Approx(std::sqrt(cov(i, i))).epsilon(1e-8));
+    for (int i = 0; i < 5; ++i)
+      CHECK(s.standard_error[i] == Approx(std::sqrt(cov(i, i))).epsilon(1e-8));
     CHECK(s.condition == Approx(cond).epsilon(1e-8));
     CHECK(s.rank == 5);
     CHECK(s.rss == Approx(e.squaredNorm()).epsilon(1e-8));
@@ -66,7 +69,8 @@ TEST_CASE("streaming LS equals the dense solution, with sigma^2 (W^T W)^-1 and t
   CHECK(a.rows() == 1000);
 }
 
-TEST_CASE("streaming LS: a subset of columns, a dependent column and a zero column are handled", "[fit][ls]") {
+TEST_CASE("streaming LS: a subset of columns, a dependent column and a zero column are handled",
+          "[fit][ls]") {
   Problem p = make_problem(500, 4, 9, 0.0);
   MatrixXd W(500, 6);
   W << p.W, 3.0 * p.W.col(1), MatrixXd::Zero(500, 1);  // col 4 = 3 col 1; col 5 = 0
@@ -77,7 +81,7 @@ TEST_CASE("streaming LS: a subset of columns, a dependent column and a zero colu
   CHECK(all.dropped[5]);
   CHECK((all.dropped[1] != all.dropped[4]));  // exactly one of the dependent pair goes
   CHECK(all.rank == 4);
-  CHECK(all.rms < 1e-8);                      // the rest still fits exactly
+  CHECK(all.rms < 1e-8);  // the rest still fits exactly
   CHECK(std::isnan(all.theta[5]));
   const LeastSquaresSolution sub = ls.solve({true, true, true, true, false, false});
   CHECK((sub.theta.head(4) - p.theta).norm() < 1e-9);

@@ -1,8 +1,9 @@
-// Joint-torque-sensor mode (docs/theory.md §11): the motor-side friction observer against its closed form,
-// friction from the motor side vs the sensorless route on simulated logs with known truth (seeds
-// other than the shipped datasets'), the link-side residual's independence from friction, the
-// `source` key of friction.yaml, `ident friction --source` errors, and the real Kinova Gen3 log
-// (skipped when ../shared/data is absent). Numbers printed as "[numbers] ..." for the docs.
+// Joint-torque-sensor mode (docs/theory.md §11): the motor-side friction observer against its
+// closed form, friction from the motor side vs the sensorless route on simulated logs with known
+// truth (seeds other than the shipped datasets'), the link-side residual's independence from
+// friction, the `source` key of friction.yaml, `ident friction --source` errors, and the real
+// Kinova Gen3 log (skipped when ../shared/data is absent). Numbers printed as "[numbers] ..." for
+// the docs.
 
 #include <catch2/catch.hpp>
 
@@ -30,13 +31,15 @@ using Eigen::VectorXd;
 namespace {
 
 /// RMS over dq in +-[lo, hi] (200 points per side) of the fitted slip law minus the true one, N·m.
-double slip_law_error(const JointFrictionParameters& got, const sim::JointFriction& truth, double lo, double hi) {
+double slip_law_error(const JointFrictionParameters& got, const sim::JointFriction& truth,
+                      double lo, double hi) {
   double s = 0.0;
   int count = 0;
   for (int side : {1, -1}) {
     for (int i = 0; i < 200; ++i) {
       const double v = side * (lo + (hi - lo) * i / 199.0);
-      const double e = friction_torque(FrictionModelType::kOdd, got, false, Region::kSlip, v, 0.0) - truth.slip(v);
+      const double e = friction_torque(FrictionModelType::kOdd, got, false, Region::kSlip, v, 0.0) -
+                       truth.slip(v);
       s += e * e;
       ++count;
     }
@@ -59,7 +62,8 @@ double rms(const Eigen::MatrixXd& x, int row, Eigen::Index from) {
 
 }  // namespace
 
-TEST_CASE("motor-side observer: r_F = F[tau_f] for B q'' + tau_f = tau_m - tau_J, exact and Euler", "[observe][torque-sensor]") {
+TEST_CASE("motor-side observer: r_F = F[tau_f] for B q'' + tau_f = tau_m - tau_J, exact and Euler",
+          "[observe][torque-sensor]") {
   // One joint, B = 0.4, dq = sin(3t), tau_m - tau_J = B q'' + tau_f with tau_f = 2 (from t = 0):
   // r_F(t) = 2 (1 - e^{-K t}) exactly in continuous time.
   const double B = 0.4, K = 25.0, h = 1e-3;
@@ -76,7 +80,7 @@ TEST_CASE("motor-side observer: r_F = F[tau_f] for B q'' + tau_f = tau_m - tau_J
     log.t.push_back(t);
     log.q(0, k) = -std::cos(3 * t) / 3;
     log.dq(0, k) = std::sin(3 * t);
-    log.tau(0, k) = 5.0 * std::sin(t);                       // anything: only tau_m - tau_J matters
+    log.tau(0, k) = 5.0 * std::sin(t);  // anything: only tau_m - tau_J matters
     log.tau_j(0, k) = log.tau(0, k) - (B * 3 * std::cos(3 * t) + 2.0);
   }
   update_time_steps(log);
@@ -86,7 +90,10 @@ TEST_CASE("motor-side observer: r_F = F[tau_f] for B q'' + tau_f = tau_m - tau_J
     oo.discretization = d;
     const ObserverRun run = run_motor_observer(VectorXd::Constant(1, B), log, oo);
     double worst = 0.0;
-    for (int k = 0; k < N; ++k) worst = std::max(worst, std::abs(run.r(0, k) - 2.0 * (1.0 - std::exp(-K * log.t[static_cast<std::size_t>(k)]))));
+    for (int k = 0; k < N; ++k)
+      worst = std::max(
+          worst,
+          std::abs(run.r(0, k) - 2.0 * (1.0 - std::exp(-K * log.t[static_cast<std::size_t>(k)]))));
     // Exact step: only the quadrature of a sine between samples (O(h^2)); Euler: O(K h) = 2.5 %.
     CHECK(worst < (d == Discretization::kExact ? 1e-4 : 0.1));
     CHECK(std::abs(run.u_direct(0, N - 1) - 2.0) < 5e-3);  // lag-free: backward difference of B dq
@@ -94,10 +101,14 @@ TEST_CASE("motor-side observer: r_F = F[tau_f] for B q'' + tau_f = tau_m - tau_J
   Log no_sensor = log;
   no_sensor.has_tau_j = false;
   no_sensor.path = "plain.csv";
-  CHECK_THROWS_WITH(run_motor_observer(VectorXd::Constant(1, B), no_sensor, ObserverOptions{}), Catch::Contains("plain.csv") && Catch::Contains("tau_j"));
+  CHECK_THROWS_WITH(run_motor_observer(VectorXd::Constant(1, B), no_sensor, ObserverOptions{}),
+                    Catch::Contains("plain.csv") && Catch::Contains("tau_j"));
 }
 
-TEST_CASE("UR10e with torque sensors: motor-side friction recovers the truth at least as well as the sensorless route", "[fit][torque-sensor][sim]") {
+TEST_CASE(
+    "UR10e with torque sensors: motor-side friction recovers the truth at least as well as the "
+    "sensorless route",
+    "[fit][torque-sensor][sim]") {
   const RobotModel model = RobotModel::load(test::source_path("models/ur10e/robot.yaml"));
   const sim::SimResult run = sim::simulate(model, sensor_sim(9101, 60.0));
   FrictionFitOptions o;
@@ -112,11 +123,15 @@ TEST_CASE("UR10e with torque sensors: motor-side friction recovers the truth at 
     const double vmax = run.log.dq.row(j).cwiseAbs().maxCoeff();
     const double e_sl = slip_law_error(sl.file.joints[ju].params, run.friction[ju], 0.02, vmax);
     const double e_ts = slip_law_error(ts.file.joints[ju].params, run.friction[ju], 0.02, vmax);
-    const double tc = run.friction[ju].positive.coulomb, tsd = run.friction[ju].positive.static_friction;
-    std::printf("[numbers] ur10e seed 9101 joint %d: slip-law rms error sensorless %.4f, torque-sensor %.4f N·m (tau_c %.3f); "
-                "static %.3f / %.3f (truth %.3f); fit rms %.4f / %.4f N·m\n",
-                j + 1, e_sl, e_ts, tc, sl.file.joints[ju].params.positive.static_friction, ts.file.joints[ju].params.positive.static_friction, tsd,
-                sl.file.joints[ju].fit.rms, ts.file.joints[ju].fit.rms);
+    const double tc = run.friction[ju].positive.coulomb,
+                 tsd = run.friction[ju].positive.static_friction;
+    std::printf(
+        "[numbers] ur10e seed 9101 joint %d: slip-law rms error sensorless %.4f, torque-sensor "
+        "%.4f N·m (tau_c %.3f); "
+        "static %.3f / %.3f (truth %.3f); fit rms %.4f / %.4f N·m\n",
+        j + 1, e_sl, e_ts, tc, sl.file.joints[ju].params.positive.static_friction,
+        ts.file.joints[ju].params.positive.static_friction, tsd, sl.file.joints[ju].fit.rms,
+        ts.file.joints[ju].fit.rms);
     CHECK(ts.file.joints[ju].fit.identifiable);
     // At least as well: the motor side has the sensor's noise (0.1 % of the torque limit) on top
     // of the current's but no rigid-body term at all; allow 10 % + 1 % of tau_c of scatter.
@@ -124,12 +139,16 @@ TEST_CASE("UR10e with torque sensors: motor-side friction recovers the truth at 
     CHECK(e_ts < 0.05 * tc);
     // Static friction: the last fully stuck sample before the slip, ramp-limited (see docs).
     CHECK(std::abs(ts.file.joints[ju].params.positive.static_friction - tsd) < 0.15 * tsd);
-    // The motor-side fit explains its observation better (no rigid-body model error, lag of dq x M).
+    // The motor-side fit explains its observation better (no rigid-body model error, lag of dq x
+    // M).
     CHECK(ts.file.joints[ju].fit.rms <= 1.1 * sl.file.joints[ju].fit.rms + 0.005);
   }
 }
 
-TEST_CASE("link-side residual (joint-torque mode) stays near zero whatever the friction, the motor-side one does not", "[runtime][torque-sensor][sim]") {
+TEST_CASE(
+    "link-side residual (joint-torque mode) stays near zero whatever the friction, the motor-side "
+    "one does not",
+    "[runtime][torque-sensor][sim]") {
   const RobotModel model = RobotModel::load(test::source_path("models/ur10e/robot.yaml"));
   const int n = model.dof();
   sim::SimOptions o = sensor_sim(9102, 30.0);
@@ -147,7 +166,8 @@ TEST_CASE("link-side residual (joint-torque mode) stays near zero whatever the f
   const sim::SimResult three = sim::simulate(model, o);
   runtime::DetectorConfig cfg;
   cfg.thresholds = {VectorXd::Constant(n, 1e6), VectorXd::Constant(n, 1e6), VectorXd::Zero(n)};
-  runtime::FrictionSet none;  // motor mode without friction compensation: tau_ext = r = tau_f + error
+  runtime::FrictionSet
+      none;  // motor mode without friction compensation: tau_ext = r = tau_f + error
   none.model = FrictionModelType::kOdd;
   none.joints.assign(static_cast<std::size_t>(n), JointFrictionParameters{});
   none.velocity_deadband = VectorXd::Constant(n, 1e-3);
@@ -158,8 +178,10 @@ TEST_CASE("link-side residual (joint-torque mode) stays near zero whatever the f
     return runtime::replay(det, r.log, 0.2).tau_ext;
   };
   const Eigen::Index skip = 200;  // the observer's start (5 / K)
-  const Eigen::MatrixXd j1 = residual(one, runtime::DetectorMode::kJointTorque), j3 = residual(three, runtime::DetectorMode::kJointTorque);
-  const Eigen::MatrixXd m1 = residual(one, runtime::DetectorMode::kMotorTorque), m3 = residual(three, runtime::DetectorMode::kMotorTorque);
+  const Eigen::MatrixXd j1 = residual(one, runtime::DetectorMode::kJointTorque),
+                        j3 = residual(three, runtime::DetectorMode::kJointTorque);
+  const Eigen::MatrixXd m1 = residual(one, runtime::DetectorMode::kMotorTorque),
+                        m3 = residual(three, runtime::DetectorMode::kMotorTorque);
   // The same with the armature left in the model: B q'' would appear in the link-side residual.
   runtime::DetectorConfig c = cfg;
   c.mode = runtime::DetectorMode::kMotorTorque;
@@ -168,11 +190,15 @@ TEST_CASE("link-side residual (joint-torque mode) stays near zero whatever the f
   runtime::Detector with_b(model, none, c);
   const Eigen::MatrixXd jb = runtime::replay(with_b, wrong, 0.2).tau_ext;
   for (int j = 0; j < n; ++j) {
-    const double a1 = rms(j1, j, skip), a3 = rms(j3, j, skip), b1 = rms(m1, j, skip), b3 = rms(m3, j, skip), wb = rms(jb, j, skip);
+    const double a1 = rms(j1, j, skip), a3 = rms(j3, j, skip), b1 = rms(m1, j, skip),
+                 b3 = rms(m3, j, skip), wb = rms(jb, j, skip);
     const double tc = one.friction[static_cast<std::size_t>(j)].positive.coulomb;
-    std::printf("[numbers] ur10e seed 9102 joint %d: residual rms link side (tau_J) %.4f (1x friction) %.4f (3x), "
-                "motor side (tau_m, no friction model) %.3f / %.3f, link side with armature in M %.4f N·m\n",
-                j + 1, a1, a3, b1, b3, wb);
+    std::printf(
+        "[numbers] ur10e seed 9102 joint %d: residual rms link side (tau_J) %.4f (1x friction) "
+        "%.4f (3x), "
+        "motor side (tau_m, no friction model) %.3f / %.3f, link side with armature in M %.4f "
+        "N·m\n",
+        j + 1, a1, a3, b1, b3, wb);
     // Near zero: a small fraction of the friction it does not see; barely changed by tripling it.
     CHECK(a1 < 0.1 * tc);
     CHECK(std::abs(a3 - a1) < 0.05 * tc);
@@ -182,7 +208,8 @@ TEST_CASE("link-side residual (joint-torque mode) stays near zero whatever the f
   }
 }
 
-TEST_CASE("friction.yaml records the source, files without it read as sensorless", "[fit][torque-sensor][yaml]") {
+TEST_CASE("friction.yaml records the source, files without it read as sensorless",
+          "[fit][torque-sensor][yaml]") {
   FrictionFile f;
   f.robot = "robot.yaml";
   f.model = FrictionModelType::kOdd;
@@ -208,16 +235,21 @@ TEST_CASE("friction.yaml records the source, files without it read as sensorless
   CHECK(back.joints[0].params.positive.coulomb == 1.0);
   std::string bad = text;
   bad.replace(bad.find("torque_sensor"), 13, "strain_gauge");
-  CHECK_THROWS_WITH(parse_friction_yaml(bad, "bad.yaml"), Catch::Contains("bad.yaml:") && Catch::Contains("source") && Catch::Contains("strain_gauge"));
+  CHECK_THROWS_WITH(parse_friction_yaml(bad, "bad.yaml"), Catch::Contains("bad.yaml:") &&
+                                                              Catch::Contains("source") &&
+                                                              Catch::Contains("strain_gauge"));
 }
 
-TEST_CASE("ident friction --source torque-sensor: needs tau_j columns, names the log, writes nothing", "[cli][torque-sensor]") {
+TEST_CASE(
+    "ident friction --source torque-sensor: needs tau_j columns, names the log, writes nothing",
+    "[cli][torque-sensor]") {
   const auto dir = test::scratch_dir("torque_sensor_cli");
   const std::string exe = IDENT_EXE;
   const std::string robot = test::source_path("models/planar2/robot.yaml");
   const std::string log = test::source_path("datasets/planar2_friction.csv");
   const std::string out = (dir / "f.yaml").string(), err = (dir / "err.txt").string();
-  const std::string cmd = exe + " friction --robot " + robot + " --log " + log + " --out " + out + " --source torque-sensor 2> " + err;
+  const std::string cmd = exe + " friction --robot " + robot + " --log " + log + " --out " + out +
+                          " --source torque-sensor 2> " + err;
   const int rc = std::system(cmd.c_str());
   REQUIRE(WIFEXITED(rc));
   CHECK(WEXITSTATUS(rc) == 1);
@@ -230,7 +262,9 @@ TEST_CASE("ident friction --source torque-sensor: needs tau_j columns, names the
   CHECK_FALSE(std::filesystem::exists(out));
 }
 
-TEST_CASE("Kinova Gen3 (real): drive friction from tau_m - tau_J vs the sensorless fit on the same logs", "[fit][torque-sensor][real]") {
+TEST_CASE(
+    "Kinova Gen3 (real): drive friction from tau_m - tau_J vs the sensorless fit on the same logs",
+    "[fit][torque-sensor][real]") {
   if (!test::shared_data_available()) {
     SUCCEED("../shared/data absent: skipped");
     return;
@@ -241,12 +275,17 @@ TEST_CASE("Kinova Gen3 (real): drive friction from tau_m - tau_J vs the sensorle
   const auto dir = test::scratch_dir("kinova_gen3");
   {
     std::ofstream y(dir / "robot.yaml");
-    y << "format: ident-robot/1\nurdf: " << data << "/gen3.urdf\nbase_link: base_link\ntip_link: end_effector_link\ngravity: [0, 0, -9.81]\njoints:\n";
-    for (int j = 1; j <= 7; ++j) y << "  - {name: joint_" << j << ", armature: 0.0, torque_limit: " << (j <= 4 ? 39 : 9) << "}\n";
+    y << "format: ident-robot/1\nurdf: " << data
+      << "/gen3.urdf\nbase_link: base_link\ntip_link: end_effector_link\ngravity: [0, 0, "
+         "-9.81]\njoints:\n";
+    for (int j = 1; j <= 7; ++j)
+      y << "  - {name: joint_" << j << ", armature: 0.0, torque_limit: " << (j <= 4 ? 39 : 9)
+        << "}\n";
     std::ifstream in(data + "/gen3.columns.yaml");
     std::ofstream c(dir / "columns.yaml");
     c << in.rdbuf();
-    for (int j = 1; j <= 7; ++j) c << "  tau_j" << j << ": TorqueSm" << j << "   # joint torque sensor\n";
+    for (int j = 1; j <= 7; ++j)
+      c << "  tau_j" << j << ": TorqueSm" << j << "   # joint torque sensor\n";
   }
   const RobotModel model = RobotModel::load((dir / "robot.yaml").string());
   const ColumnMap map = load_column_map((dir / "columns.yaml").string());
@@ -254,7 +293,8 @@ TEST_CASE("Kinova Gen3 (real): drive friction from tau_m - tau_J vs the sensorle
   lo.n_joints = 7;
   lo.columns = &map;
   std::vector<Log> logs;
-  for (const char* f : {"opti_traj_testing1.csv", "opti_traj_testing2.csv"}) logs.push_back(read_log(data + "/data/kinova/validation_data/" + f, lo));
+  for (const char* f : {"opti_traj_testing1.csv", "opti_traj_testing2.csv"})
+    logs.push_back(read_log(data + "/data/kinova/validation_data/" + f, lo));
   REQUIRE(logs[0].has_tau_j);
   FrictionFitOptions o;
   o.model = FrictionModelType::kOdd;  // as `ident friction` (docs/identification.md's table)
@@ -265,13 +305,15 @@ TEST_CASE("Kinova Gen3 (real): drive friction from tau_m - tau_J vs the sensorle
   for (int j = 0; j < 7; ++j) {
     const auto& a = sl.file.joints[static_cast<std::size_t>(j)];
     const auto& b = ts.file.joints[static_cast<std::size_t>(j)];
-    std::printf("[numbers] kinova gen3 joint %d: coulomb %.3f / %.3f, b3 %.3f / %.3f, rms %.3f / %.3f, r2 %.3f / %.3f (sensorless / torque sensor)\n",
-                j + 1, a.params.positive.coulomb, b.params.positive.coulomb, a.params.positive.viscous[2], b.params.positive.viscous[2],
-                a.fit.rms, b.fit.rms, a.fit.r2, b.fit.r2);
+    std::printf(
+        "[numbers] kinova gen3 joint %d: coulomb %.3f / %.3f, b3 %.3f / %.3f, rms %.3f / %.3f, r2 "
+        "%.3f / %.3f (sensorless / torque sensor)\n",
+        j + 1, a.params.positive.coulomb, b.params.positive.coulomb, a.params.positive.viscous[2],
+        b.params.positive.viscous[2], a.fit.rms, b.fit.rms, a.fit.r2, b.fit.r2);
     if (b.fit.rms < a.fit.rms) ++better;
   }
-  // Joint 5 moves one way only in these logs (not identifiable with a symmetric model, both routes);
-  // on the others the motor side, free of the URDF's gravity/inertia error, explains more.
+  // Joint 5 moves one way only in these logs (not identifiable with a symmetric model, both
+  // routes); on the others the motor side, free of the URDF's gravity/inertia error, explains more.
   CHECK(better >= 5);
   CHECK(std::isnan(ts.file.joints[4].params.positive.coulomb));
   CHECK(ts.file.joints[1].fit.r2 > 0.9);  // joint 2: sensorless r2 ~0.1 (gravity model error)

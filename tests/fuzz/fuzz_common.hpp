@@ -89,7 +89,6 @@ void expect_input_error_only(F&& f) {
   }
 }
 
-
 /// LogOptions from a fuzz input's first byte: bits 0-1 joints - 1, bit 2 allow_nan, bits 3-4
 /// skip_rows, bit 5 current gains (bit 6: the first one NaN), bit 7 no plausibility limits.
 inline LogOptions log_options_from_byte(std::uint8_t b) {

@@ -13,7 +13,8 @@
 namespace {
 constexpr std::string_view kSeparator = "\n%%\n";
 constexpr std::string_view kDefaultLog =
-    "0.000,0.0,0.0,0.0,0.0,0.1,0.2\n0.001,0.001,0.0,1.0,0.0,0.1,0.2\n0.002,0.002,0.0,1.0,0.0,0.1,0.2\n";
+    "0.000,0.0,0.0,0.0,0.0,0.1,0.2\n0.001,0.001,0.0,1.0,0.0,0.1,0.2\n0.002,0.002,0.0,1.0,0.0,0.1,0."
+    "2\n";
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
@@ -22,7 +23,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::string_view rest(reinterpret_cast<const char*>(data) + 1, size - 1);
   const auto sep = rest.find(kSeparator);
   const std::string_view map_text = sep == std::string_view::npos ? rest : rest.substr(0, sep);
-  const std::string_view log_text = sep == std::string_view::npos ? kDefaultLog : rest.substr(sep + kSeparator.size());
+  const std::string_view log_text =
+      sep == std::string_view::npos ? kDefaultLog : rest.substr(sep + kSeparator.size());
 
   ident::LogOptions opts = ident::fuzz::log_options_from_byte(b);
   const std::string log_path = ident::fuzz::write_temp("log.csv", log_text);

@@ -23,7 +23,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const ident::Log log = ident::read_log(path, opts);
     // What read_log promises about a log it returns.
     const auto N = static_cast<Eigen::Index>(log.n_samples());
-    if (N < 1 || log.q.cols() != N || log.dq.cols() != N || log.tau.cols() != N || log.q.rows() != opts.n_joints) std::abort();
+    if (N < 1 || log.q.cols() != N || log.dq.cols() != N || log.tau.cols() != N ||
+        log.q.rows() != opts.n_joints)
+      std::abort();
     for (std::size_t k = 1; k < log.t.size(); ++k) {
       if (!(log.t[k] > log.t[k - 1])) std::abort();
     }

@@ -5,8 +5,10 @@
 #include "ident/model/robot_model.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  static const std::string robot = ident::fuzz::write_temp("robot.yaml", ident::fuzz::source_text("models/planar2/robot.yaml"));
-  ident::fuzz::write_temp("planar2.urdf", std::string_view(reinterpret_cast<const char*>(data), size));
+  static const std::string robot =
+      ident::fuzz::write_temp("robot.yaml", ident::fuzz::source_text("models/planar2/robot.yaml"));
+  ident::fuzz::write_temp("planar2.urdf",
+                          std::string_view(reinterpret_cast<const char*>(data), size));
   ident::fuzz::expect_input_error_only([&] {
     const ident::RobotModel model = ident::RobotModel::load(robot);
     if (model.dof() != 2) std::abort();

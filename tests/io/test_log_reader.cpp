@@ -432,8 +432,7 @@ TEST_CASE("read_log: skip_rows ignores junk at the start without parsing it", "[
   CHECK(log.t == std::vector<double>{0.3, 0.4});
 }
 
-TEST_CASE("read_log: an incomplete last line (a killed recorder) is dropped and reported",
-          "[io]") {
+TEST_CASE("read_log: an incomplete last line (a killed recorder) is dropped and reported", "[io]") {
   const auto dir = test::scratch_dir("io_cut_tail");
   const std::string rows = "t,q1,dq1,tau1\n0,0.5,0,1\n0.01,0.5,0,2\n";
   LogOptions opts = joints(1);
@@ -467,8 +466,8 @@ TEST_CASE("read_log: an incomplete last line (a killed recorder) is dropped and 
   }
   // Gaps after a dropped last line keep their line numbers.
   {
-    const std::string path =
-        write_text(dir / "gap.csv", "t,q1,dq1,tau1\n0,0,0,0\n0.01,0,0,0\n0.02,0,0,0\n0.1,0,0,0\n0.11,0");
+    const std::string path = write_text(
+        dir / "gap.csv", "t,q1,dq1,tau1\n0,0,0,0\n0.01,0,0,0\n0.02,0,0,0\n0.1,0,0,0\n0.11,0");
     const Log log = read_log(path, opts);
     CHECK(log.n_samples() == 4);
     REQUIRE(log.gaps.size() == 1);
@@ -485,12 +484,12 @@ TEST_CASE("read_log: drop_invalid_rows drops junk rows and says why", "[io]") {
   };
   row(0.00, 0.00, -1.5708);
   row(0.01, 0.01, -1.5708);
-  row(0.02, 253.0, 253.0);          // line 4: implausible
+  row(0.02, 253.0, 253.0);            // line 4: implausible
   row(0.03, 0.03, -1.5708, "1e999");  // line 5: beyond a double's range
-  row(0.04, 0.04, 0.0);             // line 6: q2 jumps 1.57 rad in 10 ms
-  row(0.05, 0.00, 0.0);             // line 7: plausible zeros, a jump from line 3's q2 too
-  row(0.04, 0.06, -1.5708);         // line 8: time goes back
-  row(0.05, 0.05, -1.5708);         // line 9: duplicate time
+  row(0.04, 0.04, 0.0);               // line 6: q2 jumps 1.57 rad in 10 ms
+  row(0.05, 0.00, 0.0);               // line 7: plausible zeros, a jump from line 3's q2 too
+  row(0.04, 0.06, -1.5708);           // line 8: time goes back
+  row(0.05, 0.05, -1.5708);           // line 9: duplicate time
   row(0.06, 0.06, -1.5708);
   row(0.07, 0.07, -1.5708);
   row(0.08, 0.08, -1.5708);
@@ -499,9 +498,10 @@ TEST_CASE("read_log: drop_invalid_rows drops junk rows and says why", "[io]") {
   opts.velocity_limit = Eigen::Vector2d(2.0, 2.0);
   // Without the option: the first bad cell is an error.
   CHECK_THROWS_WITH(read_log(path, opts),
-                    path + ":4:6: q1 (field 2) = 253 is not plausible (|q| > 100 rad): the row "
-                           "looks like junk; drop_invalid_rows (--drop-invalid-rows) drops such "
-                           "rows");
+                    path +
+                        ":4:6: q1 (field 2) = 253 is not plausible (|q| > 100 rad): the row "
+                        "looks like junk; drop_invalid_rows (--drop-invalid-rows) drops such "
+                        "rows");
   opts.drop_invalid_rows = true;
   const Log log = read_log(path, opts);
   CHECK(log.t == std::vector<double>{0.0, 0.01, 0.06, 0.07, 0.08});
@@ -509,9 +509,9 @@ TEST_CASE("read_log: drop_invalid_rows drops junk rows and says why", "[io]") {
   CHECK(log.q(0, 4) == 0.08);
   REQUIRE(log.dropped_rows.size() == 6);
   const std::vector<std::size_t> lines{4, 5, 6, 7, 8, 9};
-  const std::vector<DropReason> why{DropReason::kImplausible, DropReason::kImplausible,
+  const std::vector<DropReason> why{DropReason::kImplausible,  DropReason::kImplausible,
                                     DropReason::kPositionJump, DropReason::kPositionJump,
-                                    DropReason::kTimeOrder, DropReason::kTimeOrder};
+                                    DropReason::kTimeOrder,    DropReason::kTimeOrder};
   const std::vector<std::string> fields{"q1", "tau2", "q2", "q2", "t", "t"};
   for (std::size_t i = 0; i < 6; ++i) {
     CHECK(log.dropped_rows[i].line == lines[i]);
@@ -527,9 +527,10 @@ TEST_CASE("read_log: drop_invalid_rows drops junk rows and says why", "[io]") {
   CHECK(log.gaps[0].line == 10);
 
   // With velocity limits, |dq| > 2 v_max is implausible too (here 4.5 > 2 x 2 rad/s).
-  const std::string fast = write_text(dir / "fast.csv",
-                                      "t,q1,q2,dq1,dq2,tau1,tau2\n0,0,0,1,0,0,0\n0.01,0,0,4.5,0,0,0\n"
-                                      "0.02,0,0,3.9,0,0,0\n");
+  const std::string fast =
+      write_text(dir / "fast.csv",
+                 "t,q1,q2,dq1,dq2,tau1,tau2\n0,0,0,1,0,0,0\n0.01,0,0,4.5,0,0,0\n"
+                 "0.02,0,0,3.9,0,0,0\n");
   const Log f = read_log(fast, opts);
   CHECK(f.t == std::vector<double>{0.0, 0.02});
   REQUIRE(f.dropped_rows.size() == 1);
@@ -537,9 +538,9 @@ TEST_CASE("read_log: drop_invalid_rows drops junk rows and says why", "[io]") {
   CHECK(f.dropped_rows[0].reason == DropReason::kImplausible);
 
   // Junk rows at the very start: the longest consistent run is trusted, not the first row.
-  const std::string head =
-      write_text(dir / "head.csv",
-                 "t,q1,dq1,tau1\n0,0,0,0\n0.01,1.5,0,0\n0.02,1,0,0\n0.03,1.001,0,0\n0.04,1.002,0,0\n");
+  const std::string head = write_text(
+      dir / "head.csv",
+      "t,q1,dq1,tau1\n0,0,0,0\n0.01,1.5,0,0\n0.02,1,0,0\n0.03,1.001,0,0\n0.04,1.002,0,0\n");
   LogOptions one = joints(1);
   one.drop_invalid_rows = true;
   one.velocity_limit = Eigen::VectorXd::Constant(1, 1.0);

@@ -104,9 +104,10 @@ TEST_CASE("real data: UR10e identification log, headerless, motor currents", "[i
   CHECK(log.dt_max == Approx(0.016).margin(5e-4));
 }
 
-TEST_CASE("real data: the UR10e log with junk rows is refused, then read with "
-          "drop_invalid_rows or skip_rows",
-          "[io][real]") {
+TEST_CASE(
+    "real data: the UR10e log with junk rows is refused, then read with "
+    "drop_invalid_rows or skip_rows",
+    "[io][real]") {
   if (!test::shared_data_available()) {
     WARN("shared data folder " IDENT_SHARED_DATA " not found: skipped");
     return;

@@ -37,7 +37,8 @@ std::vector<State> random_states(const RobotModel& model, int count, unsigned se
   return out;
 }
 
-double kinetic_of(const RobotModel& model, DynamicsWorkspace& ws, const VectorXd& q, const VectorXd& dq) {
+double kinetic_of(const RobotModel& model, DynamicsWorkspace& ws, const VectorXd& q,
+                  const VectorXd& dq) {
   compute_momentum_terms(model, ws, q, dq);
   return ws.kinetic;
 }
@@ -54,18 +55,24 @@ TEST_CASE("planar2 matches the closed-form two-link dynamics", "[model][dynamics
   DynamicsWorkspace ws(model);
   // Parameters of models/planar2 (README there): rods l1 = 1, m1 = 2, l2 = 0.8, m2 = 1.5, CoMs at
   // mid-length, I about the CoM m l^2/12 (as written in the URDF), armature 0.05 on joint 1.
-  const double l1 = 1.0, m1 = 2.0, m2 = 1.5, lc1 = 0.5, lc2 = 0.4, I1 = 0.166666666666667, I2 = 0.08, a1 = 0.05, g0 = 9.81;
+  const double l1 = 1.0, m1 = 2.0, m2 = 1.5, lc1 = 0.5, lc2 = 0.4, I1 = 0.166666666666667,
+               I2 = 0.08, a1 = 0.05, g0 = 9.81;
   for (const auto& s : random_states(model, 50, 7)) {
-    const double c1 = std::cos(s.q[0]), c2 = std::cos(s.q[1]), s2 = std::sin(s.q[1]), c12 = std::cos(s.q[0] + s.q[1]);
+    const double c1 = std::cos(s.q[0]), c2 = std::cos(s.q[1]), s2 = std::sin(s.q[1]),
+                 c12 = std::cos(s.q[0] + s.q[1]);
     const double s1 = std::sin(s.q[0]), s12 = std::sin(s.q[0] + s.q[1]);
     const double d1 = s.dq[0], d2 = s.dq[1], h = m2 * l1 * lc2;
     MatrixXd M(2, 2);
     M(0, 0) = I1 + m1 * lc1 * lc1 + I2 + m2 * (l1 * l1 + lc2 * lc2 + 2 * l1 * lc2 * c2) + a1;
     M(0, 1) = M(1, 0) = I2 + m2 * (lc2 * lc2 + l1 * lc2 * c2);
     M(1, 1) = I2 + m2 * lc2 * lc2;
-    const VectorXd c = (VectorXd(2) << -h * s2 * (2 * d1 * d2 + d2 * d2), h * s2 * d1 * d1).finished();
-    // Positive q turns the arm down (rotation about +y): U = -g0 [m1 lc1 s1 + m2 (l1 s1 + lc2 s12)].
-    const VectorXd g = (VectorXd(2) << -g0 * ((m1 * lc1 + m2 * l1) * c1 + m2 * lc2 * c12), -g0 * m2 * lc2 * c12).finished();
+    const VectorXd c =
+        (VectorXd(2) << -h * s2 * (2 * d1 * d2 + d2 * d2), h * s2 * d1 * d1).finished();
+    // Positive q turns the arm down (rotation about +y): U = -g0 [m1 lc1 s1 + m2 (l1 s1 + lc2
+    // s12)].
+    const VectorXd g =
+        (VectorXd(2) << -g0 * ((m1 * lc1 + m2 * l1) * c1 + m2 * lc2 * c12), -g0 * m2 * lc2 * c12)
+            .finished();
     const VectorXd ct = (VectorXd(2) << 0.0, -h * s2 * d1 * (d1 + d2)).finished();
     const double U = -g0 * (m1 * lc1 * s1 + m2 * (l1 * s1 + lc2 * s12));
 
@@ -82,7 +89,8 @@ TEST_CASE("planar2 matches the closed-form two-link dynamics", "[model][dynamics
   }
 }
 
-TEST_CASE("identities on every model: M SPD, p = M dq, T = 1/2 dq'M dq, M' dq = C dq + C^T dq", "[model][dynamics]") {
+TEST_CASE("identities on every model: M SPD, p = M dq, T = 1/2 dq'M dq, M' dq = C dq + C^T dq",
+          "[model][dynamics]") {
   for (const auto& path : test::all_robot_yamls()) {
     INFO(path);
     const RobotModel model = RobotModel::load(path);
@@ -112,7 +120,8 @@ TEST_CASE("identities on every model: M SPD, p = M dq, T = 1/2 dq'M dq, M' dq = 
   }
 }
 
-TEST_CASE("C^T dq: exact recursion, M' dq - C dq, and the gradient of the kinetic energy agree", "[model][dynamics]") {
+TEST_CASE("C^T dq: exact recursion, M' dq - C dq, and the gradient of the kinetic energy agree",
+          "[model][dynamics]") {
   for (const auto& path : test::all_robot_yamls()) {
     INFO(path);
     const RobotModel model = RobotModel::load(path);
@@ -162,7 +171,8 @@ namespace {
 
 /// Max |E(t) - E(0)| over `duration` of unactuated, frictionless motion integrated by RK4 at dt.
 /// Also checks p' = C^T dq - g (the observer's identity with tau = 0, u = 0) along the way.
-double energy_drift(const RobotModel& model, const State& s0, double dt, double duration, double* momentum_err) {
+double energy_drift(const RobotModel& model, const State& s0, double dt, double duration,
+                    double* momentum_err) {
   DynamicsWorkspace ws(model);
   const VectorXd zero = VectorXd::Zero(model.dof());
   auto accel = [&](const VectorXd& q, const VectorXd& dq) {
@@ -186,7 +196,8 @@ double energy_drift(const RobotModel& model, const State& s0, double dt, double 
     const VectorXd rhs_now = ws.ct - ws.g;
     if (i >= 1) {
       // trapezoidal: (p_k - p_{k-1}) / dt vs the mean of p' at both ends, O(dt^2)
-      *momentum_err = std::max(*momentum_err, ((p_now - p_prev) / dt - 0.5 * (rhs_now + rhs_prev)).norm());
+      *momentum_err =
+          std::max(*momentum_err, ((p_now - p_prev) / dt - 0.5 * (rhs_now + rhs_prev)).norm());
     }
     p_prev = p_now;
     rhs_prev = rhs_now;
@@ -203,7 +214,8 @@ double energy_drift(const RobotModel& model, const State& s0, double dt, double 
 
 }  // namespace
 
-TEST_CASE("energy is conserved in frictionless, unactuated motion (RK4 converges at 4th order)", "[model][dynamics][energy]") {
+TEST_CASE("energy is conserved in frictionless, unactuated motion (RK4 converges at 4th order)",
+          "[model][dynamics][energy]") {
   for (const auto& path : test::all_robot_yamls()) {
     INFO(path);
     const RobotModel model = RobotModel::load(path);
@@ -320,8 +332,7 @@ TEST_CASE("inverse dynamics balances the momentum: d/dt(M dq) = tau + C^T dq - g
       worst = std::max(worst, (pdot - (ws.tau + ws.ct - ws.g)).norm());
       scale = std::max(scale, ws.tau.norm());
     }
-    INFO("max |dp/dt - (tau + C^T dq - g)| = " << worst << " N·m, max |tau| = " << scale
-                                                << " N·m");
+    INFO("max |dp/dt - (tau + C^T dq - g)| = " << worst << " N·m, max |tau| = " << scale << " N·m");
     CHECK(worst <= 1e-5 * scale);
   }
 }
@@ -341,7 +352,8 @@ TEST_CASE("point Jacobian equals finite differences of the point's pose", "[mode
           VectorXd qp = s.q, qm = s.q;
           qp[k] += 1e-6;
           qm[k] -= 1e-6;
-          const Eigen::Isometry3d tp = body_pose(model, ws, qp, body), tm = body_pose(model, ws, qm, body);
+          const Eigen::Isometry3d tp = body_pose(model, ws, qp, body),
+                                  tm = body_pose(model, ws, qm, body);
           fd.col(k).head<3>() = (tp * point - tm * point) / 2e-6;
           const Eigen::AngleAxisd rot(tp.linear() * tm.linear().transpose());
           fd.col(k).tail<3>() = rot.angle() * rot.axis() / 2e-6;
@@ -387,9 +399,11 @@ TEST_CASE("the allocation counter counts (a test of the test)", "[model][alloc]"
 TEST_CASE("wrong vector sizes are API misuse with expected/got", "[model][dynamics]") {
   const RobotModel model = RobotModel::load(test::source_path("models/planar2/robot.yaml"));
   DynamicsWorkspace ws(model);
-  CHECK_THROWS_WITH(compute_dynamics(model, ws, VectorXd::Zero(3), VectorXd::Zero(2)), "q: expected 2, got 3");
-  CHECK_THROWS_WITH(compute_coriolis(model, ws, VectorXd::Zero(2), VectorXd::Zero(1)), "dq: expected 2, got 1");
-  CHECK_THROWS_WITH(compute_inverse_dynamics(model, ws, VectorXd::Zero(2), VectorXd::Zero(2),
-                                             VectorXd::Zero(3)),
-                    "ddq: expected 2, got 3");
+  CHECK_THROWS_WITH(compute_dynamics(model, ws, VectorXd::Zero(3), VectorXd::Zero(2)),
+                    "q: expected 2, got 3");
+  CHECK_THROWS_WITH(compute_coriolis(model, ws, VectorXd::Zero(2), VectorXd::Zero(1)),
+                    "dq: expected 2, got 1");
+  CHECK_THROWS_WITH(
+      compute_inverse_dynamics(model, ws, VectorXd::Zero(2), VectorXd::Zero(2), VectorXd::Zero(3)),
+      "ddq: expected 2, got 3");
 }

@@ -5,8 +5,10 @@
 // For every shipped model (models/*/robot.yaml) and for the real UR10e and Panda descriptions in
 // IDENT_SHARED_DATA (skipped when that folder is absent), at random states with a fixed seed:
 //   - kinematics: MuJoCo's pose of the body of every joint vs ident::body_pose;
-//   - M(q): ident's compute_mass_matrix vs mj_fullM (MuJoCo told the armature through dof_armature);
-//   - g(q) + C(q,dq) dq: compute_gravity + compute_coriolis vs qfrc_bias (mj_forward, no constraint);
+//   - M(q): ident's compute_mass_matrix vs mj_fullM (MuJoCo told the armature through
+//   dof_armature);
+//   - g(q) + C(q,dq) dq: compute_gravity + compute_coriolis vs qfrc_bias (mj_forward, no
+//   constraint);
 //   - g(q) alone: compute_gravity vs qfrc_bias with qvel = 0.
 // Joints are matched by name (mj_name2id of each JointDrive name), never by position.
 //
@@ -55,12 +57,12 @@ namespace {
 //
 // The one place where the two do NOT start from the same numbers is the inertia tensor: MuJoCo's
 // importer diagonalises every full tensor into principal moments plus a quaternion, apparently
-// with an iterative 3x3 eigen solver and a loose stopping rule. On the Panda (Gaz et al. tensors, with products of
-// inertia and near-equal moments) the tensor MuJoCo then uses differs from the URDF's by up to
-// 6.5e-7 relative (link 1), which reaches M at ~3e-8 relative and C dq at ~1e-9. (docs/theory.md
-// ~5e-9 on the UR10e was against another Newton-Euler code; against KDL the UR10e, whose tensors
-// are diagonal, agrees to ~2e-15.) A flat 1e-9 would thus fail on the Panda for a reason that is
-// MuJoCo's import, not ident's dynamics. The test therefore
+// with an iterative 3x3 eigen solver and a loose stopping rule. On the Panda (Gaz et al. tensors,
+// with products of inertia and near-equal moments) the tensor MuJoCo then uses differs from the
+// URDF's by up to 6.5e-7 relative (link 1), which reaches M at ~3e-8 relative and C dq at ~1e-9.
+// (docs/theory.md ~5e-9 on the UR10e was against another Newton-Euler code; against KDL the UR10e,
+// whose tensors are diagonal, agrees to ~2e-15.) A flat 1e-9 would thus fail on the Panda for a
+// reason that is MuJoCo's import, not ident's dynamics. The test therefore
 //   1. measures that difference per body, dI_b = I_mujoco - I_ident (about the CoM, body axes),
 //      and requires it to be small in its own right (kRelTolTensor: 3x the worst seen), so that a
 //      wrong tensor in ident cannot hide in the tolerance;
@@ -209,7 +211,7 @@ struct Worst {
   double ratio = -1.0;  // err / tol (pass: <= 1)
   double err = 0.0;
   double tol = 0.0;
-  double scale = 1.0;   // the norm the relative error refers to
+  double scale = 1.0;  // the norm the relative error refers to
   int state = -1;
   Eigen::VectorXd q, dq;
   void update(double e, double t, double s, int k, const Eigen::VectorXd& qk,
@@ -290,7 +292,8 @@ void crosscheck(const fs::path& robot_yaml) {
     const int b = body[j];
     INFO("body of joint " << bi.joint << " (link " << bi.link << ")");
     CHECK(std::abs(m->body_mass[b] - bi.mass) <= kRelTolMass * bi.mass);
-    const Eigen::Vector3d com(m->body_ipos[3 * b], m->body_ipos[3 * b + 1], m->body_ipos[3 * b + 2]);
+    const Eigen::Vector3d com(m->body_ipos[3 * b], m->body_ipos[3 * b + 1],
+                              m->body_ipos[3 * b + 2]);
     CHECK((com - bi.com).cwiseAbs().maxCoeff() <= kTolCom);
     d_inertia[j] = (mj_body_inertia(m, b) - bi.inertia_com).norm();
     INFO("|dI| = " << d_inertia[j] << " kg*m^2, |I| = " << bi.inertia_com.norm());
@@ -325,7 +328,8 @@ void crosscheck(const fs::path& robot_yaml) {
   for (int i = 0; i < 3; ++i) m->opt.gravity[i] = g_world(i);
   // URDF has no rotor inertia; robot.yaml's armature goes on MuJoCo's dofs as on ident's M.
   const Eigen::VectorXd armature = model.armature();
-  for (std::size_t j = 0; j < un; ++j) m->dof_armature[vadr[j]] = armature(static_cast<Eigen::Index>(j));
+  for (std::size_t j = 0; j < un; ++j)
+    m->dof_armature[vadr[j]] = armature(static_cast<Eigen::Index>(j));
 
   // The tensor difference's worst effect on M (state independent) and on C dq (per state).
   double tol_m_tensor = 0.0;
@@ -358,7 +362,8 @@ void crosscheck(const fs::path& robot_yaml) {
         lo = *bi.lower;
         hi = *bi.upper;
       }
-      const double vmax = (bi.velocity_limit && *bi.velocity_limit > 0.0) ? *bi.velocity_limit : 2.0;
+      const double vmax =
+          (bi.velocity_limit && *bi.velocity_limit > 0.0) ? *bi.velocity_limit : 2.0;
       q(static_cast<Eigen::Index>(j)) = uniform(lo, hi);
       dq(static_cast<Eigen::Index>(j)) = uniform(-vmax, vmax);
     }
@@ -382,7 +387,8 @@ void crosscheck(const fs::path& robot_yaml) {
     worst_m.update((ws.M - m_mj).norm(), kRel * m_mj.norm() + tol_m_tensor, m_mj.norm(), k, q, dq);
 
     // g(q) + C(q,dq) dq.
-    for (std::size_t j = 0; j < un; ++j) bias_mj(static_cast<Eigen::Index>(j)) = d->qfrc_bias[vadr[j]];
+    for (std::size_t j = 0; j < un; ++j)
+      bias_mj(static_cast<Eigen::Index>(j)) = d->qfrc_bias[vadr[j]];
     ident::compute_gravity(model, ws, q);
     ident::compute_coriolis(model, ws, q, dq);
     const double scale_bias = std::max(ws.g.norm() + ws.c.norm(), kBiasFloor);
@@ -391,7 +397,8 @@ void crosscheck(const fs::path& robot_yaml) {
 
     // g(q) alone (qvel = 0).
     set_state(q, zero);
-    for (std::size_t j = 0; j < un; ++j) bias_mj(static_cast<Eigen::Index>(j)) = d->qfrc_bias[vadr[j]];
+    for (std::size_t j = 0; j < un; ++j)
+      bias_mj(static_cast<Eigen::Index>(j)) = d->qfrc_bias[vadr[j]];
     const double scale_g = std::max(ws.g.norm(), kBiasFloor);
     worst_g.update((ws.g - bias_mj).norm(), kRel * scale_g, scale_g, k, q, zero);
   }

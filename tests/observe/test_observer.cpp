@@ -50,7 +50,8 @@ double sine_response(double K, double A, double w, double t) {
 
 }  // namespace
 
-TEST_CASE("filter_step: the exact step is the first-order-hold solution, Euler is Lee & Song's", "[observe][filter]") {
+TEST_CASE("filter_step: the exact step is the first-order-hold solution, Euler is Lee & Song's",
+          "[observe][filter]") {
   const double K = 40.0;
   for (double h : {1e-7, 1e-5, 1e-3, 0.05, 2.0}) {
     const FilterStep s = filter_step(K, h, Discretization::kExact);
@@ -69,7 +70,8 @@ TEST_CASE("filter_step: the exact step is the first-order-hold solution, Euler i
   CHECK(e.slope == Approx(K));
 }
 
-TEST_CASE("observer at rest: r follows K/(s+K) of u exactly, for any K dt, on irregular steps", "[observe][observer]") {
+TEST_CASE("observer at rest: r follows K/(s+K) of u exactly, for any K dt, on irregular steps",
+          "[observe][observer]") {
   const RobotModel model = planar2();
   const VectorXd q = (VectorXd(2) << 0.4, -0.7).finished();
   const VectorXd dq = VectorXd::Zero(2);
@@ -87,7 +89,8 @@ TEST_CASE("observer at rest: r follows K/(s+K) of u exactly, for any K dt, on ir
       VectorXd tau = g;
       for (int j = 0; j < 2; ++j) tau[j] += tk > t1 ? c[j] * (tk - t1) : 0.0;
       obs.update(tk, q, dq, tau);
-      for (int j = 0; j < 2; ++j) worst = std::max(worst, std::abs(obs.residual()[j] - ramp_response(K, c[j], t1, tk)));
+      for (int j = 0; j < 2; ++j)
+        worst = std::max(worst, std::abs(obs.residual()[j] - ramp_response(K, c[j], t1, tk)));
     }
     worst_kh = obs.max_gain_step();
     INFO("K = " << K << ", max K dt = " << worst_kh);
@@ -95,7 +98,10 @@ TEST_CASE("observer at rest: r follows K/(s+K) of u exactly, for any K dt, on ir
   }
 }
 
-TEST_CASE("observer, held torque: a zero-order-hold command is integrated exactly, read as sampled it acts half a sample early", "[observe][observer]") {
+TEST_CASE(
+    "observer, held torque: a zero-order-hold command is integrated exactly, read as sampled it "
+    "acts half a sample early",
+    "[observe][observer]") {
   const RobotModel model = planar2();
   const VectorXd q = (VectorXd(2) << 0.4, -0.7).finished();
   const VectorXd dq = VectorXd::Zero(2);
@@ -135,7 +141,8 @@ TEST_CASE("observer, held torque: a zero-order-hold command is integrated exactl
   CHECK(worst_sampled > 0.05);
 }
 
-TEST_CASE("observer: exact vs Euler, Euler's error grows with K dt and rings beyond 1", "[observe][observer]") {
+TEST_CASE("observer: exact vs Euler, Euler's error grows with K dt and rings beyond 1",
+          "[observe][observer]") {
   const RobotModel model = planar2();
   const VectorXd q = (VectorXd(2) << 0.1, 0.2).finished();
   const VectorXd g = holding_torque(model, q);
@@ -157,7 +164,8 @@ TEST_CASE("observer: exact vs Euler, Euler's error grows with K dt and rings bey
       VectorXd tau = g;
       tau[0] += 2.0;
       obs.update(tk, q, dq, tau);
-      out.worst = std::max(out.worst, std::abs(obs.residual()[0] - 2.0 * (1.0 - std::exp(-K * tk))));
+      out.worst =
+          std::max(out.worst, std::abs(obs.residual()[0] - 2.0 * (1.0 - std::exp(-K * tk))));
       const double about = obs.residual()[0] - 2.0;  // overshoot above/below the final value
       if (k > 1 && about * prev < 0.0) ++out.sign_changes;
       prev = about;
@@ -167,19 +175,21 @@ TEST_CASE("observer: exact vs Euler, Euler's error grows with K dt and rings bey
   const double K = 50.0;
   const Outcome exact_small = run(Discretization::kExact, K, 0.001);  // K dt = 0.05
   const Outcome euler_small = run(Discretization::kEuler, K, 0.001);
-  const Outcome exact_big = run(Discretization::kExact, K, 0.03);     // K dt = 1.5
+  const Outcome exact_big = run(Discretization::kExact, K, 0.03);  // K dt = 1.5
   const Outcome euler_big = run(Discretization::kEuler, K, 0.03);
   CHECK(exact_small.worst < 1e-12);
   CHECK(exact_big.worst < 1e-12);
-  CHECK(euler_small.worst > 0.01);   // (1 - K dt)^k vs e^{-K t}: 1 % of the step at K dt = 0.05
+  CHECK(euler_small.worst > 0.01);  // (1 - K dt)^k vs e^{-K t}: 1 % of the step at K dt = 0.05
   CHECK(euler_small.worst < 0.05);
-  CHECK(euler_big.worst > 1.0);      // first step overshoots to 2 * 1.5 = 3
+  CHECK(euler_big.worst > 1.0);        // first step overshoots to 2 * 1.5 = 3
   CHECK(euler_big.sign_changes > 10);  // rings around the final value
   CHECK(exact_big.sign_changes == 0);
   CHECK(euler_small.sign_changes == 0);
 }
 
-TEST_CASE("observer in motion from p(0) != 0: r = K/(s+K) u up to O(h^2), the p(0) = 0 form would be off", "[observe][observer]") {
+TEST_CASE(
+    "observer in motion from p(0) != 0: r = K/(s+K) u up to O(h^2), the p(0) = 0 form would be off",
+    "[observe][observer]") {
   const RobotModel model = planar2();
   // q(t) = q0 + a sin(w t + phi): starts moving (dq(0) != 0, so p(0) != 0).
   test::SineMotion motion;
@@ -203,7 +213,8 @@ TEST_CASE("observer in motion from p(0) != 0: r = K/(s+K) u up to O(h^2), the p(
       const double t = log.t[static_cast<std::size_t>(k)];
       obs.update(t, log.q.col(k), log.dq.col(k), log.tau.col(k));
       if (k == 0) p0_norm = obs.initial_momentum().norm();
-      for (int j = 0; j < 2; ++j) worst = std::max(worst, std::abs(obs.residual()[j] - sine_response(K, A[j], wu[j], t)));
+      for (int j = 0; j < 2; ++j)
+        worst = std::max(worst, std::abs(obs.residual()[j] - sine_response(K, A[j], wu[j], t)));
     }
     return worst;
   };
@@ -211,13 +222,14 @@ TEST_CASE("observer in motion from p(0) != 0: r = K/(s+K) u up to O(h^2), the p(
   const double e1 = errors(0.002, p0);
   const double e2 = errors(0.001, p0);
   INFO("max error at h = 2 ms: " << e1 << ", at 1 ms: " << e2 << "; K |p(0)| = " << K * p0);
-  CHECK(K * p0 > 10.0);     // the paper's p(0) = 0 form would start 10+ N·m off
-  CHECK(e2 < 2e-3);         // vs |u| = 2 N·m
-  CHECK(e1 / e2 > 3.5);     // second order
+  CHECK(K * p0 > 10.0);  // the paper's p(0) = 0 form would start 10+ N·m off
+  CHECK(e2 < 2e-3);      // vs |u| = 2 N·m
+  CHECK(e1 / e2 > 3.5);  // second order
   CHECK(e1 / e2 < 4.5);
 }
 
-TEST_CASE("energy residual: sigma = k_D/(s+k_D) of dq^T u, sign as r", "[observe][observer][energy]") {
+TEST_CASE("energy residual: sigma = k_D/(s+k_D) of dq^T u, sign as r",
+          "[observe][observer][energy]") {
   const RobotModel model = planar2();
   const double kD = 20.0, h = 0.0005;
   ObserverOptions opt;
@@ -237,11 +249,9 @@ TEST_CASE("energy residual: sigma = k_D/(s+k_D) of dq^T u, sign as r", "[observe
     u << 1.5 * std::tanh(20 * dq[0]) + 0.5 * dq[0], 0.8 * std::tanh(20 * dq[1]);
     return u;
   };
-  const Log log = test::inverse_dynamics_log(
-      model, test::regular_times(4001, h), motion,
-      [&](double, const VectorXd&, const VectorXd& dq, VectorXd& tau) {
-        tau += friction_like(dq);
-      });
+  const Log log = test::inverse_dynamics_log(model, test::regular_times(4001, h), motion,
+                                             [&](double, const VectorXd&, const VectorXd& dq,
+                                                 VectorXd& tau) { tau += friction_like(dq); });
   for (Eigen::Index k = 0; k < log.q.cols(); ++k) {
     const double t = log.t[static_cast<std::size_t>(k)];
     const VectorXd dq = log.dq.col(k);
@@ -260,12 +270,14 @@ TEST_CASE("energy residual: sigma = k_D/(s+k_D) of dq^T u, sign as r", "[observe
   CHECK(worst < 2e-3 * scale);
 }
 
-TEST_CASE("observer update performs no heap allocation, run_observer covers a log", "[observe][observer][alloc]") {
+TEST_CASE("observer update performs no heap allocation, run_observer covers a log",
+          "[observe][observer][alloc]") {
   const RobotModel model = RobotModel::load(test::source_path("models/ur10e/robot.yaml"));
   ObserverOptions opt;
   opt.gain = VectorXd::LinSpaced(6, 10.0, 60.0);
   MomentumObserver obs(model, opt);
-  const VectorXd q = VectorXd::LinSpaced(6, -1.0, 1.0), dq = VectorXd::LinSpaced(6, 0.5, -0.5), tau = VectorXd::Constant(6, 3.0);
+  const VectorXd q = VectorXd::LinSpaced(6, -1.0, 1.0), dq = VectorXd::LinSpaced(6, 0.5, -0.5),
+                 tau = VectorXd::Constant(6, 3.0);
   obs.update(0.0, q, dq, tau);
   {
     test::AllocationCounter counter;
@@ -287,6 +299,7 @@ TEST_CASE("observer update performs no heap allocation, run_observer covers a lo
   const ObserverRun run = run_observer(model, log, opt);
   REQUIRE(run.r.cols() == 50);
   REQUIRE(run.u_direct.cols() == 50);
-  CHECK(run.u_direct.col(20).isApprox(VectorXd::Constant(6, 1.0), 1e-9));  // at rest: u_direct = tau - g
+  CHECK(run.u_direct.col(20).isApprox(VectorXd::Constant(6, 1.0),
+                                      1e-9));  // at rest: u_direct = tau - g
   CHECK(run.r(0, 49) == Approx(1.0 - std::exp(-10.0 * 0.49)).epsilon(1e-9));
 }

@@ -67,8 +67,8 @@ TEST_CASE("regions: slip / stick / breakaway by look-ahead or by dq_des", "[obse
   opt.eps = Eigen::VectorXd::Constant(1, 1e-3);
   opt.lookahead = 0.1;
   const RegionMap map = classify_regions(log, opt);
-  CHECK(map.at(0, 500) == Region::kStick);        // t = 0.5, at rest, next motion at 1.0 s
-  CHECK(map.at(0, 950) == Region::kBreakaway);    // t = 0.95: motion within 0.1 s
+  CHECK(map.at(0, 500) == Region::kStick);      // t = 0.5, at rest, next motion at 1.0 s
+  CHECK(map.at(0, 950) == Region::kBreakaway);  // t = 0.95: motion within 0.1 s
   CHECK(map.at(0, 1500) == Region::kSlip);
   CHECK(map.at(0, 2500) == Region::kStick);
   // The cosine start has dq = 0.785 sin(pi t): |dq| < 1e-3 for the first ~0.4 ms: breakaway.
@@ -87,7 +87,8 @@ TEST_CASE("regions: slip / stick / breakaway by look-ahead or by dq_des", "[obse
   CHECK_THROWS_AS(classify_regions(log, opt), std::invalid_argument);
 }
 
-TEST_CASE("breakaway events: starts after a rest, with the peak of the lag-free estimate", "[observe][regions]") {
+TEST_CASE("breakaway events: starts after a rest, with the peak of the lag-free estimate",
+          "[observe][regions]") {
   const Log log = rest_move_log(0.0, 1);
   RegionOptions opt;
   opt.eps = Eigen::VectorXd::Constant(1, 1e-3);
@@ -98,7 +99,8 @@ TEST_CASE("breakaway events: starts after a rest, with the peak of the lag-free 
   for (int k = 960; k <= 1000; ++k) u(0, k) = 3.0 * (k - 960) / 40.0;
   for (int k = 2960; k <= 3000; ++k) u(0, k) = -2.0 * (k - 2960) / 40.0;
   const Eigen::MatrixXd r = 0.5 * u;
-  const auto events = find_breakaway_events(log, map, u, r, Eigen::VectorXd::Constant(1, 25.0), BreakawayOptions{});
+  const auto events =
+      find_breakaway_events(log, map, u, r, Eigen::VectorXd::Constant(1, 25.0), BreakawayOptions{});
   REQUIRE(events.size() == 2);
   CHECK(events[0].direction == 1.0);
   CHECK(events[0].t == Approx(1.001).margin(1.5e-3));
@@ -117,7 +119,8 @@ TEST_CASE("breakaway events: starts after a rest, with the peak of the lag-free 
   CHECK(find_breakaway_events(log, map, u, r, Eigen::VectorXd::Constant(1, 25.0), strict).empty());
 }
 
-TEST_CASE("breakaway events: the ramp fit is not biased by noise and spikes, the largest sample is", "[observe][regions]") {
+TEST_CASE("breakaway events: the ramp fit is not biased by noise and spikes, the largest sample is",
+          "[observe][regions]") {
   const Log log = rest_move_log(0.0, 1);
   RegionOptions opt;
   opt.eps = Eigen::VectorXd::Constant(1, 1e-3);
@@ -132,10 +135,12 @@ TEST_CASE("breakaway events: the ramp fit is not biased by noise and spikes, the
   const int trials = 40;
   for (int trial = 0; trial < trials; ++trial) {
     Eigen::MatrixXd u = Eigen::MatrixXd::Zero(1, static_cast<Eigen::Index>(log.n_samples()));
-    for (int k = 900; k <= 999; ++k) u(0, k) = tau_s * std::pow(std::max(0, k - 949) / 50.0, 2) + noise(rng);
+    for (int k = 900; k <= 999; ++k)
+      u(0, k) = tau_s * std::pow(std::max(0, k - 949) / 50.0, 2) + noise(rng);
     u(0, 1000) = 1.0 + noise(rng);
     for (int k : {975, 984, 991}) u(0, k) += 5.0;
-    const auto events = find_breakaway_events(log, map, u, 0.5 * u, Eigen::VectorXd::Constant(1, 25.0), BreakawayOptions{});
+    const auto events = find_breakaway_events(
+        log, map, u, 0.5 * u, Eigen::VectorXd::Constant(1, 25.0), BreakawayOptions{});
     REQUIRE(events.size() >= 1);
     bias_ramp += (events[0].hold_ramp - tau_s) / trials;
     bias_peak += (events[0].peak_direct - tau_s) / trials;

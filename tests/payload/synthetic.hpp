@@ -10,7 +10,8 @@
 //   noise. Exact at the samples; sample steps h (1 +- jitter), fixed seeds. Through the shared
 //   generator tests/support/synthetic_log.hpp.
 // friction_file: the friction.yaml contents for that friction (what `ident friction` would give
-//   with perfect data), K = 25 1/s, eps 1e-3 rad/s, fit.rms = the noise sigma (or 1 % of the rating).
+//   with perfect data), K = 25 1/s, eps 1e-3 rad/s, fit.rms = the noise sigma (or 1 % of the
+//   rating).
 
 #include <Eigen/Core>
 #include <cmath>
@@ -47,11 +48,14 @@ inline std::vector<JointFrictionParameters> synthetic_friction(const RobotModel&
 /// Torque noise like the simulator's default current noise: 0.2 % of each joint's rating.
 inline Eigen::VectorXd default_noise(const RobotModel& model) {
   Eigen::VectorXd s(model.dof());
-  for (int j = 0; j < model.dof(); ++j) s[j] = 0.002 * model.drives()[static_cast<std::size_t>(j)].torque_limit.value_or(50.0);
+  for (int j = 0; j < model.dof(); ++j)
+    s[j] = 0.002 * model.drives()[static_cast<std::size_t>(j)].torque_limit.value_or(50.0);
   return s;
 }
 
-inline FrictionFile friction_file(const RobotModel& model, const std::vector<JointFrictionParameters>& fr, const Eigen::VectorXd& sigma) {
+inline FrictionFile friction_file(const RobotModel& model,
+                                  const std::vector<JointFrictionParameters>& fr,
+                                  const Eigen::VectorXd& sigma) {
   FrictionFile f;
   f.robot = model.robot_yaml_path();
   f.model = FrictionModelType::kOdd;
@@ -63,7 +67,10 @@ inline FrictionFile friction_file(const RobotModel& model, const std::vector<Joi
     JointFriction jf;
     jf.name = model.drives()[static_cast<std::size_t>(j)].name;
     jf.params = fr[static_cast<std::size_t>(j)];
-    jf.fit.rms = sigma.size() == model.dof() && sigma[j] > 0.0 ? sigma[j] : 0.01 * model.drives()[static_cast<std::size_t>(j)].torque_limit.value_or(50.0);
+    jf.fit.rms =
+        sigma.size() == model.dof() && sigma[j] > 0.0
+            ? sigma[j]
+            : 0.01 * model.drives()[static_cast<std::size_t>(j)].torque_limit.value_or(50.0);
     f.joints.push_back(jf);
   }
   return f;
@@ -77,10 +84,13 @@ struct RestToRest {
   /// Optional extra motion added on top (e.g. sines for dynamic excitation): q += extra(t).
   std::function<void(double, Eigen::VectorXd&, Eigen::VectorXd&, Eigen::VectorXd&)> extra;
 
-  [[nodiscard]] double duration() const { return static_cast<double>(poses.size() - 1) * (rest + move) + rest; }
+  [[nodiscard]] double duration() const {
+    return static_cast<double>(poses.size() - 1) * (rest + move) + rest;
+  }
 
   /// q, dq, ddq at t; `rest_index` = index of the rest (pose) when resting, -1 when moving.
-  void eval(double t, Eigen::VectorXd& q, Eigen::VectorXd& dq, Eigen::VectorXd& ddq, int& rest_index) const {
+  void eval(double t, Eigen::VectorXd& q, Eigen::VectorXd& dq, Eigen::VectorXd& ddq,
+            int& rest_index) const {
     const double period = rest + move;
     int i = static_cast<int>(std::floor(t / period));
     i = std::max(0, std::min(i, static_cast<int>(poses.size()) - 1));
@@ -95,7 +105,8 @@ struct RestToRest {
       const double p = s * s * s * (10.0 - 15.0 * s + 6.0 * s * s);
       const double v = 30.0 * s * s * (1.0 - s) * (1.0 - s) / move;
       const double a = 60.0 * s * (1.0 - s) * (1.0 - 2.0 * s) / (move * move);
-      const Eigen::VectorXd d = poses[static_cast<std::size_t>(i) + 1] - poses[static_cast<std::size_t>(i)];
+      const Eigen::VectorXd d =
+          poses[static_cast<std::size_t>(i) + 1] - poses[static_cast<std::size_t>(i)];
       q = poses[static_cast<std::size_t>(i)] + p * d;
       dq = v * d;
       ddq = a * d;
@@ -113,15 +124,16 @@ struct RestToRest {
 };
 
 struct SyntheticOptions {
-  double h = 0.002;             ///< s, nominal sample step
-  double jitter = 0.2;          ///< relative step jitter
-  double hold_fraction = 0.8;   ///< holding torques at rest uniform in +-this x tau_s
-  Eigen::VectorXd noise;        ///< torque noise sigma per joint (N·m); empty: none
+  double h = 0.002;            ///< s, nominal sample step
+  double jitter = 0.2;         ///< relative step jitter
+  double hold_fraction = 0.8;  ///< holding torques at rest uniform in +-this x tau_s
+  Eigen::VectorXd noise;       ///< torque noise sigma per joint (N·m); empty: none
   unsigned seed = 1;
 };
 
 /// See the file comment. `truth` is the robot WITH the payload; friction as synthetic_friction.
-inline Log inverse_dynamics_log(const RobotModel& truth, const RestToRest& motion, const std::vector<JointFrictionParameters>& fr,
+inline Log inverse_dynamics_log(const RobotModel& truth, const RestToRest& motion,
+                                const std::vector<JointFrictionParameters>& fr,
                                 const SyntheticOptions& o) {
   const int n = truth.dof();
   std::mt19937 rng(o.seed);
@@ -131,7 +143,8 @@ inline Log inverse_dynamics_log(const RobotModel& truth, const RestToRest& motio
   // Holding torque per rest and joint.
   Eigen::MatrixXd holds(n, static_cast<Eigen::Index>(motion.poses.size()));
   for (Eigen::Index i = 0; i < holds.cols(); ++i) {
-    for (int j = 0; j < n; ++j) holds(j, i) = hold(rng) * fr[static_cast<std::size_t>(j)].positive.static_friction;
+    for (int j = 0; j < n; ++j)
+      holds(j, i) = hold(rng) * fr[static_cast<std::size_t>(j)].positive.static_friction;
   }
   int rest_index = -1;
   auto move = [&](double tk, Eigen::VectorXd& q, Eigen::VectorXd& dq, Eigen::VectorXd& ddq) {
@@ -141,8 +154,10 @@ inline Log inverse_dynamics_log(const RobotModel& truth, const RestToRest& motio
   auto add_u = [&](double, const Eigen::VectorXd&, const Eigen::VectorXd& dq,
                    Eigen::VectorXd& tau) {
     for (int j = 0; j < n; ++j) {
-      const double f = dq[j] != 0.0 ? friction_torque(FrictionModelType::kOdd, fr[static_cast<std::size_t>(j)], false, Region::kSlip, dq[j], 0.0)
-                                    : (rest_index >= 0 ? holds(j, rest_index) : 0.0);
+      const double f =
+          dq[j] != 0.0 ? friction_torque(FrictionModelType::kOdd, fr[static_cast<std::size_t>(j)],
+                                         false, Region::kSlip, dq[j], 0.0)
+                       : (rest_index >= 0 ? holds(j, rest_index) : 0.0);
       tau[j] += f;
       if (o.noise.size() == n) tau[j] += o.noise[j] * gauss(rng);
     }

@@ -75,7 +75,9 @@ app::PayloadOptions options(const std::string& friction, const std::string& out)
 
 }  // namespace
 
-TEST_CASE("ident payload on the shipped UR10e payload dataset (2.5 kg at (0.01, -0.02, 0.08) m, 100 Hz)", "[payload][app]") {
+TEST_CASE(
+    "ident payload on the shipped UR10e payload dataset (2.5 kg at (0.01, -0.02, 0.08) m, 100 Hz)",
+    "[payload][app]") {
   const auto dir = test::scratch_dir("payload_app");
   const std::string out = (dir / "payload.yaml").string();
   const Eigen::Vector3d com(0.01, -0.02, 0.08);
@@ -83,9 +85,11 @@ TEST_CASE("ident payload on the shipped UR10e payload dataset (2.5 kg at (0.01, 
   const std::string f_truth = friction_yaml(dir, "datasets/ur10e_payload.truth.yaml");
   REQUIRE(app::run_payload(options(f_truth, out)) == 0);
   const PayloadFile p = read_payload_yaml(out);
-  std::printf("[payload-app] shipped dataset, its own friction: dynamic mass %.4f, com (%.4f, %.4f, %.4f); static mass %.4f, com (%.4f, %.4f, %.4f)\n",
-              p.value.mass, p.value.com.x(), p.value.com.y(), p.value.com.z(), p.cross_check->value.mass, p.cross_check->value.com.x(),
-              p.cross_check->value.com.y(), p.cross_check->value.com.z());
+  std::printf(
+      "[payload-app] shipped dataset, its own friction: dynamic mass %.4f, com (%.4f, %.4f, %.4f); "
+      "static mass %.4f, com (%.4f, %.4f, %.4f)\n",
+      p.value.mass, p.value.com.x(), p.value.com.y(), p.value.com.z(), p.cross_check->value.mass,
+      p.cross_check->value.com.x(), p.cross_check->value.com.y(), p.cross_check->value.com.z());
   CHECK(p.frame == "flange");
   CHECK(p.fit.method == PayloadMethod::kDynamic);
   CHECK(p.fit.identifiable);
@@ -110,8 +114,10 @@ TEST_CASE("ident payload on the shipped UR10e payload dataset (2.5 kg at (0.01, 
   o2.method = "dynamic";
   REQUIRE(app::run_payload(o2) == 0);
   const PayloadFile q = read_payload_yaml(out2);
-  std::printf("[payload-app] shipped dataset, friction fitted on ur10e_friction.csv (other friction truth): mass %.4f (%+.1f %%), com error %.1f mm\n",
-              q.value.mass, 100.0 * (q.value.mass / 2.5 - 1.0), 1000.0 * (q.value.com - com).norm());
+  std::printf(
+      "[payload-app] shipped dataset, friction fitted on ur10e_friction.csv (other friction "
+      "truth): mass %.4f (%+.1f %%), com error %.1f mm\n",
+      q.value.mass, 100.0 * (q.value.mass / 2.5 - 1.0), 1000.0 * (q.value.com - com).norm());
   CHECK_FALSE(q.cross_check);
   CHECK(std::abs(q.value.mass / 2.5 - 1.0) < 0.1);
 }
@@ -129,9 +135,12 @@ TEST_CASE("ident payload --poses prints and writes D-optimal poses", "[payload][
   int comments = 0, rows = 0;
   std::string header;
   while (std::getline(csv, line)) {
-    if (line.rfind("#", 0) == 0) ++comments;
-    else if (header.empty()) header = line;
-    else ++rows;
+    if (line.rfind("#", 0) == 0)
+      ++comments;
+    else if (header.empty())
+      header = line;
+    else
+      ++rows;
   }
   CHECK(comments == 2);
   CHECK(header == "pose,q1,q2,q3,q4,q5,q6,q7");
@@ -159,7 +168,9 @@ TEST_CASE("ident payload: usage and input errors", "[payload][app]") {
   CHECK(read_text(f) == before);
   // A bad friction file is named with line and column.
   const std::string bad = (dir / "bad.yaml").string();
-  std::ofstream(bad) << before.substr(0, before.find("joints:")) << "colour: red\n" << before.substr(before.find("joints:"));
+  std::ofstream(bad) << before.substr(0, before.find("joints:")) << "colour: red\n"
+                     << before.substr(before.find("joints:"));
   o = options(bad, (dir / "p.yaml").string());
-  CHECK_THROWS_WITH(app::run_payload(o), Catch::Contains("bad.yaml:") && Catch::Contains("key 'colour': unknown key"));
+  CHECK_THROWS_WITH(app::run_payload(o),
+                    Catch::Contains("bad.yaml:") && Catch::Contains("key 'colour': unknown key"));
 }

@@ -46,7 +46,8 @@ double com_error_mm(const PayloadFitResult& r) { return 1000.0 * (r.value.com - 
 
 }  // namespace
 
-TEST_CASE("dynamic method: all 10 parameters from exact data, no acceleration used", "[payload][fit]") {
+TEST_CASE("dynamic method: all 10 parameters from exact data, no acceleration used",
+          "[payload][fit]") {
   const RobotModel model = ur10e();
   const int n = model.dof();
   const RobotModel truth = model.with_payload(kMass, kCom, inertia_com());
@@ -71,11 +72,14 @@ TEST_CASE("dynamic method: all 10 parameters from exact data, no acceleration us
   const PayloadFitResult r = fit_payload(model, {log}, test::friction_file(model, fr, {}), o);
   const auto pi = payload_parameters(kMass, kCom, inertia_com());
   Eigen::Matrix<double, 6, 1> ic;
-  ic << inertia_com()(0, 0), inertia_com()(1, 1), inertia_com()(2, 2), inertia_com()(0, 1), inertia_com()(0, 2), inertia_com()(1, 2);
-  std::printf("[payload] exact data, dynamic + inertia: mass %.6f (true %.1f), com error %.4f mm, inertia error %.2e kg·m² (max |I| %.3f), "
-              "condition %.3g, reference condition %.3g, %zu rows\n",
-              r.value.mass, kMass, com_error_mm(r), (r.value.inertia - ic).cwiseAbs().maxCoeff(), ic.cwiseAbs().maxCoeff(), r.condition,
-              r.reference_condition, r.rows);
+  ic << inertia_com()(0, 0), inertia_com()(1, 1), inertia_com()(2, 2), inertia_com()(0, 1),
+      inertia_com()(0, 2), inertia_com()(1, 2);
+  std::printf(
+      "[payload] exact data, dynamic + inertia: mass %.6f (true %.1f), com error %.4f mm, inertia "
+      "error %.2e kg·m² (max |I| %.3f), "
+      "condition %.3g, reference condition %.3g, %zu rows\n",
+      r.value.mass, kMass, com_error_mm(r), (r.value.inertia - ic).cwiseAbs().maxCoeff(),
+      ic.cwiseAbs().maxCoeff(), r.condition, r.reference_condition, r.rows);
   REQUIRE(r.identifiable);
   CHECK(std::abs(r.value.mass - kMass) < 1e-3 * kMass);
   CHECK(com_error_mm(r) < 0.05);
@@ -84,15 +88,19 @@ TEST_CASE("dynamic method: all 10 parameters from exact data, no acceleration us
   CHECK(r.physical.consistent);
   CHECK(r.physical.checked.size() == 3);
   // Without --inertia the same data gives [m, m c] (the inertia's torque is left in the residual).
-  const PayloadFitResult r4 = fit_payload(model, {log}, test::friction_file(model, fr, {}), PayloadFitOptions{});
+  const PayloadFitResult r4 =
+      fit_payload(model, {log}, test::friction_file(model, fr, {}), PayloadFitOptions{});
   CHECK(r4.theta.size() == 4);
-  std::printf("[payload] same data without --inertia: mass %.4f, com error %.2f mm (the inertia's torque is unmodelled)\n", r4.value.mass,
-              com_error_mm(r4));
+  std::printf(
+      "[payload] same data without --inertia: mass %.4f, com error %.2f mm (the inertia's torque "
+      "is unmodelled)\n",
+      r4.value.mass, com_error_mm(r4));
   CHECK(std::abs(r4.value.mass - kMass) < 2e-2 * kMass);
   CHECK(com_error_mm(r4) < 10.0);
 }
 
-TEST_CASE("slow rest-to-rest moves: both methods, holding torques at rest, rest-pose check", "[payload][fit]") {
+TEST_CASE("slow rest-to-rest moves: both methods, holding torques at rest, rest-pose check",
+          "[payload][fit]") {
   const RobotModel model = ur10e();
   const int n = model.dof();
   const RobotModel truth = model.with_payload(kMass, kCom, inertia_com());
@@ -110,10 +118,13 @@ TEST_CASE("slow rest-to-rest moves: both methods, holding torques at rest, rest-
     PayloadFitOptions o;
     o.method = method;
     const PayloadFitResult r = fit_payload(model, {log}, ff, o);
-    std::printf("[payload] synthetic slow moves, %s: mass %.4f (%+.3f %%) ± %.4f, com error %.3f mm, rows %zu, condition %.3g, rest poses %zu, "
-                "holding friction within tau_s at %zu/%zu; rest-only mass %.3f ± %.3f (bound)\n",
-                to_string(method), r.value.mass, 100.0 * (r.value.mass / kMass - 1.0), r.standard_error.mass, com_error_mm(r), r.rows, r.condition,
-                r.rest.poses.size(), r.rest.within_band, r.rest.checked, r.rest.rest_only[0], r.rest.rest_only_bound[0]);
+    std::printf(
+        "[payload] synthetic slow moves, %s: mass %.4f (%+.3f %%) ± %.4f, com error %.3f mm, rows "
+        "%zu, condition %.3g, rest poses %zu, "
+        "holding friction within tau_s at %zu/%zu; rest-only mass %.3f ± %.3f (bound)\n",
+        to_string(method), r.value.mass, 100.0 * (r.value.mass / kMass - 1.0),
+        r.standard_error.mass, com_error_mm(r), r.rows, r.condition, r.rest.poses.size(),
+        r.rest.within_band, r.rest.checked, r.rest.rest_only[0], r.rest.rest_only_bound[0]);
     REQUIRE(r.identifiable);
     CHECK(std::abs(r.value.mass / kMass - 1.0) < 0.005);
     CHECK(com_error_mm(r) < 1.0);
@@ -126,13 +137,16 @@ TEST_CASE("slow rest-to-rest moves: both methods, holding torques at rest, rest-
     // The rest poses alone: the hard bound from |holding| <= tau_s must contain the truth.
     REQUIRE(r.rest.rest_only_available);
     const Eigen::Vector4d pi4 = payload_parameters(kMass, kCom, inertia_com()).head<4>();
-    for (int i = 0; i < 4; ++i) CHECK(std::abs(r.rest.rest_only[i] - pi4[i]) <= r.rest.rest_only_bound[i]);
+    for (int i = 0; i < 4; ++i)
+      CHECK(std::abs(r.rest.rest_only[i] - pi4[i]) <= r.rest.rest_only_bound[i]);
     CHECK(r.stderr_inflation > 1.0);
   }
 }
 
-TEST_CASE("a flange that keeps its orientation to gravity leaves a CoM axis unobserved, the suggested poses fix it",
-          "[payload][fit][identifiability]") {
+TEST_CASE(
+    "a flange that keeps its orientation to gravity leaves a CoM axis unobserved, the suggested "
+    "poses fix it",
+    "[payload][fit][identifiability]") {
   const RobotModel model = ur10e();
   const int n = model.dof();
   const RobotModel truth = model.with_payload(kMass, kCom, inertia_com());
@@ -173,13 +187,15 @@ TEST_CASE("a flange that keeps its orientation to gravity leaves a CoM axis unob
   CHECK(u.reason.find("in the flange frame") != std::string::npos);
   CHECK(u.reason.find("the joints that moved with known friction (2, 3, 4)") != std::string::npos);
   CHECK(u.suggested_poses.size() == 3);
-  CHECK(std::find(u.confounded.begin(), u.confounded.end(), 0) == u.confounded.end());  // not the mass
+  CHECK(std::find(u.confounded.begin(), u.confounded.end(), 0) ==
+        u.confounded.end());           // not the mass
   CHECK(std::isfinite(r.value.mass));  // the mass is still seen
   CHECK(std::abs(r.value.mass / kMass - 1.0) < 0.01);
   int null_axes = 0;
   for (int a = 0; a < 3; ++a) null_axes += std::isnan(r.value.com[a]) ? 1 : 0;
   CHECK(null_axes >= 2);
-  for (const auto& [name, reason] : r.not_identifiable) CHECK(reason.find("not identifiable from these poses") == 0);
+  for (const auto& [name, reason] : r.not_identifiable)
+    CHECK(reason.find("not identifiable from these poses") == 0);
 
   // Slow moves through the poses it suggests, recorded as a second log: now identifiable.
   test::RestToRest more;
@@ -189,7 +205,8 @@ TEST_CASE("a flange that keeps its orientation to gravity leaves a CoM axis unob
   so.seed = 2;
   const Log log2 = test::inverse_dynamics_log(truth, more, fr, so);
   const PayloadFitResult r2 = fit_payload(model, {log, log2}, ff, o);
-  std::printf("[payload] with the suggested poses: mass %.4f, com error %.3f mm, condition %.3g\n", r2.value.mass, com_error_mm(r2), r2.condition);
+  std::printf("[payload] with the suggested poses: mass %.4f, com error %.3f mm, condition %.3g\n",
+              r2.value.mass, com_error_mm(r2), r2.condition);
   CHECK(r2.identifiable);
   CHECK(std::abs(r2.value.mass / kMass - 1.0) < 0.005);
   CHECK(com_error_mm(r2) < 2.0);
@@ -197,9 +214,13 @@ TEST_CASE("a flange that keeps its orientation to gravity leaves a CoM axis unob
   // makes a moment about its centre of mass (printed for docs/payload.md, not asserted).
   o.method = PayloadMethod::kDynamic;
   const PayloadFitResult rd = fit_payload(model, {log}, ff, o);
-  std::printf("[payload] same single-orientation log, dynamic: identifiable %s, %zu null direction(s), mass %.4f, com [%.4f %.4f %.4f]\n",
-              rd.identifiable ? "yes" : "no", rd.unobserved.empty() ? std::size_t{0} : static_cast<std::size_t>(rd.unobserved[0].basis.cols()),
-              rd.value.mass, rd.value.com.x(), rd.value.com.y(), rd.value.com.z());
+  std::printf(
+      "[payload] same single-orientation log, dynamic: identifiable %s, %zu null direction(s), "
+      "mass %.4f, com [%.4f %.4f %.4f]\n",
+      rd.identifiable ? "yes" : "no",
+      rd.unobserved.empty() ? std::size_t{0}
+                            : static_cast<std::size_t>(rd.unobserved[0].basis.cols()),
+      rd.value.mass, rd.value.com.x(), rd.value.com.y(), rd.value.com.z());
 }
 
 TEST_CASE("the static method needs slow motion, the dynamic one does not", "[payload][fit]") {
@@ -224,10 +245,13 @@ TEST_CASE("the static method needs slow motion, the dynamic one does not", "[pay
     const PayloadFitResult rd = fit_payload(model, {log}, ff, o);
     // Peak joint speed of the largest move: 1.875 d / T.
     double d = 0.0;
-    for (std::size_t i = 1; i < motion.poses.size(); ++i) d = std::max(d, (motion.poses[i] - motion.poses[i - 1]).cwiseAbs().maxCoeff());
-    std::printf("[payload] moves of %.0f s (peak %.2f rad/s): static mass %+.3f %%, com %.2f mm (%zu rows) | dynamic mass %+.3f %%, com %.2f mm\n",
-                move, 1.875 * d / move, 100.0 * (rs.value.mass / kMass - 1.0), com_error_mm(rs), rs.rows, 100.0 * (rd.value.mass / kMass - 1.0),
-                com_error_mm(rd));
+    for (std::size_t i = 1; i < motion.poses.size(); ++i)
+      d = std::max(d, (motion.poses[i] - motion.poses[i - 1]).cwiseAbs().maxCoeff());
+    std::printf(
+        "[payload] moves of %.0f s (peak %.2f rad/s): static mass %+.3f %%, com %.2f mm (%zu rows) "
+        "| dynamic mass %+.3f %%, com %.2f mm\n",
+        move, 1.875 * d / move, 100.0 * (rs.value.mass / kMass - 1.0), com_error_mm(rs), rs.rows,
+        100.0 * (rd.value.mass / kMass - 1.0), com_error_mm(rd));
     CHECK(com_error_mm(rd) < 0.5);
     CHECK(std::abs(rd.value.mass / kMass - 1.0) < 0.002);
     if (move == 4.0) static_fast = com_error_mm(rs);
@@ -237,14 +261,17 @@ TEST_CASE("the static method needs slow motion, the dynamic one does not", "[pay
   CHECK(static_fast > 2.0 * static_slow);
 }
 
-TEST_CASE("too little data is not identifiable, with the reason", "[payload][fit][identifiability]") {
+TEST_CASE("too little data is not identifiable, with the reason",
+          "[payload][fit][identifiability]") {
   const RobotModel model = ur10e();
   const int n = model.dof();
   const auto fr = test::synthetic_friction(model);
   test::RestToRest motion;
   motion.poses = {VectorXd::Zero(n), VectorXd::Zero(n)};  // rests only
-  const Log log = test::inverse_dynamics_log(model.with_payload(kMass, kCom, inertia_com()), motion, fr, {});
-  const PayloadFitResult r = fit_payload(model, {log}, test::friction_file(model, fr, {}), PayloadFitOptions{});
+  const Log log =
+      test::inverse_dynamics_log(model.with_payload(kMass, kCom, inertia_com()), motion, fr, {});
+  const PayloadFitResult r =
+      fit_payload(model, {log}, test::friction_file(model, fr, {}), PayloadFitOptions{});
   CHECK(r.rows == 0);
   CHECK_FALSE(r.identifiable);
   CHECK(std::isnan(r.value.mass));
@@ -262,7 +289,8 @@ TEST_CASE("a contact in the log biases the fit unless excluded", "[payload][fit]
   motion.move = 3.0;
   test::SyntheticOptions so;
   so.noise = test::default_noise(model);
-  Log log = test::inverse_dynamics_log(model.with_payload(kMass, kCom, inertia_com()), motion, fr, so);
+  Log log =
+      test::inverse_dynamics_log(model.with_payload(kMass, kCom, inertia_com()), motion, fr, so);
   const FrictionFile ff0 = test::friction_file(model, fr, so.noise);
   const PayloadFitResult reference = fit_payload(model, {log}, ff0, PayloadFitOptions{});
   // 1.5 s of a 15 N·m contact torque on joints 2 and 3 during the second move.
@@ -278,9 +306,12 @@ TEST_CASE("a contact in the log biases the fit unless excluded", "[payload][fit]
   PayloadFitOptions o;
   o.exclude.push_back(TimeSegment{-1, t0 - 0.01, t1 + 0.2});
   const PayloadFitResult clean = fit_payload(model, {log}, ff, o);
-  std::printf("[payload] without contact: mass %.4f, com error %.2f mm; contact left in: mass %.3f, com error %.1f mm; excluded: mass %.4f, "
-              "com error %.2f mm\n", reference.value.mass, com_error_mm(reference), biased.value.mass, com_error_mm(biased), clean.value.mass,
-              com_error_mm(clean));
+  std::printf(
+      "[payload] without contact: mass %.4f, com error %.2f mm; contact left in: mass %.3f, com "
+      "error %.1f mm; excluded: mass %.4f, "
+      "com error %.2f mm\n",
+      reference.value.mass, com_error_mm(reference), biased.value.mass, com_error_mm(biased),
+      clean.value.mass, com_error_mm(clean));
   CHECK(std::abs(biased.value.mass / kMass - 1.0) + com_error_mm(biased) / 100.0 > 0.05);
   CHECK(std::abs(clean.value.mass - reference.value.mass) < 0.005);
   CHECK(1000.0 * (clean.value.com - reference.value.com).norm() < 1.0);
@@ -296,7 +327,8 @@ TEST_CASE("robust solver and unweighted rows agree with LS on clean data", "[pay
   motion.move = 3.0;
   test::SyntheticOptions so;
   so.noise = test::default_noise(model);
-  const Log log = test::inverse_dynamics_log(model.with_payload(kMass, kCom, inertia_com()), motion, fr, so);
+  const Log log =
+      test::inverse_dynamics_log(model.with_payload(kMass, kCom, inertia_com()), motion, fr, so);
   const FrictionFile ff = test::friction_file(model, fr, so.noise);
   const PayloadFitResult ls = fit_payload(model, {log}, ff, PayloadFitOptions{});
   PayloadFitOptions o;
@@ -323,11 +355,13 @@ TEST_CASE("bad input is an InputError naming it", "[payload][fit]") {
   const Log log = test::inverse_dynamics_log(model, motion, fr, {});
   FrictionFile ff = test::friction_file(model, fr, {});
   ff.joints[2].name = "elbow";
-  CHECK_THROWS_WITH(fit_payload(model, {log}, ff, PayloadFitOptions{}),
-                    "friction file: key 'joints[2].name': 'elbow' is not the robot's joint 3 'elbow_joint'");
+  CHECK_THROWS_WITH(
+      fit_payload(model, {log}, ff, PayloadFitOptions{}),
+      "friction file: key 'joints[2].name': 'elbow' is not the robot's joint 3 'elbow_joint'");
   ff = test::friction_file(model, fr, {});
   ff.joints.pop_back();
-  CHECK_THROWS_WITH(fit_payload(model, {log}, ff, PayloadFitOptions{}), "friction file: 5 joints, the robot has 6");
+  CHECK_THROWS_WITH(fit_payload(model, {log}, ff, PayloadFitOptions{}),
+                    "friction file: 5 joints, the robot has 6");
   ff = test::friction_file(model, fr, {});
   PayloadFitOptions o;
   o.gain = VectorXd::Constant(2, 25.0);
@@ -339,6 +373,7 @@ TEST_CASE("bad input is an InputError naming it", "[payload][fit]") {
   const PayloadFitResult r = fit_payload(model, {log}, ff, PayloadFitOptions{});
   CHECK(r.joints[5].rows == 0);
   bool noted = false;
-  for (const std::string& s : r.notes) noted = noted || s.find("joint 6: its slip friction is not identified") == 0;
+  for (const std::string& s : r.notes)
+    noted = noted || s.find("joint 6: its slip friction is not identified") == 0;
   CHECK(noted);
 }

@@ -33,11 +33,14 @@ sim::SimOptions base_options(const std::string& robot, std::uint64_t seed) {
   sim::SimOptions o;
   o.rate = 500.0;
   o.seed = seed;
-  o.sensors.log_current = robot != "panda";  // the Panda's robot.yaml has no drive gains: joint torques
+  o.sensors.log_current =
+      robot != "panda";  // the Panda's robot.yaml has no drive gains: joint torques
   return o;
 }
 
-RobotModel load(const std::string& robot) { return RobotModel::load(test::source_path("models/" + robot + "/robot.yaml")); }
+RobotModel load(const std::string& robot) {
+  return RobotModel::load(test::source_path("models/" + robot + "/robot.yaml"));
+}
 
 /// The payload-free friction run and its fit, once per robot and process.
 const FrictionRun& friction_run(const std::string& robot) {
@@ -57,8 +60,10 @@ const FrictionRun& friction_run(const std::string& robot) {
   return cache.emplace(robot, std::move(run)).first->second;
 }
 
-sim::SimResult payload_run(const std::string& robot, const RobotModel& model, const sim::Payload& p, std::uint64_t seed,
-                           sim::Excitation excitation = sim::Excitation::kPayload, double duration = 100.0) {
+sim::SimResult payload_run(const std::string& robot, const RobotModel& model, const sim::Payload& p,
+                           std::uint64_t seed,
+                           sim::Excitation excitation = sim::Excitation::kPayload,
+                           double duration = 100.0) {
   sim::SimOptions o = base_options(robot, seed);
   o.excitation = excitation;
   o.duration = duration;
@@ -67,7 +72,8 @@ sim::SimResult payload_run(const std::string& robot, const RobotModel& model, co
   return sim::simulate(model, o);
 }
 
-sim::Payload payload(double m, const Eigen::Vector3d& c, const Eigen::Vector3d& inertia_diag = Eigen::Vector3d(0.006, 0.006, 0.004)) {
+sim::Payload payload(double m, const Eigen::Vector3d& c,
+                     const Eigen::Vector3d& inertia_diag = Eigen::Vector3d(0.006, 0.006, 0.004)) {
   sim::Payload p;
   p.mass = m;
   p.com = c;
@@ -75,8 +81,12 @@ sim::Payload payload(double m, const Eigen::Vector3d& c, const Eigen::Vector3d& 
   return p;
 }
 
-double com_mm(const PayloadFitResult& r, const sim::Payload& p) { return 1000.0 * (r.value.com - p.com).norm(); }
-double mass_pct(const PayloadFitResult& r, const sim::Payload& p) { return 100.0 * (r.value.mass / p.mass - 1.0); }
+double com_mm(const PayloadFitResult& r, const sim::Payload& p) {
+  return 1000.0 * (r.value.com - p.com).norm();
+}
+double mass_pct(const PayloadFitResult& r, const sim::Payload& p) {
+  return 100.0 * (r.value.mass / p.mass - 1.0);
+}
 
 void check_case(const std::string& robot, const sim::Payload& p, std::uint64_t seed) {
   const RobotModel model = load(robot);
@@ -86,11 +96,14 @@ void check_case(const std::string& robot, const sim::Payload& p, std::uint64_t s
     PayloadFitOptions o;
     o.method = method;
     const PayloadFitResult r = fit_payload(model, {run.log}, fr.file, o);
-    std::printf("[payload-sim] %-6s %.1f kg com (%+.2f, %+.2f, %+.2f) seed %2llu %-7s: mass %.4f (%+.2f %%, ±%.4f), com err %.2f mm "
-                "(±%.2f), %zu rows, condition %.3g, rest poses %zu (holding within tau_s %zu/%zu)\n",
-                robot.c_str(), p.mass, p.com.x(), p.com.y(), p.com.z(), static_cast<unsigned long long>(seed), to_string(method), r.value.mass,
-                mass_pct(r, p), r.standard_error.mass, com_mm(r, p), 1000.0 * r.standard_error.com.norm(), r.rows, r.condition, r.rest.poses.size(),
-                r.rest.within_band, r.rest.checked);
+    std::printf(
+        "[payload-sim] %-6s %.1f kg com (%+.2f, %+.2f, %+.2f) seed %2llu %-7s: mass %.4f (%+.2f "
+        "%%, ±%.4f), com err %.2f mm "
+        "(±%.2f), %zu rows, condition %.3g, rest poses %zu (holding within tau_s %zu/%zu)\n",
+        robot.c_str(), p.mass, p.com.x(), p.com.y(), p.com.z(),
+        static_cast<unsigned long long>(seed), to_string(method), r.value.mass, mass_pct(r, p),
+        r.standard_error.mass, com_mm(r, p), 1000.0 * r.standard_error.com.norm(), r.rows,
+        r.condition, r.rest.poses.size(), r.rest.within_band, r.rest.checked);
     INFO(robot << " " << to_string(method) << " " << p.mass << " kg");
     REQUIRE(r.identifiable);
     CHECK(std::abs(mass_pct(r, p)) <= 2.0);
@@ -103,7 +116,9 @@ void check_case(const std::string& robot, const sim::Payload& p, std::uint64_t s
 /// The first part of a log, up to time t_end.
 Log truncate(const Log& log, double t_end) {
   Eigen::Index N = 0;
-  while (N < static_cast<Eigen::Index>(log.n_samples()) && log.t[static_cast<std::size_t>(N)] <= t_end) ++N;
+  while (N < static_cast<Eigen::Index>(log.n_samples()) &&
+         log.t[static_cast<std::size_t>(N)] <= t_end)
+    ++N;
   Log out = log;
   out.t.resize(static_cast<std::size_t>(N));
   out.q = log.q.leftCols(N);
@@ -130,10 +145,15 @@ FrictionFile scaled(FrictionFile f, double s) {
 }
 
 /// The payload log of a sensitivity study (>= 10 poses), once per robot and process.
-const sim::SimResult& sensitivity_run(const std::string& robot, const sim::Payload& p, std::uint64_t seed) {
+const sim::SimResult& sensitivity_run(const std::string& robot, const sim::Payload& p,
+                                      std::uint64_t seed) {
   static std::map<std::string, sim::SimResult> cache;
   auto it = cache.find(robot);
-  if (it == cache.end()) it = cache.emplace(robot, payload_run(robot, load(robot), p, seed, sim::Excitation::kPayload, 130.0)).first;
+  if (it == cache.end())
+    it = cache
+             .emplace(robot,
+                      payload_run(robot, load(robot), p, seed, sim::Excitation::kPayload, 130.0))
+             .first;
   return it->second;
 }
 
@@ -148,12 +168,15 @@ void friction_sensitivity(const std::string& robot, const sim::Payload& p, std::
     for (const double s : {0.8, 0.9, 1.0, 1.1, 1.2}) {
       by_scale.emplace(s, fit_payload(model, {run.log}, scaled(fr.file, s), o));
       const PayloadFitResult& r = by_scale.at(s);
-      std::printf("[payload-sim] sensitivity %-6s %-7s friction x %.1f: mass %+.2f %%, com err %.1f mm\n", robot.c_str(), to_string(method), s,
-                  mass_pct(r, p), com_mm(r, p));
+      std::printf(
+          "[payload-sim] sensitivity %-6s %-7s friction x %.1f: mass %+.2f %%, com err %.1f mm\n",
+          robot.c_str(), to_string(method), s, mass_pct(r, p), com_mm(r, p));
     }
     // A friction model 20 % off costs more than one that is right, in both directions.
-    CHECK(std::abs(mass_pct(by_scale.at(0.8), p)) + com_mm(by_scale.at(0.8), p) > std::abs(mass_pct(by_scale.at(1.0), p)) + com_mm(by_scale.at(1.0), p));
-    CHECK(std::abs(mass_pct(by_scale.at(1.2), p)) + com_mm(by_scale.at(1.2), p) > std::abs(mass_pct(by_scale.at(1.0), p)) + com_mm(by_scale.at(1.0), p));
+    CHECK(std::abs(mass_pct(by_scale.at(0.8), p)) + com_mm(by_scale.at(0.8), p) >
+          std::abs(mass_pct(by_scale.at(1.0), p)) + com_mm(by_scale.at(1.0), p));
+    CHECK(std::abs(mass_pct(by_scale.at(1.2), p)) + com_mm(by_scale.at(1.2), p) >
+          std::abs(mass_pct(by_scale.at(1.0), p)) + com_mm(by_scale.at(1.0), p));
   }
 }
 
@@ -169,8 +192,11 @@ void pose_sensitivity(const std::string& robot, const sim::Payload& p, std::uint
       REQUIRE(run.holds.size() > static_cast<std::size_t>(poses));
       const Log part = truncate(run.log, run.holds[static_cast<std::size_t>(poses)].second);
       const PayloadFitResult r = fit_payload(model, {part}, fr.file, o);
-      std::printf("[payload-sim] sensitivity %-6s %-7s %2d poses (%.0f s): mass %+.2f %%, com err %.2f mm, condition %.3g, %s\n", robot.c_str(),
-                  to_string(method), poses, part.t.back(), mass_pct(r, p), com_mm(r, p), r.condition, r.identifiable ? "identifiable" : "NOT identifiable");
+      std::printf(
+          "[payload-sim] sensitivity %-6s %-7s %2d poses (%.0f s): mass %+.2f %%, com err %.2f mm, "
+          "condition %.3g, %s\n",
+          robot.c_str(), to_string(method), poses, part.t.back(), mass_pct(r, p), com_mm(r, p),
+          r.condition, r.identifiable ? "identifiable" : "NOT identifiable");
       CHECK(r.identifiable);
       if (poses >= 6) {
         CHECK(std::abs(mass_pct(r, p)) <= 2.0);
@@ -182,24 +208,40 @@ void pose_sensitivity(const std::string& robot, const sim::Payload& p, std::uint
 
 }  // namespace
 
-TEST_CASE("UR10e, 0.5 kg at 0.11 m", "[payload][sim]") { check_case("ur10e", payload(0.5, {0.05, 0.10, 0.02}), 31); }
-TEST_CASE("UR10e, 2.5 kg at 0.15 m", "[payload][sim]") { check_case("ur10e", payload(2.5, {0.02, -0.03, 0.145}), 32); }
-TEST_CASE("UR10e, 6 kg at 0.15 m", "[payload][sim]") { check_case("ur10e", payload(6.0, {-0.10, 0.05, 0.10}), 33); }
-TEST_CASE("Panda, 0.5 kg at 0.15 m", "[payload][sim]") { check_case("panda", payload(0.5, {0.15, 0.0, 0.0}), 41); }
-TEST_CASE("Panda, 3 kg at 0.15 m", "[payload][sim]") { check_case("panda", payload(3.0, {-0.10, 0.05, 0.10}), 42); }
-TEST_CASE("Panda, 6 kg at 0.15 m", "[payload][sim]") { check_case("panda", payload(6.0, {0.10, -0.10, 0.05}), 43); }
+TEST_CASE("UR10e, 0.5 kg at 0.11 m", "[payload][sim]") {
+  check_case("ur10e", payload(0.5, {0.05, 0.10, 0.02}), 31);
+}
+TEST_CASE("UR10e, 2.5 kg at 0.15 m", "[payload][sim]") {
+  check_case("ur10e", payload(2.5, {0.02, -0.03, 0.145}), 32);
+}
+TEST_CASE("UR10e, 6 kg at 0.15 m", "[payload][sim]") {
+  check_case("ur10e", payload(6.0, {-0.10, 0.05, 0.10}), 33);
+}
+TEST_CASE("Panda, 0.5 kg at 0.15 m", "[payload][sim]") {
+  check_case("panda", payload(0.5, {0.15, 0.0, 0.0}), 41);
+}
+TEST_CASE("Panda, 3 kg at 0.15 m", "[payload][sim]") {
+  check_case("panda", payload(3.0, {-0.10, 0.05, 0.10}), 42);
+}
+TEST_CASE("Panda, 6 kg at 0.15 m", "[payload][sim]") {
+  check_case("panda", payload(6.0, {0.10, -0.10, 0.05}), 43);
+}
 
-TEST_CASE("UR10e, inertia from a Fourier excitation (dynamic method, --inertia)", "[payload][sim]") {
+TEST_CASE("UR10e, inertia from a Fourier excitation (dynamic method, --inertia)",
+          "[payload][sim]") {
   const RobotModel model = load("ur10e");
   const sim::Payload p = payload(6.0, {-0.10, 0.05, 0.10}, {0.05, 0.04, 0.03});
   const sim::SimResult run = payload_run("ur10e", model, p, 34, sim::Excitation::kFourier, 60.0);
   PayloadFitOptions o;
   o.inertia = true;
   const PayloadFitResult r = fit_payload(model, {run.log}, friction_run("ur10e").file, o);
-  std::printf("[payload-sim] ur10e 6.0 kg fourier dynamic+inertia: mass %+.2f %%, com err %.2f mm, inertia about com [%.4f %.4f %.4f %.4f %.4f %.4f] "
-              "(true [0.05 0.04 0.03 0 0 0], ±[%.4f %.4f %.4f]), reference condition %.3g\n",
-              mass_pct(r, p), com_mm(r, p), r.value.inertia[0], r.value.inertia[1], r.value.inertia[2], r.value.inertia[3], r.value.inertia[4],
-              r.value.inertia[5], r.standard_error.inertia[0], r.standard_error.inertia[1], r.standard_error.inertia[2], r.reference_condition);
+  std::printf(
+      "[payload-sim] ur10e 6.0 kg fourier dynamic+inertia: mass %+.2f %%, com err %.2f mm, inertia "
+      "about com [%.4f %.4f %.4f %.4f %.4f %.4f] "
+      "(true [0.05 0.04 0.03 0 0 0], ±[%.4f %.4f %.4f]), reference condition %.3g\n",
+      mass_pct(r, p), com_mm(r, p), r.value.inertia[0], r.value.inertia[1], r.value.inertia[2],
+      r.value.inertia[3], r.value.inertia[4], r.value.inertia[5], r.standard_error.inertia[0],
+      r.standard_error.inertia[1], r.standard_error.inertia[2], r.reference_condition);
   REQUIRE(r.identifiable);
   CHECK(std::abs(mass_pct(r, p)) <= 2.0);
   CHECK(com_mm(r, p) <= 5.0);
@@ -212,7 +254,8 @@ TEST_CASE("UR10e, inertia from a Fourier excitation (dynamic method, --inertia)"
   const PayloadFitResult rs = fit_payload(model, {slow.log}, friction_run("ur10e").file, o);
   CHECK_FALSE(rs.identifiable);
   bool inertia_flagged = false;
-  for (const auto& [name, reason] : rs.not_identifiable) inertia_flagged = inertia_flagged || name.rfind("inertia.", 0) == 0;
+  for (const auto& [name, reason] : rs.not_identifiable)
+    inertia_flagged = inertia_flagged || name.rfind("inertia.", 0) == 0;
   CHECK(inertia_flagged);
   CHECK(rs.not_identifiable.count("mass") == 0);
   CHECK(std::abs(mass_pct(rs, p)) <= 2.0);
@@ -221,7 +264,15 @@ TEST_CASE("UR10e, inertia from a Fourier excitation (dynamic method, --inertia)"
 const sim::Payload kSensitivityUr = payload(2.5, {0.02, -0.03, 0.145});
 const sim::Payload kSensitivityPanda = payload(2.0, {0.05, 0.05, 0.10});
 
-TEST_CASE("UR10e sensitivity to friction error", "[payload][sim][sensitivity]") { friction_sensitivity("ur10e", kSensitivityUr, 36); }
-TEST_CASE("UR10e sensitivity to the number of poses", "[payload][sim][sensitivity]") { pose_sensitivity("ur10e", kSensitivityUr, 36); }
-TEST_CASE("Panda sensitivity to friction error", "[payload][sim][sensitivity]") { friction_sensitivity("panda", kSensitivityPanda, 44); }
-TEST_CASE("Panda sensitivity to the number of poses", "[payload][sim][sensitivity]") { pose_sensitivity("panda", kSensitivityPanda, 44); }
+TEST_CASE("UR10e sensitivity to friction error", "[payload][sim][sensitivity]") {
+  friction_sensitivity("ur10e", kSensitivityUr, 36);
+}
+TEST_CASE("UR10e sensitivity to the number of poses", "[payload][sim][sensitivity]") {
+  pose_sensitivity("ur10e", kSensitivityUr, 36);
+}
+TEST_CASE("Panda sensitivity to friction error", "[payload][sim][sensitivity]") {
+  friction_sensitivity("panda", kSensitivityPanda, 44);
+}
+TEST_CASE("Panda sensitivity to the number of poses", "[payload][sim][sensitivity]") {
+  pose_sensitivity("panda", kSensitivityPanda, 44);
+}

@@ -38,12 +38,14 @@ PayloadFile full_file() {
   f.robot = "models/ur10e/robot.yaml";
   f.friction = "my friction: v2.yaml";
   f.logs = {"a.csv", "dir with space/b.csv"};
-  f.not_identifiable["com.z"] = "not identifiable from these poses: gravity pointed along (0, 0, -1)";
+  f.not_identifiable["com.z"] =
+      "not identifiable from these poses: gravity pointed along (0, 0, -1)";
   f.not_identifiable["inertia.yz"] = "the flange did not rotate \"fast\" enough";
   f.has_physical = true;
   f.physical_consistent = false;
   f.physical_checked = {"mass", "com"};
-  f.physical_violations = {"centre of mass 0.6 m from the tip frame's origin, beyond the plausible radius 0.5 m"};
+  f.physical_violations = {
+      "centre of mass 0.6 m from the tip frame's origin, beyond the plausible radius 0.5 m"};
   PayloadCrossCheck c;
   c.value.mass = 2.02;
   c.value.com = Eigen::Vector3d(0.0011, -0.0019, kNaN);
@@ -71,7 +73,8 @@ std::string expect_error(const std::string& text) {
   return "";
 }
 
-const std::string kMinimal = "format: ident-payload/1\nframe: flange\nmass: 2.5\ncom: [0.01, -0.02, 0.08]\n";
+const std::string kMinimal =
+    "format: ident-payload/1\nframe: flange\nmass: 2.5\ncom: [0.01, -0.02, 0.08]\n";
 
 }  // namespace
 
@@ -94,7 +97,9 @@ TEST_CASE("payload.yaml round trip is byte-identical", "[payload][yaml]") {
   CHECK(g.cross_check->fit.method == PayloadMethod::kStatic);
   CHECK(std::isnan(g.cross_check->value.com.z()));
   // The docs/formats.md keys come first, in its order.
-  CHECK(a.rfind("format: ident-payload/1\nframe: flange\nmass: 2.013\ncom: [0.001, -0.002, null]\ninertia: ", 0) == 0);
+  CHECK(a.rfind("format: ident-payload/1\nframe: flange\nmass: 2.013\ncom: [0.001, -0.002, "
+                "null]\ninertia: ",
+                0) == 0);
 }
 
 TEST_CASE("payload.yaml: a minimal hand-written file reads and writes back", "[payload][yaml]") {
@@ -114,31 +119,45 @@ TEST_CASE("payload.yaml: a minimal hand-written file reads and writes back", "[p
 }
 
 TEST_CASE("payload.yaml reader is strict and says where", "[payload][yaml]") {
-  CHECK(expect_error(kMinimal + "masss: 3\n") == "p.yaml:5:1: key 'masss': unknown key (allowed: format, frame, mass, com, inertia, stderr, fit, "
-                                                  "robot, friction, logs, not_identifiable, physical, cross_check)");
-  CHECK(expect_error(kMinimal + "stderr: {mass: 0.1, comm: [0, 0, 0]}\n").find("p.yaml:5:21: key 'stderr.comm': unknown key") == 0);
+  CHECK(expect_error(kMinimal + "masss: 3\n") ==
+        "p.yaml:5:1: key 'masss': unknown key (allowed: format, frame, mass, com, inertia, stderr, "
+        "fit, "
+        "robot, friction, logs, not_identifiable, physical, cross_check)");
+  CHECK(expect_error(kMinimal + "stderr: {mass: 0.1, comm: [0, 0, 0]}\n")
+            .find("p.yaml:5:21: key 'stderr.comm': unknown key") == 0);
   CHECK(expect_error("format: ident-payload/1\nframe: flange\nmass: 2.5\ncom: [0.01, -0.02]\n") ==
         "p.yaml:4:6: key 'com': expected a list of 3 numbers [x, y, z] (m, tip frame), got 2");
   CHECK(expect_error("format: ident-payload/1\nframe: flange\nmass: heavy\ncom: [0, 0, 0]\n") ==
         "p.yaml:3:7: key 'mass': expected a number, got 'heavy'");
-  CHECK(expect_error("format: ident-payload/1\nframe: flange\ncom: [0, 0, 0]\n").find("key 'mass': missing") != std::string::npos);
+  CHECK(expect_error("format: ident-payload/1\nframe: flange\ncom: [0, 0, 0]\n")
+            .find("key 'mass': missing") != std::string::npos);
   CHECK(expect_error("format: ident-payload/2\nframe: flange\nmass: 1\ncom: [0, 0, 0]\n") ==
         "p.yaml:1:9: key 'format': expected 'ident-payload/1', got 'ident-payload/2'");
   CHECK(expect_error("format: ident-payload/1\nframe: flange\nmass: 1\ncom: [0, 0, null]\n") ==
         "p.yaml:4:13: key 'com.z': null (not identifiable) needs a reason in not_identifiable");
-  CHECK(expect_error("format: ident-payload/1\nframe: flange\nmass: .inf\ncom: [0, 0, 0]\n").find("p.yaml:3:7: key 'mass': must be finite") == 0);
-  CHECK(expect_error(kMinimal + "not_identifiable: {com.w: x}\n").find("p.yaml:5:20: key 'not_identifiable.com.w': unknown key") == 0);
-  CHECK(expect_error(kMinimal + "not_identifiable: {inertia.xx: x}\n") == "p.yaml:5:20: key 'not_identifiable.inertia.xx': the file has no inertia");
+  CHECK(expect_error("format: ident-payload/1\nframe: flange\nmass: .inf\ncom: [0, 0, 0]\n")
+            .find("p.yaml:3:7: key 'mass': must be finite") == 0);
+  CHECK(expect_error(kMinimal + "not_identifiable: {com.w: x}\n")
+            .find("p.yaml:5:20: key 'not_identifiable.com.w': unknown key") == 0);
+  CHECK(expect_error(kMinimal + "not_identifiable: {inertia.xx: x}\n") ==
+        "p.yaml:5:20: key 'not_identifiable.inertia.xx': the file has no inertia");
   CHECK(expect_error(kMinimal + "fit: {method: dynamic, samples: 1, rms: 0, rank: 4}\n") ==
-        "p.yaml:5:6: key 'fit': give all of solver, condition, rank, r2, identifiable, or none of them");
-  CHECK(expect_error(kMinimal + "fit: {method: fast, samples: 1, rms: 0}\n") == "p.yaml:5:15: key 'fit.method': expected static or dynamic, got 'fast'");
+        "p.yaml:5:6: key 'fit': give all of solver, condition, rank, r2, identifiable, or none of "
+        "them");
+  CHECK(expect_error(kMinimal + "fit: {method: fast, samples: 1, rms: 0}\n") ==
+        "p.yaml:5:15: key 'fit.method': expected static or dynamic, got 'fast'");
   CHECK(expect_error(kMinimal + "fit: {method: static, samples: -3, rms: 0}\n") ==
         "p.yaml:5:32: key 'fit.samples': expected a non-negative integer, got -3");
-  CHECK(expect_error(kMinimal + "physical: {consistent: true, checked: [mass], violations: [\"m < 0\"]}\n") ==
+  CHECK(expect_error(kMinimal +
+                     "physical: {consistent: true, checked: [mass], violations: [\"m < 0\"]}\n") ==
         "p.yaml:5:11: key 'physical': consistent: true, but violations are listed");
-  CHECK(expect_error(kMinimal + "mass: 3\n").find("p.yaml:5:1: key 'mass': duplicate key") != std::string::npos);
-  CHECK(expect_error(kMinimal + "cross_check: {mass: 1, com: [0, 0, 0], fit: {method: static, samples: 1, rms: 0}}\n") ==
-        "p.yaml:5:14: key 'cross_check.stderr': missing");
+  CHECK(expect_error(kMinimal + "mass: 3\n").find("p.yaml:5:1: key 'mass': duplicate key") !=
+        std::string::npos);
+  CHECK(
+      expect_error(
+          kMinimal +
+          "cross_check: {mass: 1, com: [0, 0, 0], fit: {method: static, samples: 1, rms: 0}}\n") ==
+      "p.yaml:5:14: key 'cross_check.stderr': missing");
   CHECK(expect_error("format: ident-payload/1\nframe: [a\n").find("p.yaml:") == 0);
 }
 

@@ -15,15 +15,19 @@ using namespace ident;
 TEST_CASE("greedy D-optimal poses condition [m, m c] better than random ones", "[payload][poses]") {
   for (const char* name : {"ur10e", "panda"}) {
     INFO(name);
-    const RobotModel model = RobotModel::load(test::source_path(std::string("models/") + name + "/robot.yaml"));
+    const RobotModel model =
+        RobotModel::load(test::source_path(std::string("models/") + name + "/robot.yaml"));
     PoseSelectionOptions o;
     o.poses = 10;
     o.candidates = 1000;
     o.seed = 5;
     const PoseSelection s = select_payload_poses(model, o);
     REQUIRE(s.poses.size() == 10);
-    std::printf("[payload] %s: 10 D-optimal poses, condition %.3g (after 2: %.3g, 4: %.3g, 6: %.3g); median of random 10-pose sets %.3g\n", name,
-                s.final_condition, s.condition[1], s.condition[3], s.condition[5], s.random_condition);
+    std::printf(
+        "[payload] %s: 10 D-optimal poses, condition %.3g (after 2: %.3g, 4: %.3g, 6: %.3g); "
+        "median of random 10-pose sets %.3g\n",
+        name, s.final_condition, s.condition[1], s.condition[3], s.condition[5],
+        s.random_condition);
     CHECK(std::isinf(s.condition[0]));  // one pose cannot separate the CoM component along gravity
     CHECK(std::isfinite(s.condition[1]));
     CHECK(s.final_condition < s.random_condition);

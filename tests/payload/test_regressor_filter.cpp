@@ -32,7 +32,8 @@ Log random_log(int n, unsigned seed, double T = 3.0, double h = 0.002) {
   log.q.resize(n, N);
   log.dq.resize(n, N);
   log.tau.resize(n, N);
-  std::vector<double> a(static_cast<std::size_t>(n)), w(static_cast<std::size_t>(n)), ph(static_cast<std::size_t>(n)), tq(static_cast<std::size_t>(n));
+  std::vector<double> a(static_cast<std::size_t>(n)), w(static_cast<std::size_t>(n)),
+      ph(static_cast<std::size_t>(n)), tq(static_cast<std::size_t>(n));
   for (int j = 0; j < n; ++j) {
     a[static_cast<std::size_t>(j)] = 0.8 * u(rng);
     w[static_cast<std::size_t>(j)] = 2.0 + u(rng);
@@ -61,7 +62,8 @@ TEST_CASE("Phi pi = r(model) - r(model with the payload), to rounding", "[payloa
   ic << 0.02, 0.001, -0.002, 0.001, 0.03, 0.0015, -0.002, 0.0015, 0.015;
   const auto pi = payload_parameters(m, c, ic);
   for (const char* name : {"ur10e", "panda", "planar2"}) {
-    const RobotModel plain = RobotModel::load(test::source_path(std::string("models/") + name + "/robot.yaml"));
+    const RobotModel plain =
+        RobotModel::load(test::source_path(std::string("models/") + name + "/robot.yaml"));
     const RobotModel loaded = plain.with_payload(m, c, ic);
     const int n = plain.dof();
     const Log log = random_log(n, 7);
@@ -81,7 +83,8 @@ TEST_CASE("Phi pi = r(model) - r(model with the payload), to rounding", "[payloa
         compute_payload_regressor(plain, ws, log.q.col(kk), log.dq.col(kk), reg[k % 2]);
         if (k > 0) {
           for (int j = 0; j < n; ++j) {
-            filt.step(j, filter_step(oo.gain[0], log.t[k] - log.t[k - 1], disc), reg[(k - 1) % 2], reg[k % 2]);
+            filt.step(j, filter_step(oo.gain[0], log.t[k] - log.t[k - 1], disc), reg[(k - 1) % 2],
+                      reg[k % 2]);
           }
         }
         const Eigen::VectorXd expected = r0.r.col(kk) - r1.r.col(kk);
@@ -95,13 +98,15 @@ TEST_CASE("Phi pi = r(model) - r(model with the payload), to rounding", "[payloa
   }
 }
 
-TEST_CASE("static rows are F[Yg], restart starts a fresh filter, linear in pi", "[payload][regressor]") {
+TEST_CASE("static rows are F[Yg], restart starts a fresh filter, linear in pi",
+          "[payload][regressor]") {
   const RobotModel model = RobotModel::load(test::source_path("models/ur10e/robot.yaml"));
   const int n = model.dof();
   const Log log = random_log(n, 3, 1.0);
   DynamicsWorkspace ws(model);
   PayloadRegressor reg[2] = {PayloadRegressor(n), PayloadRegressor(n)};
-  PayloadRegressorFilter dyn(n, PayloadMethod::kDynamic), sta(n, PayloadMethod::kStatic), fresh(n, PayloadMethod::kDynamic);
+  PayloadRegressorFilter dyn(n, PayloadMethod::kDynamic), sta(n, PayloadMethod::kStatic),
+      fresh(n, PayloadMethod::kDynamic);
   REQUIRE(dyn.columns() == 10);
   REQUIRE(sta.columns() == 4);
   Eigen::MatrixXd yg_filtered = Eigen::MatrixXd::Zero(n, 4);
@@ -124,21 +129,25 @@ TEST_CASE("static rows are F[Yg], restart starts a fresh filter, linear in pi", 
       CHECK(dyn.phi().row(2).cwiseAbs().maxCoeff() == 0.0);
     }
   }
-  CHECK((sta.phi() - yg_filtered).cwiseAbs().maxCoeff() < 1e-12 * (1.0 + yg_filtered.cwiseAbs().maxCoeff()));
+  CHECK((sta.phi() - yg_filtered).cwiseAbs().maxCoeff() <
+        1e-12 * (1.0 + yg_filtered.cwiseAbs().maxCoeff()));
   // Row 2 restarted at k_restart equals a filter that started there; the other rows do not.
-  CHECK((dyn.phi().row(2) - fresh.phi().row(2)).cwiseAbs().maxCoeff() < 1e-12 * (1.0 + fresh.phi().row(2).cwiseAbs().maxCoeff()));
+  CHECK((dyn.phi().row(2) - fresh.phi().row(2)).cwiseAbs().maxCoeff() <
+        1e-12 * (1.0 + fresh.phi().row(2).cwiseAbs().maxCoeff()));
   CHECK((dyn.phi().row(1) - fresh.phi().row(1)).cwiseAbs().maxCoeff() > 1e-6);
   fresh.restart_all();
   CHECK(fresh.phi().cwiseAbs().maxCoeff() == 0.0);
 }
 
-TEST_CASE("PayloadRegressorFilter::step performs no heap allocation", "[payload][regressor][alloc]") {
+TEST_CASE("PayloadRegressorFilter::step performs no heap allocation",
+          "[payload][regressor][alloc]") {
   const RobotModel model = RobotModel::load(test::source_path("models/ur10e/robot.yaml"));
   const int n = model.dof();
   DynamicsWorkspace ws(model);
   PayloadRegressor a(n), b(n);
   PayloadRegressorFilter filt(n, PayloadMethod::kDynamic), sta(n, PayloadMethod::kStatic);
-  const Eigen::VectorXd q = Eigen::VectorXd::Constant(n, 0.3), dq = Eigen::VectorXd::Constant(n, 0.5);
+  const Eigen::VectorXd q = Eigen::VectorXd::Constant(n, 0.3),
+                        dq = Eigen::VectorXd::Constant(n, 0.5);
   compute_payload_regressor(model, ws, q, dq, a);
   compute_payload_regressor(model, ws, q, dq, b);
   const FilterStep fs = filter_step(25.0, 0.002, Discretization::kExact);

@@ -35,8 +35,9 @@ inline const Ur10eFixture& ur10e_fixture() {
   return f;
 }
 
-// The shipped payload run (2.5 kg at (0.01, -0.02, 0.08) m, datasets/ur10e_payload.truth.yaml) fitted
-// with the friction of the fixture above: dynamic method, static as the cross-check, as the CLI does.
+// The shipped payload run (2.5 kg at (0.01, -0.02, 0.08) m, datasets/ur10e_payload.truth.yaml)
+// fitted with the friction of the fixture above: dynamic method, static as the cross-check, as the
+// CLI does.
 struct PayloadFixture {
   Log log;
   PayloadFitResult dynamic, statics;
@@ -59,7 +60,9 @@ inline const PayloadFixture& payload_fixture() {
   return p;
 }
 
-inline report::PayloadReportInputs payload_report_inputs(const Ur10eFixture& f, const PayloadFixture& p, const PayloadFitResult& result,
+inline report::PayloadReportInputs payload_report_inputs(const Ur10eFixture& f,
+                                                         const PayloadFixture& p,
+                                                         const PayloadFitResult& result,
                                                          const std::vector<const Log*>& logs) {
   report::PayloadReportInputs in;
   in.model = &f.model;
@@ -67,13 +70,16 @@ inline report::PayloadReportInputs payload_report_inputs(const Ur10eFixture& f, 
   in.result = &result;
   in.cross_check = &p.statics;
   in.logs = logs;
-  in.provenance.command = "ident payload --robot models/ur10e/robot.yaml --friction f.yaml --log datasets/ur10e_payload.csv --out p.yaml --report p.html";
+  in.provenance.command =
+      "ident payload --robot models/ur10e/robot.yaml --friction f.yaml --log "
+      "datasets/ur10e_payload.csv --out p.yaml --report p.html";
   in.provenance.version = "test";
   in.provenance.add_input("log", source_path("datasets/ur10e_payload.csv"));
   return in;
 }
 
-inline report::FrictionReportInputs report_inputs(const Ur10eFixture& f, const std::vector<const Log*>& fit_logs,
+inline report::FrictionReportInputs report_inputs(const Ur10eFixture& f,
+                                                  const std::vector<const Log*>& fit_logs,
                                                   const std::vector<const Log*>& held) {
   report::FrictionReportInputs in;
   in.model = &f.model;
@@ -82,7 +88,9 @@ inline report::FrictionReportInputs report_inputs(const Ur10eFixture& f, const s
   in.heldout_logs = held;
   in.fit = &f.fit;
   for (const auto& j : f.fit.joints) in.covariance.push_back(j.ls.covariance);
-  in.provenance.command = "ident friction --robot models/ur10e/robot.yaml --log datasets/ur10e_friction.csv --report r.html";
+  in.provenance.command =
+      "ident friction --robot models/ur10e/robot.yaml --log datasets/ur10e_friction.csv --report "
+      "r.html";
   in.provenance.version = "test";
   in.provenance.add_input("robot", source_path("models/ur10e/robot.yaml"));
   return in;

@@ -21,18 +21,23 @@ std::string slurp(const std::filesystem::path& p) {
   return ss.str();
 }
 
-// Runs chromium with `mode` ("--dump-dom" or "--screenshot=...") on `html`; stdout -> out, stderr -> err.
-int chromium(const std::filesystem::path& dir, const std::string& mode, const std::filesystem::path& html, const std::string& tag) {
+// Runs chromium with `mode` ("--dump-dom" or "--screenshot=...") on `html`; stdout -> out, stderr
+// -> err.
+int chromium(const std::filesystem::path& dir, const std::string& mode,
+             const std::filesystem::path& html, const std::string& tag) {
   const auto profile = dir / ("profile-" + tag);
   std::filesystem::remove_all(profile);
-  const std::string cmd = "/usr/bin/chromium --headless --no-sandbox --disable-gpu --disable-background-networking --disable-component-update "
-                          "--disable-sync --no-first-run --enable-logging=stderr --v=0 --user-data-dir='" + profile.string() +
-                          "' --window-size=1200,2000 " + mode + " 'file://" + html.string() + "' >'" + (dir / (tag + ".out")).string() +
-                          "' 2>'" + (dir / (tag + ".err")).string() + "'";
+  const std::string cmd =
+      "/usr/bin/chromium --headless --no-sandbox --disable-gpu --disable-background-networking "
+      "--disable-component-update "
+      "--disable-sync --no-first-run --enable-logging=stderr --v=0 --user-data-dir='" +
+      profile.string() + "' --window-size=1200,2000 " + mode + " 'file://" + html.string() +
+      "' >'" + (dir / (tag + ".out")).string() + "' 2>'" + (dir / (tag + ".err")).string() + "'";
   return std::system(cmd.c_str());
 }
 
-void check_in_browser(const std::filesystem::path& dir, const std::filesystem::path& html, std::size_t svgs, const std::string& tag) {
+void check_in_browser(const std::filesystem::path& dir, const std::filesystem::path& html,
+                      std::size_t svgs, const std::string& tag) {
   REQUIRE(chromium(dir, "--dump-dom", html, tag + "-dom") == 0);
   const std::string dom = slurp(dir / (tag + "-dom.out"));
   CHECK(count(dom, "<svg") == svgs);
@@ -81,6 +86,7 @@ TEST_CASE("payload report renders in headless Chromium", "[report][browser][payl
   const auto dir = scratch_dir("report-browser-payload");
   const auto ev = report::evaluate_payload_logs(f.model, f.fit.file, p.dynamic, {&p.log});
   const auto html = dir / "payload.html";
-  write_file_atomically(html.string(), report::format_payload_report(payload_report_inputs(f, p, p.dynamic, {&p.log}), ev));
+  write_file_atomically(html.string(), report::format_payload_report(
+                                           payload_report_inputs(f, p, p.dynamic, {&p.log}), ev));
   check_in_browser(dir, html, static_cast<std::size_t>(f.model.dof()), "payload");
 }

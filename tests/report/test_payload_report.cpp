@@ -37,7 +37,8 @@ Log tile_to(const Log& in, std::size_t samples) {
 
 }  // namespace
 
-TEST_CASE("payload report: sections, numbers, plots, provenance, deterministic", "[report][payload]") {
+TEST_CASE("payload report: sections, numbers, plots, provenance, deterministic",
+          "[report][payload]") {
   const auto& f = ur10e_fixture();
   const auto& p = payload_fixture();
   const int n = f.model.dof();
@@ -53,13 +54,16 @@ TEST_CASE("payload report: sections, numbers, plots, provenance, deterministic",
   CHECK(html.rfind("<!DOCTYPE html>", 0) == 0);
   CHECK(html.find("<script") == std::string::npos);
   CHECK(html.find("https://") == std::string::npos);
-  for (const char* section : {"id=\"estimate\"", "id=\"identifiability\"", "id=\"physical\"", "id=\"fit\"", "id=\"provenance\""}) {
+  for (const char* section : {"id=\"estimate\"", "id=\"identifiability\"", "id=\"physical\"",
+                              "id=\"fit\"", "id=\"provenance\""}) {
     CHECK(html.find(section) != std::string::npos);
   }
   // The estimate and its 1-sigma, as the table formats them; the cross-check's mass too.
-  CHECK(html.find("<td>" + report::format_number(p.dynamic.value.mass, 5) + "</td><td>" + report::format_number(p.dynamic.standard_error.mass, 3) + "</td>") !=
+  CHECK(html.find("<td>" + report::format_number(p.dynamic.value.mass, 5) + "</td><td>" +
+                  report::format_number(p.dynamic.standard_error.mass, 3) + "</td>") !=
         std::string::npos);
-  CHECK(html.find("<td>" + report::format_number(p.statics.value.mass, 5) + "</td>") != std::string::npos);
+  CHECK(html.find("<td>" + report::format_number(p.statics.value.mass, 5) + "</td>") !=
+        std::string::npos);
   CHECK(html.find("Every parameter is identifiable") != std::string::npos);
   CHECK(html.find("identified, physically consistent") != std::string::npos);
   CHECK(html.find(in.provenance.inputs[0].file.fnv1a64) != std::string::npos);
@@ -74,7 +78,9 @@ TEST_CASE("payload report: sections, numbers, plots, provenance, deterministic",
   CHECK_THROWS_AS(report::format_payload_report(bad, ev), std::invalid_argument);
 }
 
-TEST_CASE("payload fit quality: modelling the estimate removes the payload's torque from the residual", "[report][payload]") {
+TEST_CASE(
+    "payload fit quality: modelling the estimate removes the payload's torque from the residual",
+    "[report][payload]") {
   const auto& f = ur10e_fixture();
   const auto& p = payload_fixture();
   const auto ev = report::evaluate_payload_logs(f.model, f.fit.file, p.dynamic, {&p.log});
@@ -87,7 +93,8 @@ TEST_CASE("payload fit quality: modelling the estimate removes the payload's tor
   // the friction model's error (~1 N·m, the fixture's fit rms): without the payload the moving rms
   // there is dominated by it; with the estimate it must fall to the friction-model level.
   for (int j : {1, 2}) {
-    INFO("joint " << j + 1 << ": moving rms without " << without[j].moving.rms << ", with " << with[j].moving.rms);
+    INFO("joint " << j + 1 << ": moving rms without " << without[j].moving.rms << ", with "
+                  << with[j].moving.rms);
     CHECK(without[j].moving.rms > 5.0);
     CHECK(with[j].moving.rms < 0.2 * without[j].moving.rms);
     CHECK(with[j].moving.r2 > 0.9);
@@ -100,11 +107,13 @@ TEST_CASE("payload fit quality: modelling the estimate removes the payload's tor
   CHECK(text.find(fmt::format("{:>8.3g}", with[1].moving.rms)) != std::string::npos);
 }
 
-TEST_CASE("payload metrics.yaml carries the estimate and both evaluations exactly", "[report][payload][metrics]") {
+TEST_CASE("payload metrics.yaml carries the estimate and both evaluations exactly",
+          "[report][payload][metrics]") {
   const auto& f = ur10e_fixture();
   const auto& p = payload_fixture();
   const auto ev = report::evaluate_payload_logs(f.model, f.fit.file, p.dynamic, {&p.log});
-  const YAML::Node y = YAML::Load(report::format_payload_metrics_yaml(f.model, f.fit.file, "f.yaml", p.dynamic, ev));
+  const YAML::Node y =
+      YAML::Load(report::format_payload_metrics_yaml(f.model, f.fit.file, "f.yaml", p.dynamic, ev));
   CHECK(y["format"].as<std::string>() == "ident-metrics/1");
   CHECK(y["friction"].as<std::string>() == "f.yaml");
   const YAML::Node pl = y["payload"];
@@ -122,11 +131,15 @@ TEST_CASE("payload metrics.yaml carries the estimate and both evaluations exactl
     CHECK(joints[j]["name"].as<std::string>() == f.fit.file.joints[j].name);
     CHECK(joints[j]["rms"].as<double>() == ev[0].with.joints[j].all.rms);
     CHECK(joints[j]["moving"]["r2"].as<double>() == ev[0].with.joints[j].moving.r2);
-    CHECK(joints[j]["without_payload"]["moving"]["rms"].as<double>() == ev[0].without.joints[j].moving.rms);
+    CHECK(joints[j]["without_payload"]["moving"]["rms"].as<double>() ==
+          ev[0].without.joints[j].moving.rms);
   }
 }
 
-TEST_CASE("payload report names an unobserved combination, its reason and the poses that would observe it", "[report][payload]") {
+TEST_CASE(
+    "payload report names an unobserved combination, its reason and the poses that would observe "
+    "it",
+    "[report][payload]") {
   const auto& f = ur10e_fixture();
   const auto& p = payload_fixture();
   // The fit's identifiability result, as fit_payload gives it for one flange orientation (the
@@ -140,7 +153,8 @@ TEST_CASE("payload report names an unobserved combination, its reason and the po
   u.gravity_axis = true;
   u.gravity_tip = Eigen::Vector3d(0.43, -0.15, -0.89);
   u.reason = "gravity pointed along (0.43, -0.15, -0.89) in the flange frame in every sample used";
-  u.suggested_poses = {Eigen::VectorXd::Constant(f.model.dof(), 0.5), Eigen::VectorXd::Constant(f.model.dof(), -0.25)};
+  u.suggested_poses = {Eigen::VectorXd::Constant(f.model.dof(), 0.5),
+                       Eigen::VectorXd::Constant(f.model.dof(), -0.25)};
   r.unobserved = {u};
   r.identifiable = false;
   r.value.com[2] = NAN;
@@ -157,13 +171,15 @@ TEST_CASE("payload report names an unobserved combination, its reason and the po
   const std::string html = report::format_payload_report(in, ev);
   CHECK(html.find("Not observed: m c_z") != std::string::npos);
   CHECK(html.find(report::xml_escape(u.reason)) != std::string::npos);
-  CHECK(html.find("no: " + report::xml_escape(u.reason)) != std::string::npos);  // in the estimate table
+  CHECK(html.find("no: " + report::xml_escape(u.reason)) !=
+        std::string::npos);  // in the estimate table
   CHECK(html.find("<td>unknown</td>") != std::string::npos);
   CHECK(html.find("<td>0.5000</td>") != std::string::npos);
   CHECK(html.find("<td>-0.2500</td>") != std::string::npos);
   CHECK(html.find("not fully identifiable") != std::string::npos);
   CHECK(html.find("1 m c_z") != std::string::npos);
-  const YAML::Node y = YAML::Load(report::format_payload_metrics_yaml(f.model, f.fit.file, "", r, ev));
+  const YAML::Node y =
+      YAML::Load(report::format_payload_metrics_yaml(f.model, f.fit.file, "", r, ev));
   CHECK_FALSE(y["payload"]["identifiable"].as<bool>());
   CHECK(y["payload"]["com"][2].as<std::string>() == ".nan");
 
@@ -184,7 +200,8 @@ TEST_CASE("payload report of a 600k-sample 6-DoF log stays under 3 MB", "[report
   const Log big = tile_to(p.log, 600000);
   REQUIRE(big.n_samples() >= 600000);
   const auto ev = report::evaluate_payload_logs(f.model, f.fit.file, p.dynamic, {&big});
-  const std::string html = report::format_payload_report(payload_report_inputs(f, p, p.dynamic, {&big}), ev);
+  const std::string html =
+      report::format_payload_report(payload_report_inputs(f, p, p.dynamic, {&big}), ev);
   WARN("payload report for " << big.n_samples() << " samples: " << html.size() << " bytes");
   CHECK(html.size() < 3u * 1024u * 1024u);
 }

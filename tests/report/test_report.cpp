@@ -63,7 +63,8 @@ TEST_CASE("friction report: one svg per plot, deterministic, self-contained", "[
   CHECK(html == report::format_friction_report(in, ev));
   // Not-identifiable reasons reach the table.
   for (const auto& jf : f.fit.file.joints) {
-    for (const auto& [name, reason] : jf.not_identifiable) CHECK(html.find(report::xml_escape(reason)) != std::string::npos);
+    for (const auto& [name, reason] : jf.not_identifiable)
+      CHECK(html.find(report::xml_escape(reason)) != std::string::npos);
   }
   auto bad = in;
   bad.fit_logs.clear();

@@ -27,7 +27,8 @@ TEST_CASE("format_number and xml_escape", "[report][svg]") {
   CHECK(xml_escape("a<b & \"c\"") == "a&lt;b &amp; &quot;c&quot;");
 }
 
-TEST_CASE("SvgPlot renders every series, legend once per label, deterministically", "[report][svg]") {
+TEST_CASE("SvgPlot renders every series, legend once per label, deterministically",
+          "[report][svg]") {
   SvgPlot p("p1", 400, 200, "title <x>");
   p.set_labels("t (s)", "y");
   p.line({0, 1, NAN, 2, 3}, {0, 1, 0, 2, 1}, "#f00", "line");

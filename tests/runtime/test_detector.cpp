@@ -42,7 +42,8 @@ TEST_CASE("Detector::update allocates nothing and throws nothing per cycle", "[r
   const VectorXd nan = VectorXd::Constant(7, std::numeric_limits<double>::quiet_NaN());
   test::AllocationCounter counter;
   for (Eigen::Index k = 1; k < static_cast<Eigen::Index>(log.n_samples()); ++k) {
-    const auto& out = det.update(log.t[static_cast<std::size_t>(k)], log.q.col(k), log.dq.col(k), log.tau.col(k), log.dq_des.col(k));
+    const auto& out = det.update(log.t[static_cast<std::size_t>(k)], log.q.col(k), log.dq.col(k),
+                                 log.tau.col(k), log.dq_des.col(k));
     (void)out;
   }
   // Faulty cycles take the same path without allocating either.
@@ -59,7 +60,8 @@ TEST_CASE("bad input is flagged as a fault and never used", "[runtime][faults]")
   DetectorConfig c = constant_thresholds(2, 1.0);
   c.drive_limit = VectorXd::Constant(2, 50.0);
   Detector det(model, f, c);
-  const VectorXd z = VectorXd::Zero(2), g = (VectorXd(2) << -30.411, -5.886).finished();  // holds q = 0
+  const VectorXd z = VectorXd::Zero(2),
+                 g = (VectorXd(2) << -30.411, -5.886).finished();  // holds q = 0
   CHECK(det.update(0.000, z, z, g, z).faults == kFaultNone);
   CHECK(det.update(0.001, z, z, g, z).faults == kFaultNone);
   CHECK(det.update(0.002, z, z, g, z).valid);
@@ -69,7 +71,8 @@ TEST_CASE("bad input is flagged as a fault and never used", "[runtime][faults]")
   CHECK_FALSE(o1.valid);
   CHECK_FALSE(o1.collision);
   CHECK(det.update(0.002, z, z, g, z).faults == kFaultTimeBackwards);
-  CHECK(det.update(0.004, z, z, (VectorXd(2) << 60.0, 0.0).finished(), z).faults == kFaultSaturated);
+  CHECK(det.update(0.004, z, z, (VectorXd(2) << 60.0, 0.0).finished(), z).faults ==
+        kFaultSaturated);
   // A gap > max_step: flagged until kConfirmSamples samples continue from it, then a restart.
   CHECK(det.update(1.0, z, z, g, z).faults == kFaultTimeJump);
   CHECK(det.update(1.001, z, z, g, z).faults == kFaultTimeJump);
@@ -84,7 +87,10 @@ TEST_CASE("bad input is flagged as a fault and never used", "[runtime][faults]")
   CHECK(det.output().tau_ext.cwiseAbs().maxCoeff() < 1e-9);
 }
 
-TEST_CASE("simulated collisions are detected, isolated on or before the touched link, with no false alarm", "[runtime][detect]") {
+TEST_CASE(
+    "simulated collisions are detected, isolated on or before the touched link, with no false "
+    "alarm",
+    "[runtime][detect]") {
   const RobotModel model = RobotModel::load(test::source_path("models/ur10e/robot.yaml"));
   // Friction identified as a user would: on a collision-free friction run.
   sim::SimOptions fo;
@@ -119,13 +125,17 @@ TEST_CASE("simulated collisions are detected, isolated on or before the touched 
     double ratio = 0.0;
     for (std::size_t k = 0; k < hits.log.n_samples(); ++k) {
       if (hits.log.t[k] < c.onset || hits.log.t[k] > c.end) continue;
-      ratio = std::max(ratio, hits.tau_c.col(static_cast<Eigen::Index>(k)).cwiseAbs().cwiseQuotient(cfg.thresholds.moving).maxCoeff());
+      ratio = std::max(ratio, hits.tau_c.col(static_cast<Eigen::Index>(k))
+                                  .cwiseAbs()
+                                  .cwiseQuotient(cfg.thresholds.moving)
+                                  .maxCoeff());
     }
     const DetectionEvent* found = nullptr;
     for (const auto& e : r.events) {
       if (e.t_detect >= c.onset && e.t_detect <= c.end + 0.05) found = &e;
     }
-    INFO("contact on body " << c.body << " at " << c.onset << " s, " << c.peak_force << " N, |tau_c| / threshold " << ratio);
+    INFO("contact on body " << c.body << " at " << c.onset << " s, " << c.peak_force
+                            << " N, |tau_c| / threshold " << ratio);
     if (ratio >= 2.0) {
       ++detectable;
       CHECK(found != nullptr);
@@ -139,7 +149,8 @@ TEST_CASE("simulated collisions are detected, isolated on or before the touched 
   // Every event belongs to a contact: no false alarm.
   for (const auto& e : r.events) {
     bool explained = false;
-    for (const auto& c : hits.contacts) explained = explained || (e.t_detect >= c.onset && e.t_detect <= c.end + 0.3);
+    for (const auto& c : hits.contacts)
+      explained = explained || (e.t_detect >= c.onset && e.t_detect <= c.end + 0.3);
     CHECK(explained);
   }
 }

@@ -29,7 +29,8 @@ std::string error_of(int n, const ReactionParams& p) {
 
 }  // namespace
 
-TEST_CASE("reaction parameters are checked at construction with messages naming mode and parameter", "[runtime][reaction]") {
+TEST_CASE("reaction parameters are checked at construction with messages naming mode and parameter",
+          "[runtime][reaction]") {
   ReactionParams p;
   p.mode = ReactionMode::kDamper;
   CHECK(error_of(6, p) == "reaction damper: damping: required (1 or 6 values)");
@@ -64,16 +65,19 @@ TEST_CASE("reaction parameters are checked at construction with messages naming 
   a.max_velocity = v1(0.0);
   CHECK(error_of(2, a) == "reaction admittance: max_velocity[0]: must be finite and > 0, got 0");
 
-  for (const char* name : {"none", "stop", "withdraw", "reflex", "float", "damper", "spring-damper", "admittance"}) {
+  for (const char* name :
+       {"none", "stop", "withdraw", "reflex", "float", "damper", "spring-damper", "admittance"}) {
     const auto m = parse_reaction_mode(name);
     REQUIRE(m);
     CHECK(std::string(reaction_mode_name(*m)) == name);
   }
   CHECK(!parse_reaction_mode("brake"));
-  CHECK_THROWS_AS(default_reaction_params(ReactionMode::kDamper, VectorXd::Constant(2, 0.0)), std::invalid_argument);
+  CHECK_THROWS_AS(default_reaction_params(ReactionMode::kDamper, VectorXd::Constant(2, 0.0)),
+                  std::invalid_argument);
 }
 
-TEST_CASE("a reaction latches on the first collision and stays until reset, none never acts", "[runtime][reaction]") {
+TEST_CASE("a reaction latches on the first collision and stays until reset, none never acts",
+          "[runtime][reaction]") {
   ReactionParams p;
   p.mode = ReactionMode::kFloat;
   Reaction r(2, p);
@@ -94,7 +98,8 @@ TEST_CASE("a reaction latches on the first collision and stays until reset, none
   CHECK(!none.output().active);
 }
 
-TEST_CASE("stop holds the detection pose whatever the arm does after it", "[runtime][reaction][stop]") {
+TEST_CASE("stop holds the detection pose whatever the arm does after it",
+          "[runtime][reaction][stop]") {
   ReactionParams p;
   p.mode = ReactionMode::kStop;
   p.stop_gain_scale = 2.0;
@@ -117,7 +122,8 @@ TEST_CASE("stop holds the detection pose whatever the arm does after it", "[runt
   }
 }
 
-TEST_CASE("admittance: a constant residual gives the constant velocity -K_a r, integrated exactly", "[runtime][reaction][admittance]") {
+TEST_CASE("admittance: a constant residual gives the constant velocity -K_a r, integrated exactly",
+          "[runtime][reaction][admittance]") {
   ReactionParams p;
   p.mode = ReactionMode::kAdmittance;
   VectorXd ka(2);
@@ -148,7 +154,8 @@ TEST_CASE("admittance: a constant residual gives the constant velocity -K_a r, i
   CHECK(r.update(t0 + 0.502, false, q, z, z, z, z).q_ref.isApprox(q_stop, 1e-15));
 }
 
-TEST_CASE("damper on a 1-DoF mass: the velocity decays as exp(-D t / M)", "[runtime][reaction][damper]") {
+TEST_CASE("damper on a 1-DoF mass: the velocity decays as exp(-D t / M)",
+          "[runtime][reaction][damper]") {
   // Plant: M v' = tau - g_true with the command held over each step (zero-order hold), so
   // v_{k+1} = v_k + h (tau_k - g) / M exactly; with tau = g - D v: v_k = (1 - D h / M)^k v_0.
   const double M = 2.0, D = 40.0, h = 1e-3, grav = 7.5;
@@ -175,12 +182,15 @@ TEST_CASE("damper on a 1-DoF mass: the velocity decays as exp(-D t / M)", "[runt
   CHECK(v / v0 == Approx(std::exp(-D * steps * h / M)).epsilon(steps * x * x));
 }
 
-TEST_CASE("spring-damper on a 1-DoF mass oscillates about the detection pose as the damped oscillator", "[runtime][reaction][spring-damper]") {
+TEST_CASE(
+    "spring-damper on a 1-DoF mass oscillates about the detection pose as the damped oscillator",
+    "[runtime][reaction][spring-damper]") {
   // M q'' + D q' + K (q - q_d) = 0 from q = q_d, q' = v0:
   //   q(t) = q_d + v0/wd e^{-zeta wn t} sin(wd t),  wn = sqrt(K/M), zeta = D / (2 sqrt(K M)).
   // Integrated with the command held over h = 1e-5 s (semi-implicit Euler): error O(wn h) relative.
   const double M = 1.5, K = 600.0, D = 6.0, h = 1e-5, q_d = 0.7, v0 = 0.4;
-  const double wn = std::sqrt(K / M), zeta = D / (2.0 * std::sqrt(K * M)), wd = wn * std::sqrt(1.0 - zeta * zeta);
+  const double wn = std::sqrt(K / M), zeta = D / (2.0 * std::sqrt(K * M)),
+               wd = wn * std::sqrt(1.0 - zeta * zeta);
   ReactionParams p;
   p.mode = ReactionMode::kSpringDamper;
   p.stiffness = v1(K);
@@ -243,7 +253,8 @@ TEST_CASE("reflex, float and withdraw follow their formulas", "[runtime][reactio
       const auto& o = r.update(t, false, q, dq, VectorXd::Zero(2), g, f);
       const double s = t - 1.0 < 0.4 ? 0.5 * (1.0 - std::cos(M_PI * (t - 1.0) / 0.4)) : 1.0;
       CHECK(o.q_ref.isApprox(q + s * 0.2 * w, 1e-12));
-      worst = std::max(worst, ((o.q_ref - q_before) - 0.5 * h * (o.dq_ref + dq_before)).cwiseAbs().maxCoeff());
+      worst = std::max(
+          worst, ((o.q_ref - q_before) - 0.5 * h * (o.dq_ref + dq_before)).cwiseAbs().maxCoeff());
     }
     CHECK(worst <= tol);
     CHECK(r.output().q_ref.isApprox(q + 0.2 * w, 1e-15));
@@ -251,7 +262,8 @@ TEST_CASE("reflex, float and withdraw follow their formulas", "[runtime][reactio
   }
 }
 
-TEST_CASE("non-finite inputs are flagged: r as zero, a bad state holds the last command", "[runtime][reaction][faults]") {
+TEST_CASE("non-finite inputs are flagged: r as zero, a bad state holds the last command",
+          "[runtime][reaction][faults]") {
   ReactionParams p;
   p.mode = ReactionMode::kReflex;
   p.reflex_gain = v1(1.0);
@@ -273,17 +285,21 @@ TEST_CASE("non-finite inputs are flagged: r as zero, a bad state holds the last 
   CHECK(r.update(0.003, false, VectorXd::Zero(3), z, z, g, z).faults == kReactionFaultSize);
 }
 
-TEST_CASE("Reaction::update allocates nothing and throws nothing per cycle, in every mode", "[runtime][reaction][alloc]") {
+TEST_CASE("Reaction::update allocates nothing and throws nothing per cycle, in every mode",
+          "[runtime][reaction][alloc]") {
   const int n = 7;
   const VectorXd inertia = VectorXd::LinSpaced(n, 0.5, 3.0);
-  VectorXd q = VectorXd::Constant(n, 0.1), dq = VectorXd::Constant(n, 0.2), res = VectorXd::LinSpaced(n, -5.0, 9.0);
+  VectorXd q = VectorXd::Constant(n, 0.1), dq = VectorXd::Constant(n, 0.2),
+           res = VectorXd::LinSpaced(n, -5.0, 9.0);
   const VectorXd g = VectorXd::Constant(n, 1.0), f = VectorXd::Constant(n, 0.5);
   using CRef = Eigen::Ref<const VectorXd>;
-  static_assert(noexcept(std::declval<Reaction&>().update(0.0, true, std::declval<const CRef&>(), std::declval<const CRef&>(),
-                                                          std::declval<const CRef&>(), std::declval<const CRef&>(),
-                                                          std::declval<const CRef&>())),
-                "update must be noexcept");
-  for (const char* name : {"none", "stop", "withdraw", "reflex", "float", "damper", "spring-damper", "admittance"}) {
+  static_assert(
+      noexcept(std::declval<Reaction&>().update(
+          0.0, true, std::declval<const CRef&>(), std::declval<const CRef&>(),
+          std::declval<const CRef&>(), std::declval<const CRef&>(), std::declval<const CRef&>())),
+      "update must be noexcept");
+  for (const char* name :
+       {"none", "stop", "withdraw", "reflex", "float", "damper", "spring-damper", "admittance"}) {
     ReactionParams p = default_reaction_params(*parse_reaction_mode(name), inertia);
     p.friction_compensation = true;
     Reaction r(n, p);
@@ -297,7 +313,7 @@ TEST_CASE("Reaction::update allocates nothing and throws nothing per cycle, in e
         (void)o;
       }
       r.update(3.0, false, q, dq, nan, g, f);  // faulty cycles too
-        r.update(1.0, false, q, dq, res, g, f);
+      r.update(1.0, false, q, dq, res, g, f);
       allocations = counter.count();
     }
     INFO(name);

@@ -32,11 +32,13 @@ TEST_CASE("every shipped dataset reads back and matches its truth", "[datasets]"
     const char* name;
     const char* robot;
   };
-  for (const Entry e : {Entry{"ur10e_friction", "ur10e"}, Entry{"ur10e_payload", "ur10e"}, Entry{"ur10e_collision", "ur10e"},
-                        Entry{"panda_friction", "panda"}, Entry{"planar2_friction", "planar2"}}) {
+  for (const Entry e : {Entry{"ur10e_friction", "ur10e"}, Entry{"ur10e_payload", "ur10e"},
+                        Entry{"ur10e_collision", "ur10e"}, Entry{"panda_friction", "panda"},
+                        Entry{"planar2_friction", "planar2"}}) {
     INFO(e.name);
     const std::string csv = test::source_path(std::string("datasets/") + e.name + ".csv");
-    const RobotModel model = RobotModel::load(test::source_path(std::string("models/") + e.robot + "/robot.yaml"));
+    const RobotModel model =
+        RobotModel::load(test::source_path(std::string("models/") + e.robot + "/robot.yaml"));
     LogOptions o;
     o.n_joints = model.dof();
     o.current_gain = model.current_gains();
@@ -44,7 +46,8 @@ TEST_CASE("every shipped dataset reads back and matches its truth", "[datasets]"
     CHECK(log.n_samples() > 3000);
     CHECK(log.has_dq_des);
     CHECK(std::filesystem::file_size(csv) <= 2u * 1024u * 1024u);
-    const YAML::Node truth = YAML::LoadFile(test::source_path(std::string("datasets/") + e.name + ".truth.yaml"));
+    const YAML::Node truth =
+        YAML::LoadFile(test::source_path(std::string("datasets/") + e.name + ".truth.yaml"));
     CHECK(truth["format"].as<std::string>() == "ident-truth/1");
     CHECK(truth["friction"]["joints"].size() == static_cast<std::size_t>(model.dof()));
     CHECK(truth["simulation"]["samples"].as<std::size_t>() == log.n_samples());
@@ -55,7 +58,8 @@ TEST_CASE("every shipped dataset reads back and matches its truth", "[datasets]"
   }
 }
 
-TEST_CASE("datasets/regenerate reproduces the shipped planar2 dataset exactly", "[datasets][regen]") {
+TEST_CASE("datasets/regenerate reproduces the shipped planar2 dataset exactly",
+          "[datasets][regen]") {
   // The planar2 line of datasets/regenerate, run into a scratch folder.
   std::ifstream script(test::source_path("datasets/regenerate"));
   std::stringstream ss;
@@ -63,17 +67,23 @@ TEST_CASE("datasets/regenerate reproduces the shipped planar2 dataset exactly", 
   const std::string text = ss.str();
   const std::smatch m = [&] {
     std::smatch r;
-    REQUIRE(std::regex_search(text, r, std::regex(R"("\$ident" (simulate --robot models/planar2/robot.yaml[^\n]*\\\n\s*--out datasets/planar2_friction.csv))")));
+    REQUIRE(std::regex_search(
+        text, r,
+        std::regex(
+            R"("\$ident" (simulate --robot models/planar2/robot.yaml[^\n]*\\\n\s*--out datasets/planar2_friction.csv))")));
     return r;
   }();
   std::string args = std::regex_replace(m[1].str(), std::regex(R"(\\\n\s*)"), "");
   const auto dir = test::scratch_dir("regen");
-  args = std::regex_replace(args, std::regex("--out datasets/planar2_friction.csv"), "--out " + (dir / "p.csv").string());
+  args = std::regex_replace(args, std::regex("--out datasets/planar2_friction.csv"),
+                            "--out " + (dir / "p.csv").string());
   args = std::regex_replace(args, std::regex("models/"), test::source_path("models/"));
   const auto r = test::run_ident(args);
   REQUIRE(r.code == 0);
   const std::regex comment("^#");
-  CHECK(lines_without((dir / "p.csv").string(), comment) == lines_without(test::source_path("datasets/planar2_friction.csv"), comment));
+  CHECK(lines_without((dir / "p.csv").string(), comment) ==
+        lines_without(test::source_path("datasets/planar2_friction.csv"), comment));
   const std::regex paths("^(robot|command):");
-  CHECK(lines_without((dir / "p.truth.yaml").string(), paths) == lines_without(test::source_path("datasets/planar2_friction.truth.yaml"), paths));
+  CHECK(lines_without((dir / "p.truth.yaml").string(), paths) ==
+        lines_without(test::source_path("datasets/planar2_friction.truth.yaml"), paths));
 }

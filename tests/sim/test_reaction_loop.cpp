@@ -37,13 +37,19 @@ Hit run_hit(const RobotModel& model, ReactionMode mode) {
   sim::Obstacle ob;
   ob.at_time = 3.48;  // the fastest tip motion of this run (bench/eval_reaction.cpp picks it)
   o.obstacle = ob;
-  const sim::SimResult probe = sim::simulate(model, [&] { auto p = o; p.obstacle.reset(); return p; }());
+  const sim::SimResult probe = sim::simulate(model, [&] {
+    auto p = o;
+    p.obstacle.reset();
+    return p;
+  }());
   DetectorConfig dc;
   const int n = model.dof();
   VectorXd th(n);
-  for (int j = 0; j < n; ++j) th[j] = 0.1 * *model.drives()[static_cast<std::size_t>(j)].torque_limit;  // Cho 2012: 10 %
+  for (int j = 0; j < n; ++j)
+    th[j] = 0.1 * *model.drives()[static_cast<std::size_t>(j)].torque_limit;  // Cho 2012: 10 %
   dc.thresholds = {th, th, VectorXd::Zero(n)};
-  const ReactionParams rp = default_reaction_params(mode, sim::inertia_diagonal(model, probe.log.q.col(0)));
+  const ReactionParams rp =
+      default_reaction_params(mode, sim::inertia_diagonal(model, probe.log.q.col(0)));
   sim::ReactionLoop loop(model, truth_friction(probe.friction), dc, rp, o);
   o.control_hook = &loop;
   Hit h;
@@ -65,7 +71,8 @@ Hit run_hit(const RobotModel& model, ReactionMode mode) {
 
 }  // namespace
 
-TEST_CASE("closed loop: stop and damper cut the contact torque after detection against no reaction", "[sim][reaction][obstacle]") {
+TEST_CASE("closed loop: stop and damper cut the contact torque after detection against no reaction",
+          "[sim][reaction][obstacle]") {
   const RobotModel model = RobotModel::load(test::source_path("models/ur10e/robot.yaml"));
   const Hit none = run_hit(model, ReactionMode::kNone);
   const Hit stop = run_hit(model, ReactionMode::kStop);
@@ -78,13 +85,15 @@ TEST_CASE("closed loop: stop and damper cut the contact torque after detection a
   }
   // Up to the reaction the three runs are the same physics: the impact looks alike.
   CHECK(stop.trace.t_detect == none.trace.t_detect);
-  INFO("peak contact torque after detection: none " << none.peak_after << ", stop " << stop.peak_after << ", damper " << damper.peak_after
-                                                    << "; 1 s after the touch: none " << none.at_1s << ", stop " << stop.at_1s << ", damper "
-                                                    << damper.at_1s);
+  INFO("peak contact torque after detection: none "
+       << none.peak_after << ", stop " << stop.peak_after << ", damper " << damper.peak_after
+       << "; 1 s after the touch: none " << none.at_1s << ", stop " << stop.at_1s << ", damper "
+       << damper.at_1s);
   // Without a reaction the controller pushes on: more than the impact (the torque at detection).
   double at_detect = 0.0;
   for (std::size_t k = 0; k < none.run.log.n_samples(); ++k)
-    if (none.run.log.t[k] <= *none.trace.t_detect) at_detect = none.run.tau_c.col(static_cast<Eigen::Index>(k)).cwiseAbs().maxCoeff();
+    if (none.run.log.t[k] <= *none.trace.t_detect)
+      at_detect = none.run.tau_c.col(static_cast<Eigen::Index>(k)).cwiseAbs().maxCoeff();
   CHECK(none.peak_after > at_detect);
   // A reaction must not add to the impact: its peak after acting stays below the torque already
   // there at detection, and far below the pushing controller's.
@@ -111,9 +120,11 @@ TEST_CASE("closed loop: stop and damper cut the contact torque after detection a
   for (std::size_t k = k_det; k < log.n_samples(); ++k) {
     const auto c = static_cast<Eigen::Index>(k);
     excursion = std::max(excursion, (log.q.col(c) - q_det).cwiseAbs().maxCoeff());
-    if (log.t[k] > *stop.trace.t_detect + 1.0) v_late = std::max(v_late, log.dq.col(c).cwiseAbs().maxCoeff());
+    if (log.t[k] > *stop.trace.t_detect + 1.0)
+      v_late = std::max(v_late, log.dq.col(c).cwiseAbs().maxCoeff());
   }
-  INFO("stop: excursion " << excursion << " rad, v at detection " << v_det << " rad/s, late |dq| " << v_late);
+  INFO("stop: excursion " << excursion << " rad, v at detection " << v_det << " rad/s, late |dq| "
+                          << v_late);
   CHECK(excursion < v_det / wn + 1e-3);
   CHECK(v_late < 1e-3);
 }

@@ -31,7 +31,8 @@ SimOptions ideal(Excitation e, double duration) {
 /// Max over samples of |gain*i - (M qdd + C dq + g) - (tau_f + tau_c)| with qdd from the exact
 /// Euler update qdd_k = (dq_{k+1} - dq_k) / dt_k, skipping samples where a joint sticks or breaks
 /// (its velocity is set to zero there, outside the integrator).
-double inverse_dynamics_gap(const RobotModel& model, const SimResult& r, std::size_t* used, double* max_qdd = nullptr) {
+double inverse_dynamics_gap(const RobotModel& model, const SimResult& r, std::size_t* used,
+                            double* max_qdd = nullptr) {
   DynamicsWorkspace ws(model);
   const Log& log = r.log;
   double worst = 0.0;
@@ -39,7 +40,8 @@ double inverse_dynamics_gap(const RobotModel& model, const SimResult& r, std::si
   for (std::size_t k = 0; k + 1 < log.n_samples(); ++k) {
     const auto c = static_cast<Eigen::Index>(k);
     bool transition = false;
-    for (int j = 0; j < model.dof(); ++j) transition = transition || log.dq(j, c) == 0.0 || log.dq(j, c + 1) == 0.0;
+    for (int j = 0; j < model.dof(); ++j)
+      transition = transition || log.dq(j, c) == 0.0 || log.dq(j, c + 1) == 0.0;
     if (transition) continue;
     const double dt = log.t[k + 1] - log.t[k];
     const VectorXd qdd = (log.dq.col(c + 1) - log.dq.col(c)) / dt;
@@ -57,10 +59,12 @@ double inverse_dynamics_gap(const RobotModel& model, const SimResult& r, std::si
 
 }  // namespace
 
-TEST_CASE("free motion without friction or control conserves energy (error O(h))", "[sim][energy]") {
+TEST_CASE("free motion without friction or control conserves energy (error O(h))",
+          "[sim][energy]") {
   for (const char* m : {"planar2", "ur10e"}) {
     INFO(m);
-    const RobotModel model = RobotModel::load(test::source_path(std::string("models/") + m + "/robot.yaml"));
+    const RobotModel model =
+        RobotModel::load(test::source_path(std::string("models/") + m + "/robot.yaml"));
     DynamicsWorkspace ws(model);
     double drift[2] = {0, 0};
     for (int pass = 0; pass < 2; ++pass) {
@@ -73,14 +77,16 @@ TEST_CASE("free motion without friction or control conserves energy (error O(h))
       double e0 = 0;
       // Over the first 0.1 s, before the (chaotic) trajectories for different h drift apart.
       for (std::size_t k = 0; k < r.log.n_samples() && r.log.t[k] <= 0.1; ++k) {
-        compute_momentum_terms(model, ws, r.log.q.col(static_cast<Eigen::Index>(k)), r.log.dq.col(static_cast<Eigen::Index>(k)));
+        compute_momentum_terms(model, ws, r.log.q.col(static_cast<Eigen::Index>(k)),
+                               r.log.dq.col(static_cast<Eigen::Index>(k)));
         const double e = ws.kinetic + ws.potential;
         if (k == 0) e0 = e;
         drift[pass] = std::max(drift[pass], std::abs(e - e0));
       }
     }
     const double scale = model.total_mass() * 9.81 * model.reach();
-    INFO("max energy error " << drift[0] << " J at h = 0.25 ms, " << drift[1] << " J at 0.125 ms; scale " << scale << " J");
+    INFO("max energy error " << drift[0] << " J at h = 0.25 ms, " << drift[1]
+                             << " J at 0.125 ms; scale " << scale << " J");
     // MuJoCo's semi-implicit Euler has a first-order energy error: halving h halves it. A
     // dynamics inconsistency (our energy vs MuJoCo's motion) would not shrink with h.
     CHECK(drift[1] == Approx(0.5 * drift[0]).epsilon(0.1));
@@ -138,7 +144,8 @@ TEST_CASE("in slip the applied friction is the truth law", "[sim][friction]") {
         const double v = r.log.dq(j, static_cast<Eigen::Index>(k));
         if (v == 0.0) continue;  // stuck
         ++slip_samples;
-        worst = std::max(worst, std::abs(r.tau_f(j, static_cast<Eigen::Index>(k)) - r.friction[static_cast<std::size_t>(j)].slip(v)));
+        worst = std::max(worst, std::abs(r.tau_f(j, static_cast<Eigen::Index>(k)) -
+                                         r.friction[static_cast<std::size_t>(j)].slip(v)));
       }
     }
     INFO("stribeck " << stribeck << ", slip samples " << slip_samples);
@@ -148,10 +155,14 @@ TEST_CASE("in slip the applied friction is the truth law", "[sim][friction]") {
   }
 }
 
-TEST_CASE("the drive torque (current x gain) minus the rigid-body dynamics is the true friction + contact torque", "[sim][dynamics]") {
+TEST_CASE(
+    "the drive torque (current x gain) minus the rigid-body dynamics is the true friction + "
+    "contact torque",
+    "[sim][dynamics]") {
   for (const char* m : {"ur10e", "panda"}) {
     INFO(m);
-    const RobotModel model = RobotModel::load(test::source_path(std::string("models/") + m + "/robot.yaml"));
+    const RobotModel model =
+        RobotModel::load(test::source_path(std::string("models/") + m + "/robot.yaml"));
     SimOptions o = ideal(Excitation::kCollision, 20.0);
     o.substeps = 1;
     o.random_pulses = 3;
@@ -170,7 +181,8 @@ TEST_CASE("the drive torque (current x gain) minus the rigid-body dynamics is th
   }
 }
 
-TEST_CASE("a simulated payload equals the same inertia added to the tip link in the URDF", "[sim][payload]") {
+TEST_CASE("a simulated payload equals the same inertia added to the tip link in the URDF",
+          "[sim][payload]") {
   const auto dir = test::scratch_dir("sim_payload");
   // URDF + robot.yaml of the UR10e-class arm with the payload as an extra link fixed to the flange.
   std::ifstream in(test::source_path("models/ur10e/ur10e.urdf"));
@@ -197,9 +209,10 @@ TEST_CASE("a simulated payload equals the same inertia added to the tip link in 
   o.payload = p;
   const SimResult r = simulate(plain, o);
   std::size_t used = 0;
-  CHECK(inverse_dynamics_gap(loaded, r, &used) < 1e-7);  // the URDF with the payload explains the motion
+  CHECK(inverse_dynamics_gap(loaded, r, &used) <
+        1e-7);  // the URDF with the payload explains the motion
   CHECK(used > r.log.n_samples() / 2);
-  CHECK(inverse_dynamics_gap(plain, r, &used) > 1.0);    // the one without it does not
+  CHECK(inverse_dynamics_gap(plain, r, &used) > 1.0);  // the one without it does not
 }
 
 TEST_CASE("contact labels and truth line up with the forces applied", "[sim][contact]") {
@@ -214,14 +227,16 @@ TEST_CASE("contact labels and truth line up with the forces applied", "[sim][con
     const bool torque = r.tau_c.col(static_cast<Eigen::Index>(k)).cwiseAbs().maxCoeff() > 0.0;
     CHECK(labelled == torque);
     bool inside = false;
-    for (const auto& c : r.contacts) inside = inside || (r.log.t[k] + period > c.onset && r.log.t[k] < c.end);
+    for (const auto& c : r.contacts)
+      inside = inside || (r.log.t[k] + period > c.onset && r.log.t[k] < c.end);
     CHECK(labelled == inside);
   }
   // The contact torque can only reach joints up to the touched body.
   for (const auto& c : r.contacts) {
     for (std::size_t k = 0; k < r.log.n_samples(); ++k) {
       if (r.log.t[k] < c.onset || r.log.t[k] > c.end) continue;
-      for (int j = c.body; j < model.dof(); ++j) CHECK(r.tau_c(j, static_cast<Eigen::Index>(k)) == 0.0);
+      for (int j = c.body; j < model.dof(); ++j)
+        CHECK(r.tau_c(j, static_cast<Eigen::Index>(k)) == 0.0);
     }
   }
 }
@@ -243,7 +258,8 @@ TEST_CASE("the same seed gives the same log, another seed another", "[sim][deter
   CHECK(!a.log.gaps.empty());
 }
 
-TEST_CASE("an obstacle hit through MuJoCo's contact model is labelled and its torque is in u", "[sim][contact][obstacle]") {
+TEST_CASE("an obstacle hit through MuJoCo's contact model is labelled and its torque is in u",
+          "[sim][contact][obstacle]") {
   const RobotModel model = RobotModel::load(test::source_path("models/ur10e/robot.yaml"));
   SimOptions o = ideal(Excitation::kCollision, 10.0);
   o.substeps = 1;

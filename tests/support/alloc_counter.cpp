@@ -33,12 +33,14 @@ inline void note() {
 }  // namespace
 
 #ifdef IDENT_ALLOC_COUNTER_ASAN
-extern "C" int __sanitizer_install_malloc_and_free_hooks(void (*)(const volatile void*, std::size_t),
+extern "C" int __sanitizer_install_malloc_and_free_hooks(void (*)(const volatile void*,
+                                                                  std::size_t),
                                                          void (*)(const volatile void*));
 namespace {
 void on_malloc(const volatile void*, std::size_t) { note(); }
 void on_free(const volatile void*) {}
-[[maybe_unused]] const int g_hooks_installed = __sanitizer_install_malloc_and_free_hooks(on_malloc, on_free);
+[[maybe_unused]] const int g_hooks_installed =
+    __sanitizer_install_malloc_and_free_hooks(on_malloc, on_free);
 }  // namespace
 #else
 extern "C" {

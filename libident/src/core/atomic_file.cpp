@@ -99,7 +99,8 @@ int create_temporary(const fs::path& dest, std::string& tmp, int& slot) {
 }
 
 void release(int slot) {
-  if (slot >= 0) g_slots[static_cast<std::size_t>(slot)].state.store(kFree, std::memory_order_release);
+  if (slot >= 0)
+    g_slots[static_cast<std::size_t>(slot)].state.store(kFree, std::memory_order_release);
 }
 
 // Writes, fsyncs and closes; false with errno on failure (the file is then closed too).
@@ -148,7 +149,9 @@ Staged stage(const std::string& path, std::string_view contents) {
   const int fd = create_temporary(dest, s.tmp, s.slot);
   if (fd < 0) {
     const fs::path dir = dest.has_parent_path() ? dest.parent_path() : fs::path(".");
-    throw_input_error(path, 0, 0, std::string("cannot create a file in '") + dir.string() + "': " + std::strerror(errno));
+    throw_input_error(
+        path, 0, 0,
+        std::string("cannot create a file in '") + dir.string() + "': " + std::strerror(errno));
   }
   if (!write_and_close(fd, contents)) {
     const int err = errno;
@@ -167,7 +170,9 @@ fs::path resolved(const std::string& p) {
   return ec ? abs.lexically_normal() : canon;
 }
 
-bool same_output(const std::string& a, const std::string& b) { return same_file(a, b) || resolved(a) == resolved(b); }
+bool same_output(const std::string& a, const std::string& b) {
+  return same_file(a, b) || resolved(a) == resolved(b);
+}
 
 }  // namespace
 
@@ -182,7 +187,8 @@ void write_file_atomically(const std::string& path, std::string_view contents,
                            const std::vector<std::string>& inputs) {
   for (const auto& in : inputs) {
     if (same_file(path, in)) {
-      throw_input_error(path, 0, 0, "output path is also an input ('" + in + "'); refusing to overwrite it");
+      throw_input_error(path, 0, 0,
+                        "output path is also an input ('" + in + "'); refusing to overwrite it");
     }
   }
   Staged s = stage(path, contents);
@@ -194,27 +200,35 @@ void write_file_atomically(const std::string& path, std::string_view contents,
   release(s.slot);
 }
 
-void check_outputs(const std::vector<std::string>& outputs, const std::vector<std::string>& inputs) {
+void check_outputs(const std::vector<std::string>& outputs,
+                   const std::vector<std::string>& inputs) {
   for (std::size_t i = 0; i < outputs.size(); ++i) {
     const std::string& out = outputs[i];
     if (out.empty()) throw InputError("an output path is empty");
     for (const auto& in : inputs) {
       if (same_output(out, in)) {
-        throw_input_error(out, 0, 0, "output path is also an input ('" + in + "'); refusing to overwrite it");
+        throw_input_error(out, 0, 0,
+                          "output path is also an input ('" + in + "'); refusing to overwrite it");
       }
     }
     for (std::size_t j = 0; j < i; ++j) {
-      if (same_output(out, outputs[j])) throw_input_error(out, 0, 0, "the same file as the output '" + outputs[j] + "'");
+      if (same_output(out, outputs[j]))
+        throw_input_error(out, 0, 0, "the same file as the output '" + outputs[j] + "'");
     }
     std::error_code ec;
     if (fs::is_directory(out, ec)) throw_input_error(out, 0, 0, "is a folder, not a file");
     const fs::path dest(out);
     const fs::path dir = dest.has_parent_path() ? dest.parent_path() : fs::path(".");
     const char* why = nullptr;
-    if (!fs::exists(dir, ec)) why = std::strerror(ENOENT);
-    else if (!fs::is_directory(dir, ec)) why = std::strerror(ENOTDIR);
-    else if (::access(dir.c_str(), W_OK | X_OK) != 0) why = std::strerror(errno);
-    if (why != nullptr) throw_input_error(out, 0, 0, std::string("cannot create a file in '") + dir.string() + "': " + why);
+    if (!fs::exists(dir, ec))
+      why = std::strerror(ENOENT);
+    else if (!fs::is_directory(dir, ec))
+      why = std::strerror(ENOTDIR);
+    else if (::access(dir.c_str(), W_OK | X_OK) != 0)
+      why = std::strerror(errno);
+    if (why != nullptr)
+      throw_input_error(out, 0, 0,
+                        std::string("cannot create a file in '") + dir.string() + "': " + why);
   }
 }
 
@@ -230,7 +244,8 @@ void OutputSet::commit() {
   std::vector<Staged> staged;
   staged.reserve(paths_.size());
   try {
-    for (std::size_t i = 0; i < paths_.size(); ++i) staged.push_back(stage(paths_[i], contents_[i]));
+    for (std::size_t i = 0; i < paths_.size(); ++i)
+      staged.push_back(stage(paths_[i], contents_[i]));
   } catch (...) {
     for (Staged& s : staged) discard(s);
     throw;
@@ -252,7 +267,8 @@ void OutputSet::commit() {
     }
     for (std::size_t i = failed; i < staged.size(); ++i) discard(staged[i]);
   }
-  if (failed < paths_.size()) throw_input_error(paths_[failed], 0, 0, std::string("cannot write: ") + std::strerror(err));
+  if (failed < paths_.size())
+    throw_input_error(paths_[failed], 0, 0, std::string("cannot write: ") + std::strerror(err));
   contents_.clear();
 }
 
@@ -261,7 +277,9 @@ void remove_temporaries_on_signal() {
   std::call_once(once, [] {
     for (int sig : kSignals) {
       struct sigaction old {};
-      if (::sigaction(sig, nullptr, &old) != 0 || (old.sa_flags & SA_SIGINFO) != 0 || old.sa_handler != SIG_DFL) continue;
+      if (::sigaction(sig, nullptr, &old) != 0 || (old.sa_flags & SA_SIGINFO) != 0 ||
+          old.sa_handler != SIG_DFL)
+        continue;
       struct sigaction sa {};
       sa.sa_handler = on_signal;
       sigemptyset(&sa.sa_mask);

@@ -64,7 +64,8 @@ BaseParameters compute_base_parameters(const RobotModel& model, const BaseParame
   Eigen::MatrixXd Wb(rows, r);
   for (int i = 0; i < r; ++i) Wb.col(i) = W.col(out.independent[static_cast<std::size_t>(i)]);
   const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(Wb);
-  const Eigen::MatrixXd Kfull = qr.solve(W);  // r x p: W = Wb K exactly (independent columns give e_i)
+  const Eigen::MatrixXd Kfull =
+      qr.solve(W);  // r x p: W = Wb K exactly (independent columns give e_i)
   out.K = Kfull;
   for (Eigen::Index i = 0; i < out.K.rows(); ++i) {
     for (Eigen::Index c = 0; c < out.K.cols(); ++c) {
@@ -81,7 +82,9 @@ BaseParameters compute_base_parameters(const RobotModel& model, const BaseParame
     }
   }
   const auto names = inertial_parameter_names(model);
-  for (int i = 0; i < r; ++i) out.names.push_back(combination_text(out.K.row(i), out.independent[static_cast<std::size_t>(i)], names));
+  for (int i = 0; i < r; ++i)
+    out.names.push_back(
+        combination_text(out.K.row(i), out.independent[static_cast<std::size_t>(i)], names));
   Eigen::MatrixXd scaled = Wb;
   for (int i = 0; i < r; ++i) scaled.col(i) /= Wb.col(i).norm();
   const Eigen::JacobiSVD<Eigen::MatrixXd> svd(scaled);
@@ -110,10 +113,13 @@ std::string combination_text(const Eigen::Ref<const Eigen::RowVectorXd>& row, in
 
 Excitation relative_excitation(const BaseParameters& base, const Eigen::MatrixXd& gram_log) {
   const Eigen::Index r = base.rank;
-  if (gram_log.rows() != r || gram_log.cols() != r) throw_size_mismatch("relative_excitation: gram_log rows", static_cast<std::size_t>(r), static_cast<std::size_t>(gram_log.rows()));
+  if (gram_log.rows() != r || gram_log.cols() != r)
+    throw_size_mismatch("relative_excitation: gram_log rows", static_cast<std::size_t>(r),
+                        static_cast<std::size_t>(gram_log.rows()));
   Excitation e;
   if (r == 0) return e;
-  const Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> es(0.5 * (gram_log + gram_log.transpose()), base.gram);
+  const Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> es(
+      0.5 * (gram_log + gram_log.transpose()), base.gram);
   e.lambda = es.eigenvalues().cwiseMax(0.0);
   e.directions = es.eigenvectors();
   return e;

@@ -33,7 +33,7 @@ struct RowLayout {
   std::vector<int> base_columns;  // into pi
   FrictionModelType type = FrictionModelType::kOdd;
   bool offset = false;
-  int full = 0;                   // friction_parameter_count
+  int full = 0;                       // friction_parameter_count
   std::vector<int> friction_columns;  // into the full friction theta
   /// Drive-gain calibration only: 10 payload columns Y_n T (T: payload parameters in the tip
   /// frame -> body n's), between W and tau, non-zero on the logs marked loaded.
@@ -45,7 +45,8 @@ struct RowLayout {
   [[nodiscard]] int m() const { return r + n * f(); }
 };
 
-RowLayout make_layout(const RobotModel& model, const BaseParameters& base, const DynamicsFitOptions& o) {
+RowLayout make_layout(const RobotModel& model, const BaseParameters& base,
+                      const DynamicsFitOptions& o) {
   RowLayout l;
   l.n = model.dof();
   l.r = base.rank;
@@ -77,10 +78,10 @@ bool excluded(const std::vector<TimeSegment>& segments, int log_index, double t)
 }
 
 /// Step 2 + 3: rows of every log folded into per-joint Grams.
-std::vector<JointGram> accumulate_rows(const RobotModel& model, const std::vector<Log>& logs, const RowLayout& l,
-                                       const DynamicsFitOptions& o, const VectorXd& eps,
-                                       const std::vector<TimeSegment>& exclude, std::size_t* samples,
-                                       std::vector<std::string>* notes) {
+std::vector<JointGram> accumulate_rows(const RobotModel& model, const std::vector<Log>& logs,
+                                       const RowLayout& l, const DynamicsFitOptions& o,
+                                       const VectorXd& eps, const std::vector<TimeSegment>& exclude,
+                                       std::size_t* samples, std::vector<std::string>* notes) {
   const int n = l.n, r = l.r, f = l.f();
   std::vector<JointGram> grams(static_cast<std::size_t>(n));
   const int e = l.e();
@@ -94,7 +95,8 @@ std::vector<JointGram> accumulate_rows(const RobotModel& model, const std::vecto
   VectorXd full_row(l.full), z(r + f + e + 1);
   for (std::size_t li = 0; li < logs.size(); ++li) {
     const Log& log = logs[li];
-    if (log.n_joints != n) throw InputError(fmt::format("{}: {} joints, the robot has {}", log.path, log.n_joints, n));
+    if (log.n_joints != n)
+      throw InputError(fmt::format("{}: {} joints, the robot has {}", log.path, log.n_joints, n));
     const std::size_t N = log.n_samples();
     if (N < 10) {
       if (notes) notes->push_back(fmt::format("{}: only {} samples: not used", log.path, N));
@@ -104,7 +106,8 @@ std::vector<JointGram> accumulate_rows(const RobotModel& model, const std::vecto
     const MatrixXd tau = o.despike ? despike(log.tau, o.despike_threshold) : log.tau;
     const MatrixXd dq = smoothed_velocity(log.t, log.q, o.velocity_window);
     const MatrixXd ddq = smoothed_velocity(log.t, dq, o.velocity_window);
-    const std::size_t w = static_cast<std::size_t>(std::max(1.0, std::floor(o.velocity_window / (2.0 * h))));
+    const std::size_t w =
+        static_cast<std::size_t>(std::max(1.0, std::floor(o.velocity_window / (2.0 * h))));
     const std::size_t D = static_cast<std::size_t>(std::max(1.0, std::round(o.block / h)));
     const std::size_t begin = 2 * w + 1, end = N > 2 * w + 1 ? N - 2 * w - 1 : 0;
     if (samples) *samples += N;
@@ -121,18 +124,22 @@ std::vector<JointGram> accumulate_rows(const RobotModel& model, const std::vecto
       }
       for (std::size_t k = k0; k < k0 + D && block_ok; ++k) {
         const auto kk = static_cast<Eigen::Index>(k);
-        if (log.t[k] - log.t[k - 1] > kGapFactor * h || excluded(exclude, static_cast<int>(li), log.t[k])) {
+        if (log.t[k] - log.t[k - 1] > kGapFactor * h ||
+            excluded(exclude, static_cast<int>(li), log.t[k])) {
           block_ok = false;
           break;
         }
         compute_regressor(model, ws, log.q.col(kk), dq.col(kk), ddq.col(kk));
-        for (int i = 0; i < r; ++i) ysum.col(i) += ws.Y.col(l.base_columns[static_cast<std::size_t>(i)]);
+        for (int i = 0; i < r; ++i)
+          ysum.col(i) += ws.Y.col(l.base_columns[static_cast<std::size_t>(i)]);
         if (loaded) lsum.noalias() += ws.Y.middleCols<10>(10 * (n - 1)) * l.payload_map;
         for (int j = 0; j < n; ++j) {
           const double v = dq(j, kk);
-          if (std::abs(v) < eps[j] || sign_of(v) != first_sign[j]) valid[static_cast<std::size_t>(j)] = false;
+          if (std::abs(v) < eps[j] || sign_of(v) != first_sign[j])
+            valid[static_cast<std::size_t>(j)] = false;
           friction_regressor(l.type, l.offset, Region::kSlip, v, sign_of(v), full_row);
-          for (int c = 0; c < f; ++c) wsum(j, c) += full_row[l.friction_columns[static_cast<std::size_t>(c)]];
+          for (int c = 0; c < f; ++c)
+            wsum(j, c) += full_row[l.friction_columns[static_cast<std::size_t>(c)]];
           tsum[j] += tau(j, kk);
         }
       }
@@ -220,8 +227,11 @@ MatrixXd scaled_pinv(const MatrixXd& H, double tol, double* condition = nullptr)
     inv[i] = ev[i] > tol * top ? 1.0 / ev[i] : 0.0;
     if (ev[i] > tol * top) smallest = std::min(smallest, ev[i]);
   }
-  if (condition) *condition = smallest > 0.0 ? std::sqrt(top / smallest) : std::numeric_limits<double>::infinity();
-  return d.asDiagonal() * es.eigenvectors() * inv.asDiagonal() * es.eigenvectors().transpose() * d.asDiagonal();
+  if (condition)
+    *condition =
+        smallest > 0.0 ? std::sqrt(top / smallest) : std::numeric_limits<double>::infinity();
+  return d.asDiagonal() * es.eigenvectors() * inv.asDiagonal() * es.eigenvectors().transpose() *
+         d.asDiagonal();
 }
 
 /// Step 4: LS in x0 + T z, T = blockdiag(V_excited, I).
@@ -231,7 +241,8 @@ struct LsSolution {
   double condition = 0.0;
 };
 
-LsSolution solve_held(const RowLayout& l, const Normal& s, const VectorXd& x0, const MatrixXd& excited) {
+LsSolution solve_held(const RowLayout& l, const Normal& s, const VectorXd& x0,
+                      const MatrixXd& excited) {
   const int r = l.r, m = l.m(), re = static_cast<int>(excited.cols());
   MatrixXd T = MatrixXd::Zero(m, re + m - r);
   T.topLeftCorner(r, re) = excited;
@@ -258,7 +269,8 @@ class DataCost final : public ceres::CostFunction {
     mutable_parameter_block_sizes()->push_back(l.n * l.f());
   }
 
-  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override {
     const int n = l_.n;
     using Jet = ceres::Jet<double, 10>;
     VectorXd pi(11 * n);
@@ -266,7 +278,8 @@ class DataCost final : public ceres::CostFunction {
     for (int k = 0; k < n; ++k) {
       Jet th[10];
       for (int i = 0; i < 10; ++i) th[i] = Jet(parameters[k][i], i);
-      const Eigen::Matrix<Jet, 10, 1> p = log_cholesky_parameters(U0_[static_cast<std::size_t>(k)], th);
+      const Eigen::Matrix<Jet, 10, 1> p =
+          log_cholesky_parameters(U0_[static_cast<std::size_t>(k)], th);
       for (int i = 0; i < 10; ++i) {
         pi[10 * k + i] = p[i].a;
         dpi[static_cast<std::size_t>(k)].row(i) = p[i].v.transpose();
@@ -280,15 +293,18 @@ class DataCost final : public ceres::CostFunction {
       const Eigen::Index rows = c_.size();
       for (int k = 0; k < n; ++k) {
         if (!jacobians[k]) continue;
-        Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, 10, Eigen::RowMajor>> J(jacobians[k], rows, 10);
+        Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, 10, Eigen::RowMajor>> J(jacobians[k], rows,
+                                                                                 10);
         J = LT_pi_.middleCols(10 * k, 10) * dpi[static_cast<std::size_t>(k)];
       }
       if (jacobians[n]) {
-        Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> J(jacobians[n], rows, n);
+        Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> J(
+            jacobians[n], rows, n);
         J = LT_pi_.middleCols(10 * n, n);
       }
       if (jacobians[n + 1] && l_.f() > 0) {
-        Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> J(jacobians[n + 1], rows, n * l_.f());
+        Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> J(
+            jacobians[n + 1], rows, n * l_.f());
         J = LT_phi_;
       }
     }
@@ -314,17 +330,19 @@ struct DivergenceCost {
   double scale_;
 };
 
-
 /// Armature prior: sqrt(w_p) (Ia_j - Ia0_j) / s_j, linear.
 class ArmaturePrior final : public ceres::CostFunction {
  public:
-  ArmaturePrior(VectorXd a0, VectorXd scale, double sw) : a0_(std::move(a0)), scale_(std::move(scale)), sw_(sw) {
+  ArmaturePrior(VectorXd a0, VectorXd scale, double sw)
+      : a0_(std::move(a0)), scale_(std::move(scale)), sw_(sw) {
     set_num_residuals(static_cast<int>(a0_.size()));
     mutable_parameter_block_sizes()->push_back(static_cast<int>(a0_.size()));
   }
-  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override {
     const Eigen::Index n = a0_.size();
-    for (Eigen::Index j = 0; j < n; ++j) residuals[j] = sw_ * (parameters[0][j] - a0_[j]) / scale_[j];
+    for (Eigen::Index j = 0; j < n; ++j)
+      residuals[j] = sw_ * (parameters[0][j] - a0_[j]) / scale_[j];
     if (jacobians && jacobians[0]) {
       for (Eigen::Index i = 0; i < n * n; ++i) jacobians[0][i] = 0.0;
       for (Eigen::Index j = 0; j < n; ++j) jacobians[0][j * n + j] = sw_ / scale_[j];
@@ -346,7 +364,8 @@ VectorXd resolve_slip_speed(const std::vector<Log>& logs, int n, const DynamicsF
     return o.slip_speed.size() == 1 ? VectorXd::Constant(n, o.slip_speed[0]) : o.slip_speed;
   }
   if (o.slip_speed.size() != 0) {
-    throw InputError(fmt::format("slip speed: expected 1 or {} values, got {}", n, o.slip_speed.size()));
+    throw InputError(
+        fmt::format("slip speed: expected 1 or {} values, got {}", n, o.slip_speed.size()));
   }
   std::vector<Log> vlogs;
   for (const Log& log : logs) {  // the velocity the rows use, with q (standstill is judged on q)
@@ -374,10 +393,15 @@ std::size_t count_rows(const RobotModel& model, const std::vector<JointGram>& gr
     res.rows.push_back(grams[static_cast<std::size_t>(j)].rows);
     total_rows += grams[static_cast<std::size_t>(j)].rows;
     if (grams[static_cast<std::size_t>(j)].rows < 20) {
-      res.notes.push_back(fmt::format("joint {} ('{}'): {} slip rows: its friction is not identified (held at 0)", j + 1, model.bodies()[static_cast<std::size_t>(j)].joint, grams[static_cast<std::size_t>(j)].rows));
+      res.notes.push_back(
+          fmt::format("joint {} ('{}'): {} slip rows: its friction is not identified (held at 0)",
+                      j + 1, model.bodies()[static_cast<std::size_t>(j)].joint,
+                      grams[static_cast<std::size_t>(j)].rows));
     }
   }
-  if (total_rows == 0) throw InputError("fit_dynamics: no joint moves in the logs (no slip rows): nothing to identify");
+  if (total_rows == 0)
+    throw InputError(
+        "fit_dynamics: no joint moves in the logs (no slip rows): nothing to identify");
   return total_rows;
 }
 
@@ -404,7 +428,8 @@ MatrixXd split_excited(const RowLayout& l, const std::vector<JointGram>& grams,
     }
   }
   MatrixXd V_e(r, static_cast<Eigen::Index>(excited.size()));
-  for (std::size_t i = 0; i < excited.size(); ++i) V_e.col(static_cast<Eigen::Index>(i)) = res.excitation.directions.col(excited[i]);
+  for (std::size_t i = 0; i < excited.size(); ++i)
+    V_e.col(static_cast<Eigen::Index>(i)) = res.excitation.directions.col(excited[i]);
   return V_e;
 }
 
@@ -426,8 +451,8 @@ struct WeightedLs {
 
 /// Step 4: LS, unweighted, then weighted by each joint's residual rms; fills res.sigma,
 /// condition, ls_chi2, beta_ls and its standard errors.
-WeightedLs weighted_ls(const RowLayout& l, const std::vector<JointGram>& grams,
-                       const VectorXd& x0, const MatrixXd& V_e, DynamicsFitResult& res) {
+WeightedLs weighted_ls(const RowLayout& l, const std::vector<JointGram>& grams, const VectorXd& x0,
+                       const MatrixXd& V_e, DynamicsFitResult& res) {
   const int n = l.n, r = l.r;
   LsSolution ls = solve_held(l, assemble(l, grams, VectorXd::Ones(n)), x0, V_e);
   res.sigma = VectorXd::Ones(n);
@@ -455,7 +480,10 @@ std::vector<Eigen::Matrix4d> prior_bodies(const RobotModel& model, const VectorX
     Eigen::Matrix4d J0 = pseudo_inertia(p);
     if (realizability_margin(p) < 1e-9) {
       J0 = make_realizable(J0);
-      notes.push_back(fmt::format("link '{}': the URDF's inertial is not physically realizable (pseudo-inertia not positive definite); the prior uses the nearest realizable body", model.bodies()[static_cast<std::size_t>(k)].link));
+      notes.push_back(
+          fmt::format("link '{}': the URDF's inertial is not physically realizable (pseudo-inertia "
+                      "not positive definite); the prior uses the nearest realizable body",
+                      model.bodies()[static_cast<std::size_t>(k)].link));
     }
     U0[static_cast<std::size_t>(k)] = upper_cholesky(J0);
   }
@@ -516,7 +544,9 @@ ConsistentUnknowns consistent_fit(const RowLayout& l, const std::vector<JointGra
   problem.AddResidualBlock(new DataCost(l, root.LT_pi, root.LT_phi, root.c, U0), nullptr, blocks);
   const double sw = std::sqrt(std::max(o.prior_weight, 0.0));
   for (auto& t : u.theta) {
-    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<DivergenceCost, 10, 10>(new DivergenceCost(sw)), nullptr, t.data());
+    problem.AddResidualBlock(
+        new ceres::AutoDiffCostFunction<DivergenceCost, 10, 10>(new DivergenceCost(sw)), nullptr,
+        t.data());
   }
   problem.AddResidualBlock(
       new ArmaturePrior(pi0.tail(n), pi0.tail(n).cwiseMax(o.armature_scale), sw), nullptr,
@@ -546,7 +576,8 @@ ConsistentUnknowns consistent_fit(const RowLayout& l, const std::vector<JointGra
     res.consistent_chi2 = weighted_chi2(l, grams, xc, res.sigma);
   }
   if (summary.termination_type == ceres::NO_CONVERGENCE) {
-    res.notes.push_back(fmt::format("consistent fit: no convergence in {} iterations ({})", o.max_iterations, summary.BriefReport()));
+    res.notes.push_back(fmt::format("consistent fit: no convergence in {} iterations ({})",
+                                    o.max_iterations, summary.BriefReport()));
   }
   return u;
 }
@@ -601,7 +632,8 @@ VectorXd nominal_friction(const RowLayout& l, const std::vector<JointGram>& gram
 
 }  // namespace
 
-DynamicsFitResult fit_dynamics(const RobotModel& model, const std::vector<Log>& logs, const DynamicsFitOptions& o) {
+DynamicsFitResult fit_dynamics(const RobotModel& model, const std::vector<Log>& logs,
+                               const DynamicsFitOptions& o) {
   if (logs.empty()) throw InputError("fit_dynamics: no logs given");
   const int n = model.dof();
   DynamicsFitResult res;
@@ -615,7 +647,8 @@ DynamicsFitResult fit_dynamics(const RobotModel& model, const std::vector<Log>& 
 
   // 2-3. Slip speed, rows, Grams, excited directions.
   res.slip_speed = resolve_slip_speed(logs, n, o);
-  const std::vector<JointGram> grams = accumulate_rows(model, logs, l, o, res.slip_speed, o.exclude, &res.samples, &res.notes);
+  const std::vector<JointGram> grams =
+      accumulate_rows(model, logs, l, o, res.slip_speed, o.exclude, &res.samples, &res.notes);
   const std::size_t total_rows = count_rows(model, grams, res);
   const MatrixXd V_e = split_excited(l, grams, total_rows, o.excitation_threshold, res);
 
@@ -642,26 +675,37 @@ DynamicsFitResult fit_dynamics(const RobotModel& model, const std::vector<Log>& 
   res.nominal.friction = full_friction(l, x_nom);
   for (int j = 0; j < n; ++j) {
     res.fit_nominal.push_back(prediction(grams[static_cast<std::size_t>(j)], local(l, x_nom, j)));
-    res.fit_corrected.push_back(prediction(grams[static_cast<std::size_t>(j)], local(l, x_corr, j)));
+    res.fit_corrected.push_back(
+        prediction(grams[static_cast<std::size_t>(j)], local(l, x_corr, j)));
   }
   if (!res.held.empty()) {
-    res.notes.push_back(fmt::format("{} of {} base-parameter directions are not excited by the logs (relative excitation < {:g}): held at the URDF's values", res.held.size(), r, o.excitation_threshold));
+    res.notes.push_back(
+        fmt::format("{} of {} base-parameter directions are not excited by the logs (relative "
+                    "excitation < {:g}): held at the URDF's values",
+                    res.held.size(), r, o.excitation_threshold));
   }
   return res;
 }
 
 DriveGainResult calibrate_drive_gains(const RobotModel& model, const std::vector<Log>& logs,
-                                      const std::vector<Log>& payload_logs, double m_L, const DynamicsFitOptions& o) {
-  if (!(m_L > 0.0) || !std::isfinite(m_L)) throw InputError(fmt::format("--payload-mass: must be > 0 kg, got {}", m_L));
+                                      const std::vector<Log>& payload_logs, double m_L,
+                                      const DynamicsFitOptions& o) {
+  if (!(m_L > 0.0) || !std::isfinite(m_L))
+    throw InputError(fmt::format("--payload-mass: must be > 0 kg, got {}", m_L));
   const int n = model.dof();
   const VectorXd k0 = model.current_gains();
   for (int j = 0; j < n; ++j) {
-    if (!std::isfinite(k0[j])) throw InputError(fmt::format("{}: joint '{}': drive gains need gear_ratio and torque_constant (or drive_gain)", model.robot_yaml_path(), model.drives()[static_cast<std::size_t>(j)].name));
+    if (!std::isfinite(k0[j]))
+      throw InputError(fmt::format(
+          "{}: joint '{}': drive gains need gear_ratio and torque_constant (or drive_gain)",
+          model.robot_yaml_path(), model.drives()[static_cast<std::size_t>(j)].name));
   }
   std::vector<Log> all = logs;
   for (const Log& log : payload_logs) all.push_back(log);
   for (const Log& log : all) {
-    if (!log.tau_from_current) throw InputError(fmt::format("{}: drive gains need motor-current logs (i<j> columns)", log.path));
+    if (!log.tau_from_current)
+      throw InputError(
+          fmt::format("{}: drive gains need motor-current logs (i<j> columns)", log.path));
   }
   const BaseParameters base = compute_base_parameters(model, o.base);
   RowLayout l = make_layout(model, base, o);
@@ -680,7 +724,10 @@ DriveGainResult calibrate_drive_gains(const RobotModel& model, const std::vector
     }
   }
   std::vector<Log> vlogs;
-  VectorXd eps = o.slip_speed.size() == n ? o.slip_speed : VectorXd::Constant(n, o.slip_speed.size() == 1 ? o.slip_speed[0] : o.min_slip_speed);
+  VectorXd eps =
+      o.slip_speed.size() == n
+          ? o.slip_speed
+          : VectorXd::Constant(n, o.slip_speed.size() == 1 ? o.slip_speed[0] : o.min_slip_speed);
   std::vector<std::string> notes;
   const std::vector<JointGram> grams = accumulate_rows(model, all, l, o, eps, {}, nullptr, &notes);
   const int r = l.r, f = l.f();
@@ -700,8 +747,8 @@ DriveGainResult calibrate_drive_gains(const RobotModel& model, const std::vector
     for (int i = 0; i < r; ++i) E(i, i) = 1.0;
     for (int c = 0; c < f; ++c) E(r + c, r + j * f + c) = 1.0;
     for (int c = 1; c < 10; ++c) E(r + f + c, r + n * f + c - 1) = 1.0;
-    eb[r + f] = -m_L;               // the known mass term to the right-hand side
-    eb[r + f + 10] = s_cur[j];      // s_j tau_j
+    eb[r + f] = -m_L;           // the known mass term to the right-hand side
+    eb[r + f + 10] = s_cur[j];  // s_j tau_j
   };
   VectorXd s_cur = VectorXd::Ones(n), sigma = VectorXd::Ones(n), y = VectorXd::Zero(my);
   MatrixXd cov;
@@ -743,7 +790,8 @@ DriveGainResult calibrate_drive_gains(const RobotModel& model, const std::vector
       // sigma_j in the log's units: rms of tau - a / s.
       VectorXd v = a / s_cur[j];
       v[local - 1] = -1.0;
-      sigma[j] = std::max(std::sqrt(std::max(0.0, v.dot(g.G * v)) / static_cast<double>(g.rows)), 1e-9);
+      sigma[j] =
+          std::max(std::sqrt(std::max(0.0, v.dot(g.G * v)) / static_cast<double>(g.rows)), 1e-9);
     }
     return change;
   };
@@ -754,7 +802,8 @@ DriveGainResult calibrate_drive_gains(const RobotModel& model, const std::vector
     solve_y();
     if (change < 1e-8) break;
   }
-  if (iterations == 500) notes.push_back("drive gains: the alternation did not settle in 500 steps");
+  if (iterations == 500)
+    notes.push_back("drive gains: the alternation did not settle in 500 steps");
   // 1-sigma of s: the linear problem in (y, s) at the solution, rows weighted 1 / (s_j sigma_j).
   VectorXd x(m);
   x.head(my) = y;
@@ -776,7 +825,8 @@ DriveGainResult calibrate_drive_gains(const RobotModel& model, const std::vector
   out.notes = notes;
   out.scale = x.tail(n);
   out.scale_stderr = cov.diagonal().tail(n).cwiseMax(0.0).cwiseSqrt();
-  // The weights make sigma = 1 per row: cov is the covariance as it stands (independent rows assumed).
+  // The weights make sigma = 1 per row: cov is the covariance as it stands (independent rows
+  // assumed).
   out.gain = out.scale.cwiseProduct(k0);
   out.payload_com = x.segment(r + n * f, 3) / m_L;
   for (int j = 0; j < n; ++j) out.rows.push_back(grams[static_cast<std::size_t>(j)].rows);
@@ -784,18 +834,22 @@ DriveGainResult calibrate_drive_gains(const RobotModel& model, const std::vector
 }
 
 std::vector<JointPrediction> predict_dynamics(const RobotModel& model, const std::vector<Log>& logs,
-                                              const DynamicsParameters& params, const DynamicsFitOptions& o,
+                                              const DynamicsParameters& params,
+                                              const DynamicsFitOptions& o,
                                               const VectorXd& slip_speed) {
   const BaseParameters base = compute_base_parameters(model, o.base);
   const RowLayout l = make_layout(model, base, o);
   const int n = l.n, r = l.r, f = l.f();
-  const std::vector<JointGram> grams = accumulate_rows(model, logs, l, o, slip_speed, {}, nullptr, nullptr);
+  const std::vector<JointGram> grams =
+      accumulate_rows(model, logs, l, o, slip_speed, {}, nullptr, nullptr);
   const VectorXd beta = base.K * params.pi;
   std::vector<JointPrediction> out;
   for (int j = 0; j < n; ++j) {
     VectorXd z(r + f);
     z.head(r) = beta;
-    for (int c = 0; c < f; ++c) z[r + c] = params.friction[static_cast<std::size_t>(j)][l.friction_columns[static_cast<std::size_t>(c)]];
+    for (int c = 0; c < f; ++c)
+      z[r + c] = params.friction[static_cast<std::size_t>(j)]
+                                [l.friction_columns[static_cast<std::size_t>(c)]];
     out.push_back(prediction(grams[static_cast<std::size_t>(j)], z));
   }
   return out;

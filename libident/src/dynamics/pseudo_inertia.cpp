@@ -23,12 +23,14 @@ Eigen::Matrix4d pseudo_inertia(const Vector10d& pi) {
 Vector10d parameters_from_pseudo_inertia(const Eigen::Matrix4d& J) {
   const double tr = J.topLeftCorner<3, 3>().trace();
   Vector10d pi;
-  pi << J(3, 3), J(0, 3), J(1, 3), J(2, 3), tr - J(0, 0), -J(0, 1), -J(0, 2), tr - J(1, 1), -J(1, 2), tr - J(2, 2);
+  pi << J(3, 3), J(0, 3), J(1, 3), J(2, 3), tr - J(0, 0), -J(0, 1), -J(0, 2), tr - J(1, 1),
+      -J(1, 2), tr - J(2, 2);
   return pi;
 }
 
 double realizability_margin(const Vector10d& pi) {
-  const Eigen::Vector4d ev = Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d>(pseudo_inertia(pi)).eigenvalues();
+  const Eigen::Vector4d ev =
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d>(pseudo_inertia(pi)).eigenvalues();
   const double top = ev.cwiseAbs().maxCoeff();
   return top > 0.0 ? ev[0] / top : 0.0;
 }
@@ -45,7 +47,8 @@ Eigen::Matrix4d upper_cholesky(const Eigen::Matrix4d& J0) {
   Eigen::Matrix4d P = Eigen::Matrix4d::Zero();
   for (int i = 0; i < 4; ++i) P(i, 3 - i) = 1.0;
   const Eigen::LLT<Eigen::Matrix4d> llt(P * J0 * P);
-  if (llt.info() != Eigen::Success) throw std::invalid_argument("upper_cholesky: pseudo-inertia is not positive definite");
+  if (llt.info() != Eigen::Success)
+    throw std::invalid_argument("upper_cholesky: pseudo-inertia is not positive definite");
   const Eigen::Matrix4d L = llt.matrixL();
   return P * L * P;
 }

@@ -20,9 +20,8 @@ Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
 /// L(w) with L(w) [Ixx, Ixy, Ixz, Iyy, Iyz, Izz]^T = I w.
 Eigen::Matrix<double, 3, 6> inertia_map(const Eigen::Vector3d& w) {
   Eigen::Matrix<double, 3, 6> l;
-  l << w.x(), w.y(), w.z(), 0.0, 0.0, 0.0,
-       0.0, w.x(), 0.0, w.y(), w.z(), 0.0,
-       0.0, 0.0, w.x(), 0.0, w.y(), w.z();
+  l << w.x(), w.y(), w.z(), 0.0, 0.0, 0.0, 0.0, w.x(), 0.0, w.y(), w.z(), 0.0, 0.0, 0.0, w.x(), 0.0,
+      w.y(), w.z();
   return l;
 }
 
@@ -36,7 +35,8 @@ std::vector<std::string> inertial_parameter_names(const RobotModel& model) {
   for (int k = 1; k <= n; ++k) {
     out.push_back(fmt::format("m{}", k));
     for (const char* c : {"cx", "cy", "cz"}) out.push_back(fmt::format("m{} {}{}", k, c, k));
-    for (const char* c : {"Ixx", "Ixy", "Ixz", "Iyy", "Iyz", "Izz"}) out.push_back(fmt::format("{}{}", c, k));
+    for (const char* c : {"Ixx", "Ixy", "Ixz", "Iyy", "Iyz", "Izz"})
+      out.push_back(fmt::format("{}{}", c, k));
   }
   for (int k = 1; k <= n; ++k) out.push_back(fmt::format("Ia{}", k));
   return out;
@@ -61,14 +61,20 @@ RegressorWorkspace::RegressorWorkspace(const RobotModel& model)
   }
 }
 
-void compute_regressor(const RobotModel& model, RegressorWorkspace& ws, const Eigen::Ref<const Eigen::VectorXd>& q,
-                       const Eigen::Ref<const Eigen::VectorXd>& dq, const Eigen::Ref<const Eigen::VectorXd>& ddq) {
+void compute_regressor(const RobotModel& model, RegressorWorkspace& ws,
+                       const Eigen::Ref<const Eigen::VectorXd>& q,
+                       const Eigen::Ref<const Eigen::VectorXd>& dq,
+                       const Eigen::Ref<const Eigen::VectorXd>& ddq) {
   const int n = model.dof();
   const auto un = static_cast<std::size_t>(n);
-  if (ws.dof() != n) throw_size_mismatch("compute_regressor: workspace dof", un, static_cast<std::size_t>(ws.dof()));
-  if (q.size() != n) throw_size_mismatch("compute_regressor: q", un, static_cast<std::size_t>(q.size()));
-  if (dq.size() != n) throw_size_mismatch("compute_regressor: dq", un, static_cast<std::size_t>(dq.size()));
-  if (ddq.size() != n) throw_size_mismatch("compute_regressor: ddq", un, static_cast<std::size_t>(ddq.size()));
+  if (ws.dof() != n)
+    throw_size_mismatch("compute_regressor: workspace dof", un, static_cast<std::size_t>(ws.dof()));
+  if (q.size() != n)
+    throw_size_mismatch("compute_regressor: q", un, static_cast<std::size_t>(q.size()));
+  if (dq.size() != n)
+    throw_size_mismatch("compute_regressor: dq", un, static_cast<std::size_t>(dq.size()));
+  if (ddq.size() != n)
+    throw_size_mismatch("compute_regressor: ddq", un, static_cast<std::size_t>(ddq.size()));
 
   // Forward pass: kinematics of every body in its own axes.
   Eigen::Vector3d w_p = Eigen::Vector3d::Zero();
@@ -108,9 +114,9 @@ void compute_regressor(const RobotModel& model, RegressorWorkspace& ws, const Ei
     auto& A = ws.block;
     A.setZero();
     const Eigen::Matrix3d sw = skew(b.w);
-    A.block<3, 1>(3, 0) = b.a;                                   // f: m a
-    A.block<3, 3>(3, 1) = skew(b.dw) + sw * sw;                  // f: (w' x + w x w x) m c
-    A.block<3, 3>(0, 1) = -skew(b.a);                            // n: (m c) x a
+    A.block<3, 1>(3, 0) = b.a;                                        // f: m a
+    A.block<3, 3>(3, 1) = skew(b.dw) + sw * sw;                       // f: (w' x + w x w x) m c
+    A.block<3, 3>(0, 1) = -skew(b.a);                                 // n: (m c) x a
     A.block<3, 6>(0, 4) = inertia_map(b.dw) + sw * inertia_map(b.w);  // n: I w' + w x I w
     for (int j = k; j >= 0; --j) {
       const RegressorWorkspace::Body& bj = ws.bodies[static_cast<std::size_t>(j)];

@@ -284,11 +284,11 @@ Section plan_section(const RobotModel& model, const Limits& L, const DesignOptio
     const double fourier_time = o.duration - sec.seconds;
     bool ok = sec.seconds <= 0.4 * o.duration;
     if (ok) {
-      const Excitation e = make_excitation(
-          L, o.harmonics, 1.0 / fourier_time, 1,
-          plan_rest_to_motion(L.start, L.lower, L.upper, L.velocity, L.acceleration, fourier_time,
-                              o.rest, o.rest_pairs, sec.scale, &end),
-          o.duration);
+      const Excitation e =
+          make_excitation(L, o.harmonics, 1.0 / fourier_time, 1,
+                          plan_rest_to_motion(L.start, L.lower, L.upper, L.velocity, L.acceleration,
+                                              fourier_time, o.rest, o.rest_pairs, sec.scale, &end),
+                          o.duration);
       ok = check_limits(model, L, sample(e, o.rate)).ok();
     }
     if (ok) break;
@@ -308,13 +308,13 @@ Section plan_section(const RobotModel& model, const Limits& L, const DesignOptio
 struct Shape {
   Excitation excitation;
   int periods = 1;
-  double frequency = 0.0;      ///< Hz, the Fourier base frequency
-  Eigen::MatrixXd F_section;   ///< information of the section's samples (zero without one)
+  double frequency = 0.0;     ///< Hz, the Fourier base frequency
+  Eigen::MatrixXd F_section;  ///< information of the section's samples (zero without one)
 };
 
 /// Step 2: whole Fourier periods in the time the section leaves, and the section's information.
-Shape fourier_shape(const Limits& L, InformationModel& info, const DesignOptions& o,
-                    bool friction, const Section& sec) {
+Shape fourier_shape(const Limits& L, InformationModel& info, const DesignOptions& o, bool friction,
+                    const Section& sec) {
   Shape sh;
   const double fourier_time = o.duration - sec.seconds;
   sh.periods = std::max(1, static_cast<int>(std::lround(fourier_time * o.base_frequency)));
@@ -358,10 +358,9 @@ std::vector<double> random_start(Problem& prob, std::mt19937_64& rng,
 
 /// Step 3b: SLSQP from start x (start number s, 0-based); returns the end point, or x when the
 /// end point is infeasible, and notes the start's outcome. `best` is the best value so far.
-std::vector<double> optimize_start(Problem& prob, const std::vector<double>& x,
-                                   double start_value, int s, double best,
-                                   const DesignOptions& o, std::vector<std::string>& notes,
-                                   double& value) {
+std::vector<double> optimize_start(Problem& prob, const std::vector<double>& x, double start_value,
+                                   int s, double best, const DesignOptions& o,
+                                   std::vector<std::string>& notes, double& value) {
   const int nx = prob.variables();
   nlopt::opt opt(nlopt::LD_SLSQP, static_cast<unsigned>(nx));
   opt.set_max_objective(objective_cb, &prob);
@@ -375,9 +374,9 @@ std::vector<double> optimize_start(Problem& prob, const std::vector<double>& x,
   prob.on_evaluation = [&](double v) {
     ++evals;
     if (o.progress)
-      o.progress(
-          fmt::format("excite: start {}/{}, evaluation {}/{}: log det {:.2f} (best {:.2f})",
-                      s + 1, o.starts, evals, o.max_evaluations, v, std::max(best, start_value)));
+      o.progress(fmt::format("excite: start {}/{}, evaluation {}/{}: log det {:.2f} (best {:.2f})",
+                             s + 1, o.starts, evals, o.max_evaluations, v,
+                             std::max(best, start_value)));
   };
   std::vector<double> x_opt = x;
   value = start_value;

@@ -113,7 +113,7 @@ struct InformationModel::Impl {
   InformationOptions options;
   int n = 0;
   int n_friction = 0, n_payload = 0, n_dynamics = 0;  // full column counts
-  std::unique_ptr<RegressorWorkspace> links;  // ident/dynamics/regressor.hpp
+  std::unique_ptr<RegressorWorkspace> links;          // ident/dynamics/regressor.hpp
   std::unique_ptr<PayloadTorqueRegressor> payload;
   std::vector<int> kept;           // indices into the full columns
   std::vector<std::string> names;  // kept

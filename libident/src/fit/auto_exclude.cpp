@@ -17,9 +17,10 @@ namespace {
 /// rows inside are dropped (rows and their row_* kept in step) and `refit` called on the rest.
 /// Returns the segments (empty: nothing dropped); *fraction gets the share of the rows they hold,
 /// and nothing is dropped when it exceeds auto_exclude_max_fraction.
-std::vector<TimeSegment> auto_exclude_pass(RegressionRows& rows, std::vector<double>& row_t, std::vector<double>& row_v, std::vector<int>& row_log,
-                                           const JointFitDetail& d, double K, const FrictionFitOptions& opt, double* fraction_out,
-                                           const std::function<void(const StreamingLeastSquares&)>& refit) {
+std::vector<TimeSegment> auto_exclude_pass(
+    RegressionRows& rows, std::vector<double>& row_t, std::vector<double>& row_v,
+    std::vector<int>& row_log, const JointFitDetail& d, double K, const FrictionFitOptions& opt,
+    double* fraction_out, const std::function<void(const StreamingLeastSquares&)>& refit) {
   // A run touching a segment of an earlier pass (within 3 / K) is that contact's tail: any length.
   const int m = rows.m;
   const std::size_t R = rows.rows();
@@ -27,7 +28,8 @@ std::vector<TimeSegment> auto_exclude_pass(RegressionRows& rows, std::vector<dou
   std::vector<double> e(R);
   for (std::size_t i = 0; i < R; ++i) {
     double f = 0.0;
-    for (int c = 0; c < m; ++c) f += rows.w[i * static_cast<std::size_t>(m) + static_cast<std::size_t>(c)] * th[c];
+    for (int c = 0; c < m; ++c)
+      f += rows.w[i * static_cast<std::size_t>(m) + static_cast<std::size_t>(c)] * th[c];
     e[i] = std::abs(rows.y[i] - f);
   }
   // Speed bands: 8 quantiles of |dq| over the rows; the scale of each is 1.4826 MAD of |e| in it.
@@ -35,14 +37,16 @@ std::vector<TimeSegment> auto_exclude_pass(RegressionRows& rows, std::vector<dou
   std::vector<double> v = row_v;
   std::sort(v.begin(), v.end());
   double edges[kBands + 1];
-  for (int b = 0; b <= kBands; ++b) edges[b] = v[std::min(R - 1, R * static_cast<std::size_t>(b) / kBands)];
+  for (int b = 0; b <= kBands; ++b)
+    edges[b] = v[std::min(R - 1, R * static_cast<std::size_t>(b) / kBands)];
   auto band_of = [&](double x) {
     int b = 0;
     while (b + 1 < kBands && x > edges[b + 1]) ++b;
     return b;
   };
   std::vector<std::vector<double>> in_band(kBands);
-  for (std::size_t i = 0; i < R; ++i) in_band[static_cast<std::size_t>(band_of(row_v[i]))].push_back(e[i]);
+  for (std::size_t i = 0; i < R; ++i)
+    in_band[static_cast<std::size_t>(band_of(row_v[i]))].push_back(e[i]);
   // Floor of the scale: 1e-3 of the rms of y (noise-free data would otherwise flag rounding).
   double y2 = 0.0;
   for (double yi : rows.y) y2 += yi * yi;
@@ -68,7 +72,9 @@ std::vector<TimeSegment> auto_exclude_pass(RegressionRows& rows, std::vector<dou
       continue;
     }
     std::size_t end = i + 1;
-    while (end < R && row_log[end] == row_log[i] && e[end] > opt.auto_exclude_sigma * scale[band_of(row_v[end])]) ++end;
+    while (end < R && row_log[end] == row_log[i] &&
+           e[end] > opt.auto_exclude_sigma * scale[band_of(row_v[end])])
+      ++end;
     const double start_t = row_t[i], end_t = row_t[end - 1];
     bool tail = false;
     for (const TimeSegment& p : d.auto_excluded) {
@@ -87,14 +93,17 @@ std::vector<TimeSegment> auto_exclude_pass(RegressionRows& rows, std::vector<dou
   std::vector<char> out(R, 0);
   std::size_t excluded = 0;
   for (std::size_t i = 0, g = 0; i < R && g < segments.size(); ++i) {
-    while (g < segments.size() && (segments[g].log < row_log[i] || (segments[g].log == row_log[i] && segments[g].t1 < row_t[i]))) ++g;
+    while (g < segments.size() && (segments[g].log < row_log[i] ||
+                                   (segments[g].log == row_log[i] && segments[g].t1 < row_t[i])))
+      ++g;
     if (g < segments.size() && segments[g].log == row_log[i] && row_t[i] >= segments[g].t0) {
       out[i] = 1;
       ++excluded;
     }
   }
   *fraction_out = static_cast<double>(excluded) / static_cast<double>(R);
-  if (excluded == 0 || *fraction_out > opt.auto_exclude_max_fraction) return excluded == 0 ? std::vector<TimeSegment>{} : segments;
+  if (excluded == 0 || *fraction_out > opt.auto_exclude_max_fraction)
+    return excluded == 0 ? std::vector<TimeSegment>{} : segments;
   StreamingLeastSquares ls(m);
   RegressionRows kept;
   kept.m = m;
@@ -118,27 +127,33 @@ std::vector<TimeSegment> auto_exclude_pass(RegressionRows& rows, std::vector<dou
 
 }  // namespace
 
-void auto_exclude(int j, std::size_t n_logs, double K, const FrictionFitOptions& opt, JointAccumulator& a, JointFitDetail& d,
-                  const std::function<void(const StreamingLeastSquares&)>& refit, std::vector<std::string>& notes) {
+void auto_exclude(int j, std::size_t n_logs, double K, const FrictionFitOptions& opt,
+                  JointAccumulator& a, JointFitDetail& d,
+                  const std::function<void(const StreamingLeastSquares&)>& refit,
+                  std::vector<std::string>& notes) {
   // Up to three passes: the first fit is pulled by the contacts, so its residual's scale is
   // too large; each refit sharpens the next pass.
   const std::size_t rows0 = a.rows.rows();
   for (int pass = 0; pass < 3; ++pass) {
     double fraction = 0.0;
-    std::vector<TimeSegment> seg = auto_exclude_pass(a.rows, a.row_t, a.row_v, a.row_log, d, K, opt, &fraction, refit);
+    std::vector<TimeSegment> seg =
+        auto_exclude_pass(a.rows, a.row_t, a.row_v, a.row_log, d, K, opt, &fraction, refit);
     if (seg.empty()) break;
     if (fraction > opt.auto_exclude_max_fraction) {
-      notes.push_back(fmt::format("joint {}: auto-exclusion: the residual jumps on {:.1f} % of the rows (more than {:.0f} %): no more "
-                                  "left out (check the model; exclude known contacts)", j + 1, 100.0 * fraction,
-                                  100.0 * opt.auto_exclude_max_fraction));
+      notes.push_back(
+          fmt::format("joint {}: auto-exclusion: the residual jumps on {:.1f} % of the rows (more "
+                      "than {:.0f} %): no more "
+                      "left out (check the model; exclude known contacts)",
+                      j + 1, 100.0 * fraction, 100.0 * opt.auto_exclude_max_fraction));
       break;
     }
     d.auto_excluded.insert(d.auto_excluded.end(), seg.begin(), seg.end());
   }
   if (d.auto_excluded.empty()) return;
-  std::sort(d.auto_excluded.begin(), d.auto_excluded.end(), [](const TimeSegment& x, const TimeSegment& y) {
-    return x.log != y.log ? x.log < y.log : x.t0 < y.t0;
-  });
+  std::sort(d.auto_excluded.begin(), d.auto_excluded.end(),
+            [](const TimeSegment& x, const TimeSegment& y) {
+              return x.log != y.log ? x.log < y.log : x.t0 < y.t0;
+            });
   std::vector<TimeSegment> merged;
   for (const TimeSegment& sg : d.auto_excluded) {
     if (!merged.empty() && merged.back().log == sg.log && sg.t0 <= merged.back().t1) {
@@ -151,12 +166,16 @@ void auto_exclude(int j, std::size_t n_logs, double K, const FrictionFitOptions&
   std::string list;
   for (std::size_t g = 0; g < std::min<std::size_t>(d.auto_excluded.size(), 5); ++g) {
     const TimeSegment& sg = d.auto_excluded[g];
-    list += fmt::format("{}{}{:.3f}-{:.3f} s", g ? ", " : "", n_logs > 1 ? fmt::format("log {} ", sg.log + 1) : "", sg.t0, sg.t1);
+    list += fmt::format("{}{}{:.3f}-{:.3f} s", g ? ", " : "",
+                        n_logs > 1 ? fmt::format("log {} ", sg.log + 1) : "", sg.t0, sg.t1);
   }
-  notes.push_back(fmt::format("joint {}: auto-exclusion left out {} ({:.1f} % of the rows; residual above {} robust sigma of its "
-                              "speed band for >= 2/K): {}{}", j + 1, count_text(d.auto_excluded.size(), "segment"),
-                              100.0 * static_cast<double>(rows0 - a.rows.rows()) / static_cast<double>(rows0), opt.auto_exclude_sigma,
-                              list, d.auto_excluded.size() > 5 ? ", ..." : ""));
+  notes.push_back(
+      fmt::format("joint {}: auto-exclusion left out {} ({:.1f} % of the rows; residual above {} "
+                  "robust sigma of its "
+                  "speed band for >= 2/K): {}{}",
+                  j + 1, count_text(d.auto_excluded.size(), "segment"),
+                  100.0 * static_cast<double>(rows0 - a.rows.rows()) / static_cast<double>(rows0),
+                  opt.auto_exclude_sigma, list, d.auto_excluded.size() > 5 ? ", ..." : ""));
 }
 
 }  // namespace ident::friction_steps

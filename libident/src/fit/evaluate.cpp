@@ -27,13 +27,15 @@ FrictionSide finite_side(const FrictionSide& s) {
 }
 }  // namespace
 
-FrictionEvaluation evaluate_friction(const RobotModel& model, const FrictionFile& friction, const Log& log,
-                                     const EvaluateOptions& options) {
+FrictionEvaluation evaluate_friction(const RobotModel& model, const FrictionFile& friction,
+                                     const Log& log, const EvaluateOptions& options) {
   const int n = model.dof();
   const std::string name = log.path.empty() ? std::string("log") : log.path;
-  if (log.n_joints != n) throw_input_error(name, 0, 0, fmt::format("has {} joints, the robot has {}", log.n_joints, n));
+  if (log.n_joints != n)
+    throw_input_error(name, 0, 0, fmt::format("has {} joints, the robot has {}", log.n_joints, n));
   if (friction.joints.size() != static_cast<std::size_t>(n)) {
-    throw InputError(fmt::format("friction model has {} joints, the robot has {}", friction.joints.size(), n));
+    throw InputError(
+        fmt::format("friction model has {} joints, the robot has {}", friction.joints.size(), n));
   }
   ObserverOptions oo;
   oo.gain = friction.observer_gain;
@@ -41,20 +43,26 @@ FrictionEvaluation evaluate_friction(const RobotModel& model, const FrictionFile
   oo.torque_timing = friction.torque_timing.value_or(TorqueTiming::kSampled);
   // The velocities the fit used (friction.yaml's keys; older files: the logged dq everywhere).
   const ObserverVelocity ov = friction.observer_velocity.value_or(ObserverVelocity::kLogged);
-  const Eigen::MatrixXd v_observer = ov != ObserverVelocity::kLogged && log.n_samples() >= 3 ? observer_velocity(log, ov) : Eigen::MatrixXd();
+  const Eigen::MatrixXd v_observer = ov != ObserverVelocity::kLogged && log.n_samples() >= 3
+                                         ? observer_velocity(log, ov)
+                                         : Eigen::MatrixXd();
   const Eigen::MatrixXd& dq_observer = v_observer.size() ? v_observer : log.dq;
   // A friction model from the torque sensor is scored against the motor-side observer r_F (the
   // same friction, without the rigid-body model's error); the log then needs tau_j columns.
-  const ObserverRun run = friction.from_torque_sensor() ? run_motor_observer(model.armature(), log, oo, dq_observer, log.tau)
-                                                        : run_observer(model, log, oo, dq_observer, log.tau);
-  const Log vel = friction.regressor_velocity == RegressorVelocity::kFromPositions && log.n_samples() >= 3
-                      ? velocity_log(log, friction.velocity_window > 0.0 ? friction.velocity_window : 0.005)
-                      : Log();
+  const ObserverRun run = friction.from_torque_sensor()
+                              ? run_motor_observer(model.armature(), log, oo, dq_observer, log.tau)
+                              : run_observer(model, log, oo, dq_observer, log.tau);
+  const Log vel =
+      friction.regressor_velocity == RegressorVelocity::kFromPositions && log.n_samples() >= 3
+          ? velocity_log(log, friction.velocity_window > 0.0 ? friction.velocity_window : 0.005)
+          : Log();
   const Log& vlog = vel.n_samples() ? vel : log;
   RegionOptions ro;
   ro.eps = friction.velocity_deadband;
   // The deadband above this log's own position resolution, as the fit did for its logs.
-  if (vel.n_samples()) ro.eps = ro.eps.cwiseMax(velocity_resolution(log, friction.velocity_window > 0.0 ? friction.velocity_window : 0.005));
+  if (vel.n_samples())
+    ro.eps = ro.eps.cwiseMax(velocity_resolution(
+        log, friction.velocity_window > 0.0 ? friction.velocity_window : 0.005));
   ro.lookahead = options.lookahead;
   const RegionMap regions = classify_regions(vlog, ro);
 
@@ -73,7 +81,8 @@ FrictionEvaluation evaluate_friction(const RobotModel& model, const FrictionFile
     std::vector<double> next_dir(N, 0.0);
     double dir = 0.0;
     for (std::size_t k = N; k-- > 0;) {
-      if (regions.at(j, k) == Region::kSlip) dir = sign_of(vlog.dq(j, static_cast<Eigen::Index>(k)));
+      if (regions.at(j, k) == Region::kSlip)
+        dir = sign_of(vlog.dq(j, static_cast<Eigen::Index>(k)));
       next_dir[k] = dir;
     }
     double hold = 0.0, y = 0.0, u_prev = 0.0;
@@ -83,7 +92,8 @@ FrictionEvaluation evaluate_friction(const RobotModel& model, const FrictionFile
       const double dq = vlog.dq(j, kk);
       if (region == Region::kSlip) hold = sign_of(dq);
       double s = hold;
-      if (region == Region::kBreakaway) s = log.has_dq_des ? sign_of(log.dq_des(j, kk)) : next_dir[k];
+      if (region == Region::kBreakaway)
+        s = log.has_dq_des ? sign_of(log.dq_des(j, kk)) : next_dir[k];
       const double u = friction_torque(friction.model, p, jf.has_offset, region, dq, s);
       if (k > 0) {
         const FilterStep fs = filter_step(K, log.t[k] - log.t[k - 1], oo.discretization);

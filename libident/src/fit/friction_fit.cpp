@@ -24,7 +24,10 @@ Eigen::MatrixXd observer_velocity(const Log& log, ObserverVelocity kind, std::st
 
 TimeSegment parse_time_segment(const std::string& text) {
   auto fail = [&](const std::string& why) -> TimeSegment {
-    throw InputError(fmt::format("exclude '{}': {} (expected t0:t1 or k:t0:t1, seconds in the log's clock, k the 1-based log)", text, why));
+    throw InputError(
+        fmt::format("exclude '{}': {} (expected t0:t1 or k:t0:t1, seconds in the log's clock, k "
+                    "the 1-based log)",
+                    text, why));
   };
   std::vector<std::string> parts;
   std::size_t start = 0;
@@ -48,7 +51,8 @@ TimeSegment parse_time_segment(const std::string& text) {
   std::size_t at = 0;
   if (parts.size() == 3) {
     double k = 0.0;
-    if (!number(parts[0], k) || k < 1.0 || k != std::floor(k)) return fail("'" + parts[0] + "' is not a log number >= 1");
+    if (!number(parts[0], k) || k < 1.0 || k != std::floor(k))
+      return fail("'" + parts[0] + "' is not a log number >= 1");
     seg.log = static_cast<int>(k) - 1;
     at = 1;
   }
@@ -60,33 +64,45 @@ TimeSegment parse_time_segment(const std::string& text) {
 
 namespace friction_steps {
 
-std::string count_text(std::size_t n, const char* what) { return fmt::format("{} {}{}", n, what, n == 1 ? "" : "s"); }
+std::string count_text(std::size_t n, const char* what) {
+  return fmt::format("{} {}{}", n, what, n == 1 ? "" : "s");
+}
 
 void ColumnSelection::drop(int col, const std::string& why) {
   select[static_cast<std::size_t>(col)] = false;
-  if (reasons.count(names[static_cast<std::size_t>(col)]) == 0) reasons[names[static_cast<std::size_t>(col)]] = why;
+  if (reasons.count(names[static_cast<std::size_t>(col)]) == 0)
+    reasons[names[static_cast<std::size_t>(col)]] = why;
 }
 
-void check_fit_inputs(const RobotModel& model, const std::vector<Log>& logs, const FrictionFitOptions& opt) {
+void check_fit_inputs(const RobotModel& model, const std::vector<Log>& logs,
+                      const FrictionFitOptions& opt) {
   const int n = model.dof();
   if (logs.empty()) throw InputError("fit_friction: no logs given");
   for (std::size_t li = 0; li < logs.size(); ++li) {
     const Log& log = logs[li];
     const std::string name = log.path.empty() ? fmt::format("log {}", li + 1) : log.path;
-    if (log.n_joints != n) throw_input_error(name, 0, 0, fmt::format("has {} joints, the robot has {}", log.n_joints, n));
+    if (log.n_joints != n)
+      throw_input_error(name, 0, 0,
+                        fmt::format("has {} joints, the robot has {}", log.n_joints, n));
     if (log.n_samples() < 2) throw_input_error(name, 0, 0, "needs at least 2 samples");
     if (opt.source == FrictionSource::kTorqueSensor && !log.has_tau_j) {
-      throw_input_error(name, 0, 0, fmt::format("has no joint torque columns tau_j1..tau_j{}: the torque-sensor source needs them", n));
+      throw_input_error(
+          name, 0, 0,
+          fmt::format(
+              "has no joint torque columns tau_j1..tau_j{}: the torque-sensor source needs them",
+              n));
     }
   }
   for (const TimeSegment& s : opt.exclude) {
     if (s.log >= static_cast<int>(logs.size())) {
-      throw InputError(fmt::format("exclude {}:{}:{}: there are only {} logs", s.log + 1, s.t0, s.t1, logs.size()));
+      throw InputError(fmt::format("exclude {}:{}:{}: there are only {} logs", s.log + 1, s.t0,
+                                   s.t1, logs.size()));
     }
   }
 }
 
-Eigen::VectorXd fit_deadband(const std::vector<Log>& logs, const FrictionFitOptions& opt, int n, FrictionFitResult& result) {
+Eigen::VectorXd fit_deadband(const std::vector<Log>& logs, const FrictionFitOptions& opt, int n,
+                             FrictionFitResult& result) {
   Eigen::VectorXd eps;
   if (opt.deadband.size() == 0) {
     std::vector<const Log*> ptrs;
@@ -96,8 +112,9 @@ Eigen::VectorXd fit_deadband(const std::vector<Log>& logs, const FrictionFitOpti
     eps = result.deadband.eps;
     for (int j = 0; j < n; ++j) {
       if (result.deadband.standstill[static_cast<std::size_t>(j)] == 0) {
-        result.notes.push_back(fmt::format("joint {}: no standstill segment found; velocity deadband set to the floor {} rad/s", j + 1,
-                                           opt.deadband_estimation.floor));
+        result.notes.push_back(fmt::format(
+            "joint {}: no standstill segment found; velocity deadband set to the floor {} rad/s",
+            j + 1, opt.deadband_estimation.floor));
       }
     }
   } else if (opt.deadband.size() == 1) {
@@ -105,7 +122,8 @@ Eigen::VectorXd fit_deadband(const std::vector<Log>& logs, const FrictionFitOpti
   } else if (opt.deadband.size() == n) {
     eps = opt.deadband;
   } else {
-    throw InputError(fmt::format("deadband: expected 1 or {} values (one per joint), got {}", n, opt.deadband.size()));
+    throw InputError(fmt::format("deadband: expected 1 or {} values (one per joint), got {}", n,
+                                 opt.deadband.size()));
   }
   if (result.deadband_estimated && opt.regressor_velocity == RegressorVelocity::kFromPositions) {
     // A resting joint on an encoder edge flips q by one step: the positions' velocity then reads
@@ -115,22 +133,27 @@ Eigen::VectorXd fit_deadband(const std::vector<Log>& logs, const FrictionFitOpti
       const Eigen::VectorXd floor = velocity_resolution(l, opt.velocity_window);
       for (int j = 0; j < n; ++j) {
         if (floor[j] > eps[j]) {
-          result.notes.push_back(fmt::format("joint {}: velocity deadband raised from {:.3g} to {:.3g} rad/s: 1.5 x the position step of {} over "
-                                             "the velocity window", j + 1, eps[j], floor[j], l.path.empty() ? std::string("a log") : l.path));
+          result.notes.push_back(
+              fmt::format("joint {}: velocity deadband raised from {:.3g} to {:.3g} rad/s: 1.5 x "
+                          "the position step of {} over "
+                          "the velocity window",
+                          j + 1, eps[j], floor[j], l.path.empty() ? std::string("a log") : l.path));
           eps[j] = floor[j];
         }
       }
     }
   }
   for (int j = 0; j < n; ++j) {
-    if (!(eps[j] >= 0.0) || !std::isfinite(eps[j])) throw InputError(fmt::format("deadband: joint {}: must be finite and >= 0, got {}", j + 1, eps[j]));
+    if (!(eps[j] >= 0.0) || !std::isfinite(eps[j]))
+      throw InputError(
+          fmt::format("deadband: joint {}: must be finite and >= 0, got {}", j + 1, eps[j]));
   }
   return eps;
 }
 
 /// The friction file's description of the fit: model, deadband, observer, velocity choices, logs.
-void describe_fit(FrictionFile& file, const std::vector<Log>& logs, const FrictionFitOptions& opt, const Eigen::VectorXd& eps,
-                  const Eigen::VectorXd& K) {
+void describe_fit(FrictionFile& file, const std::vector<Log>& logs, const FrictionFitOptions& opt,
+                  const Eigen::VectorXd& eps, const Eigen::VectorXd& K) {
   file.model = opt.model;
   file.velocity_deadband = eps;
   file.observer_gain = K;
@@ -140,15 +163,18 @@ void describe_fit(FrictionFile& file, const std::vector<Log>& logs, const Fricti
   file.torque_timing = opt.observer.torque_timing;
   file.observer_velocity = opt.observer_velocity;
   file.regressor_velocity = opt.regressor_velocity;
-  if (opt.regressor_velocity == RegressorVelocity::kFromPositions) file.velocity_window = opt.velocity_window;
+  if (opt.regressor_velocity == RegressorVelocity::kFromPositions)
+    file.velocity_window = opt.velocity_window;
   for (std::size_t li = 0; li < logs.size(); ++li) {
-    file.logs.push_back(logs[li].path.empty() ? fmt::format("log {} (in memory)", li + 1) : logs[li].path);
+    file.logs.push_back(logs[li].path.empty() ? fmt::format("log {} (in memory)", li + 1)
+                                              : logs[li].path);
   }
 }
 
 }  // namespace friction_steps
 
-FrictionFitResult fit_friction(const RobotModel& model, const std::vector<Log>& logs, const FrictionFitOptions& opt) {
+FrictionFitResult fit_friction(const RobotModel& model, const std::vector<Log>& logs,
+                               const FrictionFitOptions& opt) {
   using namespace friction_steps;
   check_fit_inputs(model, logs, opt);
   const int n = model.dof();
@@ -160,15 +186,18 @@ FrictionFitResult fit_friction(const RobotModel& model, const std::vector<Log>& 
   // Rows: one streaming fit per joint over all logs (rows kept for a robust fit or auto-exclude).
   std::vector<JointAccumulator> acc;
   acc.reserve(static_cast<std::size_t>(n));
-  for (int j = 0; j < n; ++j) acc.emplace_back(m, opt.method != FitMethod::kLeastSquares || opt.auto_exclude);
+  for (int j = 0; j < n; ++j)
+    acc.emplace_back(m, opt.method != FitMethod::kLeastSquares || opt.auto_exclude);
   RegionOptions regions;
   regions.eps = eps;
   regions.lookahead = opt.lookahead;
-  for (std::size_t li = 0; li < logs.size(); ++li) accumulate_log(model, logs[li], li, opt, K, regions, acc, result.notes);
+  for (std::size_t li = 0; li < logs.size(); ++li)
+    accumulate_log(model, logs[li], li, opt, K, regions, acc, result.notes);
 
   // Per joint: support, solve, static friction, identifiability.
   describe_fit(result.file, logs, opt, eps, K);
-  for (int j = 0; j < n; ++j) fit_joint(model, j, logs.size(), opt, K[j], eps[j], acc[static_cast<std::size_t>(j)], result);
+  for (int j = 0; j < n; ++j)
+    fit_joint(model, j, logs.size(), opt, K[j], eps[j], acc[static_cast<std::size_t>(j)], result);
   return result;
 }
 

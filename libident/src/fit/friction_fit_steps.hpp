@@ -91,8 +91,8 @@ void auto_exclude(int j, std::size_t n_logs, double K, const FrictionFitOptions&
                   std::vector<std::string>& notes);
 
 /// Static friction per side from the breakaway events (header of friction_fit.hpp): d.theta and
-/// d.standard_error at the static columns, d.static_ls; the column's reason set or cleared in `columns`.
-/// Returns the number of events used.
+/// d.standard_error at the static columns, d.static_ls; the column's reason set or cleared in
+/// `columns`. Returns the number of events used.
 [[nodiscard]] std::size_t static_friction(int j, const FrictionFitOptions& opt,
                                           const JointAccumulator& a, JointFitDetail& d,
                                           ColumnSelection& columns,

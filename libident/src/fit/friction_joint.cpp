@@ -11,7 +11,8 @@ namespace {
 
 /// Leaves out the columns joint j's rows cannot identify (header of friction_fit.hpp: never
 /// moved, one direction only, a side without motion, a column no row supports).
-void drop_unsupported(const FrictionFitOptions& opt, const JointAccumulator& a, double eps, ColumnSelection& cols) {
+void drop_unsupported(const FrictionFitOptions& opt, const JointAccumulator& a, double eps,
+                      ColumnSelection& cols) {
   const int m = static_cast<int>(cols.select.size());
   const bool asym = opt.model == FrictionModelType::kAsymmetric;
   auto drop = [&](int col, const std::string& why) { cols.drop(col, why); };
@@ -19,20 +20,26 @@ void drop_unsupported(const FrictionFitOptions& opt, const JointAccumulator& a, 
   const std::size_t need = opt.min_support;
   const int sides = asym ? 2 : 1;
   if (slip < need) {
-    const std::string why = fmt::format("joint never moved ({} with |dq| >= {:.3g} rad/s; {} needed)",
-                                        count_text(slip, "sample"), eps, need);
+    const std::string why =
+        fmt::format("joint never moved ({} with |dq| >= {:.3g} rad/s; {} needed)",
+                    count_text(slip, "sample"), eps, need);
     for (int c = 0; c < 5 * sides; ++c) drop(c, why);
   } else if (!asym && (a.slip_pos < need || a.slip_neg < need)) {
-    const std::string why = fmt::format("motion in one direction only ({} with dq > 0, {} with dq < 0): a symmetric "
-                                        "model cannot be identified from it; use model asymmetric for the side that moved",
-                                        a.slip_pos, a.slip_neg);
+    const std::string why = fmt::format(
+        "motion in one direction only ({} with dq > 0, {} with dq < 0): a symmetric "
+        "model cannot be identified from it; use model asymmetric for the side that moved",
+        a.slip_pos, a.slip_neg);
     for (int c : {0, 2, 3, 4}) drop(c, why);
   } else if (asym) {
     if (a.slip_pos < need) {
-      for (int c = 0; c < 5; ++c) drop(c, fmt::format("no motion with dq > 0 ({}; {} needed)", count_text(a.slip_pos, "sample"), need));
+      for (int c = 0; c < 5; ++c)
+        drop(c, fmt::format("no motion with dq > 0 ({}; {} needed)",
+                            count_text(a.slip_pos, "sample"), need));
     }
     if (a.slip_neg < need) {
-      for (int c = 5; c < 10; ++c) drop(c, fmt::format("no motion with dq < 0 ({}; {} needed)", count_text(a.slip_neg, "sample"), need));
+      for (int c = 5; c < 10; ++c)
+        drop(c, fmt::format("no motion with dq < 0 ({}; {} needed)",
+                            count_text(a.slip_neg, "sample"), need));
     }
   }
   for (int c = 0; c < m; ++c) {
@@ -45,13 +52,14 @@ void drop_unsupported(const FrictionFitOptions& opt, const JointAccumulator& a, 
 
 /// LS over the selected columns (rank-deficient ones dropped with a reason), then the robust fit
 /// from it over the kept rows when the method asks for one; the final theta, stderr, rms, r2 in d.
-void solve_joint(const StreamingLeastSquares& ls, const RegressionRows& rows, const FrictionFitOptions& opt, ColumnSelection& cols,
-                 JointFitDetail& d) {
+void solve_joint(const StreamingLeastSquares& ls, const RegressionRows& rows,
+                 const FrictionFitOptions& opt, ColumnSelection& cols, JointFitDetail& d) {
   const int m = static_cast<int>(cols.select.size());
   d.ls = ls.solve(cols.select, opt.rank_tolerance);
   for (int c = 0; c < m; ++c) {
     if (d.ls.dropped[static_cast<std::size_t>(c)]) {
-      cols.drop(c, "linearly dependent on the other columns on this data (rank-deficient regressor)");
+      cols.drop(c,
+                "linearly dependent on the other columns on this data (rank-deficient regressor)");
     }
   }
   d.theta = d.ls.theta;
@@ -63,7 +71,9 @@ void solve_joint(const StreamingLeastSquares& ls, const RegressionRows& rows, co
   if (opt.method != FitMethod::kLeastSquares && any) {
     RobustOptions ro = opt.robust;
     ro.loss = opt.method == FitMethod::kHuber ? RobustLoss::kHuber : RobustLoss::kCauchy;
-    d.robust = fit_robust(rows, cols.select, d.ls.theta.unaryExpr([](double v) { return std::isfinite(v) ? v : 0.0; }), ro);
+    d.robust =
+        fit_robust(rows, cols.select,
+                   d.ls.theta.unaryExpr([](double v) { return std::isfinite(v) ? v : 0.0; }), ro);
     d.robust_used = true;
     d.theta = d.robust.theta;
     d.standard_error = d.robust.standard_error;
@@ -73,8 +83,9 @@ void solve_joint(const StreamingLeastSquares& ls, const RegressionRows& rows, co
 }
 
 /// Joint j's friction.yaml entry from its fit.
-JointFriction joint_friction(const RobotModel& model, int j, const FrictionFitOptions& opt, const JointFitDetail& d,
-                             const ColumnSelection& cols, std::size_t used_events) {
+JointFriction joint_friction(const RobotModel& model, int j, const FrictionFitOptions& opt,
+                             const JointFitDetail& d, const ColumnSelection& cols,
+                             std::size_t used_events) {
   JointFriction jf;
   jf.name = model.drives()[static_cast<std::size_t>(j)].name;
   jf.params = friction_parameters(opt.model, d.theta, opt.offset);
@@ -94,8 +105,8 @@ JointFriction joint_friction(const RobotModel& model, int j, const FrictionFitOp
 
 }  // namespace
 
-void fit_joint(const RobotModel& model, int j, std::size_t n_logs, const FrictionFitOptions& opt, double K, double eps,
-               JointAccumulator& a, FrictionFitResult& result) {
+void fit_joint(const RobotModel& model, int j, std::size_t n_logs, const FrictionFitOptions& opt,
+               double K, double eps, JointAccumulator& a, FrictionFitResult& result) {
   const int m = friction_parameter_count(opt.model, opt.offset);
   JointFitDetail d;
   d.slip_positive = a.slip_pos;
@@ -109,9 +120,11 @@ void fit_joint(const RobotModel& model, int j, std::size_t n_logs, const Frictio
   drop_unsupported(opt, a, eps, cols);
   auto solve = [&](const StreamingLeastSquares& ls) { solve_joint(ls, a.rows, opt, cols, d); };
   solve(a.ls);
-  if (opt.auto_exclude && a.rows.rows() > 0) auto_exclude(j, n_logs, K, opt, a, d, solve, result.notes);
+  if (opt.auto_exclude && a.rows.rows() > 0)
+    auto_exclude(j, n_logs, K, opt, a, d, solve, result.notes);
   if (d.robust_used && !d.robust.converged) {
-    result.notes.push_back(fmt::format("joint {}: robust fit did not converge: {}", j + 1, d.robust.message));
+    result.notes.push_back(
+        fmt::format("joint {}: robust fit did not converge: {}", j + 1, d.robust.message));
   }
   const std::size_t used_events = static_friction(j, opt, a, d, cols, result.notes);
   for (int c = 0; c < m; ++c) {

@@ -15,13 +15,17 @@ namespace {
 /// Overwrites u (n x N, the observer run's u_direct) with beta - (p_k - p_{k-1}) / h from the
 /// logged velocity on the samples a breakaway event may read: before every start from rest in
 /// `regions`, back by BreakawayOptions' longest window plus ramp_min_samples + 4 steps.
-void logged_direct_input(const RobotModel& model, const Log& log, const Eigen::MatrixXd& tau, const RegionMap& regions, const FrictionFitOptions& opt,
+void logged_direct_input(const RobotModel& model, const Log& log, const Eigen::MatrixXd& tau,
+                         const RegionMap& regions, const FrictionFitOptions& opt,
                          Eigen::MatrixXd& u) {
   const std::size_t N = log.n_samples();
   if (N < 2) return;
   const BreakawayOptions& b = opt.breakaway;
-  const double h = log.dt_median > 0.0 ? log.dt_median : (log.t.back() - log.t.front()) / static_cast<double>(N - 1);
-  const double before = std::max(b.pre_window, b.ramp_window + b.ramp_lookback) + (b.ramp_min_samples + 4) * h;
+  const double h = log.dt_median > 0.0
+                       ? log.dt_median
+                       : (log.t.back() - log.t.front()) / static_cast<double>(N - 1);
+  const double before =
+      std::max(b.pre_window, b.ramp_window + b.ramp_lookback) + (b.ramp_min_samples + 4) * h;
   std::vector<char> need(N, 0);
   for (int j = 0; j < regions.n; ++j) {
     for (std::size_t k = 1; k < N; ++k) {
@@ -44,7 +48,9 @@ void logged_direct_input(const RobotModel& model, const Log& log, const Eigen::M
       Eigen::VectorXd prev_p;
       for (std::size_t i = s0; i < e; ++i) {
         feed(i);
-        if (i > s0) u.col(static_cast<Eigen::Index>(i)) = obs.beta() - (obs.momentum() - prev_p) / (log.t[i] - log.t[i - 1]);
+        if (i > s0)
+          u.col(static_cast<Eigen::Index>(i)) =
+              obs.beta() - (obs.momentum() - prev_p) / (log.t[i] - log.t[i - 1]);
         prev_p = obs.momentum();
       }
       a = e;
@@ -68,14 +74,14 @@ void logged_direct_input(const RobotModel& model, const Log& log, const Eigen::M
 /// The observer run on one log, with the drive torque it was given (despiked or as logged).
 struct ObservedLog {
   ObserverRun run;
-  Eigen::MatrixXd tau;          // the torque the observer used
-  bool own_velocity = false;    // true: the observer's velocity is not the logged dq
+  Eigen::MatrixXd tau;        // the torque the observer used
+  bool own_velocity = false;  // true: the observer's velocity is not the logged dq
 };
 
 /// The observer's inputs as the options say (velocity: observer_velocity(); torque: despike()),
 /// and its run. Notes: the measured lag, despiked samples, an unstable Euler step, time gaps.
-ObservedLog observe_log(const RobotModel& model, const Log& log, const std::string& name, const FrictionFitOptions& opt,
-                        std::vector<std::string>& notes) {
+ObservedLog observe_log(const RobotModel& model, const Log& log, const std::string& name,
+                        const FrictionFitOptions& opt, std::vector<std::string>& notes) {
   const std::size_t N = log.n_samples();
   // The observer's momentum p = M dq is where a lagging (causally filtered) logged velocity
   // does harm: K (p - p(0)) carries M q'' x lag into r. Offline, the velocity can come from the
@@ -93,33 +99,38 @@ ObservedLog observe_log(const RobotModel& model, const Log& log, const std::stri
     std::size_t spikes = 0;
     despiked = despike(log.tau, opt.despike_threshold, &spikes);
     if (spikes > 0) {
-      notes.push_back(fmt::format("{}: despiking replaced {} drive torque {} (single-sample spikes above {} robust sigma of their "
-                                  "+-3-sample neighbourhood) by the neighbourhood's median",
-                                  name, spikes, spikes == 1 ? "sample" : "samples", opt.despike_threshold));
+      notes.push_back(
+          fmt::format("{}: despiking replaced {} drive torque {} (single-sample spikes above {} "
+                      "robust sigma of their "
+                      "+-3-sample neighbourhood) by the neighbourhood's median",
+                      name, spikes, spikes == 1 ? "sample" : "samples", opt.despike_threshold));
     } else {
       despiked.resize(0, 0);
     }
   }
   const Eigen::MatrixXd& tau_observer = despiked.size() ? despiked : log.tau;
   ObservedLog out;
-  out.run = opt.source == FrictionSource::kTorqueSensor ? run_motor_observer(model.armature(), log, opt.observer, dq_observer, tau_observer)
-                                                        : run_observer(model, log, opt.observer, dq_observer, tau_observer);
+  out.run = opt.source == FrictionSource::kTorqueSensor
+                ? run_motor_observer(model.armature(), log, opt.observer, dq_observer, tau_observer)
+                : run_observer(model, log, opt.observer, dq_observer, tau_observer);
   out.tau = tau_observer;
   out.own_velocity = v_observer.size() != 0;
   const ObserverRun& run = out.run;
   if (opt.observer.discretization == Discretization::kEuler && run.max_gain_step > 1.0) {
-    notes.push_back(fmt::format("{}: Euler observer with K*dt up to {:.3g} ({}): use the exact discretization", name,
-                                run.max_gain_step, run.max_gain_step >= 2.0 ? "unstable" : "rings"));
+    notes.push_back(
+        fmt::format("{}: Euler observer with K*dt up to {:.3g} ({}): use the exact discretization",
+                    name, run.max_gain_step, run.max_gain_step >= 2.0 ? "unstable" : "rings"));
   }
   if (!log.gaps.empty()) {
-    notes.push_back(fmt::format("{}: {} (longest {:.4g} s); the observer uses the real time steps", name,
-                                count_text(log.gaps.size(), "time gap"), log.dt_max));
+    notes.push_back(fmt::format("{}: {} (longest {:.4g} s); the observer uses the real time steps",
+                                name, count_text(log.gaps.size(), "time gap"), log.dt_max));
   }
   return out;
 }
 
 /// 1 at the samples of log li inside a FrictionFitOptions::exclude segment.
-std::vector<char> excluded_samples(const Log& log, std::size_t li, const std::vector<TimeSegment>& exclude) {
+std::vector<char> excluded_samples(const Log& log, std::size_t li,
+                                   const std::vector<TimeSegment>& exclude) {
   const std::size_t N = log.n_samples();
   std::vector<char> excluded(N, 0);
   for (const TimeSegment& s : exclude) {
@@ -134,8 +145,9 @@ std::vector<char> excluded_samples(const Log& log, std::size_t li, const std::ve
 /// The breakaway events of one log outside the excluded samples, into each joint's accumulator.
 /// `regions` are the logged velocity's (the events read the holding torque up to the first slip
 /// sample, and a zero-phase velocity sees the motion before it starts).
-void add_breakaway_events(const RobotModel& model, const Log& log, const FrictionFitOptions& opt, const Eigen::VectorXd& K,
-                          const ObservedLog& obs, const RegionMap& regions, const std::vector<char>& excluded,
+void add_breakaway_events(const RobotModel& model, const Log& log, const FrictionFitOptions& opt,
+                          const Eigen::VectorXd& K, const ObservedLog& obs,
+                          const RegionMap& regions, const std::vector<char>& excluded,
                           std::vector<JointAccumulator>& acc) {
   // The events' holding torque u_direct with the logged velocity, computed only where an
   // event can read it (before every start from rest); elsewhere it stays the observer run's.
@@ -145,7 +157,8 @@ void add_breakaway_events(const RobotModel& model, const Log& log, const Frictio
     logged_direct_input(model, log, obs.tau, regions, opt, u_events);
   }
   const Eigen::MatrixXd& u_ev = u_events.size() ? u_events : obs.run.u_direct;
-  for (const BreakawayEvent& ev : find_breakaway_events(log, regions, u_ev, obs.run.r, K, opt.breakaway)) {
+  for (const BreakawayEvent& ev :
+       find_breakaway_events(log, regions, u_ev, obs.run.r, K, opt.breakaway)) {
     if (excluded[ev.sample] != 0) continue;
     acc[static_cast<std::size_t>(ev.joint)].events.push_back(ev);
   }
@@ -154,8 +167,9 @@ void add_breakaway_events(const RobotModel& model, const Log& log, const Frictio
 /// Joint j's regressor rows of log li (the filtered or plain regressor of the header) into `a`,
 /// with its region counts, the holding torques of its breakaway samples and column support.
 /// `vlog` carries the velocity of the regions and the regressor.
-void add_joint_rows(int j, const Log& log, std::size_t li, const Log& vlog, const RegionMap& regions, const ObserverRun& run,
-                    const FrictionFitOptions& opt, double K, const std::vector<char>& excluded, JointAccumulator& a) {
+void add_joint_rows(int j, const Log& log, std::size_t li, const Log& vlog,
+                    const RegionMap& regions, const ObserverRun& run, const FrictionFitOptions& opt,
+                    double K, const std::vector<char>& excluded, JointAccumulator& a) {
   const FrictionModelType type = opt.model;
   const bool offset = opt.offset;
   const int m = friction_parameter_count(type, offset);
@@ -196,8 +210,12 @@ void add_joint_rows(int j, const Log& log, std::size_t li, const Log& vlog, cons
     }
     if (excluded[k] != 0) continue;
     switch (region) {
-      case Region::kSlip: (dq > 0.0 ? a.slip_pos : a.slip_neg) += 1; break;
-      case Region::kStick: ++a.stick; break;
+      case Region::kSlip:
+        (dq > 0.0 ? a.slip_pos : a.slip_neg) += 1;
+        break;
+      case Region::kStick:
+        ++a.stick;
+        break;
       case Region::kBreakaway: {
         ++a.breakaway;
         const int side = asym && hold < 0.0 ? 1 : 0;
@@ -220,14 +238,16 @@ void add_joint_rows(int j, const Log& log, std::size_t li, const Log& vlog, cons
 
 }  // namespace
 
-void accumulate_log(const RobotModel& model, const Log& log, std::size_t li, const FrictionFitOptions& opt,
-                    const Eigen::VectorXd& K, const RegionOptions& ropt, std::vector<JointAccumulator>& acc,
+void accumulate_log(const RobotModel& model, const Log& log, std::size_t li,
+                    const FrictionFitOptions& opt, const Eigen::VectorXd& K,
+                    const RegionOptions& ropt, std::vector<JointAccumulator>& acc,
                     std::vector<std::string>& notes) {
   const std::string name = log.path.empty() ? fmt::format("log {}", li + 1) : log.path;
   const ObservedLog obs = observe_log(model, log, name, opt, notes);
   // Velocity of the regions and the regressor: the logged one, or a wide central difference of
   // q (zero phase; averaging over 2w steps divides the encoder quantization's step by 2w).
-  const bool from_positions = opt.regressor_velocity == RegressorVelocity::kFromPositions && log.n_samples() >= 3;
+  const bool from_positions =
+      opt.regressor_velocity == RegressorVelocity::kFromPositions && log.n_samples() >= 3;
   const Log vel = from_positions ? velocity_log(log, opt.velocity_window) : Log();
   const Log& vlog = vel.n_samples() ? vel : log;
   const RegionMap regions = classify_regions(vlog, ropt);
@@ -239,7 +259,8 @@ void accumulate_log(const RobotModel& model, const Log& log, std::size_t li, con
   const std::vector<char> excluded = excluded_samples(log, li, opt.exclude);
   add_breakaway_events(model, log, opt, K, obs, ev_regions, excluded, acc);
   for (int j = 0; j < log.n_joints; ++j) {
-    add_joint_rows(j, log, li, vlog, regions, obs.run, opt, K[j], excluded, acc[static_cast<std::size_t>(j)]);
+    add_joint_rows(j, log, li, vlog, regions, obs.run, opt, K[j], excluded,
+                   acc[static_cast<std::size_t>(j)]);
   }
 }
 

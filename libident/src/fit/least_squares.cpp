@@ -18,7 +18,8 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 StreamingLeastSquares::StreamingLeastSquares(int m, int block_rows)
     : m_(m), block_(block_rows), support_(static_cast<std::size_t>(std::max(m, 0)), 0) {
-  if (m < 1) throw std::invalid_argument("StreamingLeastSquares: m must be >= 1, got " + std::to_string(m));
+  if (m < 1)
+    throw std::invalid_argument("StreamingLeastSquares: m must be >= 1, got " + std::to_string(m));
   if (block_rows < 1) throw std::invalid_argument("StreamingLeastSquares: block_rows must be >= 1");
   R_ = Eigen::MatrixXd::Zero(m + 1, m + 1);
   buffer_ = Eigen::MatrixXd::Zero(block_, m + 1);
@@ -39,7 +40,9 @@ void StreamingLeastSquares::add(const double* w, double y) {
 }
 
 void StreamingLeastSquares::add(const Eigen::Ref<const Eigen::VectorXd>& w, double y) {
-  if (w.size() != m_) throw_size_mismatch("StreamingLeastSquares::add: row", static_cast<std::size_t>(m_), static_cast<std::size_t>(w.size()));
+  if (w.size() != m_)
+    throw_size_mismatch("StreamingLeastSquares::add: row", static_cast<std::size_t>(m_),
+                        static_cast<std::size_t>(w.size()));
   // Ref may be strided; copy through a loop.
   for (int i = 0; i < m_; ++i) {
     buffer_(buffered_, i) = w[i];
@@ -58,14 +61,17 @@ void StreamingLeastSquares::flush() const {
   const int p = m_ + 1;
   stack_.topRows(p) = R_;
   stack_.middleRows(p, buffered_) = buffer_.topRows(buffered_);
-  if (buffered_ < block_) stack_.bottomRows(block_ - buffered_).setZero();  // zero rows leave R alone
+  if (buffered_ < block_)
+    stack_.bottomRows(block_ - buffered_).setZero();             // zero rows leave R alone
   Eigen::HouseholderQR<Eigen::Ref<Eigen::MatrixXd>> qr(stack_);  // in place
   R_ = stack_.topRows(p).triangularView<Eigen::Upper>();
   buffered_ = 0;
 }
 
 void StreamingLeastSquares::merge(const StreamingLeastSquares& other) {
-  if (other.m_ != m_) throw_size_mismatch("StreamingLeastSquares::merge: unknowns", static_cast<std::size_t>(m_), static_cast<std::size_t>(other.m_));
+  if (other.m_ != m_)
+    throw_size_mismatch("StreamingLeastSquares::merge: unknowns", static_cast<std::size_t>(m_),
+                        static_cast<std::size_t>(other.m_));
   other.flush();
   flush();
   Eigen::MatrixXd both(2 * (m_ + 1), m_ + 1);
@@ -78,12 +84,15 @@ void StreamingLeastSquares::merge(const StreamingLeastSquares& other) {
   for (std::size_t i = 0; i < support_.size(); ++i) support_[i] += other.support_[i];
 }
 
-LeastSquaresSolution StreamingLeastSquares::solve(const std::vector<bool>& select_in, double rank_tolerance) const {
+LeastSquaresSolution StreamingLeastSquares::solve(const std::vector<bool>& select_in,
+                                                  double rank_tolerance) const {
   flush();
   if (!select_in.empty() && select_in.size() != static_cast<std::size_t>(m_)) {
-    throw_size_mismatch("StreamingLeastSquares::solve: select", static_cast<std::size_t>(m_), select_in.size());
+    throw_size_mismatch("StreamingLeastSquares::solve: select", static_cast<std::size_t>(m_),
+                        select_in.size());
   }
-  std::vector<bool> select = select_in.empty() ? std::vector<bool>(static_cast<std::size_t>(m_), true) : select_in;
+  std::vector<bool> select =
+      select_in.empty() ? std::vector<bool>(static_cast<std::size_t>(m_), true) : select_in;
 
   LeastSquaresSolution sol;
   sol.theta = Eigen::VectorXd::Constant(m_, kNaN);
@@ -152,7 +161,8 @@ LeastSquaresSolution StreamingLeastSquares::solve(const std::vector<bool>& selec
     }
     sol.rank = rank;
     const Eigen::VectorXd th = Rs.triangularView<Eigen::Upper>().solve(z);
-    const Eigen::MatrixXd Rinv = Rs.triangularView<Eigen::Upper>().solve(Eigen::MatrixXd::Identity(s, s));
+    const Eigen::MatrixXd Rinv =
+        Rs.triangularView<Eigen::Upper>().solve(Eigen::MatrixXd::Identity(s, s));
     const double dof = N - static_cast<double>(s);
     const double sigma2 = dof > 0.0 ? sol.rss / dof : kNaN;
     const Eigen::MatrixXd cov = sigma2 * Rinv * Rinv.transpose();

@@ -28,7 +28,8 @@ class RowCost final : public ceres::CostFunction {
     set_num_residuals(1);
     mutable_parameter_block_sizes()->push_back(static_cast<int>(cols->size()));
   }
-  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override {
     const double* th = parameters[0];
     double r = -y_;
     const std::size_t s = cols_->size();
@@ -51,7 +52,8 @@ double median_of(std::vector<double> v) {
   const std::size_t mid = v.size() / 2;
   std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(mid), v.end());
   double med = v[mid];
-  if (v.size() % 2 == 0) med = 0.5 * (med + *std::max_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(mid)));
+  if (v.size() % 2 == 0)
+    med = 0.5 * (med + *std::max_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(mid)));
   return med;
 }
 
@@ -65,13 +67,16 @@ double mad_scale(const std::vector<double>& x) {
   return 1.4826 * median_of(std::move(dev));
 }
 
-RobustSolution fit_robust(const RegressionRows& rows, const std::vector<bool>& select_in, const Eigen::VectorXd& theta0,
-                          const RobustOptions& options) {
+RobustSolution fit_robust(const RegressionRows& rows, const std::vector<bool>& select_in,
+                          const Eigen::VectorXd& theta0, const RobustOptions& options) {
   const int m = rows.m;
   if (rows.w.size() != rows.y.size() * static_cast<std::size_t>(m)) {
-    throw_size_mismatch("fit_robust: row entries", rows.y.size() * static_cast<std::size_t>(m), rows.w.size());
+    throw_size_mismatch("fit_robust: row entries", rows.y.size() * static_cast<std::size_t>(m),
+                        rows.w.size());
   }
-  if (theta0.size() != m) throw_size_mismatch("fit_robust: theta0", static_cast<std::size_t>(m), static_cast<std::size_t>(theta0.size()));
+  if (theta0.size() != m)
+    throw_size_mismatch("fit_robust: theta0", static_cast<std::size_t>(m),
+                        static_cast<std::size_t>(theta0.size()));
   if (!select_in.empty() && select_in.size() != static_cast<std::size_t>(m)) {
     throw_size_mismatch("fit_robust: select", static_cast<std::size_t>(m), select_in.size());
   }
@@ -90,7 +95,8 @@ RobustSolution fit_robust(const RegressionRows& rows, const std::vector<bool>& s
   std::vector<double> th(cols.size());
   for (std::size_t c = 0; c < cols.size(); ++c) {
     th[c] = theta0[cols[c]];
-    if (!std::isfinite(th[c])) throw std::invalid_argument("fit_robust: theta0 must be finite on the selected columns");
+    if (!std::isfinite(th[c]))
+      throw std::invalid_argument("fit_robust: theta0 must be finite on the selected columns");
   }
   auto residual = [&](std::size_t i, const double* t) {
     double r = -rows.y[i];
@@ -110,7 +116,8 @@ RobustSolution fit_robust(const RegressionRows& rows, const std::vector<bool>& s
       scale = std::max(std::sqrt(ss / static_cast<double>(N)), 1e-12);
     }
   }
-  const double tuning = options.tuning > 0.0 ? options.tuning : (options.loss == RobustLoss::kHuber ? 1.345 : 2.385);
+  const double tuning =
+      options.tuning > 0.0 ? options.tuning : (options.loss == RobustLoss::kHuber ? 1.345 : 2.385);
   const double c = scale * tuning;
   out.scale = scale;
 
@@ -118,10 +125,14 @@ RobustSolution fit_robust(const RegressionRows& rows, const std::vector<bool>& s
   popts.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   ceres::Problem problem(popts);
   std::unique_ptr<ceres::LossFunction> loss;
-  if (options.loss == RobustLoss::kHuber) loss = std::make_unique<ceres::HuberLoss>(c);
-  else loss = std::make_unique<ceres::CauchyLoss>(c);
+  if (options.loss == RobustLoss::kHuber)
+    loss = std::make_unique<ceres::HuberLoss>(c);
+  else
+    loss = std::make_unique<ceres::CauchyLoss>(c);
   for (std::size_t i = 0; i < N; ++i) {
-    problem.AddResidualBlock(new RowCost(rows.w.data() + i * static_cast<std::size_t>(m), &cols, rows.y[i]), loss.get(), th.data());
+    problem.AddResidualBlock(
+        new RowCost(rows.w.data() + i * static_cast<std::size_t>(m), &cols, rows.y[i]), loss.get(),
+        th.data());
   }
   ceres::Solver::Options sopts;
   sopts.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;

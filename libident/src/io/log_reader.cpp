@@ -435,8 +435,7 @@ class SlotTable {
 
 // Header name -> (its first field, its second field or 0), so that a column map's names are
 // found in time linear in the header's width plus the map's size.
-using HeaderIndex =
-    std::unordered_map<std::string_view, std::pair<std::size_t, std::size_t>>;
+using HeaderIndex = std::unordered_map<std::string_view, std::pair<std::size_t, std::size_t>>;
 
 HeaderIndex index_header(const std::vector<HeaderField>& header) {
   HeaderIndex index;
@@ -637,11 +636,10 @@ std::vector<Slot> resolve_columns(const Layout& L, SlotTable& table) {
                                   "such rows",
                                   describe(s), cell_text(b, line.e)));
   }
-  throw_input_error(
-      path, line.no, char_column(line, b),
-      fmt::format("{} = {} is not plausible (|{}| > {} {}): the row looks like junk; "
-                  "drop_invalid_rows (--drop-invalid-rows) drops such rows",
-                  describe(s), x, column_prefix(s.kind), s.limit, unit_of(s.kind)));
+  throw_input_error(path, line.no, char_column(line, b),
+                    fmt::format("{} = {} is not plausible (|{}| > {} {}): the row looks like junk; "
+                                "drop_invalid_rows (--drop-invalid-rows) drops such rows",
+                                describe(s), x, column_prefix(s.kind), s.limit, unit_of(s.kind)));
 }
 
 [[noreturn]] __attribute__((noinline, cold)) void fail_ragged(const Layout& L, const Line& line,
@@ -676,13 +674,13 @@ std::vector<Slot> resolve_columns(const Layout& L, SlotTable& table) {
                                                                 const DroppedRow& first,
                                                                 double kept_t,
                                                                 std::size_t kept_line) {
-  throw_input_error(path, first.line, 1,
-                    fmt::format("time not strictly increasing: t = {} here, after t = {} at line "
-                                "{}, and still not past it {} rows later: the clock was reset, or "
-                                "line {} is junk (drop_invalid_rows drops only up to {} such rows "
-                                "in a row)",
-                                first.value, kept_t, kept_line, kMaxTimeOrderRun, kept_line,
-                                kMaxTimeOrderRun));
+  throw_input_error(
+      path, first.line, 1,
+      fmt::format("time not strictly increasing: t = {} here, after t = {} at line "
+                  "{}, and still not past it {} rows later: the clock was reset, or "
+                  "line {} is junk (drop_invalid_rows drops only up to {} such rows "
+                  "in a row)",
+                  first.value, kept_t, kept_line, kMaxTimeOrderRun, kept_line, kMaxTimeOrderRun));
 }
 
 // A finite value beyond its limit, or a non-finite one without allow_nan: returns (the row is
@@ -773,8 +771,8 @@ void keep_comment(const char* b, const char* e, Log& log) {
 // outwards from it is kept when consistent with the last one kept. Compacts the first N columns
 // of every buffer of `log` and `line_of`, adds the dropped rows to log.dropped_rows (sorted by
 // line) and returns the number of samples left.
-std::size_t drop_position_jumps(const LogOptions& opts, std::size_t N, LineCursor cursor,
-                                Line line, Log& log) {
+std::size_t drop_position_jumps(const LogOptions& opts, std::size_t N, LineCursor cursor, Line line,
+                                Log& log) {
   const int n = opts.n_joints;
   Eigen::VectorXd speed(n);  // allowed |dq|, rad/s
   for (int j = 0; j < n; ++j) {
@@ -1196,8 +1194,7 @@ Log read_log(const std::string& path, const LogOptions& opts) {
   const Start start = read_start(path, opts, header_mode, LineCursor(begin, end), log);
   const Line& first_row = start.first_row;
   const std::size_t width = header_mode ? start.header.size() : count_fields(first_row);
-  const Layout layout{path,      opts, header_mode, start.header, start.header_line,
-                      first_row, width};
+  const Layout layout{path, opts, header_mode, start.header, start.header_line, first_row, width};
   SlotTable table(n);
   const std::vector<Slot> slots = resolve_columns(layout, table);
 

@@ -28,7 +28,8 @@ using Vector6d = Eigen::Matrix<double, 6, 1>;
 struct DynamicsWorkspace::Impl {
   explicit Impl(const RobotModel& model)
       : n(model.dof()),
-        dyn(model.impl().chain, KDL::Vector(model.gravity().x(), model.gravity().y(), model.gravity().z())),
+        dyn(model.impl().chain,
+            KDL::Vector(model.gravity().x(), model.gravity().y(), model.gravity().z())),
         rne(model.impl().chain,
             KDL::Vector(model.gravity().x(), model.gravity().y(), model.gravity().z())),
         q(static_cast<unsigned>(n)),
@@ -77,11 +78,16 @@ DynamicsWorkspace& DynamicsWorkspace::operator=(DynamicsWorkspace&&) noexcept = 
 namespace {
 
 void check_size(const char* what, const RobotModel& model, const VectorCRef& v) {
-  if (v.size() != model.dof()) throw_size_mismatch(what, static_cast<std::size_t>(model.dof()), static_cast<std::size_t>(v.size()));
+  if (v.size() != model.dof())
+    throw_size_mismatch(what, static_cast<std::size_t>(model.dof()),
+                        static_cast<std::size_t>(v.size()));
 }
 
 void check_workspace(const RobotModel& model, DynamicsWorkspace& ws) {
-  if (ws.impl().n != model.dof()) throw_size_mismatch("DynamicsWorkspace built for another model: dof", static_cast<std::size_t>(model.dof()), static_cast<std::size_t>(ws.impl().n));
+  if (ws.impl().n != model.dof())
+    throw_size_mismatch("DynamicsWorkspace built for another model: dof",
+                        static_cast<std::size_t>(model.dof()),
+                        static_cast<std::size_t>(ws.impl().n));
 }
 
 Eigen::Vector3d top(const Vector6d& x) { return x.head<3>(); }
@@ -92,7 +98,8 @@ void forward_kinematics(const RobotModel& model, DynamicsWorkspace::Impl& w, con
   const auto& bodies = model.bodies();
   for (int k = 0; k < w.n; ++k) {
     const BodyInfo& b = bodies[static_cast<std::size_t>(k)];
-    const Eigen::Isometry3d joint = w.pose[static_cast<std::size_t>(k)] * b.parent_to_joint;  // joint frame at q_k = 0
+    const Eigen::Isometry3d joint =
+        w.pose[static_cast<std::size_t>(k)] * b.parent_to_joint;  // joint frame at q_k = 0
     const Eigen::Vector3d a = w.pose[static_cast<std::size_t>(k)].linear() * b.axis_in_parent;
     const Eigen::Vector3d o = joint.translation();
     Eigen::Isometry3d motion = Eigen::Isometry3d::Identity();
@@ -128,7 +135,8 @@ void compute_gravity(const RobotModel& model, DynamicsWorkspace& ws, const Vecto
   ws.g = w.out.data;
 }
 
-void compute_coriolis(const RobotModel& model, DynamicsWorkspace& ws, const VectorCRef& q, const VectorCRef& dq) {
+void compute_coriolis(const RobotModel& model, DynamicsWorkspace& ws, const VectorCRef& q,
+                      const VectorCRef& dq) {
   check_workspace(model, ws);
   check_size("q", model, q);
   check_size("dq", model, dq);
@@ -139,7 +147,8 @@ void compute_coriolis(const RobotModel& model, DynamicsWorkspace& ws, const Vect
   ws.c = w.out.data;
 }
 
-void compute_momentum_terms(const RobotModel& model, DynamicsWorkspace& ws, const VectorCRef& q, const VectorCRef& dq) {
+void compute_momentum_terms(const RobotModel& model, DynamicsWorkspace& ws, const VectorCRef& q,
+                            const VectorCRef& dq) {
   check_workspace(model, ws);
   check_size("q", model, q);
   check_size("dq", model, dq);
@@ -175,21 +184,24 @@ void compute_momentum_terms(const RobotModel& model, DynamicsWorkspace& ws, cons
     // dS/dt = V_{k-1} x S_k  (spatial motion cross product)
     const Eigen::Vector3d ds_top = top(vp).cross(top(s));
     const Eigen::Vector3d ds_bot = top(vp).cross(bottom(s)) + bottom(vp).cross(top(s));
-    ws.p[k] = top(s).dot(top(H)) + bottom(s).dot(bottom(H)) + drives[static_cast<std::size_t>(k)].armature * dq[k];
+    ws.p[k] = top(s).dot(top(H)) + bottom(s).dot(bottom(H)) +
+              drives[static_cast<std::size_t>(k)].armature * dq[k];
     ws.ct[k] = ds_top.dot(top(H)) + ds_bot.dot(bottom(H));
   }
   ws.kinetic = kinetic;
   ws.potential = potential;
 }
 
-void compute_dynamics(const RobotModel& model, DynamicsWorkspace& ws, const VectorCRef& q, const VectorCRef& dq) {
+void compute_dynamics(const RobotModel& model, DynamicsWorkspace& ws, const VectorCRef& q,
+                      const VectorCRef& dq) {
   compute_mass_matrix(model, ws, q);
   compute_gravity(model, ws, q);
   compute_coriolis(model, ws, q, dq);
   compute_momentum_terms(model, ws, q, dq);
 }
 
-void compute_coriolis_transpose_fd(const RobotModel& model, DynamicsWorkspace& ws, const VectorCRef& q, const VectorCRef& dq) {
+void compute_coriolis_transpose_fd(const RobotModel& model, DynamicsWorkspace& ws,
+                                   const VectorCRef& q, const VectorCRef& dq) {
   check_size("q", model, q);
   check_size("dq", model, dq);
   auto& w = ws.impl();
@@ -216,7 +228,8 @@ void compute_coriolis_transpose_fd(const RobotModel& model, DynamicsWorkspace& w
   ws.ct -= ws.c;
 }
 
-void compute_forward_dynamics(const RobotModel& model, DynamicsWorkspace& ws, const VectorCRef& q, const VectorCRef& dq, const VectorCRef& tau) {
+void compute_forward_dynamics(const RobotModel& model, DynamicsWorkspace& ws, const VectorCRef& q,
+                              const VectorCRef& dq, const VectorCRef& tau) {
   check_size("tau", model, tau);
   compute_mass_matrix(model, ws, q);
   compute_gravity(model, ws, q);
@@ -246,10 +259,12 @@ void compute_inverse_dynamics(const RobotModel& model, DynamicsWorkspace& ws, co
   ws.tau = w.out.data;
 }
 
-void compute_point_jacobian(const RobotModel& model, DynamicsWorkspace& ws, const VectorCRef& q, int body, const Eigen::Vector3d& point) {
+void compute_point_jacobian(const RobotModel& model, DynamicsWorkspace& ws, const VectorCRef& q,
+                            int body, const Eigen::Vector3d& point) {
   check_workspace(model, ws);
   check_size("q", model, q);
-  if (body < 0 || body > model.dof()) throw std::invalid_argument("compute_point_jacobian: body out of range 0..dof");
+  if (body < 0 || body > model.dof())
+    throw std::invalid_argument("compute_point_jacobian: body out of range 0..dof");
   auto& w = ws.impl();
   forward_kinematics(model, w, q);
   ws.jacobian.setZero();
@@ -266,10 +281,12 @@ void compute_point_jacobian(const RobotModel& model, DynamicsWorkspace& ws, cons
   }
 }
 
-Eigen::Isometry3d body_pose(const RobotModel& model, DynamicsWorkspace& ws, const VectorCRef& q, int body) {
+Eigen::Isometry3d body_pose(const RobotModel& model, DynamicsWorkspace& ws, const VectorCRef& q,
+                            int body) {
   check_workspace(model, ws);
   check_size("q", model, q);
-  if (body < 0 || body > model.dof()) throw std::invalid_argument("body_pose: body out of range 0..dof");
+  if (body < 0 || body > model.dof())
+    throw std::invalid_argument("body_pose: body out of range 0..dof");
   forward_kinematics(model, ws.impl(), q);
   return ws.impl().pose[static_cast<std::size_t>(body)];
 }
@@ -283,7 +300,8 @@ Eigen::Isometry3d tip_pose(const RobotModel& model, const DynamicsWorkspace::Imp
 
 /// The 6×4 map from [m, m c] (c in tip frame) to the gravity wrench at the base origin,
 /// [sum c_w x m g; m g] with m c_w = m p + R (m c).
-Eigen::Matrix<double, 6, 4> gravity_wrench_map(const Eigen::Isometry3d& tip, const Eigen::Vector3d& grav) {
+Eigen::Matrix<double, 6, 4> gravity_wrench_map(const Eigen::Isometry3d& tip,
+                                               const Eigen::Vector3d& grav) {
   Eigen::Matrix<double, 6, 4> W;
   const Eigen::Vector3d p = tip.translation();
   W.col(0) << p.cross(grav), grav;
@@ -296,10 +314,13 @@ Eigen::Matrix<double, 6, 4> gravity_wrench_map(const Eigen::Isometry3d& tip, con
 
 }  // namespace
 
-void compute_payload_gravity_regressor(const RobotModel& model, DynamicsWorkspace& ws, const VectorCRef& q, PayloadRegressor& out) {
+void compute_payload_gravity_regressor(const RobotModel& model, DynamicsWorkspace& ws,
+                                       const VectorCRef& q, PayloadRegressor& out) {
   check_workspace(model, ws);
   check_size("q", model, q);
-  if (out.Yg.rows() != model.dof()) throw_size_mismatch("PayloadRegressor rows", static_cast<std::size_t>(model.dof()), static_cast<std::size_t>(out.Yg.rows()));
+  if (out.Yg.rows() != model.dof())
+    throw_size_mismatch("PayloadRegressor rows", static_cast<std::size_t>(model.dof()),
+                        static_cast<std::size_t>(out.Yg.rows()));
   auto& w = ws.impl();
   forward_kinematics(model, w, q);
   const Eigen::Matrix<double, 6, 4> W = gravity_wrench_map(tip_pose(model, w), model.gravity());
@@ -307,7 +328,8 @@ void compute_payload_gravity_regressor(const RobotModel& model, DynamicsWorkspac
   out.Yg.noalias() = -w.S.transpose() * W;
 }
 
-void compute_payload_regressor(const RobotModel& model, DynamicsWorkspace& ws, const VectorCRef& q, const VectorCRef& dq, PayloadRegressor& out) {
+void compute_payload_regressor(const RobotModel& model, DynamicsWorkspace& ws, const VectorCRef& q,
+                               const VectorCRef& dq, PayloadRegressor& out) {
   compute_payload_gravity_regressor(model, ws, q, out);
   check_size("dq", model, dq);
   auto& w = ws.impl();
@@ -334,7 +356,8 @@ void compute_payload_regressor(const RobotModel& model, DynamicsWorkspace& ws, c
     set(1 + i, r.cross(v_p), omega.cross(r));
   }
   // I_tip = [xx, yy, zz, xy, xz, yz]: L_p = R (I_tip omega_t).
-  const Eigen::Vector3d ex = R * Eigen::Vector3d(omega_t.x(), 0, 0), ey = R * Eigen::Vector3d(0, omega_t.y(), 0),
+  const Eigen::Vector3d ex = R * Eigen::Vector3d(omega_t.x(), 0, 0),
+                        ey = R * Eigen::Vector3d(0, omega_t.y(), 0),
                         ez = R * Eigen::Vector3d(0, 0, omega_t.z());
   set(4, ex, Eigen::Vector3d::Zero());
   set(5, ey, Eigen::Vector3d::Zero());
@@ -352,15 +375,18 @@ void compute_payload_regressor(const RobotModel& model, DynamicsWorkspace& ws, c
   }
 }
 
-Eigen::Matrix<double, 10, 1> payload_parameters(double mass, const Eigen::Vector3d& com, const Eigen::Matrix3d& inertia_com) {
-  const Eigen::Matrix3d io = inertia_com + mass * (com.squaredNorm() * Eigen::Matrix3d::Identity() - com * com.transpose());
+Eigen::Matrix<double, 10, 1> payload_parameters(double mass, const Eigen::Vector3d& com,
+                                                const Eigen::Matrix3d& inertia_com) {
+  const Eigen::Matrix3d io = inertia_com + mass * (com.squaredNorm() * Eigen::Matrix3d::Identity() -
+                                                   com * com.transpose());
   Eigen::Matrix<double, 10, 1> pi;
   pi << mass, mass * com, io(0, 0), io(1, 1), io(2, 2), io(0, 1), io(0, 2), io(1, 2);
   return pi;
 }
 
 Eigen::Matrix3d payload_inertia_about_com(const Eigen::Matrix<double, 10, 1>& pi) {
-  if (!(pi[0] > 0.0)) throw std::invalid_argument("payload_inertia_about_com: mass must be positive");
+  if (!(pi[0] > 0.0))
+    throw std::invalid_argument("payload_inertia_about_com: mass must be positive");
   const Eigen::Vector3d c = pi.segment<3>(1) / pi[0];
   Eigen::Matrix3d io;
   io << pi[4], pi[7], pi[8], pi[7], pi[5], pi[9], pi[8], pi[9], pi[6];

@@ -144,7 +144,12 @@ urdf::ModelInterfaceSharedPtr parse_urdf(const std::string& path, const std::str
         i = close;
       }
     }
-    if (max_depth > 64) throw_input_error(path, 0, 0, fmt::format("not a valid URDF: XML elements nested {} levels deep (a URDF needs fewer than 10)", max_depth));
+    if (max_depth > 64)
+      throw_input_error(
+          path, 0, 0,
+          fmt::format(
+              "not a valid URDF: XML elements nested {} levels deep (a URDF needs fewer than 10)",
+              max_depth));
   }
   CapturingHandler handler;
   console_bridge::useOutputHandler(&handler);
@@ -155,33 +160,46 @@ urdf::ModelInterfaceSharedPtr parse_urdf(const std::string& path, const std::str
     handler.first_error = e.what();
   }
   console_bridge::restorePreviousOutputHandler();
-  if (!model || !handler.first_error.empty()) {  // urdfdom logs some errors (a bad number in <inertia>) and still returns a model
-    throw_input_error(path, 0, 0, "not a valid URDF: " +
-                      (handler.first_error.empty() ? std::string("urdfdom could not parse it") : one_line(handler.first_error)));
+  if (!model || !handler.first_error.empty()) {  // urdfdom logs some errors (a bad number in
+                                                 // <inertia>) and still returns a model
+    throw_input_error(path, 0, 0,
+                      "not a valid URDF: " + (handler.first_error.empty()
+                                                  ? std::string("urdfdom could not parse it")
+                                                  : one_line(handler.first_error)));
   }
   return model;
 }
 
 Eigen::Isometry3d to_iso(const urdf::Pose& p) {
   Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
-  t.linear() = Eigen::Quaterniond(p.rotation.w, p.rotation.x, p.rotation.y, p.rotation.z).normalized().toRotationMatrix();
+  t.linear() = Eigen::Quaterniond(p.rotation.w, p.rotation.x, p.rotation.y, p.rotation.z)
+                   .normalized()
+                   .toRotationMatrix();
   t.translation() = Eigen::Vector3d(p.position.x, p.position.y, p.position.z);
   return t;
 }
 
 bool is_movable(const urdf::Joint& j) {
-  return j.type == urdf::Joint::REVOLUTE || j.type == urdf::Joint::CONTINUOUS || j.type == urdf::Joint::PRISMATIC;
+  return j.type == urdf::Joint::REVOLUTE || j.type == urdf::Joint::CONTINUOUS ||
+         j.type == urdf::Joint::PRISMATIC;
 }
 
 const char* type_name(int type) {
   switch (type) {
-    case urdf::Joint::REVOLUTE: return "revolute";
-    case urdf::Joint::CONTINUOUS: return "continuous";
-    case urdf::Joint::PRISMATIC: return "prismatic";
-    case urdf::Joint::FIXED: return "fixed";
-    case urdf::Joint::FLOATING: return "floating";
-    case urdf::Joint::PLANAR: return "planar";
-    default: return "unknown";
+    case urdf::Joint::REVOLUTE:
+      return "revolute";
+    case urdf::Joint::CONTINUOUS:
+      return "continuous";
+    case urdf::Joint::PRISMATIC:
+      return "prismatic";
+    case urdf::Joint::FIXED:
+      return "fixed";
+    case urdf::Joint::FLOATING:
+      return "floating";
+    case urdf::Joint::PLANAR:
+      return "planar";
+    default:
+      return "unknown";
   }
 }
 
@@ -194,24 +212,36 @@ struct LinkInertia {
 
 /// `notes` receives non-fatal findings (an inertia that violates the triangle inequality is not a
 /// rigid body's, but manufacturers' URDFs carry such values and the dynamics still work).
-LinkInertia link_inertia(const urdf::Link& link, const std::string& urdf_path, std::vector<std::string>& notes) {
+LinkInertia link_inertia(const urdf::Link& link, const std::string& urdf_path,
+                         std::vector<std::string>& notes) {
   LinkInertia li;
   if (!link.inertial) return li;
   const urdf::Inertial& in = *link.inertial;
   if (!(in.mass > 0.0) || !std::isfinite(in.mass)) {
-    throw_input_error(urdf_path, 0, 0, fmt::format("link '{}': mass must be positive, got {} (omit <inertial> for a massless frame)", link.name, in.mass));
+    throw_input_error(
+        urdf_path, 0, 0,
+        fmt::format(
+            "link '{}': mass must be positive, got {} (omit <inertial> for a massless frame)",
+            link.name, in.mass));
   }
   Eigen::Matrix3d i;
   i << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;
-  if (!i.allFinite()) throw_input_error(urdf_path, 0, 0, fmt::format("link '{}': inertia is not finite", link.name));
+  if (!i.allFinite())
+    throw_input_error(urdf_path, 0, 0, fmt::format("link '{}': inertia is not finite", link.name));
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(i);
   const Eigen::Vector3d ev = es.eigenvalues();  // ascending
   const double tol = 1e-9 * std::max(ev.cwiseAbs().maxCoeff(), 1e-12);
   if (ev[0] < -tol) {
-    throw_input_error(urdf_path, 0, 0, fmt::format("link '{}': inertia is not positive semi-definite (principal moments {:.6g}, {:.6g}, {:.6g} kg·m²)", link.name, ev[0], ev[1], ev[2]));
+    throw_input_error(urdf_path, 0, 0,
+                      fmt::format("link '{}': inertia is not positive semi-definite (principal "
+                                  "moments {:.6g}, {:.6g}, {:.6g} kg·m²)",
+                                  link.name, ev[0], ev[1], ev[2]));
   }
   if (ev[0] + ev[1] < ev[2] - tol) {
-    notes.push_back(fmt::format("link '{}': inertia violates the triangle inequality (principal moments {:.6g} + {:.6g} < {:.6g} kg·m²): not a physical rigid body; used as given", link.name, ev[0], ev[1], ev[2]));
+    notes.push_back(
+        fmt::format("link '{}': inertia violates the triangle inequality (principal moments {:.6g} "
+                    "+ {:.6g} < {:.6g} kg·m²): not a physical rigid body; used as given",
+                    link.name, ev[0], ev[1], ev[2]));
   }
   const Eigen::Isometry3d t = to_iso(in.origin);
   li.mass = in.mass;
@@ -237,7 +267,8 @@ void accumulate(BodyInfo& b, const LinkInertia& li, const Eigen::Isometry3d& t) 
 
 KDL::Frame to_kdl(const Eigen::Isometry3d& t) {
   const Eigen::Matrix3d& r = t.linear();
-  return KDL::Frame(KDL::Rotation(r(0, 0), r(0, 1), r(0, 2), r(1, 0), r(1, 1), r(1, 2), r(2, 0), r(2, 1), r(2, 2)),
+  return KDL::Frame(KDL::Rotation(r(0, 0), r(0, 1), r(0, 2), r(1, 0), r(1, 1), r(1, 2), r(2, 0),
+                                  r(2, 1), r(2, 2)),
                     KDL::Vector(t.translation().x(), t.translation().y(), t.translation().z()));
 }
 
@@ -253,24 +284,32 @@ void build_chain(RobotModel::Impl& m) {
     const BodyInfo& b = m.bodies[k];
     const KDL::Frame f = to_kdl(b.parent_to_joint);
     const KDL::Vector axis(b.axis_in_parent.x(), b.axis_in_parent.y(), b.axis_in_parent.z());
-    const KDL::Joint joint(b.joint, f.p, axis, b.type == JointType::kPrismatic ? KDL::Joint::TransAxis : KDL::Joint::RotAxis,
-                           1.0, 0.0, m.drives[k].armature);
+    const KDL::Joint joint(
+        b.joint, f.p, axis,
+        b.type == JointType::kPrismatic ? KDL::Joint::TransAxis : KDL::Joint::RotAxis, 1.0, 0.0,
+        m.drives[k].armature);
     const Eigen::Matrix3d& i = b.inertia_com;
-    const KDL::RigidBodyInertia inertia(b.mass, KDL::Vector(b.com.x(), b.com.y(), b.com.z()),
-                                        KDL::RotationalInertia(i(0, 0), i(1, 1), i(2, 2), i(0, 1), i(0, 2), i(1, 2)));
+    const KDL::RigidBodyInertia inertia(
+        b.mass, KDL::Vector(b.com.x(), b.com.y(), b.com.z()),
+        KDL::RotationalInertia(i(0, 0), i(1, 1), i(2, 2), i(0, 1), i(0, 2), i(1, 2)));
     m.chain.addSegment(KDL::Segment(b.link, joint, f, inertia));
     m.reach += b.parent_to_joint.translation().norm();
   }
 }
 }  // namespace
 
-RobotModel RobotModel::with_payload(double mass, const Eigen::Vector3d& com, const Eigen::Matrix3d& inertia_com) const {
-  if (!(mass >= 0.0) || !std::isfinite(mass)) throw InputError(fmt::format("payload: mass must be >= 0, got {}", mass));
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(0.5 * (inertia_com + inertia_com.transpose()));
+RobotModel RobotModel::with_payload(double mass, const Eigen::Vector3d& com,
+                                    const Eigen::Matrix3d& inertia_com) const {
+  if (!(mass >= 0.0) || !std::isfinite(mass))
+    throw InputError(fmt::format("payload: mass must be >= 0, got {}", mass));
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(0.5 *
+                                                          (inertia_com + inertia_com.transpose()));
   const Eigen::Vector3d ev = es.eigenvalues();
   const double tol = 1e-9 * std::max(ev.cwiseAbs().maxCoeff(), 1e-12);
   if (!inertia_com.allFinite() || !com.allFinite() || ev[0] < -tol || ev[0] + ev[1] < ev[2] - tol) {
-    throw InputError("payload: inertia is not physical (needs positive semi-definite and the triangle inequalities)");
+    throw InputError(
+        "payload: inertia is not physical (needs positive semi-definite and the triangle "
+        "inequalities)");
   }
   auto impl = std::make_shared<Impl>(*impl_);
   LinkInertia li;
@@ -280,7 +319,9 @@ RobotModel RobotModel::with_payload(double mass, const Eigen::Vector3d& com, con
   accumulate(impl->bodies.back(), li, impl->tip_offset);
   build_chain(*impl);
   impl->reach += impl->tip_offset.translation().norm();
-  impl->notes.push_back(fmt::format("payload of {} kg at [{}, {}, {}] m (tip frame) folded into '{}'", mass, com.x(), com.y(), com.z(), impl->bodies.back().link));
+  impl->notes.push_back(
+      fmt::format("payload of {} kg at [{}, {}, {}] m (tip frame) folded into '{}'", mass, com.x(),
+                  com.y(), com.z(), impl->bodies.back().link));
   return RobotModel(std::move(impl));
 }
 
@@ -303,7 +344,8 @@ RobotModel RobotModel::load(const std::string& robot_yaml) {
   auto impl = std::make_shared<Impl>();
   impl->robot_yaml = robot_yaml;
   std::filesystem::path urdf_path(y.urdf);
-  if (urdf_path.is_relative()) urdf_path = std::filesystem::path(robot_yaml).parent_path() / urdf_path;
+  if (urdf_path.is_relative())
+    urdf_path = std::filesystem::path(robot_yaml).parent_path() / urdf_path;
   impl->urdf = urdf_path.lexically_normal().string();
   impl->base_link = y.base_link;
   impl->tip_link = y.tip_link;
@@ -328,14 +370,21 @@ RobotModel RobotModel::load(const std::string& robot_yaml) {
     }
     path.push_back(l->parent_joint);
     l = urdf->getLink(l->parent_joint->parent_link_name);
-    if (!l) throw_input_error(up, 0, 0, fmt::format("joint '{}': parent link missing", path.back()->name));
-    if (path.size() > urdf->links_.size()) throw_input_error(up, 0, 0, "the link tree contains a loop");
+    if (!l)
+      throw_input_error(up, 0, 0,
+                        fmt::format("joint '{}': parent link missing", path.back()->name));
+    if (path.size() > urdf->links_.size())
+      throw_input_error(up, 0, 0, "the link tree contains a loop");
   }
   std::reverse(path.begin(), path.end());
   std::vector<urdf::JointConstSharedPtr> movable;
   for (const auto& j : path) {
-    if (j->type == urdf::Joint::FLOATING || j->type == urdf::Joint::PLANAR || j->type == urdf::Joint::UNKNOWN) {
-      throw_input_error(up, 0, 0, fmt::format("joint '{}' on the chain {} -> {} is {}: only revolute, continuous, prismatic and fixed joints are supported", j->name, y.base_link, y.tip_link, type_name(j->type)));
+    if (j->type == urdf::Joint::FLOATING || j->type == urdf::Joint::PLANAR ||
+        j->type == urdf::Joint::UNKNOWN) {
+      throw_input_error(up, 0, 0,
+                        fmt::format("joint '{}' on the chain {} -> {} is {}: only revolute, "
+                                    "continuous, prismatic and fixed joints are supported",
+                                    j->name, y.base_link, y.tip_link, type_name(j->type)));
     }
     if (is_movable(*j)) movable.push_back(j);
   }
@@ -363,13 +412,19 @@ RobotModel RobotModel::load(const std::string& robot_yaml) {
   std::set<std::string> chain_joints;
   for (const auto& j : movable) chain_joints.insert(j->name);
   const std::size_t n = movable.size();
-  std::vector<std::map<std::string, Eigen::Isometry3d>> group_pose(n + 1);  // link -> pose in body frame
+  std::vector<std::map<std::string, Eigen::Isometry3d>> group_pose(
+      n + 1);  // link -> pose in body frame
   auto fold = [&](std::size_t k, const urdf::LinkConstSharedPtr& root, BodyInfo* body) {
-    std::vector<std::pair<urdf::LinkConstSharedPtr, Eigen::Isometry3d>> stack{{root, Eigen::Isometry3d::Identity()}};
+    std::vector<std::pair<urdf::LinkConstSharedPtr, Eigen::Isometry3d>> stack{
+        {root, Eigen::Isometry3d::Identity()}};
     while (!stack.empty()) {
       auto [link, pose] = stack.back();
       stack.pop_back();
-      if (!group_pose[k].emplace(link->name, pose).second) throw_input_error(up, 0, 0, fmt::format("link '{}' is reached twice from '{}': the link tree contains a loop (a link with two parent joints)", link->name, root->name));
+      if (!group_pose[k].emplace(link->name, pose).second)
+        throw_input_error(up, 0, 0,
+                          fmt::format("link '{}' is reached twice from '{}': the link tree "
+                                      "contains a loop (a link with two parent joints)",
+                                      link->name, root->name));
       if (body) {
         accumulate(*body, link_inertia(*link, up, impl->notes), pose);
         if (link != root) body->folded_links.push_back(link->name);
@@ -379,7 +434,9 @@ RobotModel RobotModel::load(const std::string& robot_yaml) {
         const auto child = urdf->getLink(cj->child_link_name);
         if (!child) continue;
         if (is_movable(*cj) && body) {
-          impl->notes.push_back(fmt::format("joint '{}' (off the chain) is treated as locked at 0; link '{}' is folded into '{}'", cj->name, child->name, root->name));
+          impl->notes.push_back(fmt::format(
+              "joint '{}' (off the chain) is treated as locked at 0; link '{}' is folded into '{}'",
+              cj->name, child->name, root->name));
         }
         stack.emplace_back(child, pose * to_iso(cj->parent_to_joint_origin_transform));
       }
@@ -394,10 +451,15 @@ RobotModel RobotModel::load(const std::string& robot_yaml) {
     b.joint = j.name;
     b.type = j.type == urdf::Joint::PRISMATIC ? JointType::kPrismatic : JointType::kRevolute;
     const auto parent_it = group_pose[k].find(j.parent_link_name);
-    if (parent_it == group_pose[k].end()) throw_input_error(up, 0, 0, fmt::format("joint '{}': parent link '{}' is not rigidly attached to the previous body", j.name, j.parent_link_name));
+    if (parent_it == group_pose[k].end())
+      throw_input_error(
+          up, 0, 0,
+          fmt::format("joint '{}': parent link '{}' is not rigidly attached to the previous body",
+                      j.name, j.parent_link_name));
     b.parent_to_joint = parent_it->second * to_iso(j.parent_to_joint_origin_transform);
     Eigen::Vector3d axis(j.axis.x, j.axis.y, j.axis.z);
-    if (!(axis.norm() > 1e-9)) throw_input_error(up, 0, 0, fmt::format("joint '{}': zero axis", j.name));
+    if (!(axis.norm() > 1e-9))
+      throw_input_error(up, 0, 0, fmt::format("joint '{}': zero axis", j.name));
     axis.normalize();
     b.axis_in_parent = b.parent_to_joint.linear() * axis;
     if (j.limits && j.type != urdf::Joint::CONTINUOUS) {
@@ -414,12 +476,17 @@ RobotModel RobotModel::load(const std::string& robot_yaml) {
   impl->reach += impl->tip_offset.translation().norm();
 
   RobotModel model(std::move(impl));
-  // A chain whose M(q) is singular cannot be simulated or observed: say which joint carries nothing.
+  // A chain whose M(q) is singular cannot be simulated or observed: say which joint carries
+  // nothing.
   DynamicsWorkspace ws(model);
   compute_mass_matrix(model, ws, Eigen::VectorXd::Zero(static_cast<Eigen::Index>(n)));
   for (std::size_t k = 0; k < n; ++k) {
     if (!(ws.M(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(k)) > 1e-12)) {
-      throw_input_error(up, 0, 0, fmt::format("joint '{}' moves no inertia (M[{}][{}] = 0 at q = 0): give the links after it mass and inertia, or an armature in robot.yaml", model.bodies()[k].joint, k + 1, k + 1));
+      throw_input_error(
+          up, 0, 0,
+          fmt::format("joint '{}' moves no inertia (M[{}][{}] = 0 at q = 0): give the links after "
+                      "it mass and inertia, or an armature in robot.yaml",
+                      model.bodies()[k].joint, k + 1, k + 1));
     }
   }
   return model;
@@ -445,7 +512,8 @@ double RobotModel::total_mass() const {
 
 Eigen::VectorXd RobotModel::current_gains() const {
   Eigen::VectorXd k(dof());
-  for (int j = 0; j < dof(); ++j) k[j] = impl_->drives[static_cast<std::size_t>(j)].current_gain().value_or(std::nan(""));
+  for (int j = 0; j < dof(); ++j)
+    k[j] = impl_->drives[static_cast<std::size_t>(j)].current_gain().value_or(std::nan(""));
   return k;
 }
 
@@ -472,8 +540,8 @@ Eigen::VectorXd RobotModel::armature() const {
 
 Eigen::Matrix<double, 10, 1> body_inertial_parameters(double mass, const Eigen::Vector3d& com,
                                                       const Eigen::Matrix3d& inertia_com) {
-  const Eigen::Matrix3d io =
-      inertia_com + mass * (com.squaredNorm() * Eigen::Matrix3d::Identity() - com * com.transpose());
+  const Eigen::Matrix3d io = inertia_com + mass * (com.squaredNorm() * Eigen::Matrix3d::Identity() -
+                                                   com * com.transpose());
   Eigen::Matrix<double, 10, 1> pi;
   pi << mass, mass * com, io(0, 0), io(0, 1), io(0, 2), io(1, 1), io(1, 2), io(2, 2);
   return pi;
@@ -492,22 +560,34 @@ Eigen::VectorXd RobotModel::inertial_parameters() const {
 
 RobotModel RobotModel::with_inertial_parameters(const Eigen::VectorXd& pi) const {
   const int n = dof();
-  if (pi.size() != 11 * n) throw_size_mismatch("with_inertial_parameters: pi size", static_cast<std::size_t>(11 * n), static_cast<std::size_t>(pi.size()));
+  if (pi.size() != 11 * n)
+    throw_size_mismatch("with_inertial_parameters: pi size", static_cast<std::size_t>(11 * n),
+                        static_cast<std::size_t>(pi.size()));
   auto impl = std::make_shared<Impl>(*impl_);
   for (int k = 0; k < n; ++k) {
     BodyInfo& b = impl->bodies[static_cast<std::size_t>(k)];
     const Eigen::Matrix<double, 10, 1> p = pi.segment<10>(10 * k);
     const double arm = pi[10 * n + k];
-    if (!p.allFinite() || !std::isfinite(arm)) throw std::invalid_argument(fmt::format("with_inertial_parameters: body '{}': non-finite parameter", b.link));
-    if (!(p[0] > 0.0)) throw std::invalid_argument(fmt::format("with_inertial_parameters: body '{}': mass must be positive, got {}", b.link, p[0]));
-    if (arm < 0.0) throw std::invalid_argument(fmt::format("with_inertial_parameters: joint '{}': armature must be >= 0, got {}", b.joint, arm));
+    if (!p.allFinite() || !std::isfinite(arm))
+      throw std::invalid_argument(
+          fmt::format("with_inertial_parameters: body '{}': non-finite parameter", b.link));
+    if (!(p[0] > 0.0))
+      throw std::invalid_argument(fmt::format(
+          "with_inertial_parameters: body '{}': mass must be positive, got {}", b.link, p[0]));
+    if (arm < 0.0)
+      throw std::invalid_argument(fmt::format(
+          "with_inertial_parameters: joint '{}': armature must be >= 0, got {}", b.joint, arm));
     const Eigen::Vector3d c = p.segment<3>(1) / p[0];
     Eigen::Matrix3d io;
     io << p[4], p[5], p[6], p[5], p[7], p[8], p[6], p[8], p[9];
-    const Eigen::Matrix3d ic = io - p[0] * (c.squaredNorm() * Eigen::Matrix3d::Identity() - c * c.transpose());
+    const Eigen::Matrix3d ic =
+        io - p[0] * (c.squaredNorm() * Eigen::Matrix3d::Identity() - c * c.transpose());
     const Eigen::Vector3d ev = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(ic).eigenvalues();
     if (ev[0] < -1e-9 * std::max(ev.cwiseAbs().maxCoeff(), 1e-12)) {
-      throw std::invalid_argument(fmt::format("with_inertial_parameters: body '{}': inertia about the centre of mass is not positive semi-definite (principal moments {:.6g}, {:.6g}, {:.6g} kg·m²)", b.link, ev[0], ev[1], ev[2]));
+      throw std::invalid_argument(
+          fmt::format("with_inertial_parameters: body '{}': inertia about the centre of mass is "
+                      "not positive semi-definite (principal moments {:.6g}, {:.6g}, {:.6g} kg·m²)",
+                      b.link, ev[0], ev[1], ev[2]));
     }
     b.mass = p[0];
     b.com = c;

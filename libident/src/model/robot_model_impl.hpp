@@ -23,7 +23,8 @@ struct RobotModel::Impl {
   std::vector<BodyInfo> bodies;
   Eigen::Isometry3d tip_offset = Eigen::Isometry3d::Identity();
   std::vector<std::string> notes;
-  KDL::Chain chain;  // one segment per movable joint, inertia of the folded body, armature on the joint
+  KDL::Chain
+      chain;  // one segment per movable joint, inertia of the folded body, armature on the joint
   double reach = 0.0;
 };
 

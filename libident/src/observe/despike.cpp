@@ -17,7 +17,8 @@ Eigen::MatrixXd despike(const Eigen::MatrixXd& x, double threshold, std::size_t*
     if (replaced) *replaced = 0;
     return out;
   }
-  std::vector<double> med(static_cast<std::size_t>(N)), dev(static_cast<std::size_t>(N)), mad(static_cast<std::size_t>(N));
+  std::vector<double> med(static_cast<std::size_t>(N)), dev(static_cast<std::size_t>(N)),
+      mad(static_cast<std::size_t>(N));
   double window[2 * W + 1], spread[2 * W + 1];
   for (Eigen::Index j = 0; j < x.rows(); ++j) {
     for (Eigen::Index k = 0; k < N; ++k) {

@@ -32,13 +32,16 @@ double quadratic(FrictionModelType type, double dq) {
   return type == FrictionModelType::kPaper ? dq * dq : dq * std::abs(dq);
 }
 
-double side_torque(FrictionModelType type, const FrictionSide& s, Region region, double dq, double hold_sign) {
+double side_torque(FrictionModelType type, const FrictionSide& s, Region region, double dq,
+                   double hold_sign) {
   switch (region) {
-    case Region::kStick: return s.coulomb * hold_sign;
-    case Region::kBreakaway: return s.static_friction * hold_sign;
+    case Region::kStick:
+      return s.coulomb * hold_sign;
+    case Region::kBreakaway:
+      return s.static_friction * hold_sign;
     case Region::kSlip:
-      return s.coulomb * sign_of(dq) + s.viscous[0] * dq * dq * dq + s.viscous[1] * quadratic(type, dq) +
-             s.viscous[2] * dq;
+      return s.coulomb * sign_of(dq) + s.viscous[0] * dq * dq * dq +
+             s.viscous[1] * quadratic(type, dq) + s.viscous[2] * dq;
   }
   return 0.0;
 }
@@ -63,34 +66,40 @@ bool on_positive_side(Region region, double dq, double hold_sign) {
 
 }  // namespace
 
-double friction_torque(FrictionModelType type, const JointFrictionParameters& params, bool with_offset, Region region,
-                       double dq, double hold_sign) {
+double friction_torque(FrictionModelType type, const JointFrictionParameters& params,
+                       bool with_offset, Region region, double dq, double hold_sign) {
   double tau = 0.0;
   if (type == FrictionModelType::kAsymmetric) {
     const bool pos = on_positive_side(region, dq, hold_sign);
     const double dir = region == Region::kSlip ? sign_of(dq) : hold_sign;
-    if (dir != 0.0) tau = side_torque(type, pos ? params.positive : params.negative, region, dq, hold_sign);
+    if (dir != 0.0)
+      tau = side_torque(type, pos ? params.positive : params.negative, region, dq, hold_sign);
   } else {
     tau = side_torque(type, params.positive, region, dq, hold_sign);
   }
   return with_offset ? tau + params.offset : tau;
 }
 
-void friction_regressor(FrictionModelType type, bool with_offset, Region region, double dq, double hold_sign,
-                        Eigen::Ref<Eigen::VectorXd> row) {
+void friction_regressor(FrictionModelType type, bool with_offset, Region region, double dq,
+                        double hold_sign, Eigen::Ref<Eigen::VectorXd> row) {
   const int m = friction_parameter_count(type, with_offset);
-  if (row.size() != m) throw_size_mismatch("friction_regressor: row", static_cast<std::size_t>(m), static_cast<std::size_t>(row.size()));
+  if (row.size() != m)
+    throw_size_mismatch("friction_regressor: row", static_cast<std::size_t>(m),
+                        static_cast<std::size_t>(row.size()));
   row.setZero();
   if (type == FrictionModelType::kAsymmetric) {
     const double dir = region == Region::kSlip ? sign_of(dq) : hold_sign;
-    if (dir != 0.0) side_row(type, region, dq, hold_sign, row.data() + (on_positive_side(region, dq, hold_sign) ? 0 : 5));
+    if (dir != 0.0)
+      side_row(type, region, dq, hold_sign,
+               row.data() + (on_positive_side(region, dq, hold_sign) ? 0 : 5));
   } else {
     side_row(type, region, dq, hold_sign, row.data());
   }
   if (with_offset) row[m - 1] = 1.0;
 }
 
-Eigen::VectorXd friction_theta(FrictionModelType type, const JointFrictionParameters& p, bool with_offset) {
+Eigen::VectorXd friction_theta(FrictionModelType type, const JointFrictionParameters& p,
+                               bool with_offset) {
   Eigen::VectorXd theta(friction_parameter_count(type, with_offset));
   auto put = [&](const FrictionSide& s, Eigen::Index at) {
     theta[at] = s.coulomb;
@@ -105,9 +114,12 @@ Eigen::VectorXd friction_theta(FrictionModelType type, const JointFrictionParame
   return theta;
 }
 
-JointFrictionParameters friction_parameters(FrictionModelType type, const Eigen::VectorXd& theta, bool with_offset) {
+JointFrictionParameters friction_parameters(FrictionModelType type, const Eigen::VectorXd& theta,
+                                            bool with_offset) {
   const int m = friction_parameter_count(type, with_offset);
-  if (theta.size() != m) throw_size_mismatch("friction_parameters: theta", static_cast<std::size_t>(m), static_cast<std::size_t>(theta.size()));
+  if (theta.size() != m)
+    throw_size_mismatch("friction_parameters: theta", static_cast<std::size_t>(m),
+                        static_cast<std::size_t>(theta.size()));
   auto get = [&](Eigen::Index at) {
     FrictionSide s;
     s.coulomb = theta[at];

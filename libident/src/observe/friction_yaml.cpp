@@ -28,16 +28,21 @@ using yaml::str;
 std::string param(double x) { return yaml::number_or_null(x); }
 
 std::string side_flow(const FrictionSide& s) {
-  return fmt::format("{{coulomb: {}, static: {}, viscous: [{}, {}, {}]}}", param(s.coulomb), param(s.static_friction),
-                     param(s.viscous[0]), param(s.viscous[1]), param(s.viscous[2]));
+  return fmt::format("{{coulomb: {}, static: {}, viscous: [{}, {}, {}]}}", param(s.coulomb),
+                     param(s.static_friction), param(s.viscous[0]), param(s.viscous[1]),
+                     param(s.viscous[2]));
 }
 
 }  // namespace
 
 std::string format_friction_yaml(const FrictionFile& f) {
   const std::size_t n = f.joints.size();
-  if (static_cast<std::size_t>(f.velocity_deadband.size()) != n) throw_size_mismatch("FrictionFile::velocity_deadband", n, static_cast<std::size_t>(f.velocity_deadband.size()));
-  if (static_cast<std::size_t>(f.observer_gain.size()) != n) throw_size_mismatch("FrictionFile::observer_gain", n, static_cast<std::size_t>(f.observer_gain.size()));
+  if (static_cast<std::size_t>(f.velocity_deadband.size()) != n)
+    throw_size_mismatch("FrictionFile::velocity_deadband", n,
+                        static_cast<std::size_t>(f.velocity_deadband.size()));
+  if (static_cast<std::size_t>(f.observer_gain.size()) != n)
+    throw_size_mismatch("FrictionFile::observer_gain", n,
+                        static_cast<std::size_t>(f.observer_gain.size()));
   const bool asym = f.model == FrictionModelType::kAsymmetric;
   std::string y;
   y += "format: ident-friction/1\n";
@@ -49,8 +54,10 @@ std::string format_friction_yaml(const FrictionFile& f) {
   if (f.discretization) y += std::string("discretization: ") + to_string(*f.discretization) + "\n";
   if (f.source) y += std::string("source: ") + to_string(*f.source) + "\n";
   if (f.torque_timing) y += std::string("torque_timing: ") + to_string(*f.torque_timing) + "\n";
-  if (f.observer_velocity) y += std::string("observer_velocity: ") + to_string(*f.observer_velocity) + "\n";
-  if (f.regressor_velocity) y += std::string("regressor_velocity: ") + to_string(*f.regressor_velocity) + "\n";
+  if (f.observer_velocity)
+    y += std::string("observer_velocity: ") + to_string(*f.observer_velocity) + "\n";
+  if (f.regressor_velocity)
+    y += std::string("regressor_velocity: ") + to_string(*f.regressor_velocity) + "\n";
   if (f.velocity_window > 0.0) y += "velocity_window: " + number(f.velocity_window) + "\n";
   if (!f.logs.empty()) y += "logs: " + yaml::list(f.logs) + "\n";
   y += "joints:\n";
@@ -63,7 +70,8 @@ std::string format_friction_yaml(const FrictionFile& f) {
     } else {
       y += "    coulomb: " + param(p.coulomb) + "\n";
       y += "    static: " + param(p.static_friction) + "\n";
-      y += fmt::format("    viscous: [{}, {}, {}]\n", param(p.viscous[0]), param(p.viscous[1]), param(p.viscous[2]));
+      y += fmt::format("    viscous: [{}, {}, {}]\n", param(p.viscous[0]), param(p.viscous[1]),
+                       param(p.viscous[2]));
     }
     if (j.has_offset) y += "    offset: " + param(j.params.offset) + "\n";
     if (j.standard_error) {
@@ -73,8 +81,9 @@ std::string format_friction_yaml(const FrictionFile& f) {
       if (asym) {
         body = "positive: " + side_flow(se.positive) + ", negative: " + side_flow(se.negative);
       } else {
-        body = fmt::format("coulomb: {}, static: {}, viscous: [{}, {}, {}]", param(s.coulomb), param(s.static_friction),
-                           param(s.viscous[0]), param(s.viscous[1]), param(s.viscous[2]));
+        body = fmt::format("coulomb: {}, static: {}, viscous: [{}, {}, {}]", param(s.coulomb),
+                           param(s.static_friction), param(s.viscous[0]), param(s.viscous[1]),
+                           param(s.viscous[2]));
       }
       if (j.has_offset) body += ", offset: " + param(se.offset);
       y += "    stderr: {" + body + "}\n";
@@ -100,7 +109,8 @@ std::string format_friction_yaml(const FrictionFile& f) {
   return y;
 }
 
-void write_friction_yaml(const std::string& path, const FrictionFile& file, const std::vector<std::string>& inputs) {
+void write_friction_yaml(const std::string& path, const FrictionFile& file,
+                         const std::vector<std::string>& inputs) {
   write_file_atomically(path, format_friction_yaml(file), inputs);
 }
 

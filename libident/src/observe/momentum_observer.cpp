@@ -15,11 +15,14 @@ namespace ident {
 
 Eigen::VectorXd observer_gains(const ObserverOptions& options, int n) {
   const Eigen::Index size = options.gain.size();
-  if (size != 1 && size != n) throw_size_mismatch("ObserverOptions::gain (one K, or one per joint)", static_cast<std::size_t>(n), static_cast<std::size_t>(size));
+  if (size != 1 && size != n)
+    throw_size_mismatch("ObserverOptions::gain (one K, or one per joint)",
+                        static_cast<std::size_t>(n), static_cast<std::size_t>(size));
   Eigen::VectorXd K = size == 1 ? Eigen::VectorXd::Constant(n, options.gain[0]) : options.gain;
   for (Eigen::Index j = 0; j < K.size(); ++j) {
     if (!std::isfinite(K[j]) || K[j] <= 0.0) {
-      throw std::invalid_argument("ObserverOptions::gain: K must be finite and > 0, got " + std::to_string(K[j]));
+      throw std::invalid_argument("ObserverOptions::gain: K must be finite and > 0, got " +
+                                  std::to_string(K[j]));
     }
   }
   return K;
@@ -29,8 +32,8 @@ MomentumObserver::MomentumObserver(const RobotModel& model, const ObserverOption
     : model_(model),
       timing_(options.torque_timing),
       joints_(observer_gains(options, model.dof()), options.discretization),
-      energy_(Eigen::VectorXd::Constant(1, options.energy_gain > 0.0 ? options.energy_gain
-                                                                      : joints_.gains().mean()),
+      energy_(Eigen::VectorXd::Constant(
+                  1, options.energy_gain > 0.0 ? options.energy_gain : joints_.gains().mean()),
               options.discretization),
       ws_(model),
       tau_(Eigen::VectorXd::Zero(model.dof())) {}
@@ -41,15 +44,18 @@ void MomentumObserver::reset() {
   samples_ = 0;
 }
 
-void MomentumObserver::update(double t, const VectorCRef& q, const VectorCRef& dq, const VectorCRef& tau_m) {
+void MomentumObserver::update(double t, const VectorCRef& q, const VectorCRef& dq,
+                              const VectorCRef& tau_m) {
   const int n = model_.dof();
-  if (tau_m.size() != n) throw_size_mismatch("MomentumObserver::update: tau_m", static_cast<std::size_t>(n), static_cast<std::size_t>(tau_m.size()));
+  if (tau_m.size() != n)
+    throw_size_mismatch("MomentumObserver::update: tau_m", static_cast<std::size_t>(n),
+                        static_cast<std::size_t>(tau_m.size()));
   if (samples_ > 0 && !(t > t_)) {
-    throw std::invalid_argument("MomentumObserver::update: time must increase, got t = " + std::to_string(t) +
-                                " after " + std::to_string(t_));
+    throw std::invalid_argument("MomentumObserver::update: time must increase, got t = " +
+                                std::to_string(t) + " after " + std::to_string(t_));
   }
-  compute_gravity(model_, ws_, q);              // checks q's size
-  compute_momentum_terms(model_, ws_, q, dq);   // checks dq's size
+  compute_gravity(model_, ws_, q);             // checks q's size
+  compute_momentum_terms(model_, ws_, q, dq);  // checks dq's size
   const double energy = ws_.kinetic + ws_.potential;
   const bool held = timing_ == TorqueTiming::kHeld && samples_ > 0;
   // The power input at the end of the step: with a held torque, the previous sample's torque.

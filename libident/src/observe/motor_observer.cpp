@@ -12,14 +12,16 @@
 
 namespace ident {
 
-MotorFrictionObserver::MotorFrictionObserver(const Eigen::VectorXd& armature, const ObserverOptions& options)
+MotorFrictionObserver::MotorFrictionObserver(const Eigen::VectorXd& armature,
+                                             const ObserverOptions& options)
     : timing_(options.torque_timing),
       B_(armature),
       channels_(observer_gains(options, static_cast<int>(armature.size())),
                 options.discretization) {
   for (Eigen::Index j = 0; j < B_.size(); ++j) {
     if (!std::isfinite(B_[j]) || B_[j] < 0.0) {
-      throw std::invalid_argument("MotorFrictionObserver: armature must be finite and >= 0, got " + std::to_string(B_[j]));
+      throw std::invalid_argument("MotorFrictionObserver: armature must be finite and >= 0, got " +
+                                  std::to_string(B_[j]));
     }
   }
   tau_ = Eigen::VectorXd::Zero(B_.size());
@@ -30,13 +32,21 @@ void MotorFrictionObserver::reset() {
   samples_ = 0;
 }
 
-void MotorFrictionObserver::update(double t, const VectorCRef& dq, const VectorCRef& tau_m, const VectorCRef& tau_j) {
+void MotorFrictionObserver::update(double t, const VectorCRef& dq, const VectorCRef& tau_m,
+                                   const VectorCRef& tau_j) {
   const auto n = static_cast<std::size_t>(B_.size());
-  if (static_cast<std::size_t>(dq.size()) != n) throw_size_mismatch("MotorFrictionObserver::update: dq", n, static_cast<std::size_t>(dq.size()));
-  if (static_cast<std::size_t>(tau_m.size()) != n) throw_size_mismatch("MotorFrictionObserver::update: tau_m", n, static_cast<std::size_t>(tau_m.size()));
-  if (static_cast<std::size_t>(tau_j.size()) != n) throw_size_mismatch("MotorFrictionObserver::update: tau_j", n, static_cast<std::size_t>(tau_j.size()));
+  if (static_cast<std::size_t>(dq.size()) != n)
+    throw_size_mismatch("MotorFrictionObserver::update: dq", n,
+                        static_cast<std::size_t>(dq.size()));
+  if (static_cast<std::size_t>(tau_m.size()) != n)
+    throw_size_mismatch("MotorFrictionObserver::update: tau_m", n,
+                        static_cast<std::size_t>(tau_m.size()));
+  if (static_cast<std::size_t>(tau_j.size()) != n)
+    throw_size_mismatch("MotorFrictionObserver::update: tau_j", n,
+                        static_cast<std::size_t>(tau_j.size()));
   if (samples_ > 0 && !(t > t_)) {
-    throw std::invalid_argument("MotorFrictionObserver::update: time must increase, got t = " + std::to_string(t) + " after " + std::to_string(t_));
+    throw std::invalid_argument("MotorFrictionObserver::update: time must increase, got t = " +
+                                std::to_string(t) + " after " + std::to_string(t_));
   }
   const Eigen::Index m = B_.size();
   if (samples_ == 0) {

@@ -35,7 +35,8 @@ void mark_standstill(const Log& log, int j, const DeadbandOptions& o, std::vecto
     }
     while (log.t[mx.front()] < log.t[k] - half) mx.pop_front();
     while (log.t[mn.front()] < log.t[k] - half) mn.pop_front();
-    const double range = log.q(j, static_cast<Eigen::Index>(mx.front())) - log.q(j, static_cast<Eigen::Index>(mn.front()));
+    const double range = log.q(j, static_cast<Eigen::Index>(mx.front())) -
+                         log.q(j, static_cast<Eigen::Index>(mn.front()));
     still[k] = range <= o.q_range ? 1 : 0;
   }
 }
@@ -55,7 +56,8 @@ struct RampFit {
   }
 };
 
-RampFit robust_poly(const std::vector<double>& t, const double* y, std::size_t offset, std::size_t a, std::size_t b, int degree) {
+RampFit robust_poly(const std::vector<double>& t, const double* y, std::size_t offset,
+                    std::size_t a, std::size_t b, int degree) {
   RampFit f;
   const Eigen::Index n = static_cast<Eigen::Index>(b - a);
   if (n < degree + 2) return f;
@@ -89,14 +91,18 @@ RampFit robust_poly(const std::vector<double>& t, const double* y, std::size_t o
 
 }  // namespace
 
-double holding_ramp_end(const std::vector<double>& t, const double* u, std::size_t offset, std::size_t rest_start, std::size_t k,
-                        double direction, const BreakawayOptions& o) {
+double holding_ramp_end(const std::vector<double>& t, const double* u, std::size_t offset,
+                        std::size_t rest_start, std::size_t k, double direction,
+                        const BreakawayOptions& o) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   if (k > t.size() || rest_start < offset || rest_start >= k) return nan;
-  const std::size_t min_samples = static_cast<std::size_t>(std::max(o.ramp_min_samples, o.ramp_degree + 2));
+  const std::size_t min_samples =
+      static_cast<std::size_t>(std::max(o.ramp_min_samples, o.ramp_degree + 2));
   auto first_of = [&](std::size_t end) {  // window [first, end)
     std::size_t first = end;
-    while (first > rest_start && (t[first - 1] >= t[end - 1] - o.ramp_window || end - first < min_samples)) --first;
+    while (first > rest_start &&
+           (t[first - 1] >= t[end - 1] - o.ramp_window || end - first < min_samples))
+      --first;
     return first;
   };
   // Start: the last rest sample at least ramp_lookback before k, but leave enough for a fit.
@@ -121,11 +127,13 @@ double holding_ramp_end(const std::vector<double>& t, const double* u, std::size
   // No drop seen in a long sample period: the joint broke away somewhere between the last rest
   // sample and the first slip sample (it needs only a few ms to leave the deadband); the ramp's
   // expected value there is at the middle of that period.
-  if (end == k && t[k] - t[k - 1] >= o.ramp_extrapolate_period) return fit.at(0.5 * (t[k - 1] + t[k]));
+  if (end == k && t[k] - t[k - 1] >= o.ramp_extrapolate_period)
+    return fit.at(0.5 * (t[k - 1] + t[k]));
   return fit.at(t[end - 1]);
 }
 
-DeadbandEstimate estimate_deadband(const std::vector<const Log*>& logs, const DeadbandOptions& options) {
+DeadbandEstimate estimate_deadband(const std::vector<const Log*>& logs,
+                                   const DeadbandOptions& options) {
   if (logs.empty()) throw std::invalid_argument("estimate_deadband: no logs");
   const int n = logs.front()->n_joints;
   if (n < 1) throw std::invalid_argument("estimate_deadband: log has no joints");
@@ -137,7 +145,9 @@ DeadbandEstimate estimate_deadband(const std::vector<const Log*>& logs, const De
   for (int j = 0; j < n; ++j) {
     std::vector<double> speeds;
     for (const Log* log : logs) {
-      if (log->n_joints != n) throw_size_mismatch("estimate_deadband: joints of every log", static_cast<std::size_t>(n), static_cast<std::size_t>(log->n_joints));
+      if (log->n_joints != n)
+        throw_size_mismatch("estimate_deadband: joints of every log", static_cast<std::size_t>(n),
+                            static_cast<std::size_t>(log->n_joints));
       mark_standstill(*log, j, options, still);
       for (std::size_t k = 0; k < still.size(); ++k) {
         if (still[k] != 0) speeds.push_back(std::abs(log->dq(j, static_cast<Eigen::Index>(k))));
@@ -145,8 +155,11 @@ DeadbandEstimate estimate_deadband(const std::vector<const Log*>& logs, const De
     }
     est.standstill[static_cast<std::size_t>(j)] = speeds.size();
     if (speeds.empty()) continue;
-    const std::size_t at = std::min(speeds.size() - 1, static_cast<std::size_t>(std::floor(options.quantile * static_cast<double>(speeds.size() - 1) + 0.5)));
-    std::nth_element(speeds.begin(), speeds.begin() + static_cast<std::ptrdiff_t>(at), speeds.end());
+    const std::size_t at = std::min(
+        speeds.size() - 1, static_cast<std::size_t>(std::floor(
+                               options.quantile * static_cast<double>(speeds.size() - 1) + 0.5)));
+    std::nth_element(speeds.begin(), speeds.begin() + static_cast<std::ptrdiff_t>(at),
+                     speeds.end());
     est.quantile[j] = speeds[at];
     est.eps[j] = std::max(options.floor, options.factor * speeds[at]);
   }
@@ -155,7 +168,9 @@ DeadbandEstimate estimate_deadband(const std::vector<const Log*>& logs, const De
 
 RegionMap classify_regions(const Log& log, const RegionOptions& options) {
   const int n = log.n_joints;
-  if (options.eps.size() != n) throw_size_mismatch("classify_regions: eps", static_cast<std::size_t>(n), static_cast<std::size_t>(options.eps.size()));
+  if (options.eps.size() != n)
+    throw_size_mismatch("classify_regions: eps", static_cast<std::size_t>(n),
+                        static_cast<std::size_t>(options.eps.size()));
   const std::size_t N = log.n_samples();
   RegionMap map;
   map.n = n;
@@ -183,14 +198,21 @@ RegionMap classify_regions(const Log& log, const RegionOptions& options) {
 }
 
 std::vector<BreakawayEvent> find_breakaway_events(const Log& log, const RegionMap& regions,
-                                                  const Eigen::MatrixXd& u_direct, const Eigen::MatrixXd& r,
-                                                  const Eigen::VectorXd& gain, const BreakawayOptions& options) {
+                                                  const Eigen::MatrixXd& u_direct,
+                                                  const Eigen::MatrixXd& r,
+                                                  const Eigen::VectorXd& gain,
+                                                  const BreakawayOptions& options) {
   const int n = log.n_joints;
   const std::size_t N = log.n_samples();
-  if (regions.n != n || regions.samples != N) throw_size_mismatch("find_breakaway_events: regions samples", N, regions.samples);
-  if (gain.size() != n) throw_size_mismatch("find_breakaway_events: gain", static_cast<std::size_t>(n), static_cast<std::size_t>(gain.size()));
-  if (u_direct.cols() != static_cast<Eigen::Index>(N) || r.cols() != static_cast<Eigen::Index>(N) || u_direct.rows() != n || r.rows() != n) {
-    throw_size_mismatch("find_breakaway_events: columns of u_direct and r", N, static_cast<std::size_t>(std::min(u_direct.cols(), r.cols())));
+  if (regions.n != n || regions.samples != N)
+    throw_size_mismatch("find_breakaway_events: regions samples", N, regions.samples);
+  if (gain.size() != n)
+    throw_size_mismatch("find_breakaway_events: gain", static_cast<std::size_t>(n),
+                        static_cast<std::size_t>(gain.size()));
+  if (u_direct.cols() != static_cast<Eigen::Index>(N) || r.cols() != static_cast<Eigen::Index>(N) ||
+      u_direct.rows() != n || r.rows() != n) {
+    throw_size_mismatch("find_breakaway_events: columns of u_direct and r", N,
+                        static_cast<std::size_t>(std::min(u_direct.cols(), r.cols())));
   }
   std::vector<BreakawayEvent> events;
   for (int j = 0; j < n; ++j) {
@@ -215,20 +237,25 @@ std::vector<BreakawayEvent> find_breakaway_events(const Log& log, const RegionMa
       ev.rest = rest;
       ev.peak_direct = -std::numeric_limits<double>::infinity();
       for (std::size_t i = k; i-- > rest_start;) {
-        if (i + 1 < k && log.t[i] < ev.t - options.pre_window) break;  // the last rest sample always counts
-        ev.peak_direct = std::max(ev.peak_direct, ev.direction * u_direct(j, static_cast<Eigen::Index>(i)));
+        if (i + 1 < k && log.t[i] < ev.t - options.pre_window)
+          break;  // the last rest sample always counts
+        ev.peak_direct =
+            std::max(ev.peak_direct, ev.direction * u_direct(j, static_cast<Eigen::Index>(i)));
       }
       {
         std::vector<double> row(k - rest_start);
-        for (std::size_t i = rest_start; i < k; ++i) row[i - rest_start] = u_direct(j, static_cast<Eigen::Index>(i));
-        ev.hold_ramp = holding_ramp_end(log.t, row.data(), rest_start, rest_start, k, ev.direction, options);
+        for (std::size_t i = rest_start; i < k; ++i)
+          row[i - rest_start] = u_direct(j, static_cast<Eigen::Index>(i));
+        ev.hold_ramp =
+            holding_ramp_end(log.t, row.data(), rest_start, rest_start, k, ev.direction, options);
         ev.rest_start = rest_start;
       }
       ev.peak_observer = -std::numeric_limits<double>::infinity();
       const double t_end = ev.t + options.lag_periods / gain[j];
       for (std::size_t i = rest_start; i < N && log.t[i] <= t_end; ++i) {
         if (log.t[i] < ev.t - options.pre_window) continue;
-        ev.peak_observer = std::max(ev.peak_observer, ev.direction * r(j, static_cast<Eigen::Index>(i)));
+        ev.peak_observer =
+            std::max(ev.peak_observer, ev.direction * r(j, static_cast<Eigen::Index>(i)));
       }
       events.push_back(ev);
     }

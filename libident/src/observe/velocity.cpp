@@ -12,25 +12,31 @@ namespace ident {
 
 // Zero-phase difference of q over k-w..k+w (header), w = max(1, floor(window / 2h)) with h the
 // median step.
-Eigen::MatrixXd smoothed_velocity(const std::vector<double>& t, const Eigen::MatrixXd& q, double window) {
+Eigen::MatrixXd smoothed_velocity(const std::vector<double>& t, const Eigen::MatrixXd& q,
+                                  double window) {
   const std::size_t N = t.size();
   std::vector<double> steps(N - 1);
   for (std::size_t k = 0; k + 1 < N; ++k) steps[k] = t[k + 1] - t[k];
-  std::nth_element(steps.begin(), steps.begin() + static_cast<std::ptrdiff_t>(steps.size() / 2), steps.end());
+  std::nth_element(steps.begin(), steps.begin() + static_cast<std::ptrdiff_t>(steps.size() / 2),
+                   steps.end());
   const double h = steps[steps.size() / 2];
-  const std::size_t w = std::max<std::size_t>(1, static_cast<std::size_t>(std::floor(window / (2.0 * h) + 1e-9)));
+  const std::size_t w =
+      std::max<std::size_t>(1, static_cast<std::size_t>(std::floor(window / (2.0 * h) + 1e-9)));
   Eigen::MatrixXd v(q.rows(), q.cols());
   for (std::size_t k = 0; k < N; ++k) {
     const std::size_t a = k >= w ? k - w : 0, b = std::min(N - 1, k + w);
     const auto K = static_cast<Eigen::Index>(k);
     if (a == k || b == k) {  // an end: one-sided
-      v.col(K) = (q.col(static_cast<Eigen::Index>(b)) - q.col(static_cast<Eigen::Index>(a))) / (t[b] - t[a]);
+      v.col(K) = (q.col(static_cast<Eigen::Index>(b)) - q.col(static_cast<Eigen::Index>(a))) /
+                 (t[b] - t[a]);
       continue;
     }
     // The two one-sided slopes weighted by the other side's span: exact for a parabola on any
     // grid, (q_b - q_a) / (t_b - t_a) on a uniform one.
     const double ha = t[k] - t[a], hb = t[b] - t[k];
-    v.col(K) = ((q.col(static_cast<Eigen::Index>(b)) - q.col(K)) * (ha / hb) + (q.col(K) - q.col(static_cast<Eigen::Index>(a))) * (hb / ha)) / (ha + hb);
+    v.col(K) = ((q.col(static_cast<Eigen::Index>(b)) - q.col(K)) * (ha / hb) +
+                (q.col(K) - q.col(static_cast<Eigen::Index>(a))) * (hb / ha)) /
+               (ha + hb);
   }
   return v;
 }
@@ -41,13 +47,15 @@ Eigen::VectorXd velocity_resolution(const Log& log, double window) {
   if (N < 3) return floor;
   std::vector<double> steps(N - 1);
   for (std::size_t k = 0; k + 1 < N; ++k) steps[k] = log.t[k + 1] - log.t[k];
-  std::nth_element(steps.begin(), steps.begin() + static_cast<std::ptrdiff_t>(steps.size() / 2), steps.end());
+  std::nth_element(steps.begin(), steps.begin() + static_cast<std::ptrdiff_t>(steps.size() / 2),
+                   steps.end());
   const double h = steps[steps.size() / 2];
   const double span = 2.0 * std::max(1.0, std::floor(window / (2.0 * h) + 1e-9)) * h;
   for (Eigen::Index j = 0; j < log.q.rows(); ++j) {
     double step = std::numeric_limits<double>::infinity();
     for (std::size_t k = 0; k + 1 < N; ++k) {
-      const double d = std::abs(log.q(j, static_cast<Eigen::Index>(k + 1)) - log.q(j, static_cast<Eigen::Index>(k)));
+      const double d = std::abs(log.q(j, static_cast<Eigen::Index>(k + 1)) -
+                                log.q(j, static_cast<Eigen::Index>(k)));
       if (d > 1e-12) step = std::min(step, d);
     }
     if (std::isfinite(step)) floor[j] = 1.5 * step / span;
@@ -74,13 +82,18 @@ Eigen::MatrixXd lag_corrected_velocity(const Log& log, std::string* note) {
   std::string lags;
   for (Eigen::Index j = 0; j < ddq.rows(); ++j) {
     const double den = ddq.row(j).squaredNorm();
-    const double lag = den > 0.0 ? std::clamp((dq_cd.row(j) - log.dq.row(j)).dot(ddq.row(j)) / den, 0.0, 0.1) : 0.0;
+    const double lag =
+        den > 0.0 ? std::clamp((dq_cd.row(j) - log.dq.row(j)).dot(ddq.row(j)) / den, 0.0, 0.1)
+                  : 0.0;
     v.row(j) += lag * ddq.row(j);
     lags += fmt::format("{}{:.3g}", j == 0 ? "" : " ", 1e3 * lag);
   }
-  if (note) *note = fmt::format("logged velocity lags the positions by {} ms (per joint); the observer uses it advanced by that", lags);
+  if (note)
+    *note = fmt::format(
+        "logged velocity lags the positions by {} ms (per joint); the observer uses it advanced by "
+        "that",
+        lags);
   return v;
 }
-
 
 }  // namespace ident

@@ -26,7 +26,9 @@ double uniform(std::mt19937_64& rng, double lo, double hi) {
 
 Eigen::VectorXd sigma_of(const RobotModel& model, const Eigen::VectorXd& sigma) {
   if (sigma.size() == 0) return default_torque_sigma(model);
-  if (sigma.size() != model.dof()) throw_size_mismatch("PoseSelectionOptions::sigma", static_cast<std::size_t>(model.dof()), static_cast<std::size_t>(sigma.size()));
+  if (sigma.size() != model.dof())
+    throw_size_mismatch("PoseSelectionOptions::sigma", static_cast<std::size_t>(model.dof()),
+                        static_cast<std::size_t>(sigma.size()));
   return sigma;
 }
 
@@ -47,7 +49,8 @@ std::vector<Eigen::VectorXd> candidates_of(const RobotModel& model, const PoseSe
 }
 
 /// W Yg(q), n×4.
-Eigen::MatrixXd weighted_regressor(const RobotModel& model, DynamicsWorkspace& ws, PayloadRegressor& reg, const Eigen::VectorXd& q,
+Eigen::MatrixXd weighted_regressor(const RobotModel& model, DynamicsWorkspace& ws,
+                                   PayloadRegressor& reg, const Eigen::VectorXd& q,
                                    const Eigen::VectorXd& sigma) {
   compute_payload_gravity_regressor(model, ws, q, reg);
   return sigma.cwiseInverse().asDiagonal() * reg.Yg;
@@ -61,7 +64,8 @@ double scaled_condition(const Eigen::Matrix4d& G) {
     d[i] = 1.0 / std::sqrt(G(i, i));
   }
   const Eigen::Matrix4d S = d.asDiagonal() * G * d.asDiagonal();
-  const Eigen::Vector4d ev = Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d>(S, Eigen::EigenvaluesOnly).eigenvalues();
+  const Eigen::Vector4d ev =
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d>(S, Eigen::EigenvaluesOnly).eigenvalues();
   if (!(ev[0] > ev[3] * 1e-14)) return kInf;  // condition beyond 1e7: rank-deficient to rounding
   return std::sqrt(ev[3] / ev[0]);
 }
@@ -77,7 +81,8 @@ Eigen::VectorXd default_torque_sigma(const RobotModel& model) {
   return s;
 }
 
-double payload_pose_condition(const RobotModel& model, const std::vector<Eigen::VectorXd>& poses, const Eigen::VectorXd& sigma_in) {
+double payload_pose_condition(const RobotModel& model, const std::vector<Eigen::VectorXd>& poses,
+                              const Eigen::VectorXd& sigma_in) {
   const Eigen::VectorXd sigma = sigma_of(model, sigma_in);
   DynamicsWorkspace ws(model);
   PayloadRegressor reg(model.dof());
@@ -91,8 +96,10 @@ double payload_pose_condition(const RobotModel& model, const std::vector<Eigen::
 
 PoseSelection select_payload_poses(const RobotModel& model, const PoseSelectionOptions& o) {
   if (o.poses < 1) throw std::invalid_argument("select_payload_poses: poses must be >= 1");
-  if (o.candidates < o.poses) throw std::invalid_argument("select_payload_poses: candidates must be >= poses");
-  if (!(o.range > 0.0 && o.range <= 1.0)) throw std::invalid_argument("select_payload_poses: range must be in (0, 1]");
+  if (o.candidates < o.poses)
+    throw std::invalid_argument("select_payload_poses: candidates must be >= poses");
+  if (!(o.range > 0.0 && o.range <= 1.0))
+    throw std::invalid_argument("select_payload_poses: range must be in (0, 1]");
   const Eigen::VectorXd sigma = sigma_of(model, o.sigma);
   const std::vector<Eigen::VectorXd> cand = candidates_of(model, o);
   DynamicsWorkspace ws(model);
@@ -148,9 +155,12 @@ PoseSelection select_payload_poses(const RobotModel& model, const PoseSelectionO
   return out;
 }
 
-std::vector<Eigen::VectorXd> poses_observing(const RobotModel& model, const Eigen::MatrixXd& direction, const PoseSelectionOptions& o,
-                                             int count) {
-  if (direction.rows() != 4) throw_size_mismatch("poses_observing: direction rows", 4, static_cast<std::size_t>(direction.rows()));
+std::vector<Eigen::VectorXd> poses_observing(const RobotModel& model,
+                                             const Eigen::MatrixXd& direction,
+                                             const PoseSelectionOptions& o, int count) {
+  if (direction.rows() != 4)
+    throw_size_mismatch("poses_observing: direction rows", 4,
+                        static_cast<std::size_t>(direction.rows()));
   const Eigen::VectorXd sigma = sigma_of(model, o.sigma);
   const std::vector<Eigen::VectorXd> cand = candidates_of(model, o);
   DynamicsWorkspace ws(model);
@@ -162,12 +172,14 @@ std::vector<Eigen::VectorXd> poses_observing(const RobotModel& model, const Eige
     const double f = A.norm();
     scored.emplace_back(f > 0.0 && dn > 0.0 ? (A * direction).norm() / (f * dn) : 0.0, i);
   }
-  std::stable_sort(scored.begin(), scored.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+  std::stable_sort(scored.begin(), scored.end(),
+                   [](const auto& a, const auto& b) { return a.first > b.first; });
   std::vector<Eigen::VectorXd> out;
   for (const auto& [score, i] : scored) {
     if (static_cast<int>(out.size()) >= count) break;
     bool distinct = true;
-    for (const Eigen::VectorXd& q : out) distinct = distinct && (q - cand[i]).cwiseAbs().maxCoeff() >= 0.5;
+    for (const Eigen::VectorXd& q : out)
+      distinct = distinct && (q - cand[i]).cwiseAbs().maxCoeff() >= 0.5;
     if (distinct) out.push_back(cand[i]);
   }
   return out;

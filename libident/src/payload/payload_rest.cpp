@@ -10,7 +10,8 @@
 
 namespace ident::payload_steps {
 
-void check_rest_poses(const RobotModel& model, const PayloadSetup& setup, const PayloadFitOptions& opt, PayloadWorkspace& work,
+void check_rest_poses(const RobotModel& model, const PayloadSetup& setup,
+                      const PayloadFitOptions& opt, PayloadWorkspace& work,
                       std::vector<RestPose> poses, PayloadFitResult& res) {
   const int n = setup.n;
   const int m = setup.m;
@@ -62,9 +63,11 @@ void check_rest_poses(const RobotModel& model, const PayloadSetup& setup, const 
     }
   }
   if (!rc.poses.empty() && rc.checked > 0 && rc.within_band < rc.checked) {
-    res.notes.push_back(fmt::format("rest poses: the estimate implies holding friction beyond tau_s at {} of {} joint-poses (max {:.2f} tau_s): "
-                                    "check the friction file and the payload",
-                                    rc.checked - rc.within_band, rc.checked, rc.max_ratio));
+    res.notes.push_back(
+        fmt::format("rest poses: the estimate implies holding friction beyond tau_s at {} of {} "
+                    "joint-poses (max {:.2f} tau_s): "
+                    "check the friction file and the payload",
+                    rc.checked - rc.within_band, rc.checked, rc.max_ratio));
   }
 }
 

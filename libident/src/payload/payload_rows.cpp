@@ -32,14 +32,19 @@ std::vector<double> max_acceleration(const Log& log, double w) {
     if (hi < k) hi = k;
     const double dt = log.t[hi] - log.t[lo];
     if (!(dt > 0.0)) continue;
-    out[k] = ((log.dq.col(static_cast<Eigen::Index>(hi)) - log.dq.col(static_cast<Eigen::Index>(lo))) / dt).cwiseAbs().maxCoeff();
+    out[k] =
+        ((log.dq.col(static_cast<Eigen::Index>(hi)) - log.dq.col(static_cast<Eigen::Index>(lo))) /
+         dt)
+            .cwiseAbs()
+            .maxCoeff();
   }
   return out;
 }
 
 /// Rest poses of one log: every joint at rest (|dq| < eps) for >= min_rest, outside the excluded
 /// samples; q and u_direct averaged over the second half of the rest.
-void find_rest_poses(const Log& log, std::size_t li, const PayloadSetup& setup, const PayloadFitOptions& opt, const ObserverRun& run,
+void find_rest_poses(const Log& log, std::size_t li, const PayloadSetup& setup,
+                     const PayloadFitOptions& opt, const ObserverRun& run,
                      const std::vector<char>& excluded, std::vector<RestPose>& rest_poses) {
   const int n = setup.n;
   const Eigen::VectorXd& eps = setup.eps;
@@ -48,7 +53,8 @@ void find_rest_poses(const Log& log, std::size_t li, const PayloadSetup& setup, 
   bool in_rest = false;
   for (std::size_t k = 0; k <= N; ++k) {
     bool rest = k < N && excluded[k] == 0;
-    for (int j = 0; rest && j < n; ++j) rest = std::abs(log.dq(j, static_cast<Eigen::Index>(k))) < eps[j];
+    for (int j = 0; rest && j < n; ++j)
+      rest = std::abs(log.dq(j, static_cast<Eigen::Index>(k))) < eps[j];
     if (rest && !in_rest) {
       start = k;
       in_rest = true;
@@ -84,9 +90,11 @@ void find_rest_poses(const Log& log, std::size_t li, const PayloadSetup& setup, 
 /// The slip rows of one log: per joint, the samples with a known law, not excluded, `slow` (the
 /// static method) and |dq| >= vmin; the filters restart where a segment starts (a sign change,
 /// a gap, a skipped sample). Returns the number of rows added.
-std::size_t add_slip_rows(const RobotModel& model, const Log& log, const FrictionFile& friction, const PayloadSetup& setup,
-                          const PayloadFitOptions& opt, const ObserverRun& run, double h_med, const std::vector<char>& excluded,
-                          const std::vector<char>& slow, PayloadWorkspace& work, PayloadRows& acc, PayloadFitResult& res) {
+std::size_t add_slip_rows(const RobotModel& model, const Log& log, const FrictionFile& friction,
+                          const PayloadSetup& setup, const PayloadFitOptions& opt,
+                          const ObserverRun& run, double h_med, const std::vector<char>& excluded,
+                          const std::vector<char>& slow, PayloadWorkspace& work, PayloadRows& acc,
+                          PayloadFitResult& res) {
   const int n = setup.n;
   const int m = setup.m;
   const bool dynamic = setup.dynamic;
@@ -110,9 +118,11 @@ std::size_t add_slip_rows(const RobotModel& model, const Log& log, const Frictio
   Eigen::Vector3d& gsum = acc.gsum;
   std::size_t& gcount = acc.gcount;
   double& inflation_sum = acc.inflation_sum;
-  Eigen::VectorXd z = Eigen::VectorXd::Zero(n), fz = Eigen::VectorXd::Zero(n), tf_prev = Eigen::VectorXd::Zero(n);
+  Eigen::VectorXd z = Eigen::VectorXd::Zero(n), fz = Eigen::VectorXd::Zero(n),
+                  tf_prev = Eigen::VectorXd::Zero(n);
   Eigen::VectorXd sgn_prev = Eigen::VectorXd::Zero(n);
-  std::vector<char> active(static_cast<std::size_t>(n), 0), seg_used(static_cast<std::size_t>(n), 0);
+  std::vector<char> active(static_cast<std::size_t>(n), 0),
+      seg_used(static_cast<std::size_t>(n), 0);
   std::vector<char> usable(static_cast<std::size_t>(n), 0);
   bool have_prev = false;
   int cur = 0;
@@ -121,7 +131,8 @@ std::size_t add_slip_rows(const RobotModel& model, const Log& log, const Frictio
     const Eigen::Index kk = static_cast<Eigen::Index>(k);
     bool any = false;
     for (int j = 0; j < n; ++j) {
-      const bool u = law[static_cast<std::size_t>(j)].known && excluded[k] == 0 && slow[k] != 0 && std::abs(log.dq(j, kk)) >= vmin[j];
+      const bool u = law[static_cast<std::size_t>(j)].known && excluded[k] == 0 && slow[k] != 0 &&
+                     std::abs(log.dq(j, kk)) >= vmin[j];
       usable[static_cast<std::size_t>(j)] = u ? 1 : 0;
       any = any || u;
     }
@@ -132,8 +143,10 @@ std::size_t add_slip_rows(const RobotModel& model, const Log& log, const Frictio
     }
     PayloadRegressor& R = reg[cur];
     const PayloadRegressor& P = reg[1 - cur];
-    if (dynamic) compute_payload_regressor(model, ws, log.q.col(kk), log.dq.col(kk), R);
-    else compute_payload_gravity_regressor(model, ws, log.q.col(kk), R);
+    if (dynamic)
+      compute_payload_regressor(model, ws, log.q.col(kk), log.dq.col(kk), R);
+    else
+      compute_payload_gravity_regressor(model, ws, log.q.col(kk), R);
     const double h = k > 0 ? log.t[k] - log.t[k - 1] : 0.0;
     const bool gap = k > 0 && std::isfinite(h_med) && h > opt.gap_factor * h_med;
     bool added = false;
@@ -144,7 +157,8 @@ std::size_t add_slip_rows(const RobotModel& model, const Log& log, const Frictio
         continue;
       }
       const double dq = log.dq(j, kk);
-      const double tf = friction_torque(friction.model, law[js].params, friction.joints[js].has_offset, Region::kSlip, dq, 0.0);
+      const double tf = friction_torque(friction.model, law[js].params,
+                                        friction.joints[js].has_offset, Region::kSlip, dq, 0.0);
       const double s = sign_of(dq);
       if (active[js] != 0 && have_prev && !gap && s == sgn_prev[j]) {
         const FilterStep fs = filter_step(K[j], h, obs.discretization);
@@ -194,9 +208,10 @@ std::size_t add_slip_rows(const RobotModel& model, const Log& log, const Frictio
 
 }  // namespace
 
-void accumulate_payload_log(const RobotModel& model, const Log& log, std::size_t li, const FrictionFile& friction,
-                            const PayloadSetup& setup, const PayloadFitOptions& opt, PayloadWorkspace& work,
-                            PayloadRows& rows, PayloadFitResult& res) {
+void accumulate_payload_log(const RobotModel& model, const Log& log, std::size_t li,
+                            const FrictionFile& friction, const PayloadSetup& setup,
+                            const PayloadFitOptions& opt, PayloadWorkspace& work, PayloadRows& rows,
+                            PayloadFitResult& res) {
   const bool dynamic = setup.dynamic;
   const ObserverOptions& obs = setup.obs;
   const std::string name = log.path.empty() ? fmt::format("log {}", li + 1) : log.path;
@@ -204,29 +219,38 @@ void accumulate_payload_log(const RobotModel& model, const Log& log, std::size_t
   const ObserverRun run = run_observer(model, log, obs);
   const double h_med = median_step(log);
   if (!log.gaps.empty()) {
-    res.notes.push_back(fmt::format("{}: {} time gap{} (longest {:.4g} s); slip segments break at steps > {:g} x the median", name,
-                                    log.gaps.size(), log.gaps.size() == 1 ? "" : "s", log.dt_max, opt.gap_factor));
+    res.notes.push_back(fmt::format(
+        "{}: {} time gap{} (longest {:.4g} s); slip segments break at steps > {:g} x the median",
+        name, log.gaps.size(), log.gaps.size() == 1 ? "" : "s", log.dt_max, opt.gap_factor));
   }
   std::vector<char> excluded(N, 0);
   for (const TimeSegment& s : opt.exclude) {
     if (s.log != -1 && s.log != static_cast<int>(li)) continue;
-    for (std::size_t k = 0; k < N; ++k) excluded[k] = excluded[k] != 0 || (log.t[k] >= s.t0 && log.t[k] <= s.t1) ? 1 : 0;
+    for (std::size_t k = 0; k < N; ++k)
+      excluded[k] = excluded[k] != 0 || (log.t[k] >= s.t0 && log.t[k] <= s.t1) ? 1 : 0;
   }
   std::vector<char> slow(N, 1);
   std::size_t slow_count = 0;
   if (!dynamic) {
     const std::vector<double> acc = max_acceleration(log, opt.acceleration_window);
     for (std::size_t k = 0; k < N; ++k) {
-      slow[k] = log.dq.col(static_cast<Eigen::Index>(k)).cwiseAbs().maxCoeff() <= opt.slow_velocity && acc[k] <= opt.slow_acceleration ? 1 : 0;
+      slow[k] =
+          log.dq.col(static_cast<Eigen::Index>(k)).cwiseAbs().maxCoeff() <= opt.slow_velocity &&
+                  acc[k] <= opt.slow_acceleration
+              ? 1
+              : 0;
       slow_count += slow[k] != 0 ? 1 : 0;
     }
   }
 
   find_rest_poses(log, li, setup, opt, run, excluded, rows.rest_poses);
-  const std::size_t log_rows = add_slip_rows(model, log, friction, setup, opt, run, h_med, excluded, slow, work, rows, res);
+  const std::size_t log_rows =
+      add_slip_rows(model, log, friction, setup, opt, run, h_med, excluded, slow, work, rows, res);
   if (!dynamic) {
-    res.notes.push_back(fmt::format("{}: {} of {} samples slow enough for the static method (|dq| <= {:g} rad/s, |ddq| <= {:g} rad/s²); {} rows",
-                                    name, slow_count, N, opt.slow_velocity, opt.slow_acceleration, log_rows));
+    res.notes.push_back(
+        fmt::format("{}: {} of {} samples slow enough for the static method (|dq| <= {:g} rad/s, "
+                    "|ddq| <= {:g} rad/s²); {} rows",
+                    name, slow_count, N, opt.slow_velocity, opt.slow_acceleration, log_rows));
   }
 }
 

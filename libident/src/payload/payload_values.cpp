@@ -18,8 +18,9 @@ Eigen::Matrix<double, 6, 1> inertia_about_com(const Eigen::VectorXd& th) {
   const double m = th[0];
   const double cx = th[1] / m, cy = th[2] / m, cz = th[3] / m;
   Eigen::Matrix<double, 6, 1> ic;
-  ic << th[4] - m * (cy * cy + cz * cz), th[5] - m * (cx * cx + cz * cz), th[6] - m * (cx * cx + cy * cy), th[7] + m * cx * cy,
-      th[8] + m * cx * cz, th[9] + m * cy * cz;
+  ic << th[4] - m * (cy * cy + cz * cz), th[5] - m * (cx * cx + cz * cz),
+      th[6] - m * (cx * cx + cy * cy), th[7] + m * cx * cy, th[8] + m * cx * cz,
+      th[9] + m * cy * cz;
   return ic;
 }
 
@@ -57,8 +58,10 @@ void value_stderr(const PayloadSetup& setup, const Eigen::VectorXd& th, PayloadF
   const Eigen::VectorXd val = values(t0);
   for (int i = 0; i < nv; ++i) {
     const double s = std::isfinite(val[i]) ? std::sqrt(std::max(var[i], 0.0)) : kNaN;
-    if (i < 3) res.standard_error.com[i] = s;
-    else res.standard_error.inertia[i - 3] = s;
+    if (i < 3)
+      res.standard_error.com[i] = s;
+    else
+      res.standard_error.inertia[i - 3] = s;
   }
 }
 
@@ -69,7 +72,8 @@ void residual_rms(const PayloadSetup& setup, const PayloadRows& rows, PayloadFit
   const int m = setup.m;
   const std::vector<Eigen::MatrixXd>& Gj = rows.Gj;
   // Unweighted residual RMS, total and per joint (theta with unknown entries at 0, as fitted).
-  const Eigen::VectorXd th0 = res.theta.unaryExpr([](double v) { return std::isfinite(v) ? v : 0.0; });
+  const Eigen::VectorXd th0 =
+      res.theta.unaryExpr([](double v) { return std::isfinite(v) ? v : 0.0; });
   Eigen::VectorXd ext(m + 1);
   ext << th0, -1.0;
   double rss_all = 0.0;
@@ -90,29 +94,36 @@ void payload_values(const PayloadSetup& setup, PayloadFitResult& res) {
   th.head(m) = res.theta;
   res.value.mass = th[0];
   res.value.com = th.segment<3>(1) / th[0];
-  res.value.inertia = with_inertia ? inertia_about_com(th) : Eigen::Matrix<double, 6, 1>::Constant(kNaN);
+  res.value.inertia =
+      with_inertia ? inertia_about_com(th) : Eigen::Matrix<double, 6, 1>::Constant(kNaN);
   res.standard_error.mass = res.theta_stderr[0];
   res.standard_error.com.setConstant(kNaN);
   res.standard_error.inertia.setConstant(kNaN);
   value_stderr(setup, th, res);
 }
 
-void unknown_values(const PayloadSetup& setup, const std::vector<std::string>& reason, PayloadFitResult& res) {
+void unknown_values(const PayloadSetup& setup, const std::vector<std::string>& reason,
+                    PayloadFitResult& res) {
   const int m = setup.m;
   const bool with_inertia = setup.with_inertia;
   // Which payload.yaml values are unknown, and why.
-  auto param_reason = [&](int i) -> std::string { return i < m ? reason[static_cast<std::size_t>(i)] : std::string(); };
+  auto param_reason = [&](int i) -> std::string {
+    return i < m ? reason[static_cast<std::size_t>(i)] : std::string();
+  };
   if (!param_reason(0).empty()) res.not_identifiable["mass"] = param_reason(0);
   for (int a = 0; a < 3; ++a) {
     if (std::isfinite(res.value.com[a])) continue;
     res.not_identifiable[std::string("com.") + kAxis[a]] =
-        !param_reason(1 + a).empty() ? param_reason(1 + a) : std::string("needs the mass, which is not identifiable");
+        !param_reason(1 + a).empty() ? param_reason(1 + a)
+                                     : std::string("needs the mass, which is not identifiable");
   }
   if (with_inertia) {
     for (int a = 0; a < 6; ++a) {
       if (std::isfinite(res.value.inertia[a])) continue;
       std::string r = param_reason(4 + a);
-      if (r.empty()) r = "about the centre of mass it needs the mass and centre of mass, which are not all identifiable";
+      if (r.empty())
+        r = "about the centre of mass it needs the mass and centre of mass, which are not all "
+            "identifiable";
       res.not_identifiable[std::string("inertia.") + kInertia[a]] = r;
     }
   }

@@ -36,10 +36,12 @@ std::string stderr_flow(const PayloadValues& s, bool inertia) {
 }
 
 std::string fit_flow(const PayloadFitInfo& f) {
-  std::string out = fmt::format("{{method: {}, samples: {}, rms: {}", to_string(f.method), f.samples, num(f.rms));
+  std::string out =
+      fmt::format("{{method: {}, samples: {}, rms: {}", to_string(f.method), f.samples, num(f.rms));
   if (f.has_extensions) {
-    out += fmt::format(", solver: {}, condition: {}, rank: {}, r2: {}, identifiable: {}", to_string(f.solver),
-                       num(f.condition), f.rank, num(f.r2), f.identifiable ? "true" : "false");
+    out += fmt::format(", solver: {}, condition: {}, rank: {}, r2: {}, identifiable: {}",
+                       to_string(f.solver), num(f.condition), f.rank, num(f.r2),
+                       f.identifiable ? "true" : "false");
   }
   return out + "}";
 }
@@ -78,7 +80,8 @@ std::string format_payload_yaml(const PayloadFile& f) {
   if (f.has_physical) {
     y += std::string("physical: {consistent: ") + (f.physical_consistent ? "true" : "false");
     y += ", checked: " + yaml::list(f.physical_checked) + ", violations: [";
-    for (std::size_t i = 0; i < f.physical_violations.size(); ++i) y += (i ? ", " : "") + quoted(f.physical_violations[i]);
+    for (std::size_t i = 0; i < f.physical_violations.size(); ++i)
+      y += (i ? ", " : "") + quoted(f.physical_violations[i]);
     y += "]}\n";
   }
   if (f.cross_check) {
@@ -93,7 +96,8 @@ std::string format_payload_yaml(const PayloadFile& f) {
   return y;
 }
 
-void write_payload_yaml(const std::string& path, const PayloadFile& file, const std::vector<std::string>& inputs) {
+void write_payload_yaml(const std::string& path, const PayloadFile& file,
+                        const std::vector<std::string>& inputs) {
   write_file_atomically(path, format_payload_yaml(file), inputs);
 }
 
@@ -105,7 +109,8 @@ namespace {
 /// Values given as null (not identifiable), by name ("com.z"), with their nodes.
 using Nulls = std::vector<std::pair<std::string, yaml::Node>>;
 
-/// A value: a finite number, or null (NaN), recorded in `nulls` when given (it then needs a reason).
+/// A value: a finite number, or null (NaN), recorded in `nulls` when given (it then needs a
+/// reason).
 double get_value(const yaml::Node& n, const std::string& name, Nulls* nulls) {
   if (n.is_null()) {
     if (nulls != nullptr) nulls->emplace_back(name, n);

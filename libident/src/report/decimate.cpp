@@ -8,9 +8,12 @@
 
 namespace ident::report {
 
-MinMaxSeries minmax_decimate(const std::vector<double>& t, const Eigen::Ref<const Eigen::RowVectorXd>& y, double t0, double t1, int columns) {
+MinMaxSeries minmax_decimate(const std::vector<double>& t,
+                             const Eigen::Ref<const Eigen::RowVectorXd>& y, double t0, double t1,
+                             int columns) {
   if (static_cast<std::size_t>(y.size()) != t.size()) {
-    throw std::invalid_argument(fmt::format("minmax_decimate: expected {} values, got {}", t.size(), y.size()));
+    throw std::invalid_argument(
+        fmt::format("minmax_decimate: expected {} values, got {}", t.size(), y.size()));
   }
   MinMaxSeries out;
   if (columns < 1 || !(t1 > t0)) return out;
@@ -40,11 +43,16 @@ MinMaxSeries minmax_decimate(const std::vector<double>& t, const Eigen::Ref<cons
   return out;
 }
 
-std::vector<std::size_t> grid_thin(const Eigen::Ref<const Eigen::RowVectorXd>& x, const Eigen::Ref<const Eigen::RowVectorXd>& y,
-                                   const std::vector<bool>& keep, double x0, double x1, double y0, double y1, int nx, int ny) {
-  if (x.size() != y.size()) throw std::invalid_argument(fmt::format("grid_thin: expected {} y values, got {}", x.size(), y.size()));
+std::vector<std::size_t> grid_thin(const Eigen::Ref<const Eigen::RowVectorXd>& x,
+                                   const Eigen::Ref<const Eigen::RowVectorXd>& y,
+                                   const std::vector<bool>& keep, double x0, double x1, double y0,
+                                   double y1, int nx, int ny) {
+  if (x.size() != y.size())
+    throw std::invalid_argument(
+        fmt::format("grid_thin: expected {} y values, got {}", x.size(), y.size()));
   if (!keep.empty() && keep.size() != static_cast<std::size_t>(x.size())) {
-    throw std::invalid_argument(fmt::format("grid_thin: expected {} keep flags, got {}", x.size(), keep.size()));
+    throw std::invalid_argument(
+        fmt::format("grid_thin: expected {} keep flags, got {}", x.size(), keep.size()));
   }
   std::vector<std::size_t> out;
   if (nx < 1 || ny < 1 || !(x1 > x0) || !(y1 > y0)) return out;
@@ -53,8 +61,10 @@ std::vector<std::size_t> grid_thin(const Eigen::Ref<const Eigen::RowVectorXd>& x
     if (!keep.empty() && !keep[static_cast<std::size_t>(k)]) continue;
     const double a = x[k], b = y[k];
     if (!(a >= x0 && a <= x1 && b >= y0 && b <= y1)) continue;
-    const auto i = static_cast<std::size_t>(std::min(nx - 1, static_cast<int>((a - x0) / (x1 - x0) * nx)));
-    const auto j = static_cast<std::size_t>(std::min(ny - 1, static_cast<int>((b - y0) / (y1 - y0) * ny)));
+    const auto i =
+        static_cast<std::size_t>(std::min(nx - 1, static_cast<int>((a - x0) / (x1 - x0) * nx)));
+    const auto j =
+        static_cast<std::size_t>(std::min(ny - 1, static_cast<int>((b - y0) / (y1 - y0) * ny)));
     const std::size_t cell = j * static_cast<std::size_t>(nx) + i;
     if (used[cell]) continue;
     used[cell] = true;

@@ -26,44 +26,58 @@ constexpr const char* kColorObserved = "#4c72b0";  // tau_ext, as the friction r
 }  // namespace
 
 std::string format_detection_report(const DetectionReportInputs& in) {
-  if (in.log == nullptr || in.result == nullptr) throw std::invalid_argument("format_detection_report: log and result are required");
+  if (in.log == nullptr || in.result == nullptr)
+    throw std::invalid_argument("format_detection_report: log and result are required");
   const Log& log = *in.log;
   const runtime::ReplayResult& r = *in.result;
   const int n = static_cast<int>(in.joint_names.size());
-  if (r.tau_ext.rows() != n || r.tau_ext.cols() != static_cast<Eigen::Index>(log.n_samples()) || r.threshold.rows() != n ||
-      r.threshold.cols() != r.tau_ext.cols()) {
-    throw std::invalid_argument(fmt::format("format_detection_report: expected {}x{} tau_ext and threshold, got {}x{} and {}x{}", n,
-                                            log.n_samples(), r.tau_ext.rows(), r.tau_ext.cols(), r.threshold.rows(), r.threshold.cols()));
+  if (r.tau_ext.rows() != n || r.tau_ext.cols() != static_cast<Eigen::Index>(log.n_samples()) ||
+      r.threshold.rows() != n || r.threshold.cols() != r.tau_ext.cols()) {
+    throw std::invalid_argument(fmt::format(
+        "format_detection_report: expected {}x{} tau_ext and threshold, got {}x{} and {}x{}", n,
+        log.n_samples(), r.tau_ext.rows(), r.tau_ext.cols(), r.threshold.rows(),
+        r.threshold.cols()));
   }
   std::string o = detail::html_page_begin(in.title);
   auto out = std::back_inserter(o);
-  fmt::format_to(out, "<h1>{}</h1>\n<p class=\"sub\">{}: {} samples, {} joints; <b>{} event(s)</b>; {} fault sample(s)</p>\n", esc(in.title),
-                 esc(log.path.empty() ? "(in-memory log)" : log.path), log.n_samples(), n, r.events.size(), r.faults);
+  fmt::format_to(out,
+                 "<h1>{}</h1>\n<p class=\"sub\">{}: {} samples, {} joints; <b>{} event(s)</b>; {} "
+                 "fault sample(s)</p>\n",
+                 esc(in.title), esc(log.path.empty() ? "(in-memory log)" : log.path),
+                 log.n_samples(), n, r.events.size(), r.faults);
   o += "<h2>Events</h2>\n";
   if (r.events.empty()) {
     o += "<p>none</p>\n";
   } else {
-    o += "<table><tr><th>#</th><th>t_detect (s)</th><th>joint</th><th>tau_ext (N·m)</th><th>threshold (N·m)</th></tr>\n";
+    o += "<table><tr><th>#</th><th>t_detect (s)</th><th>joint</th><th>tau_ext "
+         "(N·m)</th><th>threshold (N·m)</th></tr>\n";
     for (std::size_t i = 0; i < r.events.size(); ++i) {
       const auto& e = r.events[i];
-      fmt::format_to(out, "<tr><td>{}</td><td>{:.4f}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n", i + 1, e.t_detect, e.joint, num(e.residual),
-                     num(e.threshold));
+      fmt::format_to(out, "<tr><td>{}</td><td>{:.4f}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
+                     i + 1, e.t_detect, e.joint, num(e.residual), num(e.threshold));
     }
     o += "</table>\n";
   }
-  o += "<table><tr><th class=\"l\">joint</th><th>max |tau_ext| at rest</th><th>max |tau_ext| moving</th></tr>\n";
+  o += "<table><tr><th class=\"l\">joint</th><th>max |tau_ext| at rest</th><th>max |tau_ext| "
+       "moving</th></tr>\n";
   for (int j = 0; j < n; ++j) {
-    fmt::format_to(out, "<tr><td class=\"l\">{} {}</td><td>{}</td><td>{}</td></tr>\n", j + 1, esc(in.joint_names[static_cast<std::size_t>(j)]),
-                   j < r.max_rest.size() ? num(r.max_rest[j]) : "-", j < r.max_moving.size() ? num(r.max_moving[j]) : "-");
+    fmt::format_to(out, "<tr><td class=\"l\">{} {}</td><td>{}</td><td>{}</td></tr>\n", j + 1,
+                   esc(in.joint_names[static_cast<std::size_t>(j)]),
+                   j < r.max_rest.size() ? num(r.max_rest[j]) : "-",
+                   j < r.max_moving.size() ? num(r.max_moving[j]) : "-");
   }
-  o += "</table>\n<h2>Timeline</h2>\n<p>tau_ext (min/max per pixel column) with ± the threshold in force; events as red lines (solid on the isolated joint); ground-truth contact shaded when the log has it.</p>\n";
+  o += "</table>\n<h2>Timeline</h2>\n<p>tau_ext (min/max per pixel column) with ± the threshold in "
+       "force; events as red lines (solid on the isolated joint); ground-truth contact shaded when "
+       "the log has it.</p>\n";
 
   // Contact intervals as one band series with NaN breaks.
   std::vector<std::pair<double, double>> contact;
   for (std::size_t k = 0; k < log.contact.size() && k < log.n_samples(); ++k) {
     if (!(log.contact[k] > 0.5)) continue;
-    if (!contact.empty() && k > 0 && log.contact[k - 1] > 0.5) contact.back().second = log.t[k];
-    else contact.emplace_back(log.t[k], log.t[k]);
+    if (!contact.empty() && k > 0 && log.contact[k - 1] > 0.5)
+      contact.back().second = log.t[k];
+    else
+      contact.emplace_back(log.t[k], log.t[k]);
   }
   if (log.n_samples() >= 2) {
     const double t0 = log.t.front(), t1 = log.t.back();
@@ -77,7 +91,8 @@ std::string format_detection_report(const DetectionReportInputs& in) {
       if (!(ymax > 0.0)) ymax = 1.0;
       ymax *= 1.08;
       SvgPlot p(fmt::format("det{}", j + 1), in.plot.width, in.plot.time_height,
-                fmt::format("joint {}: {} external torque estimate", j + 1, in.joint_names[static_cast<std::size_t>(j)]));
+                fmt::format("joint {}: {} external torque estimate", j + 1,
+                            in.joint_names[static_cast<std::size_t>(j)]));
       p.set_x_range(t0, t1);
       p.set_y_range(-ymax, ymax);
       p.set_labels("t (s)", "tau_ext (N·m)");
@@ -96,7 +111,8 @@ std::string format_detection_report(const DetectionReportInputs& in) {
       std::transform(th.hi.begin(), th.hi.end(), neg.begin(), [](double v) { return -v; });
       p.line(th.t, th.hi, "#c44e52", "± threshold", 1.0, true);
       p.line(th.t, neg, "#c44e52", "± threshold", 1.0, true);
-      for (const auto& e : r.events) p.vline(e.t_detect, e.joint == j + 1 ? "#d62728" : "#e99", "event", e.joint != j + 1);
+      for (const auto& e : r.events)
+        p.vline(e.t_detect, e.joint == j + 1 ? "#d62728" : "#e99", "event", e.joint != j + 1);
       o += p.render();
     }
   }
@@ -105,7 +121,8 @@ std::string format_detection_report(const DetectionReportInputs& in) {
   return o;
 }
 
-void write_detection_report(const std::string& path, const DetectionReportInputs& in, const std::vector<std::string>& inputs) {
+void write_detection_report(const std::string& path, const DetectionReportInputs& in,
+                            const std::vector<std::string>& inputs) {
   write_file_atomically(path, format_detection_report(in), inputs);
 }
 

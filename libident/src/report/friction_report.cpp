@@ -48,33 +48,46 @@ std::string basename(const std::string& path) {
 }
 
 std::string metrics_row(const ResidualMetrics& m) {
-  return fmt::format("<td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td>", m.samples, num(m.rms), num(m.nrmse), num(m.r2), num(m.max_error));
+  return fmt::format("<td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td>", m.samples,
+                     num(m.rms), num(m.nrmse), num(m.r2), num(m.max_error));
 }
 
 void check_evaluations(const FrictionReportInputs& in, const std::vector<LogEvaluation>& ev) {
   if (in.model == nullptr) throw std::invalid_argument("format_friction_report: model is null");
   const std::size_t logs = in.fit_logs.size() + in.heldout_logs.size();
-  if (ev.size() != logs) throw std::invalid_argument(fmt::format("format_friction_report: expected {} evaluations, got {}", logs, ev.size()));
+  if (ev.size() != logs)
+    throw std::invalid_argument(
+        fmt::format("format_friction_report: expected {} evaluations, got {}", logs, ev.size()));
   const auto n = static_cast<std::size_t>(in.model->dof());
   if (in.friction.joints.size() != n) {
-    throw std::invalid_argument(fmt::format("format_friction_report: expected {} joints in the friction file, got {}", n, in.friction.joints.size()));
+    throw std::invalid_argument(
+        fmt::format("format_friction_report: expected {} joints in the friction file, got {}", n,
+                    in.friction.joints.size()));
   }
   for (const auto& e : ev) {
     if (e.evaluation.joints.size() != n) {
-      throw std::invalid_argument(fmt::format("format_friction_report: expected {} joints in {}, got {}", n, e.path, e.evaluation.joints.size()));
+      throw std::invalid_argument(
+          fmt::format("format_friction_report: expected {} joints in {}, got {}", n, e.path,
+                      e.evaluation.joints.size()));
     }
   }
   if (!in.covariance.empty() && in.covariance.size() != n) {
-    throw std::invalid_argument(fmt::format("format_friction_report: expected {} covariances, got {}", n, in.covariance.size()));
+    throw std::invalid_argument(fmt::format(
+        "format_friction_report: expected {} covariances, got {}", n, in.covariance.size()));
   }
 }
 
 /// One joint's parameters as the report shows them (theta in friction_model.hpp's column order).
 struct JointView {
   JointView(const FrictionFile& ff, int j)
-      : ju(static_cast<std::size_t>(j)), jf(ff.joints[ju]), off(jf.has_offset), names(friction_parameter_names(ff.model, off)),
-        theta(friction_theta(ff.model, jf.params, off)), theta0(zero_nan(theta)),
-        se(jf.standard_error ? friction_theta(ff.model, *jf.standard_error, off) : Eigen::VectorXd::Constant(theta.size(), NAN)),
+      : ju(static_cast<std::size_t>(j)),
+        jf(ff.joints[ju]),
+        off(jf.has_offset),
+        names(friction_parameter_names(ff.model, off)),
+        theta(friction_theta(ff.model, jf.params, off)),
+        theta0(zero_nan(theta)),
+        se(jf.standard_error ? friction_theta(ff.model, *jf.standard_error, off)
+                             : Eigen::VectorXd::Constant(theta.size(), NAN)),
         eps(ff.velocity_deadband[j]) {}
   std::size_t ju;
   const JointFriction& jf;
@@ -85,21 +98,28 @@ struct JointView {
 };
 
 /// The overview table: per joint identifiability, fit rms and R², and per log rms / R².
-std::string overview_html(const FrictionReportInputs& in, const std::vector<LogEvaluation>& evaluations) {
+std::string overview_html(const FrictionReportInputs& in,
+                          const std::vector<LogEvaluation>& evaluations) {
   const FrictionFile& ff = in.friction;
   const int n = in.model->dof();
   std::string o;
   auto out = std::back_inserter(o);
   // One row per joint, per log rms and r2 over all scored samples.
-  o += "<h2>Overview</h2>\n<p>Prediction of the observer residual r by the model, F[&tau;<sub>f</sub>] vs r (rms in N·m, R²), all scored samples.</p>\n";
+  o += "<h2>Overview</h2>\n<p>Prediction of the observer residual r by the model, "
+       "F[&tau;<sub>f</sub>] vs r (rms in N·m, R²), all scored samples.</p>\n";
   o += "<table><tr><th class=\"l\">joint</th><th>identifiable</th><th>fit rms</th><th>fit R²</th>";
-  for (const auto& e : evaluations) fmt::format_to(out, "<th>{}<br>{} rms / R²</th>", esc(basename(e.path)), e.fitted ? "fit" : "held out");
+  for (const auto& e : evaluations)
+    fmt::format_to(out, "<th>{}<br>{} rms / R²</th>", esc(basename(e.path)),
+                   e.fitted ? "fit" : "held out");
   o += "</tr>\n";
   for (int j = 0; j < n; ++j) {
     const JointFriction& jf = ff.joints[static_cast<std::size_t>(j)];
-    fmt::format_to(out, "<tr><td class=\"l\"><a href=\"#j{}\">{} {}</a></td><td{}>{}</td><td>{}</td><td>{}</td>", j + 1, j + 1, esc(jf.name),
-                   jf.fit.identifiable ? "" : " class=\"bad\"", jf.fit.identifiable ? "yes" : "no", jf.has_fit ? num(jf.fit.rms) : "-",
-                   jf.has_fit ? num(jf.fit.r2) : "-");
+    fmt::format_to(
+        out,
+        "<tr><td class=\"l\"><a href=\"#j{}\">{} {}</a></td><td{}>{}</td><td>{}</td><td>{}</td>",
+        j + 1, j + 1, esc(jf.name), jf.fit.identifiable ? "" : " class=\"bad\"",
+        jf.fit.identifiable ? "yes" : "no", jf.has_fit ? num(jf.fit.rms) : "-",
+        jf.has_fit ? num(jf.fit.r2) : "-");
     for (const auto& e : evaluations) {
       const ResidualMetrics& m = e.evaluation.joints[static_cast<std::size_t>(j)].all;
       fmt::format_to(out, "<td>{} / {}</td>", num(m.rms, 3), num(m.r2, 3));
@@ -113,8 +133,11 @@ std::string overview_html(const FrictionReportInputs& in, const std::vector<LogE
 
 /// The friction torque r against dq over all logs, coloured by region (thinned on a grid), with
 /// the model's slip law, its band and +-tau_s.
-std::string friction_velocity_plot(const FrictionReportInputs& in, const std::vector<LogEvaluation>& evaluations,
-                                   const std::vector<const Log*>& logs, const std::vector<RegionMap>& regions, int j, const JointView& view) {
+std::string friction_velocity_plot(const FrictionReportInputs& in,
+                                   const std::vector<LogEvaluation>& evaluations,
+                                   const std::vector<const Log*>& logs,
+                                   const std::vector<RegionMap>& regions, int j,
+                                   const JointView& view) {
   const FrictionFile& ff = in.friction;
   const FrictionModelType type = ff.model;
   const std::size_t ju = view.ju;
@@ -189,21 +212,26 @@ std::string friction_velocity_plot(const FrictionReportInputs& in, const std::ve
     yhi += 1.0;
   }
   const double padx = 0.03 * (xhi - xlo), pady = 0.05 * (yhi - ylo);
-  SvgPlot sc(fmt::format("fv{}", j + 1), in.plot.scatter_width, in.plot.scatter_height, fmt::format("joint {}: friction torque vs velocity", j + 1));
+  SvgPlot sc(fmt::format("fv{}", j + 1), in.plot.scatter_width, in.plot.scatter_height,
+             fmt::format("joint {}: friction torque vs velocity", j + 1));
   sc.set_x_range(xlo - padx, xhi + padx);
   sc.set_y_range(ylo - pady, yhi + pady);
   sc.set_labels("dq (rad/s)", "r (N·m)");
   const int cells_x = in.plot.scatter_cells;
-  const int cells_y = std::max(1, in.plot.scatter_cells * in.plot.scatter_height / std::max(1, in.plot.scatter_width));
+  const int cells_y = std::max(
+      1, in.plot.scatter_cells * in.plot.scatter_height / std::max(1, in.plot.scatter_width));
   const struct {
     Region region;
     const char* color;
     const char* label;
-  } kinds[] = {{Region::kSlip, kColorSlip, "slip"}, {Region::kStick, kColorStick, "stick"}, {Region::kBreakaway, kColorBreakaway, "breakaway"}};
+  } kinds[] = {{Region::kSlip, kColorSlip, "slip"},
+               {Region::kStick, kColorStick, "stick"},
+               {Region::kBreakaway, kColorBreakaway, "breakaway"}};
   for (const auto& kd : kinds) {
     std::vector<bool> keep(total);
     for (std::size_t k = 0; k < total; ++k) keep[k] = rg[k] == kd.region;
-    const auto idx = grid_thin(xs, ys, keep, xlo - padx, xhi + padx, ylo - pady, yhi + pady, cells_x, cells_y);
+    const auto idx =
+        grid_thin(xs, ys, keep, xlo - padx, xhi + padx, ylo - pady, yhi + pady, cells_x, cells_y);
     std::vector<double> px, py;
     for (std::size_t k : idx) {
       px.push_back(xs[static_cast<Eigen::Index>(k)]);
@@ -214,9 +242,11 @@ std::string friction_velocity_plot(const FrictionReportInputs& in, const std::ve
   sc.band(cx, blo, bhi, kColorModel, fmt::format("±{}σ", num(in.plot.band_sigma)), 0.18);
   sc.line(cx, cy, kColorModel, "model (slip)", 1.6);
   const double ts_pos = jf.params.positive.static_friction;
-  const double ts_neg = type == FrictionModelType::kAsymmetric ? -jf.params.negative.static_friction : -ts_pos;
+  const double ts_neg =
+      type == FrictionModelType::kAsymmetric ? -jf.params.negative.static_friction : -ts_pos;
   if (std::isfinite(ts_pos) || std::isfinite(ts_neg)) {
-    sc.line({-eps, eps, NAN, -eps, eps}, {ts_pos, ts_pos, NAN, ts_neg, ts_neg}, kColorBreakaway, "±τs", 2.0, true);
+    sc.line({-eps, eps, NAN, -eps, eps}, {ts_pos, ts_pos, NAN, ts_neg, ts_neg}, kColorBreakaway,
+            "±τs", 2.0, true);
   }
   o += sc.render();
 
@@ -235,23 +265,37 @@ std::string parameter_table(const FrictionReportInputs& in, int j, const JointVi
   const int m = static_cast<int>(theta.size());
   std::string o;
   auto out = std::back_inserter(o);
-  o += "<div><h3>Parameters</h3>\n<table><tr><th class=\"l\">parameter</th><th>value</th><th>1σ</th><th class=\"l\">identifiable</th></tr>\n";
+  o +=
+      "<div><h3>Parameters</h3>\n<table><tr><th "
+      "class=\"l\">parameter</th><th>value</th><th>1σ</th><th class=\"l\">identifiable</th></tr>\n";
   for (int i = 0; i < m; ++i) {
     const std::string& name = names[static_cast<std::size_t>(i)];
     const auto reason = jf.not_identifiable.find(name);
-    fmt::format_to(out, "<tr><td class=\"l\">{}</td><td>{}</td><td>{}</td><td class=\"l{}\">{}</td></tr>\n", esc(name), num(theta[i], 5),
-                   num(se[i], 3), reason == jf.not_identifiable.end() ? "" : " bad",
-                   reason == jf.not_identifiable.end() ? "yes" : esc("no: " + reason->second));
+    fmt::format_to(
+        out, "<tr><td class=\"l\">{}</td><td>{}</td><td>{}</td><td class=\"l{}\">{}</td></tr>\n",
+        esc(name), num(theta[i], 5), num(se[i], 3),
+        reason == jf.not_identifiable.end() ? "" : " bad",
+        reason == jf.not_identifiable.end() ? "yes" : esc("no: " + reason->second));
   }
-  fmt::format_to(out, "<tr><td class=\"l\">eps (deadband)</td><td>{}</td><td></td><td class=\"l\">rad/s</td></tr>\n", num(eps));
-  fmt::format_to(out, "<tr><td class=\"l\">K (observer)</td><td>{}</td><td></td><td class=\"l\">1/s</td></tr>\n</table>\n", num(ff.observer_gain[j]));
+  fmt::format_to(out,
+                 "<tr><td class=\"l\">eps (deadband)</td><td>{}</td><td></td><td "
+                 "class=\"l\">rad/s</td></tr>\n",
+                 num(eps));
+  fmt::format_to(out,
+                 "<tr><td class=\"l\">K (observer)</td><td>{}</td><td></td><td "
+                 "class=\"l\">1/s</td></tr>\n</table>\n",
+                 num(ff.observer_gain[j]));
   if (jf.has_fit) {
-    fmt::format_to(out, "<p>fit: {}, {} rows, rms {} N·m, R² {}, rank {}, condition {}, {} breakaway events</p>\n", to_string(jf.fit.method),
-                   jf.fit.samples, num(jf.fit.rms), num(jf.fit.r2), jf.fit.rank, num(jf.fit.condition, 3), jf.fit.breakaway_events);
+    fmt::format_to(
+        out,
+        "<p>fit: {}, {} rows, rms {} N·m, R² {}, rank {}, condition {}, {} breakaway events</p>\n",
+        to_string(jf.fit.method), jf.fit.samples, num(jf.fit.rms), num(jf.fit.r2), jf.fit.rank,
+        num(jf.fit.condition, 3), jf.fit.breakaway_events);
   }
   if (in.fit != nullptr && ju < in.fit->joints.size()) {
     const JointFitDetail& d = in.fit->joints[ju];
-    fmt::format_to(out, "<p>rows by region: slip + {}, slip − {}, stick {}, breakaway {}</p>\n", d.slip_positive, d.slip_negative, d.stick, d.breakaway);
+    fmt::format_to(out, "<p>rows by region: slip + {}, slip − {}, stick {}, breakaway {}</p>\n",
+                   d.slip_positive, d.slip_negative, d.stick, d.breakaway);
   }
   o += "</div>\n</div>\n";
 
@@ -259,8 +303,9 @@ std::string parameter_table(const FrictionReportInputs& in, int j, const JointVi
 }
 
 /// Per log, r and the model's F[tau_f] over time, min/max per pixel column.
-std::string time_plots(const FrictionReportInputs& in, const std::vector<LogEvaluation>& evaluations, const std::vector<const Log*>& logs,
-                       int j) {
+std::string time_plots(const FrictionReportInputs& in,
+                       const std::vector<LogEvaluation>& evaluations,
+                       const std::vector<const Log*>& logs, int j) {
   std::string o;
   for (std::size_t l = 0; l < logs.size(); ++l) {
     const Log& log = *logs[l];
@@ -269,9 +314,10 @@ std::string time_plots(const FrictionReportInputs& in, const std::vector<LogEval
     const double t0 = log.t.front(), t1 = log.t.back();
     const MinMaxSeries ro = minmax_decimate(log.t, ev.observed.row(j), t0, t1, in.plot.width);
     const MinMaxSeries rp = minmax_decimate(log.t, ev.predicted.row(j), t0, t1, in.plot.width);
-    SvgPlot tp(fmt::format("tr{}-{}", j + 1, l + 1), in.plot.width, in.plot.time_height,
-               fmt::format("joint {}: residual and model over time, {} ({})", j + 1, basename(evaluations[l].path),
-                           evaluations[l].fitted ? "fit" : "held out"));
+    SvgPlot tp(
+        fmt::format("tr{}-{}", j + 1, l + 1), in.plot.width, in.plot.time_height,
+        fmt::format("joint {}: residual and model over time, {} ({})", j + 1,
+                    basename(evaluations[l].path), evaluations[l].fitted ? "fit" : "held out"));
     tp.set_x_range(t0, t1);
     tp.set_labels("t (s)", "N·m");
     tp.band(ro.t, ro.lo, ro.hi, kColorObserved, "observer r", 0.55, 0.8);
@@ -285,7 +331,10 @@ std::string time_plots(const FrictionReportInputs& in, const std::vector<LogEval
 std::string metrics_table(const std::vector<LogEvaluation>& evaluations, std::size_t ju) {
   std::string o;
   auto out = std::back_inserter(o);
-  o += "<h3>Prediction metrics</h3>\n<table><tr><th class=\"l\">log</th><th class=\"l\">role</th><th class=\"l\">samples</th><th>n</th><th>rms</th><th>nrmse</th><th>R²</th><th>max |e|</th></tr>\n";
+  o += "<h3>Prediction metrics</h3>\n<table><tr><th class=\"l\">log</th><th "
+       "class=\"l\">role</th><th "
+       "class=\"l\">samples</th><th>n</th><th>rms</th><th>nrmse</th><th>R²</th><th>max "
+       "|e|</th></tr>\n";
   for (const auto& e : evaluations) {
     const JointMetrics& jm = e.evaluation.joints[ju];
     const struct {
@@ -293,8 +342,9 @@ std::string metrics_table(const std::vector<LogEvaluation>& evaluations, std::si
       const ResidualMetrics* m;
     } parts[] = {{"all", &jm.all}, {"moving", &jm.moving}, {"rest", &jm.rest}};
     for (const auto& p : parts) {
-      fmt::format_to(out, "<tr><td class=\"l\">{}</td><td class=\"l\">{}</td><td class=\"l\">{}</td>{}</tr>\n", esc(basename(e.path)),
-                     e.fitted ? "fit" : "held out", p.name, metrics_row(*p.m));
+      fmt::format_to(
+          out, "<tr><td class=\"l\">{}</td><td class=\"l\">{}</td><td class=\"l\">{}</td>{}</tr>\n",
+          esc(basename(e.path)), e.fitted ? "fit" : "held out", p.name, metrics_row(*p.m));
     }
   }
   o += "</table>\n";
@@ -310,15 +360,19 @@ std::string notes_and_definitions(const FrictionReportInputs& in) {
     for (const auto& note : in.fit->notes) fmt::format_to(out, "<li>{}</li>\n", esc(note));
     o += "</ul>\n";
   }
-  o += "<h2>Definitions</h2>\n<p>r: momentum-observer residual (N·m). Model: F[&tau;<sub>f</sub>], the friction law evaluated with the runtime rules and filtered by the observer's filter. "
-       "e = model − r; rms = √mean e², nrmse = rms / √mean r², R² = 1 − Σe² / Σ(r − mean r)², max |e|. The first 5/K s of each log are not scored. "
-       "Time plots show min and max per pixel column; scatter plots one point per grid cell and region.</p>\n";
+  o += "<h2>Definitions</h2>\n<p>r: momentum-observer residual (N·m). Model: F[&tau;<sub>f</sub>], "
+       "the friction law evaluated with the runtime rules and filtered by the observer's filter. "
+       "e = model − r; rms = √mean e², nrmse = rms / √mean r², R² = 1 − Σe² / Σ(r − mean r)², max "
+       "|e|. The first 5/K s of each log are not scored. "
+       "Time plots show min and max per pixel column; scatter plots one point per grid cell and "
+       "region.</p>\n";
   return o;
 }
 
 }  // namespace
 
-std::string format_friction_report(const FrictionReportInputs& in, const std::vector<LogEvaluation>& evaluations) {
+std::string format_friction_report(const FrictionReportInputs& in,
+                                   const std::vector<LogEvaluation>& evaluations) {
   check_evaluations(in, evaluations);
   const FrictionFile& ff = in.friction;
   const int n = in.model->dof();
@@ -337,14 +391,19 @@ std::string format_friction_report(const FrictionReportInputs& in, const std::ve
 
   std::string o = detail::html_page_begin(in.title);
   auto out = std::back_inserter(o);
-  fmt::format_to(out, "<h1>{}</h1>\n<p class=\"sub\">model <b>{}</b>, {} joints; {} fitting log(s), {} held-out log(s); regressor {}, observer {}</p>\n",
-                 esc(in.title), to_string(type), n, in.fit_logs.size(), in.heldout_logs.size(), ff.regressor ? to_string(*ff.regressor) : "-",
+  fmt::format_to(out,
+                 "<h1>{}</h1>\n<p class=\"sub\">model <b>{}</b>, {} joints; {} fitting log(s), {} "
+                 "held-out log(s); regressor {}, observer {}</p>\n",
+                 esc(in.title), to_string(type), n, in.fit_logs.size(), in.heldout_logs.size(),
+                 ff.regressor ? to_string(*ff.regressor) : "-",
                  ff.discretization ? to_string(*ff.discretization) : "-");
 
   o += overview_html(in, evaluations);
   for (int j = 0; j < n; ++j) {
     const JointView v(ff, j);
-    fmt::format_to(out, "<section class=\"joint\" id=\"j{}\">\n<h2>Joint {}: {}</h2>\n<div class=\"row\">\n", j + 1, j + 1, esc(v.jf.name));
+    fmt::format_to(
+        out, "<section class=\"joint\" id=\"j{}\">\n<h2>Joint {}: {}</h2>\n<div class=\"row\">\n",
+        j + 1, j + 1, esc(v.jf.name));
     o += friction_velocity_plot(in, evaluations, logs, regions, j, v);
     o += parameter_table(in, j, v);
     o += time_plots(in, evaluations, logs, j);
@@ -357,7 +416,8 @@ std::string format_friction_report(const FrictionReportInputs& in, const std::ve
   return o;
 }
 
-void write_friction_report(const std::string& path, const FrictionReportInputs& in, const std::vector<LogEvaluation>& evaluations,
+void write_friction_report(const std::string& path, const FrictionReportInputs& in,
+                           const std::vector<LogEvaluation>& evaluations,
                            const std::vector<std::string>& inputs) {
   write_file_atomically(path, format_friction_report(in, evaluations), inputs);
 }

@@ -7,22 +7,25 @@
 #include <cmath>
 #include <iterator>
 
-
 namespace ident::report {
 
-std::string format_metrics_summary(const FrictionFile& friction, const std::vector<LogEvaluation>& evaluations) {
+std::string format_metrics_summary(const FrictionFile& friction,
+                                   const std::vector<LogEvaluation>& evaluations) {
   std::string o;
   auto out = std::back_inserter(o);
-  auto c = [](double v, int w) { return std::isfinite(v) ? fmt::format("{:>{}.3g}", v, w) : fmt::format("{:>{}}", "-", w); };
+  auto c = [](double v, int w) {
+    return std::isfinite(v) ? fmt::format("{:>{}.3g}", v, w) : fmt::format("{:>{}}", "-", w);
+  };
   for (const auto& e : evaluations) {
     fmt::format_to(out, "{} ({}):\n", e.path, e.fitted ? "fit" : "held out");
-    fmt::format_to(out, "{:>3} {:<16} {:>8} {:>7} {:>7} {:>8} | {:>8} {:>7} | {:>8}\n", "j", "name", "rms", "nrmse", "r2", "max", "mov rms",
-                   "mov r2", "rest rms");
+    fmt::format_to(out, "{:>3} {:<16} {:>8} {:>7} {:>7} {:>8} | {:>8} {:>7} | {:>8}\n", "j", "name",
+                   "rms", "nrmse", "r2", "max", "mov rms", "mov r2", "rest rms");
     for (std::size_t j = 0; j < e.evaluation.joints.size(); ++j) {
       const JointMetrics& m = e.evaluation.joints[j];
       const std::string name = j < friction.joints.size() ? friction.joints[j].name : "";
-      fmt::format_to(out, "{:>3} {:<16} {} {} {} {} | {} {} | {}\n", j + 1, name, c(m.all.rms, 8), c(m.all.nrmse, 7), c(m.all.r2, 7),
-                     c(m.all.max_error, 8), c(m.moving.rms, 8), c(m.moving.r2, 7), c(m.rest.rms, 8));
+      fmt::format_to(out, "{:>3} {:<16} {} {} {} {} | {} {} | {}\n", j + 1, name, c(m.all.rms, 8),
+                     c(m.all.nrmse, 7), c(m.all.r2, 7), c(m.all.max_error, 8), c(m.moving.rms, 8),
+                     c(m.moving.r2, 7), c(m.rest.rms, 8));
     }
   }
   return o;

@@ -14,8 +14,10 @@
 
 namespace ident::report {
 
-std::vector<LogEvaluation> evaluate_logs(const RobotModel& model, const FrictionFile& friction, const std::vector<const Log*>& fit_logs,
-                                         const std::vector<const Log*>& heldout_logs, const EvaluateOptions& options) {
+std::vector<LogEvaluation> evaluate_logs(const RobotModel& model, const FrictionFile& friction,
+                                         const std::vector<const Log*>& fit_logs,
+                                         const std::vector<const Log*>& heldout_logs,
+                                         const EvaluateOptions& options) {
   std::vector<LogEvaluation> out;
   for (int pass = 0; pass < 2; ++pass) {
     for (const Log* log : pass == 0 ? fit_logs : heldout_logs) {
@@ -26,23 +28,31 @@ std::vector<LogEvaluation> evaluate_logs(const RobotModel& model, const Friction
   return out;
 }
 
-std::string format_metrics_yaml(const FrictionFile& friction, const std::string& friction_path, const std::vector<LogEvaluation>& evaluations) {
+std::string format_metrics_yaml(const FrictionFile& friction, const std::string& friction_path,
+                                const std::vector<LogEvaluation>& evaluations) {
   std::string o = "format: ident-metrics/1\n";
   auto out = std::back_inserter(o);
   if (!friction_path.empty()) fmt::format_to(out, "friction: {}\n", yaml::str(friction_path));
   fmt::format_to(out, "model: {}\n", to_string(friction.model));
   o += evaluations.empty() ? "logs: []\n" : "logs:\n";
   auto part = [&](const char* name, const ResidualMetrics& m) {
-    fmt::format_to(out, "        {}: {{samples: {}, rms: {}, nrmse: {}, r2: {}, max_error: {}}}\n", name, m.samples, yaml::number(m.rms), yaml::number(m.nrmse),
-                   yaml::number(m.r2), yaml::number(m.max_error));
+    fmt::format_to(out, "        {}: {{samples: {}, rms: {}, nrmse: {}, r2: {}, max_error: {}}}\n",
+                   name, m.samples, yaml::number(m.rms), yaml::number(m.nrmse), yaml::number(m.r2),
+                   yaml::number(m.max_error));
   };
   for (const auto& e : evaluations) {
-    fmt::format_to(out, "  - path: {}\n    fitted: {}\n    joints:\n", yaml::str(e.path), e.fitted ? "true" : "false");
+    fmt::format_to(out, "  - path: {}\n    fitted: {}\n    joints:\n", yaml::str(e.path),
+                   e.fitted ? "true" : "false");
     for (std::size_t j = 0; j < e.evaluation.joints.size(); ++j) {
       const JointMetrics& m = e.evaluation.joints[j];
-      const std::string name = j < friction.joints.size() ? friction.joints[j].name : fmt::format("joint{}", j + 1);
-      fmt::format_to(out, "      - name: {}\n        samples: {}\n        rms: {}\n        nrmse: {}\n        r2: {}\n        max_error: {}\n",
-                     yaml::str(name), m.all.samples, yaml::number(m.all.rms), yaml::number(m.all.nrmse), yaml::number(m.all.r2), yaml::number(m.all.max_error));
+      const std::string name =
+          j < friction.joints.size() ? friction.joints[j].name : fmt::format("joint{}", j + 1);
+      fmt::format_to(out,
+                     "      - name: {}\n        samples: {}\n        rms: {}\n        nrmse: {}\n  "
+                     "      r2: {}\n        max_error: {}\n",
+                     yaml::str(name), m.all.samples, yaml::number(m.all.rms),
+                     yaml::number(m.all.nrmse), yaml::number(m.all.r2),
+                     yaml::number(m.all.max_error));
       part("moving", m.moving);
       part("rest", m.rest);
     }
@@ -50,8 +60,10 @@ std::string format_metrics_yaml(const FrictionFile& friction, const std::string&
   return o;
 }
 
-void write_metrics_yaml(const std::string& path, const FrictionFile& friction, const std::string& friction_path,
-                        const std::vector<LogEvaluation>& evaluations, const std::vector<std::string>& inputs) {
+void write_metrics_yaml(const std::string& path, const FrictionFile& friction,
+                        const std::string& friction_path,
+                        const std::vector<LogEvaluation>& evaluations,
+                        const std::vector<std::string>& inputs) {
   write_file_atomically(path, format_metrics_yaml(friction, friction_path, evaluations), inputs);
 }
 

@@ -11,7 +11,8 @@ namespace ident::runtime {
 namespace {
 
 void require_size(const char* what, Eigen::Index got, int n) {
-  if (got != n) throw_size_mismatch(what, static_cast<std::size_t>(n), static_cast<std::size_t>(got));
+  if (got != n)
+    throw_size_mismatch(what, static_cast<std::size_t>(n), static_cast<std::size_t>(got));
 }
 
 double finite_or_zero(double x) { return std::isfinite(x) ? x : 0.0; }
@@ -36,7 +37,8 @@ FrictionSet friction_set(const FrictionFile& file) {
   return f;
 }
 
-double runtime_friction(const FrictionSet& f, int j, double dq, double dq_des, double& hold_sign) noexcept {
+double runtime_friction(const FrictionSet& f, int j, double dq, double dq_des,
+                        double& hold_sign) noexcept {
   const auto ju = static_cast<std::size_t>(j);
   const double eps = f.velocity_deadband[j];
   Region region = Region::kSlip;
@@ -60,22 +62,26 @@ double runtime_friction(const FrictionSet& f, int j, double dq, double dq_des, d
   return friction_torque(f.model, p, offset, region, dq, hold_sign);
 }
 
-Detector::Detector(const RobotModel& model, const FrictionSet& friction, const DetectorConfig& config)
+Detector::Detector(const RobotModel& model, const FrictionSet& friction,
+                   const DetectorConfig& config)
     // Joint-torque mode: tau_J acts after the gear, on the links alone, so the observer's model is
     // the link side, M(q) without the armature (the rotor's B q'' is on the motor side of tau_J).
     : n_(model.dof()),
       friction_(friction),
       config_(config),
-      observer_(config.mode == DetectorMode::kJointTorque ? model.without_armature() : model, observer_options(config)) {
+      observer_(config.mode == DetectorMode::kJointTorque ? model.without_armature() : model,
+                observer_options(config)) {
   const int n = n_;
   if (config.mode == DetectorMode::kMotorTorque) {
-    if (static_cast<int>(friction.joints.size()) != n) throw_size_mismatch("friction joints", static_cast<std::size_t>(n), friction.joints.size());
+    if (static_cast<int>(friction.joints.size()) != n)
+      throw_size_mismatch("friction joints", static_cast<std::size_t>(n), friction.joints.size());
     require_size("friction velocity_deadband", friction.velocity_deadband.size(), n);
   } else {
     friction_.joints.assign(static_cast<std::size_t>(n), JointFrictionParameters{});
     friction_.velocity_deadband = Eigen::VectorXd::Constant(n, 1e-3);
   }
-  if (friction_.velocity_deadband.size() == 0) friction_.velocity_deadband = Eigen::VectorXd::Constant(n, 1e-3);
+  if (friction_.velocity_deadband.size() == 0)
+    friction_.velocity_deadband = Eigen::VectorXd::Constant(n, 1e-3);
   require_size("thresholds.rest", config.thresholds.rest.size(), n);
   require_size("thresholds.moving", config.thresholds.moving.size(), n);
   if (config_.thresholds.slope.size() == 0) config_.thresholds.slope = Eigen::VectorXd::Zero(n);
@@ -133,7 +139,8 @@ bool Detector::continues(double t0, const Eigen::VectorXd& q0, double t,
   return true;
 }
 
-const DetectorOutput& Detector::update(double t, const VectorCRef& q, const VectorCRef& dq, const VectorCRef& drive, const VectorCRef& dq_des) noexcept {
+const DetectorOutput& Detector::update(double t, const VectorCRef& q, const VectorCRef& dq,
+                                       const VectorCRef& drive, const VectorCRef& dq_des) noexcept {
   const int n = n_;
   out_.t = t;
   out_.faults = kFaultNone;
@@ -146,7 +153,9 @@ const DetectorOutput& Detector::update(double t, const VectorCRef& q, const Vect
     out_.valid = false;
     return out_;
   }
-  if (!std::isfinite(t) || !q.allFinite() || !dq.allFinite() || !drive.allFinite() || !dq_des.allFinite()) out_.faults |= kFaultNonFinite;
+  if (!std::isfinite(t) || !q.allFinite() || !dq.allFinite() || !drive.allFinite() ||
+      !dq_des.allFinite())
+    out_.faults |= kFaultNonFinite;
   if (config_.drive_limit.size() == n) {
     for (int j = 0; j < n; ++j) {
       if (std::abs(drive[j]) >= config_.drive_limit[j]) out_.faults |= kFaultSaturated;
@@ -168,7 +177,7 @@ const DetectorOutput& Detector::update(double t, const VectorCRef& q, const Vect
       started_ = false;
     } else {
       const double h = t - t_ref_;
-      out_.faults |= !(h > 0.0)               ? kFaultTimeBackwards
+      out_.faults |= !(h > 0.0)             ? kFaultTimeBackwards
                      : h > config_.max_step ? kFaultTimeJump
                                             : kFaultPosition;
       chain_ = confirmed ? chain_ + 1 : 1;
@@ -213,7 +222,8 @@ const DetectorOutput& Detector::update(double t, const VectorCRef& q, const Vect
       const JointFrictionParameters& p = friction_.joints[static_cast<std::size_t>(j)];
       const bool asym = friction_.model == FrictionModelType::kAsymmetric;
       const double up = finite_or_zero(p.positive.static_friction);
-      const double down = finite_or_zero(asym ? p.negative.static_friction : p.positive.static_friction);
+      const double down =
+          finite_or_zero(asym ? p.negative.static_friction : p.positive.static_friction);
       tf_filtered_[j] = std::clamp(out_.r[j], -down, up);
       tf_raw_[j] = tf_filtered_[j];
     } else if (first) {
@@ -233,7 +243,9 @@ const DetectorOutput& Detector::update(double t, const VectorCRef& q, const Vect
       out_.isolated = j + 1;
     }
   }
-  if (out_.valid && config_.energy_threshold > 0.0 && std::abs(out_.sigma) > config_.energy_threshold) out_.collision = true;
+  if (out_.valid && config_.energy_threshold > 0.0 &&
+      std::abs(out_.sigma) > config_.energy_threshold)
+    out_.collision = true;
   return out_;
 }
 

@@ -30,7 +30,8 @@ std::string format_detector_yaml(const DetectorFile& file) {
   const DetectorConfig& c = file.config;
   const Thresholds& th = c.thresholds;
   std::string y = "format: ident-detector/1\n";
-  y += fmt::format("mode: {}\n", c.mode == DetectorMode::kJointTorque ? "joint_torque" : "motor_torque");
+  y += fmt::format("mode: {}\n",
+                   c.mode == DetectorMode::kJointTorque ? "joint_torque" : "motor_torque");
   y += "observer_gain: " + list(c.observer_gain) + "\n";
   y += "thresholds:\n";
   y += "  rest: " + list(th.rest) + "\n";
@@ -57,7 +58,8 @@ std::string format_detector_yaml(const DetectorFile& file) {
   return y;
 }
 
-void write_detector_yaml(const std::string& path, const DetectorFile& file, const std::vector<std::string>& inputs) {
+void write_detector_yaml(const std::string& path, const DetectorFile& file,
+                         const std::vector<std::string>& inputs) {
   write_file_atomically(path, format_detector_yaml(file), inputs);
 }
 
@@ -121,7 +123,9 @@ DetectorFile read_detector_yaml(const std::string& path, int n) {
 }
 
 ReplayResult replay(Detector& det, const Log& log, double quiet_time) {
-  if (log.n_joints != det.dof()) throw_size_mismatch("replay: log joints", static_cast<std::size_t>(det.dof()), static_cast<std::size_t>(log.n_joints));
+  if (log.n_joints != det.dof())
+    throw_size_mismatch("replay: log joints", static_cast<std::size_t>(det.dof()),
+                        static_cast<std::size_t>(log.n_joints));
   const int n = det.dof();
   const auto N = static_cast<Eigen::Index>(log.n_samples());
   ReplayResult r;
@@ -133,18 +137,22 @@ ReplayResult replay(Detector& det, const Log& log, double quiet_time) {
   det.reset();
   double last_over = -1e300;
   const Eigen::MatrixXd& dq_des = log.has_dq_des ? log.dq_des : log.dq;
-  const Eigen::MatrixXd& drive = det.config().mode == DetectorMode::kJointTorque ? log.tau_j : log.tau;
+  const Eigen::MatrixXd& drive =
+      det.config().mode == DetectorMode::kJointTorque ? log.tau_j : log.tau;
   for (Eigen::Index k = 0; k < N; ++k) {
     const double t = log.t[static_cast<std::size_t>(k)];
-    const DetectorOutput& o = det.update(t, log.q.col(k), log.dq.col(k), drive.col(k), dq_des.col(k));
+    const DetectorOutput& o =
+        det.update(t, log.q.col(k), log.dq.col(k), drive.col(k), dq_des.col(k));
     if (o.faults != kFaultNone) ++r.faults;
     if (!o.valid) continue;
     r.tau_ext.col(k) = o.tau_ext;
     r.threshold.col(k) = o.threshold;
     for (int j = 0; j < n; ++j) {
       const double a = std::abs(o.tau_ext[j]);
-      if (o.at_rest[j]) r.max_rest[j] = std::max(r.max_rest[j], a);
-      else r.max_moving[j] = std::max(r.max_moving[j], a);
+      if (o.at_rest[j])
+        r.max_rest[j] = std::max(r.max_rest[j], a);
+      else
+        r.max_moving[j] = std::max(r.max_moving[j], a);
     }
     if (o.collision) {
       r.collision[static_cast<std::size_t>(k)] = 1;
@@ -164,8 +172,10 @@ ReplayResult replay(Detector& det, const Log& log, double quiet_time) {
   return r;
 }
 
-Thresholds auto_thresholds(const RobotModel& model, const FrictionSet& friction, DetectorConfig config, const std::vector<Log>& logs,
-                           double margin, double floor_fraction, Eigen::VectorXd* max_rest, Eigen::VectorXd* max_moving) {
+Thresholds auto_thresholds(const RobotModel& model, const FrictionSet& friction,
+                           DetectorConfig config, const std::vector<Log>& logs, double margin,
+                           double floor_fraction, Eigen::VectorXd* max_rest,
+                           Eigen::VectorXd* max_moving) {
   const int n = model.dof();
   config.thresholds.rest = Eigen::VectorXd::Constant(n, 1e300);
   config.thresholds.moving = config.thresholds.rest;

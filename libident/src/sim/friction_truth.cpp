@@ -26,9 +26,12 @@ double JointFriction::slip(double dq) const {
 
 const char* form_name(FrictionForm f) {
   switch (f) {
-    case FrictionForm::kPaper: return "paper";
-    case FrictionForm::kOdd: return "odd";
-    case FrictionForm::kAsymmetric: return "asymmetric";
+    case FrictionForm::kPaper:
+      return "paper";
+    case FrictionForm::kOdd:
+      return "odd";
+    case FrictionForm::kAsymmetric:
+      return "asymmetric";
   }
   return "?";
 }

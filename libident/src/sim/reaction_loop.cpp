@@ -15,7 +15,8 @@ Eigen::VectorXd inertia_diagonal(const RobotModel& model, const Eigen::VectorXd&
   return ws.M.diagonal();
 }
 
-ReactionLoop::ReactionLoop(const RobotModel& model, const runtime::FrictionSet& friction, const runtime::DetectorConfig& detector,
+ReactionLoop::ReactionLoop(const RobotModel& model, const runtime::FrictionSet& friction,
+                           const runtime::DetectorConfig& detector,
                            const runtime::ReactionParams& reaction, const SimOptions& sim)
     : model_(model),
       friction_(friction),
@@ -32,7 +33,8 @@ ReactionLoop::ReactionLoop(const RobotModel& model, const runtime::FrictionSet& 
   gains_ = model.current_gains();
   for (int j = 0; j < n; ++j) {
     const JointDrive& dr = model.drives()[static_cast<std::size_t>(j)];
-    limit_[j] = dr.torque_limit.value_or(model.bodies()[static_cast<std::size_t>(j)].effort_limit.value_or(1e9));
+    limit_[j] = dr.torque_limit.value_or(
+        model.bodies()[static_cast<std::size_t>(j)].effort_limit.value_or(1e9));
     const bool current = sensors_.log_current && std::isfinite(gains_[j]);
     const double rated = current ? limit_[j] / std::abs(gains_[j]) : limit_[j];
     sigma_[j] = sensors_.current_noise * rated;  // A with currents, N·m without (as the log's)
@@ -46,7 +48,8 @@ ReactionLoop::ReactionLoop(const RobotModel& model, const runtime::FrictionSet& 
 }
 
 double ReactionLoop::normal() {
-  // splitmix64 + Box-Muller: deterministic on every platform, independent of the simulator's stream.
+  // splitmix64 + Box-Muller: deterministic on every platform, independent of the simulator's
+  // stream.
   auto next = [this] {
     std::uint64_t z = (rng_state_ += 0x9e3779b97f4a7c15ULL);
     z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
@@ -67,17 +70,22 @@ double ReactionLoop::normal() {
   return rad * std::cos(2.0 * M_PI * u2);
 }
 
-void ReactionLoop::control(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& dq, const Eigen::VectorXd& /*q_d*/,
-                           const Eigen::VectorXd& dq_d, const Eigen::VectorXd& /*ddq_d*/, Eigen::VectorXd& tau_m) {
+void ReactionLoop::control(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& dq,
+                           const Eigen::VectorXd& /*q_d*/, const Eigen::VectorXd& dq_d,
+                           const Eigen::VectorXd& /*ddq_d*/, Eigen::VectorXd& tau_m) {
   const int n = model_.dof();
   // 1. The reaction, on the detector's verdict of the previous cycle.
   compute_gravity(model_, ws_, q);
   g_ = ws_.g;
   for (int j = 0; j < n; ++j) {
-    const bool slip = !friction_.velocity_deadband.size() || std::abs(dq[j]) >= friction_.velocity_deadband[j];
-    f_[j] = (slip && !friction_.joints.empty()) ? runtime::runtime_friction(friction_, j, dq[j], dq[j], hold_[j]) : 0.0;
+    const bool slip =
+        !friction_.velocity_deadband.size() || std::abs(dq[j]) >= friction_.velocity_deadband[j];
+    f_[j] = (slip && !friction_.joints.empty())
+                ? runtime::runtime_friction(friction_, j, dq[j], dq[j], hold_[j])
+                : 0.0;
   }
-  const runtime::ReactionOutput& ro = reaction_.update(t, last_collision_, q, dq, last_ext_, g_, f_);
+  const runtime::ReactionOutput& ro =
+      reaction_.update(t, last_collision_, q, dq, last_ext_, g_, f_);
   Eigen::VectorXd dq_des = dq_d;
   if (ro.active && ro.kind == runtime::ReactionKind::kReference) {
     // The simulator's position law around the reaction's reference.
@@ -97,7 +105,8 @@ void ReactionLoop::control(double t, const Eigen::VectorXd& q, const Eigen::Vect
   // 2. The detector on this cycle's measurements and command (as a drive reports it).
   for (int j = 0; j < n; ++j) {
     if (sensors_.log_current && std::isfinite(gains_[j])) {
-      tau_meas_[j] = gains_[j] * quantize(tau_m[j] / gains_[j] + sigma_[j] * normal(), sensors_.current_resolution);
+      tau_meas_[j] = gains_[j] * quantize(tau_m[j] / gains_[j] + sigma_[j] * normal(),
+                                          sensors_.current_resolution);
     } else {
       tau_meas_[j] = tau_m[j] + sigma_[j] * normal();
     }

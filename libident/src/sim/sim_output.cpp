@@ -14,10 +14,14 @@ namespace {
 
 const char* excitation_name(Excitation e) {
   switch (e) {
-    case Excitation::kFriction: return "friction";
-    case Excitation::kPayload: return "payload";
-    case Excitation::kCollision: return "collision";
-    case Excitation::kFourier: return "fourier";
+    case Excitation::kFriction:
+      return "friction";
+    case Excitation::kPayload:
+      return "payload";
+    case Excitation::kCollision:
+      return "collision";
+    case Excitation::kFourier:
+      return "fourier";
   }
   return "?";
 }
@@ -29,11 +33,14 @@ void put(std::string& out, double v, int decimals) {
   fmt::format_to(std::back_inserter(out), "{:.{}f}", v, decimals);
 }
 
-std::string list(const std::array<double, 3>& v) { return fmt::format("[{}, {}, {}]", v[0], v[1], v[2]); }
+std::string list(const std::array<double, 3>& v) {
+  return fmt::format("[{}, {}, {}]", v[0], v[1], v[2]);
+}
 
 }  // namespace
 
-void write_sim_log(const std::string& path, const SimResult& r, const SimOptions& opt, const std::string& command) {
+void write_sim_log(const std::string& path, const SimResult& r, const SimOptions& opt,
+                   const std::string& command) {
   const Log& log = r.log;
   const int n = log.n_joints;
   std::string out;
@@ -60,13 +67,18 @@ void write_sim_log(const std::string& path, const SimResult& r, const SimOptions
   out += "\n";
   // Decimals near each sensor's resolution: q 1e-6 rad (encoder step 6e-6 rad), dq 1e-5 rad/s
   // (velocity noise ~1e-3 rad/s), current 1 mA, time 1 us.
-  const int dec_i = opt.sensors.current_resolution > 0 ? std::max(3, static_cast<int>(std::ceil(-std::log10(opt.sensors.current_resolution)))) : 6;
+  const int dec_i =
+      opt.sensors.current_resolution > 0
+          ? std::max(3, static_cast<int>(std::ceil(-std::log10(opt.sensors.current_resolution))))
+          : 6;
   for (std::size_t k = 0; k < log.n_samples(); ++k) {
     const auto c = static_cast<Eigen::Index>(k);
     put(out, log.t[k], 6);
     for (int j = 0; j < n; ++j) out += ',', put(out, log.q(j, c), 6);
     for (int j = 0; j < n; ++j) out += ',', put(out, log.dq(j, c), 5);
-    for (int j = 0; j < n; ++j) out += ',', put(out, opt.sensors.log_current ? r.current(j, c) : log.tau(j, c), opt.sensors.log_current ? dec_i : 3);
+    for (int j = 0; j < n; ++j)
+      out += ',', put(out, opt.sensors.log_current ? r.current(j, c) : log.tau(j, c),
+                      opt.sensors.log_current ? dec_i : 3);
     for (int j = 0; j < n; ++j) out += ',', put(out, log.dq_des(j, c), 5);
     for (int j = 0; j < n; ++j) out += ',', put(out, log.q_des(j, c), 6);
     out += log.contact[k] > 0.5 ? ",1" : ",0";
@@ -82,7 +94,8 @@ void write_sim_log(const std::string& path, const SimResult& r, const SimOptions
   write_file_atomically(path, out);
 }
 
-void write_truth(const std::string& path, const RobotModel& model, const SimResult& r, const SimOptions& opt, const std::string& command) {
+void write_truth(const std::string& path, const RobotModel& model, const SimResult& r,
+                 const SimOptions& opt, const std::string& command) {
   std::string y = "format: ident-truth/1\n";
   if (opt.controller_model != nullptr) {
     // A true model unlike the URDF: `robot` is the nominal one (the controller's, the one a fit
@@ -96,11 +109,13 @@ void write_truth(const std::string& path, const RobotModel& model, const SimResu
   y += "command: " + yaml::quoted(command) + "\n";
   y += fmt::format("seed: {}\n", opt.seed);
   const FrictionForm form = r.friction.empty() ? FrictionForm::kOdd : r.friction.front().form;
-  y += "friction:               # the keys of friction.yaml (docs/formats.md), plus stribeck_velocity\n";
+  y += "friction:               # the keys of friction.yaml (docs/formats.md), plus "
+       "stribeck_velocity\n";
   y += fmt::format("  format: ident-friction/1\n  model: {}\n  joints:\n", form_name(form));
   auto branch = [&](const FrictionBranch& b, const char* indent) {
     std::string s;
-    s += fmt::format("{}coulomb: {}\n{}static: {}\n{}viscous: {}\n", indent, b.coulomb, indent, b.static_friction, indent, list(b.viscous));
+    s += fmt::format("{}coulomb: {}\n{}static: {}\n{}viscous: {}\n", indent, b.coulomb, indent,
+                     b.static_friction, indent, list(b.viscous));
     s += fmt::format("{}stribeck_velocity: {}\n", indent, b.stribeck_velocity);
     return s;
   };
@@ -115,9 +130,13 @@ void write_truth(const std::string& path, const RobotModel& model, const SimResu
   }
   if (r.payload) {
     const Payload& p = *r.payload;
-    y += fmt::format("payload:                # the keys of payload.yaml (docs/formats.md)\n  format: ident-payload/1\n  frame: {}\n  mass: {}\n", model.tip_link(), p.mass);
+    y += fmt::format(
+        "payload:                # the keys of payload.yaml (docs/formats.md)\n  format: "
+        "ident-payload/1\n  frame: {}\n  mass: {}\n",
+        model.tip_link(), p.mass);
     y += fmt::format("  com: [{}, {}, {}]\n", p.com.x(), p.com.y(), p.com.z());
-    y += fmt::format("  inertia: [{}, {}, {}, {}, {}, {}]\n", p.inertia(0, 0), p.inertia(1, 1), p.inertia(2, 2), p.inertia(0, 1), p.inertia(0, 2), p.inertia(1, 2));
+    y += fmt::format("  inertia: [{}, {}, {}, {}, {}, {}]\n", p.inertia(0, 0), p.inertia(1, 1),
+                     p.inertia(2, 2), p.inertia(0, 1), p.inertia(0, 2), p.inertia(1, 2));
   } else {
     y += "payload: null\n";
   }
@@ -126,19 +145,36 @@ void write_truth(const std::string& path, const RobotModel& model, const SimResu
   } else {
     y += "contacts:\n";
     for (const auto& c : r.contacts) {
-      y += fmt::format("  - {{kind: {}, onset: {}, end: {}, body: {}, link: {}, peak_force: {}}}\n", c.kind, c.onset, c.end, c.body, c.link, c.peak_force);
+      y += fmt::format("  - {{kind: {}, onset: {}, end: {}, body: {}, link: {}, peak_force: {}}}\n",
+                       c.kind, c.onset, c.end, c.body, c.link, c.peak_force);
     }
   }
   y += "rest_intervals:         # commanded velocity exactly zero\n";
   for (const auto& h : r.holds) y += fmt::format("  - [{}, {}]\n", h.first, h.second);
   y += "simulation:\n";
-  y += fmt::format("  excitation: {}\n  rate: {}\n  log_every: {}\n  substeps: {}\n  samples: {}\n  dropped_samples: {}\n", excitation_name(opt.excitation), opt.rate, opt.log_every, opt.substeps, r.log.n_samples(), r.dropped_samples);
-  y += fmt::format("  breakaway_events: {}\n  stick_events: {}\n", r.breakaway_events, r.stick_events);
-  y += fmt::format("  controller: {{bandwidth_hz: {}, damping: {}, model_error: {}, friction_feedforward: {}}}\n", opt.controller.bandwidth_hz, opt.controller.damping, opt.controller.model_error, opt.controller.friction_feedforward);
+  y += fmt::format(
+      "  excitation: {}\n  rate: {}\n  log_every: {}\n  substeps: {}\n  samples: {}\n  "
+      "dropped_samples: {}\n",
+      excitation_name(opt.excitation), opt.rate, opt.log_every, opt.substeps, r.log.n_samples(),
+      r.dropped_samples);
+  y += fmt::format("  breakaway_events: {}\n  stick_events: {}\n", r.breakaway_events,
+                   r.stick_events);
+  y += fmt::format(
+      "  controller: {{bandwidth_hz: {}, damping: {}, model_error: {}, friction_feedforward: "
+      "{}}}\n",
+      opt.controller.bandwidth_hz, opt.controller.damping, opt.controller.model_error,
+      opt.controller.friction_feedforward);
   const auto& s = opt.sensors;
-  y += fmt::format("  sensors: {{encoder_counts_per_rev: {}, velocity_filter_hz: {}, current_noise: {}, current_resolution: {}, timing_jitter: {}, drop_probability: {}, log_current: {}}}\n",
-                   s.encoder_counts_per_rev, s.velocity_filter_hz, s.current_noise, s.current_resolution, s.timing_jitter, s.drop_probability, s.log_current);
-  if (s.torque_sensor) y += fmt::format("  torque_sensor: {{enabled: true, noise: {}}}   # tau_j<j> columns: tau_m - tau_f - armature q'', sigma = noise x torque_limit\n", s.torque_sensor_noise);
+  y += fmt::format(
+      "  sensors: {{encoder_counts_per_rev: {}, velocity_filter_hz: {}, current_noise: {}, "
+      "current_resolution: {}, timing_jitter: {}, drop_probability: {}, log_current: {}}}\n",
+      s.encoder_counts_per_rev, s.velocity_filter_hz, s.current_noise, s.current_resolution,
+      s.timing_jitter, s.drop_probability, s.log_current);
+  if (s.torque_sensor)
+    y += fmt::format(
+        "  torque_sensor: {{enabled: true, noise: {}}}   # tau_j<j> columns: tau_m - tau_f - "
+        "armature q'', sigma = noise x torque_limit\n",
+        s.torque_sensor_noise);
   write_file_atomically(path, y);
 }
 

@@ -65,13 +65,18 @@ double quantize(double x, double step) { return step > 0.0 ? step * std::round(x
 void add_payload(mjModel* m, int body, const Eigen::Isometry3d& body_to_tip, const Payload& p) {
   const double m0 = m->body_mass[body];
   const Eigen::Vector3d c0(m->body_ipos + 3 * body);
-  const Eigen::Quaterniond q0(m->body_iquat[4 * body], m->body_iquat[4 * body + 1], m->body_iquat[4 * body + 2], m->body_iquat[4 * body + 3]);
-  const Eigen::Matrix3d i0 = q0.toRotationMatrix() * Eigen::Vector3d(m->body_inertia + 3 * body).asDiagonal() * q0.toRotationMatrix().transpose();
+  const Eigen::Quaterniond q0(m->body_iquat[4 * body], m->body_iquat[4 * body + 1],
+                              m->body_iquat[4 * body + 2], m->body_iquat[4 * body + 3]);
+  const Eigen::Matrix3d i0 = q0.toRotationMatrix() *
+                             Eigen::Vector3d(m->body_inertia + 3 * body).asDiagonal() *
+                             q0.toRotationMatrix().transpose();
   const Eigen::Vector3d c1 = body_to_tip * p.com;
   const Eigen::Matrix3d i1 = body_to_tip.linear() * p.inertia * body_to_tip.linear().transpose();
   const double mt = m0 + p.mass;
   const Eigen::Vector3d c = (m0 * c0 + p.mass * c1) / mt;
-  auto shift = [](double mass, const Eigen::Vector3d& d) { return mass * (d.squaredNorm() * Eigen::Matrix3d::Identity() - d * d.transpose()); };
+  auto shift = [](double mass, const Eigen::Vector3d& d) {
+    return mass * (d.squaredNorm() * Eigen::Matrix3d::Identity() - d * d.transpose());
+  };
   const Eigen::Matrix3d ic = i0 + shift(m0, c0 - c) + i1 + shift(p.mass, c1 - c);
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(ic);
   Eigen::Matrix3d axes = es.eigenvectors();
@@ -93,7 +98,11 @@ void add_payload(mjModel* m, int body, const Eigen::Isometry3d& body_to_tip, con
 /// the names the steps' equations use.
 struct SimRun {
   SimRun(const RobotModel& robot, const SimOptions& options)
-      : model(robot), opt(options), n(robot.dof()), ws(robot), noise(options.seed),
+      : model(robot),
+        opt(options),
+        n(robot.dof()),
+        ws(robot),
+        noise(options.seed),
         tj_noise(options.seed ^ 0x9e3779b97f4a7c15ULL) {
     q_d.resize(n);
     dq_d.resize(n);
@@ -104,7 +113,9 @@ struct SimRun {
     dq_meas.resize(n);
     wn = 2.0 * M_PI * opt.controller.bandwidth_hz;
     period = 1.0 / opt.rate;
-    enc_step = opt.sensors.encoder_counts_per_rev > 0 ? 2.0 * M_PI / opt.sensors.encoder_counts_per_rev : 0.0;
+    enc_step = opt.sensors.encoder_counts_per_rev > 0
+                   ? 2.0 * M_PI / opt.sensors.encoder_counts_per_rev
+                   : 0.0;
     if (opt.controller_model != nullptr) {
       const RobotModel& cm = *opt.controller_model;
       if (cm.dof() != n)
@@ -123,23 +134,32 @@ struct SimRun {
   }
 
   /// MuJoCo's body of robot joint j (1-based: the body it moves).
-  int body_of(int j) const { return m->jnt_bodyid[mj_name2id(m.get(), mjOBJ_JOINT, model.drives()[static_cast<std::size_t>(j - 1)].name.c_str())]; }
+  int body_of(int j) const {
+    return m->jnt_bodyid[mj_name2id(m.get(), mjOBJ_JOINT,
+                                    model.drives()[static_cast<std::size_t>(j - 1)].name.c_str())];
+  }
 
   /// MuJoCo model from the same URDF: the chain's joints, their armature, no damping, no
   /// friction loss, no contacts or limits, Euler integration.
   void load_mujoco() {
     char err[1024] = "";
     m.reset(mj_loadXML(model.urdf_path().c_str(), nullptr, err, sizeof err));
-    if (!m) throw_input_error(model.urdf_path(), 0, 0, std::string("MuJoCo cannot load this URDF: ") + err);
+    if (!m)
+      throw_input_error(model.urdf_path(), 0, 0,
+                        std::string("MuJoCo cannot load this URDF: ") + err);
     if (m->nv != n) {
-      throw_input_error(model.urdf_path(), 0, 0, fmt::format("MuJoCo sees {} degrees of freedom, the chain {} -> {} has {}: the simulator needs every movable joint on the chain", m->nv, model.base_link(), model.tip_link(), n));
+      throw_input_error(model.urdf_path(), 0, 0,
+                        fmt::format("MuJoCo sees {} degrees of freedom, the chain {} -> {} has {}: "
+                                    "the simulator needs every movable joint on the chain",
+                                    m->nv, model.base_link(), model.tip_link(), n));
     }
     dof.resize(static_cast<std::size_t>(n));
     qadr.resize(static_cast<std::size_t>(n));
     for (int j = 0; j < n; ++j) {
       const std::string& name = model.drives()[static_cast<std::size_t>(j)].name;
       const int id = mj_name2id(m.get(), mjOBJ_JOINT, name.c_str());
-      if (id < 0) throw_input_error(model.urdf_path(), 0, 0, fmt::format("MuJoCo has no joint '{}'", name));
+      if (id < 0)
+        throw_input_error(model.urdf_path(), 0, 0, fmt::format("MuJoCo has no joint '{}'", name));
       dof[static_cast<std::size_t>(j)] = m->jnt_dofadr[id];
       qadr[static_cast<std::size_t>(j)] = m->jnt_qposadr[id];
       m->dof_armature[m->jnt_dofadr[id]] = model.drives()[static_cast<std::size_t>(j)].armature;
@@ -173,13 +193,17 @@ struct SimRun {
   /// The friction truth (given, or drawn per joint from the default ranges) and the payload.
   void make_truth() {
     if (!opt.friction.empty()) {
-      if (static_cast<int>(opt.friction.size()) != n) throw InputError(fmt::format("simulate: friction truth for {} joints, robot has {}", opt.friction.size(), n));
+      if (static_cast<int>(opt.friction.size()) != n)
+        throw InputError(fmt::format("simulate: friction truth for {} joints, robot has {}",
+                                     opt.friction.size(), n));
       res.friction = opt.friction;
     } else {
       for (int j = 0; j < n; ++j) {
         const JointDrive& dr = model.drives()[static_cast<std::size_t>(j)];
-        const double limit = dr.torque_limit.value_or(model.bodies()[static_cast<std::size_t>(j)].effort_limit.value_or(50.0));
-        res.friction.push_back(default_friction(dr.name, limit, opt.friction_form, opt.stribeck, [&] { return noise.uniform(); }));
+        const double limit = dr.torque_limit.value_or(
+            model.bodies()[static_cast<std::size_t>(j)].effort_limit.value_or(50.0));
+        res.friction.push_back(default_friction(dr.name, limit, opt.friction_form, opt.stribeck,
+                                                [&] { return noise.uniform(); }));
       }
     }
     res.payload = opt.payload;
@@ -200,7 +224,8 @@ struct SimRun {
       const Eigen::Vector3d cw = world_base * center;
       char tmpl[] = "/tmp/ident-sim-XXXXXX";
       const int fd = mkstemp(tmpl);
-      if (fd < 0) throw InputError("simulate: cannot create a temporary file for the obstacle model");
+      if (fd < 0)
+        throw InputError("simulate: cannot create a temporary file for the obstacle model");
       ::close(fd);
       const std::string xml_path = std::string(tmpl) + ".xml";
       std::filesystem::rename(tmpl, xml_path);
@@ -216,12 +241,16 @@ struct SimRun {
         std::filesystem::remove(xml_path);
         throw InputError("simulate: unexpected MuJoCo XML (no worldbody)");
       }
-      text.insert(pos, fmt::format("    <geom name=\"ident_obstacle\" type=\"sphere\" size=\"{}\" pos=\"{} {} {}\" contype=\"2\" conaffinity=\"1\"/>\n",
+      text.insert(pos, fmt::format("    <geom name=\"ident_obstacle\" type=\"sphere\" size=\"{}\" "
+                                   "pos=\"{} {} {}\" contype=\"2\" conaffinity=\"1\"/>\n",
                                    opt.obstacle->radius, cw.x(), cw.y(), cw.z()));
       std::ofstream(xml_path) << text;
-      std::unique_ptr<mjModel, MjDeleter> m2(mj_loadXML(xml_path.c_str(), nullptr, err, sizeof err));
+      std::unique_ptr<mjModel, MjDeleter> m2(
+          mj_loadXML(xml_path.c_str(), nullptr, err, sizeof err));
       std::filesystem::remove(xml_path);
-      if (!m2) throw InputError(std::string("simulate: MuJoCo cannot load the model with the obstacle: ") + err);
+      if (!m2)
+        throw InputError(std::string("simulate: MuJoCo cannot load the model with the obstacle: ") +
+                         err);
       for (int j = 0; j < m2->nv; ++j) {
         m2->dof_armature[j] = m->dof_armature[j];
         m2->dof_damping[j] = 0.0;
@@ -231,7 +260,7 @@ struct SimRun {
       obstacle_geom = mj_name2id(m2.get(), mjOBJ_GEOM, "ident_obstacle");
       for (int g = 0; g < m2->ngeom; ++g) {
         if (g == obstacle_geom) continue;
-        m2->geom_contype[g] = 1;    // robot geoms collide with the obstacle (conaffinity 1) ...
+        m2->geom_contype[g] = 1;      // robot geoms collide with the obstacle (conaffinity 1) ...
         m2->geom_conaffinity[g] = 2;  // ... and not with each other (1 & 2 == 0)
       }
       m2->opt.disableflags &= ~mjDSBL_CONTACT;
@@ -244,13 +273,17 @@ struct SimRun {
   void drive_limits() {
     gains = model.current_gains();
     if (opt.sensors.log_current && !gains.allFinite()) {
-      throw InputError(fmt::format("{}: simulate logs motor currents, which needs a drive gain (gear_ratio and torque_constant, or drive_gain) on every joint; or log torques (--log-torque)", model.robot_yaml_path()));
+      throw InputError(fmt::format(
+          "{}: simulate logs motor currents, which needs a drive gain (gear_ratio and "
+          "torque_constant, or drive_gain) on every joint; or log torques (--log-torque)",
+          model.robot_yaml_path()));
     }
     torque_limit.resize(n);
     rated_current.resize(n);
     for (int j = 0; j < n; ++j) {
       const JointDrive& dr = model.drives()[static_cast<std::size_t>(j)];
-      torque_limit[j] = dr.torque_limit.value_or(model.bodies()[static_cast<std::size_t>(j)].effort_limit.value_or(1e9));
+      torque_limit[j] = dr.torque_limit.value_or(
+          model.bodies()[static_cast<std::size_t>(j)].effort_limit.value_or(1e9));
       rated_current[j] = std::isfinite(gains[j]) ? torque_limit[j] / std::abs(gains[j]) : 0.0;
     }
   }
@@ -276,8 +309,12 @@ struct SimRun {
       }
     }
     for (const auto& p : pulses) {
-      if (p.body < 1 || p.body > n) throw InputError(fmt::format("simulate: force pulse on body {}, robot has bodies 1..{}", p.body, n));
-      res.contacts.push_back({p.onset, p.onset + p.duration, p.body, model.bodies()[static_cast<std::size_t>(p.body - 1)].link, p.peak_force, "pulse"});
+      if (p.body < 1 || p.body > n)
+        throw InputError(
+            fmt::format("simulate: force pulse on body {}, robot has bodies 1..{}", p.body, n));
+      res.contacts.push_back({p.onset, p.onset + p.duration, p.body,
+                              model.bodies()[static_cast<std::size_t>(p.body - 1)].link,
+                              p.peak_force, "pulse"});
     }
   }
 
@@ -286,28 +323,36 @@ struct SimRun {
     mj_resetData(m.get(), d.get());
     for (int j = 0; j < n; ++j) {
       d->qpos[qadr[static_cast<std::size_t>(j)]] = q0[j];
-      d->qvel[dof[static_cast<std::size_t>(j)]] = opt.initial_velocity ? (*opt.initial_velocity)[j] : 0.0;
+      d->qvel[dof[static_cast<std::size_t>(j)]] =
+          opt.initial_velocity ? (*opt.initial_velocity)[j] : 0.0;
     }
     stuck.assign(static_cast<std::size_t>(n), false);
-    for (int j = 0; j < n; ++j) stuck[static_cast<std::size_t>(j)] = opt.friction_enabled && d->qvel[dof[static_cast<std::size_t>(j)]] == 0.0;
+    for (int j = 0; j < n; ++j)
+      stuck[static_cast<std::size_t>(j)] =
+          opt.friction_enabled && d->qvel[dof[static_cast<std::size_t>(j)]] == 0.0;
   }
 
   /// Row buffers for the expected number of logged samples; the torque sensor's noise scale;
   /// the physics buffers.
   void reserve_rows(const Trajectory& traj, const VectorXd& q0) {
-    const std::size_t estimate = static_cast<std::size_t>(traj.duration() * opt.rate * 1.1 / std::max(1, opt.log_every)) + 16;
+    const std::size_t estimate =
+        static_cast<std::size_t>(traj.duration() * opt.rate * 1.1 / std::max(1, opt.log_every)) +
+        16;
     t_log.reserve(estimate);
-    for (auto* v : {&rows_q, &rows_dq, &rows_tau, &rows_i, &rows_dqd, &rows_qd, &rows_tf, &rows_tc}) v->reserve(estimate);
+    for (auto* v : {&rows_q, &rows_dq, &rows_tau, &rows_i, &rows_dqd, &rows_qd, &rows_tf, &rows_tc})
+      v->reserve(estimate);
     rows_contact.reserve(estimate);
-    // Joint torque sensor (SensorOptions::torque_sensor): tau_J = tau_m - tau_f - B qacc per physics
-    // step, averaged over the control period; noise from its own stream (the other columns stay
-    // bit-identical with the sensor on or off).
+    // Joint torque sensor (SensorOptions::torque_sensor): tau_J = tau_m - tau_f - B qacc per
+    // physics step, averaged over the control period; noise from its own stream (the other columns
+    // stay bit-identical with the sensor on or off).
     torque_sensor = opt.sensors.torque_sensor;
     tj_acc = VectorXd::Zero(n);
     tj_sigma.resize(n);
     for (int j = 0; j < n; ++j) {
       const JointDrive& dr = model.drives()[static_cast<std::size_t>(j)];
-      tj_sigma[j] = opt.sensors.torque_sensor_noise * dr.torque_limit.value_or(model.bodies()[static_cast<std::size_t>(j)].effort_limit.value_or(50.0));
+      tj_sigma[j] = opt.sensors.torque_sensor_noise *
+                    dr.torque_limit.value_or(
+                        model.bodies()[static_cast<std::size_t>(j)].effort_limit.value_or(50.0));
     }
     if (torque_sensor) {
       rows_tj.reserve(estimate);
@@ -324,7 +369,10 @@ struct SimRun {
     tc_acc.resize(n);
     q_meas_prev.resize(n);
     dq_filt = VectorXd::Zero(n);
-    for (int j = 0; j < n; ++j) q_meas_prev[j] = quantize(q0[j], opt.sensors.encoder_counts_per_rev > 0 ? 2.0 * M_PI / opt.sensors.encoder_counts_per_rev : 0.0);
+    for (int j = 0; j < n; ++j)
+      q_meas_prev[j] = quantize(q0[j], opt.sensors.encoder_counts_per_rev > 0
+                                           ? 2.0 * M_PI / opt.sensors.encoder_counts_per_rev
+                                           : 0.0);
     llt = Eigen::LLT<MatrixXd>(n);
   }
 
@@ -359,10 +407,12 @@ struct SimRun {
       compute_gravity(cm, cw, q_d);
       // Inertia-scaled PD around the model feed-forward: every joint gets the same closed-loop
       // bandwidth in every pose; the model (and so the gains) is off by model_error.
-      const VectorXd accel = ddq_d + wn * wn * (q_d - q_meas) + 2.0 * opt.controller.damping * wn * (dq_d - dq_meas);
+      const VectorXd accel =
+          ddq_d + wn * wn * (q_d - q_meas) + 2.0 * opt.controller.damping * wn * (dq_d - dq_meas);
       tau_m = (1.0 + opt.controller.model_error) * (cw.M * accel + cw.c + cw.g);
       if (opt.controller.friction_feedforward) {
-        for (int j = 0; j < n; ++j) tau_m[j] += res.friction[static_cast<std::size_t>(j)].slip(dq_d[j]);
+        for (int j = 0; j < n; ++j)
+          tau_m[j] += res.friction[static_cast<std::size_t>(j)].slip(dq_d[j]);
       }
       // A controller in the loop (detector + reaction, reaction_loop.cpp) may replace the command.
       if (opt.control_hook) opt.control_hook->control(t, q_meas, dq_meas, q_d, dq_d, ddq_d, tau_m);
@@ -397,7 +447,9 @@ struct SimRun {
       mj_jac(m.get(), d.get(), jacp.data(), nullptr, point_w.data(), b);
       for (int j = 0; j < n; ++j) {
         double g = 0.0;
-        for (int k = 0; k < 3; ++k) g += jacp[static_cast<std::size_t>(k * m->nv + dof[static_cast<std::size_t>(j)])] * force_w[k];
+        for (int k = 0; k < 3; ++k)
+          g += jacp[static_cast<std::size_t>(k * m->nv + dof[static_cast<std::size_t>(j)])] *
+               force_w[k];
         tau_ext[j] += g;  // generalized force J^T F
       }
     }
@@ -409,12 +461,16 @@ struct SimRun {
     // Friction: slip law on moving joints, stick torque solved jointly on stuck ones.
     for (int j = 0; j < n; ++j) {
       const double v = d->qvel[dof[static_cast<std::size_t>(j)]];
-      f_applied[j] = (opt.friction_enabled && !stuck[static_cast<std::size_t>(j)]) ? -res.friction[static_cast<std::size_t>(j)].slip(v) : 0.0;
+      f_applied[j] = (opt.friction_enabled && !stuck[static_cast<std::size_t>(j)])
+                         ? -res.friction[static_cast<std::size_t>(j)].slip(v)
+                         : 0.0;
     }
     if (opt.friction_enabled && std::any_of(stuck.begin(), stuck.end(), [](bool b) { return b; })) {
       mj_fullM(m.get(), mbuf.data(), d->qM);
       for (int a = 0; a < n; ++a)
-        for (int b = 0; b < n; ++b) Mf(a, b) = mbuf[static_cast<std::size_t>(dof[static_cast<std::size_t>(a)] * m->nv + dof[static_cast<std::size_t>(b)])];
+        for (int b = 0; b < n; ++b)
+          Mf(a, b) = mbuf[static_cast<std::size_t>(dof[static_cast<std::size_t>(a)] * m->nv +
+                                                   dof[static_cast<std::size_t>(b)])];
       llt.compute(Mf);
       for (int iter = 0; iter <= n; ++iter) {
         std::vector<int> S;
@@ -424,15 +480,17 @@ struct SimRun {
         // Contact forces of the previous step stand in for this step's (computed after this).
         for (int j = 0; j < n; ++j) {
           const int v = dof[static_cast<std::size_t>(j)];
-          known[j] = tau_m[j] + f_applied[j] + tau_ext[j] - d->qfrc_bias[v] + (obstacle_geom >= 0 ? d->qfrc_constraint[v] : 0.0);
+          known[j] = tau_m[j] + f_applied[j] + tau_ext[j] - d->qfrc_bias[v] +
+                     (obstacle_geom >= 0 ? d->qfrc_constraint[v] : 0.0);
         }
-        const VectorXd y = llt.solve(known);          // accelerations without stick torques
+        const VectorXd y = llt.solve(known);  // accelerations without stick torques
         const MatrixXd a_inv = llt.solve(MatrixXd::Identity(n, n));
         MatrixXd a_ss(S.size(), S.size());
         VectorXd y_s(S.size());
         for (std::size_t u = 0; u < S.size(); ++u) {
           y_s[static_cast<Eigen::Index>(u)] = y[S[u]];
-          for (std::size_t w = 0; w < S.size(); ++w) a_ss(static_cast<Eigen::Index>(u), static_cast<Eigen::Index>(w)) = a_inv(S[u], S[w]);
+          for (std::size_t w = 0; w < S.size(); ++w)
+            a_ss(static_cast<Eigen::Index>(u), static_cast<Eigen::Index>(w)) = a_inv(S[u], S[w]);
         }
         const VectorXd x = a_ss.ldlt().solve(-y_s);  // stick torques that keep qacc_S = 0
         int worst = -1;
@@ -440,14 +498,16 @@ struct SimRun {
         for (std::size_t u = 0; u < S.size(); ++u) {
           const double xu = x[static_cast<Eigen::Index>(u)];
           const int dir = xu > 0.0 ? -1 : 1;  // the joint would move against its holding torque
-          const double ratio = std::abs(xu) / res.friction[static_cast<std::size_t>(S[u])].breakaway(dir);
+          const double ratio =
+              std::abs(xu) / res.friction[static_cast<std::size_t>(S[u])].breakaway(dir);
           if (ratio > worst_ratio) {
             worst_ratio = ratio;
             worst = static_cast<int>(u);
           }
         }
         if (worst < 0) {
-          for (std::size_t u = 0; u < S.size(); ++u) f_applied[S[u]] = x[static_cast<Eigen::Index>(u)];
+          for (std::size_t u = 0; u < S.size(); ++u)
+            f_applied[S[u]] = x[static_cast<Eigen::Index>(u)];
           break;
         }
         const int j = S[static_cast<std::size_t>(worst)];
@@ -464,7 +524,8 @@ struct SimRun {
 
   /// mj_step2 with tau_m + f_applied; a joint whose velocity crosses zero comes to rest and sticks.
   void step2_and_stick() {
-    for (int j = 0; j < n; ++j) d->qfrc_applied[dof[static_cast<std::size_t>(j)]] = tau_m[j] + f_applied[j];
+    for (int j = 0; j < n; ++j)
+      d->qfrc_applied[dof[static_cast<std::size_t>(j)]] = tau_m[j] + f_applied[j];
     VectorXd v_before(n);
     for (int j = 0; j < n; ++j) v_before[j] = d->qvel[dof[static_cast<std::size_t>(j)]];
     mj_step2(m.get(), d.get());
@@ -472,7 +533,8 @@ struct SimRun {
       double& v = d->qvel[dof[static_cast<std::size_t>(j)]];
       if (stuck[static_cast<std::size_t>(j)]) {
         v = 0.0;
-      } else if (opt.friction_enabled && v_before[j] != 0.0 && (v == 0.0 || (v > 0.0) != (v_before[j] > 0.0))) {
+      } else if (opt.friction_enabled && v_before[j] != 0.0 &&
+                 (v == 0.0 || (v > 0.0) != (v_before[j] > 0.0))) {
         // The velocity crossed zero in this step: the joint comes to rest and sticks (the next
         // step's stick solve decides whether it can stay). Setting v = 0 here, before anything
         // reads the state, keeps the logged velocity the one the integrator continues from.
@@ -517,7 +579,10 @@ struct SimRun {
         // One event per hit: bounces less than 50 ms apart belong to the same one.
         const bool continues = !obstacle_events.empty() && ts - obstacle_events.back().end < 0.05;
         if (!obstacle_open && !continues) {
-          obstacle_events.push_back({ts, ts + h, body, body > 0 ? model.bodies()[static_cast<std::size_t>(body - 1)].link : "", normal, "obstacle"});
+          obstacle_events.push_back(
+              {ts, ts + h, body,
+               body > 0 ? model.bodies()[static_cast<std::size_t>(body - 1)].link : "", normal,
+               "obstacle"});
         }
         obstacle_open = true;
         ContactTruth& ct = obstacle_events.back();
@@ -565,16 +630,19 @@ struct SimRun {
   /// with noise, the trajectory, and the truth.
   void record(double t) {
     const bool logged = cycle++ % static_cast<std::size_t>(opt.log_every) == 0;
-    const bool dropped = logged && opt.sensors.drop_probability > 0.0 && noise.uniform() < opt.sensors.drop_probability;
+    const bool dropped = logged && opt.sensors.drop_probability > 0.0 &&
+                         noise.uniform() < opt.sensors.drop_probability;
     if (logged && !dropped) {
       t_log.push_back(t);
       rows_q.push_back(q_meas);
       rows_dq.push_back(dq_meas);
       VectorXd i_meas(n), tau_meas(n);
       for (int j = 0; j < n; ++j) {
-        const double sigma = opt.sensors.current_noise * (rated_current[j] > 0 ? rated_current[j] : torque_limit[j]);
+        const double sigma =
+            opt.sensors.current_noise * (rated_current[j] > 0 ? rated_current[j] : torque_limit[j]);
         if (opt.sensors.log_current) {
-          i_meas[j] = quantize(tau_m[j] / gains[j] + sigma * noise.normal(), opt.sensors.current_resolution);
+          i_meas[j] = quantize(tau_m[j] / gains[j] + sigma * noise.normal(),
+                               opt.sensors.current_resolution);
           tau_meas[j] = gains[j] * i_meas[j];
         } else {
           tau_meas[j] = tau_m[j] + sigma * noise.normal();
@@ -602,7 +670,9 @@ struct SimRun {
   /// The contact truth in time order, and the log from the rows.
   void assemble() {
     res.contacts.insert(res.contacts.end(), obstacle_events.begin(), obstacle_events.end());
-    std::stable_sort(res.contacts.begin(), res.contacts.end(), [](const ContactTruth& a, const ContactTruth& b) { return a.onset < b.onset; });
+    std::stable_sort(
+        res.contacts.begin(), res.contacts.end(),
+        [](const ContactTruth& a, const ContactTruth& b) { return a.onset < b.onset; });
     const auto N = static_cast<Eigen::Index>(t_log.size());
     Log& log = res.log;
     log.n_joints = n;
@@ -636,7 +706,7 @@ struct SimRun {
   const int n;
   std::unique_ptr<mjModel, MjDeleter> m;
   std::unique_ptr<mjData, MjDeleter> d;
-  std::vector<int> dof, qadr;          // MuJoCo's dof and qpos addresses of the chain's joints
+  std::vector<int> dof, qadr;  // MuJoCo's dof and qpos addresses of the chain's joints
   DynamicsWorkspace ws;
   std::unique_ptr<DynamicsWorkspace> ws_ctrl;  // the controller's model's, when it has its own
   Eigen::Isometry3d world_base = Eigen::Isometry3d::Identity();
@@ -644,12 +714,12 @@ struct SimRun {
   SimResult res;
   int obstacle_geom = -1;
   VectorXd gains, torque_limit, rated_current;
-  VectorXd q_d, dq_d, ddq_d;           // the trajectory at t
-  double wn = 0.0;                     // controller bandwidth, rad/s
+  VectorXd q_d, dq_d, ddq_d;  // the trajectory at t
+  double wn = 0.0;            // controller bandwidth, rad/s
   std::vector<ForcePulse> pulses;
   std::vector<bool> stuck;
   double period = 0.0;
-  double enc_step = 0.0;               // encoder step, rad (0: ideal)
+  double enc_step = 0.0;  // encoder step, rad (0: ideal)
   std::vector<double> t_log;
   std::vector<VectorXd> rows_q, rows_dq, rows_tau, rows_i, rows_dqd, rows_qd, rows_tf, rows_tc;
   std::vector<double> rows_contact;
@@ -665,7 +735,7 @@ struct SimRun {
   Eigen::LLT<MatrixXd> llt;
   VectorXd q_true, dq_true, q_meas, dq_meas;  // sensors at t
   bool first = true;
-  bool in_contact = false;             // in this control period
+  bool in_contact = false;  // in this control period
   bool obstacle_open = false;
   std::vector<ContactTruth> obstacle_events;
   std::size_t cycle = 0;
@@ -675,7 +745,8 @@ struct SimRun {
 
 SimResult simulate(const RobotModel& model, const SimOptions& opt) {
   const auto wall0 = std::chrono::steady_clock::now();
-  if (!(opt.rate > 0.0) || opt.substeps < 1 || !(opt.duration > 0.0)) throw InputError("simulate: rate, substeps and duration must be positive");
+  if (!(opt.rate > 0.0) || opt.substeps < 1 || !(opt.duration > 0.0))
+    throw InputError("simulate: rate, substeps and duration must be positive");
   SimRun run(model, opt);
   run.load_mujoco();
   run.place_base();
@@ -699,7 +770,9 @@ SimResult simulate(const RobotModel& model, const SimOptions& opt) {
   if (opt.log_every < 1) throw InputError("simulate: log_every must be >= 1");
   while (t <= t_end + 1e-12) {
     double dt = run.period;
-    if (opt.sensors.timing_jitter > 0.0) dt = std::clamp(run.period + opt.sensors.timing_jitter * run.noise.normal(), 0.5 * run.period, 1.5 * run.period);
+    if (opt.sensors.timing_jitter > 0.0)
+      dt = std::clamp(run.period + opt.sensors.timing_jitter * run.noise.normal(), 0.5 * run.period,
+                      1.5 * run.period);
     run.sense();
     run.control(traj, t);
     run.physics(t, dt);
@@ -707,7 +780,8 @@ SimResult simulate(const RobotModel& model, const SimOptions& opt) {
     t += dt;
   }
   run.assemble();
-  run.res.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  run.res.wall_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return std::move(run.res);
 }
 

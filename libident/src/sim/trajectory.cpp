@@ -43,9 +43,10 @@ void Trajectory::cruise(const Eigen::VectorXd& velocity, double duration, double
   q_end_ = q_end_ + velocity * (duration - ramp);
 }
 
-void Trajectory::fourier(const Eigen::MatrixXd& amplitude, const Eigen::MatrixXd& phase, double base_frequency_hz, double duration, double ramp) {
-  segments_.push_back({Kind::kFourier, t_end_, duration, q_end_, q_end_, amplitude, phase, 2.0 * M_PI * base_frequency_hz,
-                       std::min(ramp, 0.5 * duration)});
+void Trajectory::fourier(const Eigen::MatrixXd& amplitude, const Eigen::MatrixXd& phase,
+                         double base_frequency_hz, double duration, double ramp) {
+  segments_.push_back({Kind::kFourier, t_end_, duration, q_end_, q_end_, amplitude, phase,
+                       2.0 * M_PI * base_frequency_hz, std::min(ramp, 0.5 * duration)});
   t_end_ += duration;
 }
 
@@ -57,7 +58,8 @@ std::vector<std::pair<double, double>> Trajectory::holds() const {
   return out;
 }
 
-void Trajectory::eval(double t, Eigen::VectorXd& q, Eigen::VectorXd& dq, Eigen::VectorXd& ddq) const {
+void Trajectory::eval(double t, Eigen::VectorXd& q, Eigen::VectorXd& dq,
+                      Eigen::VectorXd& ddq) const {
   const int n = dof();
   q.resize(n);
   dq.resize(n);
@@ -69,7 +71,8 @@ void Trajectory::eval(double t, Eigen::VectorXd& q, Eigen::VectorXd& dq, Eigen::
     return;
   }
   t = std::clamp(t, 0.0, t_end_);
-  auto it = std::upper_bound(segments_.begin(), segments_.end(), t, [](double x, const Segment& s) { return x < s.t0; });
+  auto it = std::upper_bound(segments_.begin(), segments_.end(), t,
+                             [](double x, const Segment& s) { return x < s.t0; });
   const Segment& s = *(it == segments_.begin() ? it : std::prev(it));
   const double tau = std::clamp(t - s.t0, 0.0, s.length);
   switch (s.kind) {
@@ -88,7 +91,8 @@ void Trajectory::eval(double t, Eigen::VectorXd& q, Eigen::VectorXd& dq, Eigen::
       return;
     }
     case Kind::kCruise: {
-      // velocity profile v(tau) = V * shape(tau): ramp up over [0, r], flat, ramp down over [T - r, T].
+      // velocity profile v(tau) = V * shape(tau): ramp up over [0, r], flat, ramp down over [T - r,
+      // T].
       const double r = s.ramp, T = s.length;
       double shape = 1.0, dshape = 0.0, disp = 0.0;  // disp = integral of shape over [0, tau]
       if (tau < r) {
@@ -147,7 +151,8 @@ void Trajectory::eval(double t, Eigen::VectorXd& q, Eigen::VectorXd& dq, Eigen::
 
 JointRange safe_ranges(const RobotModel& model) {
   const int n = model.dof();
-  JointRange r{Eigen::VectorXd::Zero(n), Eigen::VectorXd::Constant(n, 2.5), Eigen::VectorXd::Constant(n, 2.0)};
+  JointRange r{Eigen::VectorXd::Zero(n), Eigen::VectorXd::Constant(n, 2.5),
+               Eigen::VectorXd::Constant(n, 2.0)};
   for (int j = 0; j < n; ++j) {
     const BodyInfo& b = model.bodies()[static_cast<std::size_t>(j)];
     if (b.lower && b.upper) {
@@ -169,7 +174,8 @@ double uniform(std::mt19937_64& rng, double lo, double hi) {
 
 Eigen::VectorXd random_pose(const JointRange& r, std::mt19937_64& rng, double fraction) {
   Eigen::VectorXd q(r.center.size());
-  for (Eigen::Index j = 0; j < q.size(); ++j) q[j] = r.center[j] + fraction * r.half_width[j] * uniform(rng, -1.0, 1.0);
+  for (Eigen::Index j = 0; j < q.size(); ++j)
+    q[j] = r.center[j] + fraction * r.half_width[j] * uniform(rng, -1.0, 1.0);
   return q;
 }
 
@@ -222,7 +228,8 @@ void fourier_block(Trajectory& tr, const JointRange& r, std::mt19937_64& rng, do
 
 }  // namespace
 
-Trajectory make_trajectory(const RobotModel& model, Excitation kind, double duration, std::mt19937_64& rng) {
+Trajectory make_trajectory(const RobotModel& model, Excitation kind, double duration,
+                           std::mt19937_64& rng) {
   const JointRange r = safe_ranges(model);
   Trajectory tr(r.center);
   tr.hold(1.0);

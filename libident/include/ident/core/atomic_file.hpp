@@ -1,6 +1,7 @@
 #pragma once
 // Atomic output: write to a temporary file in the destination's folder, then rename over the
-// destination. A failed or interrupted run leaves either the old file or nothing, never half a file.
+// destination. A failed or interrupted run leaves either the old file or nothing, never half a
+// file.
 //
 // One output: write_file_atomically(). Several outputs of one run (friction.yaml + report.html +
 // metrics.yaml): an OutputSet, which checks every output against the inputs and against each other

@@ -65,7 +65,8 @@ template <typename E>
 template <typename E>
 [[nodiscard]] E parse_or_throw(std::string_view text, std::string_view what) {
   if (const std::optional<E> v = parse<E>(text)) return *v;
-  throw InputError(std::string(what) + " '" + std::string(text) + "': expected " + enum_choices<E>());
+  throw InputError(std::string(what) + " '" + std::string(text) + "': expected " +
+                   enum_choices<E>());
 }
 
 }  // namespace ident

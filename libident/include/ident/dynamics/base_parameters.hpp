@@ -24,33 +24,34 @@
 namespace ident {
 
 struct BaseParameterOptions {
-  int samples = 2000;          ///< random states
-  unsigned seed = 1;           ///< fixed: the same model gives the same base set
-  double speed = 2.0;          ///< rad/s (m/s), bound of the random dq
-  double acceleration = 5.0;   ///< rad/s² (m/s²), bound of the random ddq
-  double tolerance = 1e-7;     ///< relative residual below which a column counts as dependent
+  int samples = 2000;               ///< random states
+  unsigned seed = 1;                ///< fixed: the same model gives the same base set
+  double speed = 2.0;               ///< rad/s (m/s), bound of the random dq
+  double acceleration = 5.0;        ///< rad/s² (m/s²), bound of the random ddq
+  double tolerance = 1e-7;          ///< relative residual below which a column counts as dependent
   double coefficient_zero = 1e-10;  ///< |K_d| entries below this are set to 0
 };
 
 struct BaseParameters {
-  int rank = 0;                      ///< r
-  int parameters = 0;                ///< 11 n
-  std::vector<int> independent;      ///< r indices into pi (ascending)
-  std::vector<int> unidentifiable;   ///< parameters with a zero column (in no combination)
-  Eigen::MatrixXd K;                 ///< r x 11 n, beta = K pi
-  std::vector<std::string> names;    ///< r texts, "Izz1 + Ia1 + 0.6127 m2", in pi's names
-  double condition = 0.0;            ///< of the column-scaled random-state base regressor
+  int rank = 0;                     ///< r
+  int parameters = 0;               ///< 11 n
+  std::vector<int> independent;     ///< r indices into pi (ascending)
+  std::vector<int> unidentifiable;  ///< parameters with a zero column (in no combination)
+  Eigen::MatrixXd K;                ///< r x 11 n, beta = K pi
+  std::vector<std::string> names;   ///< r texts, "Izz1 + Ia1 + 0.6127 m2", in pi's names
+  double condition = 0.0;           ///< of the column-scaled random-state base regressor
   /// (1/rows) Y_b^T Y_b over the random states: the reference excitation of each direction.
   Eigen::MatrixXd gram;
 };
 
 /// @throws std::invalid_argument for samples < 1.
-[[nodiscard]] BaseParameters compute_base_parameters(const RobotModel& model, const BaseParameterOptions& options = {});
+[[nodiscard]] BaseParameters compute_base_parameters(const RobotModel& model,
+                                                     const BaseParameterOptions& options = {});
 
 /// The text of beta = K.row(i) pi with `names` (pi's names): the independent parameter first,
 /// then "+ c name" / "- c name" with 6 significant digits, coefficient 1 omitted.
-[[nodiscard]] std::string combination_text(const Eigen::Ref<const Eigen::RowVectorXd>& row, int independent,
-                                           const std::vector<std::string>& names);
+[[nodiscard]] std::string combination_text(const Eigen::Ref<const Eigen::RowVectorXd>& row,
+                                           int independent, const std::vector<std::string>& names);
 
 /// How much a set of logs excites each direction of beta, relative to the random states:
 /// the generalized eigenproblem  G_log v = lambda G_random v  (both per-row Grams of Y_b), sorted
@@ -60,6 +61,7 @@ struct Excitation {
   Eigen::MatrixXd directions;  ///< r x r, column i = v_i (G_random-normalised)
 };
 /// @pre gram_log is r x r, symmetric positive semi-definite.
-[[nodiscard]] Excitation relative_excitation(const BaseParameters& base, const Eigen::MatrixXd& gram_log);
+[[nodiscard]] Excitation relative_excitation(const BaseParameters& base,
+                                             const Eigen::MatrixXd& gram_log);
 
 }  // namespace ident

@@ -40,12 +40,12 @@ namespace ident {
 
 struct DynamicsFitOptions {
   FrictionModelType friction = FrictionModelType::kOdd;
-  bool offset = false;                 ///< a constant torque column per joint (not friction)
-  double velocity_window = 0.02;       ///< s, span of each zero-phase difference (q -> dq -> q'')
-  double block = 0.02;                 ///< s, block-mean (decimation) length
-  Eigen::VectorXd slip_speed;          ///< rad/s per joint (size n or 1); empty: estimated
-  double min_slip_speed = 0.02;        ///< rad/s, lower bound of the estimated slip speed
-  std::vector<TimeSegment> exclude;    ///< left out of the fit (log index 0-based or -1)
+  bool offset = false;               ///< a constant torque column per joint (not friction)
+  double velocity_window = 0.02;     ///< s, span of each zero-phase difference (q -> dq -> q'')
+  double block = 0.02;               ///< s, block-mean (decimation) length
+  Eigen::VectorXd slip_speed;        ///< rad/s per joint (size n or 1); empty: estimated
+  double min_slip_speed = 0.02;      ///< rad/s, lower bound of the estimated slip speed
+  std::vector<TimeSegment> exclude;  ///< left out of the fit (log index 0-based or -1)
   bool despike = true;
   double despike_threshold = 8.0;
   double prior_weight = 1.0;           ///< w_p, in units of the weighted data cost (chi^2)
@@ -71,23 +71,23 @@ struct DynamicsParameters {
 
 struct DynamicsFitResult {
   BaseParameters base;
-  Eigen::VectorXd beta_urdf;        ///< r, K pi_urdf
-  Eigen::VectorXd beta_ls;          ///< r, LS with held directions at the URDF
-  Eigen::VectorXd beta_ls_stderr;   ///< r, 1-sigma (0 for a held combination)
-  Eigen::VectorXd beta;             ///< r, K pi of the consistent fit
-  Excitation excitation;            ///< of the fit logs relative to random states
-  std::vector<int> held;            ///< indices into excitation.lambda held at the prior
-  double condition = 0.0;           ///< of the column-scaled, weighted LS (beta + friction, held removed)
-  DynamicsParameters nominal;       ///< pi_urdf + friction fitted on it
-  DynamicsParameters corrected;     ///< the consistent fit
-  Eigen::VectorXd divergence;       ///< per link, d(J_k, J0_k) of the consistent fit
-  Eigen::VectorXd sigma;            ///< per joint, the OLS residual rms used as weight, N·m
+  Eigen::VectorXd beta_urdf;       ///< r, K pi_urdf
+  Eigen::VectorXd beta_ls;         ///< r, LS with held directions at the URDF
+  Eigen::VectorXd beta_ls_stderr;  ///< r, 1-sigma (0 for a held combination)
+  Eigen::VectorXd beta;            ///< r, K pi of the consistent fit
+  Excitation excitation;           ///< of the fit logs relative to random states
+  std::vector<int> held;           ///< indices into excitation.lambda held at the prior
+  double condition = 0.0;  ///< of the column-scaled, weighted LS (beta + friction, held removed)
+  DynamicsParameters nominal;    ///< pi_urdf + friction fitted on it
+  DynamicsParameters corrected;  ///< the consistent fit
+  Eigen::VectorXd divergence;    ///< per link, d(J_k, J0_k) of the consistent fit
+  Eigen::VectorXd sigma;         ///< per joint, the OLS residual rms used as weight, N·m
   std::vector<JointPrediction> fit_nominal, fit_corrected;  ///< on the fit rows
-  std::vector<std::size_t> rows;    ///< per joint, slip rows used
-  Eigen::VectorXd slip_speed;       ///< per joint, rad/s
+  std::vector<std::size_t> rows;                            ///< per joint, slip rows used
+  Eigen::VectorXd slip_speed;                               ///< per joint, rad/s
   std::size_t samples = 0;
-  double ls_chi2 = 0.0;              ///< weighted data cost sum (r / sigma_j)^2 of the LS solution
-  double consistent_chi2 = 0.0;      ///< the same of the consistent fit (>= ls_chi2)
+  double ls_chi2 = 0.0;          ///< weighted data cost sum (r / sigma_j)^2 of the LS solution
+  double consistent_chi2 = 0.0;  ///< the same of the consistent fit (>= ls_chi2)
   int ceres_iterations = 0;
   std::string ceres_report;
   std::vector<std::string> notes;
@@ -104,13 +104,15 @@ struct DriveGainResult {
   Eigen::VectorXd scale_stderr;  ///< 1-sigma
   Eigen::VectorXd gain;          ///< N·m/A per joint, s_j k0_j
   Eigen::Vector3d payload_com = Eigen::Vector3d::Zero();  ///< tip frame, m
-  std::vector<std::size_t> rows;     ///< per joint, loaded slip rows
+  std::vector<std::size_t> rows;                          ///< per joint, loaded slip rows
   std::vector<std::string> notes;
 };
 /// @pre every log has currents (tau_from_current) and robot.yaml gives every joint's gain.
 /// @throws InputError otherwise, or for payload_mass <= 0.
-[[nodiscard]] DriveGainResult calibrate_drive_gains(const RobotModel& model, const std::vector<Log>& logs,
-                                                    const std::vector<Log>& payload_logs, double payload_mass,
+[[nodiscard]] DriveGainResult calibrate_drive_gains(const RobotModel& model,
+                                                    const std::vector<Log>& logs,
+                                                    const std::vector<Log>& payload_logs,
+                                                    double payload_mass,
                                                     const DynamicsFitOptions& options);
 
 /// @throws InputError when a log does not match the robot or no joint has slip rows.
@@ -119,7 +121,8 @@ struct DriveGainResult {
 
 /// Per-joint prediction of `params` on `logs` (the same row preparation as the fit, with
 /// `slip_speed`, no exclusions).
-[[nodiscard]] std::vector<JointPrediction> predict_dynamics(const RobotModel& model, const std::vector<Log>& logs,
+[[nodiscard]] std::vector<JointPrediction> predict_dynamics(const RobotModel& model,
+                                                            const std::vector<Log>& logs,
                                                             const DynamicsParameters& params,
                                                             const DynamicsFitOptions& options,
                                                             const Eigen::VectorXd& slip_speed);

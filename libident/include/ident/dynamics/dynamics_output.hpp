@@ -27,7 +27,7 @@ namespace ident {
 struct DynamicsOutputInputs {
   const RobotModel* model = nullptr;
   const DynamicsFitResult* fit = nullptr;
-  std::string urdf_file_name;                ///< as R2's `urdf:` writes it (beside R2)
+  std::string urdf_file_name;                 ///< as R2's `urdf:` writes it (beside R2)
   std::optional<Eigen::VectorXd> drive_gain;  ///< N·m/A per joint, replaces the current gains
   std::string command;
   std::string version;
@@ -37,22 +37,23 @@ struct DynamicsOutputInputs {
 /// @throws InputError naming the URDF when a chain link's element cannot be found in its text.
 [[nodiscard]] std::string format_corrected_urdf(const DynamicsOutputInputs& in);
 [[nodiscard]] std::string format_base_parameter_yaml(const DynamicsOutputInputs& in);
-[[nodiscard]] std::string format_dynamics_metrics(const DynamicsOutputInputs& in,
-                                                  const std::vector<JointPrediction>& validate_nominal,
-                                                  const std::vector<JointPrediction>& validate_corrected);
+[[nodiscard]] std::string format_dynamics_metrics(
+    const DynamicsOutputInputs& in, const std::vector<JointPrediction>& validate_nominal,
+    const std::vector<JointPrediction>& validate_corrected);
 
 /// A self-contained HTML page (no scripts, no external files): the fit's summary, per joint rms and
-/// r2 nominal vs corrected (fit rows and held out), per link the URDF's and the corrected inertials,
-/// the base parameters and the held directions. Tables only (no plots yet).
-[[nodiscard]] std::string format_dynamics_report(const DynamicsOutputInputs& in,
-                                                 const std::vector<JointPrediction>& validate_nominal,
-                                                 const std::vector<JointPrediction>& validate_corrected,
-                                                 const std::vector<std::string>& validate_logs);
+/// r2 nominal vs corrected (fit rows and held out), per link the URDF's and the corrected
+/// inertials, the base parameters and the held directions. Tables only (no plots yet).
+[[nodiscard]] std::string format_dynamics_report(
+    const DynamicsOutputInputs& in, const std::vector<JointPrediction>& validate_nominal,
+    const std::vector<JointPrediction>& validate_corrected,
+    const std::vector<std::string>& validate_logs);
 
 /// The URDF text `urdf` with link `link`'s <inertial> element replaced by `inertial` (a complete
 /// element, or empty to remove it); inserted as the link's first child when it has none.
 /// Comments are skipped when searching. @throws InputError (path `where`) when the link is absent.
 [[nodiscard]] std::string replace_link_inertial(const std::string& urdf, const std::string& link,
-                                                const std::string& inertial, const std::string& where);
+                                                const std::string& inertial,
+                                                const std::string& where);
 
 }  // namespace ident

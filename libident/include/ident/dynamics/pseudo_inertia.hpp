@@ -70,7 +70,8 @@ Eigen::Matrix<T, 10, 1> log_cholesky_parameters(const Eigen::Matrix4d& U0, const
   const Eigen::Matrix<T, 4, 4> J = log_cholesky_pseudo_inertia(U0, theta);
   const T tr = J(0, 0) + J(1, 1) + J(2, 2);
   Eigen::Matrix<T, 10, 1> pi;
-  pi << J(3, 3), J(0, 3), J(1, 3), J(2, 3), tr - J(0, 0), -J(0, 1), -J(0, 2), tr - J(1, 1), -J(1, 2), tr - J(2, 2);
+  pi << J(3, 3), J(0, 3), J(1, 3), J(2, 3), tr - J(0, 0), -J(0, 1), -J(0, 2), tr - J(1, 1),
+      -J(1, 2), tr - J(2, 2);
   return pi;
 }
 
@@ -80,8 +81,8 @@ void divergence_residuals(const T* theta, T* r) {
   using std::abs;
   using std::exp;
   using std::sqrt;
-  const T x[4] = {T(2.0) * (theta[0] + theta[1]), T(2.0) * (theta[0] + theta[2]), T(2.0) * (theta[0] + theta[3]),
-                  T(2.0) * theta[0]};
+  const T x[4] = {T(2.0) * (theta[0] + theta[1]), T(2.0) * (theta[0] + theta[2]),
+                  T(2.0) * (theta[0] + theta[3]), T(2.0) * theta[0]};
   for (int i = 0; i < 4; ++i) {
     // sign(x) sqrt(2 (e^x - x - 1)) = x sqrt(1 + x/3 + x^2/12 + ...): the series near 0, where the
     // closed form loses digits and its derivative is 0/0.

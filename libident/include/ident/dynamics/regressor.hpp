@@ -41,9 +41,9 @@ class RegressorWorkspace {
 
   // Per-body buffers (body k = index k, body frame quantities), internal.
   struct Body {
-    Eigen::Matrix3d R;   ///< body k axes in body k-1 axes
-    Eigen::Vector3d p;   ///< body k origin in body k-1 frame, m
-    Eigen::Vector3d z;   ///< joint axis in body k axes (unit)
+    Eigen::Matrix3d R;         ///< body k axes in body k-1 axes
+    Eigen::Vector3d p;         ///< body k origin in body k-1 frame, m
+    Eigen::Vector3d z;         ///< joint axis in body k axes (unit)
     Eigen::Vector3d w, dw, a;  ///< angular velocity, acceleration, origin acceleration (- gravity)
     bool prismatic = false;
   };
@@ -56,7 +56,9 @@ class RegressorWorkspace {
 /// Y(q, dq, ddq) into ws.Y, such that ws.Y * model.inertial_parameters() == M ddq + C dq + g.
 /// @pre q, dq, ddq have size model.dof() and ws was built for a model of the same kinematics
 ///      (std::invalid_argument, "expected N, got M"). Performs no heap allocation.
-void compute_regressor(const RobotModel& model, RegressorWorkspace& ws, const Eigen::Ref<const Eigen::VectorXd>& q,
-                       const Eigen::Ref<const Eigen::VectorXd>& dq, const Eigen::Ref<const Eigen::VectorXd>& ddq);
+void compute_regressor(const RobotModel& model, RegressorWorkspace& ws,
+                       const Eigen::Ref<const Eigen::VectorXd>& q,
+                       const Eigen::Ref<const Eigen::VectorXd>& dq,
+                       const Eigen::Ref<const Eigen::VectorXd>& ddq);
 
 }  // namespace ident

@@ -51,7 +51,8 @@ struct FrictionEvaluation {
 };
 
 /// @throws InputError when the log or the file does not match the robot (joint count).
-[[nodiscard]] FrictionEvaluation evaluate_friction(const RobotModel& model, const FrictionFile& friction, const Log& log,
+[[nodiscard]] FrictionEvaluation evaluate_friction(const RobotModel& model,
+                                                   const FrictionFile& friction, const Log& log,
                                                    const EvaluateOptions& options = {});
 
 }  // namespace ident

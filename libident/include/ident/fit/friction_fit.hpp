@@ -22,9 +22,10 @@
 // filtered like the rest, and the regressor row is zero there:
 //     F[W_slip] theta = r - F[w_rest u_direct]
 // so only the slip law is fitted and nothing is averaged over holding torques. kModel fits the
-// paper's Eq. 20 (docs/theory.md §7) as printed (w1 tau_c sgn(tau_h), w2 tau_s sgn(tau_h)): a position-controlled
-// joint at rest holds less than tau_c on average, and tau_c is pulled down by it (measured in
-// tests/fit/test_friction_fit.cpp). With the plain regressor, kMeasured skips the rest samples.
+// paper's Eq. 20 (docs/theory.md §7) as printed (w1 tau_c sgn(tau_h), w2 tau_s sgn(tau_h)): a
+// position-controlled joint at rest holds less than tau_c on average, and tau_c is pulled down by
+// it (measured in tests/fit/test_friction_fit.cpp). With the plain regressor, kMeasured skips the
+// rest samples.
 //
 // Static friction: NOT the LS coefficient of the breakaway column (that is the MEAN holding torque
 // over the breakaway samples, well below tau_s); it is the mean over the breakaway events of the
@@ -52,11 +53,11 @@
 #include "ident/io/log.hpp"
 #include "ident/model/robot_model.hpp"
 #include "ident/observe/friction_model.hpp"
-#include "ident/fit/fit_method.hpp"
-#include "ident/fit/friction_source.hpp"
-#include "ident/fit/regressor_kind.hpp"
+#include "ident/observe/fit_method.hpp"
+#include "ident/observe/friction_source.hpp"
+#include "ident/observe/regressor_kind.hpp"
 #include "ident/fit/rest_samples.hpp"
-#include "ident/fit/velocity_source.hpp"
+#include "ident/observe/velocity_source.hpp"
 #include "ident/observe/momentum_observer.hpp"
 #include "ident/observe/observer_run.hpp"
 #include "ident/observe/regions.hpp"
@@ -67,7 +68,8 @@ namespace ident {
 /// The velocity the observer's momentum uses for `log` (the logged dq for kLogged or fewer than 3
 /// samples). kLagCorrected (lag_corrected_velocity(), observe/velocity.hpp) writes the lags it
 /// measured into *note (when note is not null).
-[[nodiscard]] Eigen::MatrixXd observer_velocity(const Log& log, ObserverVelocity kind, std::string* note = nullptr);
+[[nodiscard]] Eigen::MatrixXd observer_velocity(const Log& log, ObserverVelocity kind,
+                                                std::string* note = nullptr);
 /// Where the observed friction torque comes from (docs/theory.md §11):
 ///   kSensorless:   the momentum observer on the drive torque, r -> u = tau_f (+ model error);
 ///                  needs the rigid-body model (robot.yaml + URDF).
@@ -89,16 +91,16 @@ struct FrictionFitOptions {
   FrictionModelType model = FrictionModelType::kPaper;
   FitMethod method = FitMethod::kLeastSquares;
   RegressorKind regressor = RegressorKind::kFiltered;
-  bool offset = false;                 ///< add a constant column (model error, not friction)
+  bool offset = false;  ///< add a constant column (model error, not friction)
   RestSamples rest = RestSamples::kMeasured;
   FrictionSource source = FrictionSource::kSensorless;
-  ObserverOptions observer;            ///< K (one or per joint), discretization
+  ObserverOptions observer;  ///< K (one or per joint), discretization
   ObserverVelocity observer_velocity = ObserverVelocity::kFromPositions;
   RegressorVelocity regressor_velocity = RegressorVelocity::kFromPositions;
-  double velocity_window = 0.005;      ///< s, span of RegressorVelocity::kFromPositions' difference
-  Eigen::VectorXd deadband;            ///< eps per joint (size n or 1), rad/s; empty: estimate
+  double velocity_window = 0.005;  ///< s, span of RegressorVelocity::kFromPositions' difference
+  Eigen::VectorXd deadband;        ///< eps per joint (size n or 1), rad/s; empty: estimate
   DeadbandOptions deadband_estimation;
-  double lookahead = 0.1;              ///< s, breakaway look-ahead without dq_des (RegionOptions)
+  double lookahead = 0.1;  ///< s, breakaway look-ahead without dq_des (RegionOptions)
   BreakawayOptions breakaway;
   std::vector<TimeSegment> exclude;
   /// Leave out, per joint, the segments where the fit's residual jumps above auto_exclude_sigma x
@@ -111,33 +113,33 @@ struct FrictionFitOptions {
   /// Remove single-sample spikes from the drive torque before the observer (despike()).
   bool despike = true;
   double despike_threshold = 8.0;
-  std::size_t min_support = 20;        ///< slip samples (per direction) a parameter set needs
-  double warmup_periods = 5.0;         ///< plain regressor: skip the first warmup_periods / K s
-  double rank_tolerance = 1e-9;        ///< relative, on the column-scaled regressor
-  RobustOptions robust;                ///< loss is set from `method`; scale/tuning/iterations
+  std::size_t min_support = 20;  ///< slip samples (per direction) a parameter set needs
+  double warmup_periods = 5.0;   ///< plain regressor: skip the first warmup_periods / K s
+  double rank_tolerance = 1e-9;  ///< relative, on the column-scaled regressor
+  RobustOptions robust;          ///< loss is set from `method`; scale/tuning/iterations
 };
 
 struct JointFitDetail {
-  LeastSquaresSolution ls;               ///< always computed (the robust start)
+  LeastSquaresSolution ls;  ///< always computed (the robust start)
   bool robust_used = false;
-  RobustSolution robust;                 ///< when method is huber or cauchy
-  Eigen::VectorXd theta;                 ///< the final theta (method's), NaN where not identifiable
+  RobustSolution robust;  ///< when method is huber or cauchy
+  Eigen::VectorXd theta;  ///< the final theta (method's), NaN where not identifiable
   Eigen::VectorXd standard_error;
-  std::vector<BreakawayEvent> events;    ///< this joint's events over all logs (also unused ones)
+  std::vector<BreakawayEvent> events;  ///< this joint's events over all logs (also unused ones)
   /// The mean holding torque over the breakaway samples, sgn(r) u_direct (what LS of the breakaway
   /// column gives): 1 value (symmetric) or 2 (+, -). With RestSamples::kModel, the LS coefficient.
   Eigen::VectorXd static_ls;
   std::size_t slip_positive = 0, slip_negative = 0, stick = 0, breakaway = 0;  ///< rows by region
-  double rms = 0.0, r2 = 0.0;            ///< of the final fit
+  double rms = 0.0, r2 = 0.0;                                                  ///< of the final fit
   std::vector<TimeSegment> auto_excluded;  ///< --auto-exclude's segments (log 0-based, t0, t1 in s)
 };
 
 struct FrictionFitResult {
-  FrictionFile file;                     ///< ready for write_friction_yaml (file.robot left empty)
+  FrictionFile file;  ///< ready for write_friction_yaml (file.robot left empty)
   std::vector<JointFitDetail> joints;
   bool deadband_estimated = false;
-  DeadbandEstimate deadband;             ///< when estimated
-  std::vector<std::string> notes;        ///< things a user should know (gaps, Euler stability, ...)
+  DeadbandEstimate deadband;       ///< when estimated
+  std::vector<std::string> notes;  ///< things a user should know (gaps, Euler stability, ...)
 };
 
 /// Fits one friction model to every joint over all `logs` (each with the model's joint count).

@@ -7,8 +7,8 @@
 //
 //   [R_old ; W_block | z_old ; y_block] = Q [R_new | z_new ; 0 | rho]
 //
-// so that at any time W^T W = R^T R, W^T y = R^T z and ||W theta - y||^2 = ||R theta - z||^2 + rho^2.
-// Memory: (m+1)^2 + block_rows (m+1) doubles, independent of the number of rows.
+// so that at any time W^T W = R^T R, W^T y = R^T z and ||W theta - y||^2 = ||R theta - z||^2 +
+// rho^2. Memory: (m+1)^2 + block_rows (m+1) doubles, independent of the number of rows.
 //
 // solve(): on the selected columns, re-triangularise, scale every column to unit norm
 // (D = column norms, R_s = R D^-1), take the SVD of R_s: condition number (of the column-scaled
@@ -25,17 +25,17 @@
 namespace ident {
 
 struct LeastSquaresSolution {
-  Eigen::VectorXd theta;       ///< size m; NaN for columns not selected or dropped
-  Eigen::VectorXd standard_error;     ///< 1-sigma, size m; NaN likewise
-  Eigen::MatrixXd covariance;  ///< m×m; NaN rows/columns likewise
-  std::vector<bool> dropped;   ///< selected but dropped as linearly dependent
-  int rank = 0;                ///< number of columns solved for (selected minus dropped)
-  double condition = 0.0;      ///< of those columns, column-scaled
-  std::size_t rows = 0;        ///< N
-  double rss = 0.0;            ///< sum of squared residuals, (unit of y)^2
-  double rms = 0.0;            ///< sqrt(RSS / N)
-  double r2 = 0.0;             ///< 1 - RSS / sum (y - mean y)^2 (NaN when y is constant)
-  double y_rms = 0.0;          ///< sqrt(sum y^2 / N)
+  Eigen::VectorXd theta;           ///< size m; NaN for columns not selected or dropped
+  Eigen::VectorXd standard_error;  ///< 1-sigma, size m; NaN likewise
+  Eigen::MatrixXd covariance;      ///< m×m; NaN rows/columns likewise
+  std::vector<bool> dropped;       ///< selected but dropped as linearly dependent
+  int rank = 0;                    ///< number of columns solved for (selected minus dropped)
+  double condition = 0.0;          ///< of those columns, column-scaled
+  std::size_t rows = 0;            ///< N
+  double rss = 0.0;                ///< sum of squared residuals, (unit of y)^2
+  double rms = 0.0;                ///< sqrt(RSS / N)
+  double r2 = 0.0;                 ///< 1 - RSS / sum (y - mean y)^2 (NaN when y is constant)
+  double y_rms = 0.0;              ///< sqrt(sum y^2 / N)
 };
 
 class StreamingLeastSquares {
@@ -58,14 +58,15 @@ class StreamingLeastSquares {
 
   /// Solves on the columns with select[i] true (empty: all). rank_tolerance is relative to the
   /// largest singular value of the column-scaled problem. A column with zero norm is dropped.
-  [[nodiscard]] LeastSquaresSolution solve(const std::vector<bool>& select = {}, double rank_tolerance = 1e-9) const;
+  [[nodiscard]] LeastSquaresSolution solve(const std::vector<bool>& select = {},
+                                           double rank_tolerance = 1e-9) const;
 
  private:
   void flush() const;
   int m_;
   int block_;
-  mutable Eigen::MatrixXd R_;      // (m+1)×(m+1) upper triangular factor of [W | y]
-  mutable Eigen::MatrixXd buffer_; // block×(m+1)
+  mutable Eigen::MatrixXd R_;       // (m+1)×(m+1) upper triangular factor of [W | y]
+  mutable Eigen::MatrixXd buffer_;  // block×(m+1)
   mutable int buffered_ = 0;
   mutable Eigen::MatrixXd stack_;  // (m+1+block)×(m+1)
   std::size_t rows_ = 0;

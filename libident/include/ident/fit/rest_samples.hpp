@@ -1,5 +1,6 @@
 #pragma once
-// Samples at rest: measured (holding torque from the data) or model (the paper's stick/breakaway columns).
+// Samples at rest: measured (holding torque from the data) or model (the paper's stick/breakaway
+// columns).
 
 #include <array>
 #include <utility>

@@ -34,28 +34,29 @@ struct RegressionRows {
 
 struct RobustOptions {
   RobustLoss loss = RobustLoss::kHuber;
-  double scale = 0.0;        ///< residual scale (unit of y); <= 0: 1.4826 * MAD at theta0
-  double tuning = 0.0;       ///< <= 0: 1.345 (Huber) or 2.385 (Cauchy)
+  double scale = 0.0;   ///< residual scale (unit of y); <= 0: 1.4826 * MAD at theta0
+  double tuning = 0.0;  ///< <= 0: 1.345 (Huber) or 2.385 (Cauchy)
   int max_iterations = 100;
 };
 
 struct RobustSolution {
-  Eigen::VectorXd theta;     ///< size m; NaN for columns not selected
-  Eigen::VectorXd standard_error;   ///< 1-sigma, NaN likewise
-  double scale = 0.0;        ///< the scale used (MAD-based unless given)
-  double rms = 0.0;          ///< sqrt(mean e_i^2) over all rows at theta
-  double r2 = 0.0;           ///< 1 - sum e^2 / sum (y - mean)^2
+  Eigen::VectorXd theta;           ///< size m; NaN for columns not selected
+  Eigen::VectorXd standard_error;  ///< 1-sigma, NaN likewise
+  double scale = 0.0;              ///< the scale used (MAD-based unless given)
+  double rms = 0.0;                ///< sqrt(mean e_i^2) over all rows at theta
+  double r2 = 0.0;                 ///< 1 - sum e^2 / sum (y - mean)^2
   double initial_cost = 0.0, final_cost = 0.0;
   int iterations = 0;
   bool converged = false;
-  std::string message;       ///< Ceres' brief report
+  std::string message;  ///< Ceres' brief report
 };
 
 /// Fits the selected columns (select[i], empty = all) starting from theta0 (size m; only the
 /// selected entries are used, and they must be finite).
 /// @throws std::invalid_argument on size mismatch.
 [[nodiscard]] RobustSolution fit_robust(const RegressionRows& rows, const std::vector<bool>& select,
-                                        const Eigen::VectorXd& theta0, const RobustOptions& options);
+                                        const Eigen::VectorXd& theta0,
+                                        const RobustOptions& options);
 
 /// 1.4826 * median |x - median x| (0 for an empty vector). Reorders nothing: copies.
 [[nodiscard]] double mad_scale(const std::vector<double>& x);

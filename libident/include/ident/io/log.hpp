@@ -41,8 +41,8 @@ struct DroppedRow {
   std::size_t line = 0;  ///< 1-based physical line in the file
   std::string field;     ///< our name of the offending cell ("dq3"); "" for kIncomplete
   DropReason reason = DropReason::kNonFinite;
-  double value = 0.0;    ///< that cell's value (scaled; ±inf beyond a double's range); 0 for
-                         ///< kIncomplete
+  double value = 0.0;  ///< that cell's value (scaled; ±inf beyond a double's range); 0 for
+                       ///< kIncomplete
 };
 
 /// A step counts as a gap when dt > kGapFactor * median dt.

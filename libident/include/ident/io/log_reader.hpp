@@ -119,7 +119,8 @@ struct LogOptions {
 ///   non-numeric / non-finite / implausible cell, time not strictly increasing or repeated (see
 ///   allow_nan, drop_invalid_rows), missing/extra/duplicate column, both or mixed tau<j>/i<j>,
 ///   current without a drive gain, fewer than 2 samples when dq must be differentiated, map index
-///   beyond the row, map entry for a joint > n. Errors that lie in the column map are located in the map file.
+///   beyond the row, map entry for a joint > n. Errors that lie in the column map are located in
+///   the map file.
 [[nodiscard]] Log read_log(const std::string& path, const LogOptions& opts);
 
 }  // namespace ident

@@ -30,15 +30,15 @@ class DynamicsWorkspace {
   DynamicsWorkspace& operator=(DynamicsWorkspace&&) noexcept;
 
   // Results (sizes fixed at construction).
-  Eigen::MatrixXd M;   ///< n×n joint-space inertia, kg·m²
-  Eigen::VectorXd g;   ///< gravity torque g(q), N·m
-  Eigen::VectorXd c;   ///< C(q,q') q', N·m
-  Eigen::VectorXd ct;  ///< C^T(q,q') q', N·m
-  Eigen::VectorXd p;   ///< generalized momentum M q', N·m·s
-  double kinetic = 0.0;    ///< 1/2 q'^T M q', J
-  double potential = 0.0;  ///< gravity potential energy (zero at the base origin), J
-  Eigen::VectorXd qdd;     ///< forward-dynamics result, rad/s²
-  Eigen::VectorXd tau;     ///< inverse-dynamics result M q'' + C q' + g, N·m
+  Eigen::MatrixXd M;         ///< n×n joint-space inertia, kg·m²
+  Eigen::VectorXd g;         ///< gravity torque g(q), N·m
+  Eigen::VectorXd c;         ///< C(q,q') q', N·m
+  Eigen::VectorXd ct;        ///< C^T(q,q') q', N·m
+  Eigen::VectorXd p;         ///< generalized momentum M q', N·m·s
+  double kinetic = 0.0;      ///< 1/2 q'^T M q', J
+  double potential = 0.0;    ///< gravity potential energy (zero at the base origin), J
+  Eigen::VectorXd qdd;       ///< forward-dynamics result, rad/s²
+  Eigen::VectorXd tau;       ///< inverse-dynamics result M q'' + C q' + g, N·m
   Eigen::MatrixXd jacobian;  ///< 6×n point Jacobian [linear; angular], base frame
 
   struct Impl;
@@ -68,7 +68,8 @@ void compute_dynamics(const RobotModel& model, DynamicsWorkspace& ws, const Vect
 /// ws.ct. For checks; ~3x the cost of compute_mass_matrix. No heap allocation.
 void compute_coriolis_transpose_fd(const RobotModel& model, DynamicsWorkspace& ws,
                                    const VectorCRef& q, const VectorCRef& dq);
-/// Forward dynamics q'' = M^-1 (tau - C dq - g) into ws.qdd (also fills M, g, c). No heap allocation.
+/// Forward dynamics q'' = M^-1 (tau - C dq - g) into ws.qdd (also fills M, g, c). No heap
+/// allocation.
 void compute_forward_dynamics(const RobotModel& model, DynamicsWorkspace& ws, const VectorCRef& q,
                               const VectorCRef& dq, const VectorCRef& tau);
 /// Inverse dynamics tau = M(q) ddq + C(q,dq) dq + g(q) into ws.tau (N·m; q rad, dq rad/s, ddq

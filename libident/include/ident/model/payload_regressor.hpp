@@ -34,11 +34,13 @@ void compute_payload_regressor(const RobotModel& model, DynamicsWorkspace& ws, c
                                const VectorCRef& dq, PayloadRegressor& out);
 
 /// Gravity regressor only (n×4) into out.Yg; cheaper. No heap allocation.
-void compute_payload_gravity_regressor(const RobotModel& model, DynamicsWorkspace& ws, const VectorCRef& q,
-                                       PayloadRegressor& out);
+void compute_payload_gravity_regressor(const RobotModel& model, DynamicsWorkspace& ws,
+                                       const VectorCRef& q, PayloadRegressor& out);
 
-/// pi from mass (kg), centre of mass (tip frame, m) and inertia about the centre of mass (tip axes).
-Eigen::Matrix<double, 10, 1> payload_parameters(double mass, const Eigen::Vector3d& com, const Eigen::Matrix3d& inertia_com);
+/// pi from mass (kg), centre of mass (tip frame, m) and inertia about the centre of mass (tip
+/// axes).
+Eigen::Matrix<double, 10, 1> payload_parameters(double mass, const Eigen::Vector3d& com,
+                                                const Eigen::Matrix3d& inertia_com);
 /// Inertia about the centre of mass (tip axes) from pi. @pre pi[0] > 0.
 Eigen::Matrix3d payload_inertia_about_com(const Eigen::Matrix<double, 10, 1>& pi);
 

@@ -37,16 +37,17 @@ struct JointDrive {
 
 /// One moving body of the reduced chain (after folding fixed joints).
 struct BodyInfo {
-  std::string link;           ///< URDF link whose frame is the body frame
+  std::string link;                       ///< URDF link whose frame is the body frame
   std::vector<std::string> folded_links;  ///< other URDF links rigidly attached and folded in
-  std::string joint;          ///< movable joint that moves this body
+  std::string joint;                      ///< movable joint that moves this body
   JointType type = JointType::kRevolute;
   Eigen::Vector3d axis_in_parent = Eigen::Vector3d::UnitZ();  ///< joint axis in body j-1 frame
-  Eigen::Isometry3d parent_to_joint = Eigen::Isometry3d::Identity();  ///< body j-1 -> joint frame at q=0
-  double mass = 0.0;                      ///< kg, with folded links
-  Eigen::Vector3d com = Eigen::Vector3d::Zero();        ///< m, in body frame
-  Eigen::Matrix3d inertia_com = Eigen::Matrix3d::Zero(); ///< kg·m², about com, body axes
-  std::optional<double> lower, upper;     ///< joint limits from the URDF, if any
+  Eigen::Isometry3d parent_to_joint =
+      Eigen::Isometry3d::Identity();                      ///< body j-1 -> joint frame at q=0
+  double mass = 0.0;                                      ///< kg, with folded links
+  Eigen::Vector3d com = Eigen::Vector3d::Zero();          ///< m, in body frame
+  Eigen::Matrix3d inertia_com = Eigen::Matrix3d::Zero();  ///< kg·m², about com, body axes
+  std::optional<double> lower, upper;                     ///< joint limits from the URDF, if any
   std::optional<double> velocity_limit, effort_limit;
 };
 
@@ -75,7 +76,8 @@ class RobotModel {
   /// Transform from body n's frame to tip_link's frame (identity when tip_link is body n's link).
   [[nodiscard]] const Eigen::Isometry3d& tip_offset() const;
   [[nodiscard]] double total_mass() const;  ///< kg, moving bodies only
-  /// Sum of the distances between consecutive joint origins and the tip: an upper bound of reach, m.
+  /// Sum of the distances between consecutive joint origins and the tip: an upper bound of reach,
+  /// m.
   [[nodiscard]] double reach() const;
   /// Per-joint current gain (N·m/A) or NaN where robot.yaml gives none.
   [[nodiscard]] Eigen::VectorXd current_gains() const;
@@ -92,7 +94,8 @@ class RobotModel {
   /// This robot with a rigid payload fixed to the tip link: mass (kg), centre of mass (tip
   /// frame, m) and inertia about the centre of mass (tip axes, kg·m²), folded into body n.
   /// @throws InputError for a negative mass or a non-physical inertia.
-  [[nodiscard]] RobotModel with_payload(double mass, const Eigen::Vector3d& com, const Eigen::Matrix3d& inertia_com) const;
+  [[nodiscard]] RobotModel with_payload(double mass, const Eigen::Vector3d& com,
+                                        const Eigen::Matrix3d& inertia_com) const;
 
   /// This robot with every armature set to 0: the LINK-side dynamics (M(q) without the rotor
   /// inertia), which a joint torque sensor after the gear sees: M q'' + C dq + g = tau_J + tau_c.

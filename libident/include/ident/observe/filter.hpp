@@ -10,7 +10,8 @@
 //   Exact solution of y' = K (x - y) over the step when x is LINEAR between x_k and x_{k+1}
 //   (first-order hold). Stable and non-oscillating for every K h > 0 (0 < a < 1), so irregular
 //   steps and gaps are handled by using the real h of every step.
-// kEuler: a = 1 - Kh, b0 = 0, b1 = Kh: the forward-Euler form of Lee & Song (2016) Eq. 16 (docs/theory.md §5).
+// kEuler: a = 1 - Kh, b0 = 0, b1 = Kh: the forward-Euler form of Lee & Song (2016) Eq. 16
+// (docs/theory.md §5).
 //   Stable only for K h < 2; rings (a < 0) for K h > 1.
 //
 // In both, a momentum-like term enters as -(1 - a)/h (p_{k+1} - p_k) (observer_step.hpp), and
@@ -21,7 +22,6 @@
 #include "ident/observe/discretization.hpp"
 
 namespace ident {
-
 
 /// Coefficients of one filter step: y_{k+1} = a y_k + b0 x_k + b1 x_{k+1}; `slope` = (1 - a)/h
 /// multiplies the increment of an integrated input (the momentum p in the observer).
@@ -52,7 +52,8 @@ struct FilterStep {
     const double one_minus_a = -std::expm1(-x);
     s.a = std::exp(-x);
     // b1 = 1 - (1 - e^{-x})/x = x/2 - x^2/6 + x^3/24 - x^4/120 + ...
-    s.b1 = x < 1e-4 ? x * (0.5 - x * (1.0 / 6.0 - x * (1.0 / 24.0 - x / 120.0))) : 1.0 - one_minus_a / x;
+    s.b1 = x < 1e-4 ? x * (0.5 - x * (1.0 / 6.0 - x * (1.0 / 24.0 - x / 120.0)))
+                    : 1.0 - one_minus_a / x;
     s.b0 = one_minus_a - s.b1;
     s.slope = one_minus_a / h;
   }

@@ -40,12 +40,11 @@ namespace ident {
 
 enum class Region : std::uint8_t { kStick = 0, kBreakaway = 1, kSlip = 2 };
 
-
 /// One direction's parameters (all N·m-based: coulomb, static in N·m; viscous b1 in N·m·s³/rad³,
 /// b2 in N·m·s²/rad², b3 in N·m·s/rad). NaN marks a parameter the data could not identify.
 struct FrictionSide {
-  double coulomb = 0.0;          ///< tau_c
-  double static_friction = 0.0;  ///< tau_s (breakaway)
+  double coulomb = 0.0;                          ///< tau_c
+  double static_friction = 0.0;                  ///< tau_s (breakaway)
   std::array<double, 3> viscous{0.0, 0.0, 0.0};  ///< [b1, b2, b3]
 };
 
@@ -61,7 +60,8 @@ struct JointFrictionParameters {
 
 /// Names of theta's entries, e.g. {"coulomb", "static", "b1", "b2", "b3"}; asymmetric ones are
 /// prefixed "positive." / "negative."; the offset is "offset".
-[[nodiscard]] std::vector<std::string> friction_parameter_names(FrictionModelType type, bool with_offset);
+[[nodiscard]] std::vector<std::string> friction_parameter_names(FrictionModelType type,
+                                                                bool with_offset);
 
 /// The friction torque tau_f (N·m) of `params` at one sample, evaluated from Eq. 18 directly
 /// (not through the regressor). No heap allocation.
@@ -71,14 +71,16 @@ struct JointFrictionParameters {
 /// Regressor row W (size friction_parameter_count) at one sample, written into `row`, such that
 /// W . theta = friction_torque. No heap allocation.
 /// @pre row.size() == friction_parameter_count(type, with_offset) (std::invalid_argument).
-void friction_regressor(FrictionModelType type, bool with_offset, Region region, double dq, double hold_sign,
-                        Eigen::Ref<Eigen::VectorXd> row);
+void friction_regressor(FrictionModelType type, bool with_offset, Region region, double dq,
+                        double hold_sign, Eigen::Ref<Eigen::VectorXd> row);
 
 /// theta (column order above) from parameters, and back.
-[[nodiscard]] Eigen::VectorXd friction_theta(FrictionModelType type, const JointFrictionParameters& params,
+[[nodiscard]] Eigen::VectorXd friction_theta(FrictionModelType type,
+                                             const JointFrictionParameters& params,
                                              bool with_offset);
 /// @pre theta.size() == friction_parameter_count(type, with_offset) (std::invalid_argument).
-[[nodiscard]] JointFrictionParameters friction_parameters(FrictionModelType type, const Eigen::VectorXd& theta,
+[[nodiscard]] JointFrictionParameters friction_parameters(FrictionModelType type,
+                                                          const Eigen::VectorXd& theta,
                                                           bool with_offset);
 
 /// sgn with sgn(0) = 0 (and sgn(NaN) = 0).

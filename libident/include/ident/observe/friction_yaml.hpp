@@ -8,7 +8,8 @@
 //   observer_gain: [25, ...]          # K per joint, 1/s
 //   regressor: filtered               # extension: filtered | plain (how it was fitted)
 //   discretization: exact             # extension: exact | euler (the observer's step)
-//   source: sensorless                # extension: sensorless | torque_sensor (docs/theory.md §11); absent
+//   source: sensorless                # extension: sensorless | torque_sensor (docs/theory.md §11);
+//   absent
 //                                     # in older files, which are sensorless
 //   torque_timing: held               # extension: sampled | held (ObserverOptions::torque_timing)
 //   observer_velocity: from_positions # extension: logged | from_positions | lag_corrected
@@ -46,10 +47,10 @@
 #include <string_view>
 #include <vector>
 
-#include "ident/fit/fit_method.hpp"
-#include "ident/fit/friction_source.hpp"
-#include "ident/fit/regressor_kind.hpp"
-#include "ident/fit/velocity_source.hpp"
+#include "ident/observe/fit_method.hpp"
+#include "ident/observe/friction_source.hpp"
+#include "ident/observe/regressor_kind.hpp"
+#include "ident/observe/velocity_source.hpp"
 #include "ident/observe/discretization.hpp"
 #include "ident/observe/friction_model.hpp"
 #include "ident/observe/torque_timing.hpp"
@@ -58,21 +59,21 @@ namespace ident {
 
 struct FrictionFitInfo {
   FitMethod method = FitMethod::kLeastSquares;
-  std::size_t samples = 0;     ///< rows fitted
-  double rms = 0.0;            ///< N·m, residual RMS of the fit
-  double condition = 0.0;      ///< of the column-scaled regressor
-  bool identifiable = true;    ///< false when any parameter is not identifiable
-  int rank = 0;                ///< of the regressor (extension)
-  double r2 = 0.0;             ///< of the fit (extension)
+  std::size_t samples = 0;           ///< rows fitted
+  double rms = 0.0;                  ///< N·m, residual RMS of the fit
+  double condition = 0.0;            ///< of the column-scaled regressor
+  bool identifiable = true;          ///< false when any parameter is not identifiable
+  int rank = 0;                      ///< of the regressor (extension)
+  double r2 = 0.0;                   ///< of the fit (extension)
   std::size_t breakaway_events = 0;  ///< events behind `static` (extension)
 };
 
 struct JointFriction {
   std::string name;
-  JointFrictionParameters params;   ///< NaN: not identifiable
+  JointFrictionParameters params;  ///< NaN: not identifiable
   /// 1-sigma, NaN where unknown; nullopt: no `stderr` key (the key is written when present).
   std::optional<JointFrictionParameters> standard_error = JointFrictionParameters{};
-  bool has_offset = false;          ///< params.offset was fitted (offset column)
+  bool has_offset = false;  ///< params.offset was fitted (offset column)
   bool has_fit = true;
   FrictionFitInfo fit;
   std::map<std::string, std::string> not_identifiable;  ///< parameter name -> reason
@@ -81,8 +82,8 @@ struct JointFriction {
 struct FrictionFile {
   std::string robot;
   FrictionModelType model = FrictionModelType::kPaper;
-  Eigen::VectorXd velocity_deadband;  ///< rad/s, per joint
-  Eigen::VectorXd observer_gain;      ///< 1/s, per joint
+  Eigen::VectorXd velocity_deadband;             ///< rad/s, per joint
+  Eigen::VectorXd observer_gain;                 ///< 1/s, per joint
   std::optional<RegressorKind> regressor;        ///< nullopt: not written
   std::optional<Discretization> discretization;  ///< nullopt: not written (read as exact)
   /// nullopt: not written; a file without the key is sensorless.
@@ -93,8 +94,8 @@ struct FrictionFile {
   std::optional<TorqueTiming> torque_timing;
   std::optional<ObserverVelocity> observer_velocity;
   std::optional<RegressorVelocity> regressor_velocity;
-  double velocity_window = 0.0;      ///< s; 0 = not written
-  std::vector<std::string> logs;      ///< not written when empty
+  double velocity_window = 0.0;   ///< s; 0 = not written
+  std::vector<std::string> logs;  ///< not written when empty
   std::vector<JointFriction> joints;
 };
 
@@ -104,7 +105,8 @@ struct FrictionFile {
 
 /// Writes format_friction_yaml(file) to `path` atomically, refusing to overwrite any of `inputs`.
 /// @throws InputError naming `path` on failure.
-void write_friction_yaml(const std::string& path, const FrictionFile& file, const std::vector<std::string>& inputs = {});
+void write_friction_yaml(const std::string& path, const FrictionFile& file,
+                         const std::vector<std::string>& inputs = {});
 
 /// Reads friction.yaml. @throws InputError "path:line:col: key '...': ..." (see above).
 [[nodiscard]] FrictionFile read_friction_yaml(const std::string& path);

@@ -1,6 +1,6 @@
 #pragma once
-// The generalized-momentum observer and the energy residual (docs/theory.md §5, Lee & Song 2016 Eq. 16,
-// De Luca), streaming, one sample at a time.
+// The generalized-momentum observer and the energy residual (docs/theory.md §5, Lee & Song 2016 Eq.
+// 16, De Luca), streaming, one sample at a time.
 //
 // Continuous (per joint j, K_j > 0):
 //
@@ -38,8 +38,9 @@
 //   sigma(t) = k_D [ integral_0^t (dq^T tau_m - sigma) ds - (E(t) - E(0)) ],  E = T + U_g
 //   =>  sigma' = k_D (dq^T u - sigma)
 //
-// (De Luca's sigma, as printed in De Luca's lecture (docs/theory.md §5), is this with the opposite sign.) Discretised like r
-// with dq^T tau_m for beta and E for p. Direction-blind and blind at standstill (dq = 0).
+// (De Luca's sigma, as printed in De Luca's lecture (docs/theory.md §5), is this with the opposite
+// sign.) Discretised like r with dq^T tau_m for beta and E for p. Direction-blind and blind at
+// standstill (dq = 0).
 //
 // Costs per sample: g(q) (KDL) and C^T dq, p, T, U (our O(n) recursion); M(q) is not needed.
 // update() performs no heap allocation. The observer over a whole recorded log (run_observer) is
@@ -89,7 +90,7 @@ class MomentumObserver {
 
   /// r, N·m.
   [[nodiscard]] const Eigen::VectorXd& residual() const { return joints_.residual(); }
-  [[nodiscard]] double energy_residual() const { return energy_.residual()[0]; }       ///< sigma, W
+  [[nodiscard]] double energy_residual() const { return energy_.residual()[0]; }  ///< sigma, W
   /// beta = tau_m + C^T dq - g at the last sample, N·m; with TorqueTiming::kHeld tau_m is the
   /// previous sample's (the torque that acted up to this sample).
   [[nodiscard]] const Eigen::VectorXd& beta() const { return joints_.beta(); }
@@ -112,7 +113,7 @@ class MomentumObserver {
   ObserverChannels joints_;  ///< r: one channel per joint, beta = tau_m + C^T dq - g, p = M dq
   ObserverChannels energy_;  ///< sigma: one channel, beta = dq^T tau_m, p = E
   DynamicsWorkspace ws_;
-  Eigen::VectorXd tau_;      ///< tau_m of the last sample (the held torque)
+  Eigen::VectorXd tau_;  ///< tau_m of the last sample (the held torque)
   double t_ = 0.0;
   std::size_t samples_ = 0;
 };

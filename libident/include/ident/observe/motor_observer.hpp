@@ -1,5 +1,6 @@
 #pragma once
-// The motor-side friction observer for robots with joint torque sensors (docs/theory.md §11), streaming.
+// The motor-side friction observer for robots with joint torque sensors (docs/theory.md §11),
+// streaming.
 //
 // With the joint torque tau_J measured after the gear, the drive side (reflected to the joint,
 // rigid transmission) obeys

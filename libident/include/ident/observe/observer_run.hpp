@@ -16,14 +16,14 @@ namespace ident {
 
 /// An observer over a whole log.
 struct ObserverRun {
-  Eigen::MatrixXd r;         ///< n×N momentum residual, N·m (column k = sample k)
-  std::vector<double> sigma; ///< N energy residual, W
+  Eigen::MatrixXd r;          ///< n×N momentum residual, N·m (column k = sample k)
+  std::vector<double> sigma;  ///< N energy residual, W
   /// n×N unfiltered estimate of u = beta - p', p' by the backward difference
   /// (p_k - p_{k-1}) / (t_k - t_{k-1}) (0 at the first sample): the K -> infinity limit of r, with
   /// no filter lag and all the noise. At rest (p = 0) it is beta = tau_m - g: the holding torque,
   /// used for breakaway peaks (static friction), where the lag of r would bias the estimate.
   Eigen::MatrixXd u_direct;
-  Eigen::VectorXd gain;      ///< K per joint used, 1/s
+  Eigen::VectorXd gain;  ///< K per joint used, 1/s
   double max_gain_step = 0.0;
 };
 

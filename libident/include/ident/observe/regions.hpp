@@ -26,29 +26,30 @@
 namespace ident {
 
 struct DeadbandOptions {
-  double window = 0.5;      ///< s, standstill window (centred on the sample)
-  double q_range = 5e-4;    ///< rad, largest range of q inside a standstill window
-  double quantile = 0.99;   ///< of |dq| over the standstill samples
-  double factor = 1.5;      ///< eps = factor * that quantile ...
-  double floor = 1e-3;      ///< ... but at least this, rad/s (noise-free data has |dq| = 0 at rest)
+  double window = 0.5;     ///< s, standstill window (centred on the sample)
+  double q_range = 5e-4;   ///< rad, largest range of q inside a standstill window
+  double quantile = 0.99;  ///< of |dq| over the standstill samples
+  double factor = 1.5;     ///< eps = factor * that quantile ...
+  double floor = 1e-3;     ///< ... but at least this, rad/s (noise-free data has |dq| = 0 at rest)
 };
 
 struct DeadbandEstimate {
-  Eigen::VectorXd eps;                       ///< per joint, rad/s
-  std::vector<std::size_t> standstill;       ///< standstill samples per joint (all logs)
-  Eigen::VectorXd quantile;                  ///< the |dq| quantile per joint (NaN: no standstill)
+  Eigen::VectorXd eps;                  ///< per joint, rad/s
+  std::vector<std::size_t> standstill;  ///< standstill samples per joint (all logs)
+  Eigen::VectorXd quantile;             ///< the |dq| quantile per joint (NaN: no standstill)
 };
 
 /// Estimates eps per joint from the standstill samples of all `logs` (pooled).
 /// A joint without standstill samples gets `floor` (standstill[j] == 0 says so).
 /// @pre every log has the same n_joints >= 1 (std::invalid_argument).
-[[nodiscard]] DeadbandEstimate estimate_deadband(const std::vector<const Log*>& logs, const DeadbandOptions& options);
+[[nodiscard]] DeadbandEstimate estimate_deadband(const std::vector<const Log*>& logs,
+                                                 const DeadbandOptions& options);
 
 struct RegionOptions {
-  Eigen::VectorXd eps;          ///< deadband per joint, rad/s (size n)
-  double lookahead = 0.1;       ///< s, without dq_des: rest followed by motion within this is breakaway
-  double desired_zero = 1e-6;   ///< rad/s, |dq_des| above this counts as commanded motion
-  bool use_dq_des = true;       ///< use dq_des when the log has it (else: look-ahead)
+  Eigen::VectorXd eps;     ///< deadband per joint, rad/s (size n)
+  double lookahead = 0.1;  ///< s, without dq_des: rest followed by motion within this is breakaway
+  double desired_zero = 1e-6;  ///< rad/s, |dq_des| above this counts as commanded motion
+  bool use_dq_des = true;      ///< use dq_des when the log has it (else: look-ahead)
 };
 
 /// Regions of every joint at every sample, n×N, column k = sample k.
@@ -56,7 +57,9 @@ struct RegionMap {
   int n = 0;
   std::size_t samples = 0;
   std::vector<Region> data;  ///< column-major: data[k * n + j]
-  [[nodiscard]] Region at(int joint, std::size_t k) const { return data[k * static_cast<std::size_t>(n) + static_cast<std::size_t>(joint)]; }
+  [[nodiscard]] Region at(int joint, std::size_t k) const {
+    return data[k * static_cast<std::size_t>(n) + static_cast<std::size_t>(joint)];
+  }
 };
 
 /// @throws std::invalid_argument when options.eps.size() != log.n_joints ("expected n, got m").
@@ -97,14 +100,18 @@ struct BreakawayOptions {
   double min_rest = 0.2;      ///< s at rest before an event (excludes velocity reversals)
   double pre_window = 0.05;   ///< s before the first slip sample searched for the peak
   double lag_periods = 3.0;   ///< peak_observer searches up to lag_periods / K after the start
-  double ramp_window = 0.04;  ///< s of rest samples fitted for hold_ramp (chosen on seeds 301-304, docs/identification.md) ...
+  double ramp_window = 0.04;  ///< s of rest samples fitted for hold_ramp (chosen on seeds 301-304,
+                              ///< docs/identification.md) ...
   int ramp_min_samples = 8;   ///< ... but at least this many samples (low-rate logs)
-  int ramp_degree = 2;        ///< polynomial degree of the ramp fit (the PD's holding torque rises ~quadratically)
-  double ramp_lookback = 0.008;  ///< s: the ramp is first fitted up to this before the first slip sample,
-                                ///< then extended sample by sample while the samples continue it
-  double ramp_extrapolate_period = 0.008;  ///< s: with sample periods at least this long and no drop
-                                           ///< seen, the ramp is read half a period past the last rest
-                                           ///< sample (the breakaway fell inside that period)
+  int ramp_degree =
+      2;  ///< polynomial degree of the ramp fit (the PD's holding torque rises ~quadratically)
+  double ramp_lookback =
+      0.008;  ///< s: the ramp is first fitted up to this before the first slip sample,
+              ///< then extended sample by sample while the samples continue it
+  double ramp_extrapolate_period =
+      0.008;  ///< s: with sample periods at least this long and no drop
+              ///< seen, the ramp is read half a period past the last rest
+              ///< sample (the breakaway fell inside that period)
 };
 
 /// Breakaway events of every joint in one log. `u_direct` and `r` are n×N (ObserverRun); `gain`
@@ -113,13 +120,12 @@ struct BreakawayOptions {
 /// slip sample is k, the rest starting at rest_start: u[i - offset] is the holding torque (N·m,
 /// the observer's sign) at sample i for i in [offset, k), offset <= rest_start. NaN when the rest
 /// is too short for the fit.
-[[nodiscard]] double holding_ramp_end(const std::vector<double>& t, const double* u, std::size_t offset, std::size_t rest_start,
-                                      std::size_t k, double direction, const BreakawayOptions& options);
+[[nodiscard]] double holding_ramp_end(const std::vector<double>& t, const double* u,
+                                      std::size_t offset, std::size_t rest_start, std::size_t k,
+                                      double direction, const BreakawayOptions& options);
 
-[[nodiscard]] std::vector<BreakawayEvent> find_breakaway_events(const Log& log, const RegionMap& regions,
-                                                                const Eigen::MatrixXd& u_direct,
-                                                                const Eigen::MatrixXd& r,
-                                                                const Eigen::VectorXd& gain,
-                                                                const BreakawayOptions& options);
+[[nodiscard]] std::vector<BreakawayEvent> find_breakaway_events(
+    const Log& log, const RegionMap& regions, const Eigen::MatrixXd& u_direct,
+    const Eigen::MatrixXd& r, const Eigen::VectorXd& gain, const BreakawayOptions& options);
 
 }  // namespace ident

@@ -1,6 +1,6 @@
 #pragma once
-// Physical consistency of an identified payload (docs/theory.md §9): a least-squares estimate is not
-// constrained to be a rigid body, so it is checked and every violation is reported in words.
+// Physical consistency of an identified payload (docs/theory.md §9): a least-squares estimate is
+// not constrained to be a rigid body, so it is checked and every violation is reported in words.
 //
 //   mass        m > 0 (finite)
 //   com         |c| <= max_com_radius (m, from the tip frame's origin; default 0.5 m: a payload
@@ -27,7 +27,9 @@ struct PhysicalCheck {
 /// Checks mass (kg), com (m, tip frame) and, when `inertia_com` is non-null, the inertia about
 /// the com (kg·m², tip axes). `tolerance` (kg·m²) allows principal moments and triangle sums
 /// that miss by rounding or noise (default 1e-9). Pure function.
-[[nodiscard]] PhysicalCheck check_payload_consistency(double mass, const Eigen::Vector3d& com, const Eigen::Matrix3d* inertia_com,
-                                                      double max_com_radius = 0.5, double tolerance = 1e-9);
+[[nodiscard]] PhysicalCheck check_payload_consistency(double mass, const Eigen::Vector3d& com,
+                                                      const Eigen::Matrix3d* inertia_com,
+                                                      double max_com_radius = 0.5,
+                                                      double tolerance = 1e-9);
 
 }  // namespace ident

@@ -28,28 +28,34 @@
 namespace ident {
 
 struct PoseSelectionOptions {
-  int poses = 10;              ///< N
-  int candidates = 2000;       ///< random candidates to choose from
-  std::uint64_t seed = 1;      ///< of the candidate generator
-  double range = 0.8;          ///< fraction of each joint's range (about its middle) to sample
-  Eigen::VectorXd sigma;       ///< torque noise per joint, N·m (size n); empty: 1 % of torque_limit, or 1
-  std::vector<Eigen::VectorXd> prior;  ///< poses already measured: their information is the starting point
+  int poses = 10;          ///< N
+  int candidates = 2000;   ///< random candidates to choose from
+  std::uint64_t seed = 1;  ///< of the candidate generator
+  double range = 0.8;      ///< fraction of each joint's range (about its middle) to sample
+  Eigen::VectorXd
+      sigma;  ///< torque noise per joint, N·m (size n); empty: 1 % of torque_limit, or 1
+  std::vector<Eigen::VectorXd>
+      prior;  ///< poses already measured: their information is the starting point
 };
 
 struct PoseSelection {
   std::vector<Eigen::VectorXd> poses;  ///< the N chosen, in the order chosen (rad)
-  std::vector<double> condition;       ///< condition number after each pick (prior included; inf while rank < 4)
-  double final_condition = 0.0;        ///< of all N (and the prior)
-  double random_condition = 0.0;       ///< median condition of 50 random N-pose sets from the same candidates
+  std::vector<double>
+      condition;  ///< condition number after each pick (prior included; inf while rank < 4)
+  double final_condition = 0.0;  ///< of all N (and the prior)
+  double random_condition =
+      0.0;  ///< median condition of 50 random N-pose sets from the same candidates
 };
 
 /// @throws std::invalid_argument for poses < 1, candidates < poses, range not in (0, 1], or a
 ///         sigma of the wrong size (expected n, got m).
-[[nodiscard]] PoseSelection select_payload_poses(const RobotModel& model, const PoseSelectionOptions& options);
+[[nodiscard]] PoseSelection select_payload_poses(const RobotModel& model,
+                                                 const PoseSelectionOptions& options);
 
 /// Condition number (column-scaled, as above) of [m, m c] from these poses with weights 1/sigma
 /// (sigma empty: as in PoseSelectionOptions). inf when rank < 4.
-[[nodiscard]] double payload_pose_condition(const RobotModel& model, const std::vector<Eigen::VectorXd>& poses,
+[[nodiscard]] double payload_pose_condition(const RobotModel& model,
+                                            const std::vector<Eigen::VectorXd>& poses,
                                             const Eigen::VectorXd& sigma = {});
 
 /// The `count` candidates (drawn as in select_payload_poses) whose weighted gravity torque is most
@@ -57,8 +63,10 @@ struct PoseSelection {
 /// relative to their sensitivity to everything: score = |W Yg D|_F / (|W Yg|_F |D|_F). Chosen
 /// poses differ by at least 0.5 rad on some joint. Used to say which poses would fix an
 /// unobserved direction.
-[[nodiscard]] std::vector<Eigen::VectorXd> poses_observing(const RobotModel& model, const Eigen::MatrixXd& directions,
-                                                           const PoseSelectionOptions& options, int count);
+[[nodiscard]] std::vector<Eigen::VectorXd> poses_observing(const RobotModel& model,
+                                                           const Eigen::MatrixXd& directions,
+                                                           const PoseSelectionOptions& options,
+                                                           int count);
 
 /// Default torque noise per joint: 1 % of torque_limit, or 1 N·m where robot.yaml gives none.
 [[nodiscard]] Eigen::VectorXd default_torque_sigma(const RobotModel& model);

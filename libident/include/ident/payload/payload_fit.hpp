@@ -1,6 +1,6 @@
 #pragma once
-// fit_payload(): robot + friction + logs -> payload mass, centre of mass (and inertia) (docs/theory.md §9,
-// docs/payload.md), the core of `ident payload`.
+// fit_payload(): robot + friction + logs -> payload mass, centre of mass (and inertia)
+// (docs/theory.md §9, docs/payload.md), the core of `ident payload`.
 //
 // Per log, the momentum observer (K and discretization from friction.yaml unless overridden)
 // gives r, a first-order low-pass of u = tau_f + u_pi (+ contacts). Friction is known from
@@ -77,57 +77,67 @@ namespace ident {
 
 struct PayloadFitOptions {
   PayloadMethod method = PayloadMethod::kDynamic;
-  bool inertia = false;                     ///< kDynamic: also fit the 6 inertia terms
+  bool inertia = false;  ///< kDynamic: also fit the 6 inertia terms
   FitMethod solver = FitMethod::kLeastSquares;
-  RobustOptions robust;                     ///< loss set from `solver`
-  Eigen::VectorXd gain;                     ///< K per joint (size 1 or n), 1/s; empty: friction.yaml's observer_gain
-  std::optional<Discretization> discretization;  ///< empty: friction.yaml's (exact when it says none)
-  double min_speed = 0.05;                  ///< rad/s: rows only where |dq_j| >= max(eps_j, min_speed)
-  std::size_t min_rows_per_parameter = 50;  ///< fewer rows than this x parameters: nothing is identifiable
-  double slow_velocity = 0.5;               ///< rad/s, kStatic
-  double slow_acceleration = 0.5;           ///< rad/s², kStatic
-  double acceleration_window = 0.05;        ///< s, half-width of the ddq difference
-  double max_condition = 100.0;             ///< in reference units (see below); beyond: a direction is not identifiable
-  double max_condition_inertia = 1000.0;    ///< the same for directions mostly in the inertia terms
-  double max_com_radius = 0.5;              ///< m, physical-consistency check
-  bool weights = true;                      ///< weight joints by 1/friction fit rms
-  std::vector<TimeSegment> exclude;         ///< left out (segments break there)
-  double gap_factor = 3.0;                  ///< a step longer than this x the median breaks segments
-  double min_rest = 0.5;                    ///< s, rest poses for the rest check
-  PoseSelectionOptions suggestions;         ///< candidates for "poses that would observe it"
+  RobustOptions robust;  ///< loss set from `solver`
+  Eigen::VectorXd gain;  ///< K per joint (size 1 or n), 1/s; empty: friction.yaml's observer_gain
+  std::optional<Discretization>
+      discretization;       ///< empty: friction.yaml's (exact when it says none)
+  double min_speed = 0.05;  ///< rad/s: rows only where |dq_j| >= max(eps_j, min_speed)
+  std::size_t min_rows_per_parameter =
+      50;                          ///< fewer rows than this x parameters: nothing is identifiable
+  double slow_velocity = 0.5;      ///< rad/s, kStatic
+  double slow_acceleration = 0.5;  ///< rad/s², kStatic
+  double acceleration_window = 0.05;  ///< s, half-width of the ddq difference
+  double max_condition =
+      100.0;  ///< in reference units (see below); beyond: a direction is not identifiable
+  double max_condition_inertia = 1000.0;  ///< the same for directions mostly in the inertia terms
+  double max_com_radius = 0.5;            ///< m, physical-consistency check
+  bool weights = true;                    ///< weight joints by 1/friction fit rms
+  std::vector<TimeSegment> exclude;       ///< left out (segments break there)
+  double gap_factor = 3.0;                ///< a step longer than this x the median breaks segments
+  double min_rest = 0.5;                  ///< s, rest poses for the rest check
+  PoseSelectionOptions suggestions;       ///< candidates for "poses that would observe it"
   double rank_tolerance = 1e-9;
 };
 
 /// Parameter combinations the logged torques do not see: one null subspace of the regressor
 /// (in reference units, condition beyond max_condition).
 struct UnobservedDirections {
-  Eigen::MatrixXd basis;                 ///< m × k, unit columns in pi's units: the combinations not seen
-  std::vector<double> singular_ratio;    ///< s / s_max of each (reference units)
-  std::vector<std::string> description;  ///< each in reference units, e.g. "0.93 m c_x - 0.38 m c_y"
-  std::vector<int> fixed;                ///< k parameters left out of the fit (pivots), so the rest is solvable
-  std::vector<int> confounded;           ///< every parameter the subspace touches (projection >= 0.1): reported unknown
-  bool gravity_axis = false;             ///< the CoM component along gravity is among them (one flange orientation)
+  Eigen::MatrixXd basis;  ///< m × k, unit columns in pi's units: the combinations not seen
+  std::vector<double> singular_ratio;  ///< s / s_max of each (reference units)
+  std::vector<std::string>
+      description;         ///< each in reference units, e.g. "0.93 m c_x - 0.38 m c_y"
+  std::vector<int> fixed;  ///< k parameters left out of the fit (pivots), so the rest is solvable
+  std::vector<int>
+      confounded;  ///< every parameter the subspace touches (projection >= 0.1): reported unknown
+  bool gravity_axis =
+      false;  ///< the CoM component along gravity is among them (one flange orientation)
   Eigen::Vector3d gravity_tip = Eigen::Vector3d::Zero();  ///< that gravity direction, tip frame
-  std::string reason;                    ///< the sentence for not_identifiable: what, why, which poses would fix it
-  std::vector<Eigen::VectorXd> suggested_poses;  ///< poses that observe it (gravity parameters only)
+  std::string reason;  ///< the sentence for not_identifiable: what, why, which poses would fix it
+  std::vector<Eigen::VectorXd>
+      suggested_poses;  ///< poses that observe it (gravity parameters only)
 };
 
 struct RestPose {
   std::size_t log = 0;
-  double t0 = 0.0, t1 = 0.0;     ///< the averaged interval, s
-  Eigen::VectorXd q;             ///< mean q, rad
-  Eigen::VectorXd u;             ///< mean u_direct (= tau_m - g at rest), N·m
-  Eigen::VectorXd friction;      ///< implied holding friction u - Yg pi_4, N·m (NaN without an estimate)
+  double t0 = 0.0, t1 = 0.0;  ///< the averaged interval, s
+  Eigen::VectorXd q;          ///< mean q, rad
+  Eigen::VectorXd u;          ///< mean u_direct (= tau_m - g at rest), N·m
+  Eigen::VectorXd
+      friction;  ///< implied holding friction u - Yg pi_4, N·m (NaN without an estimate)
 };
 
 struct RestPoseCheck {
   std::vector<RestPose> poses;
-  std::size_t checked = 0;       ///< joint-poses with a known tau_s
-  std::size_t within_band = 0;   ///< of those, |implied friction| <= tau_s
-  double max_ratio = 0.0;        ///< max |implied friction| / tau_s
+  std::size_t checked = 0;           ///< joint-poses with a known tau_s
+  std::size_t within_band = 0;       ///< of those, |implied friction| <= tau_s
+  double max_ratio = 0.0;            ///< max |implied friction| / tau_s
   bool rest_only_available = false;  ///< >= 2 poses and a well-conditioned rest-only problem
-  Eigen::Vector4d rest_only = Eigen::Vector4d::Constant(std::numeric_limits<double>::quiet_NaN());  ///< [m, m c] from the rest poses alone
-  Eigen::Vector4d rest_only_bound = Eigen::Vector4d::Constant(std::numeric_limits<double>::quiet_NaN());  ///< its worst-case error from |f| <= tau_s
+  Eigen::Vector4d rest_only = Eigen::Vector4d::Constant(
+      std::numeric_limits<double>::quiet_NaN());  ///< [m, m c] from the rest poses alone
+  Eigen::Vector4d rest_only_bound = Eigen::Vector4d::Constant(
+      std::numeric_limits<double>::quiet_NaN());  ///< its worst-case error from |f| <= tau_s
   double rest_only_condition = 0.0;
 };
 
@@ -142,18 +152,19 @@ struct PayloadFitResult {
   PayloadMethod method = PayloadMethod::kDynamic;
   FitMethod solver = FitMethod::kLeastSquares;
   bool inertia = false;
-  Eigen::VectorXd theta;       ///< pi estimate (size 4 or 10), NaN where not identifiable
+  Eigen::VectorXd theta;         ///< pi estimate (size 4 or 10), NaN where not identifiable
   Eigen::VectorXd theta_stderr;  ///< 1-sigma, inflated (see header)
-  Eigen::MatrixXd covariance;  ///< of theta, inflated; NaN rows/cols likewise (diagonal only for robust fits)
-  PayloadValues value;         ///< mass, com, inertia about the com (NaN where unknown)
+  Eigen::MatrixXd
+      covariance;  ///< of theta, inflated; NaN rows/cols likewise (diagonal only for robust fits)
+  PayloadValues value;  ///< mass, com, inertia about the com (NaN where unknown)
   PayloadValues standard_error;
   LeastSquaresSolution ls;
   bool robust_used = false;
   RobustSolution robust;
   std::size_t rows = 0;
-  double rms = 0.0;            ///< N·m, unweighted residual RMS over all rows
-  double r2 = 0.0;             ///< of the weighted fit
-  double condition = 0.0;      ///< column-scaled (least_squares.hpp), of the parameters fitted
+  double rms = 0.0;        ///< N·m, unweighted residual RMS over all rows
+  double r2 = 0.0;         ///< of the weighted fit
+  double condition = 0.0;  ///< column-scaled (least_squares.hpp), of the parameters fitted
   /// Of all parameters before any was removed, with the columns in reference units (1 kg,
   /// 0.1 kg·m, 0.01 kg·m²): the number compared with max_condition.
   double reference_condition = 0.0;
@@ -165,7 +176,7 @@ struct PayloadFitResult {
   PhysicalCheck physical;
   RestPoseCheck rest;
   std::vector<JointRows> joints;
-  Eigen::VectorXd gain;        ///< K used, 1/s
+  Eigen::VectorXd gain;  ///< K used, 1/s
   std::vector<std::string> notes;
 };
 
@@ -173,11 +184,13 @@ struct PayloadFitResult {
 /// with the friction of `friction` (joint names and count must match the robot).
 /// @throws InputError when a log or the friction file does not match the robot, or an option is
 ///         unusable (message names it). Non-identifiability is a result, not an exception.
-[[nodiscard]] PayloadFitResult fit_payload(const RobotModel& model, const std::vector<Log>& logs, const FrictionFile& friction,
+[[nodiscard]] PayloadFitResult fit_payload(const RobotModel& model, const std::vector<Log>& logs,
+                                           const FrictionFile& friction,
                                            const PayloadFitOptions& options);
 
 /// payload.yaml contents for a result (fit, not_identifiable, physical); `cross_check`, when
 /// given, is written as the other method's estimate. frame = the model's tip link.
-[[nodiscard]] PayloadFile payload_file(const RobotModel& model, const PayloadFitResult& result, const PayloadFitResult* cross_check = nullptr);
+[[nodiscard]] PayloadFile payload_file(const RobotModel& model, const PayloadFitResult& result,
+                                       const PayloadFitResult* cross_check = nullptr);
 
 }  // namespace ident

@@ -40,7 +40,7 @@
 #include <string_view>
 #include <vector>
 
-#include "ident/fit/fit_method.hpp"
+#include "ident/observe/fit_method.hpp"
 #include "ident/payload/payload_method.hpp"
 
 namespace ident {
@@ -55,14 +55,14 @@ struct PayloadValues {
 
 struct PayloadFitInfo {
   PayloadMethod method = PayloadMethod::kDynamic;
-  std::size_t samples = 0;         ///< regression rows (joint-samples) fitted
-  double rms = 0.0;                ///< N·m, residual RMS over those rows
+  std::size_t samples = 0;                      ///< regression rows (joint-samples) fitted
+  double rms = 0.0;                             ///< N·m, residual RMS over those rows
   FitMethod solver = FitMethod::kLeastSquares;  ///< extension (written with the others)
-  double condition = 0.0;          ///< extension: of the column-scaled regressor (NaN = not written)
-  int rank = 0;                    ///< extension
-  double r2 = 0.0;                 ///< extension (NaN = null)
-  bool identifiable = true;        ///< extension
-  bool has_extensions = true;      ///< write / was read with solver, condition, rank, r2, identifiable
+  double condition = 0.0;      ///< extension: of the column-scaled regressor (NaN = not written)
+  int rank = 0;                ///< extension
+  double r2 = 0.0;             ///< extension (NaN = null)
+  bool identifiable = true;    ///< extension
+  bool has_extensions = true;  ///< write / was read with solver, condition, rank, r2, identifiable
 };
 
 struct PayloadCrossCheck {
@@ -100,7 +100,8 @@ struct PayloadFile {
 
 /// Writes format_payload_yaml(file) to `path` atomically, refusing to overwrite any of `inputs`.
 /// @throws InputError naming `path` on failure.
-void write_payload_yaml(const std::string& path, const PayloadFile& file, const std::vector<std::string>& inputs = {});
+void write_payload_yaml(const std::string& path, const PayloadFile& file,
+                        const std::vector<std::string>& inputs = {});
 
 /// Reads payload.yaml. @throws InputError "path:line:col: key '...': ..." (see above).
 [[nodiscard]] PayloadFile read_payload_yaml(const std::string& path);

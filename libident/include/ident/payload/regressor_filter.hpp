@@ -16,9 +16,10 @@
 //                           (gravity only: the quasi-static model of slow motion)
 //
 // so that Phi pi is, to rounding, what the observer adds to r when the payload pi is on the tip:
-// r(model) - r(model.with_payload(pi)) = Phi pi on any log (tests/payload/test_regressor_filter.cpp).
-// Rows restart independently (restart(j): Phi_j = 0 at the current sample), which the fit uses to
-// begin a new filter at the start of every slip segment of joint j.
+// r(model) - r(model.with_payload(pi)) = Phi pi on any log
+// (tests/payload/test_regressor_filter.cpp). Rows restart independently (restart(j): Phi_j = 0 at
+// the current sample), which the fit uses to begin a new filter at the start of every slip segment
+// of joint j.
 
 #include <Eigen/Core>
 #include <array>
@@ -29,7 +30,6 @@
 #include "ident/payload/payload_method.hpp"
 
 namespace ident {
-
 
 /// Symbols of pi's entries in column order: "m", "m c_x", "m c_y", "m c_z", "I_xx", "I_yy",
 /// "I_zz", "I_xy", "I_xz", "I_yz" (inertia about the tip origin).
@@ -51,7 +51,8 @@ class PayloadRegressorFilter {
   /// Advances row `joint` over one step with coefficients `s` (filter_step(K_j, h)), from the
   /// regressor at sample k (`prev`) to the one at k+1 (`cur`); kStatic reads only Yg. No heap
   /// allocation. @pre 0 <= joint < dof, regressors of this dof (unchecked in release builds).
-  void step(int joint, const FilterStep& s, const PayloadRegressor& prev, const PayloadRegressor& cur);
+  void step(int joint, const FilterStep& s, const PayloadRegressor& prev,
+            const PayloadRegressor& cur);
 
   /// n × columns(): F[regressor] such that Phi pi = F[u_pi] (N·m per unit of pi).
   [[nodiscard]] const Eigen::MatrixXd& phi() const { return phi_; }

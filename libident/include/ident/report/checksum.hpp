@@ -9,7 +9,8 @@
 
 namespace ident::report {
 
-[[nodiscard]] std::uint64_t fnv1a64(std::string_view bytes, std::uint64_t h = 14695981039346656037ULL);
+[[nodiscard]] std::uint64_t fnv1a64(std::string_view bytes,
+                                    std::uint64_t h = 14695981039346656037ULL);
 
 struct FileChecksum {
   std::string path;

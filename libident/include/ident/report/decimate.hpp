@@ -15,14 +15,16 @@ struct MinMaxSeries {
 };
 
 /// `y` has one value per entry of `t` (std::invalid_argument "expected N, got M"). t ascending.
-[[nodiscard]] MinMaxSeries minmax_decimate(const std::vector<double>& t, const Eigen::Ref<const Eigen::RowVectorXd>& y,
-                                           double t0, double t1, int columns);
+[[nodiscard]] MinMaxSeries minmax_decimate(const std::vector<double>& t,
+                                           const Eigen::Ref<const Eigen::RowVectorXd>& y, double t0,
+                                           double t1, int columns);
 
 /// Grid thinning for scatter plots: of the points (x[i], y[i]) with `keep[i]` (or all when `keep`
 /// is empty), the first one in each of nx × ny cells over [x0, x1] × [y0, y1]. Returns indices in
 /// ascending order. Points outside the box or non-finite are dropped.
 [[nodiscard]] std::vector<std::size_t> grid_thin(const Eigen::Ref<const Eigen::RowVectorXd>& x,
-                                                 const Eigen::Ref<const Eigen::RowVectorXd>& y, const std::vector<bool>& keep,
-                                                 double x0, double x1, double y0, double y1, int nx, int ny);
+                                                 const Eigen::Ref<const Eigen::RowVectorXd>& y,
+                                                 const std::vector<bool>& keep, double x0,
+                                                 double x1, double y0, double y1, int nx, int ny);
 
 }  // namespace ident::report

@@ -25,32 +25,34 @@
 namespace ident::report {
 
 struct FrictionReportInputs {
-  const RobotModel* model = nullptr;          ///< required
-  FrictionFile friction;                      ///< the fitted (or read) model
+  const RobotModel* model = nullptr;  ///< required
+  FrictionFile friction;              ///< the fitted (or read) model
   std::string title = "Friction identification";
-  std::vector<const Log*> fit_logs;           ///< logs the model was fitted on (may be empty: validate)
-  std::vector<const Log*> heldout_logs;       ///< other logs it is checked against
+  std::vector<const Log*> fit_logs;      ///< logs the model was fitted on (may be empty: validate)
+  std::vector<const Log*> heldout_logs;  ///< other logs it is checked against
   /// Optional: the fit's details (notes, regions, events). nullptr for `ident validate`.
   const FrictionFitResult* fit = nullptr;
   /// Optional per joint: the m×m covariance of theta (LeastSquaresSolution::covariance); empty:
   /// the band uses the standard errors alone (correlations ignored).
   std::vector<Eigen::MatrixXd> covariance;
-  double lookahead = 0.1;                     ///< s, regions for colouring (RegionOptions)
+  double lookahead = 0.1;  ///< s, regions for colouring (RegionOptions)
   Provenance provenance;
   PlotOptions plot;
 };
 
-/// The report's HTML. `evaluations` = evaluate_logs(model, friction, fit_logs, heldout_logs) (passed
-/// in so the caller computes them once for stdout and --metrics too). Per joint: friction torque r
-/// vs dq coloured by region with the model's slip law and band; r and the model's F[tau_f] over
-/// time per log (min/max per pixel column); parameter table (value, 1-sigma, identifiability);
+/// The report's HTML. `evaluations` = evaluate_logs(model, friction, fit_logs, heldout_logs)
+/// (passed in so the caller computes them once for stdout and --metrics too). Per joint: friction
+/// torque r vs dq coloured by region with the model's slip law and band; r and the model's F[tau_f]
+/// over time per log (min/max per pixel column); parameter table (value, 1-sigma, identifiability);
 /// metrics per log. Then provenance.
 /// @throws std::invalid_argument when model is null or sizes disagree (expected/got).
-[[nodiscard]] std::string format_friction_report(const FrictionReportInputs& in, const std::vector<LogEvaluation>& evaluations);
+[[nodiscard]] std::string format_friction_report(const FrictionReportInputs& in,
+                                                 const std::vector<LogEvaluation>& evaluations);
 
 /// format_friction_report written atomically to `path`, refusing to overwrite any of `inputs`.
 /// @throws InputError naming `path`.
 void write_friction_report(const std::string& path, const FrictionReportInputs& in,
-                           const std::vector<LogEvaluation>& evaluations, const std::vector<std::string>& inputs = {});
+                           const std::vector<LogEvaluation>& evaluations,
+                           const std::vector<std::string>& inputs = {});
 
 }  // namespace ident::report

@@ -34,15 +34,16 @@ class SvgPlot {
   void set_labels(std::string x_label, std::string y_label);
 
   /// Polyline through (x[i], y[i]); sizes must match (std::invalid_argument "expected N, got M").
-  void line(const std::vector<double>& x, const std::vector<double>& y, const std::string& color, const std::string& label,
-            double width = 1.2, bool dashed = false);
+  void line(const std::vector<double>& x, const std::vector<double>& y, const std::string& color,
+            const std::string& label, double width = 1.2, bool dashed = false);
   /// Dots of diameter `size` px (drawn as one path of round-capped zero-length strokes).
-  void scatter(const std::vector<double>& x, const std::vector<double>& y, const std::string& color, const std::string& label,
-               double size = 2.5);
+  void scatter(const std::vector<double>& x, const std::vector<double>& y, const std::string& color,
+               const std::string& label, double size = 2.5);
   /// Filled area between y_lo and y_hi over x (an envelope), outlined with a `stroke` px line of
   /// the same colour so that a band thinner than a pixel still shows.
-  void band(const std::vector<double>& x, const std::vector<double>& y_lo, const std::vector<double>& y_hi,
-            const std::string& color, const std::string& label, double opacity = 0.3, double stroke = 0.0);
+  void band(const std::vector<double>& x, const std::vector<double>& y_lo,
+            const std::vector<double>& y_hi, const std::string& color, const std::string& label,
+            double opacity = 0.3, double stroke = 0.0);
   /// A vertical line at x across the plot area (events).
   void vline(double x, const std::string& color, const std::string& label, bool dashed = false);
 

@@ -1,6 +1,6 @@
 #pragma once
-// The runtime collision detector (docs/theory.md §10): what a robot controller links to flag collisions
-// every control cycle from the generalized-momentum residual, without any extra sensor.
+// The runtime collision detector (docs/theory.md §10): what a robot controller links to flag
+// collisions every control cycle from the generalized-momentum residual, without any extra sensor.
 //
 //   r            momentum observer on the drive torque (MomentumObserver), payload in the model
 //   tau_f_model  identified friction at (dq, dq_des, kept stick sign)          (friction.yaml)
@@ -11,8 +11,8 @@
 // steps (the Coulomb jump at every velocity reversal, 2 tau_c) in tau_ext as false torques.
 // r - F[tau_f_model] = F[tau_c] + F[tau_f - tau_f_model]: the contact torque, filtered, plus the
 // friction model's error, filtered.
-//   collision    = any_j |tau_ext_j| > th_j,   th_j = rest_j when not slipping, moving_j + slope_j |dq_j| else
-//   isolation    = highest j with |tau_ext_j| > th_j: contact on link j or beyond
+//   collision    = any_j |tau_ext_j| > th_j,   th_j = rest_j when not slipping, moving_j + slope_j
+//   |dq_j| else isolation    = highest j with |tau_ext_j| > th_j: contact on link j or beyond
 //
 // While a joint does not slip (|dq| < eps: stick, or breakaway when commanded to move) its friction
 // can be anything up to the static friction, and a sensorless detector cannot see what it holds.
@@ -80,12 +80,12 @@ struct Thresholds {
 struct DetectorConfig {
   DetectorMode mode = DetectorMode::kMotorTorque;
   Eigen::VectorXd observer_gain = Eigen::VectorXd::Constant(1, 25.0);  ///< K, 1/s (size 1 or n)
-  Discretization discretization = Discretization::kExact;             ///< of the observer and F
-  Thresholds thresholds;             ///< sizes n; required
-  bool input_is_current = false;     ///< update()'s drive input is motor current (A), times the gain
-  Eigen::VectorXd current_gain;      ///< N·m/A per joint (with input_is_current)
-  Eigen::VectorXd drive_limit;       ///< |drive input| >= this is saturation (A or N·m); empty: none
-  double max_step = 0.05;            ///< s: a longer time step is a gap (see the header comment)
+  Discretization discretization = Discretization::kExact;              ///< of the observer and F
+  Thresholds thresholds;                                               ///< sizes n; required
+  bool input_is_current = false;  ///< update()'s drive input is motor current (A), times the gain
+  Eigen::VectorXd current_gain;   ///< N·m/A per joint (with input_is_current)
+  Eigen::VectorXd drive_limit;    ///< |drive input| >= this is saturation (A or N·m); empty: none
+  double max_step = 0.05;         ///< s: a longer time step is a gap (see the header comment)
   /// v_max per joint, rad/s, for the plausibility checks; empty: the URDF's velocity limits
   /// (a joint without one, or with v_max <= 0 or inf here, is not checked).
   Eigen::VectorXd velocity_limit;
@@ -93,19 +93,19 @@ struct DetectorConfig {
   /// joints past their rated limit (3.2 v_max on a wrist in the simulated obstacle hit,
   /// tests/sim/test_reaction_loop.cpp), and those samples must stay usable: they are collisions.
   double velocity_margin = 4.0;
-  double position_slack = 0.05;      ///< rad allowed beyond margin v_max h per step (jitter)
-  double energy_threshold = 0.0;     ///< W on |sigma|; 0: energy channel not used for `collision`
+  double position_slack = 0.05;   ///< rad allowed beyond margin v_max h per step (jitter)
+  double energy_threshold = 0.0;  ///< W on |sigma|; 0: energy channel not used for `collision`
 };
 
 enum Fault : std::uint32_t {
   kFaultNone = 0,
-  kFaultNonFinite = 1u << 0,    ///< a NaN or inf input
+  kFaultNonFinite = 1u << 0,      ///< a NaN or inf input
   kFaultTimeBackwards = 1u << 1,  ///< t not after the reference sample (t_ref)
-  kFaultTimeJump = 1u << 2,     ///< t - t_ref > max_step
-  kFaultSaturated = 1u << 3,    ///< drive input at its limit: the torque is not what was applied
-  kFaultSize = 1u << 4,         ///< input of the wrong size
-  kFaultVelocity = 1u << 5,     ///< |dq_j| > velocity_margin * v_max_j: a velocity sensor fault
-  kFaultPosition = 1u << 6,     ///< q moved further than v_max allows since the reference
+  kFaultTimeJump = 1u << 2,       ///< t - t_ref > max_step
+  kFaultSaturated = 1u << 3,      ///< drive input at its limit: the torque is not what was applied
+  kFaultSize = 1u << 4,           ///< input of the wrong size
+  kFaultVelocity = 1u << 5,       ///< |dq_j| > velocity_margin * v_max_j: a velocity sensor fault
+  kFaultPosition = 1u << 6,       ///< q moved further than v_max allows since the reference
 };
 
 /// Samples in a row that must continue from a flagged sample (and not from the reference) before
@@ -114,18 +114,21 @@ inline constexpr int kConfirmSamples = 2;
 
 struct DetectorOutput {
   double t = 0.0;
-  Eigen::VectorXd r;            ///< momentum residual, N·m
-  Eigen::VectorXd tau_f;        ///< friction model value F[tau_f_model], filtered like r, N·m (0 in joint-torque mode)
-  Eigen::VectorXd tau_ext;      ///< external torque estimate, N·m
-  Eigen::VectorXd threshold;    ///< threshold in force this cycle, N·m
+  Eigen::VectorXd r;          ///< momentum residual, N·m
+  Eigen::VectorXd tau_f;      ///< friction model value F[tau_f_model], filtered like r, N·m (0 in
+                              ///< joint-torque mode)
+  Eigen::VectorXd tau_ext;    ///< external torque estimate, N·m
+  Eigen::VectorXd threshold;  ///< threshold in force this cycle, N·m
   Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 1> over;  ///< 1 where |tau_ext_j| > th_j
-  Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 1> at_rest;  ///< 1 where the joint does not slip (|dq| < eps)
-  double sigma = 0.0;           ///< energy residual, W
+  Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 1>
+      at_rest;         ///< 1 where the joint does not slip (|dq| < eps)
+  double sigma = 0.0;  ///< energy residual, W
   bool collision = false;
-  int isolated = 0;             ///< 1-based highest joint over threshold; 0 when none
-  std::uint32_t faults = kFaultNone;  ///< Fault bits of this cycle (the sample was not used if != 0)
-  bool valid = false;           ///< the observer has been running for this sample
-  bool restarted = false;       ///< the observer (re)started at this sample (first, or after a gap)
+  int isolated = 0;  ///< 1-based highest joint over threshold; 0 when none
+  std::uint32_t faults =
+      kFaultNone;          ///< Fault bits of this cycle (the sample was not used if != 0)
+  bool valid = false;      ///< the observer has been running for this sample
+  bool restarted = false;  ///< the observer (re)started at this sample (first, or after a gap)
 };
 
 class Detector {
@@ -138,8 +141,8 @@ class Detector {
   /// One control cycle: time (s), q (rad), dq (rad/s), drive input (N·m, or A with
   /// input_is_current; the joint torque tau_J in joint-torque mode), dq_des (rad/s; pass dq when
   /// not known). No heap allocation, no locks, no exceptions.
-  const DetectorOutput& update(double t, const VectorCRef& q, const VectorCRef& dq, const VectorCRef& drive,
-                               const VectorCRef& dq_des) noexcept;
+  const DetectorOutput& update(double t, const VectorCRef& q, const VectorCRef& dq,
+                               const VectorCRef& drive, const VectorCRef& dq_des) noexcept;
 
   /// Forget the past (next update starts the observer again).
   void reset() noexcept;
@@ -157,8 +160,8 @@ class Detector {
   Eigen::VectorXd tau_m_, hold_sign_, tf_raw_, tf_filtered_;
   Eigen::VectorXd v_max_;  ///< velocity_margin * v_max per joint, rad/s; inf: not checked
   Eigen::VectorXd q_ref_, q_cand_;
-  double t_ref_ = 0.0;     ///< the reference: the last sample fed to the observer
-  double t_cand_ = 0.0;    ///< the last of `chain_` flagged samples that continue from each other
+  double t_ref_ = 0.0;   ///< the reference: the last sample fed to the observer
+  double t_cand_ = 0.0;  ///< the last of `chain_` flagged samples that continue from each other
   int chain_ = 0;
   bool started_ = false;
 
@@ -169,6 +172,7 @@ class Detector {
 /// Friction model torque for one joint at run time: slip when |dq| >= eps; else breakaway when
 /// commanded to move (|dq_des| >= eps), stick otherwise. The kept hold sign is updated in place:
 /// sgn(dq) in slip, sgn(dq_des) at breakaway. No allocation.
-double runtime_friction(const FrictionSet& f, int joint, double dq, double dq_des, double& hold_sign) noexcept;
+double runtime_friction(const FrictionSet& f, int joint, double dq, double dq_des,
+                        double& hold_sign) noexcept;
 
 }  // namespace ident::runtime

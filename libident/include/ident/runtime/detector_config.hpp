@@ -9,9 +9,9 @@
 //   mode: motor_torque            # motor_torque | joint_torque
 //   observer_gain: [25, ...]      # K per joint (or one for all), 1/s
 //   thresholds:                   # N·m per joint
-//     rest: [..]                  # while the joint does not slip (|dq| < eps): beyond static friction
-//     moving: [..]                # th0 while slipping
-//     slope: [..]                 # + slope * |dq| while slipping, N·m per rad/s
+//     rest: [..]                  # while the joint does not slip (|dq| < eps): beyond static
+//     friction moving: [..]                # th0 while slipping slope: [..]                 # +
+//     slope * |dq| while slipping, N·m per rad/s
 //   max_step: 0.05                # s; a longer time step is a gap (detector.hpp: flagged; the
 //                                 #   observer restarts when the samples after it confirm it)
 //   quiet_time: 0.2               # s below threshold before a new event may start (events.csv)
@@ -48,25 +48,26 @@ struct DetectorFile {
 };
 
 [[nodiscard]] std::string format_detector_yaml(const DetectorFile& file);
-void write_detector_yaml(const std::string& path, const DetectorFile& file, const std::vector<std::string>& inputs = {});
+void write_detector_yaml(const std::string& path, const DetectorFile& file,
+                         const std::vector<std::string>& inputs = {});
 /// @throws InputError "path:line:col: key '...': ..."; sizes are checked against n_joints.
 [[nodiscard]] DetectorFile read_detector_yaml(const std::string& path, int n_joints);
 
 /// One detected collision onset (events.csv row).
 struct DetectionEvent {
   double t_detect = 0.0;  ///< s, first sample over a threshold after a quiet period
-  int joint = 0;          ///< isolation: highest joint over its threshold during the event (1-based)
-  double residual = 0.0;  ///< tau_ext of that joint when it first crossed, N·m
-  double threshold = 0.0; ///< its threshold, N·m
+  int joint = 0;  ///< isolation: highest joint over its threshold during the event (1-based)
+  double residual = 0.0;   ///< tau_ext of that joint when it first crossed, N·m
+  double threshold = 0.0;  ///< its threshold, N·m
 };
 
 struct ReplayResult {
   std::vector<DetectionEvent> events;
-  Eigen::MatrixXd tau_ext;            ///< n×N
-  Eigen::MatrixXd threshold;          ///< n×N
-  std::vector<std::uint8_t> collision;  ///< N
+  Eigen::MatrixXd tau_ext;               ///< n×N
+  Eigen::MatrixXd threshold;             ///< n×N
+  std::vector<std::uint8_t> collision;   ///< N
   Eigen::VectorXd max_rest, max_moving;  ///< per joint, largest |tau_ext| (valid samples)
-  std::size_t faults = 0;              ///< samples with a fault flag
+  std::size_t faults = 0;                ///< samples with a fault flag
 };
 
 /// Replays a log through `detector` (reset first). An event starts at the first sample over a
@@ -78,8 +79,10 @@ struct ReplayResult {
 /// least `floor_fraction` x the joint's torque_limit (0.5 N·m without one): calibration logs never
 /// show every stop and every noise peak, and a joint that never moved still needs a sane value.
 /// Slope zero.
-[[nodiscard]] Thresholds auto_thresholds(const RobotModel& model, const FrictionSet& friction, DetectorConfig config,
-                                         const std::vector<Log>& logs, double margin, double floor_fraction,
-                                         Eigen::VectorXd* max_rest = nullptr, Eigen::VectorXd* max_moving = nullptr);
+[[nodiscard]] Thresholds auto_thresholds(const RobotModel& model, const FrictionSet& friction,
+                                         DetectorConfig config, const std::vector<Log>& logs,
+                                         double margin, double floor_fraction,
+                                         Eigen::VectorXd* max_rest = nullptr,
+                                         Eigen::VectorXd* max_moving = nullptr);
 
 }  // namespace ident::runtime

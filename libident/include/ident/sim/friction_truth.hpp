@@ -1,9 +1,9 @@
 #pragma once
 // Ground-truth joint friction for the simulator (issue: simulator with ground truth).
 //
-// Sign convention (docs/theory.md, top): tau_f is positive in the direction of motion; the simulator applies
-// -tau_f to the joint. In slip (dq != 0), with s = sgn(dq) and the branch b = positive (dq > 0) or
-// negative (dq < 0) (the two are equal unless the model is asymmetric):
+// Sign convention (docs/theory.md, top): tau_f is positive in the direction of motion; the
+// simulator applies -tau_f to the joint. In slip (dq != 0), with s = sgn(dq) and the branch b =
+// positive (dq > 0) or negative (dq < 0) (the two are equal unless the model is asymmetric):
 //
 //   tau_f(dq) = s [tau_c,b + (tau_s,b - tau_c,b) exp(-(dq / v_s,b)^2)] + viscous_b(dq)
 //   viscous:  paper       b1 dq^3 + b2 dq^2   + b3 dq
@@ -24,10 +24,10 @@ namespace ident::sim {
 enum class FrictionForm { kPaper, kOdd, kAsymmetric };
 
 struct FrictionBranch {
-  double coulomb = 0.0;            ///< tau_c, N·m (magnitude)
-  double static_friction = 0.0;    ///< tau_s, N·m (magnitude, >= coulomb)
+  double coulomb = 0.0;             ///< tau_c, N·m (magnitude)
+  double static_friction = 0.0;     ///< tau_s, N·m (magnitude, >= coulomb)
   std::array<double, 3> viscous{};  ///< b1 (N·m·s³/rad³), b2 (N·m·s²/rad²), b3 (N·m·s/rad)
-  double stribeck_velocity = 0.0;  ///< v_s, rad/s; 0 = no Stribeck dip
+  double stribeck_velocity = 0.0;   ///< v_s, rad/s; 0 = no Stribeck dip
 };
 
 struct JointFriction {
@@ -39,7 +39,9 @@ struct JointFriction {
   /// Slip friction at velocity dq != 0, N·m, positive along dq. dq == 0 returns 0.
   [[nodiscard]] double slip(double dq) const;
   /// Breakaway torque for a joint about to move in direction `dir` (+1 or -1), N·m (magnitude).
-  [[nodiscard]] double breakaway(int dir) const { return dir > 0 ? positive.static_friction : negative.static_friction; }
+  [[nodiscard]] double breakaway(int dir) const {
+    return dir > 0 ? positive.static_friction : negative.static_friction;
+  }
 };
 
 const char* form_name(FrictionForm f);
@@ -58,7 +60,8 @@ std::vector<JointFriction> read_friction_truth(const std::string& path,
 /// rating, breakaway 1.2-1.6 x Coulomb, viscous ~1.5 % of the rating per rad/s plus a small
 /// cubic term, each varied by the seeded generator `u01` (uniform in [0, 1)).
 template <typename U01>
-JointFriction default_friction(const std::string& name, double torque_limit, FrictionForm form, bool stribeck, U01&& u01) {
+JointFriction default_friction(const std::string& name, double torque_limit, FrictionForm form,
+                               bool stribeck, U01&& u01) {
   JointFriction f;
   f.name = name;
   f.form = form;
@@ -66,7 +69,8 @@ JointFriction default_friction(const std::string& name, double torque_limit, Fri
     FrictionBranch b;
     b.coulomb = torque_limit * (0.025 + 0.015 * u01());
     b.static_friction = b.coulomb * (1.25 + 0.35 * u01());
-    b.viscous = {torque_limit * 0.0008 * (0.5 + u01()), form == FrictionForm::kPaper ? 0.0 : torque_limit * 0.001 * u01(),
+    b.viscous = {torque_limit * 0.0008 * (0.5 + u01()),
+                 form == FrictionForm::kPaper ? 0.0 : torque_limit * 0.001 * u01(),
                  torque_limit * 0.015 * (0.7 + 0.6 * u01())};
     b.stribeck_velocity = stribeck ? 0.02 + 0.03 * u01() : 0.0;
     return b;

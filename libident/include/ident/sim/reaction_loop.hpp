@@ -29,23 +29,25 @@ namespace ident::sim {
 /// What the loop saw, per control cycle (offline record: allocates).
 struct ReactionTrace {
   std::vector<double> t;
-  std::vector<Eigen::VectorXd> tau_ext;     ///< detector estimate, N·m (u convention)
-  std::vector<std::uint8_t> reacting;       ///< 1 once the reaction is active
-  std::optional<double> t_detect;           ///< s, first cycle with collision == true
-  int isolated = 0;                         ///< the detector's isolation at t_detect (1-based)
-  Eigen::VectorXd q_detect;                 ///< measured q at t_detect
-  std::size_t faults = 0;                   ///< cycles with a detector fault
+  std::vector<Eigen::VectorXd> tau_ext;  ///< detector estimate, N·m (u convention)
+  std::vector<std::uint8_t> reacting;    ///< 1 once the reaction is active
+  std::optional<double> t_detect;        ///< s, first cycle with collision == true
+  int isolated = 0;                      ///< the detector's isolation at t_detect (1-based)
+  Eigen::VectorXd q_detect;              ///< measured q at t_detect
+  std::size_t faults = 0;                ///< cycles with a detector fault
 };
 
 class ReactionLoop : public ControlHook {
  public:
   /// `sim` must be the options the simulation runs with (controller gains, sensors, rate).
   /// @throws std::invalid_argument as Detector and Reaction do.
-  ReactionLoop(const RobotModel& model, const runtime::FrictionSet& friction, const runtime::DetectorConfig& detector,
-               const runtime::ReactionParams& reaction, const SimOptions& sim);
+  ReactionLoop(const RobotModel& model, const runtime::FrictionSet& friction,
+               const runtime::DetectorConfig& detector, const runtime::ReactionParams& reaction,
+               const SimOptions& sim);
 
-  void control(double t, const Eigen::VectorXd& q_meas, const Eigen::VectorXd& dq_meas, const Eigen::VectorXd& q_d,
-               const Eigen::VectorXd& dq_d, const Eigen::VectorXd& ddq_d, Eigen::VectorXd& tau_m) override;
+  void control(double t, const Eigen::VectorXd& q_meas, const Eigen::VectorXd& dq_meas,
+               const Eigen::VectorXd& q_d, const Eigen::VectorXd& dq_d,
+               const Eigen::VectorXd& ddq_d, Eigen::VectorXd& tau_m) override;
 
   [[nodiscard]] const ReactionTrace& trace() const { return trace_; }
   [[nodiscard]] const runtime::Reaction& reaction() const { return reaction_; }

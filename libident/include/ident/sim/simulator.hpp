@@ -22,9 +22,9 @@ namespace ident::sim {
 
 /// A rigid payload on the tip link, not in the URDF.
 struct Payload {
-  double mass = 0.0;                                        ///< kg
-  Eigen::Vector3d com = Eigen::Vector3d::Zero();            ///< m, in the tip link frame
-  Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();        ///< kg·m², about the com, tip axes
+  double mass = 0.0;                                  ///< kg
+  Eigen::Vector3d com = Eigen::Vector3d::Zero();      ///< m, in the tip link frame
+  Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();  ///< kg·m², about the com, tip axes
 };
 
 /// An external force on a link: a half-sine pulse of peak `peak_force` N along `direction`
@@ -43,18 +43,18 @@ struct ForcePulse {
 /// at that time, so that the planned motion drives into it.
 struct Obstacle {
   Eigen::Vector3d center = Eigen::Vector3d::Zero();
-  double radius = 0.05;                ///< m
-  std::optional<double> at_time;       ///< s
+  double radius = 0.05;           ///< m
+  std::optional<double> at_time;  ///< s
 };
 
 struct SensorOptions {
   double encoder_counts_per_rev = 1048576.0;  ///< 2^20 at the joint; 0 = no quantization
-  double velocity_filter_hz = 200.0;          ///< first-order low-pass on the encoder difference; 0 = none
-  double current_noise = 0.002;               ///< Gaussian sigma as a fraction of the rated current
-  double current_resolution = 0.001;          ///< A; 0 = none
-  double timing_jitter = 0.0;                 ///< s, sigma of the control period's variation
-  double drop_probability = 0.0;              ///< chance that a sample is missing from the log
-  bool log_current = true;                    ///< i<j> columns (needs drive gains); else tau<j>
+  double velocity_filter_hz = 200.0;  ///< first-order low-pass on the encoder difference; 0 = none
+  double current_noise = 0.002;       ///< Gaussian sigma as a fraction of the rated current
+  double current_resolution = 0.001;  ///< A; 0 = none
+  double timing_jitter = 0.0;         ///< s, sigma of the control period's variation
+  double drop_probability = 0.0;      ///< chance that a sample is missing from the log
+  bool log_current = true;            ///< i<j> columns (needs drive gains); else tau<j>
   /// Joint torque sensors after the gear: tau_j<j> columns with tau_J = tau_m - tau_f - B q''
   /// (B = armature: the rotor side; the link side obeys M(q) q'' + C dq + g = tau_J + tau_c with
   /// M WITHOUT armature), averaged over the control period like the truth columns.
@@ -65,9 +65,11 @@ struct SensorOptions {
 };
 
 struct ControllerOptions {
-  double bandwidth_hz = 10.0;   ///< closed-loop natural frequency of every joint (PD scaled by M(q_des))
-  double damping = 0.9;         ///< PD damping ratio
-  double model_error = 0.05;    ///< the controller's model (feed-forward and gain scaling) is off by this factor
+  double bandwidth_hz =
+      10.0;              ///< closed-loop natural frequency of every joint (PD scaled by M(q_des))
+  double damping = 0.9;  ///< PD damping ratio
+  double model_error =
+      0.05;  ///< the controller's model (feed-forward and gain scaling) is off by this factor
   bool friction_feedforward = false;  ///< add the true slip friction of dq_des to the feed-forward
 };
 
@@ -79,16 +81,17 @@ class ControlHook {
  public:
   virtual ~ControlHook() = default;
   /// t (s); measured q (rad), dq (rad/s); the trajectory's q_d, dq_d, ddq_d; tau_m in/out.
-  virtual void control(double t, const Eigen::VectorXd& q_meas, const Eigen::VectorXd& dq_meas, const Eigen::VectorXd& q_d,
-                       const Eigen::VectorXd& dq_d, const Eigen::VectorXd& ddq_d, Eigen::VectorXd& tau_m) = 0;
+  virtual void control(double t, const Eigen::VectorXd& q_meas, const Eigen::VectorXd& dq_meas,
+                       const Eigen::VectorXd& q_d, const Eigen::VectorXd& dq_d,
+                       const Eigen::VectorXd& ddq_d, Eigen::VectorXd& tau_m) = 0;
 };
 
 struct SimOptions {
   Excitation excitation = Excitation::kFriction;
-  double duration = 60.0;       ///< s (the trajectory decides the exact end)
-  double rate = 1000.0;         ///< control rate, Hz
-  int log_every = 1;            ///< log every n-th control sample (log rate = rate / log_every)
-  int substeps = 4;             ///< physics steps per control period
+  double duration = 60.0;  ///< s (the trajectory decides the exact end)
+  double rate = 1000.0;    ///< control rate, Hz
+  int log_every = 1;       ///< log every n-th control sample (log rate = rate / log_every)
+  int substeps = 4;        ///< physics steps per control period
   std::uint64_t seed = 1;
   FrictionForm friction_form = FrictionForm::kOdd;
   bool stribeck = false;
@@ -96,17 +99,18 @@ struct SimOptions {
   bool control_enabled = true;  ///< false: zero drive torque (free motion, for checks)
   std::optional<Eigen::VectorXd> initial_pose;      ///< default: the trajectory's start
   std::optional<Eigen::VectorXd> initial_velocity;  ///< for free-motion checks
-  std::optional<Eigen::VectorXd> drive_torque;      ///< with control off: constant tau_m (default 0)
+  std::optional<Eigen::VectorXd> drive_torque;  ///< with control off: constant tau_m (default 0)
   std::vector<JointFriction> friction;  ///< ground truth; empty: default_friction() per joint
   std::optional<Payload> payload;
   std::vector<ForcePulse> pulses;
   std::optional<Obstacle> obstacle;
-  int random_pulses = 0;        ///< add this many pulses at random times/links (collision runs)
-  int pulse_body = 0;           ///< random pulses on this body only (1..n); 0: bodies 2..n
+  int random_pulses = 0;  ///< add this many pulses at random times/links (collision runs)
+  int pulse_body = 0;     ///< random pulses on this body only (1..n); 0: bodies 2..n
   double random_pulse_force = 60.0;  ///< N, peak of the random pulses
   SensorOptions sensors;
   ControllerOptions controller;
-  bool truth_columns = false;   ///< also log tau_f<j> (true friction) and tau_c<j> (true contact torque)
+  bool truth_columns =
+      false;  ///< also log tau_f<j> (true friction) and tau_c<j> (true contact torque)
   ControlHook* control_hook = nullptr;  ///< not owned; must outlive simulate()
   /// The controller's model (feed-forward and gain scaling) when it is not the simulated one: with
   /// a "true" model unlike the URDF, the nominal robot the user has (same joints; not owned, must
@@ -119,17 +123,17 @@ struct ContactTruth {
   double onset = 0.0, end = 0.0;  ///< s
   int body = 0;                   ///< 1..n
   std::string link;
-  double peak_force = 0.0;        ///< N
-  std::string kind;               ///< "pulse" or "obstacle"
+  double peak_force = 0.0;  ///< N
+  std::string kind;         ///< "pulse" or "obstacle"
 };
 
 struct SimResult {
-  Log log;                              ///< what the drives report (the CSV contract)
-  Eigen::MatrixXd current;              ///< n×N motor current, A (when logged)
-  Eigen::MatrixXd tau_f, tau_c;         ///< n×N true friction and contact torque (u = tau_f + tau_c)
-  Eigen::MatrixXd tau_j_true;           ///< n×N noise-free joint torque (with SensorOptions::torque_sensor)
+  Log log;                       ///< what the drives report (the CSV contract)
+  Eigen::MatrixXd current;       ///< n×N motor current, A (when logged)
+  Eigen::MatrixXd tau_f, tau_c;  ///< n×N true friction and contact torque (u = tau_f + tau_c)
+  Eigen::MatrixXd tau_j_true;  ///< n×N noise-free joint torque (with SensorOptions::torque_sensor)
   std::optional<Eigen::Vector3d> obstacle_center;  ///< where the obstacle was placed, base frame
-  std::vector<JointFriction> friction;  ///< the truth that was applied
+  std::vector<JointFriction> friction;             ///< the truth that was applied
   std::optional<Payload> payload;
   std::vector<ContactTruth> contacts;
   std::vector<std::pair<double, double>> holds;  ///< commanded rest intervals
@@ -144,10 +148,12 @@ SimResult simulate(const RobotModel& model, const SimOptions& options);
 
 /// Writes the log as CSV (docs/formats.md; i<j> or tau<j>, dq_des, q_des, contact, optional truth
 /// columns), numbers at the sensors' resolution, atomically.
-void write_sim_log(const std::string& path, const SimResult& result, const SimOptions& options, const std::string& command);
+void write_sim_log(const std::string& path, const SimResult& result, const SimOptions& options,
+                   const std::string& command);
 
 /// Writes truth.yaml (format ident-truth/1: friction with the keys of friction.yaml, payload,
 /// contacts, the options that made it), atomically.
-void write_truth(const std::string& path, const RobotModel& model, const SimResult& result, const SimOptions& options, const std::string& command);
+void write_truth(const std::string& path, const RobotModel& model, const SimResult& result,
+                 const SimOptions& options, const std::string& command);
 
 }  // namespace ident::sim

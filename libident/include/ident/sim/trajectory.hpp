@@ -23,9 +23,11 @@ class Trajectory {
   /// Joint velocities `velocity` (rad/s) with smooth (quintic) ramps of `ramp` s at both ends;
   /// displacement velocity * (duration - ramp).
   void cruise(const Eigen::VectorXd& velocity, double duration, double ramp);
-  /// Fourier excitation about the current pose: q = q0 + w(t) sum_l A_jl sin(l w_f t + phi_jl) - offset,
-  /// faded in and out by a quintic window over `ramp` s; returns to the current pose at the end.
-  void fourier(const Eigen::MatrixXd& amplitude, const Eigen::MatrixXd& phase, double base_frequency_hz, double duration, double ramp);
+  /// Fourier excitation about the current pose: q = q0 + w(t) sum_l A_jl sin(l w_f t + phi_jl) -
+  /// offset, faded in and out by a quintic window over `ramp` s; returns to the current pose at the
+  /// end.
+  void fourier(const Eigen::MatrixXd& amplitude, const Eigen::MatrixXd& phase,
+               double base_frequency_hz, double duration, double ramp);
 
   /// Desired q, dq, ddq at time t (clamped to [0, duration]).
   void eval(double t, Eigen::VectorXd& q, Eigen::VectorXd& dq, Eigen::VectorXd& ddq) const;
@@ -40,7 +42,7 @@ class Trajectory {
   struct Segment {
     Kind kind;
     double t0, length;
-    Eigen::VectorXd q0, q1;          // start pose; goal (quintic) or velocity (cruise)
+    Eigen::VectorXd q0, q1;            // start pose; goal (quintic) or velocity (cruise)
     Eigen::MatrixXd amplitude, phase;  // fourier, n×L
     double omega = 0.0, ramp = 0.0;
   };
@@ -51,8 +53,9 @@ class Trajectory {
 
 /// What the generated trajectory is for.
 enum class Excitation {
-  kFriction,   ///< velocity ladder 0.01..2 rad/s both ways, Fourier excitation, point-to-point moves with rests
-  kPayload,    ///< ~10 distinct static poses reached by slow moves, long rests
+  kFriction,  ///< velocity ladder 0.01..2 rad/s both ways, Fourier excitation, point-to-point moves
+              ///< with rests
+  kPayload,   ///< ~10 distinct static poses reached by slow moves, long rests
   kCollision,  ///< point-to-point moves with rests (contacts are scheduled by the simulator)
   kFourier,    ///< Fourier excitation only
 };
@@ -64,6 +67,7 @@ struct JointRange {
 JointRange safe_ranges(const RobotModel& model);
 
 /// A trajectory of about `duration` s (at least one full pattern) for `model`.
-Trajectory make_trajectory(const RobotModel& model, Excitation kind, double duration, std::mt19937_64& rng);
+Trajectory make_trajectory(const RobotModel& model, Excitation kind, double duration,
+                           std::mt19937_64& rng);
 
 }  // namespace ident::sim

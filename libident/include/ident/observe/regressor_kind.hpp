@@ -1,5 +1,6 @@
 #pragma once
-// The friction regressor: filtered with the observer's own filter (no lag bias), or plain (W theta = r).
+// The friction regressor: filtered with the observer's own filter (no lag bias), or plain (W theta
+// = r).
 
 #include <array>
 #include <utility>
