@@ -11,5 +11,5 @@ add_library(ident_dynamics
   ${CMAKE_CURRENT_LIST_DIR}/src/dynamics/dynamics_output.cpp
 )
 target_include_directories(ident_dynamics PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_LIST_DIR}/include> $<INSTALL_INTERFACE:include>)
-target_link_libraries(ident_dynamics PUBLIC ident_fit ident_model PRIVATE Ceres::ceres ident_yaml fmt::fmt ident_warnings)
+target_link_libraries(ident_dynamics PUBLIC ident_fit ident_model PRIVATE ident_report Ceres::ceres ident_yaml fmt::fmt ident_warnings)
 add_library(ident::dynamics ALIAS ident_dynamics)

@@ -11,6 +11,7 @@
 #include "ident/core/error.hpp"
 #include "ident/dynamics/pseudo_inertia.hpp"
 #include "ident/dynamics/regressor.hpp"
+#include "ident/report/svg.hpp"
 #include "yaml/strict_yaml.hpp"
 
 namespace ident {
@@ -312,28 +313,7 @@ std::string format_dynamics_metrics(const DynamicsOutputInputs& in,
 
 namespace {
 
-std::string html_escape(const std::string& in) {
-  std::string out;
-  for (char c : in) {
-    switch (c) {
-      case '&':
-        out += "&amp;";
-        break;
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      default:
-        out += c;
-    }
-  }
-  return out;
-}
+std::string html_escape(const std::string& in) { return report::xml_escape(in); }
 
 std::string cell(double v, int precision = 4) {
   if (!std::isfinite(v)) return "<td>-</td>";

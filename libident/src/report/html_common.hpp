@@ -5,6 +5,7 @@
 
 #include <string>
 
+#include "ident/fit/evaluate.hpp"
 #include "ident/report/common.hpp"
 #include "ident/report/svg.hpp"
 
@@ -19,5 +20,12 @@ inline std::string num(double v, int digits = 4) { return format_number(v, digit
 [[nodiscard]] std::string html_page_begin(const std::string& title);
 /// The "Provenance" section: version, command, inputs with sizes and checksums.
 [[nodiscard]] std::string html_provenance(const Provenance& provenance);
+
+/// metrics.yaml lines of one residual statistic, "<indent><name>: {samples: .., rms: .., ...}".
+void append_residual_metrics(std::string& o, const char* indent, const char* name,
+                             const ResidualMetrics& m);
+/// metrics.yaml entry of one joint (name, the whole log's statistics, then moving and rest), at
+/// the indentation of a log's `joints:` list.
+void append_joint_metrics(std::string& o, const std::string& name, const JointMetrics& m);
 
 }  // namespace ident::report::detail

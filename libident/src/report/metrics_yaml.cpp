@@ -28,6 +28,28 @@ std::vector<LogEvaluation> evaluate_logs(const RobotModel& model, const Friction
   return out;
 }
 
+namespace detail {
+
+void append_residual_metrics(std::string& o, const char* indent, const char* name,
+                             const ResidualMetrics& m) {
+  fmt::format_to(std::back_inserter(o),
+                 "{}{}: {{samples: {}, rms: {}, nrmse: {}, r2: {}, max_error: {}}}\n", indent, name,
+                 m.samples, yaml::number(m.rms), yaml::number(m.nrmse), yaml::number(m.r2),
+                 yaml::number(m.max_error));
+}
+
+void append_joint_metrics(std::string& o, const std::string& name, const JointMetrics& m) {
+  fmt::format_to(std::back_inserter(o),
+                 "      - name: {}\n        samples: {}\n        rms: {}\n        nrmse: {}\n  "
+                 "      r2: {}\n        max_error: {}\n",
+                 yaml::str(name), m.all.samples, yaml::number(m.all.rms), yaml::number(m.all.nrmse),
+                 yaml::number(m.all.r2), yaml::number(m.all.max_error));
+  append_residual_metrics(o, "        ", "moving", m.moving);
+  append_residual_metrics(o, "        ", "rest", m.rest);
+}
+
+}  // namespace detail
+
 std::string format_metrics_yaml(const FrictionFile& friction, const std::string& friction_path,
                                 const std::vector<LogEvaluation>& evaluations) {
   std::string o = "format: ident-metrics/1\n";
@@ -35,26 +57,13 @@ std::string format_metrics_yaml(const FrictionFile& friction, const std::string&
   if (!friction_path.empty()) fmt::format_to(out, "friction: {}\n", yaml::str(friction_path));
   fmt::format_to(out, "model: {}\n", to_string(friction.model));
   o += evaluations.empty() ? "logs: []\n" : "logs:\n";
-  auto part = [&](const char* name, const ResidualMetrics& m) {
-    fmt::format_to(out, "        {}: {{samples: {}, rms: {}, nrmse: {}, r2: {}, max_error: {}}}\n",
-                   name, m.samples, yaml::number(m.rms), yaml::number(m.nrmse), yaml::number(m.r2),
-                   yaml::number(m.max_error));
-  };
   for (const auto& e : evaluations) {
     fmt::format_to(out, "  - path: {}\n    fitted: {}\n    joints:\n", yaml::str(e.path),
                    e.fitted ? "true" : "false");
     for (std::size_t j = 0; j < e.evaluation.joints.size(); ++j) {
-      const JointMetrics& m = e.evaluation.joints[j];
       const std::string name =
           j < friction.joints.size() ? friction.joints[j].name : fmt::format("joint{}", j + 1);
-      fmt::format_to(out,
-                     "      - name: {}\n        samples: {}\n        rms: {}\n        nrmse: {}\n  "
-                     "      r2: {}\n        max_error: {}\n",
-                     yaml::str(name), m.all.samples, yaml::number(m.all.rms),
-                     yaml::number(m.all.nrmse), yaml::number(m.all.r2),
-                     yaml::number(m.all.max_error));
-      part("moving", m.moving);
-      part("rest", m.rest);
+      detail::append_joint_metrics(o, name, e.evaluation.joints[j]);
     }
   }
   return o;

@@ -524,9 +524,7 @@ std::string format_payload_metrics_yaml(const RobotModel& model, const FrictionF
                  result.rest.within_band, result.rest.checked);
   o += evaluations.empty() ? "logs: []\n" : "logs:\n";
   auto part = [&](const char* indent, const char* name, const ResidualMetrics& m) {
-    fmt::format_to(out, "{}{}: {{samples: {}, rms: {}, nrmse: {}, r2: {}, max_error: {}}}\n",
-                   indent, name, m.samples, yaml::number(m.rms), yaml::number(m.nrmse),
-                   yaml::number(m.r2), yaml::number(m.max_error));
+    detail::append_residual_metrics(o, indent, name, m);
   };
   for (const PayloadLogEvaluation& e : evaluations) {
     fmt::format_to(out, "  - path: {}\n    fitted: true\n    payload_modelled: {}\n    joints:\n",
@@ -535,14 +533,7 @@ std::string format_payload_metrics_yaml(const RobotModel& model, const FrictionF
       const JointMetrics& m = e.has_with ? e.with.joints[j] : e.without.joints[j];
       const std::string name =
           j < friction.joints.size() ? friction.joints[j].name : fmt::format("joint{}", j + 1);
-      fmt::format_to(out,
-                     "      - name: {}\n        samples: {}\n        rms: {}\n        nrmse: {}\n  "
-                     "      r2: {}\n        max_error: {}\n",
-                     yaml::str(name), m.all.samples, yaml::number(m.all.rms),
-                     yaml::number(m.all.nrmse), yaml::number(m.all.r2),
-                     yaml::number(m.all.max_error));
-      part("        ", "moving", m.moving);
-      part("        ", "rest", m.rest);
+      detail::append_joint_metrics(o, name, m);
       o += "        without_payload:\n";
       const JointMetrics& w = e.without.joints[j];
       part("          ", "all", w.all);
