@@ -373,7 +373,7 @@ struct SimRun {
       q_meas_prev[j] = quantize(q0[j], opt.sensors.encoder_counts_per_rev > 0
                                            ? 2.0 * M_PI / opt.sensors.encoder_counts_per_rev
                                            : 0.0);
-    llt = Eigen::LLT<MatrixXd>(n);
+    llt.emplace(n);  // in place: a moved LLT(n) would read its uninitialised status
   }
 
   /// Sensors at t: encoder-quantized q; dq from the filtered difference of q (or ideal).
@@ -471,7 +471,7 @@ struct SimRun {
         for (int b = 0; b < n; ++b)
           Mf(a, b) = mbuf[static_cast<std::size_t>(dof[static_cast<std::size_t>(a)] * m->nv +
                                                    dof[static_cast<std::size_t>(b)])];
-      llt.compute(Mf);
+      llt->compute(Mf);
       for (int iter = 0; iter <= n; ++iter) {
         std::vector<int> S;
         for (int j = 0; j < n; ++j)
@@ -483,8 +483,8 @@ struct SimRun {
           known[j] = tau_m[j] + f_applied[j] + tau_ext[j] - d->qfrc_bias[v] +
                      (obstacle_geom >= 0 ? d->qfrc_constraint[v] : 0.0);
         }
-        const VectorXd y = llt.solve(known);  // accelerations without stick torques
-        const MatrixXd a_inv = llt.solve(MatrixXd::Identity(n, n));
+        const VectorXd y = llt->solve(known);  // accelerations without stick torques
+        const MatrixXd a_inv = llt->solve(MatrixXd::Identity(n, n));
         MatrixXd a_ss(S.size(), S.size());
         VectorXd y_s(S.size());
         for (std::size_t u = 0; u < S.size(); ++u) {
@@ -732,7 +732,7 @@ struct SimRun {
   std::vector<mjtNum> jacp;
   VectorXd tau_m, f_applied, tau_ext, known, tf_acc, tc_acc;
   VectorXd q_meas_prev, dq_filt;
-  Eigen::LLT<MatrixXd> llt;
+  std::optional<Eigen::LLT<MatrixXd>> llt;    // sized in reserve_rows
   VectorXd q_true, dq_true, q_meas, dq_meas;  // sensors at t
   bool first = true;
   bool in_contact = false;  // in this control period
