@@ -69,6 +69,51 @@ CLI::App* add_inspect_command(CLI::App& app, InspectOptions& inspect) {
   return cmd_inspect;
 }
 
+/// `ident simulate`'s sensor and controller options (noise, encoder, filter, timing, controller).
+void add_simulate_sensor_options(CLI::App* cmd_sim, SimulateOptions& sim) {
+  cmd_sim
+      ->add_option("--current-noise", sim.current_noise,
+                   "current noise sigma as a fraction of the rated current")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  cmd_sim
+      ->add_option("--encoder-counts", sim.encoder_counts,
+                   "encoder counts per joint revolution (0: no quantization)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  cmd_sim
+      ->add_option("--velocity-filter", sim.velocity_filter,
+                   "low-pass cut-off of the velocity estimate, Hz (0: true velocity)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  cmd_sim->add_option("--jitter", sim.jitter, "sigma of the control period's variation, s")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  cmd_sim->add_option("--drop", sim.drop, "probability that a sample is missing from the log")
+      ->check(CLI::Range(0.0, 0.5))
+      ->capture_default_str();
+  cmd_sim->add_flag("--log-torque", sim.log_torque,
+                    "log joint torques tau<j> instead of motor currents i<j>");
+  cmd_sim->add_flag("--torque-sensor", sim.torque_sensor,
+                    "also log joint torque sensors tau_j<j>: the torque after the gear, tau_m - "
+                    "tau_f - armature q''");
+  cmd_sim
+      ->add_option("--torque-sensor-noise", sim.torque_sensor_noise,
+                   "joint torque sensor noise sigma as a fraction of the joint's torque_limit")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  cmd_sim
+      ->add_option("--model-error", sim.model_error,
+                   "relative error of the controller's feed-forward model")
+      ->capture_default_str();
+  cmd_sim->add_option("--bandwidth", sim.bandwidth, "position controller bandwidth, Hz")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cmd_sim->add_flag(
+      "--truth-columns", sim.truth_columns,
+      "also log the true friction tau_f<j> and contact torque tau_c<j> (u = tau_f + tau_c)");
+}
+
 /// `ident simulate`: its options, bound to `sim`.
 CLI::App* add_simulate_command(CLI::App& app, SimulateOptions& sim) {
   auto* cmd_sim = app.add_subcommand("simulate",
@@ -143,47 +188,7 @@ CLI::App* add_simulate_command(CLI::App& app, SimulateOptions& sim) {
   cmd_sim->add_option("--obstacle-radius", sim.obstacle_radius, "radius of that sphere, m")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
-  cmd_sim
-      ->add_option("--current-noise", sim.current_noise,
-                   "current noise sigma as a fraction of the rated current")
-      ->check(CLI::NonNegativeNumber)
-      ->capture_default_str();
-  cmd_sim
-      ->add_option("--encoder-counts", sim.encoder_counts,
-                   "encoder counts per joint revolution (0: no quantization)")
-      ->check(CLI::NonNegativeNumber)
-      ->capture_default_str();
-  cmd_sim
-      ->add_option("--velocity-filter", sim.velocity_filter,
-                   "low-pass cut-off of the velocity estimate, Hz (0: true velocity)")
-      ->check(CLI::NonNegativeNumber)
-      ->capture_default_str();
-  cmd_sim->add_option("--jitter", sim.jitter, "sigma of the control period's variation, s")
-      ->check(CLI::NonNegativeNumber)
-      ->capture_default_str();
-  cmd_sim->add_option("--drop", sim.drop, "probability that a sample is missing from the log")
-      ->check(CLI::Range(0.0, 0.5))
-      ->capture_default_str();
-  cmd_sim->add_flag("--log-torque", sim.log_torque,
-                    "log joint torques tau<j> instead of motor currents i<j>");
-  cmd_sim->add_flag("--torque-sensor", sim.torque_sensor,
-                    "also log joint torque sensors tau_j<j>: the torque after the gear, tau_m - "
-                    "tau_f - armature q''");
-  cmd_sim
-      ->add_option("--torque-sensor-noise", sim.torque_sensor_noise,
-                   "joint torque sensor noise sigma as a fraction of the joint's torque_limit")
-      ->check(CLI::NonNegativeNumber)
-      ->capture_default_str();
-  cmd_sim
-      ->add_option("--model-error", sim.model_error,
-                   "relative error of the controller's feed-forward model")
-      ->capture_default_str();
-  cmd_sim->add_option("--bandwidth", sim.bandwidth, "position controller bandwidth, Hz")
-      ->check(CLI::PositiveNumber)
-      ->capture_default_str();
-  cmd_sim->add_flag(
-      "--truth-columns", sim.truth_columns,
-      "also log the true friction tau_f<j> and contact torque tau_c<j> (u = tau_f + tau_c)");
+  add_simulate_sensor_options(cmd_sim, sim);
   cmd_sim
       ->add_option(
           "--reaction", sim.reaction,
