@@ -33,6 +33,63 @@ void center_held_torque(Log& log) {
     log.tau.col(k) = 0.5 * (log.tau.col(k) + log.tau.col(k - 1));
 }
 
+/// stdout: the fit's summary and its per-joint table (nominal vs corrected).
+void print_fit(const RobotModel& model, const DynamicsFitResult& res, std::size_t n_logs) {
+  const int n = model.dof();
+  fmt::print(
+      "rigid-body identification: {} log(s), {} samples, {} base parameters (of {}), condition "
+      "{:.4g}, {} held at the URDF\n",
+      n_logs, res.samples, res.base.rank, res.base.parameters, res.condition, res.held.size());
+  fmt::print(
+      "data cost (sum of squared weighted residuals): LS {:.6g}, physically consistent {:.6g}; "
+      "{}\n",
+      res.ls_chi2, res.consistent_chi2, res.ceres_report);
+  fmt::print("{:>2} {:<22} {:>7} {:>9} {:>9} {:>8} {:>8} {:>9}\n", "j", "joint", "rows", "rms nom",
+             "rms corr", "r2 nom", "r2 corr", "slip r/s");
+  for (int j = 0; j < n; ++j) {
+    const auto& nom = res.fit_nominal[static_cast<std::size_t>(j)];
+    const auto& cor = res.fit_corrected[static_cast<std::size_t>(j)];
+    fmt::print("{:>2} {:<22} {:>7} {} {} {} {} {}\n", j + 1,
+               model.bodies()[static_cast<std::size_t>(j)].joint, nom.rows, num(nom.rms, 9, 4),
+               num(cor.rms, 9, 4), num(nom.r2, 8, 4), num(cor.r2, 8, 4),
+               num(res.slip_speed[j], 9, 3));
+  }
+}
+
+/// stdout: the held-out prediction per joint (nominal vs corrected).
+void print_validation(const RobotModel& model, const std::vector<JointPrediction>& val_nominal,
+                      const std::vector<JointPrediction>& val_corrected, std::size_t n_logs) {
+  const int n = model.dof();
+  fmt::print("held-out prediction (tau = Y pi + friction, slip rows of {} log(s)):\n", n_logs);
+  fmt::print("{:>2} {:<22} {:>7} {:>9} {:>9} {:>8} {:>8}\n", "j", "joint", "rows", "rms nom",
+             "rms corr", "r2 nom", "r2 corr");
+  for (int j = 0; j < n; ++j) {
+    const auto& nom = val_nominal[static_cast<std::size_t>(j)];
+    const auto& cor = val_corrected[static_cast<std::size_t>(j)];
+    fmt::print("{:>2} {:<22} {:>7} {} {} {} {}\n", j + 1,
+               model.bodies()[static_cast<std::size_t>(j)].joint, nom.rows, num(nom.rms, 9, 4),
+               num(cor.rms, 9, 4), num(nom.r2, 8, 4), num(cor.r2, 8, 4));
+  }
+}
+
+/// stdout: the drive gains from the payload logs.
+void print_gains(const RobotModel& model, const DriveGainResult& g, std::size_t n_logs,
+                 double payload_mass) {
+  const int n = model.dof();
+  fmt::print(
+      "drive gains from {} payload log(s), {} kg (payload CoM on the way: [{:.4f}, {:.4f}, "
+      "{:.4f}] m, tip frame):\n",
+      n_logs, payload_mass, g.payload_com.x(), g.payload_com.y(), g.payload_com.z());
+  fmt::print("{:>2} {:<22} {:>12} {:>10} {:>10} {:>8}\n", "j", "joint", "gain N*m/A", "scale",
+             "1-sigma", "rows");
+  for (int j = 0; j < n; ++j) {
+    fmt::print("{:>2} {:<22} {} {} {} {:>8}\n", j + 1,
+               model.bodies()[static_cast<std::size_t>(j)].joint, num(g.gain[j], 12, 5),
+               num(g.scale[j], 10, 4), num(g.scale_stderr[j], 10, 2),
+               g.rows[static_cast<std::size_t>(j)]);
+  }
+}
+
 }  // namespace
 
 int run_dynamics(const DynamicsOptions& o) {
@@ -153,52 +210,11 @@ int run_dynamics(const DynamicsOptions& o) {
   notes.set_logs(o.logs);
   for (const std::string& note : model.notes()) notes.add(note);
   for (const std::string& note : res.notes) notes.add(note);
-  fmt::print(
-      "rigid-body identification: {} log(s), {} samples, {} base parameters (of {}), condition "
-      "{:.4g}, {} held at the URDF\n",
-      logs.size(), res.samples, res.base.rank, res.base.parameters, res.condition, res.held.size());
-  fmt::print(
-      "data cost (sum of squared weighted residuals): LS {:.6g}, physically consistent {:.6g}; "
-      "{}\n",
-      res.ls_chi2, res.consistent_chi2, res.ceres_report);
-  fmt::print("{:>2} {:<22} {:>7} {:>9} {:>9} {:>8} {:>8} {:>9}\n", "j", "joint", "rows", "rms nom",
-             "rms corr", "r2 nom", "r2 corr", "slip r/s");
-  for (int j = 0; j < n; ++j) {
-    const auto& nom = res.fit_nominal[static_cast<std::size_t>(j)];
-    const auto& cor = res.fit_corrected[static_cast<std::size_t>(j)];
-    fmt::print("{:>2} {:<22} {:>7} {} {} {} {} {}\n", j + 1,
-               model.bodies()[static_cast<std::size_t>(j)].joint, nom.rows, num(nom.rms, 9, 4),
-               num(cor.rms, 9, 4), num(nom.r2, 8, 4), num(cor.r2, 8, 4),
-               num(res.slip_speed[j], 9, 3));
-  }
-  if (!vlogs.empty()) {
-    fmt::print("held-out prediction (tau = Y pi + friction, slip rows of {} log(s)):\n",
-               vlogs.size());
-    fmt::print("{:>2} {:<22} {:>7} {:>9} {:>9} {:>8} {:>8}\n", "j", "joint", "rows", "rms nom",
-               "rms corr", "r2 nom", "r2 corr");
-    for (int j = 0; j < n; ++j) {
-      const auto& nom = val_nominal[static_cast<std::size_t>(j)];
-      const auto& cor = val_corrected[static_cast<std::size_t>(j)];
-      fmt::print("{:>2} {:<22} {:>7} {} {} {} {}\n", j + 1,
-                 model.bodies()[static_cast<std::size_t>(j)].joint, nom.rows, num(nom.rms, 9, 4),
-                 num(cor.rms, 9, 4), num(nom.r2, 8, 4), num(cor.r2, 8, 4));
-    }
-  }
+  print_fit(model, res, logs.size());
+  if (!vlogs.empty()) print_validation(model, val_nominal, val_corrected, vlogs.size());
   if (gains) {
     for (const std::string& note : gains->notes) notes.add(note);
-    fmt::print(
-        "drive gains from {} payload log(s), {} kg (payload CoM on the way: [{:.4f}, {:.4f}, "
-        "{:.4f}] m, tip frame):\n",
-        plogs.size(), o.payload_mass, gains->payload_com.x(), gains->payload_com.y(),
-        gains->payload_com.z());
-    fmt::print("{:>2} {:<22} {:>12} {:>10} {:>10} {:>8}\n", "j", "joint", "gain N*m/A", "scale",
-               "1-sigma", "rows");
-    for (int j = 0; j < n; ++j) {
-      fmt::print("{:>2} {:<22} {} {} {} {:>8}\n", j + 1,
-                 model.bodies()[static_cast<std::size_t>(j)].joint, num(gains->gain[j], 12, 5),
-                 num(gains->scale[j], 10, 4), num(gains->scale_stderr[j], 10, 2),
-                 gains->rows[static_cast<std::size_t>(j)]);
-    }
+    print_gains(model, *gains, plogs.size(), o.payload_mass);
   }
   fmt::print("-> {}\n-> {}\n-> {}\n", o.out, urdf_out, base_out);
   if (!o.metrics.empty()) fmt::print("metrics -> {}\n", o.metrics);
