@@ -20,25 +20,33 @@
 
 namespace ident::app {
 
+namespace {
+
+/// The robot with the payload of payload.yaml `path` on its tip link: the observer then expects
+/// its dynamics. @throws InputError for a payload of another robot or an unidentified mass/CoM.
+RobotModel with_payload_file(const RobotModel& model, const std::string& path) {
+  // The payload goes into the model: the observer then expects its dynamics.
+  const PayloadFile pf = read_payload_yaml(path);
+  if (pf.frame != model.tip_link()) {
+    throw InputError(
+        fmt::format("{}: payload frame '{}' is not this robot's tip link '{}': a payload file "
+                    "for another robot?",
+                    path, pf.frame, model.tip_link()));
+  }
+  if (!std::isfinite(pf.value.mass) || !pf.value.com.allFinite())
+    throw InputError(path + ": mass or com not identified (null): cannot compensate it");
+  const Eigen::Matrix<double, 6, 1>& I = pf.value.inertia;  // ixx, iyy, izz, ixy, ixz, iyz
+  Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();
+  if (pf.has_inertia && I.allFinite())
+    inertia << I[0], I[3], I[4], I[3], I[1], I[5], I[4], I[5], I[2];
+  return model.with_payload(pf.value.mass, pf.value.com, inertia);
+}
+
+}  // namespace
+
 int run_detect(const DetectOptions& o) {
   RobotModel model = RobotModel::load(o.robot);
-  if (!o.payload.empty()) {
-    // The payload goes into the model: the observer then expects its dynamics.
-    const PayloadFile pf = read_payload_yaml(o.payload);
-    if (pf.frame != model.tip_link()) {
-      throw InputError(
-          fmt::format("{}: payload frame '{}' is not this robot's tip link '{}': a payload file "
-                      "for another robot?",
-                      o.payload, pf.frame, model.tip_link()));
-    }
-    if (!std::isfinite(pf.value.mass) || !pf.value.com.allFinite())
-      throw InputError(o.payload + ": mass or com not identified (null): cannot compensate it");
-    const Eigen::Matrix<double, 6, 1>& I = pf.value.inertia;  // ixx, iyy, izz, ixy, ixz, iyz
-    Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();
-    if (pf.has_inertia && I.allFinite())
-      inertia << I[0], I[3], I[4], I[3], I[1], I[5], I[4], I[5], I[2];
-    model = model.with_payload(pf.value.mass, pf.value.com, inertia);
-  }
+  if (!o.payload.empty()) model = with_payload_file(model, o.payload);
   const int n = model.dof();
   runtime::DetectorFile df;
   runtime::DetectorConfig& cfg = df.config;
