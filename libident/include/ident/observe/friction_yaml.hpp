@@ -68,6 +68,21 @@ struct FrictionFitInfo {
   std::size_t breakaway_events = 0;  ///< events behind `static` (extension)
 };
 
+/// The residual of the fit's own logs, |tau_ext| after the friction model, per joint (docs/
+/// detector.md "Thresholds from the fit"): what a collision-free run of this arm looks like to
+/// the detector. Written by `ident friction`, optional in friction.yaml (`envelope:` per joint).
+/// Robust quantiles, so that a stray contact in a fit log does not set the bound.
+struct ResidualEnvelope {
+  double quantile = 0.999;       ///< fraction of samples under each bound below
+  double rest = 0.0;             ///< N·m, |residual| quantile while the joint does not slip
+  std::size_t rest_samples = 0;  ///< samples behind `rest`
+  /// Upper edges of the speed bins, rad/s, increasing; bin i holds |dq| in (speed[i-1], speed[i]]
+  /// (bin 0 from the velocity deadband). Same size as `moving` and `moving_samples`.
+  Eigen::VectorXd speed;
+  Eigen::VectorXd moving;                   ///< N·m, |residual| quantile per speed bin
+  std::vector<std::size_t> moving_samples;  ///< samples per speed bin
+};
+
 struct JointFriction {
   std::string name;
   JointFrictionParameters params;  ///< NaN: not identifiable
@@ -77,6 +92,7 @@ struct JointFriction {
   bool has_fit = true;
   FrictionFitInfo fit;
   std::map<std::string, std::string> not_identifiable;  ///< parameter name -> reason
+  std::optional<ResidualEnvelope> envelope;             ///< nullopt: not written (older files)
 };
 
 struct FrictionFile {
