@@ -11,3 +11,5 @@ foreach(t test_cli_determinism test_cli_interrupt)
 endforeach()
 # docs/cli.md must be the binary's --help word for word (regenerate with scripts/cli-doc).
 add_test(NAME cli_doc_matches_help COMMAND ${PROJECT_SOURCE_DIR}/scripts/cli-doc --check --ident $<TARGET_FILE:ident>)
+# docs/guide.md's marked console blocks must be what the binary prints (scripts/guide-doc).
+add_test(NAME guide_doc_matches_binary COMMAND ${PROJECT_SOURCE_DIR}/scripts/guide-doc --check --ident $<TARGET_FILE:ident>)
