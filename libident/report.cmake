@@ -11,6 +11,7 @@ add_library(ident_report
   ${CMAKE_CURRENT_LIST_DIR}/src/report/metrics_summary.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/report/detection_report.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/report/payload_report.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/src/report/calibration_yaml.cpp
 )
 target_include_directories(ident_report PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_LIST_DIR}/include>)
 target_link_libraries(ident_report PUBLIC ident_fit ident_payload ident_offline ident_core PRIVATE ident_yaml fmt::fmt ident_warnings)

@@ -8,6 +8,7 @@
 #include <optional>
 #include <string>
 
+#include "calibrate_options.hpp"
 #include "commands.hpp"
 #include "detect_options.hpp"
 #include "friction_options.hpp"
@@ -785,6 +786,52 @@ CLI::App* add_excite_command(CLI::App& app, ExciteOptions& ex) {
   return cmd_ex;
 }
 
+/// `ident calibrate`: its options, bound to `cal`.
+CLI::App* add_calibrate_command(CLI::App& app, CalibrateOptions& cal) {
+  auto* cmd = app.add_subcommand(
+      "calibrate",
+      "Every stage the inputs allow (dynamics, friction, payload, detector thresholds) into one "
+      "folder, with a summary report and calibration.yaml for later commands");
+  cmd->add_option("--robot", cal.robot, "robot.yaml (docs/formats.md)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--log", cal.logs,
+                  "collision-free, payload-free identification log (CSV); repeatable")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--out", cal.out,
+                  "folder to write (must not exist, or be a calibration folder with --force)")
+      ->required();
+  cmd->add_option("--columns", cal.columns,
+                  "column map for logs with other names or no header (docs/formats.md)")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--payload-log", cal.payload_logs,
+                  "log recorded with the payload mounted (payload stage); repeatable")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--payload-mass", cal.payload_mass,
+                  "kg, the known mass of the --payload-log payload: calibrates the drive gains")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--validate", cal.validate,
+                  "held-out collision-free log: prediction tables and the detector's "
+                  "false-alarm check; repeatable")
+      ->check(CLI::ExistingFile);
+  cmd->add_flag("--no-dynamics", cal.no_dynamics,
+                "keep the robot.yaml's inertials (no rigid-body identification stage)");
+  cmd->add_flag("--force", cal.force, "replace an existing calibration folder");
+  cmd->add_option("--skip-rows", cal.skip_rows,
+                  "ignore this many data rows at the start of every log (junk rows)")
+      ->capture_default_str();
+  cmd->add_flag("--allow-nan", cal.allow_nan,
+                "drop rows with NaN/inf cells instead of failing (reported)");
+  cmd->add_flag("--drop-invalid-rows", cal.drop_invalid_rows, kDropInvalidRowsHelp);
+  cmd->add_option("--torque-timing", cal.torque_timing,
+                  "sampled (tau/current measures a continuous signal) or held (a command held "
+                  "until the next sample)")
+      ->check(CLI::IsMember({"sampled", "held"}))
+      ->capture_default_str();
+  return cmd;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -818,6 +865,9 @@ int main(int argc, char** argv) {
 
   ExciteOptions ex;
   CLI::App* cmd_ex = add_excite_command(app, ex);
+
+  CalibrateOptions cal;
+  CLI::App* cmd_cal = add_calibrate_command(app, cal);
 
   try {
     app.parse(argc, argv);
@@ -863,6 +913,11 @@ int main(int argc, char** argv) {
       return run_detect(det);
     }
     if (cmd_ex->parsed()) return run_excite(ex);
+    if (cmd_cal->parsed()) {
+      cal.command = command;
+      cal.version = IDENT_VERSION;
+      return run_calibrate(cal);
+    }
     if (cmd_sim->parsed()) {
       for (int k = 0; k < argc; ++k)
         sim.command += (k ? " " : "") + std::string(k ? argv[k] : "ident");

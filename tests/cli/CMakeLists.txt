@@ -2,6 +2,10 @@
 ident_add_test(test_cli SOURCES test_cli.cpp LIBS ident_model yaml-cpp)
 target_compile_definitions(test_cli PRIVATE IDENT_EXE="$<TARGET_FILE:ident>")
 add_dependencies(test_cli ident)
+# ident calibrate: one folder, inputs by content, complete or absent.
+ident_add_test(test_cli_calibrate SOURCES test_calibrate.cpp LIBS yaml-cpp fmt::fmt)
+target_compile_definitions(test_cli_calibrate PRIVATE IDENT_EXE="$<TARGET_FILE:ident>")
+add_dependencies(test_cli_calibrate ident)
 # Same inputs -> byte-identical outputs; SIGINT/SIGTERM at several moments -> all outputs or none.
 foreach(t test_cli_determinism test_cli_interrupt)
   string(REPLACE "test_cli_" "test_" src ${t})
