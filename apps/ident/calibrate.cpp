@@ -139,8 +139,8 @@ std::string summary_page(const CalibrateOptions& c, const report::CalibrationFil
   h += "<h2>Files</h2>\n<table><tr><th>file</th><th>what</th></tr>\n";
   auto row = [&](const std::string& file, const char* what) {
     if (!file.empty())
-      h += fmt::format("<tr><td><a href=\"{0}\">{0}</a></td><td>{1}</td></tr>\n",
-                       html_escape(file), what);
+      h += fmt::format("<tr><td><a href=\"{0}\">{0}</a></td><td>{1}</td></tr>\n", html_escape(file),
+                       what);
   };
   row(cal.robot == c.robot ? "" : cal.robot, "corrected robot.yaml (URDF beside it)");
   row(cal.friction, "friction.yaml: joint friction");
@@ -246,9 +246,8 @@ int run_calibrate(const CalibrateOptions& given) {
       }
       d.command = c.command;
       d.version = c.version;
-      stages.push_back({"dynamics", d.report, run_captured("dynamics", [&] {
-                          return run_dynamics(d);
-                        })});
+      stages.push_back(
+          {"dynamics", d.report, run_captured("dynamics", [&] { return run_dynamics(d); })});
       robot = "robot.yaml";
     }
     cal.robot = robot;
@@ -264,9 +263,8 @@ int run_calibrate(const CalibrateOptions& given) {
     f.metrics = "friction-metrics.yaml";
     f.command = c.command;
     f.version = c.version;
-    stages.push_back({"friction", f.report, run_captured("friction", [&] {
-                        return run_friction(f);
-                      })});
+    stages.push_back(
+        {"friction", f.report, run_captured("friction", [&] { return run_friction(f); })});
 
     if (!c.payload_logs.empty()) {
       PayloadOptions p;
@@ -279,9 +277,8 @@ int run_calibrate(const CalibrateOptions& given) {
       p.metrics = "payload-metrics.yaml";
       p.command = c.command;
       p.version = c.version;
-      stages.push_back({"payload", p.report, run_captured("payload", [&] {
-                          return run_payload(p);
-                        })});
+      stages.push_back(
+          {"payload", p.report, run_captured("payload", [&] { return run_payload(p); })});
     }
 
     DetectOptions t;
@@ -296,9 +293,8 @@ int run_calibrate(const CalibrateOptions& given) {
     t.report = "detect.html";
     t.command = c.command;
     t.version = c.version;
-    stages.push_back({"detector", t.report, run_captured("detector", [&] {
-                        return run_detect(t);
-                      })});
+    stages.push_back(
+        {"detector", t.report, run_captured("detector", [&] { return run_detect(t); })});
 
     for (const StageOutput& s : stages) cal.stages.push_back(s.name);
     cal.report = "report.html";
@@ -334,8 +330,7 @@ void apply_calibration(const std::string& dir, DetectOptions& o) {
   if (o.config.empty() && o.threshold.empty()) o.config = cal.detector;
   fill_read_options(cal, o);
   if (!cal.payload.empty() && o.payload.empty()) {
-    fmt::print(stderr,
-               "note: {} not applied: give --payload {} when that payload is mounted\n",
+    fmt::print(stderr, "note: {} not applied: give --payload {} when that payload is mounted\n",
                cal.payload, cal.payload);
   }
 }

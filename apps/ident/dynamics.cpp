@@ -192,9 +192,13 @@ int run_dynamics(const DynamicsOptions& o) {
   for (const auto& p : o.payload_logs) inputs.push_back(p);
 
   std::vector<JointPrediction> val_nominal, val_corrected;
+  std::vector<PredictionSeries> series_nominal, series_corrected;
+  const bool plots = !o.report.empty();
   if (!vlogs.empty()) {
-    val_nominal = predict_dynamics(model, vlogs, res.nominal, fo, res.slip_speed);
-    val_corrected = predict_dynamics(model, vlogs, res.corrected, fo, res.slip_speed);
+    val_nominal = predict_dynamics(model, vlogs, res.nominal, fo, res.slip_speed,
+                                   plots ? &series_nominal : nullptr);
+    val_corrected = predict_dynamics(model, vlogs, res.corrected, fo, res.slip_speed,
+                                     plots ? &series_corrected : nullptr);
   }
 
   OutputSet outputs(inputs);
@@ -204,7 +208,9 @@ int run_dynamics(const DynamicsOptions& o) {
   if (!o.metrics.empty())
     outputs.add(o.metrics, format_dynamics_metrics(di, val_nominal, val_corrected));
   if (!o.report.empty())
-    outputs.add(o.report, format_dynamics_report(di, val_nominal, val_corrected, o.validate));
+    outputs.add(o.report, format_dynamics_report(di, val_nominal, val_corrected, o.validate,
+                                                 {&series_nominal, &series_corrected,
+                                                  o.validate.empty() ? "" : o.validate[0]}));
   outputs.commit();
 
   notes.set_logs(o.logs);

@@ -50,9 +50,9 @@ TEST_CASE("ident calibrate writes one folder that later commands use without ret
   const std::string log = source_path("datasets/ur10e_friction.csv");
   const std::string payload = source_path("datasets/ur10e_payload.csv");
   const std::string held = source_path("datasets/ur10e_collision.csv");
-  const auto r = run_ident("calibrate --robot " + q(robot) + " --log " + q(log) +
-                           " --payload-log " + q(payload) + " --validate " + q(held) +
-                           " --out " + q(out.string()));
+  const auto r =
+      run_ident("calibrate --robot " + q(robot) + " --log " + q(log) + " --payload-log " +
+                q(payload) + " --validate " + q(held) + " --out " + q(out.string()));
   INFO(r.err);
   REQUIRE(r.code == 0);
   for (const char* f : {"robot.yaml", "robot.urdf", "friction.yaml", "payload.yaml",

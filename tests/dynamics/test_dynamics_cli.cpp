@@ -26,6 +26,11 @@ TEST_CASE("ident dynamics on datasets/ur10e_friction.csv", "[dynamics][cli]") {
   const std::string html = ident::test::read_all((dir / "r.html").string());
   CHECK(html.find("Links: URDF and corrected") != std::string::npos);
   CHECK(html.find("Held out") != std::string::npos);
+  // One torque-over-time plot per joint of the held-out log.
+  std::size_t plots = 0;
+  for (std::size_t at = html.find("<svg"); at != std::string::npos; at = html.find("<svg", at + 1))
+    ++plots;
+  CHECK(plots == 6);
   CHECK(r.out.find("held-out prediction") != std::string::npos);
   const auto f =
       run_ident("friction --robot " + out + " --log " + source_path("datasets/ur10e_friction.csv") +

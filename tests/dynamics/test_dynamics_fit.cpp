@@ -71,7 +71,20 @@ TEST_CASE("wrong URDF: the corrected model predicts like the truth, friction rec
   }
   const auto p_true = predict_dynamics(nominal, held_out, truth, o, res.slip_speed);
   const auto p_nom = predict_dynamics(nominal, held_out, res.nominal, o, res.slip_speed);
-  const auto p_cor = predict_dynamics(nominal, held_out, res.corrected, o, res.slip_speed);
+  std::vector<PredictionSeries> series;
+  const auto p_cor = predict_dynamics(nominal, held_out, res.corrected, o, res.slip_speed, &series);
+  // The rows plotted are the rows the table sums up: their rms, computed here from the series, is
+  // the Gram-matrix rms of the table.
+  REQUIRE(series.size() == static_cast<std::size_t>(n));
+  for (int j = 0; j < n; ++j) {
+    const PredictionSeries& s = series[static_cast<std::size_t>(j)];
+    REQUIRE(s.t.size() == p_cor[static_cast<std::size_t>(j)].rows);
+    double ss = 0.0;
+    for (std::size_t i = 0; i < s.t.size(); ++i)
+      ss += (s.measured[i] - s.predicted[i]) * (s.measured[i] - s.predicted[i]);
+    CHECK(std::sqrt(ss / static_cast<double>(s.t.size())) ==
+          Approx(p_cor[static_cast<std::size_t>(j)].rms).epsilon(1e-6));
+  }
   for (int j = 0; j < n; ++j) {
     const auto uj = static_cast<std::size_t>(j);
     INFO("joint " << j + 1 << ": rms true " << p_true[uj].rms << " nominal " << p_nom[uj].rms

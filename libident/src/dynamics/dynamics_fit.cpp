@@ -70,6 +70,13 @@ struct JointGram {
   std::size_t rows = 0;
 };
 
+/// The rows behind one joint's Gram matrix, kept for plots: z = [regressor; tau] per block.
+struct KeptRows {
+  std::vector<int> log;
+  std::vector<double> t;
+  std::vector<VectorXd> z;
+};
+
 bool excluded(const std::vector<TimeSegment>& segments, int log_index, double t) {
   for (const TimeSegment& s : segments) {
     if ((s.log < 0 || s.log == log_index) && t >= s.t0 && t <= s.t1) return true;
@@ -81,11 +88,13 @@ bool excluded(const std::vector<TimeSegment>& segments, int log_index, double t)
 std::vector<JointGram> accumulate_rows(const RobotModel& model, const std::vector<Log>& logs,
                                        const RowLayout& l, const DynamicsFitOptions& o,
                                        const VectorXd& eps, const std::vector<TimeSegment>& exclude,
-                                       std::size_t* samples, std::vector<std::string>* notes) {
+                                       std::size_t* samples, std::vector<std::string>* notes,
+                                       std::vector<KeptRows>* kept = nullptr) {
   const int n = l.n, r = l.r, f = l.f();
   std::vector<JointGram> grams(static_cast<std::size_t>(n));
   const int e = l.e();
   for (auto& g : grams) g.G = MatrixXd::Zero(r + f + e + 1, r + f + e + 1);
+  if (kept) kept->assign(static_cast<std::size_t>(n), KeptRows{});
   RegressorWorkspace ws(model);
   MatrixXd ysum(n, r);
   MatrixXd wsum(n, f);
@@ -155,6 +164,12 @@ std::vector<JointGram> accumulate_rows(const RobotModel& model, const std::vecto
         g.G.selfadjointView<Eigen::Lower>().rankUpdate(z);
         g.tau_sum += z[r + f + e];
         ++g.rows;
+        if (kept) {
+          KeptRows& kr = (*kept)[static_cast<std::size_t>(j)];
+          kr.log.push_back(static_cast<int>(li));
+          kr.t.push_back(0.5 * (log.t[k0] + log.t[k0 + D - 1]));
+          kr.z.push_back(z);
+        }
       }
     }
   }
@@ -836,12 +851,15 @@ DriveGainResult calibrate_drive_gains(const RobotModel& model, const std::vector
 std::vector<JointPrediction> predict_dynamics(const RobotModel& model, const std::vector<Log>& logs,
                                               const DynamicsParameters& params,
                                               const DynamicsFitOptions& o,
-                                              const VectorXd& slip_speed) {
+                                              const VectorXd& slip_speed,
+                                              std::vector<PredictionSeries>* series) {
   const BaseParameters base = compute_base_parameters(model, o.base);
   const RowLayout l = make_layout(model, base, o);
   const int n = l.n, r = l.r, f = l.f();
-  const std::vector<JointGram> grams =
-      accumulate_rows(model, logs, l, o, slip_speed, {}, nullptr, nullptr);
+  std::vector<KeptRows> kept;
+  const std::vector<JointGram> grams = accumulate_rows(model, logs, l, o, slip_speed, {}, nullptr,
+                                                       nullptr, series ? &kept : nullptr);
+  if (series) series->assign(static_cast<std::size_t>(n), PredictionSeries{});
   const VectorXd beta = base.K * params.pi;
   std::vector<JointPrediction> out;
   for (int j = 0; j < n; ++j) {
@@ -851,6 +869,16 @@ std::vector<JointPrediction> predict_dynamics(const RobotModel& model, const std
       z[r + c] = params.friction[static_cast<std::size_t>(j)]
                                 [l.friction_columns[static_cast<std::size_t>(c)]];
     out.push_back(prediction(grams[static_cast<std::size_t>(j)], z));
+    if (series) {
+      const KeptRows& kr = kept[static_cast<std::size_t>(j)];
+      PredictionSeries& ps = (*series)[static_cast<std::size_t>(j)];
+      ps.log = kr.log;
+      ps.t = kr.t;
+      for (const VectorXd& row : kr.z) {
+        ps.measured.push_back(row[row.size() - 1]);
+        ps.predicted.push_back(row.head(r + f).dot(z));
+      }
+    }
   }
   return out;
 }

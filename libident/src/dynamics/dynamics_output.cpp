@@ -320,12 +320,54 @@ std::string cell(double v, int precision = 4) {
   return fmt::format("<td>{:.{}g}</td>", v, precision);
 }
 
+/// Every `stride`-th row of log 0 of `s` as plot data (x = t, y = measured or predicted).
+struct PlotData {
+  std::vector<double> t, measured, predicted;
+};
+PlotData first_log(const PredictionSeries& s, std::size_t max_points) {
+  PlotData d;
+  std::size_t count = 0;
+  while (count < s.log.size() && s.log[count] == 0) ++count;
+  const std::size_t stride = std::max<std::size_t>(1, (count + max_points - 1) / max_points);
+  for (std::size_t i = 0; i < count; i += stride) {
+    d.t.push_back(s.t[i]);
+    d.measured.push_back(s.measured[i]);
+    d.predicted.push_back(s.predicted[i]);
+  }
+  return d;
+}
+
+/// Per joint: measured torque and the nominal and corrected predictions over the first held-out
+/// log (slip rows only, so the lines break where the joint rests or reverses).
+std::string prediction_plots(const RobotModel& model, const PredictionPlots& plots) {
+  if (!plots.nominal || !plots.corrected) return "";
+  std::string h = fmt::format(
+      "<h2>Held-out torque over time: {}</h2>\n<p>Block means of the slip rows (the rows the "
+      "tables use): measured drive torque, prediction with the URDF's inertials and with the "
+      "corrected ones (friction fitted with each).</p>\n",
+      html_escape(plots.log));
+  for (std::size_t j = 0; j < plots.nominal->size() && j < plots.corrected->size(); ++j) {
+    const PlotData nom = first_log((*plots.nominal)[j], 1500);
+    const PlotData cor = first_log((*plots.corrected)[j], 1500);
+    if (nom.t.empty()) continue;
+    report::SvgPlot p(fmt::format("dyn{}", j + 1), 900, 220,
+                      fmt::format("joint {} {}", j + 1, model.bodies()[j].joint));
+    p.set_labels("t [s]", "torque [N·m]");
+    p.scatter(nom.t, nom.measured, "#555555", "measured", 2.0);
+    p.scatter(nom.t, nom.predicted, "#d62728", "URDF", 1.6);
+    p.scatter(cor.t, cor.predicted, "#1f77b4", "corrected", 1.6);
+    h += p.render() + "\n";
+  }
+  return h;
+}
+
 }  // namespace
 
 std::string format_dynamics_report(const DynamicsOutputInputs& in,
                                    const std::vector<JointPrediction>& vn,
                                    const std::vector<JointPrediction>& vc,
-                                   const std::vector<std::string>& vlogs) {
+                                   const std::vector<std::string>& vlogs,
+                                   const PredictionPlots& plots) {
   const RobotModel& model = *in.model;
   const DynamicsFitResult& f = *in.fit;
   const int n = model.dof();
@@ -333,7 +375,8 @@ std::string format_dynamics_report(const DynamicsOutputInputs& in,
       "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>ident dynamics</title>\n"
       "<style>body{font-family:sans-serif;margin:2em}table{border-collapse:collapse;margin:1em 0}"
       "td,th{border:1px solid #bbb;padding:2px 8px;text-align:right}th{background:#eee}"
-      "td.l{text-align:left}</style></head><body>\n";
+      "td.l{text-align:left}svg.plot{display:block;max-width:100%;height:auto;font:11px sans-serif}"
+      "svg .ttl{font-weight:600;font-size:12px}</style></head><body>\n";
   h += "<h1>Rigid-body model identification</h1>\n";
   h += fmt::format("<p>robot: {}<br>command: <code>{}</code><br>version: {}</p>\n",
                    html_escape(model.robot_yaml_path()), html_escape(in.command),
@@ -363,6 +406,7 @@ std::string format_dynamics_report(const DynamicsOutputInputs& in,
     std::string names;
     for (const auto& p : vlogs) names += (names.empty() ? "" : ", ") + p;
     joint_table(("Held out: " + html_escape(names)).c_str(), vn, vc);
+    h += prediction_plots(model, plots);
   }
   h += "<h2>Links: URDF and corrected</h2>\n<table><tr><th>link</th><th>mass URDF kg</th><th>mass "
        "kg</th>"

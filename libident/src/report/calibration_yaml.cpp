@@ -26,13 +26,14 @@ std::string format_calibration_yaml(const CalibrationFile& f) {
   y += "version: " + str(f.version) + "\ncommand: " + str(f.command) + "\n";
   y += "robot: " + str(f.robot) + "\nrobot_given: " + str(f.robot_given) + "\n";
   if (!f.columns.empty()) y += "columns: " + str(f.columns) + "\n";
-  y += fmt::format("read: {{skip_rows: {}, allow_nan: {}, drop_invalid_rows: {}, torque_timing: {}}}\n",
-                   f.skip_rows, yes_no(f.allow_nan), yes_no(f.drop_invalid_rows),
-                   str(f.torque_timing));
+  y += fmt::format(
+      "read: {{skip_rows: {}, allow_nan: {}, drop_invalid_rows: {}, torque_timing: {}}}\n",
+      f.skip_rows, yes_no(f.allow_nan), yes_no(f.drop_invalid_rows), str(f.torque_timing));
   y += "files:\n";
-  const std::pair<const char*, const std::string*> files[] = {
-      {"friction", &f.friction}, {"detector", &f.detector}, {"payload", &f.payload},
-      {"report", &f.report}};
+  const std::pair<const char*, const std::string*> files[] = {{"friction", &f.friction},
+                                                              {"detector", &f.detector},
+                                                              {"payload", &f.payload},
+                                                              {"report", &f.report}};
   for (const auto& [key, value] : files)
     if (!value->empty()) y += fmt::format("  {}: {}\n", key, str(*value));
   y += "stages: " + yaml::list(f.stages) + "\n";
@@ -47,8 +48,9 @@ std::string format_calibration_yaml(const CalibrationFile& f) {
 CalibrationFile read_calibration_dir(const std::string& dir) {
   const std::string path = (std::filesystem::path(dir) / "calibration.yaml").string();
   if (!std::filesystem::is_regular_file(path)) {
-    throw InputError(dir + ": not a calibration folder (no calibration.yaml; `ident calibrate "
-                           "--out DIR` writes one)");
+    throw InputError(dir +
+                     ": not a calibration folder (no calibration.yaml; `ident calibrate "
+                     "--out DIR` writes one)");
   }
   const yaml::Node root = yaml::load_file(path);
   if (!root.is_map()) root.fail("expected a mapping (format: ident-calibration/1)");
@@ -76,9 +78,9 @@ CalibrationFile read_calibration_dir(const std::string& dir) {
     if (!files->is_map()) files->fail("expected a mapping {friction, detector, payload, report}");
     files->check_keys({"friction", "detector", "payload", "report"});
     const std::pair<const char*, std::string*> keys[] = {{"friction", &f.friction},
-                                                          {"detector", &f.detector},
-                                                          {"payload", &f.payload},
-                                                          {"report", &f.report}};
+                                                         {"detector", &f.detector},
+                                                         {"payload", &f.payload},
+                                                         {"report", &f.report}};
     for (const auto& [key, value] : keys)
       if (const auto n = files->find(key)) *value = in_dir(dir, n->as_string());
   }

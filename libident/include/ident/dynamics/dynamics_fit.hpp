@@ -119,12 +119,19 @@ struct DriveGainResult {
 [[nodiscard]] DynamicsFitResult fit_dynamics(const RobotModel& model, const std::vector<Log>& logs,
                                              const DynamicsFitOptions& options);
 
+/// One joint's rows of a prediction over time (block means of the slip rows), for plots.
+struct PredictionSeries {
+  std::vector<int> log;           ///< index into the logs predicted
+  std::vector<double> t;          ///< s, the block's centre in its log's clock
+  std::vector<double> measured;   ///< N·m, the drive torque's block mean
+  std::vector<double> predicted;  ///< N·m, Y pi + friction
+};
+
 /// Per-joint prediction of `params` on `logs` (the same row preparation as the fit, with
-/// `slip_speed`, no exclusions).
-[[nodiscard]] std::vector<JointPrediction> predict_dynamics(const RobotModel& model,
-                                                            const std::vector<Log>& logs,
-                                                            const DynamicsParameters& params,
-                                                            const DynamicsFitOptions& options,
-                                                            const Eigen::VectorXd& slip_speed);
+/// `slip_speed`, no exclusions); with `series`, also every row over time (one per joint).
+[[nodiscard]] std::vector<JointPrediction> predict_dynamics(
+    const RobotModel& model, const std::vector<Log>& logs, const DynamicsParameters& params,
+    const DynamicsFitOptions& options, const Eigen::VectorXd& slip_speed,
+    std::vector<PredictionSeries>* series = nullptr);
 
 }  // namespace ident

@@ -43,11 +43,18 @@ struct DynamicsOutputInputs {
 
 /// A self-contained HTML page (no scripts, no external files): the fit's summary, per joint rms and
 /// r2 nominal vs corrected (fit rows and held out), per link the URDF's and the corrected
-/// inertials, the base parameters and the held directions. Tables only (no plots yet).
+/// inertials, the base parameters and the held directions. With `series` (nominal and corrected,
+/// one per joint, from predict_dynamics on the held-out logs), a plot per joint of the measured
+/// and both predicted torques over the first held-out log.
+struct PredictionPlots {
+  const std::vector<PredictionSeries>* nominal = nullptr;
+  const std::vector<PredictionSeries>* corrected = nullptr;
+  std::string log;  ///< the first held-out log's path, for the caption
+};
 [[nodiscard]] std::string format_dynamics_report(
     const DynamicsOutputInputs& in, const std::vector<JointPrediction>& validate_nominal,
     const std::vector<JointPrediction>& validate_corrected,
-    const std::vector<std::string>& validate_logs);
+    const std::vector<std::string>& validate_logs, const PredictionPlots& plots = {});
 
 /// The URDF text `urdf` with link `link`'s <inertial> element replaced by `inertial` (a complete
 /// element, or empty to remove it); inserted as the link's first child when it has none.
