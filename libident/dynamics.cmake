@@ -9,6 +9,7 @@ add_library(ident_dynamics
   ${CMAKE_CURRENT_LIST_DIR}/src/dynamics/pseudo_inertia.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/dynamics/dynamics_fit.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/dynamics/dynamics_output.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/src/dynamics/window_selection.cpp
 )
 target_include_directories(ident_dynamics PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_LIST_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_link_libraries(ident_dynamics PUBLIC ident_fit ident_model PRIVATE ident_report Ceres::ceres ident_yaml fmt::fmt ident_warnings)

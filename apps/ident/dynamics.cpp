@@ -105,9 +105,22 @@ int run_dynamics(const DynamicsOptions& o) {
 
   DynamicsFitOptions fo;
   fo.friction = flag_enum<FrictionModelType>("--model", o.model);
-  if (!(o.velocity_window > 0.0) || !std::isfinite(o.velocity_window))
-    throw InputError(
-        fmt::format("--velocity-window: must be finite and > 0 (s), got {}", o.velocity_window));
+  std::vector<double> windows;  // candidates; one: given
+  if (o.velocity_window == "auto") {
+    windows = {0.01, 0.02, 0.04, 0.08, 0.16};
+  } else {
+    std::size_t used = 0;
+    double w = std::nan("");
+    try {
+      w = std::stod(o.velocity_window, &used);
+    } catch (const std::exception&) {
+    }
+    if (used != o.velocity_window.size() || !(w > 0.0) || !std::isfinite(w)) {
+      throw InputError(fmt::format(
+          "--velocity-window: expected 'auto' or a time > 0 in s, got '{}'", o.velocity_window));
+    }
+    windows = {w};
+  }
   if (!(o.block > 0.0) || !std::isfinite(o.block))
     throw InputError(fmt::format("--block: must be finite and > 0 (s), got {}", o.block));
   if (!(o.prior_weight >= 0.0) || !std::isfinite(o.prior_weight))
@@ -122,7 +135,7 @@ int run_dynamics(const DynamicsOptions& o) {
     if (!(v > 0.0) || !std::isfinite(v))
       throw InputError(fmt::format("--slip-speed: must be finite and > 0 (rad/s), got {}", v));
   }
-  fo.velocity_window = o.velocity_window;
+  fo.velocity_window = windows.front();
   fo.block = o.block;
   fo.prior_weight = o.prior_weight;
   fo.despike = o.despike == "on";
@@ -146,6 +159,13 @@ int run_dynamics(const DynamicsOptions& o) {
   for (const std::vector<Log>* set :
        std::initializer_list<const std::vector<Log>*>{&logs, &vlogs, &plogs}) {
     for (const Log& l : *set) notes.add_dropped_rows(l);
+  }
+
+  // The velocity window: given, or chosen by cross-validation over time on the fit logs.
+  std::optional<VelocityWindowChoice> window;
+  if (windows.size() > 1) {
+    window = choose_velocity_window(model, logs, fo, windows);
+    fo.velocity_window = window->window;
   }
 
   // Drive gains first (docs/dynamics.md §5): every current log's torque is then rescaled by them.
@@ -217,6 +237,17 @@ int run_dynamics(const DynamicsOptions& o) {
   for (const std::string& note : model.notes()) notes.add(note);
   for (const std::string& note : res.notes) notes.add(note);
   print_fit(model, res, logs.size());
+  if (window) {
+    std::string tried;
+    for (std::size_t i = 0; i < window->tried.size(); ++i)
+      tried += fmt::format("{}{} s {:.4g}", i ? ", " : "", window->tried[i], window->score[i]);
+    fmt::print(
+        "velocity window {} s (auto: 2-fold cross-validation over time on the fit logs, "
+        "geometric-mean held-out rms: {} N·m)\n",
+        window->window, tried);
+  } else {
+    fmt::print("velocity window {} s (given)\n", fo.velocity_window);
+  }
   if (!vlogs.empty()) print_validation(model, val_nominal, val_corrected, vlogs.size());
   if (gains) {
     for (const std::string& note : gains->notes) notes.add(note);

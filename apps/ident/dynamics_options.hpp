@@ -6,7 +6,8 @@
 //   --robot, --log (repeat), --out R2.robot.yaml, --columns, --skip-rows, --allow-nan,
 //   --torque-timing sampled|held, --despike on|off, --exclude (repeat), --model
 //   paper|odd|asymmetric,
-//   --velocity-window s (span of each zero-phase difference q -> dq -> q''), --block s,
+//   --velocity-window auto|s (span of each zero-phase difference q -> dq -> q''; auto: chosen
+//   by cross-validation over time), --block s,
 //   --slip-speed rad/s (one or per joint), --prior-weight W, --validate (repeat), --metrics,
 //   --payload-log (repeat) with --payload-mass KG, --report.
 //
@@ -32,7 +33,7 @@ struct DynamicsOptions {
   std::string despike = "on";
   std::vector<std::string> exclude;
   std::string model = "odd";
-  double velocity_window = 0.02;
+  std::string velocity_window = "auto";  // auto | s
   double block = 0.02;
   std::vector<double> slip_speed;
   double prior_weight = 1.0;

@@ -4,6 +4,8 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
+
 #include "../support/paths.hpp"
 #include "ident/dynamics/dynamics_fit.hpp"
 #include "ident/dynamics/pseudo_inertia.hpp"
@@ -175,4 +177,27 @@ TEST_CASE("a non-realizable URDF body is named in a note and the result is reali
   CHECK(named);
   for (int k = 0; k < 2; ++k)
     CHECK(realizability_margin(res.corrected.pi.segment<10>(10 * k)) > 0.0);
+}
+
+TEST_CASE("the velocity window chosen by cross-validation avoids the q'' noise of a short span",
+          "[dynamics][window]") {
+  // Encoder noise on q: a double difference over 8 ms (+-1 sample at 250 Hz) turns 2e-4 rad of
+  // noise into q'' noise of ~2e-4 / (4e-3)^2 ~ 12 rad/s², which dwarfs the motion's q'' (< 10);
+  // over 64 ms it is 64x smaller. The choice must not be the short window, and what it picks
+  // must predict the held-out half at least as well as the short window does.
+  const RobotModel model = RobotModel::load(test::source_path("models/planar2/robot.yaml"));
+  const VectorXd pi = model.inertial_parameters();
+  test::SyntheticFriction fr{VectorXd::Constant(2, 1.0), VectorXd::Constant(2, 0.5)};
+  Log log = test::synthetic_log(model, pi, fr, 40.0, 250.0, 0.01, 5);
+  std::mt19937 rng(11);
+  std::normal_distribution<double> noise(0.0, 2e-4);
+  for (Eigen::Index k = 0; k < log.q.cols(); ++k)
+    for (Eigen::Index j = 0; j < log.q.rows(); ++j) log.q(j, k) += noise(rng);
+  DynamicsFitOptions o;
+  o.base.samples = 500;
+  const VelocityWindowChoice c = choose_velocity_window(model, {log}, o, {0.008, 0.032, 0.064});
+  INFO("scores " << c.score[0] << " " << c.score[1] << " " << c.score[2]);
+  REQUIRE(c.tried.size() == 3);
+  CHECK(c.window > 0.008);
+  CHECK(c.score[0] > 1.5 * *std::min_element(c.score.begin(), c.score.end()));
 }

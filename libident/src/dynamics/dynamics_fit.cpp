@@ -852,13 +852,14 @@ std::vector<JointPrediction> predict_dynamics(const RobotModel& model, const std
                                               const DynamicsParameters& params,
                                               const DynamicsFitOptions& o,
                                               const VectorXd& slip_speed,
-                                              std::vector<PredictionSeries>* series) {
+                                              std::vector<PredictionSeries>* series,
+                                              const std::vector<TimeSegment>& exclude) {
   const BaseParameters base = compute_base_parameters(model, o.base);
   const RowLayout l = make_layout(model, base, o);
   const int n = l.n, r = l.r, f = l.f();
   std::vector<KeptRows> kept;
-  const std::vector<JointGram> grams = accumulate_rows(model, logs, l, o, slip_speed, {}, nullptr,
-                                                       nullptr, series ? &kept : nullptr);
+  const std::vector<JointGram> grams = accumulate_rows(model, logs, l, o, slip_speed, exclude,
+                                                       nullptr, nullptr, series ? &kept : nullptr);
   if (series) series->assign(static_cast<std::size_t>(n), PredictionSeries{});
   const VectorXd beta = base.K * params.pi;
   std::vector<JointPrediction> out;

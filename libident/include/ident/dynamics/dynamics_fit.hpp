@@ -128,10 +128,28 @@ struct PredictionSeries {
 };
 
 /// Per-joint prediction of `params` on `logs` (the same row preparation as the fit, with
-/// `slip_speed`, no exclusions); with `series`, also every row over time (one per joint).
+/// `slip_speed`; options.exclude is not used, `exclude` is); with `series`, also every row over
+/// time (one per joint).
 [[nodiscard]] std::vector<JointPrediction> predict_dynamics(
     const RobotModel& model, const std::vector<Log>& logs, const DynamicsParameters& params,
     const DynamicsFitOptions& options, const Eigen::VectorXd& slip_speed,
-    std::vector<PredictionSeries>* series = nullptr);
+    std::vector<PredictionSeries>* series = nullptr, const std::vector<TimeSegment>& exclude = {});
+
+/// The velocity window chosen by 2-fold cross-validation over time: each log is cut at its middle
+/// time, the fit made on one half of every log predicts the other half, and the other way round;
+/// the candidate with the smallest geometric-mean held-out rms over joints and both folds wins
+/// (ties: the shorter window). Each fold's fit stops after at most `fold_iterations` Ceres
+/// iterations.
+struct VelocityWindowChoice {
+  double window = 0.0;        ///< s, the winner
+  std::vector<double> tried;  ///< s, the candidates
+  std::vector<double> score;  ///< N·m, geometric-mean rms per candidate (inf: a fold failed)
+};
+/// @pre candidates not empty, each > 0. @throws InputError when no candidate can be fitted.
+[[nodiscard]] VelocityWindowChoice choose_velocity_window(const RobotModel& model,
+                                                          const std::vector<Log>& logs,
+                                                          const DynamicsFitOptions& options,
+                                                          const std::vector<double>& candidates,
+                                                          int fold_iterations = 100);
 
 }  // namespace ident
