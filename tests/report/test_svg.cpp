@@ -84,3 +84,31 @@ TEST_CASE("FNV-1a 64 matches the published test vectors", "[report][checksum]") 
   CHECK(fnv1a64("a") == 0xaf63dc4c8601ec8cULL);
   CHECK(fnv1a64("foobar") == 0x85944171f73967e8ULL);
 }
+
+// The bytes of two plots that together use every branch of render(): data-driven and set ranges,
+// the legend beside the title and on its own line, the zero line, NaN-broken lines and bands,
+// dashed lines and markers, a band without and with an outline, a non-finite marker. The
+// checksums were taken before render() was split into named steps; a change here changes every
+// report's bytes, and must be meant.
+TEST_CASE("SvgPlot::render bytes are pinned", "[report][svg]") {
+  SvgPlot a("pin-a", 480, 220, "a title long enough to push the legend onto a line of its own");
+  a.set_labels("speed (rad/s)", "torque <N m>");
+  a.line({-1, -0.5, 0, NAN, 0.5, 1}, {-3, -2, 0.1, 9, 2, 3}, "#1f77b4", "fit", 1.5, false);
+  a.line({-1, 1}, {-2.5, 2.5}, "#d62728", "truth", 1.0, true);
+  a.scatter({-0.9, -0.2, NAN, 0.4, 0.8}, {-2.7, -0.4, 1, 1.1, 2.6}, "#555", "samples", 2.0);
+  a.band({-1, 0, NAN, 0.5, 1}, {-3.5, -0.3, 0, 1.5, 2.5}, {-2.5, 0.5, 0, 2.5, 3.5}, "#1f77b4",
+         "", 0.2, 0.0);
+  a.band({-1, 1}, {-1, 1}, {-0.5, 1.5}, "#2ca02c", "band", 0.3, 0.8);
+  a.vline(0.25, "#000", "event", true);
+  a.vline(NAN, "#000", "event", false);
+  a.vline(-0.25, "#f0f", "", false);
+  SvgPlot b("pin-b", 300, 160, "short");
+  b.set_x_range(2.0, 12.0);
+  b.set_y_range(5.0, 1.0);  // an empty range becomes [5, 6]
+  b.line({0, 5, 10, 15}, {5.2, 5.8, 5.1, 5.9}, "#000", "x");
+  const std::string sa = a.render(), sb = b.render();
+  CHECK(sa.size() == 2520u);
+  CHECK(fnv1a64(sa) == 0xc60526b6cedf45b1ULL);
+  CHECK(sb.size() == 978u);
+  CHECK(fnv1a64(sb) == 0xd27505a3d0050a5cULL);
+}

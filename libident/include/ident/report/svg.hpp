@@ -59,6 +59,11 @@ class SvgPlot {
     double width = 1.0, opacity = 1.0;
     bool dashed = false;
   };
+  struct Ranges {
+    double x_lo, x_hi, y_lo, y_hi;
+  };
+  /// The set ranges, else the finite data's, padded by 5 % (markers do not widen y).
+  [[nodiscard]] Ranges axis_ranges() const;
   std::string id_, title_, x_label_, y_label_;
   int width_, height_;
   bool x_set_ = false, y_set_ = false;
