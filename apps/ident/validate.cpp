@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <filesystem>
 
 #include "commands.hpp"
 #include "log_input.hpp"
@@ -15,10 +16,71 @@
 #include "ident/model/robot_model.hpp"
 #include "ident/observe/friction_yaml.hpp"
 #include "ident/payload/payload_yaml.hpp"
+#include "ident/report/checksum.hpp"
 #include "ident/report/friction_report.hpp"
 #include "validate_options.hpp"
 
 namespace ident::app {
+namespace {
+
+// Where friction.yaml's recorded paths are looked for: they were written as typed, relative to
+// the fit's working directory, which the file does not record; the common cases are that the
+// fit ran here, or beside the friction file.
+std::vector<std::string> recorded_bases(const std::string& friction_path) {
+  std::vector<std::string> bases = {""};
+  const std::string dir = std::filesystem::path(friction_path).parent_path().string();
+  if (!dir.empty()) bases.push_back(dir);
+  return bases;
+}
+
+std::string lexical(const std::string& path) {
+  return std::filesystem::path(path).lexically_normal().string();
+}
+
+// Per log: fitted when it is one of the recorded logs by file identity or content (a copy of a
+// fitted log is fitted too). A recorded log that cannot be found is compared by its normalized
+// path only, with a note.
+std::vector<bool> find_fitted(const FrictionFile& ff, const std::string& friction_path,
+                              const std::vector<Log>& logs, Notes& notes) {
+  std::vector<bool> fitted(logs.size(), false);
+  const std::vector<std::string> bases = recorded_bases(friction_path);
+  for (const std::string& recorded : ff.logs) {
+    bool found = false;
+    for (std::size_t k = 0; k < logs.size(); ++k) {
+      const report::RecordedFile r = report::compare_recorded_file(recorded, logs[k].path, bases);
+      found = r.match != report::RecordedFile::Match::kMissing;
+      if (r.match == report::RecordedFile::Match::kSame ||
+          (!found && lexical(recorded) == lexical(logs[k].path)))
+        fitted[k] = true;
+    }
+    if (!found)
+      notes.add(fmt::format("{}: fitted log '{}' not found from here nor beside the friction "
+                            "file; a log counts as fitted on it only under the same path",
+                            friction_path, recorded));
+  }
+  return fitted;
+}
+
+// A warning when the friction file was fitted with another robot.yaml (by identity and content);
+// a note when its robot cannot be found.
+void check_robot(const FrictionFile& ff, const std::string& friction_path,
+                 const std::string& robot, Notes& notes, std::vector<std::string>& warnings) {
+  if (ff.robot.empty()) return;
+  const report::RecordedFile r =
+      report::compare_recorded_file(ff.robot, robot, recorded_bases(friction_path));
+  if (r.match == report::RecordedFile::Match::kDifferent) {
+    warnings.push_back(fmt::format("{}: fitted with robot '{}', which differs from --robot '{}' "
+                                   "(another file with other content): its parameters may not "
+                                   "belong to this robot",
+                                   friction_path, r.resolved, robot));
+  } else if (r.match == report::RecordedFile::Match::kMissing) {
+    notes.add(fmt::format("{}: its robot '{}' not found from here nor beside the friction file; "
+                          "not compared with --robot",
+                          friction_path, ff.robot));
+  }
+}
+
+}  // namespace
 
 int run_validate(const ValidateOptions& o) {
   if (o.logs.empty()) throw InputError("--log: at least one log is needed");
@@ -55,14 +117,16 @@ int run_validate(const ValidateOptions& o) {
   std::vector<Log> logs;
   logs.reserve(o.logs.size());
   for (const std::string& path : o.logs) logs.push_back(input.read(path));
-  std::vector<const Log*> fit_logs, held;
-  for (const Log& l : logs) {
-    const bool fitted = std::find(ff.logs.begin(), ff.logs.end(), l.path) != ff.logs.end();
-    (fitted ? fit_logs : held).push_back(&l);
-    prov.add_input(fitted ? "log (fit)" : "log (held out)", l.path);
-    inputs.push_back(l.path);
-  }
   Notes notes;
+  std::vector<std::string> warnings;
+  check_robot(ff, o.friction, o.robot, notes, warnings);
+  const std::vector<bool> fitted = find_fitted(ff, o.friction, logs, notes);
+  std::vector<const Log*> fit_logs, held;
+  for (std::size_t k = 0; k < logs.size(); ++k) {
+    (fitted[k] ? fit_logs : held).push_back(&logs[k]);
+    prov.add_input(fitted[k] ? "log (fit)" : "log (held out)", logs[k].path);
+    inputs.push_back(logs[k].path);
+  }
   for (const Log& l : logs) notes.add_dropped_rows(l);
 
   const auto evaluations = report::evaluate_logs(model, ff, fit_logs, held);
@@ -84,6 +148,7 @@ int run_validate(const ValidateOptions& o) {
   }
   outputs.commit();
   notes.print();
+  for (const std::string& w : warnings) fmt::print(stderr, "warning: {}\n", w);
   return 0;
 }
 

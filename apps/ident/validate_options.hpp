@@ -21,8 +21,9 @@
 //   --drop-invalid-rows flag false "drop rows with implausible values, time not increasing or
 //   position jumps (listed)"
 //
-// Logs named in the friction file's `logs:` count as fitting logs (same path as given), the rest
-// as held out. Returns 0. @throws ident::InputError for bad input (exit 1).
+// Logs that are one of the friction file's `logs:` by file identity or content (docs/report.md)
+// count as fitting logs, the rest as held out; a friction file fitted with another robot.yaml
+// gives a warning. Returns 0. @throws ident::InputError for bad input (exit 1).
 
 #include <cstddef>
 #include <string>

@@ -2,6 +2,10 @@
 ident_add_test(test_cli SOURCES test_cli.cpp LIBS ident_model yaml-cpp)
 target_compile_definitions(test_cli PRIVATE IDENT_EXE="$<TARGET_FILE:ident>")
 add_dependencies(test_cli ident)
+# Fitted vs held-out logs by file identity and content; friction.yaml's robot against --robot.
+ident_add_test(test_cli_validate_inputs SOURCES test_validate_inputs.cpp LIBS yaml-cpp)
+target_compile_definitions(test_cli_validate_inputs PRIVATE IDENT_EXE="$<TARGET_FILE:ident>")
+add_dependencies(test_cli_validate_inputs ident)
 # Same inputs -> byte-identical outputs; SIGINT/SIGTERM at several moments -> all outputs or none.
 foreach(t test_cli_determinism test_cli_interrupt)
   string(REPLACE "test_cli_" "test_" src ${t})

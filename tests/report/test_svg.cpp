@@ -1,7 +1,11 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <stdexcept>
+
+#include "../support/paths.hpp"
 
 #include "ident/report/checksum.hpp"
 #include "ident/report/decimate.hpp"
@@ -83,6 +87,30 @@ TEST_CASE("FNV-1a 64 matches the published test vectors", "[report][checksum]") 
   CHECK(fnv1a64("") == 0xcbf29ce484222325ULL);
   CHECK(fnv1a64("a") == 0xaf63dc4c8601ec8cULL);
   CHECK(fnv1a64("foobar") == 0x85944171f73967e8ULL);
+}
+
+TEST_CASE("compare_recorded_file: by filesystem identity, then by content", "[report][checksum]") {
+  namespace fs = std::filesystem;
+  using Match = RecordedFile::Match;
+  const fs::path dir = ident::test::scratch_dir("recorded-file");
+  fs::create_directories(dir / "sub");
+  std::ofstream(dir / "a.csv") << "t,q1\n0,1\n";
+  std::ofstream(dir / "copy.csv") << "t,q1\n0,1\n";
+  std::ofstream(dir / "other.csv") << "t,q1\n0,2\n";  // same size, other bytes
+  const std::string a = (dir / "a.csv").string();
+  // One file under another spelling; a copy; same size other content; not found.
+  CHECK(compare_recorded_file(a, (dir / "sub" / ".." / "." / "a.csv").string()).match ==
+        Match::kSame);
+  CHECK(compare_recorded_file(a, (dir / "copy.csv").string()).match == Match::kSame);
+  CHECK(compare_recorded_file(a, (dir / "other.csv").string()).match == Match::kDifferent);
+  CHECK(compare_recorded_file((dir / "gone.csv").string(), a).match == Match::kMissing);
+  // A relative recorded path is looked for at each base in turn; the first one found decides.
+  const auto r = compare_recorded_file("a.csv", a, {"", (dir / "sub").string(), dir.string()});
+  CHECK(r.match == Match::kSame);
+  CHECK(r.resolved == (dir / "a.csv").string());
+  std::ofstream(dir / "sub" / "a.csv") << "t,q1\n0,3\n";
+  CHECK(compare_recorded_file("a.csv", a, {(dir / "sub").string(), dir.string()}).match ==
+        Match::kDifferent);
 }
 
 // The bytes of two plots that together use every branch of render(): data-driven and set ranges,

@@ -2,7 +2,9 @@
 
 #include <fmt/format.h>
 
+#include <filesystem>
 #include <fstream>
+#include <system_error>
 
 #include "ident/core/error.hpp"
 
@@ -33,6 +35,32 @@ FileChecksum checksum_file(const std::string& path) {
   if (in.bad()) throw InputError(path + ": read error");
   c.fnv1a64 = fmt::format("{:016x}", h);
   return c;
+}
+
+RecordedFile compare_recorded_file(const std::string& recorded, const std::string& given,
+                                   const std::vector<std::string>& bases) {
+  namespace fs = std::filesystem;
+  RecordedFile r;
+  const fs::path rec(recorded);
+  for (const std::string& base : bases) {
+    const fs::path candidate = rec.is_absolute() || base.empty() ? rec : fs::path(base) / rec;
+    std::error_code ec;
+    if (!fs::is_regular_file(candidate, ec)) continue;
+    r.resolved = candidate.string();
+    if (fs::equivalent(candidate, given, ec)) {
+      r.match = RecordedFile::Match::kSame;
+      return r;
+    }
+    const auto size_rec = fs::file_size(candidate, ec);
+    const bool sized = !ec;
+    const auto size_given = fs::file_size(given, ec);
+    const bool same_size = sized && !ec && size_rec == size_given;
+    r.match = same_size && checksum_file(r.resolved).fnv1a64 == checksum_file(given).fnv1a64
+                  ? RecordedFile::Match::kSame
+                  : RecordedFile::Match::kDifferent;
+    return r;
+  }
+  return r;
 }
 
 }  // namespace ident::report
