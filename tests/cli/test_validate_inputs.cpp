@@ -56,8 +56,9 @@ TEST_CASE("validate: a fitted log is fitted under any path, as a copy, from anot
   }
   REQUIRE(run_in(run, "friction --robot robot.yaml --log log.csv --out f.yaml").code == 0);
 
-  const auto here = run_in(run, "validate --robot robot.yaml --friction f.yaml --log ./log.csv "
-                                "--log copy.csv --log part.csv --metrics m.yaml");
+  const auto here = run_in(run,
+                           "validate --robot robot.yaml --friction f.yaml --log ./log.csv "
+                           "--log copy.csv --log part.csv --metrics m.yaml");
   REQUIRE(here.code == 0);
   CHECK_THAT(here.out, Contains("./log.csv (fit)"));
   CHECK_THAT(here.out, Contains("copy.csv (fit)"));
@@ -67,8 +68,9 @@ TEST_CASE("validate: a fitted log is fitted under any path, as a copy, from anot
   CHECK(here.err.find("not found") == std::string::npos);
 
   // From the parent folder: friction.yaml's relative paths are found beside it.
-  const auto parent = run_in(dir, "validate --robot run/robot.yaml --friction run/f.yaml "
-                                  "--log run/log.csv --log run/part.csv --metrics m.yaml");
+  const auto parent = run_in(dir,
+                             "validate --robot run/robot.yaml --friction run/f.yaml "
+                             "--log run/log.csv --log run/part.csv --metrics m.yaml");
   REQUIRE(parent.code == 0);
   CHECK(fitted_flags(dir / "m.yaml") == std::vector<bool>{true, false});
   CHECK(parent.err.find("warning") == std::string::npos);
@@ -76,8 +78,9 @@ TEST_CASE("validate: a fitted log is fitted under any path, as a copy, from anot
   // A friction.yaml whose fitted log cannot be found: a note, and a path compared as text.
   fs::create_directories(dir / "elsewhere");
   fs::copy_file(run / "f.yaml", dir / "elsewhere" / "f.yaml");
-  const auto lost = run_in(dir, "validate --robot run/robot.yaml --friction elsewhere/f.yaml "
-                                "--log run/log.csv");
+  const auto lost = run_in(dir,
+                           "validate --robot run/robot.yaml --friction elsewhere/f.yaml "
+                           "--log run/log.csv");
   REQUIRE(lost.code == 0);
   CHECK_THAT(lost.out, Contains("run/log.csv (held out)"));
   CHECK_THAT(lost.err, Contains("fitted log 'log.csv' not found"));
