@@ -113,9 +113,11 @@ int run_friction(const FrictionOptions& o) {
       evaluate ? report::evaluate_logs(model, res.file, fit_logs, held_out,
                                        EvaluateOptions{fo.lookahead, 5.0})
                : std::vector<report::LogEvaluation>{};
+  const auto trust = assess_friction(res.file, speeds_seen(fit_logs), velocity_limits(model));
   std::string html;
   if (!o.report.empty()) {
     report::FrictionReportInputs ri;
+    ri.trust = trust;
     ri.model = &model;
     ri.friction = res.file;
     ri.fit_logs = fit_logs;
@@ -138,7 +140,7 @@ int run_friction(const FrictionOptions& o) {
   OutputSet outputs(inputs);
   outputs.add(o.out, format_friction_yaml(res.file));
   if (!o.metrics.empty())
-    outputs.add(o.metrics, report::format_metrics_yaml(res.file, o.out, evals));
+    outputs.add(o.metrics, report::format_metrics_yaml(res.file, o.out, evals, trust));
   if (!o.report.empty()) outputs.add(o.report, html);
   outputs.commit();
 
@@ -164,6 +166,7 @@ int run_friction(const FrictionOptions& o) {
       fmt::print("     {}: not identifiable: {}\n", param, reason);
   }
 
+  fmt::print("{}", report::format_trust_summary(res.file, trust, "the fit's data"));
   if (!evals.empty()) fmt::print("{}", report::format_metrics_summary(res.file, evals));
   if (!o.report.empty()) fmt::print("report -> {}\n", o.report);
   if (!o.metrics.empty()) fmt::print("metrics -> {}\n", o.metrics);

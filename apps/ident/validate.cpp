@@ -130,12 +130,18 @@ int run_validate(const ValidateOptions& o) {
   for (const Log& l : logs) notes.add_dropped_rows(l);
 
   const auto evaluations = report::evaluate_logs(model, ff, fit_logs, held);
+  // The parameter checks over the speeds of the logs validated here (where the model is used);
+  // the fit's own speed range is not in friction.yaml, so nothing is checked beyond it.
+  std::vector<const Log*> all_logs;
+  for (const Log& l : logs) all_logs.push_back(&l);
+  const auto trust = assess_friction(ff, speeds_seen(all_logs), Eigen::VectorXd());
+  fmt::print("{}", report::format_trust_summary(ff, trust, "these logs' speeds"));
   fmt::print("{}", report::format_metrics_summary(ff, evaluations));
   // All outputs checked (against the inputs and each other), then all written: a refused output
   // means no output at all.
   OutputSet outputs(inputs);
   if (!o.metrics.empty())
-    outputs.add(o.metrics, report::format_metrics_yaml(ff, o.friction, evaluations));
+    outputs.add(o.metrics, report::format_metrics_yaml(ff, o.friction, evaluations, trust));
   if (!o.report.empty()) {
     report::FrictionReportInputs ri;
     ri.model = &model;
@@ -143,6 +149,7 @@ int run_validate(const ValidateOptions& o) {
     ri.title = "Friction model validation";
     ri.fit_logs = fit_logs;
     ri.heldout_logs = held;
+    ri.trust = trust;
     ri.provenance = prov;
     outputs.add(o.report, report::format_friction_report(ri, evaluations));
   }

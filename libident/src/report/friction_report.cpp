@@ -47,9 +47,24 @@ std::string basename(const std::string& path) {
   return p == std::string::npos ? path : path.substr(p + 1);
 }
 
-std::string metrics_row(const ResidualMetrics& m) {
+// R² is "-" where it measures nothing (no motion: fit/trust.hpp).
+std::string metrics_row(const ResidualMetrics& m, bool r2_meaningful = true) {
   return fmt::format("<td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td>", m.samples,
-                     num(m.rms), num(m.nrmse), num(m.r2), num(m.max_error));
+                     num(m.rms), num(m.nrmse), r2_meaningful ? num(m.r2) : "-", num(m.max_error));
+}
+
+bool no_motion(const LogEvaluation& e, std::size_t ju) {
+  return ju < e.trust.size() && e.trust[ju].has(TrustCheck::kNoMotion);
+}
+
+// The trust flags of one joint as a list ("" without flags).
+std::string flag_list(const JointTrust& t) {
+  std::string o;
+  for (const TrustFlag& f : t.flags) {
+    fmt::format_to(std::back_inserter(o), "<li class=\"bad\">{}: {}</li>\n", esc(f.parameter),
+                   esc(f.message));
+  }
+  return o.empty() ? o : "<ul>\n" + o + "</ul>\n";
 }
 
 void check_evaluations(const FrictionReportInputs& in, const std::vector<LogEvaluation>& ev) {
@@ -107,22 +122,33 @@ std::string overview_html(const FrictionReportInputs& in,
   // One row per joint, per log rms and r2 over all scored samples.
   o += "<h2>Overview</h2>\n<p>Prediction of the observer residual r by the model, "
        "F[&tau;<sub>f</sub>] vs r (rms in N·m, R²), all scored samples.</p>\n";
-  o += "<table><tr><th class=\"l\">joint</th><th>identifiable</th><th>fit rms</th><th>fit R²</th>";
+  const bool trust = in.trust.size() == static_cast<std::size_t>(n);
+  o += "<table><tr><th class=\"l\">joint</th><th>identifiable</th>";
+  if (trust) o += "<th>trust</th>";
+  o += "<th>fit rms</th><th>fit R²</th>";
   for (const auto& e : evaluations)
     fmt::format_to(out, "<th>{}<br>{} rms / R²</th>", esc(basename(e.path)),
                    e.fitted ? "fit" : "held out");
   o += "</tr>\n";
   for (int j = 0; j < n; ++j) {
     const JointFriction& jf = ff.joints[static_cast<std::size_t>(j)];
-    fmt::format_to(
-        out,
-        "<tr><td class=\"l\"><a href=\"#j{}\">{} {}</a></td><td{}>{}</td><td>{}</td><td>{}</td>",
-        j + 1, j + 1, esc(jf.name), jf.fit.identifiable ? "" : " class=\"bad\"",
-        jf.fit.identifiable ? "yes" : "no", jf.has_fit ? num(jf.fit.rms) : "-",
-        jf.has_fit ? num(jf.fit.r2) : "-");
+    fmt::format_to(out, "<tr><td class=\"l\"><a href=\"#j{}\">{} {}</a></td><td{}>{}</td>",
+                   j + 1, j + 1, esc(jf.name), jf.fit.identifiable ? "" : " class=\"bad\"",
+                   jf.fit.identifiable ? "yes" : "no");
+    if (trust) {
+      const std::size_t flags = in.trust[static_cast<std::size_t>(j)].flags.size();
+      if (flags == 0) {
+        o += "<td>ok</td>";
+      } else {
+        fmt::format_to(out, "<td class=\"bad\">{} flag{}</td>", flags, flags == 1 ? "" : "s");
+      }
+    }
+    fmt::format_to(out, "<td>{}</td><td>{}</td>", jf.has_fit ? num(jf.fit.rms) : "-",
+                   jf.has_fit ? num(jf.fit.r2) : "-");
     for (const auto& e : evaluations) {
       const ResidualMetrics& m = e.evaluation.joints[static_cast<std::size_t>(j)].all;
-      fmt::format_to(out, "<td>{} / {}</td>", num(m.rms, 3), num(m.r2, 3));
+      fmt::format_to(out, "<td>{} / {}</td>", num(m.rms, 3),
+                     no_motion(e, static_cast<std::size_t>(j)) ? "-" : num(m.r2, 3));
     }
     o += "</tr>\n";
   }
@@ -297,6 +323,12 @@ std::string parameter_table(const FrictionReportInputs& in, int j, const JointVi
     fmt::format_to(out, "<p>rows by region: slip + {}, slip − {}, stick {}, breakaway {}</p>\n",
                    d.slip_positive, d.slip_negative, d.stick, d.breakaway);
   }
+  if (ju < in.trust.size()) {
+    const JointTrust& t = in.trust[ju];
+    o += t.trusted() ? "<p>trust: no flags (docs/identification.md “Trust”)</p>\n"
+                     : "<p class=\"bad\">trust: flagged (docs/identification.md “Trust”)</p>\n" +
+                           flag_list(t);
+  }
   o += "</div>\n</div>\n";
 
   return o;
@@ -344,10 +376,20 @@ std::string metrics_table(const std::vector<LogEvaluation>& evaluations, std::si
     for (const auto& p : parts) {
       fmt::format_to(
           out, "<tr><td class=\"l\">{}</td><td class=\"l\">{}</td><td class=\"l\">{}</td>{}</tr>\n",
-          esc(basename(e.path)), e.fitted ? "fit" : "held out", p.name, metrics_row(*p.m));
+          esc(basename(e.path)), e.fitted ? "fit" : "held out", p.name,
+          metrics_row(*p.m, !no_motion(e, ju) || p.m == &jm.rest));
     }
   }
   o += "</table>\n";
+  std::string flags;
+  for (const auto& e : evaluations) {
+    if (ju >= e.trust.size()) continue;
+    for (const TrustFlag& f : e.trust[ju].flags) {
+      fmt::format_to(std::back_inserter(flags), "<li class=\"bad\">{}: {}</li>\n",
+                     esc(basename(e.path)), esc(f.message));
+    }
+  }
+  if (!flags.empty()) o += "<ul>\n" + flags + "</ul>\n";
   return o;
 }
 

@@ -22,9 +22,13 @@ std::vector<LogEvaluation> evaluate_logs(const RobotModel& model, const Friction
   for (int pass = 0; pass < 2; ++pass) {
     for (const Log* log : pass == 0 ? fit_logs : heldout_logs) {
       if (log == nullptr) throw std::invalid_argument("evaluate_logs: null log");
-      out.push_back({log->path, pass == 0, evaluate_friction(model, friction, *log, options)});
+      out.push_back({log->path, pass == 0, evaluate_friction(model, friction, *log, options),
+                     speeds_seen({log}), {}});
     }
   }
+  const Eigen::VectorXd fit_speed = fit_logs.empty() ? Eigen::VectorXd() : speeds_seen(fit_logs);
+  for (LogEvaluation& e : out)
+    e.trust = assess_metrics(e.evaluation, e.speed, e.fitted ? Eigen::VectorXd() : fit_speed);
   return out;
 }
 
@@ -36,6 +40,19 @@ void append_residual_metrics(std::string& o, const char* indent, const char* nam
                  "{}{}: {{samples: {}, rms: {}, nrmse: {}, r2: {}, max_error: {}}}\n", indent, name,
                  m.samples, yaml::number(m.rms), yaml::number(m.nrmse), yaml::number(m.r2),
                  yaml::number(m.max_error));
+}
+
+void append_flags(std::string& o, const char* indent, const JointTrust& t) {
+  auto out = std::back_inserter(o);
+  if (t.flags.empty()) {
+    fmt::format_to(out, "{}flags: []\n", indent);
+    return;
+  }
+  fmt::format_to(out, "{}flags:\n", indent);
+  for (const TrustFlag& f : t.flags) {
+    fmt::format_to(out, "{}  - {{check: {}, parameter: {}, message: {}}}\n", indent,
+                   to_string(f.check), yaml::str(f.parameter), yaml::str(f.message));
+  }
 }
 
 void append_joint_metrics(std::string& o, const std::string& name, const JointMetrics& m) {
@@ -51,11 +68,20 @@ void append_joint_metrics(std::string& o, const std::string& name, const JointMe
 }  // namespace detail
 
 std::string format_metrics_yaml(const FrictionFile& friction, const std::string& friction_path,
-                                const std::vector<LogEvaluation>& evaluations) {
+                                const std::vector<LogEvaluation>& evaluations,
+                                const std::vector<JointTrust>& trust) {
   std::string o = "format: ident-metrics/1\n";
   auto out = std::back_inserter(o);
   if (!friction_path.empty()) fmt::format_to(out, "friction: {}\n", yaml::str(friction_path));
   fmt::format_to(out, "model: {}\n", to_string(friction.model));
+  if (!trust.empty()) o += "trust:\n";
+  for (std::size_t j = 0; j < trust.size(); ++j) {
+    const std::string name =
+        j < friction.joints.size() ? friction.joints[j].name : fmt::format("joint{}", j + 1);
+    fmt::format_to(out, "  - name: {}\n    trusted: {}\n", yaml::str(name),
+                   trust[j].trusted() ? "true" : "false");
+    detail::append_flags(o, "    ", trust[j]);
+  }
   o += evaluations.empty() ? "logs: []\n" : "logs:\n";
   for (const auto& e : evaluations) {
     fmt::format_to(out, "  - path: {}\n    fitted: {}\n    joints:\n", yaml::str(e.path),
@@ -64,6 +90,7 @@ std::string format_metrics_yaml(const FrictionFile& friction, const std::string&
       const std::string name =
           j < friction.joints.size() ? friction.joints[j].name : fmt::format("joint{}", j + 1);
       detail::append_joint_metrics(o, name, e.evaluation.joints[j]);
+      detail::append_flags(o, "        ", j < e.trust.size() ? e.trust[j] : JointTrust{});
     }
   }
   return o;
@@ -72,8 +99,10 @@ std::string format_metrics_yaml(const FrictionFile& friction, const std::string&
 void write_metrics_yaml(const std::string& path, const FrictionFile& friction,
                         const std::string& friction_path,
                         const std::vector<LogEvaluation>& evaluations,
-                        const std::vector<std::string>& inputs) {
-  write_file_atomically(path, format_metrics_yaml(friction, friction_path, evaluations), inputs);
+                        const std::vector<std::string>& inputs,
+                        const std::vector<JointTrust>& trust) {
+  write_file_atomically(path, format_metrics_yaml(friction, friction_path, evaluations, trust),
+                        inputs);
 }
 
 }  // namespace ident::report

@@ -15,6 +15,7 @@
 
 #include "ident/fit/evaluate.hpp"
 #include "ident/fit/friction_fit.hpp"
+#include "ident/fit/trust.hpp"
 #include "ident/io/log.hpp"
 #include "ident/model/robot_model.hpp"
 #include "ident/observe/friction_yaml.hpp"
@@ -35,6 +36,9 @@ struct FrictionReportInputs {
   /// Optional per joint: the m×m covariance of theta (LeastSquaresSolution::covariance); empty:
   /// the band uses the standard errors alone (correlations ignored).
   std::vector<Eigen::MatrixXd> covariance;
+  /// Optional per joint: the trust checks of the model (assess_friction, fit/trust.hpp), shown
+  /// in the overview and each joint's section; empty: not shown.
+  std::vector<JointTrust> trust;
   double lookahead = 0.1;  ///< s, regions for colouring (RegionOptions)
   Provenance provenance;
   PlotOptions plot;
