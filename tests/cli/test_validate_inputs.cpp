@@ -106,3 +106,28 @@ TEST_CASE("validate warns when friction.yaml was fitted with another robot.yaml"
   CHECK_THAT(other.err, Contains("warning: f.yaml: fitted with robot 'robot.yaml', which differs "
                                  "from --robot 'other.yaml'"));
 }
+
+TEST_CASE("validate on a log without motion: R² not meaningful, said so", "[cli][validate]") {
+  const fs::path dir = scratch_dir("validate-rest");
+  for (const char* f : {"robot.yaml", "planar2.urdf"})
+    fs::copy_file(source_path(std::string("models/planar2/") + f), dir / f);
+  fs::copy_file(source_path("datasets/planar2_friction.csv"), dir / "log.csv");
+  {  // the first 0.5 s of the dataset: the arm at rest (its positions are 0 until 0.95 s)
+    std::ifstream in(dir / "log.csv");
+    std::ofstream out(dir / "rest.csv");
+    std::string l;
+    for (int k = 0; k < 5 + 100 && std::getline(in, l); ++k) out << l << '\n';
+  }
+  REQUIRE(run_in(dir, "friction --robot robot.yaml --log log.csv --out f.yaml").code == 0);
+  const auto r = run_in(dir, "validate --robot robot.yaml --friction f.yaml --log rest.csv "
+                             "--log log.csv --metrics m.yaml");
+  REQUIRE(r.code == 0);
+  CHECK_THAT(r.out, Contains("trust: no flags"));  // the fit itself is fine
+  CHECK_THAT(r.out, Contains("j1 joint1: R² not meaningful: 0 moving samples"));
+  CHECK_THAT(r.out, Contains("j2 joint2: R² not meaningful: 0 moving samples"));
+  const YAML::Node m = YAML::LoadFile((dir / "m.yaml").string());
+  CHECK(m["trust"][0]["trusted"].as<bool>());
+  // Fitting logs come first: log.csv, moving, nothing to flag; then rest.csv.
+  CHECK(m["logs"][0]["joints"][0]["flags"].size() == 0);
+  CHECK(m["logs"][1]["joints"][0]["flags"][0]["check"].as<std::string>() == "no_motion");
+}
