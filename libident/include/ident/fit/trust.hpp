@@ -30,7 +30,7 @@
 //   kNoMotion             fewer than min_moving_samples samples with |dq| >= eps: at rest the
 //                         friction is whatever holding torque the drive leaves (up to tau_s),
 //                         which no slip law predicts, so R² there is not a measure of the model
-//                         (the rest-only UR10e validation logs give R² of -10 to -1100).
+//                         (the rest-only UR10e validation logs give R² down to -1100).
 //   kBeyondData           the log reaches speeds above fit_speed (the fit's speed_seen) by more
 //                         than 10 %: the prediction there is an extrapolation of the slip law.
 
