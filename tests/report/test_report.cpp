@@ -138,3 +138,36 @@ TEST_CASE("report of a 600k-sample 6-DoF log stays under 3 MB", "[report][size]"
   CHECK(det_html.size() < 3u * 1024u * 1024u);
   CHECK(count(det_html, "<svg") == static_cast<std::size_t>(n));
 }
+
+TEST_CASE("trust in the report, metrics.yaml and stdout: flags shown, R² hidden without motion",
+          "[report][trust]") {
+  const auto& f = ur10e_fixture();
+  auto ev = report::evaluate_logs(f.model, f.fit.file, {&f.log}, {});
+  for (const auto& t : ev[0].trust) CHECK(t.trusted());  // the fit's own, moving log
+  // Joint 1 flagged as a log without motion, and its parameters as from too few events.
+  ev[0].trust[0].flags.push_back({TrustCheck::kNoMotion, "r2", "R² not meaningful: test"});
+  std::vector<JointTrust> trust(static_cast<std::size_t>(f.model.dof()));
+  trust[0].flags.push_back({TrustCheck::kFewBreakawayEvents, "static", "2 events <test>"});
+  auto in = report_inputs(f, {&f.log}, {});
+  in.trust = trust;
+  const std::string html = report::format_friction_report(in, ev);
+  CHECK(count(html, "trust: flagged") == 1);
+  CHECK(count(html, "trust: no flags") == static_cast<std::size_t>(f.model.dof() - 1));
+  CHECK(html.find("2 events &lt;test&gt;") != std::string::npos);
+  CHECK(html.find("R² not meaningful: test") != std::string::npos);
+  CHECK(html.find("<td class=\"bad\">1 flag</td>") != std::string::npos);
+
+  const YAML::Node y = YAML::Load(report::format_metrics_yaml(f.fit.file, "f.yaml", ev, trust));
+  CHECK_FALSE(y["trust"][0]["trusted"].as<bool>());
+  CHECK(y["trust"][0]["flags"][0]["check"].as<std::string>() == "few_breakaway_events");
+  CHECK(y["trust"][1]["trusted"].as<bool>());
+  CHECK(y["logs"][0]["joints"][0]["flags"][0]["check"].as<std::string>() == "no_motion");
+  CHECK(y["logs"][0]["joints"][1]["flags"].size() == 0);
+
+  const std::string summary = report::format_metrics_summary(f.fit.file, ev);
+  CHECK(summary.find("  j1 " + f.fit.file.joints[0].name + ": R² not meaningful: test") !=
+        std::string::npos);
+  const std::string verdict = report::format_trust_summary(f.fit.file, trust, "the fit's data");
+  CHECK(verdict.rfind("trust: 1 of 6 joints flagged", 0) == 0);
+  CHECK(report::format_trust_summary(f.fit.file, {}, "x").rfind("trust: no flags", 0) == 0);
+}
