@@ -11,6 +11,7 @@ add_library(ident_fit
   src/fit/auto_exclude.cpp
   src/fit/static_friction.cpp
   src/fit/evaluate.cpp
+  src/fit/residual_envelope.cpp
 )
 target_include_directories(ident_fit PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(ident_fit PUBLIC ident_offline PRIVATE Ceres::ceres fmt::fmt ident_warnings)

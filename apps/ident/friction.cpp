@@ -11,6 +11,7 @@
 #include "ident/core/error.hpp"
 #include "ident/fit/evaluate.hpp"
 #include "ident/fit/friction_fit.hpp"
+#include "ident/fit/residual_envelope.hpp"
 #include "ident/observe/friction_yaml.hpp"
 #include "ident/core/atomic_file.hpp"
 #include "ident/report/friction_report.hpp"
@@ -27,6 +28,40 @@ namespace {
 std::string cell(double v, int width, int precision = 4) {
   if (std::isnan(v)) return fmt::format("{:>{}}", "-", width);
   return fmt::format("{:>{}.{}g}", v, width, precision);
+}
+
+/// The residual envelope of the fit logs (ident/fit/residual_envelope.hpp) into every joint of
+/// `file`; the --exclude segments stay out as in the fit.
+EnvelopeResult add_envelope(const RobotModel& model, const std::vector<Log>& logs,
+                            const FrictionFitOptions& fo, double quantile, FrictionFile& file) {
+  if (!(quantile >= 0.5 && quantile <= 1.0))
+    throw InputError(fmt::format("--envelope-quantile: must be in [0.5, 1], got {}", quantile));
+  EnvelopeOptions eo;
+  eo.quantile = quantile;
+  eo.exclude = fo.exclude;
+  std::vector<const Log*> ptrs;
+  for (const Log& l : logs) ptrs.push_back(&l);
+  EnvelopeResult env = residual_envelope(model, file, ptrs, eo);
+  for (std::size_t j = 0; j < file.joints.size(); ++j) file.joints[j].envelope = env.joints[j];
+  return env;
+}
+
+/// One line per joint: rest bound, then each speed bin's bound with its upper edge.
+void print_envelope(const FrictionFile& file, const EnvelopeResult& env) {
+  if (env.joints.empty()) return;
+  fmt::print("residual envelope (|tau_ext| quantile {} of the fit logs, N·m): rest | moving "
+             "bound (up to |dq| rad/s) ...\n",
+             env.joints.front().quantile);
+  for (std::size_t j = 0; j < env.joints.size(); ++j) {
+    const ResidualEnvelope& e = env.joints[j];
+    std::string moving;
+    for (Eigen::Index b = 0; b < e.moving.size(); ++b)
+      moving += fmt::format(" {:.3g} ({:.3g})", e.moving[b], e.speed[b]);
+    fmt::print("{:>2} {:<20} {} |{}{}\n", j + 1, file.joints[j].name, cell(e.rest, 8, 3),
+               moving.empty() ? " -" : moving,
+               env.screened[j] ? fmt::format("   ({} samples screened out)", env.screened[j])
+                               : std::string());
+  }
 }
 
 }  // namespace
@@ -51,7 +86,7 @@ int run_friction(const FrictionOptions& o) {
         fmt::format("--velocity-window: must be finite and > 0 (s), got {}", o.velocity_window));
   }
   fo.velocity_window = o.velocity_window;
-  fo.despike = o.despike == "on";
+  fo.despike = flag_enum<OnOff>("--despike", o.despike) == OnOff::kOn;
   fo.auto_exclude = o.auto_exclude;
   fo.observer.torque_timing = flag_enum<TorqueTiming>("--torque-timing", o.torque_timing);
   fo.source = flag_enum<FrictionSource>("--source", o.source);
@@ -91,6 +126,7 @@ int run_friction(const FrictionOptions& o) {
 
   FrictionFitResult res = fit_friction(model, logs, fo);
   res.file.robot = o.robot;
+  const EnvelopeResult envelope = add_envelope(model, logs, fo, o.envelope_quantile, res.file);
   std::vector<std::string> inputs = o.logs;
   inputs.push_back(o.robot);
   if (!o.columns.empty()) inputs.push_back(o.columns);
@@ -164,11 +200,13 @@ int run_friction(const FrictionOptions& o) {
       fmt::print("     {}: not identifiable: {}\n", param, reason);
   }
 
+  print_envelope(res.file, envelope);
   if (!evals.empty()) fmt::print("{}", report::format_metrics_summary(res.file, evals));
   if (!o.report.empty()) fmt::print("report -> {}\n", o.report);
   if (!o.metrics.empty()) fmt::print("metrics -> {}\n", o.metrics);
   notes.set_logs(o.logs);
   for (const std::string& note : res.notes) notes.add(note);
+  for (const std::string& note : envelope.notes) notes.add(note);
   notes.print();
   return 0;
 }

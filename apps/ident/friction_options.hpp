@@ -40,7 +40,7 @@
 //   --offset          flag      false               "add a constant torque column (absorbs a
 //   constant model error; reported as offset)"
 //   --despike         string    "on"                "on: replace single-sample spikes of the drive
-//   torque (Hampel, 8 robust sigma) before the observer; off" [IsMember on, off]
+//   torque (Hampel, 8 robust sigma) before the observer; off" [enum_choice OnOff]
 //   --auto-exclude    flag      false               "leave out where the fit's residual jumps
 //   (contacts), per joint, and refit"
 //   --exclude         string[]  {}, repeat          "leave a time segment out of the fit: t0:t1
@@ -61,6 +61,8 @@
 //   self-contained)"
 //   --metrics         string    ""                  "metrics.yaml: per log and joint rms, nrmse,
 //   r2, max_error"
+//   --envelope-quantile double  0.999               "quantile of the detector's |tau_ext| on the
+//   fit logs written as each joint's envelope" [CLI::Range(0.5, 1)]
 //
 // run_friction: loads the robot, reads the logs (tau from current via the robot's drive gains),
 // fits (ident/fit/friction_fit.hpp), writes friction.yaml, prints a per-joint summary on stdout
@@ -69,6 +71,8 @@
 #include <cstddef>
 #include <string>
 #include <vector>
+
+#include "on_off.hpp"  // --despike's values (main.cpp checks the flag with enum_choice<OnOff>)
 
 namespace ident::app {
 
@@ -101,6 +105,7 @@ struct FrictionOptions {
   bool drop_invalid_rows = false;
   std::string report;   // report.html
   std::string metrics;  // metrics.yaml
+  double envelope_quantile = 0.999;
   std::string command;  // the command line, recorded in the report
   std::string version;
 };

@@ -337,7 +337,7 @@ CLI::App* add_friction_command(CLI::App& app, FrictionOptions& fr) {
           "on: before the observer, replace single-sample spikes of the drive torque (further than "
           "8 robust sigma from the median of their +-3-sample neighbourhood; current-sensor "
           "glitches) by that median, counted in a note; off: use the torque as logged")
-      ->check(CLI::IsMember({"on", "off"}))
+      ->check(enum_choice<ident::OnOff>())
       ->capture_default_str();
   cmd_fr->add_flag(
       "--auto-exclude", fr.auto_exclude,
@@ -373,6 +373,12 @@ CLI::App* add_friction_command(CLI::App& app, FrictionOptions& fr) {
                      "HTML report to write (fit logs and --validate logs; self-contained)");
   cmd_fr->add_option("--metrics", fr.metrics,
                      "metrics.yaml to write: per log and joint rms, nrmse, r2, max_error");
+  cmd_fr
+      ->add_option("--envelope-quantile", fr.envelope_quantile,
+                   "quantile of the detector's |tau_ext| on the fit logs written as each joint's "
+                   "envelope (at rest, and per speed bin; docs/identification.md)")
+      ->check(CLI::Range(0.5, 1.0))
+      ->capture_default_str();
   return cmd_fr;
 }
 

@@ -6,3 +6,4 @@ ident_add_test(test_fit_datasets SOURCES test_datasets.cpp LIBS ident_fit ident_
 ident_add_test(test_torque_sensor SOURCES test_torque_sensor.cpp LIBS ident_fit ident_io ident_runtime ident_sim)
 target_compile_definitions(test_torque_sensor PRIVATE IDENT_EXE="$<TARGET_FILE:ident>")
 add_dependencies(test_torque_sensor ident)
+ident_add_test(test_residual_envelope SOURCES test_residual_envelope.cpp LIBS ident_fit ident_io)

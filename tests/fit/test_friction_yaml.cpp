@@ -164,7 +164,7 @@ TEST_CASE("friction.yaml reader is strict and says where", "[fit][yaml]") {
   CHECK(error_of(replace(good, "    coulomb: 4.1\n", "    colomb: 4.1\n")) ==
         "f.yaml:17:5: key 'joints[1].colomb': unknown key (allowed: name, coulomb, static, "
         "viscous, positive, negative, offset, "
-        "stderr, fit, not_identifiable)");
+        "stderr, fit, not_identifiable, envelope)");
   CHECK_THAT(error_of(replace(good, "format: ident-friction/1", "format: ident-friction/2")),
              Catch::StartsWith("f.yaml:1:9: key 'format': expected 'ident-friction/1'"));
   CHECK_THAT(error_of(replace(good, "model: paper", "model: linear")),

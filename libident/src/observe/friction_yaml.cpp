@@ -33,6 +33,30 @@ std::string side_flow(const FrictionSide& s) {
                      param(s.viscous[2]));
 }
 
+/// A list of counts "[a, b, c]".
+std::string counts(const std::vector<std::size_t>& v) {
+  std::string s = "[";
+  for (std::size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + std::to_string(v[i]);
+  return s + "]";
+}
+
+/// The joint's `envelope:` block (rest is null when no sample was at rest).
+std::string envelope_block(const ResidualEnvelope& e) {
+  const std::size_t m = static_cast<std::size_t>(e.speed.size());
+  if (static_cast<std::size_t>(e.moving.size()) != m)
+    throw_size_mismatch("ResidualEnvelope::moving", m, static_cast<std::size_t>(e.moving.size()));
+  if (e.moving_samples.size() != m)
+    throw_size_mismatch("ResidualEnvelope::moving_samples", m, e.moving_samples.size());
+  std::string y = "    envelope:\n";
+  y += "      quantile: " + number(e.quantile) + "\n";
+  y += "      rest: " + yaml::number_or_null(e.rest) + "\n";
+  y += "      rest_samples: " + std::to_string(e.rest_samples) + "\n";
+  y += "      speed: " + yaml::list(e.speed) + "\n";
+  y += "      moving: " + yaml::list(e.moving) + "\n";
+  y += "      moving_samples: " + counts(e.moving_samples) + "\n";
+  return y;
+}
+
 }  // namespace
 
 std::string format_friction_yaml(const FrictionFile& f) {
@@ -105,6 +129,7 @@ std::string format_friction_yaml(const FrictionFile& f) {
       }
       y += "}\n";
     }
+    if (j.envelope) y += envelope_block(*j.envelope);
   }
   return y;
 }
@@ -197,11 +222,60 @@ FrictionFitInfo read_fit(const yaml::Node& fn) {
   return fi;
 }
 
+/// A non-negative finite residual bound, N·m.
+double read_bound(const yaml::Node& n) {
+  const double v = n.as_number();
+  if (!(v >= 0.0) || !std::isfinite(v)) n.fail("must be finite and >= 0 (N·m)");
+  return v;
+}
+
+ResidualEnvelope read_envelope(const yaml::Node& en) {
+  if (!en.is_map())
+    en.fail("expected a mapping {quantile, rest, rest_samples, speed, moving, moving_samples}");
+  en.check_keys({"quantile", "rest", "rest_samples", "speed", "moving", "moving_samples"});
+  ResidualEnvelope e;
+  const yaml::Node q = en.get("quantile");
+  e.quantile = q.as_number();
+  if (!(e.quantile > 0.0 && e.quantile <= 1.0)) q.fail("expected a number in (0, 1]");
+  const yaml::Node rest = en.get("rest");
+  const yaml::Node rest_samples = en.get("rest_samples");
+  e.rest_samples = rest_samples.as_count();
+  if (rest.is_null()) {
+    e.rest = kNaN;
+    if (e.rest_samples != 0) rest.fail("null, but rest_samples is not 0");
+  } else {
+    e.rest = read_bound(rest);
+    if (e.rest_samples == 0) rest.fail("given, but rest_samples is 0 (write null)");
+  }
+  const yaml::Node speed = en.get("speed");
+  e.speed = speed.as_vector(" (rad/s)");
+  const std::size_t m = static_cast<std::size_t>(e.speed.size());
+  for (std::size_t i = 0; i < m; ++i) {
+    const double v = e.speed[static_cast<Eigen::Index>(i)];
+    if (!(v > 0.0)) speed.at(i).fail("must be > 0 (rad/s)");
+    if (i > 0 && !(v > e.speed[static_cast<Eigen::Index>(i) - 1]))
+      speed.at(i).fail("must be larger than the entry before (bin edges increase)");
+  }
+  const yaml::Node moving = en.get("moving");
+  moving.require_list(m, " (N·m, one per entry of speed)");
+  e.moving.resize(static_cast<Eigen::Index>(m));
+  for (std::size_t i = 0; i < m; ++i)
+    e.moving[static_cast<Eigen::Index>(i)] = read_bound(moving.at(i));
+  const yaml::Node samples = en.get("moving_samples");
+  if (!samples.is_sequence() || samples.size() != m) {
+    samples.fail(fmt::format("expected a list of {} counts (one per entry of speed){}", m,
+                             samples.is_sequence() ? fmt::format(", got {}", samples.size())
+                                                   : std::string()));
+  }
+  for (std::size_t i = 0; i < m; ++i) e.moving_samples.push_back(samples.at(i).as_count());
+  return e;
+}
+
 JointFriction read_joint(const yaml::Node& jn, FrictionModelType model) {
   const bool asym = model == FrictionModelType::kAsymmetric;
   if (!jn.is_map()) jn.fail("expected a mapping");
   jn.check_keys({"name", "coulomb", "static", "viscous", "positive", "negative", "offset", "stderr",
-                 "fit", "not_identifiable"});
+                 "fit", "not_identifiable", "envelope"});
   JointFriction j;
   j.name = jn.get("name").as_string();
   Nulls nulls;
@@ -251,6 +325,7 @@ JointFriction read_joint(const yaml::Node& jn, FrictionModelType model) {
       ni->fail("lists parameters, but fit.identifiable is true");
     }
   }
+  if (const auto en = jn.find("envelope")) j.envelope = read_envelope(*en);
   for (const auto& [name, node] : nulls) {
     if (j.not_identifiable.count(name) == 0) {
       node.fail_as(jn.key() + "." + name,

@@ -1,0 +1,333 @@
+// The residual envelope of the fit logs (header: the residual, the bins, the screening).
+
+#include "ident/fit/residual_envelope.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fmt/format.h>
+#include <limits>
+#include <stdexcept>
+
+#include "ident/core/error.hpp"
+#include "ident/observe/filter.hpp"
+#include "ident/observe/observer_run.hpp"
+#include "ident/runtime/detector.hpp"
+
+namespace ident {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+double finite_or_zero(double x) { return std::isfinite(x) ? x : 0.0; }
+
+/// One joint's counted samples over every log, in time order.
+struct JointSamples {
+  std::vector<double> a;      ///< |tau_ext|, N·m
+  std::vector<double> speed;  ///< |dq|, rad/s
+  std::vector<double> t;      ///< s, the log's clock
+  std::vector<int> log;       ///< index into the logs
+};
+
+/// Geometric bin edges eps * ratio^i (i >= 1) up to and including v_max; edges[0] = eps.
+std::vector<double> geometric_edges(double eps, double v_max, double ratio) {
+  std::vector<double> edges{eps};
+  // A deadband of 0 has no scale: start the geometry at 1e-3 v_max.
+  double e = eps > 0.0 ? eps : 1e-3 * v_max;
+  while (e * ratio < v_max) {
+    e *= ratio;
+    if (e > edges.back()) edges.push_back(e);
+  }
+  edges.push_back(v_max);
+  return edges;
+}
+
+/// Index of the bin (edges[i], edges[i+1]] holding `v` (bin 0 from edges[0] inclusive).
+std::size_t bin_of(const std::vector<double>& edges, double v) {
+  const auto it = std::lower_bound(edges.begin() + 1, edges.end() - 1, v);
+  return static_cast<std::size_t>(it - (edges.begin() + 1));
+}
+
+/// 1.4826 x median of `x` (copied); 0 when empty.
+double robust_scale(std::vector<double> x) {
+  if (x.empty()) return 0.0;
+  const auto mid = x.begin() + static_cast<std::ptrdiff_t>(x.size() / 2);
+  std::nth_element(x.begin(), mid, x.end());
+  return 1.4826 * *mid;
+}
+
+/// Marks (keep = 0) the samples of contact-like runs (header comment, "Screening") and returns
+/// how many the runs hold; marks nothing when that exceeds max_fraction of the samples.
+std::size_t screen(const JointSamples& s, double eps, const std::vector<double>& edges, double K,
+                   const EnvelopeOptions& o, std::vector<char>& keep) {
+  const std::size_t N = s.a.size();
+  const std::size_t bins = edges.size() - 1;
+  // Class 0: at rest; class 1 + b: speed bin b.
+  std::vector<std::vector<double>> in_class(bins + 1);
+  std::vector<double> moving;
+  auto class_of = [&](std::size_t i) {
+    return s.speed[i] < eps ? std::size_t{0} : 1 + bin_of(edges, s.speed[i]);
+  };
+  for (std::size_t i = 0; i < N; ++i) {
+    if (!keep[i]) continue;
+    in_class[class_of(i)].push_back(s.a[i]);
+    if (s.speed[i] >= eps) moving.push_back(s.a[i]);
+  }
+  const double floor_scale = robust_scale(moving);
+  std::vector<double> limit(bins + 1);
+  for (std::size_t c = 0; c <= bins; ++c) {
+    const double sc = std::max(robust_scale(in_class[c]), floor_scale);
+    // No scale at all (a residual of exact zeros): nothing can be told apart.
+    limit[c] = sc > 0.0 ? o.screen_sigma * sc : std::numeric_limits<double>::infinity();
+  }
+  const double min_run = o.screen_min_run / K, margin = 3.0 / K;
+  std::vector<char> out(N, 0);
+  std::size_t marked = 0;
+  for (std::size_t i = 0; i < N;) {
+    if (!(keep[i] && s.a[i] > limit[class_of(i)])) {
+      ++i;
+      continue;
+    }
+    std::size_t end = i + 1;
+    bool rest = s.speed[i] < eps;
+    while (end < N && s.log[end] == s.log[i] && keep[end] && s.a[end] > limit[class_of(end)]) {
+      rest = rest || s.speed[end] < eps;
+      ++end;
+    }
+    if (rest || s.t[end - 1] - s.t[i] >= min_run) {
+      const double t0 = s.t[i] - margin, t1 = s.t[end - 1] + margin;
+      for (std::size_t k = i; k-- > 0 && s.log[k] == s.log[i] && s.t[k] >= t0;) out[k] = 1;
+      for (std::size_t k = i; k < N && s.log[k] == s.log[i] && s.t[k] <= t1; ++k) out[k] = 1;
+    }
+    i = end;
+  }
+  for (std::size_t i = 0; i < N; ++i) marked += out[i] && keep[i] ? 1 : 0;
+  if (static_cast<double>(marked) > o.screen_max_fraction * static_cast<double>(N)) return marked;
+  for (std::size_t i = 0; i < N; ++i)
+    if (out[i]) keep[i] = 0;
+  return marked;
+}
+
+/// Rest quantile and the merged speed bins of one joint from its kept samples.
+ResidualEnvelope envelope_of(const JointSamples& s, const std::vector<char>& keep, double eps,
+                             const std::vector<double>& edges, const EnvelopeOptions& o) {
+  ResidualEnvelope e;
+  e.quantile = o.quantile;
+  std::vector<double> rest;
+  const std::size_t bins = edges.size() - 1;
+  std::vector<std::vector<double>> in_bin(bins);
+  for (std::size_t i = 0; i < s.a.size(); ++i) {
+    if (!keep[i]) continue;
+    if (s.speed[i] < eps)
+      rest.push_back(s.a[i]);
+    else
+      in_bin[bin_of(edges, s.speed[i])].push_back(s.a[i]);
+  }
+  e.rest_samples = rest.size();
+  e.rest = envelope_quantile(rest, o.quantile);
+  // Merge from the slow end until a bin holds min_samples; a short remainder joins the last bin.
+  const double min_samples = std::ceil(o.min_tail / std::max(1.0 - o.quantile, 1e-12));
+  std::vector<std::vector<double>> merged;
+  std::vector<double> upper;
+  std::vector<double> cur;
+  for (std::size_t b = 0; b < bins; ++b) {
+    cur.insert(cur.end(), in_bin[b].begin(), in_bin[b].end());
+    if (static_cast<double>(cur.size()) >= min_samples) {
+      merged.push_back(std::move(cur));
+      upper.push_back(edges[b + 1]);
+      cur.clear();
+    }
+  }
+  if (!cur.empty()) {
+    if (merged.empty()) {
+      merged.push_back(std::move(cur));
+      upper.push_back(edges.back());
+    } else {
+      merged.back().insert(merged.back().end(), cur.begin(), cur.end());
+      upper.back() = edges.back();
+    }
+  }
+  const auto m = static_cast<Eigen::Index>(merged.size());
+  e.speed.resize(m);
+  e.moving.resize(m);
+  for (Eigen::Index b = 0; b < m; ++b) {
+    std::vector<double>& x = merged[static_cast<std::size_t>(b)];
+    e.speed[b] = upper[static_cast<std::size_t>(b)];
+    e.moving_samples.push_back(x.size());
+    e.moving[b] = envelope_quantile(x, o.quantile);
+  }
+  return e;
+}
+
+/// Samples [k0, k1) of `log` (t, q, dq, tau, dq_des: what the detector reads).
+Log slice(const Log& log, Eigen::Index k0, Eigen::Index k1) {
+  Log s;
+  s.path = log.path;
+  s.n_joints = log.n_joints;
+  s.t.assign(log.t.begin() + k0, log.t.begin() + k1);
+  s.q = log.q.middleCols(k0, k1 - k0);
+  s.dq = log.dq.middleCols(k0, k1 - k0);
+  s.tau = log.tau.middleCols(k0, k1 - k0);
+  s.has_dq_des = log.has_dq_des;
+  if (log.has_dq_des) s.dq_des = log.dq_des.middleCols(k0, k1 - k0);
+  return s;
+}
+
+/// The pieces of `log` the detector runs its observer over without a restart: a step longer than
+/// max_step is a gap, the sample after it and the next kConfirmSamples - 1 are flagged (not
+/// valid) and the observer restarts at the one after them (runtime/detector.hpp). [k0, k1) each.
+std::vector<std::pair<Eigen::Index, Eigen::Index>> pieces(const Log& log, double max_step) {
+  std::vector<std::pair<Eigen::Index, Eigen::Index>> out;
+  const auto N = static_cast<Eigen::Index>(log.n_samples());
+  Eigen::Index k0 = 0;
+  for (Eigen::Index k = 1; k < N; ++k) {
+    const auto ku = static_cast<std::size_t>(k);
+    if (log.t[ku] - log.t[ku - 1] <= max_step) continue;
+    out.emplace_back(k0, k);
+    k0 = k + runtime::kConfirmSamples;
+  }
+  if (k0 < N) out.emplace_back(k0, N);
+  return out;
+}
+
+bool excluded(const std::vector<TimeSegment>& segments, int log, double t) {
+  for (const TimeSegment& g : segments)
+    if ((g.log < 0 || g.log == log) && t >= g.t0 && t <= g.t1) return true;
+  return false;
+}
+
+/// tau_ext of one observer run (a log, or a piece of one) into each joint's samples, and the
+/// largest |tau_ext| at rest and moving into `res`.
+void add_samples(const RobotModel& model, const FrictionFile& friction, const Log& log, int l,
+                 const std::vector<TimeSegment>& exclude, std::vector<JointSamples>& samples,
+                 EnvelopeResult& res) {
+  const Eigen::MatrixXd tau_ext = detector_residual(model, friction, log);
+  for (int j = 0; j < model.dof(); ++j) {
+    JointSamples& s = samples[static_cast<std::size_t>(j)];
+    const double eps = friction.velocity_deadband[j];
+    for (Eigen::Index k = 1; k < tau_ext.cols(); ++k) {
+      const double t = log.t[static_cast<std::size_t>(k)];
+      if (excluded(exclude, l, t)) continue;
+      const double a = std::abs(tau_ext(j, k)), v = std::abs(log.dq(j, k));
+      double& mx = v < eps ? res.max_rest[j] : res.max_moving[j];
+      mx = std::max(mx, a);
+      s.a.push_back(a);
+      s.speed.push_back(v);
+      s.t.push_back(t);
+      s.log.push_back(l);
+    }
+  }
+}
+
+}  // namespace
+
+double envelope_quantile(std::vector<double>& values, double q) {
+  if (values.empty()) return kNaN;
+  const double N = static_cast<double>(values.size());
+  // ceil(q N)-th smallest, 1-based; q N is rounded first so that q = 0.999, N = 1000 gives 999.
+  const double rank = std::ceil(std::round(q * N * 1e9) / 1e9);
+  const std::size_t k = static_cast<std::size_t>(std::clamp(rank, 1.0, N)) - 1;
+  std::nth_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(k), values.end());
+  return values[k];
+}
+
+Eigen::MatrixXd detector_residual(const RobotModel& model, const FrictionFile& friction,
+                                  const Log& log) {
+  const int n = model.dof();
+  const std::string name = log.path.empty() ? std::string("log") : log.path;
+  if (log.n_joints != n)
+    throw_input_error(name, 0, 0, fmt::format("has {} joints, the robot has {}", log.n_joints, n));
+  if (friction.joints.size() != static_cast<std::size_t>(n)) {
+    throw InputError(
+        fmt::format("friction model has {} joints, the robot has {}", friction.joints.size(), n));
+  }
+  // As runtime::Detector: logged dq, the torque read as sampled, the file's gains and step.
+  ObserverOptions oo;
+  oo.gain = friction.observer_gain;
+  oo.discretization = friction.discretization.value_or(Discretization::kExact);
+  const ObserverRun run = run_observer(model, log, oo);
+  const runtime::FrictionSet fs = runtime::friction_set(friction);
+  const Eigen::MatrixXd& dq_des = log.has_dq_des ? log.dq_des : log.dq;
+  const auto N = static_cast<Eigen::Index>(log.n_samples());
+  Eigen::MatrixXd tau_ext = Eigen::MatrixXd::Zero(n, N);
+  for (int j = 0; j < n; ++j) {
+    const JointFrictionParameters& p = friction.joints[static_cast<std::size_t>(j)].params;
+    const bool asym = friction.model == FrictionModelType::kAsymmetric;
+    const double up = finite_or_zero(p.positive.static_friction);
+    const double down =
+        finite_or_zero(asym ? p.negative.static_friction : p.positive.static_friction);
+    const double eps = friction.velocity_deadband[j];
+    const double K = run.gain[j];
+    double hold = 0.0, filtered = 0.0, raw = 0.0;
+    for (Eigen::Index k = 0; k < N; ++k) {
+      const double dq = log.dq(j, k);
+      const double r = run.r(j, k);
+      const double x = runtime::runtime_friction(fs, j, dq, dq_des(j, k), hold);
+      const bool rest = std::abs(dq) < eps;
+      if (rest) {
+        filtered = std::clamp(r, -down, up);
+        raw = filtered;
+      } else if (k == 0) {
+        filtered = 0.0;
+      } else {
+        const double h = log.t[static_cast<std::size_t>(k)] - log.t[static_cast<std::size_t>(k - 1)];
+        filtered = filter_step(K, h, oo.discretization).apply(filtered, raw, x);
+      }
+      if (!rest) raw = x;
+      tau_ext(j, k) = k == 0 ? 0.0 : r - filtered;
+    }
+  }
+  return tau_ext;
+}
+
+EnvelopeResult residual_envelope(const RobotModel& model, const FrictionFile& friction,
+                                 const std::vector<const Log*>& logs,
+                                 const EnvelopeOptions& o) {
+  if (!(o.quantile > 0.0 && o.quantile <= 1.0))
+    throw std::invalid_argument(fmt::format("envelope: quantile must be in (0, 1], got {}",
+                                            o.quantile));
+  if (!(o.bin_ratio > 1.0) || !std::isfinite(o.bin_ratio))
+    throw std::invalid_argument("envelope: bin_ratio must be finite and > 1");
+  if (!(o.min_tail > 0.0) || !std::isfinite(o.min_tail))
+    throw std::invalid_argument("envelope: min_tail must be finite and > 0");
+  const int n = model.dof();
+  std::vector<JointSamples> samples(static_cast<std::size_t>(n));
+  EnvelopeResult res;
+  res.max_rest = Eigen::VectorXd::Zero(n);
+  res.max_moving = Eigen::VectorXd::Zero(n);
+  for (std::size_t l = 0; l < logs.size(); ++l) {
+    for (const auto& [k0, k1] : pieces(*logs[l], o.max_step)) {
+      const bool whole = k0 == 0 && k1 == static_cast<Eigen::Index>(logs[l]->n_samples());
+      add_samples(model, friction, whole ? *logs[l] : slice(*logs[l], k0, k1),
+                  static_cast<int>(l), o.exclude, samples, res);
+    }
+  }
+  for (int j = 0; j < n; ++j) {
+    const JointSamples& s = samples[static_cast<std::size_t>(j)];
+    const double eps = friction.velocity_deadband[j];
+    double v_max = 0.0;
+    for (double v : s.speed) v_max = std::max(v_max, v);
+    const std::vector<double> edges =
+        v_max >= eps && v_max > 0.0 ? geometric_edges(eps, v_max, o.bin_ratio)
+                                    : std::vector<double>{eps, std::max(eps, 1e-300)};
+    std::vector<char> keep(s.a.size(), 1);
+    std::size_t left_out = 0;
+    if (o.screen) {
+      const std::size_t N = s.a.size();
+      const std::size_t flagged = screen(s, eps, edges, friction.observer_gain[j], o, keep);
+      left_out = N - static_cast<std::size_t>(std::count(keep.begin(), keep.end(), 1));
+      // screen() keeps everything when its runs exceed the budget; say so.
+      if (flagged > left_out) {
+        res.notes.push_back(fmt::format(
+            "joint {}: envelope: residual runs above {} robust sigma cover {:.1f} % of the "
+            "samples (more than {:.0f} %): taken as the model's normal behaviour, none left out",
+            j + 1, o.screen_sigma, 100.0 * static_cast<double>(flagged) / static_cast<double>(N),
+            100.0 * o.screen_max_fraction));
+      }
+    }
+    res.screened.push_back(left_out);
+    res.joints.push_back(envelope_of(s, keep, eps, edges, o));
+  }
+  return res;
+}
+
+}  // namespace ident
