@@ -79,26 +79,57 @@ std::size_t screen(const JointSamples& s, double eps, const std::vector<double>&
     // No scale at all (a residual of exact zeros): nothing can be told apart.
     limit[c] = sc > 0.0 ? o.screen_sigma * sc : std::numeric_limits<double>::infinity();
   }
+  // Candidate runs, each with its window (widened by 3/K) and its peak.
+  struct Run {
+    std::size_t w0, w1;  ///< window [w0, w1) of sample indices
+    double peak;
+    std::size_t peak_class;
+  };
   const double min_run = o.screen_min_run / K, margin = 3.0 / K;
-  std::vector<char> out(N, 0);
-  std::size_t marked = 0;
+  std::vector<Run> runs;
+  std::vector<char> candidate(N, 0);
   for (std::size_t i = 0; i < N;) {
     if (!(keep[i] && s.a[i] > limit[class_of(i)])) {
       ++i;
       continue;
     }
-    std::size_t end = i + 1;
-    bool rest = s.speed[i] < eps;
+    std::size_t end = i;
+    bool rest = false;
+    Run run{i, i, 0.0, 0};
     while (end < N && s.log[end] == s.log[i] && keep[end] && s.a[end] > limit[class_of(end)]) {
       rest = rest || s.speed[end] < eps;
+      if (s.a[end] > run.peak) {
+        run.peak = s.a[end];
+        run.peak_class = class_of(end);
+      }
       ++end;
     }
     if (rest || s.t[end - 1] - s.t[i] >= min_run) {
       const double t0 = s.t[i] - margin, t1 = s.t[end - 1] + margin;
-      for (std::size_t k = i; k-- > 0 && s.log[k] == s.log[i] && s.t[k] >= t0;) out[k] = 1;
-      for (std::size_t k = i; k < N && s.log[k] == s.log[i] && s.t[k] <= t1; ++k) out[k] = 1;
+      while (run.w0 > 0 && s.log[run.w0 - 1] == s.log[i] && s.t[run.w0 - 1] >= t0) --run.w0;
+      run.w1 = end;
+      while (run.w1 < N && s.log[run.w1] == s.log[i] && s.t[run.w1] <= t1) ++run.w1;
+      for (std::size_t k = run.w0; k < run.w1; ++k) candidate[k] = 1;
+      runs.push_back(run);
     }
     i = end;
+  }
+  if (runs.empty()) return 0;
+  // The bulk's bound per class, without any candidate: a run is a contact only when it stands out
+  // from it by screen_ratio (a rare excursion of the size of the bound is the arm's own).
+  std::vector<std::vector<double>> bulk(bins + 1);
+  for (std::size_t i = 0; i < N; ++i)
+    if (keep[i] && !candidate[i]) bulk[class_of(i)].push_back(s.a[i]);
+  std::vector<double> bound(bins + 1);
+  for (std::size_t c = 0; c <= bins; ++c) {
+    const double qb = envelope_quantile(bulk[c], o.quantile);
+    bound[c] = std::isnan(qb) ? 0.0 : qb;
+  }
+  std::vector<char> out(N, 0);
+  std::size_t marked = 0;
+  for (const Run& run : runs) {
+    if (!(run.peak > o.screen_ratio * bound[run.peak_class])) continue;
+    for (std::size_t k = run.w0; k < run.w1; ++k) out[k] = 1;
   }
   for (std::size_t i = 0; i < N; ++i) marked += out[i] && keep[i] ? 1 : 0;
   if (static_cast<double>(marked) > o.screen_max_fraction * static_cast<double>(N)) return marked;

@@ -36,9 +36,13 @@
 // residual up for about its own duration, while a one-sample velocity glitch moves r (through
 // p = M dq) for that sample only, and the detector will meet such glitches again. At rest any run
 // counts: the residual there is a dead zone (zero inside the static friction), and a contact
-// shows only for the part of it that goes beyond, which can be a sample or two. When the runs
-// would leave out more than screen_max_fraction of a joint's samples they are the model's normal
-// behaviour, not contacts: nothing is left out for that joint.
+// shows only for the part of it that goes beyond, which can be a sample or two. A run is left out
+// only when its peak exceeds screen_ratio x the quantile q of its class without any such run: a
+// rare excursion of the size of the bound is the arm's own (on the real UR10e, stops that go a
+// little beyond the wrists' static friction), and one that does not stand out can raise the bound
+// by at most that ratio. When the runs would leave out more than screen_max_fraction of a joint's
+// samples they are the model's normal behaviour, not contacts: nothing is left out for that
+// joint.
 
 #include <Eigen/Core>
 #include <cstddef>
@@ -59,7 +63,8 @@ struct EnvelopeOptions {
   bool screen = true;       ///< leave out contact-like runs (header comment)
   double screen_sigma = 8.0;
   double screen_max_fraction = 0.02;
-  double screen_min_run = 0.5;  ///< in units of 1/K: shorter runs stay in
+  double screen_min_run = 0.5;  ///< in units of 1/K: shorter runs in motion stay in
+  double screen_ratio = 2.0;    ///< a run's peak over the bulk's bound to be left out
   double max_step = 0.05;  ///< s, DetectorConfig::max_step: a longer step is a gap
   /// Segments left out as in the fit (log -1: every log; else the 0-based log index).
   std::vector<TimeSegment> exclude;
