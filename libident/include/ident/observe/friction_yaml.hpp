@@ -29,6 +29,13 @@
 //       fit: {method: huber, samples: 51234, rms: 0.21, condition: 37.5, identifiable: true,
 //             rank: 5, r2: 0.98, breakaway_events: 12}              # rank, r2, events: extensions
 //       not_identifiable: {static: "no breakaway events"}           # only when identifiable: false
+//       envelope:                     # extension: the fit logs' residual (ResidualEnvelope)
+//         quantile: 0.999
+//         rest: 1.6                   # N·m; null when rest_samples is 0
+//         rest_samples: 10001
+//         speed: [0.12, 0.24, 1.7]    # rad/s, bin upper edges, increasing
+//         moving: [2.1, 0.95, 0.69]   # N·m per bin
+//         moving_samples: [7293, 6323, 10940]
 //
 // A parameter the data cannot identify is `null`, listed in `not_identifiable` with the reason,
 // and the joint's fit says `identifiable: false`. Names in not_identifiable are those of
@@ -75,6 +82,7 @@ struct FrictionFitInfo {
 struct ResidualEnvelope {
   double quantile = 0.999;       ///< fraction of samples under each bound below
   double rest = 0.0;             ///< N·m, |residual| quantile while the joint does not slip
+                                 ///< (NaN when rest_samples is 0: written `null`)
   std::size_t rest_samples = 0;  ///< samples behind `rest`
   /// Upper edges of the speed bins, rad/s, increasing; bin i holds |dq| in (speed[i-1], speed[i]]
   /// (bin 0 from the velocity deadband). Same size as `moving` and `moving_samples`.
