@@ -7,12 +7,14 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <limits>
 
 #include "../support/paths.hpp"
 #include "ident/core/error.hpp"
 #include "ident/fit/friction_fit.hpp"
 #include "ident/fit/residual_envelope.hpp"
+#include "ident/io/column_map.hpp"
 #include "ident/io/log_reader.hpp"
 #include "ident/runtime/detector_config.hpp"
 
@@ -66,6 +68,80 @@ ResidualEnvelope replay_envelope(const runtime::ReplayResult& r, const Log& log,
     e.moving[static_cast<Eigen::Index>(b)] = envelope_quantile(moving[b], bins.quantile);
   }
   return e;
+}
+
+/// The detector's quantiles over several logs, from Detector::update itself (valid samples only:
+/// a gap's flagged samples and each restart's first are not), in the bins of `bins`.
+std::vector<ResidualEnvelope> detector_envelopes(const RobotModel& model, const FrictionFile& file,
+                                                 const std::vector<const Log*>& logs,
+                                                 const std::vector<ResidualEnvelope>& bins) {
+  const int n = model.dof();
+  runtime::DetectorConfig cfg;
+  cfg.observer_gain = file.observer_gain;
+  cfg.discretization = file.discretization.value_or(Discretization::kExact);
+  cfg.thresholds.rest = Eigen::VectorXd::Constant(n, 1e9);
+  cfg.thresholds.moving = Eigen::VectorXd::Constant(n, 1e9);
+  cfg.velocity_margin = 0.0;  // the envelope does not replay the plausibility faults
+  runtime::Detector det(model, runtime::friction_set(file), cfg);
+  std::vector<std::vector<double>> rest(static_cast<std::size_t>(n));
+  std::vector<std::vector<std::vector<double>>> moving(static_cast<std::size_t>(n));
+  for (int j = 0; j < n; ++j)
+    moving[static_cast<std::size_t>(j)].resize(
+        static_cast<std::size_t>(bins[static_cast<std::size_t>(j)].speed.size()));
+  for (const Log* log : logs) {
+    det.reset();
+    const Eigen::MatrixXd& dq_des = log->has_dq_des ? log->dq_des : log->dq;
+    for (Eigen::Index k = 0; k < static_cast<Eigen::Index>(log->n_samples()); ++k) {
+      const runtime::DetectorOutput& o = det.update(log->t[static_cast<std::size_t>(k)],
+                                                    log->q.col(k), log->dq.col(k),
+                                                    log->tau.col(k), dq_des.col(k));
+      if (!o.valid) continue;
+      for (int j = 0; j < n; ++j) {
+        const auto ju = static_cast<std::size_t>(j);
+        const double a = std::abs(o.tau_ext[j]), v = std::abs(log->dq(j, k));
+        if (o.at_rest[j]) {
+          rest[ju].push_back(a);
+          continue;
+        }
+        const Eigen::VectorXd& edges = bins[ju].speed;
+        Eigen::Index b = 0;
+        while (b + 1 < edges.size() && v > edges[b]) ++b;
+        moving[ju][static_cast<std::size_t>(b)].push_back(a);
+      }
+    }
+  }
+  std::vector<ResidualEnvelope> out(static_cast<std::size_t>(n));
+  for (std::size_t j = 0; j < out.size(); ++j) {
+    const double q = bins[j].quantile;
+    out[j].rest_samples = rest[j].size();
+    out[j].rest = envelope_quantile(rest[j], q);
+    out[j].moving.resize(static_cast<Eigen::Index>(moving[j].size()));
+    for (std::size_t b = 0; b < moving[j].size(); ++b) {
+      out[j].moving_samples.push_back(moving[j][b].size());
+      out[j].moving[static_cast<Eigen::Index>(b)] = envelope_quantile(moving[j][b], q);
+    }
+  }
+  return out;
+}
+
+/// Envelope (unscreened) against the detector's own quantiles, joint by joint.
+void check_against_detector(const RobotModel& model, const FrictionFile& file,
+                            const std::vector<const Log*>& logs, double q) {
+  EnvelopeOptions o;
+  o.screen = false;
+  o.quantile = q;
+  const EnvelopeResult env = residual_envelope(model, file, logs, o);
+  const std::vector<ResidualEnvelope> d = detector_envelopes(model, file, logs, env.joints);
+  for (std::size_t j = 0; j < d.size(); ++j) {
+    INFO("joint " << j + 1);
+    const ResidualEnvelope& e = env.joints[j];
+    CHECK(d[j].rest_samples == e.rest_samples);
+    CHECK(d[j].moving_samples == e.moving_samples);
+    CHECK(std::abs(d[j].rest - e.rest) <= 1e-9);
+    REQUIRE(d[j].moving.size() == e.moving.size());
+    for (Eigen::Index b = 0; b < e.moving.size(); ++b)
+      CHECK(std::abs(d[j].moving[b] - e.moving[b]) <= 1e-9);
+  }
 }
 
 /// A half-sine pulse of `peak` N·m and `duration` s added to joint j's drive torque from t0: what a
@@ -191,6 +267,77 @@ TEST_CASE("envelope residual is the runtime detector's tau_ext (replay of the fi
     CHECK(env.max_moving[j] == Approx(r.max_moving[j]).margin(1e-9));
     CHECK(env.max_rest[j] == Approx(r.max_rest[j]).margin(1e-9));
   }
+}
+
+TEST_CASE("envelope across a gap: the detector's restart, its flagged samples not counted",
+          "[fit][envelope]") {
+  const Fitted& f = ur10e();
+  // 0.2 s of samples taken out at t = 30 s: a step of 0.21 s, longer than max_step (0.05 s).
+  std::vector<Eigen::Index> kept;
+  for (std::size_t k = 0; k < f.log.n_samples(); ++k)
+    if (!(f.log.t[k] > 30.0 && f.log.t[k] < 30.2)) kept.push_back(static_cast<Eigen::Index>(k));
+  const auto N = static_cast<Eigen::Index>(kept.size());
+  Log g = f.log;
+  g.t.clear();
+  for (Eigen::Index i = 0; i < N; ++i) {
+    g.t.push_back(f.log.t[static_cast<std::size_t>(kept[static_cast<std::size_t>(i)])]);
+    g.q.col(i) = f.log.q.col(kept[static_cast<std::size_t>(i)]);
+    g.dq.col(i) = f.log.dq.col(kept[static_cast<std::size_t>(i)]);
+    g.tau.col(i) = f.log.tau.col(kept[static_cast<std::size_t>(i)]);
+    if (g.has_dq_des) g.dq_des.col(i) = f.log.dq_des.col(kept[static_cast<std::size_t>(i)]);
+  }
+  g.q.conservativeResize(Eigen::NoChange, N);
+  g.dq.conservativeResize(Eigen::NoChange, N);
+  g.tau.conservativeResize(Eigen::NoChange, N);
+  if (g.has_dq_des) g.dq_des.conservativeResize(Eigen::NoChange, N);
+  g.contact.clear();
+  const EnvelopeResult env = residual_envelope(f.model, f.file, {&g});
+  // One sample before the gap's three fewer than without a gap would count (N - 1 - 3).
+  CHECK(env.joints[0].rest_samples + env.joints[0].moving_samples[0] +
+            env.screened[0] == static_cast<std::size_t>(N) - 4);
+  check_against_detector(f.model, f.file, {&g}, 0.99);
+}
+
+TEST_CASE("envelope on the real UR10e Fourier logs: the detector's quantiles, nothing screened",
+          "[fit][envelope][real]") {
+  if (!test::shared_data_available() ||
+      !std::filesystem::exists(test::shared_path("ur10e/ur10e.robot.yaml"))) {
+    WARN("skipped: no real recordings at " << IDENT_SHARED_DATA);
+    return;
+  }
+  const RobotModel model = RobotModel::load(test::shared_path("ur10e/ur10e.robot.yaml"));
+  const ColumnMap map = load_column_map(test::shared_path("ur10e/ur10e.columns.yaml"));
+  LogOptions lo;
+  lo.n_joints = 6;
+  lo.current_gain = model.current_gains();
+  lo.columns = &map;
+  std::vector<Log> logs;
+  for (const char* name : {"ur-20_02_12-50sec_12harm.csv", "ur-20_02_19_14harm50sec.csv",
+                           "ur-20_02_10-30sec_12harm.csv"})
+    logs.push_back(read_log(test::shared_path(std::string("ur10e/identification/") + name), lo));
+  FrictionFitOptions fo;
+  fo.model = FrictionModelType::kOdd;
+  const FrictionFile file = fit_friction(model, logs, fo).file;
+  std::vector<const Log*> ptrs;
+  for (const Log& l : logs) ptrs.push_back(&l);
+  check_against_detector(model, file, ptrs, 0.999);
+  // Collision-free logs: the screening leaves the plain quantiles as they are.
+  const EnvelopeResult env = residual_envelope(model, file, ptrs);
+  std::string line = "[real] envelope 3 Fourier logs, rest | moving (N·m):";
+  for (int j = 0; j < 6; ++j) {
+    INFO("joint " << j + 1);
+    CHECK(env.screened[static_cast<std::size_t>(j)] == 0);
+    const ResidualEnvelope& e = env.joints[static_cast<std::size_t>(j)];
+    CHECK(e.speed.size() >= 1);
+    char buf[96];
+    std::snprintf(buf, sizeof buf, " j%d %.3g |", j + 1, e.rest);
+    line += buf;
+    for (Eigen::Index b = 0; b < e.moving.size(); ++b) {
+      std::snprintf(buf, sizeof buf, " %.3g", e.moving[b]);
+      line += buf;
+    }
+  }
+  std::printf("%s\n", line.c_str());
 }
 
 TEST_CASE("envelope bins: geometric from the deadband, merged to a meaningful size",
