@@ -245,9 +245,9 @@ TEST_CASE("envelope residual is the runtime detector's tau_ext (replay of the fi
   const Eigen::MatrixXd tau_ext = detector_residual(f.model, f.file, f.log);
   // Both run the same observer and the same filter steps in the same order: equal to rounding.
   // The quantile is 1-Lipschitz in the largest difference, so the envelopes agree as closely.
-  const double diff = (tau_ext.rightCols(tau_ext.cols() - 1) - r.tau_ext.rightCols(tau_ext.cols() - 1))
-                          .cwiseAbs()
-                          .maxCoeff();
+  const Eigen::Index valid = tau_ext.cols() - 1;  // the first sample is not valid in either
+  const double diff =
+      (tau_ext.rightCols(valid) - r.tau_ext.rightCols(valid)).cwiseAbs().maxCoeff();
   std::printf("[numbers] envelope vs detector replay: max |tau_ext difference| %.3g N·m\n", diff);
   CHECK(diff <= 1e-9);
   EnvelopeOptions o;
@@ -370,7 +370,8 @@ TEST_CASE("envelope bins: geometric from the deadband, merged to a meaningful si
       CHECK(moving + e.rest_samples + env.screened[static_cast<std::size_t>(j)] ==
             f.log.n_samples() - 1);
       char buf[64];
-      std::snprintf(buf, sizeof buf, " j%d %zu bin(s)", j + 1, static_cast<std::size_t>(e.speed.size()));
+      std::snprintf(buf, sizeof buf, " j%d %zu bin(s)", j + 1,
+                    static_cast<std::size_t>(e.speed.size()));
       line += buf;
     }
     std::printf("%s\n", line.c_str());

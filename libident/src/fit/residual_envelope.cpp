@@ -300,8 +300,9 @@ Eigen::MatrixXd detector_residual(const RobotModel& model, const FrictionFile& f
       } else if (k == 0) {
         filtered = 0.0;
       } else {
-        const double h = log.t[static_cast<std::size_t>(k)] - log.t[static_cast<std::size_t>(k - 1)];
-        filtered = filter_step(K, h, oo.discretization).apply(filtered, raw, x);
+        const auto ku = static_cast<std::size_t>(k);
+        filtered = filter_step(K, log.t[ku] - log.t[ku - 1], oo.discretization)
+                       .apply(filtered, raw, x);
       }
       if (!rest) raw = x;
       tau_ext(j, k) = k == 0 ? 0.0 : r - filtered;
