@@ -7,3 +7,4 @@ ident_add_test(test_torque_sensor SOURCES test_torque_sensor.cpp LIBS ident_fit 
 target_compile_definitions(test_torque_sensor PRIVATE IDENT_EXE="$<TARGET_FILE:ident>")
 add_dependencies(test_torque_sensor ident)
 ident_add_test(test_trust SOURCES test_trust.cpp LIBS ident_fit ident_io)
+ident_add_test(test_residual_envelope SOURCES test_residual_envelope.cpp LIBS ident_fit ident_io)
