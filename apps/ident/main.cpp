@@ -4,11 +4,13 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include <cctype>
 #include <cstdio>
 #include <optional>
 #include <string>
 
 #include "commands.hpp"
+#include "usage.hpp"
 #include "detect_options.hpp"
 #include "friction_options.hpp"
 #include "payload_options.hpp"
@@ -50,6 +52,77 @@ CLI::Validator enum_choice() {
         return "";
       },
       "{" + names + "}");
+}
+
+/// `ident detect --source`: sensorless or torque_sensor ('-' read as '_', as friction's --source),
+/// stored as DetectOptions::mode spells it (motor, joint-torque).
+CLI::Validator detect_source_choice() {
+  return CLI::Validator(
+      [](std::string& value) -> std::string {
+        const std::optional<ident::FrictionSource> s = ident::parse<ident::FrictionSource>(value);
+        if (!s) return fmt::format("{} not in {{sensorless,torque_sensor}}", value);
+        value = *s == ident::FrictionSource::kSensorless ? "motor" : "joint-torque";
+        return "";
+      },
+      "{sensorless,torque_sensor}");
+}
+
+/// Where the subcommand is named in `args` (argv without argv[0]): the first word that is not
+/// an option; args.size() when there is none.
+std::size_t subcommand_index(const std::vector<std::string>& args) {
+  for (std::size_t k = 0; k < args.size(); ++k)
+    if (args[k].empty() || args[k][0] != '-') return k;
+  return args.size();
+}
+
+CLI::App* find_subcommand(CLI::App& app, const std::string& name) {
+  for (CLI::App* c : app.get_subcommands([](CLI::App*) { return true; }))
+    if (c->get_name() == name) return c;
+  return nullptr;
+}
+
+/// The mistake behind a failed parse, when it is a name typed wrong: a subcommand that does not
+/// exist or an option the subcommand does not have, with the closest name ("did you mean
+/// --robot?"). CLI11 reports the first failed check instead (`--robot is required` for
+/// `--robto`), so the words are checked here first.
+std::optional<std::string> typo_message(CLI::App& app, const std::vector<std::string>& args) {
+  const std::size_t at = subcommand_index(args);
+  if (at == args.size()) return std::nullopt;
+  CLI::App* sub = nullptr;
+  std::vector<std::string> commands;
+  for (CLI::App* c : app.get_subcommands([](CLI::App*) { return true; })) {
+    commands.push_back(c->get_name());
+    if (c->get_name() == args[at]) sub = c;
+  }
+  if (!sub) {
+    if (const auto guess = closest_name(args[at], commands))
+      return fmt::format("unknown subcommand '{}': did you mean {}?", args[at], *guess);
+    std::string all;
+    for (const std::string& c : commands) all += (all.empty() ? "" : ", ") + c;
+    return fmt::format("unknown subcommand '{}' (the subcommands: {})", args[at], all);
+  }
+  std::vector<std::string> options;
+  for (const CLI::Option* o : sub->get_options())
+    for (const std::string& name : o->get_lnames()) options.push_back("--" + name);
+  for (std::size_t k = at + 1; k < args.size(); ++k) {
+    const std::string& word = args[k];
+    if (word == "--") break;
+    const bool long_option = word.size() > 2 && word.rfind("--", 0) == 0;
+    // "-robot": a long option typed with one dash (not a negative number, not -h).
+    const bool one_dash = word.size() > 2 && word[0] == '-' && word[1] != '-' &&
+                          std::isalpha(static_cast<unsigned char>(word[1]));
+    if (!long_option && !one_dash) continue;
+    const std::string name = long_option ? word.substr(0, word.find('=')) : "-" + word;
+    if (sub->get_option_no_throw(name) || app.get_option_no_throw(name)) {
+      if (one_dash) return fmt::format("unknown option {}: did you mean {}?", word, name);
+      continue;
+    }
+    if (one_dash) continue;
+    if (const auto guess = closest_name(name, options))
+      return fmt::format("unknown option {}: did you mean {}?", name, *guess);
+    return fmt::format("unknown option {}", name);
+  }
+  return std::nullopt;
 }
 /// `ident inspect`: its options, bound to `inspect`.
 CLI::App* add_inspect_command(CLI::App& app, InspectOptions& inspect) {
@@ -251,13 +324,13 @@ CLI::App* add_friction_command(CLI::App& app, FrictionOptions& fr) {
                    "column map for logs with other names or no header (docs/formats.md)")
       ->check(CLI::ExistingFile);
   cmd_fr
-      ->add_option("--model", fr.model,
+      ->add_option("--friction-model", fr.model,
                    "friction model: paper (Lee & Song Eq. 18, b2 dq^2), odd (b2 dq|dq|), "
                    "asymmetric (separate sets for dq > 0 and dq < 0)")
       ->check(enum_choice<ident::FrictionModelType>())
       ->capture_default_str();
   cmd_fr
-      ->add_option("--method", fr.method,
+      ->add_option("--loss", fr.method,
                    "fit: ls (least squares), huber or cauchy (robust, from the LS solution, scale "
                    "from the MAD)")
       ->check(enum_choice<ident::FitMethod>())
@@ -353,7 +426,7 @@ CLI::App* add_friction_command(CLI::App& app, FrictionOptions& fr) {
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   cmd_fr
-      ->add_option("--min-rest", fr.min_rest,
+      ->add_option("--min-breakaway-rest", fr.min_rest,
                    "s at rest before a start counts as a breakaway event (static friction)")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
@@ -386,7 +459,7 @@ CLI::App* add_detect_command(CLI::App& app, DetectOptions& det) {
       ->check(CLI::ExistingFile);
   cmd_det
       ->add_option("--friction", det.friction,
-                   "friction.yaml from 'ident friction' (required unless --mode joint-torque)")
+                   "friction.yaml from 'ident friction' (required unless --source torque_sensor)")
       ->check(CLI::ExistingFile);
   cmd_det
       ->add_option("--payload", det.payload,
@@ -417,10 +490,10 @@ CLI::App* add_detect_command(CLI::App& app, DetectOptions& det) {
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   cmd_det
-      ->add_option("--config", det.config,
-                   "detector.yaml with thresholds and gains (from --write-config)")
+      ->add_option("--detector", det.config,
+                   "detector.yaml with thresholds and gains (from --write-detector)")
       ->check(CLI::ExistingFile);
-  cmd_det->add_option("--write-config", det.write_config,
+  cmd_det->add_option("--write-detector", det.write_config,
                       "write the thresholds and gains used to this detector.yaml");
   cmd_det
       ->add_option("--gain", det.gain,
@@ -431,11 +504,12 @@ CLI::App* add_detect_command(CLI::App& app, DetectOptions& det) {
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   cmd_det
-      ->add_option("--mode", det.mode,
-                   "motor: drive torque with the friction model; joint-torque: tau_j<j> columns, "
-                   "no friction model")
-      ->check(CLI::IsMember({"motor", "joint-torque"}))
-      ->capture_default_str();
+      ->add_option("--source", det.mode,
+                   "where the external torque is observed: sensorless (drive torque with the "
+                   "friction model) or torque_sensor (the logs' tau_j<j> columns, no friction "
+                   "model)")
+      ->transform(detect_source_choice())
+      ->default_str("sensorless");
   cmd_det
       ->add_option("--skip-rows", det.skip_rows,
                    "ignore this many data rows at the start of the log")
@@ -497,7 +571,7 @@ CLI::App* add_dynamics_command(CLI::App& app, DynamicsOptions& dyn) {
                       "1-based), s in the log's clock");
   cmd_dyn
       ->add_option(
-          "--model", dyn.model,
+          "--friction-model", dyn.model,
           "friction model fitted jointly: paper, odd or asymmetric (as for `ident friction`)")
       ->check(CLI::IsMember({"paper", "odd", "asymmetric"}))
       ->capture_default_str();
@@ -570,15 +644,15 @@ CLI::App* add_payload_command(CLI::App& app, PayloadOptions& pl) {
           "--method", pl.method,
           "static: gravity regressor on slow slip samples; dynamic: acceleration-free filtered "
           "regressor on every slip sample; both: dynamic written, static as cross_check")
-      ->check(CLI::IsMember({"static", "dynamic", "both"}))
+      ->check(enum_choice<PayloadMethodChoice>())
       ->capture_default_str();
   cmd_pl->add_flag(
       "--inertia", pl.inertia,
       "dynamic method: also fit the 6 inertia terms (needs fast motion that turns the wrist)");
   cmd_pl
-      ->add_option("--solver", pl.solver,
+      ->add_option("--loss", pl.solver,
                    "ls (least squares), huber or cauchy (robust, from the LS solution)")
-      ->check(CLI::IsMember({"ls", "huber", "cauchy"}))
+      ->check(enum_choice<ident::FitMethod>())
       ->capture_default_str();
   cmd_pl
       ->add_option("--gain", pl.gain,
@@ -625,7 +699,7 @@ CLI::App* add_payload_command(CLI::App& app, PayloadOptions& pl) {
                      "leave a time segment out of the fit: t0:t1 (every log) or k:t0:t1 (log k, "
                      "1-based), s in the log's clock");
   cmd_pl
-      ->add_option("--min-rest", pl.min_rest,
+      ->add_option("--min-pose-rest", pl.min_rest,
                    "s: every joint at rest this long makes a rest pose (checked, not fitted)")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
@@ -819,8 +893,25 @@ int main(int argc, char** argv) {
   ExciteOptions ex;
   CLI::App* cmd_ex = add_excite_command(app, ex);
 
+  // Deprecated spellings are replaced before parsing (a note each); usage errors name the
+  // subcommand's own help.
+  std::vector<std::string> args(argv + 1, argv + argc);
+  const std::size_t at = subcommand_index(args);
+  std::string help = "ident --help";
+  if (at < args.size() && find_subcommand(app, args[at])) {
+    help = fmt::format("ident {} --help", args[at]);
+    std::vector<std::string> notes;
+    const std::vector<std::string> rest(args.begin() + static_cast<std::ptrdiff_t>(at) + 1,
+                                        args.end());
+    const std::vector<std::string> replaced = replace_deprecated(rest, args[at], notes);
+    args.resize(at + 1);
+    args.insert(args.end(), replaced.begin(), replaced.end());
+    for (const std::string& note : notes) fmt::print(stderr, "note: {}\n", note);
+  }
   try {
-    app.parse(argc, argv);
+    std::vector<const char*> words = {argv[0]};
+    for (const std::string& a : args) words.push_back(a.c_str());
+    app.parse(static_cast<int>(words.size()), words.data());
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
   } catch (const CLI::CallForAllHelp& e) {
@@ -828,8 +919,8 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    std::string what = e.what();
-    fmt::print(stderr, "error: {}\nRun '{} --help' for usage.\n", what, argv[0]);
+    const std::string what = typo_message(app, args).value_or(e.what());
+    fmt::print(stderr, "error: {}\nRun '{}' for usage.\n", what, help);
     return 2;
   }
 
@@ -869,7 +960,7 @@ int main(int argc, char** argv) {
       return run_simulate(sim);
     }
   } catch (const UsageError& e) {
-    fmt::print(stderr, "error: {}\n", e.what());
+    fmt::print(stderr, "error: {}\nRun '{}' for usage.\n", e.what(), help);
     return 2;
   } catch (const ident::InputError& e) {
     fmt::print(stderr, "error: {}\n", e.what());

@@ -133,30 +133,15 @@ int run_poses(const PayloadOptions& o, const RobotModel& model) {
   return 0;
 }
 
-/// --method static|dynamic (both is handled by the caller).
-PayloadMethod payload_method(const std::string& text) {
-  if (const std::optional<PayloadMethod> m = parse<PayloadMethod>(text)) return *m;
-  throw InputError(fmt::format("--method '{}': expected static, dynamic or both", text));
-}
-
-}  // namespace
-
-int run_payload(const PayloadOptions& o) {
-  const RobotModel model = RobotModel::load(o.robot);
-  const int n = model.dof();
-  if (o.poses > 0) return run_poses(o, model);
-  if (o.friction.empty())
-    throw UsageError(
-        "--friction is required (friction.yaml from 'ident friction' on payload-free logs)");
-  if (o.logs.empty())
-    throw UsageError("--log is required: at least one log with the payload on the tip");
-  if (o.out.empty()) throw UsageError("--out is required: the payload.yaml to write");
-
+/// The fit options from the flags, checked; `both` receives --method both (the dynamic fit
+/// written, the static one as its cross-check).
+PayloadFitOptions fit_options(const PayloadOptions& o, int n, bool& both) {
   PayloadFitOptions fo;
-  fo.solver = flag_enum<FitMethod>("--solver", o.solver);
-  // --method both: the dynamic fit written, the static one as its cross-check.
-  const bool both = o.method == "both";
-  fo.method = both ? PayloadMethod::kDynamic : payload_method(o.method);
+  fo.solver = flag_enum<FitMethod>("--loss", o.solver);
+  const PayloadMethodChoice method = flag_enum<PayloadMethodChoice>("--method", o.method);
+  both = method == PayloadMethodChoice::kBoth;
+  fo.method = method == PayloadMethodChoice::kStatic ? PayloadMethod::kStatic
+                                                     : PayloadMethod::kDynamic;
   if (!o.gain.empty()) {
     if (o.gain.size() != 1 && o.gain.size() != static_cast<std::size_t>(n)) {
       throw InputError(
@@ -174,7 +159,7 @@ int run_payload(const PayloadOptions& o) {
   positive("--slow-velocity", o.slow_velocity);
   positive("--slow-acceleration", o.slow_acceleration);
   positive("--max-com-radius", o.max_com_radius);
-  positive("--min-rest", o.min_rest);
+  positive("--min-pose-rest", o.min_rest);
   if (!(o.max_condition > 1.0))
     throw InputError(fmt::format("--max-condition: must be > 1, got {}", o.max_condition));
   if (!(o.max_condition_inertia > 1.0))
@@ -190,6 +175,159 @@ int run_payload(const PayloadOptions& o) {
   fo.weights = !o.no_weights;
   fo.min_rest = o.min_rest;
   for (const std::string& e : o.exclude) fo.exclude.push_back(parse_time_segment(e));
+  return fo;
+}
+
+/// The fit that is written and, with --method both, the static fit as its cross-check.
+struct PayloadFits {
+  PayloadFitResult main;
+  std::optional<PayloadFitResult> cross;
+  [[nodiscard]] const PayloadFitResult* cross_check() const { return cross ? &*cross : nullptr; }
+};
+
+PayloadFits run_fits(const RobotModel& model, const std::vector<Log>& logs,
+                     const FrictionFile& friction, const PayloadFitOptions& fo, bool both) {
+  PayloadFits fits{fit_payload(model, logs, friction, fo), std::nullopt};
+  if (both) {
+    PayloadFitOptions so = fo;
+    so.method = PayloadMethod::kStatic;
+    fits.cross = fit_payload(model, logs, friction, so);
+  }
+  return fits;
+}
+
+/// --report and --metrics as (path, contents), made before anything is written (all outputs
+/// commit together); `evals` receives the per-log evaluations they are made of.
+std::vector<std::pair<std::string, std::string>> report_and_metrics(
+    const PayloadOptions& o, const RobotModel& model, const FrictionFile& friction,
+    const PayloadFits& fits, const std::vector<Log>& logs,
+    std::vector<report::PayloadLogEvaluation>& evals) {
+  std::vector<std::pair<std::string, std::string>> staged;
+  if (o.report.empty() && o.metrics.empty()) return staged;
+  std::vector<const Log*> lp;
+  for (const Log& l : logs) lp.push_back(&l);
+  evals = report::evaluate_payload_logs(model, friction, fits.main, lp);
+  std::string why;
+  RobotModel loaded = model;
+  report::payload_model(model, fits.main, loaded, why);
+  if (!o.report.empty()) {
+    report::PayloadReportInputs ri;
+    ri.model = &model;
+    ri.friction = &friction;
+    ri.result = &fits.main;
+    ri.cross_check = fits.cross_check();
+    ri.logs = lp;
+    ri.note = why;
+    ri.max_condition = o.max_condition;
+    ri.max_condition_inertia = o.max_condition_inertia;
+    ri.provenance.command = o.command;
+    ri.provenance.version = o.version;
+    ri.provenance.add_input("robot", o.robot);
+    ri.provenance.add_input("friction", o.friction);
+    if (!o.columns.empty()) ri.provenance.add_input("columns", o.columns);
+    for (const std::string& path : o.logs) ri.provenance.add_input("log", path);
+    staged.emplace_back(o.report, report::format_payload_report(ri, evals));
+  }
+  if (!o.metrics.empty())
+    staged.emplace_back(o.metrics, report::format_payload_metrics_yaml(model, friction, o.friction,
+                                                                       fits.main, evals));
+  return staged;
+}
+
+/// payload.yaml and the staged outputs, committed together (checked against the inputs first).
+void write_outputs(const PayloadOptions& o, const RobotModel& model, const PayloadFits& fits,
+                   std::vector<std::pair<std::string, std::string>> staged) {
+  PayloadFile file = payload_file(model, fits.main, fits.cross_check());
+  file.robot = o.robot;
+  file.friction = o.friction;
+  file.logs = o.logs;
+  std::vector<std::string> inputs = o.logs;
+  inputs.push_back(o.robot);
+  inputs.push_back(o.friction);
+  if (!o.columns.empty()) inputs.push_back(o.columns);
+  OutputSet outputs(inputs);  // checked (folder, inputs) before it is written
+  outputs.add(o.out, format_payload_yaml(file));
+  for (auto& [path, text] : staged) outputs.add(path, std::move(text));
+  outputs.commit();
+}
+
+/// "static - dynamic: mass ..." (--method both, both masses finite).
+void print_cross_check(const PayloadFitResult& main, const PayloadFitResult& cross) {
+  if (!std::isfinite(main.value.mass) || !std::isfinite(cross.value.mass)) return;
+  const double dm = cross.value.mass - main.value.mass;
+  const double sm = std::hypot(main.standard_error.mass, cross.standard_error.mass);
+  fmt::print("static - dynamic: mass {:+.4f} kg ({:+.2f} %, {:.1f} sigma)", dm,
+             main.value.mass != 0.0 ? 100.0 * dm / main.value.mass : 0.0,
+             sm > 0.0 ? std::abs(dm) / sm : 0.0);
+  if (main.value.com.allFinite() && cross.value.com.allFinite())
+    fmt::print(", com {:.2f} mm apart", 1000.0 * (cross.value.com - main.value.com).norm());
+  fmt::print("\n");
+}
+
+/// The rest poses found (checked against the estimate, not fitted).
+void print_rest_poses(const RestPoseCheck& rc) {
+  if (rc.poses.empty()) return;
+  fmt::print(
+      "rest poses: {} (not fitted: at rest the friction is an unknown holding torque up to "
+      "tau_s)\n",
+      rc.poses.size());
+  if (rc.checked > 0) {
+    fmt::print(
+        "  holding friction implied by the estimate within +-tau_s at {} of {} joint-poses (max "
+        "{:.2f} tau_s)\n",
+        rc.within_band, rc.checked, rc.max_ratio);
+  }
+  if (rc.rest_only_available) {
+    fmt::print(
+        "  rest poses alone, |holding friction| <= tau_s: mass {:.3f} kg, worst-case error "
+        "±{:.3f} kg (condition {:.3g}); not used\n",
+        rc.rest_only[0], rc.rest_only_bound[0], rc.rest_only_condition);
+  }
+}
+
+/// The stdout summary: header line, each fit, the cross-check, rest poses, rows per joint.
+void print_summary(const PayloadOptions& o, const RobotModel& model, const FrictionFile& friction,
+                   std::size_t log_count, const PayloadFits& fits) {
+  const PayloadFitResult& main = fits.main;
+  std::string k = fmt::format("{:g}", main.gain[0]);
+  if ((main.gain.array() != main.gain[0]).any()) {
+    k.clear();
+    for (Eigen::Index j = 0; j < main.gain.size(); ++j)
+      k += fmt::format("{}{:g}", j ? "," : "", main.gain[j]);
+  }
+  fmt::print("payload on '{}': {} log(s), friction {} (model {}), K = {} 1/s -> {}\n",
+             model.tip_link(), log_count, o.friction, to_string(friction.model), k, o.out);
+  print_result(main, model.tip_link());
+  if (fits.cross) {
+    print_result(*fits.cross, model.tip_link());
+    print_cross_check(main, *fits.cross);
+  }
+  print_rest_poses(main.rest);
+  fmt::print("per joint ({}): ", to_string(main.method));
+  for (int j = 0; j < model.dof(); ++j) {
+    const JointRows& jr = main.joints[static_cast<std::size_t>(j)];
+    fmt::print("{}j{} {} rows / {} segments, rms {:.3g} N·m", j ? "; " : "", j + 1, jr.rows,
+               jr.segments, jr.rms);
+  }
+  fmt::print(
+      "\nstandard errors: least squares x {:.2f} for the filtered residual's correlation "
+      "(docs/payload.md §3)\n",
+      main.stderr_inflation);
+}
+
+}  // namespace
+
+int run_payload(const PayloadOptions& o) {
+  const RobotModel model = RobotModel::load(o.robot);
+  if (o.poses > 0) return run_poses(o, model);
+  if (o.friction.empty())
+    throw UsageError(
+        "--friction is required (friction.yaml from 'ident friction' on payload-free logs)");
+  if (o.logs.empty())
+    throw UsageError("--log is required: at least one log with the payload on the tip");
+  if (o.out.empty()) throw UsageError("--out is required: the payload.yaml to write");
+  bool both = false;
+  const PayloadFitOptions fo = fit_options(o, model.dof(), both);
 
   const FrictionFile friction = read_friction_yaml(o.friction);
   const LogInput input(model, o.columns, o.allow_nan, o.skip_rows, o.drop_invalid_rows);
@@ -199,115 +337,15 @@ int run_payload(const PayloadOptions& o) {
   notes.set_logs(o.logs);
   for (const Log& l : logs) notes.add_dropped_rows(l);
 
-  const PayloadFitResult main = fit_payload(model, logs, friction, fo);
-  PayloadFitResult cross;
-  if (both) {
-    PayloadFitOptions so = fo;
-    so.method = PayloadMethod::kStatic;
-    cross = fit_payload(model, logs, friction, so);
-  }
-  PayloadFile file = payload_file(model, main, both ? &cross : nullptr);
-  file.robot = o.robot;
-  file.friction = o.friction;
-  file.logs = o.logs;
-  std::vector<std::string> inputs = o.logs;
-  inputs.push_back(o.robot);
-  inputs.push_back(o.friction);
-  if (!o.columns.empty()) inputs.push_back(o.columns);
-  // Report and metrics are made before anything is written (all outputs commit together).
+  const PayloadFits fits = run_fits(model, logs, friction, fo, both);
   std::vector<report::PayloadLogEvaluation> evals;
-  std::vector<std::pair<std::string, std::string>> outputs_staged;  // path, contents
-  if (!o.report.empty() || !o.metrics.empty()) {
-    std::vector<const Log*> lp;
-    for (const Log& l : logs) lp.push_back(&l);
-    evals = report::evaluate_payload_logs(model, friction, main, lp);
-    std::string why;
-    RobotModel loaded = model;
-    report::payload_model(model, main, loaded, why);
-    if (!o.report.empty()) {
-      report::PayloadReportInputs ri;
-      ri.model = &model;
-      ri.friction = &friction;
-      ri.result = &main;
-      ri.cross_check = both ? &cross : nullptr;
-      ri.logs = lp;
-      ri.note = why;
-      ri.max_condition = o.max_condition;
-      ri.max_condition_inertia = o.max_condition_inertia;
-      ri.provenance.command = o.command;
-      ri.provenance.version = o.version;
-      ri.provenance.add_input("robot", o.robot);
-      ri.provenance.add_input("friction", o.friction);
-      if (!o.columns.empty()) ri.provenance.add_input("columns", o.columns);
-      for (const std::string& path : o.logs) ri.provenance.add_input("log", path);
-      const std::string html = report::format_payload_report(ri, evals);
-      outputs_staged.emplace_back(o.report, html);
-    }
-    if (!o.metrics.empty())
-      outputs_staged.emplace_back(
-          o.metrics, report::format_payload_metrics_yaml(model, friction, o.friction, main, evals));
-  }
-  OutputSet outputs(inputs);  // checked (folder, inputs) before it is written
-  outputs.add(o.out, format_payload_yaml(file));
-  for (auto& [path, text] : outputs_staged) outputs.add(path, std::move(text));
-  outputs.commit();
-
-  for (const std::string& note : main.notes) notes.add(note);
-  if (both) {
-    for (const std::string& note : cross.notes) notes.add(note, " (static)");
+  write_outputs(o, model, fits, report_and_metrics(o, model, friction, fits, logs, evals));
+  for (const std::string& note : fits.main.notes) notes.add(note);
+  if (fits.cross) {
+    for (const std::string& note : fits.cross->notes) notes.add(note, " (static)");
   }
 
-  std::string k = fmt::format("{:g}", main.gain[0]);
-  if ((main.gain.array() != main.gain[0]).any()) {
-    k.clear();
-    for (Eigen::Index j = 0; j < main.gain.size(); ++j)
-      k += fmt::format("{}{:g}", j ? "," : "", main.gain[j]);
-  }
-  fmt::print("payload on '{}': {} log(s), friction {} (model {}), K = {} 1/s -> {}\n",
-             model.tip_link(), logs.size(), o.friction, to_string(friction.model), k, o.out);
-  print_result(main, model.tip_link());
-  if (both) {
-    print_result(cross, model.tip_link());
-    if (std::isfinite(main.value.mass) && std::isfinite(cross.value.mass)) {
-      const double dm = cross.value.mass - main.value.mass;
-      const double sm = std::hypot(main.standard_error.mass, cross.standard_error.mass);
-      fmt::print("static - dynamic: mass {:+.4f} kg ({:+.2f} %, {:.1f} sigma)", dm,
-                 main.value.mass != 0.0 ? 100.0 * dm / main.value.mass : 0.0,
-                 sm > 0.0 ? std::abs(dm) / sm : 0.0);
-      if (main.value.com.allFinite() && cross.value.com.allFinite())
-        fmt::print(", com {:.2f} mm apart", 1000.0 * (cross.value.com - main.value.com).norm());
-      fmt::print("\n");
-    }
-  }
-  const RestPoseCheck& rc = main.rest;
-  if (!rc.poses.empty()) {
-    fmt::print(
-        "rest poses: {} (not fitted: at rest the friction is an unknown holding torque up to "
-        "tau_s)\n",
-        rc.poses.size());
-    if (rc.checked > 0) {
-      fmt::print(
-          "  holding friction implied by the estimate within +-tau_s at {} of {} joint-poses (max "
-          "{:.2f} tau_s)\n",
-          rc.within_band, rc.checked, rc.max_ratio);
-    }
-    if (rc.rest_only_available) {
-      fmt::print(
-          "  rest poses alone, |holding friction| <= tau_s: mass {:.3f} kg, worst-case error "
-          "±{:.3f} kg (condition {:.3g}); not used\n",
-          rc.rest_only[0], rc.rest_only_bound[0], rc.rest_only_condition);
-    }
-  }
-  fmt::print("per joint ({}): ", to_string(main.method));
-  for (int j = 0; j < n; ++j) {
-    const JointRows& jr = main.joints[static_cast<std::size_t>(j)];
-    fmt::print("{}j{} {} rows / {} segments, rms {:.3g} N·m", j ? "; " : "", j + 1, jr.rows,
-               jr.segments, jr.rms);
-  }
-  fmt::print(
-      "\nstandard errors: least squares x {:.2f} for the filtered residual's correlation "
-      "(docs/payload.md §3)\n",
-      main.stderr_inflation);
+  print_summary(o, model, friction, logs.size(), fits);
   if (!evals.empty()) fmt::print("{}", report::format_payload_fit_summary(friction, evals));
   if (!o.report.empty()) fmt::print("report -> {}\n", o.report);
   if (!o.metrics.empty()) fmt::print("metrics -> {}\n", o.metrics);

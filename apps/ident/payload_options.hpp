@@ -15,11 +15,11 @@
 //   header (docs/formats.md)" [CLI::ExistingFile]
 //   --method             string    "both"               "static: gravity regressor on slow slip
 //   samples; dynamic: acceleration-free filtered regressor on every slip sample; both: dynamic
-//   written, static as cross_check" [IsMember static, dynamic, both]
+//   written, static as cross_check" [PayloadMethodChoice]
 //   --inertia            flag      false                "dynamic method: also fit the 6 inertia
 //   terms (needs fast motion that turns the wrist)"
-//   --solver             string    "ls"                 "ls (least squares), huber or cauchy
-//   (robust, from the LS solution)" [IsMember ls, huber, cauchy]
+//   --loss               string    "ls"                 "ls (least squares), huber or cauchy
+//   (robust, from the LS solution)" [FitMethod]
 //   --gain               double[]  {} (friction.yaml's) "observer gain K in 1/s: one value or
 //   K1,..,Kn (default: the friction file's observer_gain)" [delimiter ',']
 //   --min-speed          double    0.05                 "rad/s: rows only where a joint slips at
@@ -39,7 +39,7 @@
 //   the friction fit's rms of the joint)"
 //   --exclude            string[]  {}, repeat           "leave a time segment out of the fit: t0:t1
 //   (every log) or k:t0:t1 (log k, 1-based), s in the log's clock"
-//   --min-rest           double    0.5                  "s: every joint at rest this long makes a
+//   --min-pose-rest      double    0.5                  "s: every joint at rest this long makes a
 //   rest pose (checked, not fitted)" [CLI::PositiveNumber]
 //   --skip-rows          size_t    0                    "ignore this many data rows at the start of
 //   every log (junk rows)"
@@ -70,10 +70,36 @@
 // says null with the reason, and stdout says NOT IDENTIFIABLE).
 // @throws ident::InputError for bad input (exit 1), UsageError for a missing flag (exit 2).
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
+
+#include "ident/core/enum_text.hpp"
+
+namespace ident::app {
+
+/// --method: which payload fit is run; kBoth writes the dynamic fit with the static one as its
+/// cross_check.
+enum class PayloadMethodChoice { kStatic, kDynamic, kBoth };
+
+}  // namespace ident::app
+
+namespace ident {
+template <>
+struct EnumNames<app::PayloadMethodChoice> {
+  static constexpr std::array<std::pair<app::PayloadMethodChoice, const char*>, 3> kNames{{
+      {app::PayloadMethodChoice::kStatic, "static"},
+      {app::PayloadMethodChoice::kDynamic, "dynamic"},
+      {app::PayloadMethodChoice::kBoth, "both"},
+  }};
+};
+[[nodiscard]] constexpr const char* to_string(app::PayloadMethodChoice value) {
+  return enum_name(value);
+}
+}  // namespace ident
 
 namespace ident::app {
 
@@ -83,9 +109,9 @@ struct PayloadOptions {
   std::vector<std::string> logs;
   std::string out;
   std::string columns;
-  std::string method = "both";
+  std::string method = "both";  // PayloadMethodChoice (flag_enum)
   bool inertia = false;
-  std::string solver = "ls";
+  std::string solver = "ls";    // --loss: FitMethod (flag_enum)
   std::vector<double> gain;
   double min_speed = 0.05;
   double slow_velocity = 0.5;

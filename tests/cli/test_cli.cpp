@@ -64,7 +64,9 @@ TEST_CASE("usage errors exit 2, bad input exits 1, each with a one-line error", 
   SECTION("wrong number of joint values") {
     const auto r = run_ident("inspect --robot '" + robot + "' --q 1,2,3");
     CHECK(r.code == 2);
-    CHECK(r.err == "error: --q: expected 2 values (one per joint), got 3\n");
+    CHECK(r.err ==
+          "error: --q: expected 2 values (one per joint), got 3\n"
+          "Run 'ident inspect --help' for usage.\n");
   }
   SECTION("non-numeric joint value") {
     const auto r = run_ident("inspect --robot '" + robot + "' --q 1,abc");
@@ -217,7 +219,7 @@ TEST_CASE("ident detect finds the shipped collision dataset's contacts and only 
       "detect --robot '" + source_path("models/ur10e/robot.yaml") + "' --friction '" + fr +
       "' --log '" + source_path("datasets/ur10e_collision.csv") +
       "' --threshold auto --calibration-log '" + source_path("datasets/ur10e_friction.csv") +
-      "' --write-config '" + (dir / "detector.yaml").string() + "' --out '" + events + "'");
+      "' --write-detector '" + (dir / "detector.yaml").string() + "' --out '" + events + "'");
   REQUIRE(r.code == 0);
   const YAML::Node truth = YAML::LoadFile(source_path("datasets/ur10e_collision.truth.yaml"));
   std::ifstream in(events);
@@ -238,7 +240,7 @@ TEST_CASE("ident detect finds the shipped collision dataset's contacts and only 
   const auto events2 = (dir / "events2.csv").string();
   REQUIRE(run_ident("detect --robot '" + source_path("models/ur10e/robot.yaml") + "' --friction '" +
                     fr + "' --log '" + source_path("datasets/ur10e_collision.csv") +
-                    "' --config '" + (dir / "detector.yaml").string() + "' --out '" + events2 + "'")
+                    "' --detector '" + (dir / "detector.yaml").string() + "' --out '" + events2 + "'")
               .code == 0);
   CHECK(read_all(events2) == read_all(events));
 }
@@ -275,4 +277,88 @@ TEST_CASE("ident payload then ident detect --payload: the payload is not mistake
   CHECK(r.code == 1);
   CHECK_THAT(r.err, Contains("a payload file for another robot?"));
   CHECK_FALSE(std::filesystem::exists(dir / "x.csv"));
+}
+
+TEST_CASE("a mistyped option or subcommand names the likely one and the subcommand's own help",
+          "[cli][errors]") {
+  const std::string robot = source_path("models/planar2/robot.yaml");
+  SECTION("--robto: the typo, not the missing --robot") {
+    const auto r = run_ident("friction --robto '" + robot + "' --log x.csv --out f.yaml");
+    CHECK(r.code == 2);
+    CHECK(r.err ==
+          "error: unknown option --robto: did you mean --robot?\n"
+          "Run 'ident friction --help' for usage.\n");
+  }
+  SECTION("a subcommand typed wrong") {
+    const auto r = run_ident("frictoin --robot '" + robot + "'");
+    CHECK(r.code == 2);
+    CHECK(r.err ==
+          "error: unknown subcommand 'frictoin': did you mean friction?\n"
+          "Run 'ident --help' for usage.\n");
+  }
+  SECTION("a long option typed with one dash") {
+    const auto r = run_ident("inspect -robot '" + robot + "'");
+    CHECK(r.code == 2);
+    CHECK_THAT(r.err, StartsWith("error: unknown option -robot: did you mean --robot?\n"));
+  }
+  SECTION("nothing close: no guess") {
+    const auto r = run_ident("inspect --robot '" + robot + "' --frobnicate");
+    CHECK(r.code == 2);
+    CHECK(r.err == "error: unknown option --frobnicate\nRun 'ident inspect --help' for usage.\n");
+  }
+  SECTION("CLI11's own usage errors name the subcommand's help too") {
+    const auto r = run_ident("payload --friction '" + robot + "'");
+    CHECK(r.code == 2);
+    CHECK(r.err == "error: --robot is required\nRun 'ident payload --help' for usage.\n");
+  }
+}
+
+TEST_CASE("deprecated option spellings still work, with a one-line note each",
+          "[cli][vocabulary]") {
+  const auto dir = scratch_dir("cli_vocabulary");
+  const std::string robot = source_path("models/planar2/robot.yaml");
+  const std::string log = source_path("datasets/planar2_friction.csv");
+  const std::string common = "friction --robot '" + robot + "' --log '" + log + "' --out '";
+  const auto old_r = run_ident(common + (dir / "old.yaml").string() +
+                               "' --method huber --model paper --min-rest 0.3");
+  const auto new_r = run_ident(common + (dir / "new.yaml").string() +
+                               "' --loss huber --friction-model paper --min-breakaway-rest 0.3");
+  REQUIRE(old_r.code == 0);
+  REQUIRE(new_r.code == 0);
+  CHECK(read_all((dir / "old.yaml").string()) == read_all((dir / "new.yaml").string()));
+  const std::string vocabulary = " (docs/guide.md \"One vocabulary\")\n";
+  CHECK_THAT(old_r.err, StartsWith("note: --method is deprecated: use --loss" + vocabulary +
+                                   "note: --model is deprecated: use --friction-model" +
+                                   vocabulary + "note: --min-rest is deprecated: use "
+                                   "--min-breakaway-rest" + vocabulary));
+  CHECK_THAT(new_r.err, !Contains("deprecated"));
+  // The value reaches the new option: its checks and its name in the error.
+  const auto bad = run_ident(common + (dir / "bad.yaml").string() + "' --min-rest=-1");
+  CHECK(bad.code == 2);
+  CHECK_THAT(bad.err, Contains("error: --min-breakaway-rest: Value -1 not in range"));
+  const auto solver = run_ident("payload --robot '" + robot + "' --solver l1");
+  CHECK_THAT(solver.err, Contains("note: --solver is deprecated: use --loss"));
+  CHECK_THAT(solver.err, Contains("error: --loss: l1 not in {ls,huber,cauchy}"));
+  const auto pose_rest = run_ident("payload --robot '" + robot + "' --min-rest 0");
+  CHECK_THAT(pose_rest.err, Contains("error: --min-pose-rest: Value 0 not in range"));
+
+  // detect --mode joint-torque is --source torque_sensor: the same events from a log with joint
+  // torque sensors; --config / --write-config are --detector / --write-detector.
+  const std::string sim = (dir / "sensor.csv").string();
+  REQUIRE(run_ident("simulate --robot '" + robot + "' --duration 3 --excitation collision "
+                    "--torque-sensor --pulses 3 --out '" + sim + "'")
+              .code == 0);
+  const std::string det = "detect --robot '" + robot + "' --log '" + sim + "' --out '";
+  const auto a = run_ident(det + (dir / "a.csv").string() + "' --source torque_sensor "
+                           "--write-detector '" + (dir / "a.yaml").string() + "'");
+  const auto b = run_ident(det + (dir / "b.csv").string() + "' --mode joint-torque --config '" +
+                           (dir / "a.yaml").string() + "'");
+  REQUIRE(a.code == 0);
+  REQUIRE(b.code == 0);
+  CHECK_THAT(b.err, Contains("note: --mode is deprecated: use --source"));
+  CHECK_THAT(b.err, Contains("note: --config is deprecated: use --detector"));
+  const std::string events = read_all((dir / "a.csv").string());
+  CHECK(std::count(events.begin(), events.end(), '\n') >= 2);  // header and at least one event
+  CHECK(events == read_all((dir / "b.csv").string()));
+  CHECK_THAT(read_all((dir / "a.yaml").string()), Contains("mode: joint_torque"));
 }

@@ -98,7 +98,7 @@ TEST_CASE("every ident subcommand writes byte-identical files from the same inpu
     const auto names = twice(d, "detect --robot " + robot + " --friction " + fr + " --log " +
                                     q(source_path("datasets/ur10e_collision.csv")) +
                                     " --threshold auto --calibration-log " + friction_log +
-                                    " --write-config " + q(d / "detector.yaml") + " --report " +
+                                    " --write-detector " + q(d / "detector.yaml") + " --report " +
                                     q(d / "report.html") + " --out " + q(d / "events.csv"));
     CHECK(names == std::vector<std::string>{"detector.yaml", "events.csv", "report.html"});
   }

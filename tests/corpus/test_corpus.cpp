@@ -240,7 +240,8 @@ void check_cli_failure(const std::string& args, int code, const std::string& exp
   CHECK_THAT(lines[0], StartsWith("error: "));
   CHECK_THAT(lines[0], Contains(expected));
   const bool hint = kUsageHintTolerated && r.code == 2 && lines.size() == 2 &&
-                    lines[1] == "Run '" + kExe + " --help' for usage.";
+                    lines[1].rfind("Run 'ident ", 0) == 0 && lines[1].size() > 19 &&
+                    lines[1].substr(lines[1].size() - 19) == " --help' for usage.";
   CHECK((lines.size() == 1 || hint));
   CHECK(r.err.back() == '\n');
   const auto after = snapshot(s.dir);
@@ -422,7 +423,8 @@ void run_file_library(const FileRow& row) {
   check_message(o.text, expand(row.expected, v), {v["file"]}, row.waiver);
 }
 
-// `ident detect` on planar2's dataset, reading the row's file as --friction, --payload or --config.
+// `ident detect` on planar2's dataset, reading the row's file as --friction, --payload or
+// --detector.
 void run_file_cli(const FileRow& row, const std::string& id) {
   const Scratch s(id);
   Vars v = base_vars();
@@ -436,7 +438,7 @@ void run_file_cli(const FileRow& row, const std::string& id) {
   } else if (row.kind == "payload") {
     args = common + " --friction " + kPlanar2Friction + " --payload " + v["file"];
   } else {
-    args = common + " --friction " + kPlanar2Friction + " --config " + v["file"];
+    args = common + " --friction " + kPlanar2Friction + " --detector " + v["file"];
   }
   check_cli_failure(args, 1, expand(row.expected, v), s);
   CHECK(!fs::exists(s.dir / "out.csv"));
