@@ -79,7 +79,9 @@ inline const std::vector<DeprecatedSpelling>& deprecated_spellings() {
       {"detect",
        "--mode",
        "--source",
-       {{"motor", "sensorless"}, {"joint-torque", "torque_sensor"}, {"joint_torque", "torque_sensor"}}},
+       {{"motor", "sensorless"},
+        {"joint-torque", "torque_sensor"},
+        {"joint_torque", "torque_sensor"}}},
       {"friction", "--min-rest", "--min-breakaway-rest", {}},
       {"payload", "--min-rest", "--min-pose-rest", {}},
   };
@@ -100,7 +102,8 @@ inline std::vector<std::string> replace_deprecated(const std::vector<std::string
     const DeprecatedSpelling* hit = nullptr;
     std::string name = word, value;
     bool inline_value = false;
-    if (const std::size_t eq = word.find('='); eq != std::string::npos && word.rfind("--", 0) == 0) {
+    if (const std::size_t eq = word.find('=');
+        eq != std::string::npos && word.rfind("--", 0) == 0) {
       name = word.substr(0, eq);
       value = word.substr(eq + 1);
       inline_value = true;
@@ -113,8 +116,9 @@ inline std::vector<std::string> replace_deprecated(const std::vector<std::string
       out.push_back(word);
       continue;
     }
-    const std::string note = fmt::format("{} is deprecated: use {} (docs/guide.md \"One "
-                                         "vocabulary\")", hit->old_name, hit->new_name);
+    const std::string note =
+        fmt::format("{} is deprecated: use {} (docs/guide.md \"One vocabulary\")", hit->old_name,
+                    hit->new_name);
     if (std::find(notes.begin(), notes.end(), note) == notes.end()) notes.push_back(note);
     auto renamed = [hit](const std::string& v) {
       for (const auto& [from, to] : hit->values)

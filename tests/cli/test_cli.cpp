@@ -240,7 +240,8 @@ TEST_CASE("ident detect finds the shipped collision dataset's contacts and only 
   const auto events2 = (dir / "events2.csv").string();
   REQUIRE(run_ident("detect --robot '" + source_path("models/ur10e/robot.yaml") + "' --friction '" +
                     fr + "' --log '" + source_path("datasets/ur10e_collision.csv") +
-                    "' --detector '" + (dir / "detector.yaml").string() + "' --out '" + events2 + "'")
+                    "' --detector '" + (dir / "detector.yaml").string() + "' --out '" + events2 +
+                    "'")
               .code == 0);
   CHECK(read_all(events2) == read_all(events));
 }
@@ -361,4 +362,30 @@ TEST_CASE("deprecated option spellings still work, with a one-line note each",
   CHECK(std::count(events.begin(), events.end(), '\n') >= 2);  // header and at least one event
   CHECK(events == read_all((dir / "b.csv").string()));
   CHECK_THAT(read_all((dir / "a.yaml").string()), Contains("mode: joint_torque"));
+}
+
+TEST_CASE("a file of the wrong kind is named as what it is", "[cli][errors]") {
+  const std::string robot = source_path("models/planar2/robot.yaml");
+  const std::string urdf = source_path("models/planar2/planar2.urdf");
+  const auto u = run_ident("inspect --robot '" + urdf + "'");
+  CHECK(u.code == 1);
+  CHECK_THAT(u.err, StartsWith("error: " + urdf +
+                               ":1:1: this is a URDF (XML, <robot name=\"planar2\">"
+                               "), not YAML: a robot.yaml names its URDF"));
+  // A payload.yaml as friction.yaml: its format: line, not "unknown key 'frame'".
+  const std::string payload = source_path("tests/corpus/payload/good.yaml");
+  const auto p = run_ident("validate --robot '" + robot + "' --friction '" + payload + "' --log '" +
+                           source_path("datasets/planar2_friction.csv") + "'");
+  CHECK(p.code == 1);
+  CHECK(p.err == "error: " + payload +
+                     ":1:9: key 'format': this is a payload.yaml ('ident-payload/1', written by "
+                     "'ident payload'), not a friction.yaml ('ident-friction/1')\n");
+  // A robot.yaml as column map.
+  const auto c = run_ident("friction --robot '" + robot + "' --log '" +
+                           source_path("datasets/planar2_friction.csv") + "' --columns '" + robot +
+                           "' --out '" + (scratch_dir("cli_kind") / "f.yaml").string() + "'");
+  CHECK(c.code == 1);
+  CHECK_THAT(c.err,
+             Contains(":1:9: key 'format': this is a robot.yaml ('ident-robot/1', the robot "
+                      "description, docs/formats.md), not a column map ('ident-columns/1')"));
 }

@@ -114,11 +114,11 @@ ColumnMap read_root(const yaml::Node& root, const std::string& path) {
 }  // namespace
 
 ColumnMap parse_column_map(std::string_view text, const std::string& path) {
-  return read_root(yaml::parse(text, path), path);
+  return read_root(yaml::parse(text, path, kFormat), path);
 }
 
 ColumnMap load_column_map(const std::string& path) {
-  return read_root(yaml::load_file(path), path);
+  return read_root(yaml::load_file(path, kFormat), path);
 }
 
 }  // namespace ident

@@ -52,7 +52,7 @@ struct YamlRobot {
 };
 
 YamlRobot parse_robot_yaml(const std::string& path) {
-  const yaml::Node root = yaml::load_file(path);
+  const yaml::Node root = yaml::load_file(path, "ident-robot/1");
   if (!root.is_map()) {
     root.fail("expected a mapping with keys format, urdf, base_link, tip_link, joints");
   }

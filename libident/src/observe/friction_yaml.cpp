@@ -346,11 +346,11 @@ FrictionFile read_root(const yaml::Node& root) {
 }  // namespace
 
 FrictionFile parse_friction_yaml(std::string_view text, const std::string& path) {
-  return read_root(yaml::parse(text, path));
+  return read_root(yaml::parse(text, path, "ident-friction/1"));
 }
 
 FrictionFile read_friction_yaml(const std::string& path) {
-  return read_root(yaml::load_file(path));
+  return read_root(yaml::load_file(path, "ident-friction/1"));
 }
 
 }  // namespace ident

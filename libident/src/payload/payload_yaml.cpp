@@ -286,9 +286,11 @@ PayloadFile read_root(const yaml::Node& root) {
 }  // namespace
 
 PayloadFile parse_payload_yaml(std::string_view text, const std::string& path) {
-  return read_root(yaml::parse(text, path));
+  return read_root(yaml::parse(text, path, "ident-payload/1"));
 }
 
-PayloadFile read_payload_yaml(const std::string& path) { return read_root(yaml::load_file(path)); }
+PayloadFile read_payload_yaml(const std::string& path) {
+  return read_root(yaml::load_file(path, "ident-payload/1"));
+}
 
 }  // namespace ident

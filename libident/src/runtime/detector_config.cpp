@@ -64,7 +64,7 @@ void write_detector_yaml(const std::string& path, const DetectorFile& file,
 }
 
 DetectorFile read_detector_yaml(const std::string& path, int n) {
-  const yaml::Node root = yaml::load_file(path);
+  const yaml::Node root = yaml::load_file(path, "ident-detector/1");
   if (!root.is_map()) root.fail("expected a mapping (format: ident-detector/1)");
   root.check_keys({"format", "mode", "observer_gain", "thresholds", "max_step", "quiet_time",
                    "plausibility", "calibration"});

@@ -217,7 +217,89 @@ Eigen::VectorXd Node::as_vector(std::size_t n, std::string_view what) const {
   return as_vector(what);
 }
 
+namespace {
+
+struct FileKind {
+  std::string_view format, name, made_by;
+};
+
+constexpr FileKind kKinds[] = {
+    {"ident-robot/1", "robot.yaml", "the robot description, docs/formats.md"},
+    {"ident-friction/1", "friction.yaml", "written by 'ident friction'"},
+    {"ident-payload/1", "payload.yaml", "written by 'ident payload'"},
+    {"ident-detector/1", "detector.yaml", "written by 'ident detect'"},
+    {"ident-columns/1", "column map", "docs/formats.md"},
+    {"ident-truth/1", "truth.yaml", "written by 'ident simulate'"},
+    {"ident-excite/1", "traj.yaml", "written by 'ident excite'"},
+    {"ident-metrics/1", "metrics.yaml", "written by --metrics"},
+    {"ident-dynamics-metrics/1", "metrics.yaml", "written by 'ident dynamics --metrics'"},
+    {"ident-base-parameters/1", "base parameters file", "written by 'ident dynamics'"},
+};
+
+const FileKind* find_kind(std::string_view format) {
+  for (const FileKind& k : kKinds)
+    if (k.format == format) return &k;
+  return nullptr;
+}
+
+/// "a friction.yaml ('ident-friction/1')", or "YAML" for no expected format.
+std::string expected_kind(std::string_view format) {
+  if (format.empty()) return "YAML";
+  const FileKind* k = find_kind(format);
+  return k ? fmt::format("a {} ('{}')", k->name, format) : fmt::format("'{}'", format);
+}
+
+/// An XML document where YAML was expected: a URDF (its <robot name="..."> quoted) or other XML.
+void reject_xml(std::string_view text, const std::string& path, std::string_view format) {
+  std::size_t at = text.rfind("\xEF\xBB\xBF", 0) == 0 ? 3 : 0;  // a UTF-8 byte order mark
+  while (at < text.size() && std::isspace(static_cast<unsigned char>(text[at]))) ++at;
+  if (at >= text.size() || text[at] != '<') return;
+  const std::size_t robot = text.find("<robot", at);
+  if (robot == std::string_view::npos) {
+    throw_input_error(
+        path, 1, 1,
+        fmt::format("this is an XML file, not YAML: expected {}", expected_kind(format)));
+  }
+  const std::size_t close = text.find('>', robot);
+  std::string element(text.substr(robot, close == std::string_view::npos ? 40 : close - robot + 1));
+  if (element.size() > 60) element = element.substr(0, 57) + "...";
+  for (char& c : element)
+    if (c == '\n' || c == '\r' || c == '\t') c = ' ';
+  const std::string what = fmt::format("this is a URDF (XML, {}), not YAML", element);
+  if (format == "ident-robot/1") {
+    throw_input_error(path, 1, 1,
+                      what + ": a robot.yaml names its URDF (format: ident-robot/1, urdf: <this "
+                             "file>, base_link, tip_link, joints with their drives; "
+                             "docs/formats.md)");
+  }
+  throw_input_error(
+      path, 1, 1,
+      fmt::format("{}: expected {}{}", what, expected_kind(format),
+                  format.empty() ? "" : "; a URDF is named by robot.yaml's urdf: key"));
+}
+
+}  // namespace
+
+std::string describe_format(std::string_view format) {
+  if (const FileKind* k = find_kind(format))
+    return fmt::format("a {} ('{}', {})", k->name, format, k->made_by);
+  return fmt::format("a file of format '{}'", format);
+}
+
+Node parse(std::string_view text, const std::string& path, std::string_view format) {
+  reject_xml(text, path, format);
+  Node root = parse(text, path);
+  if (!root.is_map()) return root;
+  const std::optional<Node> f = root.find("format");
+  if (!f || !f->is_scalar() || f->scalar() == format) return root;
+  if (!find_kind(f->scalar())) {  // another version or no ident format: the reader's message
+    f->fail(fmt::format("expected '{}', got '{}'", format, f->scalar()));
+  }
+  f->fail(fmt::format("this is {}, not {}", describe_format(f->scalar()), expected_kind(format)));
+}
+
 Node parse(std::string_view text, const std::string& path) {
+  reject_xml(text, path, "");
   auto root = std::make_shared<YAML::Node>();
   try {
     *root = YAML::Load(std::string(text));
@@ -230,7 +312,8 @@ Node parse(std::string_view text, const std::string& path) {
   return Node(std::make_shared<const std::string>(path), std::move(root), "");
 }
 
-Node load_file(const std::string& path) {
+namespace {
+std::string read_text(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) {
     std::error_code ec;
@@ -240,7 +323,14 @@ Node load_file(const std::string& path) {
   std::stringstream ss;
   ss << in.rdbuf();
   if (in.bad()) throw_input_error(path, 0, 0, "cannot read");
-  return parse(ss.str(), path);
+  return ss.str();
+}
+}  // namespace
+
+Node load_file(const std::string& path) { return parse(read_text(path), path); }
+
+Node load_file(const std::string& path, std::string_view format) {
+  return parse(read_text(path), path, format);
 }
 
 // ---------------------------------------------------------------------------------------------

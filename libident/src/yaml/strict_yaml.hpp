@@ -127,6 +127,23 @@ class Node {
 /// Reads and parses a file: "path: no such file", "path: cannot open", or as parse().
 [[nodiscard]] Node load_file(const std::string& path);
 
+// --- files of the wrong kind ---------------------------------------------------------------------
+// Every ident file says what it is on its `format:` line, and a URDF in its `<robot>` element: a
+// file of another kind than the reader's is diagnosed as that kind before its keys are checked
+// (which would only say "unknown key"). parse() and load_file() diagnose any XML document (a
+// URDF: "path:1:1: this is a URDF (XML, <robot name="ur10e">), not YAML; ..."); the overloads
+// with `format` ("ident-friction/1") also a root mapping whose scalar `format:` names another
+// format: "path:1:9: key 'format': this is a payload.yaml ('ident-payload/1', written by 'ident
+// payload'), not a friction.yaml ('ident-friction/1')"; a format not known here (another
+// version) is "expected 'ident-friction/1', got 'ident-friction/2'". A missing or non-scalar
+// `format:` is left to the reader.
+
+/// What a file of ident format `format` is ("a payload.yaml ('ident-payload/1', written by
+/// 'ident payload')"), or "a file of format '<format>'" for a format not known here.
+[[nodiscard]] std::string describe_format(std::string_view format);
+[[nodiscard]] Node parse(std::string_view text, const std::string& path, std::string_view format);
+[[nodiscard]] Node load_file(const std::string& path, std::string_view format);
+
 // --- writing -------------------------------------------------------------------------------------
 
 /// Shortest round-trip decimal; ".nan", ".inf", "-.inf"; "0" for +0 and -0.
