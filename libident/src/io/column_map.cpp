@@ -1,5 +1,7 @@
 #include "ident/io/column_map.hpp"
 
+#include <fmt/format.h>
+
 #include <charconv>
 #include <cmath>
 
@@ -106,7 +108,16 @@ ColumnMap read_root(const yaml::Node& root, const std::string& path) {
                       "unknown column name (ours are t, q<j>, dq<j>, tau<j>, i<j>, dq_des<j>, "
                       "q_des<j>, tau_j<j>, contact)");
   for (const auto& [k, v] : columns->entries()) {
-    map.columns.emplace(k.scalar(), read_entry(v, map.header));
+    const ColumnSource src = read_entry(v, map.header);
+    // One log column feeds one of ours: a second reader of it is a mistake in the map.
+    for (const auto& [ours, other] : map.columns) {
+      if (other.index != src.index || other.name != src.name) continue;
+      const std::string theirs =
+          src.index > 0 ? std::to_string(src.index) : "'" + src.name + "'";
+      v.fail(fmt::format("log column {} is already mapped to {} ({}:{})", theirs, ours,
+                         other.line, other.column));
+    }
+    map.columns.emplace(k.scalar(), src);
   }
   return map;
 }
