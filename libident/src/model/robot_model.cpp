@@ -339,27 +339,15 @@ std::optional<double> JointDrive::current_gain() const {
   return std::nullopt;
 }
 
-RobotModel RobotModel::load(const std::string& robot_yaml) {
-  const YamlRobot y = parse_robot_yaml(robot_yaml);
-  auto impl = std::make_shared<Impl>();
-  impl->robot_yaml = robot_yaml;
-  std::filesystem::path urdf_path(y.urdf);
-  if (urdf_path.is_relative())
-    urdf_path = std::filesystem::path(robot_yaml).parent_path() / urdf_path;
-  impl->urdf = urdf_path.lexically_normal().string();
-  impl->base_link = y.base_link;
-  impl->tip_link = y.tip_link;
-  impl->gravity = y.gravity;
-  impl->drives = y.drives;
-  for (const yaml::Node& j : y.joint_nodes) impl->joint_places.emplace_back(j.line(), j.column());
-  const auto urdf = parse_urdf(impl->urdf, robot_yaml);
-  const std::string& up = impl->urdf;
+namespace {
 
-  const auto base = urdf->getLink(y.base_link);
+/// The URDF's joints on the path base_link -> tip_link, base first (of every type).
+std::vector<urdf::JointConstSharedPtr> chain_path(const urdf::ModelInterface& urdf,
+                                                  const YamlRobot& y, const std::string& up) {
+  const auto base = urdf.getLink(y.base_link);
   if (!base) y.base_node->fail(fmt::format("no link '{}' in {}", y.base_link, up));
-  const auto tip = urdf->getLink(y.tip_link);
+  const auto tip = urdf.getLink(y.tip_link);
   if (!tip) y.tip_node->fail(fmt::format("no link '{}' in {}", y.tip_link, up));
-
   // Path tip -> base through parent joints.
   std::vector<urdf::JointConstSharedPtr> path;
   for (urdf::LinkConstSharedPtr l = tip; l->name != y.base_link;) {
@@ -369,14 +357,22 @@ RobotModel RobotModel::load(const std::string& robot_yaml) {
           y.tip_link, l->name, y.base_link));
     }
     path.push_back(l->parent_joint);
-    l = urdf->getLink(l->parent_joint->parent_link_name);
+    l = urdf.getLink(l->parent_joint->parent_link_name);
     if (!l)
       throw_input_error(up, 0, 0,
                         fmt::format("joint '{}': parent link missing", path.back()->name));
-    if (path.size() > urdf->links_.size())
+    if (path.size() > urdf.links_.size())
       throw_input_error(up, 0, 0, "the link tree contains a loop");
   }
   std::reverse(path.begin(), path.end());
+  return path;
+}
+
+/// The movable joints of `path`, checked against robot.yaml's joints: supported types, the same
+/// count, the same names in the same order.
+std::vector<urdf::JointConstSharedPtr> movable_joints(
+    const std::vector<urdf::JointConstSharedPtr>& path, const YamlRobot& y,
+    const std::string& up) {
   std::vector<urdf::JointConstSharedPtr> movable;
   for (const auto& j : path) {
     if (j->type == urdf::Joint::FLOATING || j->type == urdf::Joint::PLANAR ||
@@ -406,89 +402,138 @@ RobotModel RobotModel::load(const std::string& robot_yaml) {
                       movable[i]->name, i + 1, y.drives[i].name));
     }
   }
+  return movable;
+}
 
-  // Fold each movable joint's rigid group into one body. Traversal from the joint's child link
-  // crosses fixed joints and side-branch movable joints, never the chain's next movable joint.
+/// Walks the rigid group of `root`: from it across fixed joints and side-branch movable joints
+/// (locked at 0, with a note), never across a joint in `chain_joints`. `poses` receives each link's
+/// pose in root's frame; `body`, when given, each link's inertia.
+void fold_group(const urdf::ModelInterface& urdf, const std::set<std::string>& chain_joints,
+                const urdf::LinkConstSharedPtr& root, const std::string& up,
+                std::map<std::string, Eigen::Isometry3d>& poses, BodyInfo* body,
+                std::vector<std::string>& notes) {
+  std::vector<std::pair<urdf::LinkConstSharedPtr, Eigen::Isometry3d>> stack{
+      {root, Eigen::Isometry3d::Identity()}};
+  while (!stack.empty()) {
+    auto [link, pose] = stack.back();
+    stack.pop_back();
+    if (!poses.emplace(link->name, pose).second)
+      throw_input_error(up, 0, 0,
+                        fmt::format("link '{}' is reached twice from '{}': the link tree "
+                                    "contains a loop (a link with two parent joints)",
+                                    link->name, root->name));
+    if (body) {
+      accumulate(*body, link_inertia(*link, up, notes), pose);
+      if (link != root) body->folded_links.push_back(link->name);
+    }
+    for (const auto& cj : link->child_joints) {
+      if (chain_joints.count(cj->name)) continue;
+      const auto child = urdf.getLink(cj->child_link_name);
+      if (!child) continue;
+      if (is_movable(*cj) && body) {
+        notes.push_back(fmt::format(
+            "joint '{}' (off the chain) is treated as locked at 0; link '{}' is folded into '{}'",
+            cj->name, child->name, root->name));
+      }
+      stack.emplace_back(child, pose * to_iso(cj->parent_to_joint_origin_transform));
+    }
+  }
+}
+
+/// The body of movable joint `j` before its links are folded in: names, type, the joint's pose
+/// and axis in the previous body's frame (`parent_group`: that body's link poses), limits.
+BodyInfo joint_body(const urdf::Joint& j,
+                    const std::map<std::string, Eigen::Isometry3d>& parent_group,
+                    const std::string& up) {
+  BodyInfo b;
+  b.link = j.child_link_name;
+  b.joint = j.name;
+  b.type = j.type == urdf::Joint::PRISMATIC ? JointType::kPrismatic : JointType::kRevolute;
+  const auto parent_it = parent_group.find(j.parent_link_name);
+  if (parent_it == parent_group.end())
+    throw_input_error(
+        up, 0, 0,
+        fmt::format("joint '{}': parent link '{}' is not rigidly attached to the previous body",
+                    j.name, j.parent_link_name));
+  b.parent_to_joint = parent_it->second * to_iso(j.parent_to_joint_origin_transform);
+  Eigen::Vector3d axis(j.axis.x, j.axis.y, j.axis.z);
+  if (!(axis.norm() > 1e-9))
+    throw_input_error(up, 0, 0, fmt::format("joint '{}': zero axis", j.name));
+  axis.normalize();
+  b.axis_in_parent = b.parent_to_joint.linear() * axis;
+  if (j.limits && j.type != urdf::Joint::CONTINUOUS) {
+    b.lower = j.limits->lower;
+    b.upper = j.limits->upper;
+  }
+  if (j.limits && j.limits->velocity > 0) b.velocity_limit = j.limits->velocity;
+  if (j.limits && j.limits->effort > 0) b.effort_limit = j.limits->effort;
+  return b;
+}
+
+/// One body per movable joint: its joint and the composite inertia of its rigid group; the tip
+/// link's pose in the last body's frame.
+void fold_bodies(RobotModel::Impl& impl, const urdf::ModelInterface& urdf,
+                 const std::vector<urdf::JointConstSharedPtr>& movable) {
   std::set<std::string> chain_joints;
   for (const auto& j : movable) chain_joints.insert(j->name);
   const std::size_t n = movable.size();
-  std::vector<std::map<std::string, Eigen::Isometry3d>> group_pose(
-      n + 1);  // link -> pose in body frame
-  auto fold = [&](std::size_t k, const urdf::LinkConstSharedPtr& root, BodyInfo* body) {
-    std::vector<std::pair<urdf::LinkConstSharedPtr, Eigen::Isometry3d>> stack{
-        {root, Eigen::Isometry3d::Identity()}};
-    while (!stack.empty()) {
-      auto [link, pose] = stack.back();
-      stack.pop_back();
-      if (!group_pose[k].emplace(link->name, pose).second)
-        throw_input_error(up, 0, 0,
-                          fmt::format("link '{}' is reached twice from '{}': the link tree "
-                                      "contains a loop (a link with two parent joints)",
-                                      link->name, root->name));
-      if (body) {
-        accumulate(*body, link_inertia(*link, up, impl->notes), pose);
-        if (link != root) body->folded_links.push_back(link->name);
-      }
-      for (const auto& cj : link->child_joints) {
-        if (chain_joints.count(cj->name)) continue;
-        const auto child = urdf->getLink(cj->child_link_name);
-        if (!child) continue;
-        if (is_movable(*cj) && body) {
-          impl->notes.push_back(fmt::format(
-              "joint '{}' (off the chain) is treated as locked at 0; link '{}' is folded into '{}'",
-              cj->name, child->name, root->name));
-        }
-        stack.emplace_back(child, pose * to_iso(cj->parent_to_joint_origin_transform));
-      }
-    }
-  };
-  fold(0, base, nullptr);
-  impl->bodies.resize(n);
+  std::vector<std::map<std::string, Eigen::Isometry3d>> group_pose(n + 1);
+  fold_group(urdf, chain_joints, urdf.getLink(impl.base_link), impl.urdf, group_pose[0], nullptr,
+             impl.notes);
+  impl.bodies.resize(n);
   for (std::size_t k = 0; k < n; ++k) {
     const urdf::Joint& j = *movable[k];
-    BodyInfo& b = impl->bodies[k];
-    b.link = j.child_link_name;
-    b.joint = j.name;
-    b.type = j.type == urdf::Joint::PRISMATIC ? JointType::kPrismatic : JointType::kRevolute;
-    const auto parent_it = group_pose[k].find(j.parent_link_name);
-    if (parent_it == group_pose[k].end())
-      throw_input_error(
-          up, 0, 0,
-          fmt::format("joint '{}': parent link '{}' is not rigidly attached to the previous body",
-                      j.name, j.parent_link_name));
-    b.parent_to_joint = parent_it->second * to_iso(j.parent_to_joint_origin_transform);
-    Eigen::Vector3d axis(j.axis.x, j.axis.y, j.axis.z);
-    if (!(axis.norm() > 1e-9))
-      throw_input_error(up, 0, 0, fmt::format("joint '{}': zero axis", j.name));
-    axis.normalize();
-    b.axis_in_parent = b.parent_to_joint.linear() * axis;
-    if (j.limits && j.type != urdf::Joint::CONTINUOUS) {
-      b.lower = j.limits->lower;
-      b.upper = j.limits->upper;
-    }
-    if (j.limits && j.limits->velocity > 0) b.velocity_limit = j.limits->velocity;
-    if (j.limits && j.limits->effort > 0) b.effort_limit = j.limits->effort;
-    fold(k + 1, urdf->getLink(j.child_link_name), &b);
+    impl.bodies[k] = joint_body(j, group_pose[k], impl.urdf);
+    fold_group(urdf, chain_joints, urdf.getLink(j.child_link_name), impl.urdf, group_pose[k + 1],
+               &impl.bodies[k], impl.notes);
   }
-  impl->tip_offset = group_pose[n].at(y.tip_link);
+  impl.tip_offset = group_pose[n].at(impl.tip_link);
+}
 
+/// A chain whose M(q) is singular cannot be simulated or observed: says which joint carries
+/// nothing.
+void check_every_joint_moves_inertia(const RobotModel& model) {
+  const Eigen::Index n = model.dof();
+  DynamicsWorkspace ws(model);
+  compute_mass_matrix(model, ws, Eigen::VectorXd::Zero(n));
+  for (Eigen::Index k = 0; k < n; ++k) {
+    if (!(ws.M(k, k) > 1e-12)) {
+      throw_input_error(
+          model.urdf_path(), 0, 0,
+          fmt::format("joint '{}' moves no inertia (M[{}][{}] = 0 at q = 0): give the links after "
+                      "it mass and inertia, or an armature in robot.yaml",
+                      model.bodies()[static_cast<std::size_t>(k)].joint, k + 1, k + 1));
+    }
+  }
+}
+
+}  // namespace
+
+RobotModel RobotModel::load(const std::string& robot_yaml) {
+  const YamlRobot y = parse_robot_yaml(robot_yaml);
+  auto impl = std::make_shared<Impl>();
+  impl->robot_yaml = robot_yaml;
+  std::filesystem::path urdf_path(y.urdf);
+  if (urdf_path.is_relative())
+    urdf_path = std::filesystem::path(robot_yaml).parent_path() / urdf_path;
+  impl->urdf = urdf_path.lexically_normal().string();
+  impl->base_link = y.base_link;
+  impl->tip_link = y.tip_link;
+  impl->gravity = y.gravity;
+  impl->drives = y.drives;
+  for (const yaml::Node& j : y.joint_nodes) impl->joint_places.emplace_back(j.line(), j.column());
+  const auto urdf = parse_urdf(impl->urdf, robot_yaml);
+
+  const std::vector<urdf::JointConstSharedPtr> movable =
+      movable_joints(chain_path(*urdf, y, impl->urdf), y, impl->urdf);
+  // Fold each movable joint's rigid group into one body. Traversal from the joint's child link
+  // crosses fixed joints and side-branch movable joints, never the chain's next movable joint.
+  fold_bodies(*impl, *urdf, movable);
   build_chain(*impl);
   impl->reach += impl->tip_offset.translation().norm();
 
   RobotModel model(std::move(impl));
-  // A chain whose M(q) is singular cannot be simulated or observed: say which joint carries
-  // nothing.
-  DynamicsWorkspace ws(model);
-  compute_mass_matrix(model, ws, Eigen::VectorXd::Zero(static_cast<Eigen::Index>(n)));
-  for (std::size_t k = 0; k < n; ++k) {
-    if (!(ws.M(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(k)) > 1e-12)) {
-      throw_input_error(
-          up, 0, 0,
-          fmt::format("joint '{}' moves no inertia (M[{}][{}] = 0 at q = 0): give the links after "
-                      "it mass and inertia, or an armature in robot.yaml",
-                      model.bodies()[k].joint, k + 1, k + 1));
-    }
-  }
+  check_every_joint_moves_inertia(model);
   return model;
 }
 
