@@ -859,6 +859,45 @@ CLI::App* add_excite_command(CLI::App& app, ExciteOptions& ex) {
   return cmd_ex;
 }
 
+/// Parses the command line into `app`'s options: deprecated spellings replaced first (a note on
+/// stderr each), then CLI11, whose usage errors are replaced by the typo behind them when there is
+/// one. `help` receives the help to name ("ident friction --help"). nullopt: run the subcommand;
+/// else the exit code (0 after --help or --version, 2 after a usage error).
+std::optional<int> parse_command_line(CLI::App& app, int argc, char** argv, std::string& help) {
+  // Deprecated spellings are replaced before parsing (a note each); usage errors name the
+  // subcommand's own help.
+  std::vector<std::string> args(argv + 1, argv + argc);
+  const std::size_t at = subcommand_index(args);
+  help = "ident --help";
+  if (at < args.size() && find_subcommand(app, args[at])) {
+    help = fmt::format("ident {} --help", args[at]);
+    std::vector<std::string> notes;
+    const std::vector<std::string> rest(args.begin() + static_cast<std::ptrdiff_t>(at) + 1,
+                                        args.end());
+    const std::vector<std::string> replaced = replace_deprecated(rest, args[at], notes);
+    args.resize(at + 1);
+    args.insert(args.end(), replaced.begin(), replaced.end());
+    for (const std::string& note : notes) fmt::print(stderr, "note: {}\n", note);
+  }
+  try {
+    std::vector<const char*> words = {argv[0]};
+    for (const std::string& a : args) words.push_back(a.c_str());
+    app.parse(static_cast<int>(words.size()), words.data());
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    const std::string what = typo_message(app, args).value_or(e.what());
+    fmt::print(stderr, "error: {}\nRun '{}' for usage.\n", what, help);
+    return 2;
+  }
+  return std::nullopt;
+}
+
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -893,36 +932,9 @@ int main(int argc, char** argv) {
   ExciteOptions ex;
   CLI::App* cmd_ex = add_excite_command(app, ex);
 
-  // Deprecated spellings are replaced before parsing (a note each); usage errors name the
-  // subcommand's own help.
-  std::vector<std::string> args(argv + 1, argv + argc);
-  const std::size_t at = subcommand_index(args);
-  std::string help = "ident --help";
-  if (at < args.size() && find_subcommand(app, args[at])) {
-    help = fmt::format("ident {} --help", args[at]);
-    std::vector<std::string> notes;
-    const std::vector<std::string> rest(args.begin() + static_cast<std::ptrdiff_t>(at) + 1,
-                                        args.end());
-    const std::vector<std::string> replaced = replace_deprecated(rest, args[at], notes);
-    args.resize(at + 1);
-    args.insert(args.end(), replaced.begin(), replaced.end());
-    for (const std::string& note : notes) fmt::print(stderr, "note: {}\n", note);
-  }
-  try {
-    std::vector<const char*> words = {argv[0]};
-    for (const std::string& a : args) words.push_back(a.c_str());
-    app.parse(static_cast<int>(words.size()), words.data());
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::CallForAllHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::CallForVersion& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    const std::string what = typo_message(app, args).value_or(e.what());
-    fmt::print(stderr, "error: {}\nRun '{}' for usage.\n", what, help);
-    return 2;
-  }
+  std::string help;  // "ident <subcommand> --help", named by every usage error
+  if (const std::optional<int> exit_code = parse_command_line(app, argc, argv, help))
+    return *exit_code;
 
   try {
     if (cmd_inspect->parsed()) return run_inspect(inspect);

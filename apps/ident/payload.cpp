@@ -67,6 +67,25 @@ void print_result(const PayloadFitResult& r, const std::string& frame) {
   for (const std::string& v : r.physical.violations) fmt::print("    {}\n", v);
 }
 
+/// --poses-out: the poses as CSV (pose,q1,..,qn) after two comment lines.
+std::string poses_csv(const PayloadOptions& o, const RobotModel& model, const PoseSelection& sel) {
+  std::string csv = fmt::format(
+      "# ident payload --poses {}: greedy D-optimal poses for [m, m c], robot {}, seed {}\n",
+      o.poses, model.robot_yaml_path(), o.seed);
+  csv += fmt::format(
+      "# condition number (column-scaled): {:.4g}; median of 50 random {}-pose sets: {:.4g}\n",
+      sel.final_condition, o.poses, sel.random_condition);
+  csv += "pose";
+  for (int j = 0; j < model.dof(); ++j) csv += fmt::format(",q{}", j + 1);
+  csv += "\n";
+  for (std::size_t i = 0; i < sel.poses.size(); ++i) {
+    csv += fmt::format("{}", i + 1);
+    for (int j = 0; j < model.dof(); ++j) csv += fmt::format(",{:.6f}", sel.poses[i][j]);
+    csv += "\n";
+  }
+  return csv;
+}
+
 int run_poses(const PayloadOptions& o, const RobotModel& model) {
   PoseSelectionOptions po;
   po.poses = o.poses;
@@ -95,23 +114,9 @@ int run_poses(const PayloadOptions& o, const RobotModel& model) {
   std::string head = fmt::format("{:>4}", "pose");
   for (int j = 0; j < n; ++j) head += fmt::format(" {:>8}", fmt::format("q{}", j + 1));
   fmt::print("{}  {:>10}\n", head, "condition");
-  std::string csv = fmt::format(
-      "# ident payload --poses {}: greedy D-optimal poses for [m, m c], robot {}, seed {}\n",
-      o.poses, model.robot_yaml_path(), o.seed);
-  csv += fmt::format(
-      "# condition number (column-scaled): {:.4g}; median of 50 random {}-pose sets: {:.4g}\n",
-      sel.final_condition, o.poses, sel.random_condition);
-  csv += "pose";
-  for (int j = 0; j < n; ++j) csv += fmt::format(",q{}", j + 1);
-  csv += "\n";
   for (std::size_t i = 0; i < sel.poses.size(); ++i) {
     std::string line = fmt::format("{:>4}", i + 1);
-    csv += fmt::format("{}", i + 1);
-    for (int j = 0; j < n; ++j) {
-      line += fmt::format(" {:>8.4f}", sel.poses[i][j]);
-      csv += fmt::format(",{:.6f}", sel.poses[i][j]);
-    }
-    csv += "\n";
+    for (int j = 0; j < n; ++j) line += fmt::format(" {:>8.4f}", sel.poses[i][j]);
     fmt::print("{}  {:>10.4g}\n", line, sel.condition[i]);
   }
   fmt::print(
@@ -126,7 +131,7 @@ int run_poses(const PayloadOptions& o, const RobotModel& model) {
     std::vector<std::string> inputs = {o.robot};
     if (!o.friction.empty()) inputs.push_back(o.friction);
     OutputSet outputs(inputs);
-    outputs.add(o.poses_out, csv);
+    outputs.add(o.poses_out, poses_csv(o, model, sel));
     outputs.commit();
     fmt::print("written to {}\n", o.poses_out);
   }
