@@ -36,18 +36,24 @@ constexpr const char* kDropInvalidRowsHelp =
     "moved more than 2 x its URDF velocity limit x dt + 0.05 rad from its neighbours "
     "(docs/formats.md)";
 
-/// Accepts the names of E ('-' read as '_', docs/formats.md "Enum spellings") and stores the
-/// name as files write it; --help lists the names.
+/// Accepts the names of E ('-' read as '_', docs/formats.md "Enum spellings"); --help lists the
+/// names, and a name typed wrong is answered with the likely one ("did you mean huber?").
 template <typename E>
 CLI::Validator enum_choice() {
   std::string names;
+  std::vector<std::string> list;
   for (const auto& entry : ident::EnumNames<E>::kNames) {
     names += (names.empty() ? "" : ",") + std::string(entry.second);
+    list.emplace_back(entry.second);
   }
   return CLI::Validator(
-      [names](std::string& value) -> std::string {
+      [names, list](std::string& value) -> std::string {
         const std::optional<E> e = ident::parse<E>(value);
-        if (!e) return fmt::format("{} not in {{{}}}", value, names);
+        if (!e) {
+          const std::optional<std::string> guess = closest_name(value, list);
+          return fmt::format("{} not in {{{}}}{}", value, names,
+                             guess ? ": did you mean " + *guess + "?" : "");
+        }
         value = ident::to_string(*e);
         return "";
       },

@@ -307,6 +307,13 @@ TEST_CASE("a mistyped option or subcommand names the likely one and the subcomma
     CHECK(r.code == 2);
     CHECK(r.err == "error: unknown option --frobnicate\nRun 'ident inspect --help' for usage.\n");
   }
+  SECTION("a value typed wrong") {
+    const auto r = run_ident("payload --robot '" + robot + "' --loss hubr");
+    CHECK(r.code == 2);
+    CHECK(r.err ==
+          "error: --loss: hubr not in {ls,huber,cauchy}: did you mean huber?\n"
+          "Run 'ident payload --help' for usage.\n");
+  }
   SECTION("CLI11's own usage errors name the subcommand's help too") {
     const auto r = run_ident("payload --friction '" + robot + "'");
     CHECK(r.code == 2);
