@@ -126,10 +126,18 @@ std::optional<std::string> typo_message(CLI::App& app, const std::vector<std::st
     if (one_dash) continue;
     if (const auto guess = closest_name(name, options))
       return fmt::format("unknown option {}: did you mean {}?", name, *guess);
+    std::string elsewhere;  // the subcommands that have it
+    for (CLI::App* c : app.get_subcommands([](CLI::App*) { return true; }))
+      if (c->get_option_no_throw(name))
+        elsewhere += (elsewhere.empty() ? "" : ", ") + c->get_name();
+    if (!elsewhere.empty())
+      return fmt::format("unknown option {} for '{}' (an option of {})", name, sub->get_name(),
+                         elsewhere);
     return fmt::format("unknown option {}", name);
   }
   return std::nullopt;
 }
+
 /// `ident inspect`: its options, bound to `inspect`.
 CLI::App* add_inspect_command(CLI::App& app, InspectOptions& inspect) {
   auto* cmd_inspect = app.add_subcommand(

@@ -307,6 +307,12 @@ TEST_CASE("a mistyped option or subcommand names the likely one and the subcomma
     CHECK(r.code == 2);
     CHECK(r.err == "error: unknown option --frobnicate\nRun 'ident inspect --help' for usage.\n");
   }
+  SECTION("an option of another subcommand") {
+    const auto r = run_ident("inspect --robot '" + robot + "' --payload-mass 2");
+    CHECK(r.code == 2);
+    CHECK_THAT(r.err, StartsWith("error: unknown option --payload-mass for 'inspect' (an option "
+                                 "of simulate, dynamics)\n"));
+  }
   SECTION("a value typed wrong") {
     const auto r = run_ident("payload --robot '" + robot + "' --loss hubr");
     CHECK(r.code == 2);
