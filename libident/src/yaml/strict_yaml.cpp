@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <filesystem>
@@ -254,10 +255,15 @@ void reject_xml(std::string_view text, const std::string& path, std::string_view
   std::size_t at = text.rfind("\xEF\xBB\xBF", 0) == 0 ? 3 : 0;  // a UTF-8 byte order mark
   while (at < text.size() && std::isspace(static_cast<unsigned char>(text[at]))) ++at;
   if (at >= text.size() || text[at] != '<') return;
+  const std::size_t line =
+      1 + static_cast<std::size_t>(std::count(text.begin(), text.begin() + at, '\n'));
+  const std::size_t line_start =
+      text.rfind('\n', at) == std::string_view::npos ? 0 : text.rfind('\n', at) + 1;
+  const std::size_t column = at - line_start + 1;
   const std::size_t robot = text.find("<robot", at);
   if (robot == std::string_view::npos) {
     throw_input_error(
-        path, 1, 1,
+        path, line, column,
         fmt::format("this is an XML file, not YAML: expected {}", expected_kind(format)));
   }
   const std::size_t close = text.find('>', robot);
@@ -267,13 +273,13 @@ void reject_xml(std::string_view text, const std::string& path, std::string_view
     if (c == '\n' || c == '\r' || c == '\t') c = ' ';
   const std::string what = fmt::format("this is a URDF (XML, {}), not YAML", element);
   if (format == "ident-robot/1") {
-    throw_input_error(path, 1, 1,
+    throw_input_error(path, line, column,
                       what + ": a robot.yaml names its URDF (format: ident-robot/1, urdf: <this "
                              "file>, base_link, tip_link, joints with their drives; "
                              "docs/formats.md)");
   }
   throw_input_error(
-      path, 1, 1,
+      path, line, column,
       fmt::format("{}: expected {}{}", what, expected_kind(format),
                   format.empty() ? "" : "; a URDF is named by robot.yaml's urdf: key"));
 }
