@@ -2,6 +2,9 @@
 ident_add_test(test_cli SOURCES test_cli.cpp LIBS ident_model yaml-cpp)
 target_compile_definitions(test_cli PRIVATE IDENT_EXE="$<TARGET_FILE:ident>")
 add_dependencies(test_cli ident)
+# The vocabulary helpers of apps/ident/usage.hpp (header only, no CLI11).
+ident_add_test(test_usage SOURCES test_usage.cpp LIBS fmt::fmt)
+target_include_directories(test_usage PRIVATE ${PROJECT_SOURCE_DIR}/apps/ident)
 # Same inputs -> byte-identical outputs; SIGINT/SIGTERM at several moments -> all outputs or none.
 foreach(t test_cli_determinism test_cli_interrupt)
   string(REPLACE "test_cli_" "test_" src ${t})
