@@ -10,6 +10,9 @@ add_dependencies(test_cli_calibrate ident)
 ident_add_test(test_cli_validate_inputs SOURCES test_validate_inputs.cpp LIBS yaml-cpp)
 target_compile_definitions(test_cli_validate_inputs PRIVATE IDENT_EXE="$<TARGET_FILE:ident>")
 add_dependencies(test_cli_validate_inputs ident)
+# The vocabulary helpers of apps/ident/usage.hpp (header only, no CLI11).
+ident_add_test(test_usage SOURCES test_usage.cpp LIBS fmt::fmt)
+target_include_directories(test_usage PRIVATE ${PROJECT_SOURCE_DIR}/apps/ident)
 # Same inputs -> byte-identical outputs; SIGINT/SIGTERM at several moments -> all outputs or none.
 foreach(t test_cli_determinism test_cli_interrupt)
   string(REPLACE "test_cli_" "test_" src ${t})
