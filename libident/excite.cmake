@@ -13,6 +13,7 @@ endif()
 add_library(ident_excite
   ${CMAKE_CURRENT_LIST_DIR}/src/excite/fourier.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/excite/excitation.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/src/excite/trajectory_yaml.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/excite/payload_torque.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/excite/information.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/excite/limits.cpp
@@ -22,5 +23,5 @@ target_include_directories(ident_excite PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_LIST_DIR}/include> $<INSTALL_INTERFACE:include>)
 # ident_dynamics (information.cpp only; its headers are not in ours) links Ceres privately.
 target_link_libraries(ident_excite PUBLIC ident_offline ident_observe ident_model ident_io Eigen3::Eigen
-  PRIVATE ident_dynamics ${IDENT_NLOPT} fmt::fmt ident_warnings)
+  PRIVATE ident_dynamics ${IDENT_NLOPT} ident_yaml fmt::fmt ident_warnings)
 add_library(ident::excite ALIAS ident_excite)

@@ -2,6 +2,7 @@
 add_library(ident_sim
   src/sim/friction_truth.cpp
   src/sim/trajectory.cpp
+  src/sim/trajectory_file.cpp
   src/sim/simulator.cpp
   src/sim/sim_output.cpp
   src/sim/reaction_loop.cpp

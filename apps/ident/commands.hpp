@@ -61,6 +61,8 @@ struct SimulateOptions {
   std::string friction_truth;  // truth.yaml or friction.yaml whose friction is simulated
   std::vector<unsigned long long> perturb_inertials;  // seed: a perturbed --robot is the truth
   std::string write_true_robot;  // where that perturbed robot.yaml (+ .urdf beside) is written
+  std::string trajectory;        // traj.csv or traj.yaml to follow instead of --excitation
+  bool whole_patterns = false;   // complete every excitation pattern (--duration a minimum)
   std::string command;           // the command line, recorded in the outputs
 };
 int run_simulate(const SimulateOptions& opt);
@@ -87,6 +89,8 @@ struct ExciteOptions {  // ident excite (docs/excite.md)
   int max_evaluations = 60;
   double noise = 0.01;
   double deadband = 0.01;
+  std::string report;    // HTML report of the design
+  std::string urscript;  // URScript servoj program of the design
 };
 int run_excite(const ExciteOptions& opt);
 

@@ -133,9 +133,17 @@ CLI::App* add_simulate_command(CLI::App& app, SimulateOptions& sim) {
       ->capture_default_str();
   cmd_sim
       ->add_option("--duration", sim.duration,
-                   "approximate length, s (a trajectory pattern is completed)")
+                   "length, s, to within one trajectory segment (a note says when it is shorter)")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
+  cmd_sim->add_flag("--whole-patterns", sim.whole_patterns,
+                    "complete every pattern of the excitation, --duration being a minimum (how "
+                    "the shipped datasets were made)");
+  cmd_sim
+      ->add_option("--trajectory", sim.trajectory,
+                   "follow this trajectory instead of --excitation: a traj.csv (t,q<j>,dq<j>,"
+                   "ddq<j>) or the traj.yaml of ident excite (docs/simulator.md)")
+      ->check(CLI::ExistingFile);
   cmd_sim->add_option("--rate", sim.rate, "control rate, Hz")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();

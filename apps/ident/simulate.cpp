@@ -2,12 +2,15 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <optional>
 #include <stdexcept>
 
 #include "commands.hpp"
+#include "flag_enum.hpp"
+#include "ident/excite/excitation.hpp"
 #include "ident/core/atomic_file.hpp"
 #include "ident/core/error.hpp"
 #include "ident/dynamics/dynamics_output.hpp"
@@ -17,6 +20,7 @@
 #include "ident/sim/perturb.hpp"
 #include "ident/sim/reaction_loop.hpp"
 #include "ident/sim/simulator.hpp"
+#include "ident/sim/trajectory_file.hpp"
 
 namespace ident::app {
 
@@ -41,18 +45,14 @@ std::string urdf_beside(const std::string& robot_yaml) {
 sim::SimOptions sim_options(const SimulateOptions& o, const RobotModel& nominal,
                             const RobotModel& model) {
   sim::SimOptions s;
-  s.excitation = o.excitation == "payload"     ? sim::Excitation::kPayload
-                 : o.excitation == "collision" ? sim::Excitation::kCollision
-                 : o.excitation == "fourier"   ? sim::Excitation::kFourier
-                                               : sim::Excitation::kFriction;
+  s.excitation = flag_enum<sim::Excitation>("--excitation", o.excitation);
   s.duration = o.duration;
+  s.whole_patterns = o.whole_patterns;
   s.rate = o.rate;
   s.log_every = o.log_every;
   s.substeps = o.substeps;
   s.seed = o.seed;
-  s.friction_form = o.friction_model == "paper"        ? sim::FrictionForm::kPaper
-                    : o.friction_model == "asymmetric" ? sim::FrictionForm::kAsymmetric
-                                                       : sim::FrictionForm::kOdd;
+  s.friction_form = flag_enum<sim::FrictionForm>("--friction-model", o.friction_model);
   s.stribeck = o.stribeck;
   s.friction_enabled = !o.no_friction;
   if (o.payload_mass > 0.0) {
@@ -106,6 +106,24 @@ sim::SimOptions sim_options(const SimulateOptions& o, const RobotModel& nominal,
     s.friction = sim::read_friction_truth(o.friction_truth, names);
   }
   return s;
+}
+
+bool ends_with(const std::string& s, const std::string& suffix) {
+  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+/// --trajectory: traj.csv (rows, interpolated) or traj.yaml (the closed form of `ident excite`,
+/// sampled at the control rate), checked against the nominal robot (docs/simulator.md).
+sim::Trajectory read_trajectory_file(const std::string& path, const RobotModel& nominal,
+                                     double rate) {
+  if (!ends_with(path, ".yaml") && !ends_with(path, ".yml"))
+    return sim::read_trajectory_csv(path, nominal);
+  const excite::Excitation e = excite::read_trajectory_yaml(path);
+  if (e.dof() != nominal.dof())
+    throw InputError(fmt::format("{}: key 'start': the trajectory has {} joints, the robot {}",
+                                 path, e.dof(), nominal.dof()));
+  const excite::TrajectorySamples ts = excite::sample(e, rate);
+  return sim::trajectory_from_samples(path, nominal, ts.t, ts.q, ts.dq, ts.ddq);
 }
 
 /// truth.yaml's path: --truth, or the log's path with .csv replaced by .truth.yaml.
@@ -225,6 +243,7 @@ int run_simulate(const SimulateOptions& o) {
   const std::string true_urdf = o.write_true_robot.empty() ? "" : urdf_beside(o.write_true_robot);
   const RobotModel& model = true_model ? *true_model : nominal;
   sim::SimOptions s = sim_options(o, nominal, model);
+  if (!o.trajectory.empty()) s.trajectory = read_trajectory_file(o.trajectory, nominal, o.rate);
 
   const std::string truth = truth_path(o);
   // Both outputs checked before the simulation runs (not an input, distinct, folder writable).
@@ -260,6 +279,15 @@ int run_simulate(const SimulateOptions& o) {
     }
   }
   print_summary(o, s, r, truth, loop ? &*loop : nullptr);
+  if (o.trajectory.empty() && !o.whole_patterns && r.log.n_samples() > 1) {
+    const double span = r.log.t.back() - r.log.t.front();
+    if (std::abs(span - o.duration) > 1.5 * o.log_every / o.rate)
+      std::fprintf(stderr, "%s",
+                   fmt::format("note: the log is {:.2f} s for --duration {:g}: the trajectory "
+                               "ends with the last whole segment that fits\n",
+                               span, o.duration)
+                       .c_str());
+  }
   return 0;
 }
 

@@ -24,17 +24,7 @@ double JointFriction::slip(double dq) const {
   return s * level + b.viscous[0] * dq * dq * dq + b.viscous[1] * even + b.viscous[2] * dq;
 }
 
-const char* form_name(FrictionForm f) {
-  switch (f) {
-    case FrictionForm::kPaper:
-      return "paper";
-    case FrictionForm::kOdd:
-      return "odd";
-    case FrictionForm::kAsymmetric:
-      return "asymmetric";
-  }
-  return "?";
-}
+const char* form_name(FrictionForm f) { return enum_name(f); }
 
 namespace {
 

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
+#include <stdexcept>
 
 namespace ident::sim {
 namespace {
@@ -28,12 +30,14 @@ Trajectory::Trajectory(const Eigen::VectorXd& q_start) : q_end_(q_start) {}
 void Trajectory::hold(double duration) {
   segments_.push_back({Kind::kHold, t_end_, duration, q_end_, q_end_, {}, {}, 0.0, 0.0});
   t_end_ += duration;
+  segments_.back().q_after = q_end_;
 }
 
 void Trajectory::move_to(const Eigen::VectorXd& q_goal, double duration) {
   segments_.push_back({Kind::kQuintic, t_end_, duration, q_end_, q_goal, {}, {}, 0.0, 0.0});
   t_end_ += duration;
   q_end_ = q_goal;
+  segments_.back().q_after = q_end_;
 }
 
 void Trajectory::cruise(const Eigen::VectorXd& velocity, double duration, double ramp) {
@@ -41,6 +45,7 @@ void Trajectory::cruise(const Eigen::VectorXd& velocity, double duration, double
   segments_.push_back({Kind::kCruise, t_end_, duration, q_end_, velocity, {}, {}, 0.0, ramp});
   t_end_ += duration;
   q_end_ = q_end_ + velocity * (duration - ramp);
+  segments_.back().q_after = q_end_;
 }
 
 void Trajectory::fourier(const Eigen::MatrixXd& amplitude, const Eigen::MatrixXd& phase,
@@ -48,6 +53,66 @@ void Trajectory::fourier(const Eigen::MatrixXd& amplitude, const Eigen::MatrixXd
   segments_.push_back({Kind::kFourier, t_end_, duration, q_end_, q_end_, amplitude, phase,
                        2.0 * M_PI * base_frequency_hz, std::min(ramp, 0.5 * duration)});
   t_end_ += duration;
+  segments_.back().q_after = q_end_;
+}
+
+void Trajectory::sampled(const Eigen::VectorXd& t, const Eigen::MatrixXd& q,
+                         const Eigen::MatrixXd& dq, const Eigen::MatrixXd& ddq) {
+  const Eigen::Index k = t.size();
+  if (k < 2 || q.cols() != k || dq.cols() != k || ddq.cols() != k || q.rows() != dof() ||
+      dq.rows() != dof() || ddq.rows() != dof())
+    throw std::invalid_argument("Trajectory::sampled: expected n×K tables with K >= 2");
+  Segment s{Kind::kSampled, t_end_, t[k - 1] - t[0], q.col(0), q.col(0), {}, {}, 0.0, 0.0};
+  s.st = t.array() - t[0];
+  s.sq = q;
+  s.sdq = dq;
+  s.sddq = ddq;
+  s.q_after = q.col(k - 1);
+  segments_.push_back(std::move(s));
+  t_end_ += t[k - 1] - t[0];
+  q_end_ = q.col(k - 1);
+}
+
+void Trajectory::truncate(double t_max) {
+  std::optional<Segment> first_dropped;
+  while (segments_.size() > 1 &&
+         segments_.back().t0 + segments_.back().length > t_max + 1e-9) {
+    first_dropped = std::move(segments_.back());
+    segments_.pop_back();
+  }
+  if (segments_.empty()) return;
+  // A rest can be cut anywhere: the first dropped segment, when it is one, fills up to t_max.
+  if (first_dropped && first_dropped->kind == Kind::kHold && first_dropped->t0 < t_max) {
+    first_dropped->length = t_max - first_dropped->t0;
+    segments_.push_back(std::move(*first_dropped));
+  }
+  t_end_ = segments_.back().t0 + segments_.back().length;
+  q_end_ = segments_.back().q_after;
+}
+
+void Trajectory::eval_sampled(const Segment& s, double tau, Eigen::VectorXd& q,
+                              Eigen::VectorXd& dq, Eigen::VectorXd& ddq) const {
+  // Interval [st_i, st_i+1] holding tau; quintic Hermite p(x) = sum c_m x^m, x in [0, 1], with
+  // p, p', p'' of both ends matched (p' = h dq, p'' = h^2 ddq for the interval's length h).
+  const Eigen::Index last = s.st.size() - 1;
+  const double* begin = s.st.data();
+  Eigen::Index i = std::upper_bound(begin, begin + last + 1, tau) - begin - 1;
+  i = std::clamp<Eigen::Index>(i, 0, last - 1);
+  const double h = s.st[i + 1] - s.st[i];
+  const double x = std::clamp((tau - s.st[i]) / h, 0.0, 1.0);
+  for (int j = 0; j < dof(); ++j) {
+    const double p0 = s.sq(j, i), p1 = s.sq(j, i + 1);
+    const double v0 = h * s.sdq(j, i), v1 = h * s.sdq(j, i + 1);
+    const double a0 = h * h * s.sddq(j, i), a1 = h * h * s.sddq(j, i + 1);
+    const double d = p1 - p0;
+    const double c2 = 0.5 * a0;
+    const double c3 = 10.0 * d - 6.0 * v0 - 4.0 * v1 - 1.5 * a0 + 0.5 * a1;
+    const double c4 = -15.0 * d + 8.0 * v0 + 7.0 * v1 + 1.5 * a0 - a1;
+    const double c5 = 6.0 * d - 3.0 * v0 - 3.0 * v1 - 0.5 * a0 + 0.5 * a1;
+    q[j] = p0 + x * (v0 + x * (c2 + x * (c3 + x * (c4 + x * c5))));
+    dq[j] = (v0 + x * (2.0 * c2 + x * (3.0 * c3 + x * (4.0 * c4 + x * 5.0 * c5)))) / h;
+    ddq[j] = (2.0 * c2 + x * (6.0 * c3 + x * (12.0 * c4 + x * 20.0 * c5))) / (h * h);
+  }
 }
 
 std::vector<std::pair<double, double>> Trajectory::holds() const {
@@ -116,6 +181,9 @@ void Trajectory::eval(double t, Eigen::VectorXd& q, Eigen::VectorXd& dq,
       ddq = dshape * s.q1;
       return;
     }
+    case Kind::kSampled:
+      eval_sampled(s, tau, q, dq, ddq);
+      return;
     case Kind::kFourier: {
       double w, dw, ddw;
       const double r = s.ramp, T = s.length;
@@ -229,7 +297,7 @@ void fourier_block(Trajectory& tr, const JointRange& r, std::mt19937_64& rng, do
 }  // namespace
 
 Trajectory make_trajectory(const RobotModel& model, Excitation kind, double duration,
-                           std::mt19937_64& rng) {
+                           std::mt19937_64& rng, bool whole_patterns) {
   const JointRange r = safe_ranges(model);
   Trajectory tr(r.center);
   tr.hold(1.0);
@@ -264,11 +332,17 @@ Trajectory make_trajectory(const RobotModel& model, Excitation kind, double dura
       break;
     }
     case Excitation::kFourier: {
-      fourier_block(tr, r, rng, std::max(duration - 1.0, 10.0));
+      // Whole patterns: at least 10 s of Fourier motion (the length of earlier versions); else
+      // the duration less the 1 s rest before and the 0.5 s after (at least the 2 s of ramps).
+      fourier_block(tr, r, rng,
+                    whole_patterns ? std::max(duration - 1.0, 10.0)
+                                   : std::max(duration - 1.5, 2.0));
       break;
     }
   }
-  tr.hold(0.5);
+  const double kFinalRest = 0.5;
+  if (!whole_patterns) tr.truncate(duration - kFinalRest);
+  tr.hold(kFinalRest);
   return tr;
 }
 

@@ -68,5 +68,11 @@ struct TrajectorySamples {
 /// pose, Swevers's offset q0, a and b per joint, the rest-to-motion moves, and `extra` (already
 /// formatted YAML lines appended at the end, e.g. the design's criterion).
 [[nodiscard]] std::string format_trajectory_yaml(const Excitation& traj, const std::string& extra);
+/// Reads traj.yaml back (format ident-excite/1; the `design:` block and q0 are not needed and not
+/// read; q0 is checked against the coefficients). Every key is checked: sizes (the same n and N
+/// throughout), finite numbers, base_frequency > 0, periods >= 1, moves in time order inside
+/// [periods/f, duration].
+/// @throws InputError "path:line:column: key '...': ..." for a malformed file.
+[[nodiscard]] Excitation read_trajectory_yaml(const std::string& path);
 
 }  // namespace ident::excite

@@ -17,11 +17,30 @@
 
 #include <array>
 #include <string>
+#include <utility>
 #include <vector>
+
+#include "ident/core/enum_text.hpp"
 
 namespace ident::sim {
 
+/// The viscous law of the true friction (`ident simulate --friction-model`).
 enum class FrictionForm { kPaper, kOdd, kAsymmetric };
+
+}  // namespace ident::sim
+
+namespace ident {
+template <>
+struct EnumNames<sim::FrictionForm> {
+  static constexpr std::array<std::pair<sim::FrictionForm, const char*>, 3> kNames{{
+      {sim::FrictionForm::kPaper, "paper"},
+      {sim::FrictionForm::kOdd, "odd"},
+      {sim::FrictionForm::kAsymmetric, "asymmetric"},
+  }};
+};
+}  // namespace ident
+
+namespace ident::sim {
 
 struct FrictionBranch {
   double coulomb = 0.0;             ///< tau_c, N·m (magnitude)
@@ -44,6 +63,7 @@ struct JointFriction {
   }
 };
 
+/// The spelling of `f` in files and on the command line (paper, odd, asymmetric).
 const char* form_name(FrictionForm f);
 
 /// Friction truth read from a file, to reuse one truth across simulated runs (`ident simulate

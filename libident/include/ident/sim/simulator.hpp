@@ -88,7 +88,14 @@ class ControlHook {
 
 struct SimOptions {
   Excitation excitation = Excitation::kFriction;
-  double duration = 60.0;  ///< s (the trajectory decides the exact end)
+  double duration = 60.0;  ///< s, to within one trajectory segment (make_trajectory)
+  /// Complete every pattern of the excitation (`duration` is then a minimum): the lengths of the
+  /// shipped datasets and of the callers written before `duration` was honoured. `ident
+  /// simulate` sets false unless --whole-patterns (make_trajectory).
+  bool whole_patterns = true;
+  /// The desired trajectory to follow instead of a generated one (excitation, duration and
+  /// whole_patterns are then unused), e.g. a designed one read by read_trajectory_csv.
+  std::optional<Trajectory> trajectory;
   double rate = 1000.0;    ///< control rate, Hz
   int log_every = 1;       ///< log every n-th control sample (log rate = rate / log_every)
   int substeps = 4;        ///< physics steps per control period
