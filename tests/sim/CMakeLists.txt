@@ -6,3 +6,8 @@ ident_add_test(test_reaction_loop SOURCES test_reaction_loop.cpp LIBS ident_sim 
 ident_add_test(test_truth_model SOURCES test_truth_model.cpp LIBS ident_sim ident_model yaml-cpp)
 target_compile_definitions(test_truth_model PRIVATE IDENT_EXE="$<TARGET_FILE:ident>")
 add_dependencies(test_truth_model ident)
+# --trajectory (traj.csv / traj.yaml followed), --duration, bad trajectory files.
+ident_add_test(test_trajectory_file SOURCES test_trajectory_file.cpp
+  LIBS ident_sim ident_excite ident_model ident_io)
+target_compile_definitions(test_trajectory_file PRIVATE IDENT_EXE="$<TARGET_FILE:ident>")
+add_dependencies(test_trajectory_file ident)
