@@ -18,10 +18,11 @@ add_library(ident_excite
   ${CMAKE_CURRENT_LIST_DIR}/src/excite/information.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/excite/limits.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/excite/design.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/src/excite/excite_report.cpp
 )
 target_include_directories(ident_excite PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_LIST_DIR}/include> $<INSTALL_INTERFACE:include>)
 # ident_dynamics (information.cpp only; its headers are not in ours) links Ceres privately.
 target_link_libraries(ident_excite PUBLIC ident_offline ident_observe ident_model ident_io Eigen3::Eigen
-  PRIVATE ident_dynamics ${IDENT_NLOPT} ident_yaml fmt::fmt ident_warnings)
+  PRIVATE ident_dynamics ident_report ${IDENT_NLOPT} ident_yaml fmt::fmt ident_warnings)
 add_library(ident::excite ALIAS ident_excite)

@@ -89,6 +89,7 @@ struct ExciteOptions {  // ident excite (docs/excite.md)
   int max_evaluations = 60;
   double noise = 0.01;
   double deadband = 0.01;
+  std::string write_random;  // the best random start as another traj.csv (+ .yaml)
   std::string report;    // HTML report of the design
   std::string urscript;  // URScript servoj program of the design
 };

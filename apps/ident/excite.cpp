@@ -11,6 +11,7 @@
 #include "ident/core/atomic_file.hpp"
 #include "ident/core/error.hpp"
 #include "ident/excite/design.hpp"
+#include "ident/excite/excite_report.hpp"
 #include "ident/excite/information.hpp"
 #include "ident/excite/limits.hpp"
 #include "ident/model/robot_model.hpp"
@@ -132,8 +133,30 @@ int run_excite(const ExciteOptions& o) {
       to_string(set), o.seed, o.rate, r.report.log_det, r.report.condition, r.random_report.log_det,
       r.random_report.condition, r.seconds);
   OutputSet outs({o.robot});
+  if (!o.report.empty()) {
+    ExciteReportInputs ri;
+    ri.model = &model;
+    ri.limits = &limits;
+    ri.result = &r;
+    ri.for_set = to_string(set);
+    ri.noise = o.noise;
+    ri.rate = o.rate;
+#ifdef IDENT_VERSION
+    ri.provenance.version = IDENT_VERSION;
+#endif
+    ri.provenance.add_input("robot", o.robot);
+    outs.add(o.report, format_excite_report(ri));
+  }
   outs.add(o.out, format_trajectory_csv(s));
   outs.add(yaml_path_beside(o.out), format_trajectory_yaml(e, extra));
+  if (!o.write_random.empty()) {
+    const std::string random_extra = fmt::format(
+        "design:\n  for: {}\n  seed: {}\n  rate: {:g}\n  best_random_start: true\n"
+        "  log_det: {:.6g}\n  condition: {:.6g}\n",
+        to_string(set), o.seed, o.rate, r.random_report.log_det, r.random_report.condition);
+    outs.add(o.write_random, format_trajectory_csv(sample(r.random, o.rate)));
+    outs.add(yaml_path_beside(o.write_random), format_trajectory_yaml(r.random, random_extra));
+  }
   outs.commit();
 
   fmt::print(
@@ -155,6 +178,10 @@ int run_excite(const ExciteOptions& o) {
   fmt::print("design time {:.1f} s ({} starts, {} evaluations)\n", r.seconds, o.starts,
              r.evaluations);
   fmt::print("wrote {} ({} rows) and {}\n", o.out, s.size(), yaml_path_beside(o.out));
+  if (!o.write_random.empty())
+    fmt::print("wrote {} and {} (the best random start)\n", o.write_random,
+               yaml_path_beside(o.write_random));
+  if (!o.report.empty()) fmt::print("wrote {}\n", o.report);
   return 0;
 }
 

@@ -790,6 +790,12 @@ CLI::App* add_excite_command(CLI::App& app, ExciteOptions& ex) {
   cmd_ex->add_option("--deadband", ex.deadband, "rad/s: slower is at rest (friction regions)")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
+  cmd_ex->add_option("--write-random", ex.write_random,
+                     "also write the best random start (same length, limits and rest-to-motion "
+                     "moves) as this traj.csv, its traj.yaml beside it: a baseline to compare");
+  cmd_ex->add_option("--report", ex.report,
+                     "HTML report: the trajectory per joint with its limits, the expected "
+                     "standard deviations, the criterion of every start");
   return cmd_ex;
 }
 

@@ -74,3 +74,32 @@ TEST_CASE("ident excite --check scores a shipped log", "[excite][app]") {
   o.for_set = "friction,payload";
   CHECK(app::run_excite(o) == 0);
 }
+
+TEST_CASE("ident excite --report and --write-random", "[excite][app][report]") {
+  app::ExciteOptions o = base();
+  const std::string dir = std::string(IDENT_BINARY_DIR) + "/excite_app_report";
+  ::mkdir(dir.c_str(), 0755);
+  o.out = dir + "/traj.csv";
+  o.report = dir + "/r.html";
+  o.write_random = dir + "/random.csv";
+  REQUIRE(app::run_excite(o) == 0);
+  std::ifstream in(o.report);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string html = ss.str();
+  // Four panels (q, q', q'', torque) per joint and the starts' plot; every parameter's row.
+  std::size_t svgs = 0;
+  for (std::size_t p = html.find("<svg"); p != std::string::npos; p = html.find("<svg", p + 1))
+    ++svgs;
+  CHECK(svgs == 4 * 6 + 1);
+  CHECK(html.find("Expected standard deviation per parameter") != std::string::npos);
+  CHECK(html.find("best random start") != std::string::npos);
+  CHECK(html.find("</html>") != std::string::npos);
+  // The random start is a trajectory of the same length, at rest at the same pose.
+  CHECK(first_line(dir + "/random.yaml") == "format: ident-excite/1");
+  std::ifstream a(o.out), b(o.write_random);
+  std::size_t ra = 0, rb = 0;
+  for (std::string line; std::getline(a, line);) ++ra;
+  for (std::string line; std::getline(b, line);) ++rb;
+  CHECK(ra == rb);
+}
