@@ -182,7 +182,8 @@ TEST_CASE("a bad traj.csv names the file, the line and the field", "[sim][trajec
     std::string out = row1;
     out.replace(out.find(",-1,1,"), 6, ",-7,1,");
     const std::string p2 = write_file("range.csv", head + row0 + out);
-    CHECK_THAT(error_of(p2, model), Contains(p2 + ":3: field 'q2': -7 rad is outside joint"));
+    CHECK_THAT(error_of(p2, model), Contains(p2 + ":3: field 'q2': -7 rad is outside the range [-6.28319, "
+                                              "6.28319] of joint 'shoulder_lift_joint'"));
   }
 }
 

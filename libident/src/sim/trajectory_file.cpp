@@ -90,14 +90,15 @@ Trajectory checked_trajectory(const std::string& what, const RobotModel& model,
       const BodyInfo& b = model.bodies()[static_cast<std::size_t>(j)];
       if ((b.lower && q(j, k) < *b.lower) || (b.upper && q(j, k) > *b.upper))
         fail(what, line,
-             fmt::format("field 'q{}': {:.6g} rad is outside joint '{}''s range [{:.6g}, {:.6g}]",
-                         j + 1, q(j, k), b.joint, b.lower.value_or(-INFINITY),
-                         b.upper.value_or(INFINITY)));
+             fmt::format("field 'q{}': {:.6g} rad is outside the range [{:.6g}, {:.6g}] of joint "
+                         "'{}'",
+                         j + 1, q(j, k), b.lower.value_or(-INFINITY), b.upper.value_or(INFINITY),
+                         b.joint));
       if (b.velocity_limit && std::abs(dq(j, k)) > *b.velocity_limit)
         fail(what, line,
-             fmt::format("field 'dq{}': |{:.6g}| rad/s is above joint '{}''s velocity limit "
-                         "{:.6g} rad/s",
-                         j + 1, dq(j, k), b.joint, *b.velocity_limit));
+             fmt::format("field 'dq{}': |{:.6g}| rad/s is above the velocity limit {:.6g} rad/s "
+                         "of joint '{}'",
+                         j + 1, dq(j, k), *b.velocity_limit, b.joint));
     }
   }
   Trajectory tr(q.col(0));
