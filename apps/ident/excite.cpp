@@ -12,6 +12,7 @@
 #include "ident/core/error.hpp"
 #include "ident/excite/design.hpp"
 #include "ident/excite/excite_report.hpp"
+#include "ident/excite/urscript.hpp"
 #include "ident/excite/information.hpp"
 #include "ident/excite/limits.hpp"
 #include "ident/model/robot_model.hpp"
@@ -108,6 +109,9 @@ int run_excite(const ExciteOptions& o) {
   }
 
   if (o.out.empty()) throw UsageError("--out is required (or --check LOG)");
+  if (!o.urscript.empty() && model.dof() != 6)
+    throw UsageError(fmt::format("--urscript: a UR arm has 6 joints, {} has {}", o.robot,
+                                 model.dof()));
   const Limits limits =
       make_limits(model, lo);  // impossible limits: one-line error, nothing written
   io.velocity_limit = limits.velocity;
@@ -147,6 +151,12 @@ int run_excite(const ExciteOptions& o) {
     ri.provenance.add_input("robot", o.robot);
     outs.add(o.report, format_excite_report(ri));
   }
+  if (!o.urscript.empty()) {
+    UrscriptOptions uo;
+    uo.comment = fmt::format("written by ident excite for {} ({}), seed {}", o.robot,
+                             to_string(set), o.seed);
+    outs.add(o.urscript, format_urscript(e, uo));
+  }
   outs.add(o.out, format_trajectory_csv(s));
   outs.add(yaml_path_beside(o.out), format_trajectory_yaml(e, extra));
   if (!o.write_random.empty()) {
@@ -182,6 +192,7 @@ int run_excite(const ExciteOptions& o) {
     fmt::print("wrote {} and {} (the best random start)\n", o.write_random,
                yaml_path_beside(o.write_random));
   if (!o.report.empty()) fmt::print("wrote {}\n", o.report);
+  if (!o.urscript.empty()) fmt::print("wrote {} (URScript, servoj every 2 ms)\n", o.urscript);
   return 0;
 }
 

@@ -796,6 +796,9 @@ CLI::App* add_excite_command(CLI::App& app, ExciteOptions& ex) {
   cmd_ex->add_option("--report", ex.report,
                      "HTML report: the trajectory per joint with its limits, the expected "
                      "standard deviations, the criterion of every start");
+  cmd_ex->add_option("--urscript", ex.urscript,
+                     "also write a URScript program that plays the design on a UR arm with "
+                     "servoj every 2 ms (6 joints; docs/excite.md)");
   return cmd_ex;
 }
 

@@ -103,3 +103,41 @@ TEST_CASE("ident excite --report and --write-random", "[excite][app][report]") {
   for (std::string line; std::getline(b, line);) ++rb;
   CHECK(ra == rb);
 }
+
+TEST_CASE("ident excite --urscript writes a servoj program of the design", "[excite][app]") {
+  app::ExciteOptions o = base();
+  const std::string dir = std::string(IDENT_BINARY_DIR) + "/excite_app_urscript";
+  ::mkdir(dir.c_str(), 0755);
+  o.out = dir + "/traj.csv";
+  o.urscript = dir + "/traj.script";
+  REQUIRE(app::run_excite(o) == 0);
+  std::ifstream in(o.urscript);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string s = ss.str();
+  CHECK(s.rfind("def ident_excite():\n", 0) == 0);
+  CHECK(s.size() > 20);
+  CHECK(s.substr(s.size() - 15) == "ident_excite()\n");
+  // One servoj loop for the Fourier part, two per rest-to-motion move (hold, move), one final
+  // hold; every loop closed. (--for payload: no moves.)
+  std::size_t servoj = 0, whiles = 0, ends = 0;
+  std::istringstream lines(s);
+  for (std::string line; std::getline(lines, line);) {
+    servoj += line.find("servoj(q, t=0.002") != std::string::npos;
+    whiles += line.find("  while t < ") == 0;
+    ends += line == "  end";
+  }
+  CHECK(servoj == 2);
+  CHECK(whiles == 2);
+  CHECK(ends == 2);
+  // 6 joint lines, each with one sin and one cos term per harmonic.
+  CHECK(s.find("    q[5] = ") != std::string::npos);
+  CHECK(s.find("c5") != std::string::npos);
+  // A 7-joint arm is refused before anything is designed or written.
+  app::ExciteOptions p = base();
+  p.robot = std::string(IDENT_SOURCE_DIR) + "/models/panda/robot.yaml";
+  p.out = dir + "/panda.csv";
+  p.urscript = dir + "/panda.script";
+  CHECK_THROWS_WITH(app::run_excite(p), Catch::Contains("--urscript: a UR arm has 6 joints"));
+  CHECK(!exists(p.out));
+}
