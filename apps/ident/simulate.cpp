@@ -118,10 +118,7 @@ sim::Trajectory read_trajectory_file(const std::string& path, const RobotModel& 
                                      double rate) {
   if (!ends_with(path, ".yaml") && !ends_with(path, ".yml"))
     return sim::read_trajectory_csv(path, nominal);
-  const excite::Excitation e = excite::read_trajectory_yaml(path);
-  if (e.dof() != nominal.dof())
-    throw InputError(fmt::format("{}: key 'start': the trajectory has {} joints, the robot {}",
-                                 path, e.dof(), nominal.dof()));
+  const excite::Excitation e = excite::read_trajectory_yaml(path, nominal.dof());
   const excite::TrajectorySamples ts = excite::sample(e, rate);
   return sim::trajectory_from_samples(path, nominal, ts.t, ts.q, ts.dq, ts.ddq);
 }

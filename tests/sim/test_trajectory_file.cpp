@@ -237,4 +237,15 @@ TEST_CASE("ident simulate --duration 5 writes at most 6 s and says so; --traject
   CHECK(r3.code == 1);
   CHECK_THAT(r3.err, Contains(seven + ":1: header has 7 joints"));
   CHECK(!std::filesystem::exists(out3));
+  // traj.yaml of another arm: the place of its `start`.
+  std::string text = excite::format_trajectory_yaml(e, "");
+  const std::size_t at = text.find("start: [");
+  text.insert(at + 8, "0, ");
+  const std::string yaml7 = write_file("cli7.yaml", text);
+  const auto r4 = test::run_ident("simulate --robot " + robot + " --trajectory " + yaml7 +
+                                  " --out " + out3);
+  CHECK(r4.code == 1);
+  CHECK_THAT(r4.err, Contains(yaml7 + ":"));
+  CHECK_THAT(r4.err, Contains("key 'start': the trajectory has 7 joints, the robot has 6"));
+  CHECK(!std::filesystem::exists(out3));
 }

@@ -9,7 +9,7 @@
 
 namespace ident::excite {
 
-Excitation read_trajectory_yaml(const std::string& path) {
+Excitation read_trajectory_yaml(const std::string& path, int dof) {
   const yaml::Node root = yaml::load_file(path);
   if (!root.is_map()) root.fail("expected a mapping (format: ident-excite/1)");
   root.check_keys({"format", "duration", "base_frequency", "periods", "harmonics", "start", "q0",
@@ -30,6 +30,8 @@ Excitation read_trajectory_yaml(const std::string& path) {
   e.fourier.start = root.get("start").as_vector();
   const std::size_t n = static_cast<std::size_t>(e.fourier.start.size());
   if (n == 0) root.get("start").fail("expected a list of joint positions");
+  if (dof > 0 && n != static_cast<std::size_t>(dof))
+    root.get("start").fail(fmt::format("the trajectory has {} joints, the robot has {}", n, dof));
   const yaml::Node joints = root.get("joints");
   joints.require_list(n, " (one entry per joint of 'start')");
   const Eigen::Index ni = static_cast<Eigen::Index>(n), nhi = static_cast<Eigen::Index>(nh);

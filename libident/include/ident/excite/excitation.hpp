@@ -72,7 +72,8 @@ struct TrajectorySamples {
 /// read; q0 is checked against the coefficients). Every key is checked: sizes (the same n and N
 /// throughout), finite numbers, base_frequency > 0, periods >= 1, moves in time order inside
 /// [periods/f, duration].
+/// `dof` > 0: the number of joints expected (the robot's), checked at `start`.
 /// @throws InputError "path:line:column: key '...': ..." for a malformed file.
-[[nodiscard]] Excitation read_trajectory_yaml(const std::string& path);
+[[nodiscard]] Excitation read_trajectory_yaml(const std::string& path, int dof = 0);
 
 }  // namespace ident::excite
