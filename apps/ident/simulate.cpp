@@ -10,10 +10,10 @@
 
 #include "commands.hpp"
 #include "flag_enum.hpp"
-#include "ident/excite/excitation.hpp"
 #include "ident/core/atomic_file.hpp"
 #include "ident/core/error.hpp"
 #include "ident/dynamics/dynamics_output.hpp"
+#include "ident/excite/excitation.hpp"
 #include "ident/observe/friction_yaml.hpp"
 #include "ident/runtime/detector_config.hpp"
 #include "ident/runtime/reaction.hpp"
@@ -109,7 +109,8 @@ sim::SimOptions sim_options(const SimulateOptions& o, const RobotModel& nominal,
 }
 
 bool ends_with(const std::string& s, const std::string& suffix) {
-  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+  return s.size() >= suffix.size() &&
+         s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
 /// --trajectory: traj.csv (rows, interpolated) or traj.yaml (the closed form of `ident excite`,

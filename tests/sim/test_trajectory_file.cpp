@@ -156,7 +156,8 @@ TEST_CASE("a bad traj.csv names the file, the line and the field", "[sim][trajec
         write_file("seven.csv",
                    "t,q1,q2,q3,q4,q5,q6,q7,dq1,dq2,dq3,dq4,dq5,dq6,dq7,ddq1,ddq2,ddq3,ddq4,ddq5,"
                    "ddq6,ddq7\n");
-    CHECK_THAT(error_of(p, model), Contains(p + ":1: header has 7 joints (q1..q7), the robot has 6"));
+    CHECK_THAT(error_of(p, model),
+               Contains(p + ":1: header has 7 joints (q1..q7), the robot has 6"));
   }
   SECTION("missing column") {
     const std::string p = write_file("nodq.csv", "t,q1,q2,q3,q4,q5,q6\n" + row0);
@@ -166,7 +167,8 @@ TEST_CASE("a bad traj.csv names the file, the line and the field", "[sim][trajec
     std::string bad = row1;
     bad.replace(bad.find(",0,0,0,0,0,0,0,0,0,0,0,0\n"), 2, ",nan");
     const std::string p = write_file("nan.csv", head + row0 + bad);
-    CHECK_THAT(error_of(p, model), Contains(p + ":3: field 'dq1': expected a finite number, got 'nan'"));
+    CHECK_THAT(error_of(p, model),
+               Contains(p + ":3: field 'dq1': expected a finite number, got 'nan'"));
   }
   SECTION("rate: time not increasing, rows too far apart") {
     const std::string p = write_file("back.csv", head + row1 + row0);
@@ -182,8 +184,9 @@ TEST_CASE("a bad traj.csv names the file, the line and the field", "[sim][trajec
     std::string out = row1;
     out.replace(out.find(",-1,1,"), 6, ",-7,1,");
     const std::string p2 = write_file("range.csv", head + row0 + out);
-    CHECK_THAT(error_of(p2, model), Contains(p2 + ":3: field 'q2': -7 rad is outside the range [-6.28319, "
-                                              "6.28319] of joint 'shoulder_lift_joint'"));
+    CHECK_THAT(error_of(p2, model),
+               Contains(p2 + ":3: field 'q2': -7 rad is outside the range [-6.28319, 6.28319] of "
+                             "joint 'shoulder_lift_joint'"));
   }
 }
 

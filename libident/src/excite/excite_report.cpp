@@ -19,6 +19,7 @@ using report::detail::esc;
 using report::detail::num;
 
 constexpr int kPlotPoints = 1200;  // samples drawn per curve (the page stays small)
+constexpr const char* kFlexDiv = "<div style=\"display:flex;flex-wrap:wrap;gap:6px\">";
 
 std::vector<double> row(const Eigen::MatrixXd& m, Eigen::Index j, Eigen::Index step) {
   std::vector<double> out;
@@ -85,7 +86,7 @@ std::string trajectory_section(const ExciteReportInputs& in) {
   for (Eigen::Index j = 0; j < s.q.rows(); ++j) {
     const std::string name = in.model->bodies()[static_cast<std::size_t>(j)].joint;
     const std::string id = fmt::format("j{}", j + 1);
-    o += fmt::format("<h3>joint {} ({})</h3>\n<div style=\"display:flex;flex-wrap:wrap;gap:6px\">\n", j + 1, esc(name));
+    o += fmt::format("<h3>joint {} ({})</h3>\n{}\n", j + 1, esc(name), kFlexDiv);
     o += panel(id + "q", "position", "rad", t, row(s.q, j, step), row(sr.q, j, step),
                lim.lower[j], lim.upper[j]);
     o += panel(id + "dq", "velocity", "rad/s", t, row(s.dq, j, step), row(sr.dq, j, step),
@@ -152,7 +153,7 @@ std::string starts_section(const DesignResult& r) {
   p.set_x_range(0.5, static_cast<double>(n) + 0.5);
   p.scatter(x, a, "#7f7f7f", "random start", 7.0);
   p.scatter(x, b, "#1f77b4", "optimized", 7.0);
-  o += "<div style=\"display:flex;flex-wrap:wrap;gap:6px\">\n" + p.render() + "</div>\n";
+  o += std::string(kFlexDiv) + "\n" + p.render() + "</div>\n";
   o += "<table><tr><th>start</th><th>random</th><th>optimized</th><th>gain</th></tr>\n";
   for (std::size_t i = 0; i < n; ++i)
     o += fmt::format("<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n", i + 1,
