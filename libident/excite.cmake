@@ -20,6 +20,7 @@ add_library(ident_excite
   ${CMAKE_CURRENT_LIST_DIR}/src/excite/design.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/excite/excite_report.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/excite/urscript.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/src/excite/check_summary.cpp
 )
 target_include_directories(ident_excite PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_LIST_DIR}/include> $<INSTALL_INTERFACE:include>)

@@ -16,6 +16,7 @@
 #include "ident/dynamics/dynamics_fit.hpp"
 #include "ident/dynamics/dynamics_output.hpp"
 #include "ident/dynamics/regressor.hpp"
+#include "ident/excite/information.hpp"
 #include "log_input.hpp"
 #include "notes.hpp"
 
@@ -211,6 +212,12 @@ int run_dynamics(const DynamicsOptions& o) {
   for (const std::string& note : model.notes()) notes.add(note);
   for (const std::string& note : res.notes) notes.add(note);
   print_fit(model, res, logs.size());
+  // The excitation score of every fitted log (`ident excite --check --for dynamics`).
+  excite::ParameterSet rigid_body;
+  rigid_body.dynamics = true;
+  const std::vector<std::string> scores = excite::check_summaries(model, logs, rigid_body);
+  for (std::size_t i = 0; i < logs.size(); ++i)
+    fmt::print("check {}: {}\n", o.logs[i], scores[i]);
   if (!vlogs.empty()) print_validation(model, val_nominal, val_corrected, vlogs.size());
   if (gains) {
     for (const std::string& note : gains->notes) notes.add(note);

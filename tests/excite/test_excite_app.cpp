@@ -10,6 +10,9 @@
 
 #include "commands.hpp"
 #include "ident/core/error.hpp"
+#include "ident/excite/information.hpp"
+#include "ident/io/log_reader.hpp"
+#include "ident/model/robot_model.hpp"
 
 using namespace ident;
 
@@ -140,4 +143,24 @@ TEST_CASE("ident excite --urscript writes a servoj program of the design", "[exc
   p.urscript = dir + "/panda.script";
   CHECK_THROWS_WITH(app::run_excite(p), Catch::Contains("--urscript: a UR arm has 6 joints"));
   CHECK(!exists(p.out));
+}
+
+TEST_CASE("check_summaries: the --check score of a log in one line (ident dynamics)",
+          "[excite][app]") {
+  const RobotModel model =
+      RobotModel::load(std::string(IDENT_SOURCE_DIR) + "/models/ur10e/robot.yaml");
+  LogOptions lo;
+  lo.n_joints = model.dof();
+  lo.current_gain = model.current_gains();
+  const Log log = read_log(std::string(IDENT_SOURCE_DIR) + "/datasets/ur10e_friction.csv", lo);
+  excite::ParameterSet rigid;
+  rigid.dynamics = true;
+  const std::vector<std::string> lines = excite::check_summaries(model, {log, log}, rigid);
+  REQUIRE(lines.size() == 2);
+  CHECK(lines[0] == lines[1]);
+  // The same numbers as `ident excite --check --for dynamics` (docs/excite.md): every one of the
+  // 40 base parameters identified by this friction log.
+  CHECK(lines[0].rfind("log det F ", 0) == 0);
+  CHECK(lines[0].find("rank 40/40") != std::string::npos);
+  CHECK(lines[0].find("unidentified") == std::string::npos);
 }

@@ -121,4 +121,11 @@ class InformationModel {
 /// log det of a symmetric positive semi-definite F (-inf when not positive definite).
 [[nodiscard]] double log_det(const Eigen::MatrixXd& F);
 
+/// One line per log for the fit commands (`ident dynamics`): the criterion of `ident excite
+/// --check --for <set>` with the default options (friction units from the URDF's velocity limits,
+/// else 1 rad/s): "log det F X (Y per sample), condition C, rank r/p[, k unidentified]".
+[[nodiscard]] std::vector<std::string> check_summaries(const RobotModel& model,
+                                                       const std::vector<Log>& logs,
+                                                       const ParameterSet& set);
+
 }  // namespace ident::excite
