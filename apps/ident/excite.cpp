@@ -11,6 +11,8 @@
 #include "ident/core/atomic_file.hpp"
 #include "ident/core/error.hpp"
 #include "ident/excite/design.hpp"
+#include "ident/excite/excite_report.hpp"
+#include "ident/excite/urscript.hpp"
 #include "ident/excite/information.hpp"
 #include "ident/excite/limits.hpp"
 #include "ident/model/robot_model.hpp"
@@ -107,6 +109,9 @@ int run_excite(const ExciteOptions& o) {
   }
 
   if (o.out.empty()) throw UsageError("--out is required (or --check LOG)");
+  if (!o.urscript.empty() && model.dof() != 6)
+    throw UsageError(fmt::format("--urscript: a UR arm has 6 joints, {} has {}", o.robot,
+                                 model.dof()));
   const Limits limits =
       make_limits(model, lo);  // impossible limits: one-line error, nothing written
   io.velocity_limit = limits.velocity;
@@ -132,8 +137,36 @@ int run_excite(const ExciteOptions& o) {
       to_string(set), o.seed, o.rate, r.report.log_det, r.report.condition, r.random_report.log_det,
       r.random_report.condition, r.seconds);
   OutputSet outs({o.robot});
+  if (!o.report.empty()) {
+    ExciteReportInputs ri;
+    ri.model = &model;
+    ri.limits = &limits;
+    ri.result = &r;
+    ri.for_set = to_string(set);
+    ri.noise = o.noise;
+    ri.rate = o.rate;
+#ifdef IDENT_VERSION
+    ri.provenance.version = IDENT_VERSION;
+#endif
+    ri.provenance.add_input("robot", o.robot);
+    outs.add(o.report, format_excite_report(ri));
+  }
+  if (!o.urscript.empty()) {
+    UrscriptOptions uo;
+    uo.comment = fmt::format("written by ident excite for {} ({}), seed {}", o.robot,
+                             to_string(set), o.seed);
+    outs.add(o.urscript, format_urscript(e, uo));
+  }
   outs.add(o.out, format_trajectory_csv(s));
   outs.add(yaml_path_beside(o.out), format_trajectory_yaml(e, extra));
+  if (!o.write_random.empty()) {
+    const std::string random_extra = fmt::format(
+        "design:\n  for: {}\n  seed: {}\n  rate: {:g}\n  best_random_start: true\n"
+        "  log_det: {:.6g}\n  condition: {:.6g}\n",
+        to_string(set), o.seed, o.rate, r.random_report.log_det, r.random_report.condition);
+    outs.add(o.write_random, format_trajectory_csv(sample(r.random, o.rate)));
+    outs.add(yaml_path_beside(o.write_random), format_trajectory_yaml(r.random, random_extra));
+  }
   outs.commit();
 
   fmt::print(
@@ -155,6 +188,11 @@ int run_excite(const ExciteOptions& o) {
   fmt::print("design time {:.1f} s ({} starts, {} evaluations)\n", r.seconds, o.starts,
              r.evaluations);
   fmt::print("wrote {} ({} rows) and {}\n", o.out, s.size(), yaml_path_beside(o.out));
+  if (!o.write_random.empty())
+    fmt::print("wrote {} and {} (the best random start)\n", o.write_random,
+               yaml_path_beside(o.write_random));
+  if (!o.report.empty()) fmt::print("wrote {}\n", o.report);
+  if (!o.urscript.empty()) fmt::print("wrote {} (URScript, servoj every 2 ms)\n", o.urscript);
   return 0;
 }
 

@@ -221,9 +221,17 @@ CLI::App* add_simulate_command(CLI::App& app, SimulateOptions& sim) {
       ->capture_default_str();
   cmd_sim
       ->add_option("--duration", sim.duration,
-                   "approximate length, s (a trajectory pattern is completed)")
+                   "length, s, to within one trajectory segment (a note says when it is shorter)")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
+  cmd_sim->add_flag("--whole-patterns", sim.whole_patterns,
+                    "complete every pattern of the excitation, --duration being a minimum (how "
+                    "the shipped datasets were made)");
+  cmd_sim
+      ->add_option("--trajectory", sim.trajectory,
+                   "follow this trajectory instead of --excitation: a traj.csv (t,q<j>,dq<j>,"
+                   "ddq<j>) or the traj.yaml of ident excite (docs/simulator.md)")
+      ->check(CLI::ExistingFile);
   cmd_sim->add_option("--rate", sim.rate, "control rate, Hz")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
@@ -878,6 +886,15 @@ CLI::App* add_excite_command(CLI::App& app, ExciteOptions& ex) {
   cmd_ex->add_option("--deadband", ex.deadband, "rad/s: slower is at rest (friction regions)")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
+  cmd_ex->add_option("--write-random", ex.write_random,
+                     "also write the best random start (same length, limits and rest-to-motion "
+                     "moves) as this traj.csv, its traj.yaml beside it: a baseline to compare");
+  cmd_ex->add_option("--report", ex.report,
+                     "HTML report: the trajectory per joint with its limits, the expected "
+                     "standard deviations, the criterion of every start");
+  cmd_ex->add_option("--urscript", ex.urscript,
+                     "also write a URScript program that plays the design on a UR arm with "
+                     "servoj every 2 ms (6 joints; docs/excite.md)");
   return cmd_ex;
 }
 
