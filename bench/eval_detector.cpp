@@ -131,8 +131,7 @@ int main() {
     s.false_alarms += static_cast<int>(fa);
     print(label, s);
   }
-  DetectorConfig cfg;
-  cfg.observer_gain = fit.file.observer_gain;
+  DetectorConfig cfg = detector_config(fit.file);
   Eigen::VectorXd mr, mm;
   cfg.thresholds = auto_thresholds(model, identified, cfg, {calibration.log}, 1.5, 0.02, &mr, &mm);
   print_th("auto thresholds (x1.5, 2 %)", cfg.thresholds);
@@ -198,8 +197,7 @@ int main() {
               [](const Log& a, const Log& b) { return a.path < b.path; });
     const FrictionFitResult rf = fit_friction(ur, ident_logs, fo);
     const FrictionSet f = friction_set(rf.file);
-    DetectorConfig c;
-    c.observer_gain = rf.file.observer_gain;
+    DetectorConfig c = detector_config(rf.file);
     c.thresholds = auto_thresholds(ur, f, c, ident_logs, 1.5, 0.02);
     print_th("real UR10e auto thresholds", c.thresholds);
     Detector det(ur, f, c);

@@ -53,8 +53,7 @@ int main(int argc, char** argv) {
   base.duration = 120;
   base.seed = 302;
   const auto calibration = sim::simulate(model, base);
-  DetectorConfig dc;
-  dc.observer_gain = fit.file.observer_gain;
+  DetectorConfig dc = detector_config(fit.file);
   dc.thresholds = auto_thresholds(model, friction, dc, {calibration.log}, 1.5, 0.02);
 
   // The hit: where the tip moves fastest in [3, 7] s of the free run.

@@ -14,8 +14,12 @@ struct DetectOptions {
   std::string log;
   std::string out;
   std::string columns;
-  std::string threshold;  // "" (10 % of torque_limit), a number (N·m, every joint), or "auto"
-  std::vector<std::string> calibration_logs;  // collision-free logs for --threshold auto
+  // "" (friction.yaml's residual envelopes, else 10 % of torque_limit), N·m (one for every joint
+  // or one per joint, "8,8,4"), or "auto"
+  std::string threshold;
+  // collision-free logs for --threshold auto; with any thresholds, false alarms are counted on them
+  std::vector<std::string> calibration_logs;
+  std::string moving_bound = "linear";  // linear (th0 + slope |dq|) | constant (auto, envelopes)
   double margin = 1.5;
   double floor = 0.02;       // fraction of torque_limit
   std::string config;        // detector.yaml to read
@@ -27,6 +31,7 @@ struct DetectOptions {
   bool allow_nan = false;
   bool drop_invalid_rows = false;
   std::string report;   // report.html
+  std::string metrics;  // metrics.yaml (thresholds, sensitivity, false alarms)
   std::string command;  // the command line, recorded in the report
   std::string version;
 };

@@ -399,21 +399,32 @@ CLI::App* add_detect_command(CLI::App& app, DetectOptions& det) {
   cmd_det->add_option("--columns", det.columns, "column map for logs with other names or no header")
       ->check(CLI::ExistingFile);
   cmd_det->add_option("--threshold", det.threshold,
-                      "N·m on every joint, or 'auto' (from --calibration-log); default 10 % of "
-                      "each joint's torque_limit");
+                      "N·m on every joint (8) or per joint (8,8,4,2,2,2), or 'auto' (from "
+                      "--calibration-log); default: from friction.yaml's residual envelopes "
+                      "(docs/detector.md), 10 % of each joint's torque_limit for a friction.yaml "
+                      "without them or --mode joint-torque");
   cmd_det
       ->add_option("--calibration-log", det.calibration_logs,
-                   "collision-free log for --threshold auto (repeatable)")
+                   "collision-free log for --threshold auto (repeatable); with any thresholds, "
+                   "the false alarms on these logs are reported")
       ->check(CLI::ExistingFile);
   cmd_det
+      ->add_option("--moving-bound", det.moving_bound,
+                   "auto and envelope thresholds in motion: linear (th0 + slope |dq|, the "
+                   "smallest line over the residual) or constant (slope 0: th0 from the largest "
+                   "residual at any speed)")
+      ->check(CLI::IsMember({"linear", "constant"}))
+      ->capture_default_str();
+  cmd_det
       ->add_option("--margin", det.margin,
-                   "auto thresholds: this times the largest |tau_ext| seen, per joint and mode")
+                   "auto and envelope thresholds: this times the residual (largest |tau_ext| "
+                   "seen, or the envelope's quantile), per joint and mode")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   cmd_det
       ->add_option("--floor", det.floor,
-                   "auto thresholds: at least this fraction of the joint's torque_limit (0.5 N·m "
-                   "without one)")
+                   "auto and envelope thresholds: at least this fraction of the joint's "
+                   "torque_limit (0.5 N·m without one)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   cmd_det
@@ -444,7 +455,11 @@ CLI::App* add_detect_command(CLI::App& app, DetectOptions& det) {
                     "drop rows with NaN/inf cells instead of failing (reported)");
   cmd_det->add_flag("--drop-invalid-rows", det.drop_invalid_rows, kDropInvalidRowsHelp);
   cmd_det->add_option("--report", det.report,
-                      "HTML report to write: tau_ext over time with thresholds and events");
+                      "HTML report to write: thresholds, sensitivity, tau_ext over time with "
+                      "thresholds and events");
+  cmd_det->add_option("--metrics", det.metrics,
+                      "metrics.yaml to write: events, thresholds, sensitivity (smallest torque "
+                      "and tip force caught), false alarms on the calibration logs");
   return cmd_det;
 }
 

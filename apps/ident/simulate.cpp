@@ -150,15 +150,19 @@ void add_reaction_loop(const SimulateOptions& o, const RobotModel& nominal, cons
                        sim::SimOptions& s, std::optional<sim::ReactionLoop>& loop) {
   const int n = model.dof();
   runtime::FrictionSet friction;
+  runtime::DetectorConfig dc;
+  std::optional<FrictionFile> ff;
   if (!o.friction_file.empty()) {
-    friction = runtime::friction_set(read_friction_yaml(o.friction_file));
+    ff = read_friction_yaml(o.friction_file);
+    friction = runtime::friction_set(*ff);
+    dc = runtime::detector_config(*ff);  // the observer the friction was fitted with
   } else {
     friction.joints.assign(static_cast<std::size_t>(n), JointFrictionParameters{});
     friction.velocity_deadband = Eigen::VectorXd::Constant(n, 1e-3);
   }
-  runtime::DetectorConfig dc;
   if (!o.detector_file.empty()) {
     dc = runtime::read_detector_yaml(o.detector_file, n).config;
+    if (ff) runtime::check_same_observer(dc, o.detector_file, *ff, o.friction_file);
   } else {
     Eigen::VectorXd th(n);
     for (int j = 0; j < n; ++j) {

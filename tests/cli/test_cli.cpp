@@ -243,6 +243,78 @@ TEST_CASE("ident detect finds the shipped collision dataset's contacts and only 
   CHECK(read_all(events2) == read_all(events));
 }
 
+TEST_CASE("ident detect: per-joint --threshold, --moving-bound, --metrics and false alarms",
+          "[cli][detect]") {
+  const auto dir = scratch_dir("cli_detect_thresholds");
+  const std::string robot = source_path("models/ur10e/robot.yaml");
+  const auto fr = (dir / "friction.yaml").string();
+  REQUIRE(run_ident("friction --robot '" + robot + "' --log '" +
+                    source_path("datasets/ur10e_friction.csv") + "' --out '" + fr + "'")
+              .code == 0);
+  const std::string base = "detect --robot '" + robot + "' --friction '" + fr + "' --log '" +
+                           source_path("datasets/ur10e_collision.csv") + "' --out '" +
+                           (dir / "events.csv").string() + "' ";
+  const auto cfg = (dir / "detector.yaml").string();
+  {
+    const auto r = run_ident(base + "--threshold 8,8,4,2,2,2 --write-config '" + cfg + "'");
+    REQUIRE(r.code == 0);
+    CHECK_THAT(r.out, Contains("thresholds: --threshold 8,8,4,2,2,2 N·m\n"));
+    const YAML::Node d = YAML::LoadFile(cfg);
+    const std::vector<double> want = {8, 8, 4, 2, 2, 2};
+    CHECK(d["thresholds"]["rest"].as<std::vector<double>>() == want);
+    CHECK(d["thresholds"]["moving"].as<std::vector<double>>() == want);
+    // Every event's threshold is its joint's.
+    std::ifstream in(dir / "events.csv");
+    std::string line;
+    std::getline(in, line);
+    while (std::getline(in, line)) {
+      const auto a = line.find(','), b = line.find(',', a + 1), c = line.rfind(',');
+      const int joint = std::stoi(line.substr(a + 1, b - a - 1));
+      CHECK(std::stod(line.substr(c + 1)) == want[static_cast<std::size_t>(joint - 1)]);
+    }
+  }
+  {
+    const auto r = run_ident(base + "--threshold 8,8");
+    CHECK(r.code == 2);
+    CHECK_THAT(r.err, Contains("--threshold: expected 1 or 6 values (one per joint), got 2"));
+    CHECK_THAT(run_ident(base + "--threshold 8,-1,4,2,2,2").err,
+               Contains("--threshold: must be positive torques in N·m, got '-1'"));
+  }
+  // Auto: the line by default, slope 0 with --moving-bound constant; the constant moving
+  // thresholds are never below the line's at zero speed (the line fits under the same points).
+  const std::string cal = "--threshold auto --calibration-log '" +
+                          source_path("datasets/ur10e_friction.csv") + "' --write-config '" +
+                          cfg + "' ";
+  const auto metrics = (dir / "metrics.yaml").string();
+  const auto r_line = run_ident(base + cal + "--metrics '" + metrics + "'");
+  REQUIRE(r_line.code == 0);
+  CHECK_THAT(r_line.out, Contains("moving th0 + slope |dq|\n"));
+  CHECK_THAT(r_line.out, Contains("false alarms on the 1 calibration log(s): 0\n"));
+  const YAML::Node line = YAML::LoadFile(cfg);
+  const YAML::Node m = YAML::LoadFile(metrics);
+  CHECK(m["format"].as<std::string>() == "ident-detect-metrics/1");
+  CHECK(m["calibration_false_alarms"].as<int>() == 0);
+  REQUIRE(m["joints"].size() == 6);
+  for (std::size_t j = 0; j < 6; ++j) {
+    const YAML::Node e = m["joints"][j];
+    CHECK(e["threshold"]["rest"].as<double>() == line["thresholds"]["rest"][j].as<double>());
+    // The force is the torque over the lever (N = N·m / m), best pose below the median's.
+    const double lever = e["lever"]["max"].as<double>();
+    if (lever > 0.0) {
+      CHECK(e["rest"]["force_min"].as<double>() ==
+            Approx(e["rest"]["torque"].as<double>() / lever));
+      CHECK(e["rest"]["force_min"].as<double>() <= e["rest"]["force_median"].as<double>());
+    }
+  }
+  REQUIRE(run_ident(base + cal + "--moving-bound constant").code == 0);
+  const YAML::Node flat = YAML::LoadFile(cfg);
+  for (std::size_t j = 0; j < 6; ++j) {
+    CHECK(flat["thresholds"]["slope"][j].as<double>() == 0.0);
+    CHECK(flat["thresholds"]["moving"][j].as<double>() >=
+          line["thresholds"]["moving"][j].as<double>());
+  }
+}
+
 TEST_CASE("ident payload then ident detect --payload: the payload is not mistaken for a collision",
           "[cli][payload][detect]") {
   const auto dir = scratch_dir("cli_payload_detect");

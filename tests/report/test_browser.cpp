@@ -65,8 +65,7 @@ TEST_CASE("friction and detection reports render in headless Chromium", "[report
   const int n = f.model.dof();
   check_in_browser(dir, html, static_cast<std::size_t>(2 * n), "friction");
 
-  runtime::DetectorConfig cfg;
-  cfg.observer_gain = f.fit.file.observer_gain;
+  runtime::DetectorConfig cfg = runtime::detector_config(f.fit.file);
   const Eigen::VectorXd th = Eigen::VectorXd::Constant(n, 5.0);
   cfg.thresholds = {th, th, Eigen::VectorXd::Zero(n)};
   runtime::Detector det(f.model, runtime::friction_set(f.fit.file), cfg);

@@ -122,8 +122,7 @@ TEST_CASE("report of a 600k-sample 6-DoF log stays under 3 MB", "[report][size]"
   WARN("friction report for " << big.n_samples() << " samples: " << html.size() << " bytes");
   CHECK(html.size() < 3u * 1024u * 1024u);
 
-  runtime::DetectorConfig cfg;
-  cfg.observer_gain = f.fit.file.observer_gain;
+  runtime::DetectorConfig cfg = runtime::detector_config(f.fit.file);
   const int n = f.model.dof();
   const Eigen::VectorXd th = Eigen::VectorXd::Constant(n, 5.0);
   cfg.thresholds = {th, th, Eigen::VectorXd::Zero(n)};

@@ -107,8 +107,7 @@ TEST_CASE(
   co.duration = 60.0;
   co.seed = 102;
   const auto calibration = sim::simulate(model, co);
-  DetectorConfig cfg;
-  cfg.observer_gain = fitted.file.observer_gain;
+  DetectorConfig cfg = detector_config(fitted.file);
   cfg.thresholds = auto_thresholds(model, friction, cfg, {calibration.log}, 1.5, 0.02);
   co.seed = 103;
   co.random_pulses = 8;

@@ -145,7 +145,7 @@ TEST_CASE("detector.yaml reader is strict and says where", "[runtime][yaml]") {
   CHECK(error_of(good) == "no error");
   CHECK(error_of(replace(good, "max_step:", "max_stepp:")) ==
         "d.yaml:8:1: key 'max_stepp': unknown key (allowed: format, mode, observer_gain, "
-        "thresholds, max_step, "
+        "discretization, thresholds, max_step, "
         "quiet_time, plausibility, calibration)");
   CHECK(error_of(replace(good, "  slope:", "  slop:")) ==
         "d.yaml:7:3: key 'thresholds.slop': unknown key (allowed: rest, moving, slope)");

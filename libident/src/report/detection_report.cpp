@@ -23,6 +23,52 @@ using detail::num;
 
 constexpr const char* kColorObserved = "#4c72b0";  // tau_ext, as the friction report's observer r
 
+std::string force_cell(const runtime::JointSensitivity& s, double th) {
+  const double best = s.force(th, true), median = s.force(th, false);
+  if (!std::isfinite(best)) return "-";
+  return num(best) + " / " + (std::isfinite(median) ? num(median) : std::string("-"));
+}
+
+/// Where the thresholds come from, the thresholds, the sensitivity and the false alarms.
+std::string format_thresholds_section(const DetectionReportInputs& in) {
+  std::string o;
+  auto out = std::back_inserter(o);
+  if (in.thresholds_source.empty() && in.thresholds == nullptr && in.sensitivity == nullptr &&
+      !in.false_alarms)
+    return o;
+  o += "<h2>Thresholds and sensitivity</h2>\n";
+  if (!in.thresholds_source.empty()) fmt::format_to(out, "<p>{}</p>\n", esc(in.thresholds_source));
+  if (in.false_alarms) {
+    fmt::format_to(out, "<p>False alarms on the {} calibration log(s): <b>{}</b></p>\n",
+                   in.calibration_logs, *in.false_alarms);
+  }
+  const auto n = in.joint_names.size();
+  if (in.thresholds != nullptr && in.sensitivity != nullptr && in.sensitivity->size() == n) {
+    const runtime::Thresholds& th = *in.thresholds;
+    o += "<p>The smallest external torque each threshold flags, and the tip force that is: a "
+         "force F at the tip link gives tau = J_v<sup>T</sup> F, at most |F| |J_v column j| on "
+         "joint j, so joint j sees no tip force below th_j / |J_v column j| (best pose / median "
+         "pose of this log).</p>\n";
+    o += "<table><tr><th class=\"l\">joint</th><th>rest (N·m)</th><th>moving th0 "
+         "(N·m)</th><th>slope (N·m per rad/s)</th><th>tip force at rest (N)</th><th>moving at "
+         "low speed (N·m)</th><th>tip force (N)</th><th>moving at the largest speed "
+         "(N·m)</th><th>tip force (N)</th></tr>\n";
+    for (std::size_t j = 0; j < n; ++j) {
+      const auto& s = (*in.sensitivity)[j];
+      const auto J = static_cast<Eigen::Index>(j);
+      fmt::format_to(out,
+                     "<tr><td class=\"l\">{} {}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td>"
+                     "<td>{} at {} rad/s</td><td>{}</td><td>{} at {} rad/s</td><td>{}</td></tr>\n",
+                     j + 1, esc(in.joint_names[j]), num(th.rest[J]), num(th.moving[J]),
+                     num(J < th.slope.size() ? th.slope[J] : 0.0), force_cell(s, s.rest),
+                     num(s.moving_low), num(s.low_speed), force_cell(s, s.moving_low),
+                     num(s.moving_high), num(s.high_speed), force_cell(s, s.moving_high));
+    }
+    o += "</table>\n";
+  }
+  return o;
+}
+
 }  // namespace
 
 std::string format_detection_report(const DetectionReportInputs& in) {
@@ -66,7 +112,9 @@ std::string format_detection_report(const DetectionReportInputs& in) {
                    j < r.max_rest.size() ? num(r.max_rest[j]) : "-",
                    j < r.max_moving.size() ? num(r.max_moving[j]) : "-");
   }
-  o += "</table>\n<h2>Timeline</h2>\n<p>tau_ext (min/max per pixel column) with ± the threshold in "
+  o += "</table>\n";
+  o += format_thresholds_section(in);
+  o += "<h2>Timeline</h2>\n<p>tau_ext (min/max per pixel column) with ± the threshold in "
        "force; events as red lines (solid on the isolated joint); ground-truth contact shaded when "
        "the log has it.</p>\n";
 

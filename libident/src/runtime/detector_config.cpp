@@ -1,10 +1,15 @@
 #include "ident/runtime/detector_config.hpp"
 
-#include <cmath>
 #include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
 
 #include "ident/core/atomic_file.hpp"
 #include "ident/core/error.hpp"
+#include "ident/model/dynamics.hpp"
 #include "yaml/strict_yaml.hpp"
 
 namespace ident::runtime {
@@ -33,6 +38,8 @@ std::string format_detector_yaml(const DetectorFile& file) {
   y += fmt::format("mode: {}\n",
                    c.mode == DetectorMode::kJointTorque ? "joint_torque" : "motor_torque");
   y += "observer_gain: " + list(c.observer_gain) + "\n";
+  if (c.discretization != Discretization::kExact)
+    y += fmt::format("discretization: {}\n", to_string(c.discretization));
   y += "thresholds:\n";
   y += "  rest: " + list(th.rest) + "\n";
   y += "  moving: " + list(th.moving) + "\n";
@@ -66,8 +73,8 @@ void write_detector_yaml(const std::string& path, const DetectorFile& file,
 DetectorFile read_detector_yaml(const std::string& path, int n) {
   const yaml::Node root = yaml::load_file(path);
   if (!root.is_map()) root.fail("expected a mapping (format: ident-detector/1)");
-  root.check_keys({"format", "mode", "observer_gain", "thresholds", "max_step", "quiet_time",
-                   "plausibility", "calibration"});
+  root.check_keys({"format", "mode", "observer_gain", "discretization", "thresholds", "max_step",
+                   "quiet_time", "plausibility", "calibration"});
   const yaml::Node format = root.get("format");
   if (format.as_string() != "ident-detector/1") {
     format.fail("expected 'ident-detector/1', got '" + format.scalar() + "'");
@@ -81,6 +88,11 @@ DetectorFile read_detector_yaml(const std::string& path, int n) {
   if (const auto g = root.find("observer_gain")) {
     // One gain for every joint (DetectorConfig's default, size 1) or one per joint.
     f.config.observer_gain = per_joint(*g, g->is_sequence() && g->size() == 1 ? 1 : n, true);
+  }
+  if (const auto d = root.find("discretization")) {
+    f.config.discretization = d->as_one_of({"exact", "euler"}) == "euler"
+                                  ? Discretization::kEuler
+                                  : Discretization::kExact;
   }
   const yaml::Node th = root.get("thresholds");
   if (!th.is_map()) th.fail("expected a mapping {rest, moving, slope}, N·m per joint");
@@ -134,6 +146,8 @@ ReplayResult replay(Detector& det, const Log& log, double quiet_time) {
   r.collision.assign(log.n_samples(), 0);
   r.max_rest = Eigen::VectorXd::Zero(n);
   r.max_moving = Eigen::VectorXd::Zero(n);
+  r.at_rest.setZero(n, N);
+  r.valid.assign(log.n_samples(), 0);
   det.reset();
   double last_over = -1e300;
   const Eigen::MatrixXd& dq_des = log.has_dq_des ? log.dq_des : log.dq;
@@ -145,6 +159,8 @@ ReplayResult replay(Detector& det, const Log& log, double quiet_time) {
         det.update(t, log.q.col(k), log.dq.col(k), drive.col(k), dq_des.col(k));
     if (o.faults != kFaultNone) ++r.faults;
     if (!o.valid) continue;
+    r.valid[static_cast<std::size_t>(k)] = 1;
+    r.at_rest.col(k) = o.at_rest;
     r.tau_ext.col(k) = o.tau_ext;
     r.threshold.col(k) = o.threshold;
     for (int j = 0; j < n; ++j) {
@@ -172,33 +188,230 @@ ReplayResult replay(Detector& det, const Log& log, double quiet_time) {
   return r;
 }
 
+DetectorConfig detector_config(const FrictionFile& file) {
+  DetectorConfig c;
+  c.mode = DetectorMode::kMotorTorque;
+  if (file.observer_gain.size() != 0) c.observer_gain = file.observer_gain;
+  c.discretization = file.discretization.value_or(Discretization::kExact);
+  return c;
+}
+
+void check_same_observer(const DetectorConfig& config, const std::string& detector_path,
+                         const FrictionFile& file, const std::string& friction_path) {
+  const Discretization fitted = file.discretization.value_or(Discretization::kExact);
+  if (config.discretization != fitted) {
+    throw InputError(fmt::format(
+        "{}: key 'discretization': {}, but {} was fitted with the {} observer step: a friction "
+        "model is only valid with the observer it was fitted with",
+        detector_path, to_string(config.discretization), friction_path, to_string(fitted)));
+  }
+}
+
+Line fit_moving_bound(const std::vector<double>& s, const std::vector<double>& y, double s_mean,
+                      MovingBound kind) {
+  if (s.size() != y.size()) throw_size_mismatch("fit_moving_bound: y", s.size(), y.size());
+  if (s.empty()) return {};
+  if (kind == MovingBound::kConstant) return {*std::max_element(y.begin(), y.end()), 0.0};
+  // Upper convex hull of the points (monotone chain over s ascending; for equal s the highest).
+  std::vector<std::size_t> idx(s.size());
+  std::iota(idx.begin(), idx.end(), std::size_t{0});
+  std::sort(idx.begin(), idx.end(), [&](std::size_t a, std::size_t b) {
+    return s[a] < s[b] || (s[a] == s[b] && y[a] > y[b]);
+  });
+  std::vector<std::pair<double, double>> hull;
+  for (const std::size_t i : idx) {
+    if (!hull.empty() && hull.back().first == s[i]) continue;  // a lower point at the same s
+    while (hull.size() >= 2) {
+      const auto& [x1, y1] = hull[hull.size() - 2];
+      const auto& [x2, y2] = hull.back();
+      // Drop the middle point when it lies on or below the chord from x1 to s[i].
+      if ((y2 - y1) * (s[i] - x1) <= (y[i] - y1) * (x2 - x1))
+        hull.pop_back();
+      else
+        break;
+    }
+    hull.emplace_back(s[i], y[i]);
+  }
+  // f(k) = max_i (y_i - k s_i) + k s_mean is convex and piecewise linear in k: its minimum over
+  // k >= 0 is at k = 0 or at the slope of a hull edge. The max over the points is a hull vertex.
+  const auto th0_of = [&](double k) {
+    double m = -std::numeric_limits<double>::infinity();
+    for (const auto& [x, v] : hull) m = std::max(m, v - k * x);
+    return m;
+  };
+  Line best{th0_of(0.0), 0.0};
+  double best_mean = best.th0;
+  for (std::size_t i = 1; i < hull.size(); ++i) {
+    const double k = (hull[i].second - hull[i - 1].second) / (hull[i].first - hull[i - 1].first);
+    if (!(k > 0.0)) continue;
+    const double th0 = th0_of(k);
+    if (th0 + k * s_mean < best_mean) {
+      best = {th0, k};
+      best_mean = th0 + k * s_mean;
+    }
+  }
+  return best;
+}
+
+Eigen::VectorXd threshold_floor(const RobotModel& model, double floor_fraction) {
+  const int n = model.dof();
+  Eigen::VectorXd floor(n);
+  for (int j = 0; j < n; ++j) {
+    const auto& lim = model.drives()[static_cast<std::size_t>(j)].torque_limit;
+    floor[j] = lim ? floor_fraction * *lim : 0.5;
+  }
+  return floor;
+}
+
+namespace {
+
+/// th0 >= floor; a line whose th0 is raised keeps its slope (it still covers the points).
+void apply_floor(Thresholds& th, const Eigen::VectorXd& floor) {
+  th.rest = th.rest.cwiseMax(floor);
+  th.moving = th.moving.cwiseMax(floor);
+}
+
+}  // namespace
+
 Thresholds auto_thresholds(const RobotModel& model, const FrictionSet& friction,
                            DetectorConfig config, const std::vector<Log>& logs, double margin,
                            double floor_fraction, Eigen::VectorXd* max_rest,
-                           Eigen::VectorXd* max_moving) {
+                           Eigen::VectorXd* max_moving, MovingBound bound) {
   const int n = model.dof();
   config.thresholds.rest = Eigen::VectorXd::Constant(n, 1e300);
   config.thresholds.moving = config.thresholds.rest;
   config.thresholds.slope = Eigen::VectorXd::Zero(n);
   Detector det(model, friction, config);
   Eigen::VectorXd mr = Eigen::VectorXd::Zero(n), mm = Eigen::VectorXd::Zero(n);
+  // Per joint, the moving samples (|dq|, margin |tau_ext|) for the line.
+  std::vector<std::vector<double>> speed(static_cast<std::size_t>(n)),
+      residual(static_cast<std::size_t>(n));
   for (const Log& log : logs) {
     const ReplayResult r = replay(det, log, 0.0);
     mr = mr.cwiseMax(r.max_rest);
     mm = mm.cwiseMax(r.max_moving);
+    for (std::size_t k = 0; k < log.n_samples(); ++k) {
+      if (!r.valid[k]) continue;
+      const auto c = static_cast<Eigen::Index>(k);
+      for (int j = 0; j < n; ++j) {
+        if (r.at_rest(j, c)) continue;
+        speed[static_cast<std::size_t>(j)].push_back(std::abs(log.dq(j, c)));
+        residual[static_cast<std::size_t>(j)].push_back(margin * std::abs(r.tau_ext(j, c)));
+      }
+    }
   }
   if (max_rest) *max_rest = mr;
   if (max_moving) *max_moving = mm;
-  Eigen::VectorXd floor(n);
-  for (int j = 0; j < n; ++j) {
-    const auto& lim = model.drives()[static_cast<std::size_t>(j)].torque_limit;
-    floor[j] = lim ? floor_fraction * *lim : 0.5;
-  }
   Thresholds th;
-  th.rest = (margin * mr).cwiseMax(floor);
-  th.moving = (margin * mm).cwiseMax(floor);
+  th.rest = margin * mr;
+  th.moving = Eigen::VectorXd::Zero(n);
   th.slope = Eigen::VectorXd::Zero(n);
+  for (int j = 0; j < n; ++j) {
+    const auto& sj = speed[static_cast<std::size_t>(j)];
+    const double mean = sj.empty() ? 0.0
+                                   : std::accumulate(sj.begin(), sj.end(), 0.0) /
+                                         static_cast<double>(sj.size());
+    const Line l = fit_moving_bound(sj, residual[static_cast<std::size_t>(j)], mean, bound);
+    th.moving[j] = l.th0;
+    th.slope[j] = l.slope;
+  }
+  apply_floor(th, threshold_floor(model, floor_fraction));
   return th;
+}
+
+bool has_envelopes(const FrictionFile& file) {
+  return !file.joints.empty() &&
+         std::all_of(file.joints.begin(), file.joints.end(),
+                     [](const JointFriction& j) { return j.envelope.has_value(); });
+}
+
+Thresholds envelope_thresholds(const RobotModel& model, const FrictionFile& file,
+                               const std::string& path, double margin, double floor_fraction,
+                               MovingBound bound) {
+  const int n = model.dof();
+  if (static_cast<int>(file.joints.size()) != n)
+    throw InputError(fmt::format("{}: has {} joints, the robot has {}", path, file.joints.size(),
+                                 n));
+  Thresholds th;
+  th.rest = Eigen::VectorXd::Zero(n);
+  th.moving = Eigen::VectorXd::Zero(n);
+  th.slope = Eigen::VectorXd::Zero(n);
+  for (int j = 0; j < n; ++j) {
+    const auto& e = file.joints[static_cast<std::size_t>(j)].envelope;
+    if (!e) throw InputError(fmt::format("{}: joint {} has no residual envelope", path, j + 1));
+    th.rest[j] = margin * e->rest;
+    const double eps = j < file.velocity_deadband.size() ? file.velocity_deadband[j] : 0.0;
+    std::vector<double> s, y;
+    double weighted = 0.0, count = 0.0;
+    for (Eigen::Index i = 0; i < e->speed.size(); ++i) {
+      const std::size_t m = static_cast<std::size_t>(i) < e->moving_samples.size()
+                                ? e->moving_samples[static_cast<std::size_t>(i)]
+                                : 0;
+      if (m == 0 || !std::isfinite(e->moving[i])) continue;
+      const double lo = i == 0 ? eps : e->speed[i - 1];
+      s.push_back(lo);
+      y.push_back(margin * e->moving[i]);
+      weighted += static_cast<double>(m) * 0.5 * (lo + e->speed[i]);
+      count += static_cast<double>(m);
+    }
+    const Line l = fit_moving_bound(s, y, count > 0.0 ? weighted / count : 0.0, bound);
+    th.moving[j] = l.th0;
+    th.slope[j] = l.slope;
+  }
+  apply_floor(th, threshold_floor(model, floor_fraction));
+  return th;
+}
+
+double JointSensitivity::force(double th, bool best) const {
+  const double lever = best ? lever_max : lever_median;
+  return lever > 0.0 ? th / lever : std::numeric_limits<double>::infinity();
+}
+
+std::vector<JointSensitivity> detection_sensitivity(const RobotModel& model,
+                                                    const Thresholds& th, const Log& log,
+                                                    double low_speed, std::size_t max_poses) {
+  const int n = model.dof();
+  if (log.n_joints != n)
+    throw_size_mismatch("detection_sensitivity: log joints", static_cast<std::size_t>(n),
+                        static_cast<std::size_t>(log.n_joints));
+  const std::size_t N = log.n_samples();
+  const std::size_t poses = std::min(N, std::max<std::size_t>(max_poses, 1));
+  std::vector<std::vector<double>> lever(static_cast<std::size_t>(n));
+  DynamicsWorkspace ws(model);
+  const Eigen::Vector3d tip = model.tip_offset().translation();  // tip origin, body n frame
+  for (std::size_t p = 0; p < poses; ++p) {
+    const std::size_t k = poses > 1 ? p * (N - 1) / (poses - 1) : 0;
+    const auto q = log.q.col(static_cast<Eigen::Index>(k));
+    if (!q.allFinite()) continue;
+    compute_point_jacobian(model, ws, q, n, tip);
+    for (int j = 0; j < n; ++j) {
+      // Rounding leaves ~1e-16 m for a joint whose axis passes through the tip: no lever.
+      const double l = ws.jacobian.block(0, j, 3, 1).norm();
+      lever[static_cast<std::size_t>(j)].push_back(l > 1e-9 ? l : 0.0);
+    }
+  }
+  std::vector<JointSensitivity> out(static_cast<std::size_t>(n));
+  for (int j = 0; j < n; ++j) {
+    JointSensitivity& s = out[static_cast<std::size_t>(j)];
+    const double slope = j < th.slope.size() ? th.slope[j] : 0.0;
+    double vmax = 0.0;
+    for (Eigen::Index k = 0; k < log.dq.cols(); ++k) {
+      const double v = std::abs(log.dq(j, k));
+      if (std::isfinite(v)) vmax = std::max(vmax, v);
+    }
+    s.rest = th.rest[j];
+    s.low_speed = low_speed;
+    s.moving_low = th.moving[j] + slope * low_speed;
+    s.high_speed = std::max(vmax, low_speed);
+    s.moving_high = th.moving[j] + slope * s.high_speed;
+    auto& l = lever[static_cast<std::size_t>(j)];
+    if (!l.empty()) {
+      std::sort(l.begin(), l.end());
+      s.lever_max = l.back();
+      s.lever_median = l[l.size() / 2];
+    }
+  }
+  return out;
 }
 
 }  // namespace ident::runtime

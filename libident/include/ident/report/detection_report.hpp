@@ -3,6 +3,7 @@
 // (inline CSS and SVG, no scripts), deterministic, its size independent of the log length.
 // docs/report.md shows what it contains.
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -16,6 +17,12 @@ struct DetectionReportInputs {
   std::vector<std::string> joint_names;  ///< size n
   const Log* log = nullptr;              ///< the replayed log (t, contact labels)
   const runtime::ReplayResult* result = nullptr;
+  std::string thresholds_source;                ///< where the thresholds come from (one line)
+  const runtime::Thresholds* thresholds = nullptr;  ///< optional: the thresholds table
+  /// optional: per joint, the smallest torque and tip force caught (detection_sensitivity)
+  const std::vector<runtime::JointSensitivity>* sensitivity = nullptr;
+  std::optional<std::size_t> false_alarms;  ///< events on the calibration logs, when given
+  std::size_t calibration_logs = 0;
   std::string title = "Collision detection";
   Provenance provenance;
   PlotOptions plot;

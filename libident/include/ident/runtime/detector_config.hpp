@@ -8,10 +8,12 @@
 //   format: ident-detector/1
 //   mode: motor_torque            # motor_torque | joint_torque
 //   observer_gain: [25, ...]      # K per joint (or one for all), 1/s
+//   discretization: euler         # the observer's step, only when not exact (friction.yaml's)
 //   thresholds:                   # N·m per joint
 //     rest: [..]                  # while the joint does not slip (|dq| < eps): beyond static
-//     friction moving: [..]                # th0 while slipping slope: [..]                 # +
-//     slope * |dq| while slipping, N·m per rad/s
+//                                 #   friction
+//     moving: [..]                # th0 while slipping
+//     slope: [..]                 # + slope * |dq| while slipping, N·m per rad/s
 //   max_step: 0.05                # s; a longer time step is a gap (detector.hpp: flagged; the
 //                                 #   observer restarts when the samples after it confirm it)
 //   quiet_time: 0.2               # s below threshold before a new event may start (events.csv)
@@ -68,6 +70,9 @@ struct ReplayResult {
   std::vector<std::uint8_t> collision;   ///< N
   Eigen::VectorXd max_rest, max_moving;  ///< per joint, largest |tau_ext| (valid samples)
   std::size_t faults = 0;                ///< samples with a fault flag
+  /// n×N: 1 where the joint did not slip (|dq| < eps, the rest threshold applied); valid samples
+  Eigen::Matrix<std::uint8_t, Eigen::Dynamic, Eigen::Dynamic> at_rest;
+  std::vector<std::uint8_t> valid;       ///< N: the observer ran for the sample
 };
 
 /// Replays a log through `detector` (reset first). An event starts at the first sample over a
@@ -75,14 +80,92 @@ struct ReplayResult {
 /// @pre log.n_joints == detector.dof().
 [[nodiscard]] ReplayResult replay(Detector& detector, const Log& log, double quiet_time);
 
-/// Thresholds from collision-free logs: `margin` x the largest |tau_ext| per joint and mode, at
-/// least `floor_fraction` x the joint's torque_limit (0.5 N·m without one): calibration logs never
-/// show every stop and every noise peak, and a joint that never moved still needs a sane value.
-/// Slope zero.
+/// The detector's configuration for a friction.yaml: the observer gain and discretization the
+/// friction was fitted with (the identified model is only valid with that observer: replaying it
+/// with another gain or step shifts tau_ext), motor-torque mode, no thresholds yet. Every caller
+/// that builds a Detector from a friction.yaml starts here.
+[[nodiscard]] DetectorConfig detector_config(const FrictionFile& file);
+
+/// @throws InputError naming `detector_path` when `config` (read from a detector.yaml) uses
+/// another observer discretization than `file` (friction.yaml `friction_path`) was fitted with.
+void check_same_observer(const DetectorConfig& config, const std::string& detector_path,
+                         const FrictionFile& file, const std::string& friction_path);
+
+/// How the moving threshold depends on speed.
+enum class MovingBound {
+  kLinear,    ///< th0 + k |dq| (k >= 0), the smallest line over the residual (fit_moving_bound)
+  kConstant,  ///< th0 alone (k = 0): the largest residual at any speed sets it
+};
+
+/// A line th0 + slope * s over speed s (rad/s), N·m.
+struct Line {
+  double th0 = 0.0;
+  double slope = 0.0;
+};
+
+/// The smallest line over the points (s_i, y_i): th0 + k s_i >= y_i for every i, k >= 0,
+/// minimizing th0 + k s_mean, i.e. the line's mean over the speeds seen when s_mean is their
+/// (weighted) mean. A 2-variable linear program: its optimum is a supporting line of the points'
+/// upper convex hull (an edge, or the flat line through the highest point when every edge of the
+/// hull at s_mean falls). With `constant`, k = 0 and th0 = max y. No points: {0, 0}.
+/// @pre s.size() == y.size().
+[[nodiscard]] Line fit_moving_bound(const std::vector<double>& s, const std::vector<double>& y,
+                                    double s_mean, MovingBound kind = MovingBound::kLinear);
+
+/// The threshold floor per joint: `floor_fraction` x torque_limit, 0.5 N·m without a limit.
+[[nodiscard]] Eigen::VectorXd threshold_floor(const RobotModel& model, double floor_fraction);
+
+/// Thresholds from collision-free logs: rest = `margin` x the largest |tau_ext| at rest; moving =
+/// the smallest line over margin x |tau_ext| against |dq| of every moving sample
+/// (fit_moving_bound, s_mean the mean |dq| of those samples), or with kConstant margin x the
+/// largest |tau_ext| in motion and slope 0. th0 and rest at least `floor_fraction` x the
+/// joint's torque_limit (0.5 N·m without one): calibration logs never show every stop and every
+/// noise peak, and a joint that never moved still needs a sane value.
 [[nodiscard]] Thresholds auto_thresholds(const RobotModel& model, const FrictionSet& friction,
                                          DetectorConfig config, const std::vector<Log>& logs,
                                          double margin, double floor_fraction,
                                          Eigen::VectorXd* max_rest = nullptr,
-                                         Eigen::VectorXd* max_moving = nullptr);
+                                         Eigen::VectorXd* max_moving = nullptr,
+                                         MovingBound bound = MovingBound::kLinear);
+
+/// True when every joint of `file` has a residual envelope (ResidualEnvelope).
+[[nodiscard]] bool has_envelopes(const FrictionFile& file);
+
+/// Thresholds from friction.yaml's residual envelopes (docs/detector.md "Thresholds from the
+/// fit"): rest = margin x the rest quantile; moving = the smallest line over margin x each speed
+/// bin's quantile placed at the bin's lower speed edge (the velocity deadband for bin 0), so the
+/// line covers the bin at every speed in it, with s_mean the sample-weighted mean of the bins'
+/// mid speeds (fit_moving_bound). Bins without samples are skipped. Floors as auto_thresholds.
+/// @throws InputError "<path>: joint <j> has no residual envelope" unless has_envelopes(file).
+[[nodiscard]] Thresholds envelope_thresholds(const RobotModel& model, const FrictionFile& file,
+                                             const std::string& path, double margin,
+                                             double floor_fraction,
+                                             MovingBound bound = MovingBound::kLinear);
+
+/// How hard a contact must be for the thresholds to see it (docs/detector.md "Sensitivity").
+/// Torques: the smallest |tau_ext| on the joint that crosses its threshold. Forces: a force F at
+/// the tip link's origin gives tau = J_v^T F; on joint j at most |F| |J_v column j| (F along the
+/// column), so the smallest tip force joint j can see is th_j / |J_v,j|, over the log's poses:
+/// `lever_max` gives the smallest (most favourable pose), `lever_median` the median pose.
+struct JointSensitivity {
+  double rest = 0.0;         ///< N·m, threshold at rest
+  double low_speed = 0.0;    ///< rad/s where moving_low is taken
+  double moving_low = 0.0;   ///< N·m, moving threshold at low_speed
+  double high_speed = 0.0;   ///< rad/s, the joint's largest |dq| in the log (>= low_speed)
+  double moving_high = 0.0;  ///< N·m, moving threshold at high_speed
+  double lever_max = 0.0;    ///< m, largest |J_v column j| over the poses
+  double lever_median = 0.0; ///< m, median |J_v column j| over the poses
+  /// The tip force for threshold `th` (N): min over poses with `best`, else median; inf when
+  /// the joint cannot feel a tip force (lever 0).
+  [[nodiscard]] double force(double th, bool best) const;
+};
+
+/// Sensitivity per joint for `thresholds` over the poses of `log` (at most `max_poses` of them,
+/// evenly spaced), moving thresholds at `low_speed` rad/s and at each joint's largest |dq|.
+[[nodiscard]] std::vector<JointSensitivity> detection_sensitivity(const RobotModel& model,
+                                                                  const Thresholds& thresholds,
+                                                                  const Log& log,
+                                                                  double low_speed = 0.3,
+                                                                  std::size_t max_poses = 500);
 
 }  // namespace ident::runtime
