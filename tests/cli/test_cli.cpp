@@ -256,6 +256,30 @@ TEST_CASE("ident detect: per-joint --threshold, --moving-bound, --metrics and fa
                            (dir / "events.csv").string() + "' ";
   const auto cfg = (dir / "detector.yaml").string();
   {
+    // No threshold option: friction.yaml's envelopes, said on stdout; the same file without
+    // them: 10 % of torque_limit, said in a note.
+    const auto r = run_ident(base + "--write-config '" + cfg + "'");
+    REQUIRE(r.code == 0);
+    CHECK_THAT(r.out, Contains("thresholds: from " + fr + "'s residual envelopes, margin 1.5"));
+    CHECK(r.err.find("no residual envelopes") == std::string::npos);
+    std::istringstream in(read_all(fr));
+    std::string text, line;
+    bool skip = false;
+    while (std::getline(in, line)) {
+      if (line == "    envelope:") skip = true;
+      else if (line.compare(0, 6, "      ") != 0) skip = false;
+      if (!skip) text += line + "\n";
+    }
+    const auto bare = (dir / "bare.yaml").string();
+    std::ofstream(bare) << text;
+    const auto b = run_ident("detect --robot '" + robot + "' --friction '" + bare + "' --log '" +
+                             source_path("datasets/ur10e_collision.csv") + "' --out '" +
+                             (dir / "events.csv").string() + "'");
+    REQUIRE(b.code == 0);
+    CHECK_THAT(b.out, Contains("thresholds: 10 % of each joint's torque_limit\n"));
+    CHECK_THAT(b.err, Contains("has no residual envelopes"));
+  }
+  {
     const auto r = run_ident(base + "--threshold 8,8,4,2,2,2 --write-config '" + cfg + "'");
     REQUIRE(r.code == 0);
     CHECK_THAT(r.out, Contains("thresholds: --threshold 8,8,4,2,2,2 N·m\n"));
