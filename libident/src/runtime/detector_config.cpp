@@ -265,10 +265,15 @@ Eigen::VectorXd threshold_floor(const RobotModel& model, double floor_fraction) 
 
 namespace {
 
+/// N·m: the smallest threshold written (detector.yaml's thresholds are positive), for a joint
+/// whose residual is zero (at rest, inside the static friction) with `--floor 0`.
+constexpr double kMinThreshold = 1e-3;
+
 /// th0 >= floor; a line whose th0 is raised keeps its slope (it still covers the points).
 void apply_floor(Thresholds& th, const Eigen::VectorXd& floor) {
-  th.rest = th.rest.cwiseMax(floor);
-  th.moving = th.moving.cwiseMax(floor);
+  const Eigen::VectorXd f = floor.cwiseMax(kMinThreshold);
+  th.rest = th.rest.cwiseMax(f);
+  th.moving = th.moving.cwiseMax(f);
 }
 
 }  // namespace

@@ -112,7 +112,8 @@ struct Line {
 [[nodiscard]] Line fit_moving_bound(const std::vector<double>& s, const std::vector<double>& y,
                                     double s_mean, MovingBound kind = MovingBound::kLinear);
 
-/// The threshold floor per joint: `floor_fraction` x torque_limit, 0.5 N·m without a limit.
+/// The threshold floor per joint: `floor_fraction` x torque_limit, 0.5 N·m without a limit
+/// (auto_thresholds and envelope_thresholds also keep every threshold >= 0.001 N·m).
 [[nodiscard]] Eigen::VectorXd threshold_floor(const RobotModel& model, double floor_fraction);
 
 /// Thresholds from collision-free logs: rest = `margin` x the largest |tau_ext| at rest; moving =
