@@ -269,11 +269,19 @@ namespace {
 /// whose residual is zero (at rest, inside the static friction) with `--floor 0`.
 constexpr double kMinThreshold = 1e-3;
 
-/// th0 >= floor; a line whose th0 is raised keeps its slope (it still covers the points).
-void apply_floor(Thresholds& th, const Eigen::VectorXd& floor) {
-  const Eigen::VectorXd f = floor.cwiseMax(kMinThreshold);
-  th.rest = th.rest.cwiseMax(f);
-  th.moving = th.moving.cwiseMax(f);
+/// The floors per joint, never below kMinThreshold.
+Eigen::VectorXd floors(const RobotModel& model, double floor_fraction) {
+  return threshold_floor(model, floor_fraction).cwiseMax(kMinThreshold);
+}
+
+/// The smallest line over the points with th0 >= floor: the floor is one more point, at s = 0
+/// (with k >= 0 the line is then at least the floor at every speed, and no higher than it
+/// must be: raising th0 of the unfloored line would lift it over the whole speed range).
+Line floored_line(std::vector<double> s, std::vector<double> y, double s_mean, double floor,
+                  MovingBound bound) {
+  s.push_back(0.0);
+  y.push_back(floor);
+  return fit_moving_bound(s, y, s_mean, bound);
 }
 
 }  // namespace
@@ -311,16 +319,18 @@ Thresholds auto_thresholds(const RobotModel& model, const FrictionSet& friction,
   th.rest = margin * mr;
   th.moving = Eigen::VectorXd::Zero(n);
   th.slope = Eigen::VectorXd::Zero(n);
+  const Eigen::VectorXd floor = floors(model, floor_fraction);
+  th.rest = th.rest.cwiseMax(floor);
   for (int j = 0; j < n; ++j) {
     const auto& sj = speed[static_cast<std::size_t>(j)];
     const double mean = sj.empty() ? 0.0
                                    : std::accumulate(sj.begin(), sj.end(), 0.0) /
                                          static_cast<double>(sj.size());
-    const Line l = fit_moving_bound(sj, residual[static_cast<std::size_t>(j)], mean, bound);
+    const Line l =
+        floored_line(sj, residual[static_cast<std::size_t>(j)], mean, floor[j], bound);
     th.moving[j] = l.th0;
     th.slope[j] = l.slope;
   }
-  apply_floor(th, threshold_floor(model, floor_fraction));
   return th;
 }
 
@@ -341,6 +351,7 @@ Thresholds envelope_thresholds(const RobotModel& model, const FrictionFile& file
   th.rest = Eigen::VectorXd::Zero(n);
   th.moving = Eigen::VectorXd::Zero(n);
   th.slope = Eigen::VectorXd::Zero(n);
+  const Eigen::VectorXd floor = floors(model, floor_fraction);
   for (int j = 0; j < n; ++j) {
     const auto& e = file.joints[static_cast<std::size_t>(j)].envelope;
     if (!e) throw InputError(fmt::format("{}: joint {} has no residual envelope", path, j + 1));
@@ -359,11 +370,11 @@ Thresholds envelope_thresholds(const RobotModel& model, const FrictionFile& file
       weighted += static_cast<double>(m) * 0.5 * (lo + e->speed[i]);
       count += static_cast<double>(m);
     }
-    const Line l = fit_moving_bound(s, y, count > 0.0 ? weighted / count : 0.0, bound);
+    const Line l = floored_line(s, y, count > 0.0 ? weighted / count : 0.0, floor[j], bound);
     th.moving[j] = l.th0;
     th.slope[j] = l.slope;
   }
-  apply_floor(th, threshold_floor(model, floor_fraction));
+  th.rest = th.rest.cwiseMax(floor);
   return th;
 }
 

@@ -119,9 +119,10 @@ struct Line {
 /// Thresholds from collision-free logs: rest = `margin` x the largest |tau_ext| at rest; moving =
 /// the smallest line over margin x |tau_ext| against |dq| of every moving sample
 /// (fit_moving_bound, s_mean the mean |dq| of those samples), or with kConstant margin x the
-/// largest |tau_ext| in motion and slope 0. th0 and rest at least `floor_fraction` x the
-/// joint's torque_limit (0.5 N·m without one): calibration logs never show every stop and every
-/// noise peak, and a joint that never moved still needs a sane value.
+/// largest |tau_ext| in motion and slope 0. Both at least `floor_fraction` x the joint's
+/// torque_limit (0.5 N·m without one): calibration logs never show every stop and every noise
+/// peak, and a joint that never moved still needs a sane value. The floor enters the line as one
+/// more point at |dq| = 0: the smallest line that is also at least the floor.
 [[nodiscard]] Thresholds auto_thresholds(const RobotModel& model, const FrictionSet& friction,
                                          DetectorConfig config, const std::vector<Log>& logs,
                                          double margin, double floor_fraction,
@@ -136,7 +137,8 @@ struct Line {
 /// fit"): rest = margin x the rest quantile; moving = the smallest line over margin x each speed
 /// bin's quantile placed at the bin's lower speed edge (the velocity deadband for bin 0), so the
 /// line covers the bin at every speed in it, with s_mean the sample-weighted mean of the bins'
-/// mid speeds (fit_moving_bound). Bins without samples are skipped. Floors as auto_thresholds.
+/// mid speeds (fit_moving_bound). Bins without samples are skipped. Floors as auto_thresholds
+/// (the floor a point at zero speed).
 /// @throws InputError "<path>: joint <j> has no residual envelope" unless has_envelopes(file).
 [[nodiscard]] Thresholds envelope_thresholds(const RobotModel& model, const FrictionFile& file,
                                              const std::string& path, double margin,
