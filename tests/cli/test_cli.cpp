@@ -310,8 +310,13 @@ TEST_CASE("ident detect: per-joint --threshold, --moving-bound, --metrics and fa
                           source_path("datasets/ur10e_friction.csv") + "' --write-config '" +
                           cfg + "' ";
   const auto metrics = (dir / "metrics.yaml").string();
-  const auto r_line = run_ident(base + cal + "--metrics '" + metrics + "'");
+  const auto report = (dir / "report.html").string();
+  const auto r_line =
+      run_ident(base + cal + "--metrics '" + metrics + "' --report '" + report + "'");
   REQUIRE(r_line.code == 0);
+  const std::string html = read_all(report);
+  CHECK_THAT(html, Contains("<h2>Thresholds and sensitivity</h2>"));
+  CHECK_THAT(html, Contains("False alarms on the 1 calibration log(s): <b>0</b>"));
   CHECK_THAT(r_line.out, Contains("moving th0 + slope |dq|\n"));
   CHECK_THAT(r_line.out, Contains("false alarms on the 1 calibration log(s): 0\n"));
   const YAML::Node line = YAML::LoadFile(cfg);
