@@ -335,6 +335,23 @@ TEST_CASE("ident detect: per-joint --threshold, --moving-bound, --metrics and fa
       CHECK(e["rest"]["force_min"].as<double>() <= e["rest"]["force_median"].as<double>());
     }
   }
+  {
+    // A detector.yaml for another observer step than the friction.yaml's: refused, no output.
+    std::string text = read_all(cfg);
+    const auto at = text.find("thresholds:");
+    REQUIRE(at != std::string::npos);
+    text.insert(at, "discretization: euler\n");
+    const auto euler = (dir / "euler.yaml").string();
+    std::ofstream(euler) << text;
+    const auto out = (dir / "refused.csv").string();
+    const auto r = run_ident("detect --robot '" + robot + "' --friction '" + fr + "' --log '" +
+                             source_path("datasets/ur10e_collision.csv") + "' --config '" +
+                             euler + "' --out '" + out + "'");
+    CHECK(r.code == 1);
+    CHECK_THAT(r.err, Contains(euler + ": key 'discretization': euler, but " + fr +
+                               " was fitted with the exact observer step"));
+    CHECK_FALSE(std::filesystem::exists(out));
+  }
   REQUIRE(run_ident(base + cal + "--moving-bound constant").code == 0);
   const YAML::Node flat = YAML::LoadFile(cfg);
   for (std::size_t j = 0; j < 6; ++j) {
