@@ -30,7 +30,8 @@ struct DetectionReportInputs {
 
 /// Per joint: tau_ext over time (min/max per pixel column) with +-threshold and the events
 /// (vertical lines; ground-truth contact intervals shaded when the log has `contact`); the event
-/// table; provenance. @throws std::invalid_argument on null pointers or size mismatch.
+/// table; where the thresholds come from, the thresholds with the sensitivity (smallest torque
+/// and tip force caught) and the false alarms on the calibration logs, when given; provenance. @throws std::invalid_argument on null pointers or size mismatch.
 [[nodiscard]] std::string format_detection_report(const DetectionReportInputs& in);
 void write_detection_report(const std::string& path, const DetectionReportInputs& in,
                             const std::vector<std::string>& inputs = {});
