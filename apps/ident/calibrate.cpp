@@ -286,8 +286,7 @@ int run_calibrate(const CalibrateOptions& given) {
     t.friction = f.out;
     t.log = c.validate.empty() ? c.logs.front() : c.validate.front();
     t.out = "events.csv";
-    t.threshold = "auto";
-    t.calibration_logs = c.logs;
+    t.calibration_logs = c.logs;  // thresholds from friction.yaml's envelopes; false alarms here
     t.write_config = cal.detector = "detector.yaml";
     set_read_options(c, t, columns);
     t.report = "detect.html";
@@ -327,7 +326,7 @@ void apply_calibration(const std::string& dir, DetectOptions& o) {
   const report::CalibrationFile cal = report::read_calibration_dir(dir);
   if (o.robot.empty()) o.robot = cal.robot;
   if (o.friction.empty()) o.friction = cal.friction;
-  if (o.config.empty() && o.threshold.empty()) o.config = cal.detector;
+  if (o.config.empty() && o.threshold.empty() && o.write_config.empty()) o.config = cal.detector;
   fill_read_options(cal, o);
   if (!cal.payload.empty() && o.payload.empty()) {
     fmt::print(stderr, "note: {} not applied: give --payload {} when that payload is mounted\n",

@@ -6,8 +6,9 @@
 //             --payload-log and --payload-mass are both given
 //   friction  friction.yaml on the (corrected) robot, with --validate logs held out
 //   payload   payload.yaml from --payload-log logs
-//   detector  detector.yaml: thresholds from the fit logs (`detect --threshold auto`), replayed on
-//             the first --validate log (else the first fit log) as a false-alarm check
+//   detector  detector.yaml: thresholds from friction.yaml's residual envelopes (`ident detect`'s
+//             default), false alarms counted on the fit logs, replayed on the first --validate log
+//             (else the first fit log)
 // DIR gets the stage outputs (robot.yaml, friction.yaml, ..., their reports and metrics), the
 // column map (columns.yaml), calibration.yaml (ident/report/calibration_yaml.hpp) and report.html,
 // the summary page linking the stage reports. The folder appears complete or not at all: it is

@@ -90,8 +90,8 @@ struct ExciteOptions {  // ident excite (docs/excite.md)
   double noise = 0.01;
   double deadband = 0.01;
   std::string write_random;  // the best random start as another traj.csv (+ .yaml)
-  std::string report;    // HTML report of the design
-  std::string urscript;  // URScript servoj program of the design
+  std::string report;        // HTML report of the design
+  std::string urscript;      // URScript servoj program of the design
 };
 int run_excite(const ExciteOptions& opt);
 

@@ -44,7 +44,6 @@ RobotModel with_payload_file(const RobotModel& model, const std::string& path) {
   return model.with_payload(pf.value.mass, pf.value.com, inertia);
 }
 
-
 /// friction.yaml `path`, checked to be this robot's (joint count and names).
 FrictionFile read_friction_for(const RobotModel& model, const std::string& path) {
   FrictionFile ff = read_friction_yaml(path);
@@ -56,8 +55,8 @@ FrictionFile read_friction_for(const RobotModel& model, const std::string& path)
     const auto& robot = model.drives()[static_cast<std::size_t>(j)].name;
     if (mine != robot) {
       throw InputError(fmt::format(
-          "{}: joint {} is '{}', the robot's is '{}': friction identified for another robot?",
-          path, j + 1, mine, robot));
+          "{}: joint {} is '{}', the robot's is '{}': friction identified for another robot?", path,
+          j + 1, mine, robot));
     }
   }
   return ff;
@@ -122,15 +121,14 @@ Eigen::VectorXd parse_thresholds(const std::string& text, int n) {
           text));
     }
     if (!(x > 0.0) || !std::isfinite(x))
-      throw UsageError(
-          fmt::format("--threshold: must be positive torques in N·m, got '{}'", item));
+      throw UsageError(fmt::format("--threshold: must be positive torques in N·m, got '{}'", item));
     v.push_back(x);
     begin = end + 1;
   }
   if (v.size() == 1) return Eigen::VectorXd::Constant(n, v[0]);
   if (static_cast<int>(v.size()) != n)
-    throw UsageError(fmt::format("--threshold: expected 1 or {} values (one per joint), got {}", n,
-                                 v.size()));
+    throw UsageError(
+        fmt::format("--threshold: expected 1 or {} values (one per joint), got {}", n, v.size()));
   return gain_vector(v);
 }
 
@@ -169,8 +167,7 @@ void read_config(const DetectOptions& o, int n, DetectorSetup& s) {
 /// The thresholds into s.df (--config, auto, given, friction.yaml's envelopes, or the
 /// torque-limit rule); returns the line that says where they come from.
 std::string choose_thresholds(const DetectOptions& o, const RobotModel& model,
-                              const std::vector<Log>& calibration, DetectorSetup& s,
-                              Notes& notes) {
+                              const std::vector<Log>& calibration, DetectorSetup& s, Notes& notes) {
   const int n = model.dof();
   runtime::DetectorConfig& cfg = s.df.config;
   const char* line = o.moving_bound == "constant" ? "constant" : "th0 + slope |dq|";
@@ -182,9 +179,9 @@ std::string choose_thresholds(const DetectOptions& o, const RobotModel& model,
     if (calibration.empty())
       throw UsageError(
           "--threshold auto needs --calibration-log (one or more collision-free logs)");
-    cfg.thresholds = runtime::auto_thresholds(model, s.friction, cfg, calibration, o.margin,
-                                              o.floor, &s.df.max_rest, &s.df.max_moving,
-                                              moving_bound(o));
+    cfg.thresholds =
+        runtime::auto_thresholds(model, s.friction, cfg, calibration, o.margin, o.floor,
+                                 &s.df.max_rest, &s.df.max_moving, moving_bound(o));
     s.df.calibration_logs = o.calibration_logs;
     s.df.margin = o.margin;
     return fmt::format("thresholds: auto from {} calibration log(s), margin {}, moving {}",
@@ -199,14 +196,15 @@ std::string choose_thresholds(const DetectOptions& o, const RobotModel& model,
   if (motor && s.friction_file && runtime::has_envelopes(*s.friction_file)) {
     cfg.thresholds = runtime::envelope_thresholds(model, *s.friction_file, o.friction, o.margin,
                                                   o.floor, moving_bound(o));
-    return fmt::format("thresholds: from {}'s residual envelopes, margin {}, moving {}",
-                       o.friction, o.margin, line);
+    return fmt::format("thresholds: from {}'s residual envelopes, margin {}, moving {}", o.friction,
+                       o.margin, line);
   }
   const Eigen::VectorXd th = torque_limit_thresholds(model, o.robot);
   cfg.thresholds = {th, th, Eigen::VectorXd::Zero(n)};
   if (!motor) {
-    notes.add("--mode joint-torque: thresholds are 10 % of each joint's torque_limit (give "
-              "--threshold, or --threshold auto with --calibration-log, for tighter ones)");
+    notes.add(
+        "--mode joint-torque: thresholds are 10 % of each joint's torque_limit (give "
+        "--threshold, or --threshold auto with --calibration-log, for tighter ones)");
   } else {
     notes.add(o.friction +
               " has no residual envelopes (written by an older ident friction): thresholds are "
@@ -313,8 +311,9 @@ std::string force_text(double f) { return std::isfinite(f) ? fmt::format("{:.0f}
 
 /// Per joint: the smallest tau_ext each threshold flags and the tip force that is.
 void print_sensitivity(const RobotModel& model, const DetectionSummary& sum) {
-  fmt::print("sensitivity: smallest tau_ext caught (N·m) and tip force (N, best pose / median "
-             "pose: th / |J_v column|)\n");
+  fmt::print(
+      "sensitivity: smallest tau_ext caught (N·m) and tip force (N, best pose / median "
+      "pose: th / |J_v column|)\n");
   fmt::print("{:>2} {:<20} {:>8} {:>11} {:>10} {:>11} {:>18} {:>11}\n", "j", "joint", "rest",
              "F rest", "mov low", "F mov low", "mov high (rad/s)", "F mov high");
   double best_rest = INFINITY, best_low = INFINITY;
@@ -330,9 +329,10 @@ void print_sensitivity(const RobotModel& model, const DetectionSummary& sum) {
                s.moving_high, s.high_speed, pair(s.moving_high));
   }
   if (!sum.sensitivity.empty()) {
-    fmt::print("smallest tip force caught (any joint, best pose): {} N at rest, {} N moving at "
-               "{} rad/s\n",
-               force_text(best_rest), force_text(best_low), sum.sensitivity.front().low_speed);
+    fmt::print(
+        "smallest tip force caught (any joint, best pose): {} N at rest, {} N moving at "
+        "{} rad/s\n",
+        force_text(best_rest), force_text(best_low), sum.sensitivity.front().low_speed);
   }
 }
 

@@ -253,8 +253,7 @@ int run_dynamics(const DynamicsOptions& o) {
   excite::ParameterSet rigid_body;
   rigid_body.dynamics = true;
   const std::vector<std::string> scores = excite::check_summaries(model, logs, rigid_body);
-  for (std::size_t i = 0; i < logs.size(); ++i)
-    fmt::print("check {}: {}\n", o.logs[i], scores[i]);
+  for (std::size_t i = 0; i < logs.size(); ++i) fmt::print("check {}: {}\n", o.logs[i], scores[i]);
   if (!vlogs.empty()) print_validation(model, val_nominal, val_corrected, vlogs.size());
   if (gains) {
     for (const std::string& note : gains->notes) notes.add(note);

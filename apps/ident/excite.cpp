@@ -110,8 +110,8 @@ int run_excite(const ExciteOptions& o) {
 
   if (o.out.empty()) throw UsageError("--out is required (or --check LOG)");
   if (!o.urscript.empty() && model.dof() != 6)
-    throw UsageError(fmt::format("--urscript: a UR arm has 6 joints, {} has {}", o.robot,
-                                 model.dof()));
+    throw UsageError(
+        fmt::format("--urscript: a UR arm has 6 joints, {} has {}", o.robot, model.dof()));
   const Limits limits =
       make_limits(model, lo);  // impossible limits: one-line error, nothing written
   io.velocity_limit = limits.velocity;

@@ -49,9 +49,10 @@ EnvelopeResult add_envelope(const RobotModel& model, const std::vector<Log>& log
 /// One line per joint: rest bound, then each speed bin's bound with its upper edge.
 void print_envelope(const FrictionFile& file, const EnvelopeResult& env) {
   if (env.joints.empty()) return;
-  fmt::print("residual envelope (|tau_ext| quantile {} of the fit logs, N·m): rest | moving "
-             "bound (up to |dq| rad/s) ...\n",
-             env.joints.front().quantile);
+  fmt::print(
+      "residual envelope (|tau_ext| quantile {} of the fit logs, N·m): rest | moving "
+      "bound (up to |dq| rad/s) ...\n",
+      env.joints.front().quantile);
   for (std::size_t j = 0; j < env.joints.size(); ++j) {
     const ResidualEnvelope& e = env.joints[j];
     std::string moving;

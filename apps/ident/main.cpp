@@ -483,8 +483,9 @@ CLI::App* add_detect_command(CLI::App& app, DetectOptions& det) {
   auto* cmd_det = app.add_subcommand("detect",
                                      "Replay a log through the runtime collision detector; write "
                                      "events.csv (t_detect,joint,residual,threshold)");
-  cmd_det->add_option("--robot", det.robot, "robot.yaml (docs/formats.md)")
-      ->required()
+  cmd_det
+      ->add_option("--robot", det.robot,
+                   "robot.yaml (docs/formats.md); required unless --calibration")
       ->check(CLI::ExistingFile);
   cmd_det
       ->add_option("--friction", det.friction,
@@ -790,11 +791,13 @@ CLI::App* add_validate_command(CLI::App& app, ValidateOptions& val) {
       app.add_subcommand("validate",
                          "Predict the observer residual of logs with a fitted friction model; "
                          "print metrics per joint, write report.html and metrics.yaml");
-  cmd_val->add_option("--robot", val.robot, "robot.yaml (docs/formats.md)")
-      ->required()
+  cmd_val
+      ->add_option("--robot", val.robot,
+                   "robot.yaml (docs/formats.md); required unless --calibration")
       ->check(CLI::ExistingFile);
-  cmd_val->add_option("--friction", val.friction, "friction.yaml from 'ident friction'")
-      ->required()
+  cmd_val
+      ->add_option("--friction", val.friction,
+                   "friction.yaml from 'ident friction'; required unless --calibration")
       ->check(CLI::ExistingFile);
   cmd_val
       ->add_option("--payload", val.payload,
@@ -997,7 +1000,6 @@ std::optional<int> parse_command_line(CLI::App& app, int argc, char** argv, std:
   return std::nullopt;
 }
 
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -1034,6 +1036,15 @@ int main(int argc, char** argv) {
 
   CalibrateOptions cal;
   CLI::App* cmd_cal = add_calibrate_command(app, cal);
+  // A folder from `ident calibrate` fills what detect and validate are not given.
+  std::string det_calibration, val_calibration;
+  const char* calibration_help =
+      "folder written by 'ident calibrate': its robot, friction, detector and read options for "
+      "every one of them not given here";
+  cmd_det->add_option("--calibration", det_calibration, calibration_help)
+      ->check(CLI::ExistingDirectory);
+  cmd_val->add_option("--calibration", val_calibration, calibration_help)
+      ->check(CLI::ExistingDirectory);
 
   std::string help;  // "ident <subcommand> --help", named by every usage error
   if (const std::optional<int> exit_code = parse_command_line(app, argc, argv, help))
@@ -1059,11 +1070,16 @@ int main(int argc, char** argv) {
       return run_payload(pl);
     }
     if (cmd_val->parsed()) {
+      if (!val_calibration.empty()) apply_calibration(val_calibration, val);
+      if (val.robot.empty()) throw UsageError("--robot is required (or --calibration DIR)");
+      if (val.friction.empty()) throw UsageError("--friction is required (or --calibration DIR)");
       val.command = command;
       val.version = IDENT_VERSION;
       return run_validate(val);
     }
     if (cmd_det->parsed()) {
+      if (!det_calibration.empty()) apply_calibration(det_calibration, det);
+      if (det.robot.empty()) throw UsageError("--robot is required (or --calibration DIR)");
       det.command = command;
       det.version = IDENT_VERSION;
       return run_detect(det);

@@ -145,8 +145,8 @@ PayloadFitOptions fit_options(const PayloadOptions& o, int n, bool& both) {
   fo.solver = flag_enum<FitMethod>("--loss", o.solver);
   const PayloadMethodChoice method = flag_enum<PayloadMethodChoice>("--method", o.method);
   both = method == PayloadMethodChoice::kBoth;
-  fo.method = method == PayloadMethodChoice::kStatic ? PayloadMethod::kStatic
-                                                     : PayloadMethod::kDynamic;
+  fo.method =
+      method == PayloadMethodChoice::kStatic ? PayloadMethod::kStatic : PayloadMethod::kDynamic;
   if (!o.gain.empty()) {
     if (o.gain.size() != 1 && o.gain.size() != static_cast<std::size_t>(n)) {
       throw InputError(

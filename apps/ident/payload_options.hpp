@@ -111,7 +111,7 @@ struct PayloadOptions {
   std::string columns;
   std::string method = "both";  // PayloadMethodChoice (flag_enum)
   bool inertia = false;
-  std::string solver = "ls";    // --loss: FitMethod (flag_enum)
+  std::string solver = "ls";  // --loss: FitMethod (flag_enum)
   std::vector<double> gain;
   double min_speed = 0.05;
   double slow_velocity = 0.5;

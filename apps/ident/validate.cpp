@@ -54,29 +54,32 @@ std::vector<bool> find_fitted(const FrictionFile& ff, const std::string& frictio
         fitted[k] = true;
     }
     if (!found)
-      notes.add(fmt::format("{}: fitted log '{}' not found from here nor beside the friction "
-                            "file; a log counts as fitted on it only under the same path",
-                            friction_path, recorded));
+      notes.add(
+          fmt::format("{}: fitted log '{}' not found from here nor beside the friction "
+                      "file; a log counts as fitted on it only under the same path",
+                      friction_path, recorded));
   }
   return fitted;
 }
 
 // A warning when the friction file was fitted with another robot.yaml (by identity and content);
 // a note when its robot cannot be found.
-void check_robot(const FrictionFile& ff, const std::string& friction_path,
-                 const std::string& robot, Notes& notes, std::vector<std::string>& warnings) {
+void check_robot(const FrictionFile& ff, const std::string& friction_path, const std::string& robot,
+                 Notes& notes, std::vector<std::string>& warnings) {
   if (ff.robot.empty()) return;
   const report::RecordedFile r =
       report::compare_recorded_file(ff.robot, robot, recorded_bases(friction_path));
   if (r.match == report::RecordedFile::Match::kDifferent) {
-    warnings.push_back(fmt::format("{}: fitted with robot '{}', which differs from --robot '{}' "
-                                   "(another file with other content): its parameters may not "
-                                   "belong to this robot",
-                                   friction_path, r.resolved, robot));
+    warnings.push_back(
+        fmt::format("{}: fitted with robot '{}', which differs from --robot '{}' "
+                    "(another file with other content): its parameters may not "
+                    "belong to this robot",
+                    friction_path, r.resolved, robot));
   } else if (r.match == report::RecordedFile::Match::kMissing) {
-    notes.add(fmt::format("{}: its robot '{}' not found from here nor beside the friction file; "
-                          "not compared with --robot",
-                          friction_path, ff.robot));
+    notes.add(
+        fmt::format("{}: its robot '{}' not found from here nor beside the friction file; "
+                    "not compared with --robot",
+                    friction_path, ff.robot));
   }
 }
 

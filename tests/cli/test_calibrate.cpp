@@ -77,6 +77,21 @@ TEST_CASE("ident calibrate writes one folder that later commands use without ret
   CHECK_THAT(page, Contains("href=\"friction.html\""));
   CHECK_THAT(page, Contains("<pre>friction model"));
 
+  // Later commands take the folder instead of the options it records.
+  const auto det = run_ident("detect --calibration " + q(out.string()) + " --log " + q(held) +
+                             " --out " + q((dir / "events.csv").string()));
+  INFO(det.err);
+  CHECK(det.code == 0);
+  CHECK_THAT(det.out, Contains("collision events"));
+  CHECK_THAT(det.err, Contains("payload.yaml not applied"));
+  const auto val = run_ident("validate --calibration " + q(out.string()) + " --log " + q(log));
+  INFO(val.err);
+  CHECK(val.code == 0);
+  CHECK_THAT(val.out, Contains("(fit)"));  // the fit log, recorded by absolute path, is known
+  const auto none = run_ident("detect --log " + q(held) + " --out " + q((dir / "e2.csv").string()));
+  CHECK(none.code == 2);
+  CHECK_THAT(none.err, Contains("--calibration"));
+
   // Unchanged options: a second run into the same folder is refused without --force.
   const auto again = run_ident("calibrate --robot " + q(robot) + " --log " + q(log) + " --out " +
                                q(out.string()) + " --no-dynamics");

@@ -269,8 +269,10 @@ TEST_CASE("ident detect: per-joint --threshold, --moving-bound, --metrics and fa
     std::string text, line;
     bool skip = false;
     while (std::getline(in, line)) {
-      if (line == "    envelope:") skip = true;
-      else if (line.compare(0, 6, "      ") != 0) skip = false;
+      if (line == "    envelope:")
+        skip = true;
+      else if (line.compare(0, 6, "      ") != 0)
+        skip = false;
       if (!skip) text += line + "\n";
     }
     const auto bare = (dir / "bare.yaml").string();
@@ -310,8 +312,8 @@ TEST_CASE("ident detect: per-joint --threshold, --moving-bound, --metrics and fa
   // Auto: the line by default, slope 0 with --moving-bound constant; the constant moving
   // thresholds are never below the line's at zero speed (the line fits under the same points).
   const std::string cal = "--threshold auto --calibration-log '" +
-                          source_path("datasets/ur10e_friction.csv") + "' --write-config '" +
-                          cfg + "' ";
+                          source_path("datasets/ur10e_friction.csv") + "' --write-config '" + cfg +
+                          "' ";
   const auto metrics = (dir / "metrics.yaml").string();
   const auto report = (dir / "report.html").string();
   const auto r_line =
@@ -348,8 +350,8 @@ TEST_CASE("ident detect: per-joint --threshold, --moving-bound, --metrics and fa
     std::ofstream(euler) << text;
     const auto out = (dir / "refused.csv").string();
     const auto r = run_ident("detect --robot '" + robot + "' --friction '" + fr + "' --log '" +
-                             source_path("datasets/ur10e_collision.csv") + "' --config '" +
-                             euler + "' --out '" + out + "'");
+                             source_path("datasets/ur10e_collision.csv") + "' --config '" + euler +
+                             "' --out '" + out + "'");
     CHECK(r.code == 1);
     CHECK_THAT(r.err, Contains(euler + ": key 'discretization': euler, but " + fr +
                                " was fitted with the exact observer step"));
@@ -459,10 +461,12 @@ TEST_CASE("deprecated option spellings still work, with a one-line note each",
   REQUIRE(new_r.code == 0);
   CHECK(read_all((dir / "old.yaml").string()) == read_all((dir / "new.yaml").string()));
   const std::string vocabulary = " (docs/guide.md \"One vocabulary\")\n";
-  CHECK_THAT(old_r.err, StartsWith("note: --method is deprecated: use --loss" + vocabulary +
-                                   "note: --model is deprecated: use --friction-model" +
-                                   vocabulary + "note: --min-rest is deprecated: use "
-                                   "--min-breakaway-rest" + vocabulary));
+  CHECK_THAT(old_r.err,
+             StartsWith("note: --method is deprecated: use --loss" + vocabulary +
+                        "note: --model is deprecated: use --friction-model" + vocabulary +
+                        "note: --min-rest is deprecated: use "
+                        "--min-breakaway-rest" +
+                        vocabulary));
   CHECK_THAT(new_r.err, !Contains("deprecated"));
   // The value reaches the new option: its checks and its name in the error.
   const auto bad = run_ident(common + (dir / "bad.yaml").string() + "' --min-rest=-1");
@@ -477,12 +481,16 @@ TEST_CASE("deprecated option spellings still work, with a one-line note each",
   // detect --mode joint-torque is --source torque_sensor: the same events from a log with joint
   // torque sensors; --config / --write-config are --detector / --write-detector.
   const std::string sim = (dir / "sensor.csv").string();
-  REQUIRE(run_ident("simulate --robot '" + robot + "' --duration 3 --excitation collision "
-                    "--torque-sensor --pulses 3 --out '" + sim + "'")
+  REQUIRE(run_ident("simulate --robot '" + robot +
+                    "' --duration 3 --excitation collision "
+                    "--torque-sensor --pulses 3 --out '" +
+                    sim + "'")
               .code == 0);
   const std::string det = "detect --robot '" + robot + "' --log '" + sim + "' --out '";
-  const auto a = run_ident(det + (dir / "a.csv").string() + "' --source torque_sensor "
-                           "--write-detector '" + (dir / "a.yaml").string() + "'");
+  const auto a = run_ident(det + (dir / "a.csv").string() +
+                           "' --source torque_sensor "
+                           "--write-detector '" +
+                           (dir / "a.yaml").string() + "'");
   const auto b = run_ident(det + (dir / "b.csv").string() + "' --mode joint-torque --config '" +
                            (dir / "a.yaml").string() + "'");
   REQUIRE(a.code == 0);

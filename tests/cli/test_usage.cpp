@@ -37,10 +37,9 @@ TEST_CASE("closest_name suggests only a likely typo", "[cli][usage]") {
 TEST_CASE("replace_deprecated renames the subcommand's old spellings and maps their values",
           "[cli][usage]") {
   std::vector<std::string> notes;
-  const auto out = replace_deprecated(
-      {"--robot", "r.yaml", "--mode", "joint-torque", "--config=d.yaml", "--mode=motor", "--",
-       "--config"},
-      "detect", notes);
+  const auto out = replace_deprecated({"--robot", "r.yaml", "--mode", "joint-torque",
+                                       "--config=d.yaml", "--mode=motor", "--", "--config"},
+                                      "detect", notes);
   CHECK(out == std::vector<std::string>{"--robot", "r.yaml", "--source", "torque_sensor",
                                         "--detector=d.yaml", "--source=sensorless", "--",
                                         "--config"});

@@ -119,8 +119,9 @@ TEST_CASE("validate on a log without motion: R² not meaningful, said so", "[cli
     for (int k = 0; k < 5 + 100 && std::getline(in, l); ++k) out << l << '\n';
   }
   REQUIRE(run_in(dir, "friction --robot robot.yaml --log log.csv --out f.yaml").code == 0);
-  const auto r = run_in(dir, "validate --robot robot.yaml --friction f.yaml --log rest.csv "
-                             "--log log.csv --metrics m.yaml");
+  const auto r = run_in(dir,
+                        "validate --robot robot.yaml --friction f.yaml --log rest.csv "
+                        "--log log.csv --metrics m.yaml");
   REQUIRE(r.code == 0);
   CHECK_THAT(r.out, Contains("trust: no flags"));  // the fit itself is fine
   CHECK_THAT(r.out, Contains("j1 joint1: R² not meaningful: 0 moving samples"));

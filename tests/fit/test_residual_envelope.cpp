@@ -92,9 +92,9 @@ std::vector<ResidualEnvelope> detector_envelopes(const RobotModel& model, const 
     det.reset();
     const Eigen::MatrixXd& dq_des = log->has_dq_des ? log->dq_des : log->dq;
     for (Eigen::Index k = 0; k < static_cast<Eigen::Index>(log->n_samples()); ++k) {
-      const runtime::DetectorOutput& o = det.update(log->t[static_cast<std::size_t>(k)],
-                                                    log->q.col(k), log->dq.col(k),
-                                                    log->tau.col(k), dq_des.col(k));
+      const runtime::DetectorOutput& o =
+          det.update(log->t[static_cast<std::size_t>(k)], log->q.col(k), log->dq.col(k),
+                     log->tau.col(k), dq_des.col(k));
       if (!o.valid) continue;
       for (int j = 0; j < n; ++j) {
         const auto ju = static_cast<std::size_t>(j);
@@ -246,8 +246,7 @@ TEST_CASE("envelope residual is the runtime detector's tau_ext (replay of the fi
   // Both run the same observer and the same filter steps in the same order: equal to rounding.
   // The quantile is 1-Lipschitz in the largest difference, so the envelopes agree as closely.
   const Eigen::Index valid = tau_ext.cols() - 1;  // the first sample is not valid in either
-  const double diff =
-      (tau_ext.rightCols(valid) - r.tau_ext.rightCols(valid)).cwiseAbs().maxCoeff();
+  const double diff = (tau_ext.rightCols(valid) - r.tau_ext.rightCols(valid)).cwiseAbs().maxCoeff();
   std::printf("[numbers] envelope vs detector replay: max |tau_ext difference| %.3g N·m\n", diff);
   CHECK(diff <= 1e-9);
   EnvelopeOptions o;
@@ -293,8 +292,8 @@ TEST_CASE("envelope across a gap: the detector's restart, its flagged samples no
   g.contact.clear();
   const EnvelopeResult env = residual_envelope(f.model, f.file, {&g});
   // One sample before the gap's three fewer than without a gap would count (N - 1 - 3).
-  CHECK(env.joints[0].rest_samples + env.joints[0].moving_samples[0] +
-            env.screened[0] == static_cast<std::size_t>(N) - 4);
+  CHECK(env.joints[0].rest_samples + env.joints[0].moving_samples[0] + env.screened[0] ==
+        static_cast<std::size_t>(N) - 4);
   check_against_detector(f.model, f.file, {&g}, 0.99);
 }
 

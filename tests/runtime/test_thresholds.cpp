@@ -22,8 +22,7 @@ using Eigen::VectorXd;
 namespace {
 
 /// min over (th0, k >= 0) of th0 + k s_mean with th0 + k s_i >= y_i, by a fine search over k.
-double brute_force_mean(const std::vector<double>& s, const std::vector<double>& y,
-                        double s_mean) {
+double brute_force_mean(const std::vector<double>& s, const std::vector<double>& y, double s_mean) {
   double best = std::numeric_limits<double>::infinity();
   for (int i = 0; i <= 200000; ++i) {
     const double k = 1e-4 * i;  // 0 .. 20 N·m per rad/s
@@ -176,8 +175,8 @@ TEST_CASE("sensitivity: lever arms are the tip's distance from each joint axis",
   for (int j = 0; j < 2; ++j) {
     std::vector<double> d;
     for (int k = 0; k < N; ++k) {
-      const Eigen::Vector3d tip = (body_pose(model, ws, log.q.col(k), 2) * model.tip_offset())
-                                      .translation();
+      const Eigen::Vector3d tip =
+          (body_pose(model, ws, log.q.col(k), 2) * model.tip_offset()).translation();
       const Eigen::Vector3d r = tip - body_pose(model, ws, log.q.col(k), j + 1).translation();
       d.push_back(std::hypot(r.x(), r.z()));
     }

@@ -140,7 +140,7 @@ TEST_CASE("the simulated controller follows traj.csv within its disturbance boun
     INFO("joint " << j + 1 << ": max |q - q_traj| " << err[j] << " rad, bound " << bound[j]
                   << " rad, range " << range(j, 0) << " rad");
     CHECK(err[j] <= 1.5 * bound[j] + count);
-    CHECK(err[j] > 0.05 * bound[j]);    // the bound is not loose by orders of magnitude
+    CHECK(err[j] > 0.05 * bound[j]);     // the bound is not loose by orders of magnitude
     CHECK(range(j, 0) > 10.0 * err[j]);  // and the motion is much larger than the error
   }
 }
@@ -215,8 +215,10 @@ TEST_CASE("ident simulate --duration 5 writes at most 6 s and says so; --traject
   const auto dir = test::scratch_dir("traj_cli");
   const std::string robot = test::source_path("models/ur10e/robot.yaml");
   const std::string out = (dir / "d5.csv").string();
-  const auto r = test::run_ident("simulate --robot " + robot + " --duration 5 --log-every 10 "
-                                 "--out " + out);
+  const auto r = test::run_ident("simulate --robot " + robot +
+                                 " --duration 5 --log-every 10 "
+                                 "--out " +
+                                 out);
   REQUIRE(r.code == 0);
   LogOptions lo;
   lo.n_joints = 6;
@@ -235,8 +237,8 @@ TEST_CASE("ident simulate --duration 5 writes at most 6 s and says so; --traject
   CHECK_THAT(r2.out, Contains("1001 samples, 10.0 s"));
   const std::string seven = write_file("cli7.csv", "t,q1,q2,q3,q4,q5,q6,q7,dq1\n");
   const std::string out3 = (dir / "bad.csv").string();
-  const auto r3 = test::run_ident("simulate --robot " + robot + " --trajectory " + seven +
-                                  " --out " + out3);
+  const auto r3 =
+      test::run_ident("simulate --robot " + robot + " --trajectory " + seven + " --out " + out3);
   CHECK(r3.code == 1);
   CHECK_THAT(r3.err, Contains(seven + ":1: header has 7 joints"));
   CHECK(!std::filesystem::exists(out3));
@@ -245,8 +247,8 @@ TEST_CASE("ident simulate --duration 5 writes at most 6 s and says so; --traject
   const std::size_t at = text.find("start: [");
   text.insert(at + 8, "0, ");
   const std::string yaml7 = write_file("cli7.yaml", text);
-  const auto r4 = test::run_ident("simulate --robot " + robot + " --trajectory " + yaml7 +
-                                  " --out " + out3);
+  const auto r4 =
+      test::run_ident("simulate --robot " + robot + " --trajectory " + yaml7 + " --out " + out3);
   CHECK(r4.code == 1);
   CHECK_THAT(r4.err, Contains(yaml7 + ":"));
   CHECK_THAT(r4.err, Contains("key 'start': the trajectory has 7 joints, the robot has 6"));

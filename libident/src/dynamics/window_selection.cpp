@@ -56,9 +56,8 @@ VelocityWindowChoice choose_velocity_window(const RobotModel& model, const std::
       test.insert(test.end(), halves[1 - k].begin(), halves[1 - k].end());
       try {
         const DynamicsFitResult fit = fit_dynamics(model, logs, o);
-        score += 0.5 * fold_score(
-                           predict_dynamics(model, logs, fit.corrected, o, fit.slip_speed, nullptr,
-                                            test));
+        score += 0.5 * fold_score(predict_dynamics(model, logs, fit.corrected, o, fit.slip_speed,
+                                                   nullptr, test));
       } catch (const InputError&) {
         score = std::numeric_limits<double>::infinity();
       }

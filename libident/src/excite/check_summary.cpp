@@ -20,11 +20,11 @@ std::vector<std::string> check_summaries(const RobotModel& model, const std::vec
   std::vector<std::string> out;
   for (const Log& log : logs) {
     const InformationReport r = info.score(log);
-    const double per_sample = r.log_det - static_cast<double>(r.names.size()) *
-                                              std::log(static_cast<double>(r.samples));
+    const double per_sample =
+        r.log_det - static_cast<double>(r.names.size()) * std::log(static_cast<double>(r.samples));
     std::string line =
-        fmt::format("log det F {:.1f} ({:.1f} per sample), condition {:.4g}, rank {}/{}",
-                    r.log_det, per_sample, r.condition, r.rank, r.names.size());
+        fmt::format("log det F {:.1f} ({:.1f} per sample), condition {:.4g}, rank {}/{}", r.log_det,
+                    per_sample, r.condition, r.rank, r.names.size());
     if (!r.unidentified.empty()) line += fmt::format(", {} unidentified", r.unidentified.size());
     out.push_back(line);
   }

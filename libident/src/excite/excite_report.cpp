@@ -87,12 +87,12 @@ std::string trajectory_section(const ExciteReportInputs& in) {
     const std::string name = in.model->bodies()[static_cast<std::size_t>(j)].joint;
     const std::string id = fmt::format("j{}", j + 1);
     o += fmt::format("<h3>joint {} ({})</h3>\n{}\n", j + 1, esc(name), kFlexDiv);
-    o += panel(id + "q", "position", "rad", t, row(s.q, j, step), row(sr.q, j, step),
-               lim.lower[j], lim.upper[j]);
+    o += panel(id + "q", "position", "rad", t, row(s.q, j, step), row(sr.q, j, step), lim.lower[j],
+               lim.upper[j]);
     o += panel(id + "dq", "velocity", "rad/s", t, row(s.dq, j, step), row(sr.dq, j, step),
                -lim.velocity[j], lim.velocity[j]);
-    o += panel(id + "ddq", "acceleration", "rad/s²", t, row(s.ddq, j, step),
-               row(sr.ddq, j, step), -lim.acceleration[j], lim.acceleration[j]);
+    o += panel(id + "ddq", "acceleration", "rad/s²", t, row(s.ddq, j, step), row(sr.ddq, j, step),
+               -lim.acceleration[j], lim.acceleration[j]);
     o += panel(id + "tau", "model torque", "N·m", t, row(tau, j, step), row(tau_r, j, step),
                -lim.torque[j], lim.torque[j]);
     o += "</div>\n";
@@ -121,9 +121,10 @@ std::string parameter_section(const ExciteReportInputs& in) {
     const double d = r.report.stddev[k];
     const double b = i < r.random_report.names.size() ? r.random_report.stddev[k] : NAN;
     auto cell = [](double v) { return std::isnan(v) ? std::string("unidentified") : num(v); };
-    o += fmt::format("<tr><td class=\"l\"><code>{}</code></td><td>{}</td><td>{}</td><td>{}</td>"
-                     "</tr>\n",
-                     esc(r.report.names[i]), cell(d), cell(b), num(d / b, 3));
+    o += fmt::format(
+        "<tr><td class=\"l\"><code>{}</code></td><td>{}</td><td>{}</td><td>{}</td>"
+        "</tr>\n",
+        esc(r.report.names[i]), cell(d), cell(b), num(d / b, 3));
   }
   o += "</table>\n";
   if (!r.report.breakaways.empty()) {
@@ -156,8 +157,8 @@ std::string starts_section(const DesignResult& r) {
   o += std::string(kFlexDiv) + "\n" + p.render() + "</div>\n";
   o += "<table><tr><th>start</th><th>random</th><th>optimized</th><th>gain</th></tr>\n";
   for (std::size_t i = 0; i < n; ++i)
-    o += fmt::format("<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n", i + 1,
-                     num(a[i], 6), num(b[i], 6), num(b[i] - a[i], 4));
+    o += fmt::format("<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n", i + 1, num(a[i], 6),
+                     num(b[i], 6), num(b[i] - a[i], 4));
   return o + "</table>\n";
 }
 

@@ -50,9 +50,10 @@ Excitation read_trajectory_yaml(const std::string& path, int dof) {
     const Eigen::VectorXd expect = e.fourier.offset();
     for (Eigen::Index j = 0; j < ni; ++j)
       if (std::abs(v[j] - expect[j]) > 1e-6 * (1.0 + std::abs(expect[j])))
-        q0->fail(fmt::format("joint {}: {} does not follow from start, b and base_frequency "
-                             "(expected {:.9g})",
-                             j + 1, v[j], expect[j]));
+        q0->fail(
+            fmt::format("joint {}: {} does not follow from start, b and base_frequency "
+                        "(expected {:.9g})",
+                        j + 1, v[j], expect[j]));
   }
   const yaml::Node duration = root.get("duration");
   e.duration = duration.as_finite();

@@ -38,9 +38,8 @@ std::string format_urscript(const Excitation& e, const UrscriptOptions& o) {
         fmt::format("--urscript: a UR arm has 6 joints, the trajectory has {}", e.dof()));
   const int nh = e.fourier.harmonics();
   const double w = 2.0 * M_PI * e.fourier.base_frequency;
-  const std::string servo =
-      fmt::format("servoj(q, t={}, lookahead_time={}, gain={})", num(o.period),
-                  num(o.lookahead_time), num(o.gain));
+  const std::string servo = fmt::format("servoj(q, t={}, lookahead_time={}, gain={})",
+                                        num(o.period), num(o.lookahead_time), num(o.gain));
   std::string s = "def ident_excite():\n";
   if (!o.comment.empty()) s += "  # " + o.comment + "\n";
   s += fmt::format(
@@ -69,8 +68,8 @@ std::string format_urscript(const Excitation& e, const UrscriptOptions& o) {
   for (const RestToMotionMove& m : e.moves) {
     s += fmt::format("  q = {}\n  while t < {}:\n    {}\n    t = t + dt\n  end\n", pose(m.from),
                      num(m.t0), servo);
-    s += fmt::format("  while t < {}:\n    x = (t - {}) / {}\n", num(m.t0 + m.duration),
-                     num(m.t0), num(m.duration));
+    s += fmt::format("  while t < {}:\n    x = (t - {}) / {}\n", num(m.t0 + m.duration), num(m.t0),
+                     num(m.duration));
     s += "    r = x * x * x * (10.0 - 15.0 * x + 6.0 * x * x)\n";
     std::string q = "    q = [";
     for (int j = 0; j < 6; ++j)

@@ -301,8 +301,8 @@ Eigen::MatrixXd detector_residual(const RobotModel& model, const FrictionFile& f
         filtered = 0.0;
       } else {
         const auto ku = static_cast<std::size_t>(k);
-        filtered = filter_step(K, log.t[ku] - log.t[ku - 1], oo.discretization)
-                       .apply(filtered, raw, x);
+        filtered =
+            filter_step(K, log.t[ku] - log.t[ku - 1], oo.discretization).apply(filtered, raw, x);
       }
       if (!rest) raw = x;
       tau_ext(j, k) = k == 0 ? 0.0 : r - filtered;
@@ -312,11 +312,10 @@ Eigen::MatrixXd detector_residual(const RobotModel& model, const FrictionFile& f
 }
 
 EnvelopeResult residual_envelope(const RobotModel& model, const FrictionFile& friction,
-                                 const std::vector<const Log*>& logs,
-                                 const EnvelopeOptions& o) {
+                                 const std::vector<const Log*>& logs, const EnvelopeOptions& o) {
   if (!(o.quantile > 0.0 && o.quantile <= 1.0))
-    throw std::invalid_argument(fmt::format("envelope: quantile must be in (0, 1], got {}",
-                                            o.quantile));
+    throw std::invalid_argument(
+        fmt::format("envelope: quantile must be in (0, 1], got {}", o.quantile));
   if (!(o.bin_ratio > 1.0) || !std::isfinite(o.bin_ratio))
     throw std::invalid_argument("envelope: bin_ratio must be finite and > 1");
   if (!(o.min_tail > 0.0) || !std::isfinite(o.min_tail))
@@ -329,8 +328,8 @@ EnvelopeResult residual_envelope(const RobotModel& model, const FrictionFile& fr
   for (std::size_t l = 0; l < logs.size(); ++l) {
     for (const auto& [k0, k1] : pieces(*logs[l], o.max_step)) {
       const bool whole = k0 == 0 && k1 == static_cast<Eigen::Index>(logs[l]->n_samples());
-      add_samples(model, friction, whole ? *logs[l] : slice(*logs[l], k0, k1),
-                  static_cast<int>(l), o.exclude, samples, res);
+      add_samples(model, friction, whole ? *logs[l] : slice(*logs[l], k0, k1), static_cast<int>(l),
+                  o.exclude, samples, res);
     }
   }
   for (int j = 0; j < n; ++j) {
@@ -338,9 +337,9 @@ EnvelopeResult residual_envelope(const RobotModel& model, const FrictionFile& fr
     const double eps = friction.velocity_deadband[j];
     double v_max = 0.0;
     for (double v : s.speed) v_max = std::max(v_max, v);
-    const std::vector<double> edges =
-        v_max >= eps && v_max > 0.0 ? geometric_edges(eps, v_max, o.bin_ratio)
-                                    : std::vector<double>{eps, std::max(eps, 1e-300)};
+    const std::vector<double> edges = v_max >= eps && v_max > 0.0
+                                          ? geometric_edges(eps, v_max, o.bin_ratio)
+                                          : std::vector<double>{eps, std::max(eps, 1e-300)};
     std::vector<char> keep(s.a.size(), 1);
     std::size_t left_out = 0;
     if (o.screen) {

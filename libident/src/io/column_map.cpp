@@ -112,10 +112,9 @@ ColumnMap read_root(const yaml::Node& root, const std::string& path) {
     // One log column feeds one of ours: a second reader of it is a mistake in the map.
     for (const auto& [ours, other] : map.columns) {
       if (other.index != src.index || other.name != src.name) continue;
-      const std::string theirs =
-          src.index > 0 ? std::to_string(src.index) : "'" + src.name + "'";
-      v.fail(fmt::format("log column {} is already mapped to {} ({}:{})", theirs, ours,
-                         other.line, other.column));
+      const std::string theirs = src.index > 0 ? std::to_string(src.index) : "'" + src.name + "'";
+      v.fail(fmt::format("log column {} is already mapped to {} ({}:{})", theirs, ours, other.line,
+                         other.column));
     }
     map.columns.emplace(k.scalar(), src);
   }

@@ -371,8 +371,7 @@ std::vector<urdf::JointConstSharedPtr> chain_path(const urdf::ModelInterface& ur
 /// The movable joints of `path`, checked against robot.yaml's joints: supported types, the same
 /// count, the same names in the same order.
 std::vector<urdf::JointConstSharedPtr> movable_joints(
-    const std::vector<urdf::JointConstSharedPtr>& path, const YamlRobot& y,
-    const std::string& up) {
+    const std::vector<urdf::JointConstSharedPtr>& path, const YamlRobot& y, const std::string& up) {
   std::vector<urdf::JointConstSharedPtr> movable;
   for (const auto& j : path) {
     if (j->type == urdf::Joint::FLOATING || j->type == urdf::Joint::PLANAR ||

@@ -263,9 +263,9 @@ ResidualEnvelope read_envelope(const yaml::Node& en) {
     e.moving[static_cast<Eigen::Index>(i)] = read_bound(moving.at(i));
   const yaml::Node samples = en.get("moving_samples");
   if (!samples.is_sequence() || samples.size() != m) {
-    samples.fail(fmt::format("expected a list of {} counts (one per entry of speed){}", m,
-                             samples.is_sequence() ? fmt::format(", got {}", samples.size())
-                                                   : std::string()));
+    samples.fail(fmt::format(
+        "expected a list of {} counts (one per entry of speed){}", m,
+        samples.is_sequence() ? fmt::format(", got {}", samples.size()) : std::string()));
   }
   for (std::size_t i = 0; i < m; ++i) e.moving_samples.push_back(samples.at(i).as_count());
   return e;

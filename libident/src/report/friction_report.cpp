@@ -132,8 +132,8 @@ std::string overview_html(const FrictionReportInputs& in,
   o += "</tr>\n";
   for (int j = 0; j < n; ++j) {
     const JointFriction& jf = ff.joints[static_cast<std::size_t>(j)];
-    fmt::format_to(out, "<tr><td class=\"l\"><a href=\"#j{}\">{} {}</a></td><td{}>{}</td>",
-                   j + 1, j + 1, esc(jf.name), jf.fit.identifiable ? "" : " class=\"bad\"",
+    fmt::format_to(out, "<tr><td class=\"l\"><a href=\"#j{}\">{} {}</a></td><td{}>{}</td>", j + 1,
+                   j + 1, esc(jf.name), jf.fit.identifiable ? "" : " class=\"bad\"",
                    jf.fit.identifiable ? "yes" : "no");
     if (trust) {
       const std::size_t flags = in.trust[static_cast<std::size_t>(j)].flags.size();

@@ -38,8 +38,8 @@ std::string format_metrics_summary(const FrictionFile& friction,
   return o;
 }
 
-std::string format_trust_summary(const FrictionFile& friction,
-                                 const std::vector<JointTrust>& trust, const std::string& over) {
+std::string format_trust_summary(const FrictionFile& friction, const std::vector<JointTrust>& trust,
+                                 const std::string& over) {
   std::size_t flagged = 0;
   for (const JointTrust& t : trust) flagged += t.trusted() ? 0 : 1;
   if (flagged == 0)

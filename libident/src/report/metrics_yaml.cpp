@@ -22,8 +22,11 @@ std::vector<LogEvaluation> evaluate_logs(const RobotModel& model, const Friction
   for (int pass = 0; pass < 2; ++pass) {
     for (const Log* log : pass == 0 ? fit_logs : heldout_logs) {
       if (log == nullptr) throw std::invalid_argument("evaluate_logs: null log");
-      out.push_back({log->path, pass == 0, evaluate_friction(model, friction, *log, options),
-                     speeds_seen({log}), {}});
+      out.push_back({log->path,
+                     pass == 0,
+                     evaluate_friction(model, friction, *log, options),
+                     speeds_seen({log}),
+                     {}});
     }
   }
   const Eigen::VectorXd fit_speed = fit_logs.empty() ? Eigen::VectorXd() : speeds_seen(fit_logs);

@@ -90,9 +90,8 @@ DetectorFile read_detector_yaml(const std::string& path, int n) {
     f.config.observer_gain = per_joint(*g, g->is_sequence() && g->size() == 1 ? 1 : n, true);
   }
   if (const auto d = root.find("discretization")) {
-    f.config.discretization = d->as_one_of({"exact", "euler"}) == "euler"
-                                  ? Discretization::kEuler
-                                  : Discretization::kExact;
+    f.config.discretization = d->as_one_of({"exact", "euler"}) == "euler" ? Discretization::kEuler
+                                                                          : Discretization::kExact;
   }
   const yaml::Node th = root.get("thresholds");
   if (!th.is_map()) th.fail("expected a mapping {rest, moving, slope}, N·m per joint");
@@ -323,11 +322,10 @@ Thresholds auto_thresholds(const RobotModel& model, const FrictionSet& friction,
   th.rest = th.rest.cwiseMax(floor);
   for (int j = 0; j < n; ++j) {
     const auto& sj = speed[static_cast<std::size_t>(j)];
-    const double mean = sj.empty() ? 0.0
-                                   : std::accumulate(sj.begin(), sj.end(), 0.0) /
-                                         static_cast<double>(sj.size());
-    const Line l =
-        floored_line(sj, residual[static_cast<std::size_t>(j)], mean, floor[j], bound);
+    const double mean =
+        sj.empty() ? 0.0
+                   : std::accumulate(sj.begin(), sj.end(), 0.0) / static_cast<double>(sj.size());
+    const Line l = floored_line(sj, residual[static_cast<std::size_t>(j)], mean, floor[j], bound);
     th.moving[j] = l.th0;
     th.slope[j] = l.slope;
   }
@@ -345,8 +343,8 @@ Thresholds envelope_thresholds(const RobotModel& model, const FrictionFile& file
                                MovingBound bound) {
   const int n = model.dof();
   if (static_cast<int>(file.joints.size()) != n)
-    throw InputError(fmt::format("{}: has {} joints, the robot has {}", path, file.joints.size(),
-                                 n));
+    throw InputError(
+        fmt::format("{}: has {} joints, the robot has {}", path, file.joints.size(), n));
   Thresholds th;
   th.rest = Eigen::VectorXd::Zero(n);
   th.moving = Eigen::VectorXd::Zero(n);
@@ -383,9 +381,9 @@ double JointSensitivity::force(double th, bool best) const {
   return lever > 0.0 ? th / lever : std::numeric_limits<double>::infinity();
 }
 
-std::vector<JointSensitivity> detection_sensitivity(const RobotModel& model,
-                                                    const Thresholds& th, const Log& log,
-                                                    double low_speed, std::size_t max_poses) {
+std::vector<JointSensitivity> detection_sensitivity(const RobotModel& model, const Thresholds& th,
+                                                    const Log& log, double low_speed,
+                                                    std::size_t max_poses) {
   const int n = model.dof();
   if (log.n_joints != n)
     throw_size_mismatch("detection_sensitivity: log joints", static_cast<std::size_t>(n),

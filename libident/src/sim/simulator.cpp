@@ -755,8 +755,8 @@ SimResult simulate(const RobotModel& model, const SimOptions& opt) {
                                    : make_trajectory(model, opt.excitation, opt.duration,
                                                      run.noise.engine(), opt.whole_patterns);
   if (traj.dof() != model.dof())
-    throw InputError(fmt::format("simulate: the trajectory has {} joints, the robot {}",
-                                 traj.dof(), model.dof()));
+    throw InputError(fmt::format("simulate: the trajectory has {} joints, the robot {}", traj.dof(),
+                                 model.dof()));
   run.res.holds = traj.holds();
   run.add_obstacle(traj);
   if (opt.payload) {

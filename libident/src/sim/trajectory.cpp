@@ -75,8 +75,7 @@ void Trajectory::sampled(const Eigen::VectorXd& t, const Eigen::MatrixXd& q,
 
 void Trajectory::truncate(double t_max) {
   std::optional<Segment> first_dropped;
-  while (segments_.size() > 1 &&
-         segments_.back().t0 + segments_.back().length > t_max + 1e-9) {
+  while (segments_.size() > 1 && segments_.back().t0 + segments_.back().length > t_max + 1e-9) {
     first_dropped = std::move(segments_.back());
     segments_.pop_back();
   }
@@ -90,8 +89,8 @@ void Trajectory::truncate(double t_max) {
   q_end_ = segments_.back().q_after;
 }
 
-void Trajectory::eval_sampled(const Segment& s, double tau, Eigen::VectorXd& q,
-                              Eigen::VectorXd& dq, Eigen::VectorXd& ddq) const {
+void Trajectory::eval_sampled(const Segment& s, double tau, Eigen::VectorXd& q, Eigen::VectorXd& dq,
+                              Eigen::VectorXd& ddq) const {
   // Interval [st_i, st_i+1] holding tau; quintic Hermite p(x) = sum c_m x^m, x in [0, 1], with
   // p, p', p'' of both ends matched (p' = h dq, p'' = h^2 ddq for the interval's length h).
   const Eigen::Index last = s.st.size() - 1;
@@ -334,9 +333,9 @@ Trajectory make_trajectory(const RobotModel& model, Excitation kind, double dura
     case Excitation::kFourier: {
       // Whole patterns: at least 10 s of Fourier motion (the length of earlier versions); else
       // the duration less the 1 s rest before and the 0.5 s after (at least the 2 s of ramps).
-      fourier_block(tr, r, rng,
-                    whole_patterns ? std::max(duration - 1.0, 10.0)
-                                   : std::max(duration - 1.5, 2.0));
+      fourier_block(
+          tr, r, rng,
+          whole_patterns ? std::max(duration - 1.0, 10.0) : std::max(duration - 1.5, 2.0));
       break;
     }
   }

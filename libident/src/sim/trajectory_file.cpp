@@ -159,8 +159,7 @@ Trajectory read_trajectory_csv(const std::string& path, const RobotModel& model)
     if (line.empty() || line == "\r" || line[0] == '#') continue;
     const std::vector<std::string> cells = split(line);
     if (cells.size() != header.size())
-      fail(path, line_no,
-           fmt::format("expected {} fields, got {}", header.size(), cells.size()));
+      fail(path, line_no, fmt::format("expected {} fields, got {}", header.size(), cells.size()));
     const std::size_t base = values.size();
     values.resize(base + 3 * static_cast<std::size_t>(n));
     for (std::size_t c = 0; c < cells.size(); ++c) {

@@ -274,9 +274,10 @@ void reject_xml(std::string_view text, const std::string& path, std::string_view
   const std::string what = fmt::format("this is a URDF (XML, {}), not YAML", element);
   if (format == "ident-robot/1") {
     throw_input_error(path, line, column,
-                      what + ": a robot.yaml names its URDF (format: ident-robot/1, urdf: <this "
-                             "file>, base_link, tip_link, joints with their drives; "
-                             "docs/formats.md)");
+                      what +
+                          ": a robot.yaml names its URDF (format: ident-robot/1, urdf: <this "
+                          "file>, base_link, tip_link, joints with their drives; "
+                          "docs/formats.md)");
   }
   throw_input_error(
       path, line, column,

@@ -65,7 +65,7 @@ struct EnvelopeOptions {
   double screen_max_fraction = 0.02;
   double screen_min_run = 0.5;  ///< in units of 1/K: shorter runs in motion stay in
   double screen_ratio = 2.0;    ///< a run's peak over the bulk's bound to be left out
-  double max_step = 0.05;  ///< s, DetectorConfig::max_step: a longer step is a gap
+  double max_step = 0.05;       ///< s, DetectorConfig::max_step: a longer step is a gap
   /// Segments left out as in the fit (log -1: every log; else the 0-based log index).
   std::vector<TimeSegment> exclude;
 };

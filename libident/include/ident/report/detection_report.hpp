@@ -17,7 +17,7 @@ struct DetectionReportInputs {
   std::vector<std::string> joint_names;  ///< size n
   const Log* log = nullptr;              ///< the replayed log (t, contact labels)
   const runtime::ReplayResult* result = nullptr;
-  std::string thresholds_source;                ///< where the thresholds come from (one line)
+  std::string thresholds_source;                    ///< where the thresholds come from (one line)
   const runtime::Thresholds* thresholds = nullptr;  ///< optional: the thresholds table
   /// optional: per joint, the smallest torque and tip force caught (detection_sensitivity)
   const std::vector<runtime::JointSensitivity>* sensitivity = nullptr;
@@ -31,7 +31,8 @@ struct DetectionReportInputs {
 /// Per joint: tau_ext over time (min/max per pixel column) with +-threshold and the events
 /// (vertical lines; ground-truth contact intervals shaded when the log has `contact`); the event
 /// table; where the thresholds come from, the thresholds with the sensitivity (smallest torque
-/// and tip force caught) and the false alarms on the calibration logs, when given; provenance. @throws std::invalid_argument on null pointers or size mismatch.
+/// and tip force caught) and the false alarms on the calibration logs, when given; provenance.
+/// @throws std::invalid_argument on null pointers or size mismatch.
 [[nodiscard]] std::string format_detection_report(const DetectionReportInputs& in);
 void write_detection_report(const std::string& path, const DetectionReportInputs& in,
                             const std::vector<std::string>& inputs = {});

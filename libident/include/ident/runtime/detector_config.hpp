@@ -72,7 +72,7 @@ struct ReplayResult {
   std::size_t faults = 0;                ///< samples with a fault flag
   /// n×N: 1 where the joint did not slip (|dq| < eps, the rest threshold applied); valid samples
   Eigen::Matrix<std::uint8_t, Eigen::Dynamic, Eigen::Dynamic> at_rest;
-  std::vector<std::uint8_t> valid;       ///< N: the observer ran for the sample
+  std::vector<std::uint8_t> valid;  ///< N: the observer ran for the sample
 };
 
 /// Replays a log through `detector` (reset first). An event starts at the first sample over a
@@ -151,13 +151,13 @@ struct Line {
 /// column), so the smallest tip force joint j can see is th_j / |J_v,j|, over the log's poses:
 /// `lever_max` gives the smallest (most favourable pose), `lever_median` the median pose.
 struct JointSensitivity {
-  double rest = 0.0;         ///< N·m, threshold at rest
-  double low_speed = 0.0;    ///< rad/s where moving_low is taken
-  double moving_low = 0.0;   ///< N·m, moving threshold at low_speed
-  double high_speed = 0.0;   ///< rad/s, the joint's largest |dq| in the log (>= low_speed)
-  double moving_high = 0.0;  ///< N·m, moving threshold at high_speed
-  double lever_max = 0.0;    ///< m, largest |J_v column j| over the poses
-  double lever_median = 0.0; ///< m, median |J_v column j| over the poses
+  double rest = 0.0;          ///< N·m, threshold at rest
+  double low_speed = 0.0;     ///< rad/s where moving_low is taken
+  double moving_low = 0.0;    ///< N·m, moving threshold at low_speed
+  double high_speed = 0.0;    ///< rad/s, the joint's largest |dq| in the log (>= low_speed)
+  double moving_high = 0.0;   ///< N·m, moving threshold at high_speed
+  double lever_max = 0.0;     ///< m, largest |J_v column j| over the poses
+  double lever_median = 0.0;  ///< m, median |J_v column j| over the poses
   /// The tip force for threshold `th` (N): min over poses with `best`, else median; inf when
   /// the joint cannot feel a tip force (lever 0).
   [[nodiscard]] double force(double th, bool best) const;

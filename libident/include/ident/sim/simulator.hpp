@@ -96,9 +96,9 @@ struct SimOptions {
   /// The desired trajectory to follow instead of a generated one (excitation, duration and
   /// whole_patterns are then unused), e.g. a designed one read by read_trajectory_csv.
   std::optional<Trajectory> trajectory;
-  double rate = 1000.0;    ///< control rate, Hz
-  int log_every = 1;       ///< log every n-th control sample (log rate = rate / log_every)
-  int substeps = 4;        ///< physics steps per control period
+  double rate = 1000.0;  ///< control rate, Hz
+  int log_every = 1;     ///< log every n-th control sample (log rate = rate / log_every)
+  int substeps = 4;      ///< physics steps per control period
   std::uint64_t seed = 1;
   FrictionForm friction_form = FrictionForm::kOdd;
   bool stribeck = false;

@@ -59,9 +59,9 @@ class Trajectory {
     Eigen::VectorXd q0, q1;            // start pose; goal (quintic) or velocity (cruise)
     Eigen::MatrixXd amplitude, phase;  // fourier, n×L
     double omega = 0.0, ramp = 0.0;
-    Eigen::VectorXd q_after{};              // pose at the segment's end
-    Eigen::VectorXd st{};                   // sampled: times from the segment's start, size K
-    Eigen::MatrixXd sq{}, sdq{}, sddq{};    // sampled: n×K
+    Eigen::VectorXd q_after{};            // pose at the segment's end
+    Eigen::VectorXd st{};                 // sampled: times from the segment's start, size K
+    Eigen::MatrixXd sq{}, sdq{}, sddq{};  // sampled: n×K
   };
   void eval_sampled(const Segment& s, double tau, Eigen::VectorXd& q, Eigen::VectorXd& dq,
                     Eigen::VectorXd& ddq) const;

@@ -29,8 +29,7 @@ inline constexpr double kMaxTrajectoryRowSpacing = 0.1;
 /// time 0 at q.col(0). `what` names the table in messages (a path).
 /// @throws InputError as read_trajectory_csv for the checks on values (line = row + 2).
 [[nodiscard]] Trajectory trajectory_from_samples(const std::string& what, const RobotModel& model,
-                                                 const Eigen::VectorXd& t,
-                                                 const Eigen::MatrixXd& q,
+                                                 const Eigen::VectorXd& t, const Eigen::MatrixXd& q,
                                                  const Eigen::MatrixXd& dq,
                                                  const Eigen::MatrixXd& ddq);
 
