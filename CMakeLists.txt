@@ -57,6 +57,7 @@ add_subdirectory(examples)
 # $<BUILD_INTERFACE:...>).
 set(IDENT_EXPORTED
   ident_core
+  ident_parallel
   ident_io
   ident_model
   ident_observe

@@ -13,5 +13,6 @@ add_library(ident_fit
   src/fit/evaluate.cpp
 )
 target_include_directories(ident_fit PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(ident_fit PUBLIC ident_offline PRIVATE Ceres::ceres fmt::fmt ident_warnings)
+target_link_libraries(ident_fit PUBLIC ident_offline
+  PRIVATE ident_parallel Ceres::ceres fmt::fmt ident_warnings)
 add_library(ident::fit ALIAS ident_fit)

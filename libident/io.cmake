@@ -12,5 +12,6 @@ target_sources(ident_io PUBLIC FILE_SET HEADERS BASE_DIRS include FILES
   include/ident/io/log.hpp
   include/ident/io/log_reader.hpp
   include/ident/io/log_writer.hpp)
-target_link_libraries(ident_io PUBLIC ident_core Eigen3::Eigen PRIVATE ident_yaml ident_warnings)
+target_link_libraries(ident_io PUBLIC ident_core Eigen3::Eigen
+  PRIVATE ident_parallel ident_yaml ident_warnings)
 add_library(ident::io ALIAS ident_io)

@@ -13,5 +13,5 @@ target_sources(ident_offline PUBLIC FILE_SET HEADERS BASE_DIRS include FILES
   include/ident/observe/regions.hpp
   include/ident/runtime/detector_config.hpp)
 target_link_libraries(ident_offline PUBLIC ident_runtime ident_observe ident_io
-  PRIVATE ident_yaml fmt::fmt ident_warnings)
+  PRIVATE ident_parallel ident_yaml fmt::fmt ident_warnings)
 add_library(ident::offline ALIAS ident_offline)

@@ -32,6 +32,7 @@ add_subdirectory(payload)
 add_subdirectory(corpus)
 add_subdirectory(excite)
 add_subdirectory(dynamics)
+add_subdirectory(parallel)
 
 # catch_discover_tests cuts a test name at ';' (a CMake list separator): the cut name matches no
 # Catch test case and ctest reports it passed without running it. A name starting with '-' is read

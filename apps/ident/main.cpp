@@ -16,6 +16,7 @@
 #include "validate_options.hpp"
 #include "ident/core/atomic_file.hpp"
 #include "ident/core/error.hpp"
+#include "ident/core/parallel.hpp"
 #include "ident/observe/fit_method.hpp"
 #include "ident/observe/friction_source.hpp"
 #include "ident/observe/regressor_kind.hpp"
@@ -51,6 +52,14 @@ CLI::Validator enum_choice() {
       },
       "{" + names + "}");
 }
+/// --threads N on a subcommand: the threads of the parallel steps (ident/core/parallel.hpp).
+void add_threads_option(CLI::App* cmd) {
+  cmd->add_option_function<int>(
+         "--threads", [](int n) { ident::set_thread_count(n); },
+         "threads for the parallel steps (default 0: every core); results do not depend on it")
+      ->check(CLI::NonNegativeNumber);
+}
+
 /// `ident inspect`: its options, bound to `inspect`.
 CLI::App* add_inspect_command(CLI::App& app, InspectOptions& inspect) {
   auto* cmd_inspect = app.add_subcommand(
@@ -373,6 +382,7 @@ CLI::App* add_friction_command(CLI::App& app, FrictionOptions& fr) {
                      "HTML report to write (fit logs and --validate logs; self-contained)");
   cmd_fr->add_option("--metrics", fr.metrics,
                      "metrics.yaml to write: per log and joint rms, nrmse, r2, max_error");
+  add_threads_option(cmd_fr);
   return cmd_fr;
 }
 
@@ -445,6 +455,7 @@ CLI::App* add_detect_command(CLI::App& app, DetectOptions& det) {
   cmd_det->add_flag("--drop-invalid-rows", det.drop_invalid_rows, kDropInvalidRowsHelp);
   cmd_det->add_option("--report", det.report,
                       "HTML report to write: tau_ext over time with thresholds and events");
+  add_threads_option(cmd_det);
   return cmd_det;
 }
 
@@ -539,6 +550,7 @@ CLI::App* add_dynamics_command(CLI::App& app, DynamicsOptions& dyn) {
       ->check(CLI::ExistingFile);
   cmd_dyn->add_option("--payload-mass", dyn.payload_mass,
                       "kg, the known payload mass of the --payload-log logs");
+  add_threads_option(cmd_dyn);
   return cmd_dyn;
 }
 
@@ -662,6 +674,7 @@ CLI::App* add_payload_command(CLI::App& app, PayloadOptions& pl) {
   cmd_pl->add_option("--metrics", pl.metrics,
                      "metrics.yaml to write: the payload and, per log and joint, rms, nrmse, r2, "
                      "max_error with and without it");
+  add_threads_option(cmd_pl);
   return cmd_pl;
 }
 
@@ -702,6 +715,7 @@ CLI::App* add_validate_command(CLI::App& app, ValidateOptions& val) {
   cmd_val->add_flag("--allow-nan", val.allow_nan,
                     "drop rows with NaN/inf cells instead of failing (reported)");
   cmd_val->add_flag("--drop-invalid-rows", val.drop_invalid_rows, kDropInvalidRowsHelp);
+  add_threads_option(cmd_val);
   return cmd_val;
 }
 

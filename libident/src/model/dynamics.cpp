@@ -28,9 +28,9 @@ using Vector6d = Eigen::Matrix<double, 6, 1>;
 struct DynamicsWorkspace::Impl {
   explicit Impl(const RobotModel& model)
       : n(model.dof()),
-        dyn(model.impl().chain,
-            KDL::Vector(model.gravity().x(), model.gravity().y(), model.gravity().z())),
-        rne(model.impl().chain,
+        chain(model.impl().chain),
+        dyn(chain, KDL::Vector(model.gravity().x(), model.gravity().y(), model.gravity().z())),
+        rne(chain,
             KDL::Vector(model.gravity().x(), model.gravity().y(), model.gravity().z())),
         q(static_cast<unsigned>(n)),
         dq(static_cast<unsigned>(n)),
@@ -49,6 +49,10 @@ struct DynamicsWorkspace::Impl {
         llt(n) {}
 
   int n;
+  // The workspace's own copy: KDL's solvers keep a reference to the chain, and KDL::Joint caches
+  // its last pose in mutable members, so workspaces sharing the model's chain would race when
+  // used on different threads (the parallel observer, ident/core/parallel.hpp).
+  KDL::Chain chain;
   KDL::ChainDynParam dyn;
   KDL::ChainIdSolver_RNE rne;
   KDL::JntArray q, dq, ddq, out;

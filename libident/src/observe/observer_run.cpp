@@ -1,14 +1,19 @@
-// The observers over a whole log: one loop records r and u_direct for both (see the header).
+// The observers over a whole log: one loop records r and u_direct for the motor-side observer;
+// the momentum observer's per-sample dynamics are evaluated in parallel (see the header).
 
 #include "ident/observe/observer_run.hpp"
 
 #include <algorithm>
 #include <cstddef>
+#include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "ident/core/error.hpp"
+#include "ident/core/parallel.hpp"
+#include "ident/model/dynamics.hpp"
+#include "ident/observe/observer_step.hpp"
 
 namespace ident {
 namespace {
@@ -40,6 +45,90 @@ ObserverRun record_observer_run(Observer& obs, const Log& log, Eigen::Index n, S
   return run;
 }
 
+/// Samples per block of run_momentum_observer: the per-sample dynamics of a block are evaluated
+/// in parallel, then the recursion runs over it in order. 4096 samples of 6 joints keep the
+/// block's buffers (~0.4 MB) in the cache and the parallel section long against its start-up.
+constexpr Eigen::Index kObserverBlock = 4096;
+
+/// MomentumObserver::update over every sample, in two phases per block of samples. The
+/// per-sample dynamics (C^T dq - g, p = M dq, E = T + U_g) do not depend on the observer's state:
+/// they are evaluated for the block in parallel (ident/core/parallel.hpp), each sample by the same
+/// functions MomentumObserver::update calls; the first-order recursion (ObserverChannels, as in
+/// MomentumObserver::update, same operations in the same order) then runs in sample order. The
+/// result is bit-identical to feeding MomentumObserver sample by sample, for any thread count.
+ObserverRun run_momentum_observer(const RobotModel& model, const Log& log,
+                                  const ObserverOptions& options, const Eigen::MatrixXd& dq,
+                                  const Eigen::MatrixXd& tau) {
+  const int n = model.dof();
+  const Eigen::Index N = static_cast<Eigen::Index>(log.n_samples());
+  ObserverChannels joints(observer_gains(options, n), options.discretization);
+  const double k_D = options.energy_gain > 0.0 ? options.energy_gain : joints.gains().mean();
+  ObserverChannels energy(Eigen::VectorXd::Constant(1, k_D), options.discretization);
+  const bool held_timing = options.torque_timing == TorqueTiming::kHeld;
+
+  ObserverRun run;
+  run.gain = joints.gains();
+  run.r.resize(n, N);
+  run.u_direct.resize(n, N);
+  run.sigma.resize(static_cast<std::size_t>(N));
+  const Eigen::Index B = std::min(N, kObserverBlock);
+  Eigen::MatrixXd known(n, B), p(n, B);  // C^T dq - g and p = M dq per sample of the block
+  Eigen::VectorXd E(B);                  // T + U_g
+  Eigen::VectorXd prev_p(n);
+  for (Eigen::Index k0 = 0; k0 < N; k0 += B) {
+    const Eigen::Index nb = std::min(B, N - k0);
+    parallel_for(
+        nb,
+        [&](std::ptrdiff_t b, std::ptrdiff_t e) {
+          DynamicsWorkspace ws(model);
+          for (Eigen::Index i = b; i < e; ++i) {
+            const Eigen::Index k = k0 + i;
+            compute_gravity(model, ws, log.q.col(k));
+            compute_momentum_terms(model, ws, log.q.col(k), dq.col(k));
+            for (int j = 0; j < n; ++j) known(j, i) = ws.ct[j] - ws.g[j];
+            p.col(i) = ws.p;
+            E[i] = ws.kinetic + ws.potential;
+          }
+        },
+        64);
+    for (Eigen::Index i = 0; i < nb; ++i) {
+      const Eigen::Index k = k0 + i;
+      const std::size_t ks = static_cast<std::size_t>(k);
+      const VectorCRef dq_k = dq.col(k);
+      const VectorCRef tau_k = tau.col(k);
+      const bool held = held_timing && k > 0;
+      const double beta_e = held ? dq_k.dot(tau.col(k - 1)) : dq_k.dot(tau_k);
+      if (k == 0) {
+        for (int j = 0; j < n; ++j) joints.start(j, tau_k[j] + known(j, i), p(j, i));
+        energy.start(0, beta_e, E[i]);
+      } else {
+        const double t = log.t[ks], t_prev = log.t[ks - 1];
+        if (!(t > t_prev)) {
+          throw std::invalid_argument("MomentumObserver::update: time must increase, got t = " +
+                                      std::to_string(t) + " after " + std::to_string(t_prev));
+        }
+        const double h = t - t_prev;
+        for (int j = 0; j < n; ++j) {
+          const double beta_end = (held ? tau(j, k - 1) : tau_k[j]) + known(j, i);
+          joints.step(j, h, beta_end, tau_k[j] + known(j, i), p(j, i));
+        }
+        energy.step(0, h, beta_e, dq_k.dot(tau_k), E[i]);
+      }
+      run.r.col(k) = joints.residual();
+      run.sigma[ks] = energy.residual()[0];
+      if (k == 0) {
+        run.u_direct.col(k) = joints.beta();
+      } else {
+        run.u_direct.col(k) = joints.beta() - (joints.momentum() - prev_p) /
+                                                    (log.t[ks] - log.t[ks - 1]);
+      }
+      prev_p = joints.momentum();
+    }
+  }
+  run.max_gain_step = joints.max_gain_step();
+  return run;
+}
+
 }  // namespace
 
 ObserverRun run_observer(const RobotModel& model, const Log& log, const ObserverOptions& options) {
@@ -57,15 +146,7 @@ ObserverRun run_observer(const RobotModel& model, const Log& log, const Observer
     throw_size_mismatch("run_observer: samples in q/dq/tau", static_cast<std::size_t>(N),
                         static_cast<std::size_t>(std::min({log.q.cols(), dq.cols(), tau.cols()})));
   }
-  MomentumObserver obs(model, options);
-  std::vector<double> sigma(static_cast<std::size_t>(N));
-  ObserverRun run = record_observer_run(obs, log, n, [&](Eigen::Index k) {
-    const std::size_t ks = static_cast<std::size_t>(k);
-    obs.update(log.t[ks], log.q.col(k), dq.col(k), tau.col(k));
-    sigma[ks] = obs.energy_residual();
-  });
-  run.sigma = std::move(sigma);
-  return run;
+  return run_momentum_observer(model, log, options, dq, tau);
 }
 
 ObserverRun run_motor_observer(const Eigen::VectorXd& armature, const Log& log,

@@ -1,0 +1,32 @@
+#pragma once
+// Parallel loops over independent items (samples, joints, logs) for the offline side: the log
+// reader, the observers over a log, the fits. OpenMP (GCC's libgomp) behind one function, so that
+// no other file needs OpenMP's flags; the runtime detector does not link this (docs/performance.md
+// "Parallel evaluation").
+//
+// Determinism: parallel_for splits [0, n) into at most thread_count() contiguous chunks of
+// consecutive indices and calls body(begin, end) once per chunk; a body that writes only the
+// outputs of its own indices, from inputs no other chunk writes, gives bit-identical results for
+// every thread count. Reductions across chunks are the caller's, in chunk order.
+
+#include <cstddef>
+#include <functional>
+
+namespace ident {
+
+/// Threads parallel_for may use: n >= 1, or 0 for every core (the default).
+/// @throws std::invalid_argument for n < 0.
+void set_thread_count(int n);
+
+/// The threads parallel_for uses now (>= 1): the set count, or the cores when it is 0.
+[[nodiscard]] int thread_count();
+
+/// Calls body(begin, end) on contiguous chunks that cover [0, n) once, in parallel when
+/// thread_count() > 1 and n >= 2 * min_chunk (chunks of at least min_chunk indices); inside
+/// another parallel_for, serially (one chunk). An exception thrown by a body is rethrown after
+/// every chunk has finished; when several throw, the one of the lowest chunk (the first in index
+/// order, as a serial loop would have thrown).
+void parallel_for(std::ptrdiff_t n, const std::function<void(std::ptrdiff_t, std::ptrdiff_t)>& body,
+                  std::ptrdiff_t min_chunk = 1);
+
+}  // namespace ident
