@@ -90,7 +90,6 @@ TEST_CASE("parallel_for covers every index once, in chunks of consecutive indice
 TEST_CASE("run_observer: bit-identical for 1, 2 and 3 threads and to the streaming observer",
           "[parallel][observer]") {
   const RobotModel model = RobotModel::load(test::source_path("models/ur10e/robot.yaml"));
-  // More than one block of the parallel evaluation (4096 samples), not a multiple of it.
   const Log log = moving_log(model, 9000);
   for (TorqueTiming timing : {TorqueTiming::kSampled, TorqueTiming::kHeld}) {
     for (Discretization disc : {Discretization::kExact, Discretization::kEuler}) {
@@ -131,7 +130,8 @@ TEST_CASE("run_observer: a long log, 2 threads against 1 (workspaces share no KD
   // KDL::Joint caches its last pose: workspaces sharing one KDL::Chain raced and gave results
   // that changed from run to run on long logs. Each workspace has its own chain.
   const RobotModel model = RobotModel::load(test::source_path("models/ur10e/robot.yaml"));
-  const Log log = moving_log(model, 60000);
+  // Two blocks of the parallel evaluation (65536 samples each, the second one partial).
+  const Log log = moving_log(model, 70000);
   ObserverOptions opt;
   ObserverRun serial;
   {

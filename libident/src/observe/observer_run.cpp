@@ -46,9 +46,10 @@ ObserverRun record_observer_run(Observer& obs, const Log& log, Eigen::Index n, S
 }
 
 /// Samples per block of run_momentum_observer: the per-sample dynamics of a block are evaluated
-/// in parallel, then the recursion runs over it in order. 4096 samples of 6 joints keep the
-/// block's buffers (~0.4 MB) in the cache and the parallel section long against its start-up.
-constexpr Eigen::Index kObserverBlock = 4096;
+/// in parallel, then the recursion runs over it in order while the other threads wait. Few, long
+/// blocks keep that waiting (OpenMP's threads spin a while before they sleep) short against the
+/// work: 65536 samples are ~10 blocks per 10 min at 1 kHz, ~7 MB of buffers for 6 joints.
+constexpr Eigen::Index kObserverBlock = 65536;
 
 /// MomentumObserver::update over every sample, in two phases per block of samples. The
 /// per-sample dynamics (C^T dq - g, p = M dq, E = T + U_g) do not depend on the observer's state:
