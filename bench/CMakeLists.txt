@@ -4,7 +4,7 @@ if(NOT TARGET ident_test_synthetic)
   add_subdirectory(${PROJECT_SOURCE_DIR}/tests/support ${CMAKE_CURRENT_BINARY_DIR}/test_support)
 endif()
 add_executable(ident_bench bench_dynamics.cpp bench_log.cpp bench_sim.cpp bench_fit.cpp bench_detector.cpp)
-target_link_libraries(ident_bench PRIVATE ident_runtime ident_fit ident_sim ident_model ident_io
+target_link_libraries(ident_bench PRIVATE ident_runtime ident_fit ident_sim ident_model ident_io ident_parallel
   ident_test_synthetic  benchmark::benchmark_main ident_warnings)
 target_compile_definitions(ident_bench PRIVATE IDENT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 

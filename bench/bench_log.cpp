@@ -1,6 +1,7 @@
 // Throughput of the log reader and writer (bytes of CSV per second).
 //   ReadLog/6dof_100MB : a generated ~100 MB 6-DoF log (t, q, dq, tau; 19 columns, 6 decimals,
-//                        like the UR logs), written once into /tmp.
+//                        like the UR logs), written once into /tmp; wall time (the pass is
+//                        parallel). ..._SerialVsParallel: 1 thread and every core, same run.
 //   ReadLog/ur10e_map  : a real UR10e log (31 columns, headerless, column map, currents), when
 //                        ../shared/data is present.
 //   WriteLog/6dof      : write_log of 50k samples (shortest round-trip formatting, atomic write).
@@ -16,6 +17,7 @@
 #include "ident/io/column_map.hpp"
 #include "ident/io/log_reader.hpp"
 #include "ident/io/log_writer.hpp"
+#include "bench_ratio.hpp"
 
 namespace {
 
@@ -78,7 +80,23 @@ void ReadLog_6dof_100MB(benchmark::State& state) {
   state.counters["samples"] = static_cast<double>(samples);
   state.counters["MB"] = static_cast<double>(bytes) / 1e6;
 }
-BENCHMARK(ReadLog_6dof_100MB)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK(ReadLog_6dof_100MB)->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
+
+// The same read with 1 thread and with every core in each iteration: MB/s of both and the ratio.
+void ReadLog_6dof_100MB_SerialVsParallel(benchmark::State& state) {
+  const std::string& path = generated_log();
+  ident::LogOptions opts;
+  opts.n_joints = 6;
+  ident::bench::serial_vs_parallel(state, [&] {
+    const ident::Log log = ident::read_log(path, opts);
+    benchmark::DoNotOptimize(log.q.data());
+  });
+  const double mb = static_cast<double>(std::filesystem::file_size(path)) / 1e6;
+  state.counters["serial_MB/s"] = mb / (1e-3 * state.counters["serial_ms"]);
+  state.counters["parallel_MB/s"] = mb / (1e-3 * state.counters["parallel_ms"]);
+}
+BENCHMARK(ReadLog_6dof_100MB_SerialVsParallel)->Unit(benchmark::kMillisecond)->Iterations(5)
+    ->UseRealTime();
 
 void ReadLog_ur10e_map(benchmark::State& state) {
   const std::string data = std::string(IDENT_SOURCE_DIR) + "/../shared/data/ur10e/";

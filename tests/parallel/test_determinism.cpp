@@ -1,14 +1,20 @@
 // Results do not depend on the thread count (ident/core/parallel.hpp, docs/performance.md
 // "Parallel evaluation"): every parallel step is run with 1, 2 and 3 threads and compared bit for
-// bit, and the parallel observer against the streaming MomentumObserver it replaces.
+// bit, the parallel observer against the streaming MomentumObserver it replaces, and the log
+// reader's parallel pass against its serial pass on files with errors, comments and drops.
 
 #include <catch2/catch.hpp>
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "../support/paths.hpp"
@@ -145,4 +151,148 @@ TEST_CASE("run_observer: a long log, 2 threads against 1 (workspaces share no KD
     CHECK(same_bits(run.u_direct, serial.u_direct));
     CHECK(same_bits(run.sigma, serial.sigma));
   }
+}
+
+namespace {
+
+/// A 6-DoF CSV of `rows` rows (t, q, dq, tau; 6 decimals, ~186 bytes a row, as the UR logs),
+/// 1 kHz with a 5 ms gap at row 1000; row `reset` (if < rows) starts again 1 s earlier.
+std::string csv_text(std::size_t rows, std::size_t reset = static_cast<std::size_t>(-1)) {
+  std::string text = "# robot: determinism\nt,q1,q2,q3,q4,q5,q6,dq1,dq2,dq3,dq4,dq5,dq6,"
+                     "tau1,tau2,tau3,tau4,tau5,tau6\n";
+  text.reserve(rows * 190 + 200);
+  char buf[64];
+  double t = 10.0;
+  for (std::size_t k = 0; k < rows; ++k) {
+    t += k == 1000 ? 5e-3 : 1e-3;
+    if (k == reset) t -= 1.0;
+    std::snprintf(buf, sizeof buf, "%.6f", t);
+    text += buf;
+    for (int c = 0; c < 18; ++c) {
+      const double v = (c < 6 ? 1.5 : c < 12 ? 0.4 : 40.0) * std::sin(0.3 * (c + 1) * t + c);
+      std::snprintf(buf, sizeof buf, ",%.6f", v);
+      text += buf;
+    }
+    text += '\n';
+  }
+  return text;
+}
+
+/// The row index that starts chunk `c` of `chunks` in read_log's parallel pass (first '\n' at or
+/// after an even split of the data rows' bytes).
+std::size_t chunk_start_row(const std::string& text, std::size_t c, std::size_t chunks) {
+  const std::size_t begin = text.find('\n', text.find("t,q1")) + 1;
+  const std::size_t at = begin + c * ((text.size() - begin) / chunks);
+  const std::size_t nl = text.find('\n', at);
+  return static_cast<std::size_t>(std::count(text.begin() + static_cast<std::ptrdiff_t>(begin),
+                                             text.begin() + static_cast<std::ptrdiff_t>(nl), '\n')) +
+         1;
+}
+
+std::string write_text(const std::filesystem::path& dir, const std::string& name,
+                       const std::string& text) {
+  const std::string path = (dir / name).string();
+  std::ofstream(path, std::ios::binary) << text;
+  return path;
+}
+
+/// read_log's result, or its error message ("error: ..."), as one comparable value.
+struct ReadOutcome {
+  Log log;
+  std::string error;
+};
+
+ReadOutcome read_outcome(const std::string& path, const LogOptions& opts) {
+  ReadOutcome out;
+  try {
+    out.log = read_log(path, opts);
+  } catch (const std::exception& e) {
+    out.error = std::string("error: ") + e.what();
+  }
+  return out;
+}
+
+void check_same(const ReadOutcome& a, const ReadOutcome& b) {
+  REQUIRE(a.error == b.error);
+  if (!a.error.empty()) return;
+  CHECK(same_bits(a.log.t, b.log.t));
+  CHECK(same_bits(a.log.q, b.log.q));
+  CHECK(same_bits(a.log.dq, b.log.dq));
+  CHECK(same_bits(a.log.tau, b.log.tau));
+  CHECK(a.log.comments == b.log.comments);
+  CHECK(a.log.metadata == b.log.metadata);
+  REQUIRE(a.log.gaps.size() == b.log.gaps.size());
+  for (std::size_t i = 0; i < a.log.gaps.size(); ++i) {
+    CHECK(a.log.gaps[i].index == b.log.gaps[i].index);
+    CHECK(a.log.gaps[i].line == b.log.gaps[i].line);
+  }
+  REQUIRE(a.log.dropped_rows.size() == b.log.dropped_rows.size());
+  for (std::size_t i = 0; i < a.log.dropped_rows.size(); ++i) {
+    CHECK(a.log.dropped_rows[i].line == b.log.dropped_rows[i].line);
+    CHECK(a.log.dropped_rows[i].field == b.log.dropped_rows[i].field);
+  }
+  CHECK(a.log.dt_median == b.log.dt_median);
+}
+
+}  // namespace
+
+TEST_CASE("read_log: the parallel pass gives the serial result, errors and drops included",
+          "[parallel][io]") {
+  // 80000 rows (~15 MB): 2 or 3 chunks of the parallel pass (at least 4 MB each).
+  constexpr std::size_t kRows = 80000;
+  const auto dir = test::scratch_dir("determinism-read");
+  const std::string clean = csv_text(kRows);
+  std::vector<std::pair<std::string, std::string>> files = {{"clean.csv", clean}};
+  {  // a comment and a blank line half-way
+    std::string text = clean;
+    const std::size_t at = text.find('\n', text.size() / 2) + 1;
+    text.insert(at, "# a note half-way\n\n");
+    files.emplace_back("comment.csv", text);
+  }
+  {  // a ragged row near the end
+    std::string text = clean;
+    const std::size_t at = text.rfind('\n', text.size() - 5000);
+    text.insert(at, ",7.0");
+    files.emplace_back("ragged.csv", text);
+  }
+  // The clock reset 1 s back exactly at the first row of the second chunk (2 threads): only the
+  // check across chunks sees it; and inside a chunk.
+  files.emplace_back("reset_at_chunk.csv", csv_text(kRows, chunk_start_row(clean, 1, 2)));
+  files.emplace_back("reset_inside.csv", csv_text(kRows, 60123));
+  {  // a duplicate timestamp (dropped with drop_invalid_rows)
+    std::string text = clean;
+    std::size_t at = 0;
+    for (int line = 0; line < 50002; ++line) at = text.find('\n', at) + 1;
+    const std::size_t end = text.find('\n', at);
+    const std::size_t prev = text.rfind('\n', at - 2) + 1;
+    text.replace(at, text.find(',', at) - at, text.substr(prev, text.find(',', prev) - prev));
+    REQUIRE(end > at);
+    files.emplace_back("duplicate_t.csv", text);
+  }
+  for (bool drop : {false, true}) {
+    for (const auto& [name, text] : files) {
+      CAPTURE(name, drop);
+      const std::string path = write_text(dir, name, text);
+      LogOptions opts;
+      opts.n_joints = 6;
+      opts.drop_invalid_rows = drop;
+      ReadOutcome serial;
+      {
+        ThreadCount tc(1);
+        serial = read_outcome(path, opts);
+      }
+      if (name == "clean.csv") {
+        REQUIRE(serial.error.empty());
+        CHECK(serial.log.n_samples() == kRows);
+        REQUIRE(serial.log.gaps.size() == 1);
+        CHECK(serial.log.gaps[0].line == 1003);  // comment, header, then row 1000 (0-based)
+      }
+      if (name != "clean.csv" && name != "comment.csv" && !drop) CHECK(!serial.error.empty());
+      for (int threads : {2, 3}) {
+        ThreadCount tc(threads);
+        check_same(serial, read_outcome(path, opts));
+      }
+    }
+  }
+  std::filesystem::remove_all(dir);
 }

@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 
 #include "friction_fit_steps.hpp"
+#include "ident/core/parallel.hpp"
 #include "ident/observe/filter.hpp"
 #include "ident/observe/motor_observer.hpp"
 
@@ -258,10 +259,14 @@ void accumulate_log(const RobotModel& model, const Log& log, std::size_t li,
   const RegionMap& ev_regions = event_regions.n > 0 ? event_regions : regions;
   const std::vector<char> excluded = excluded_samples(log, li, opt.exclude);
   add_breakaway_events(model, log, opt, K, obs, ev_regions, excluded, acc);
-  for (int j = 0; j < log.n_joints; ++j) {
-    add_joint_rows(j, log, li, vlog, regions, obs.run, opt, K[j], excluded,
-                   acc[static_cast<std::size_t>(j)]);
-  }
+  // Joints in parallel: joint j reads the shared inputs and writes acc[j] only, in sample order
+  // (the same sums as a serial loop, for any thread count).
+  parallel_for(log.n_joints, [&](std::ptrdiff_t b, std::ptrdiff_t e) {
+    for (std::ptrdiff_t j = b; j < e; ++j) {
+      add_joint_rows(static_cast<int>(j), log, li, vlog, regions, obs.run, opt,
+                     K[static_cast<Eigen::Index>(j)], excluded, acc[static_cast<std::size_t>(j)]);
+    }
+  });
 }
 
 }  // namespace ident::friction_steps

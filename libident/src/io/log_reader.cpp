@@ -20,6 +20,7 @@
 #include <utility>
 
 #include "ident/core/error.hpp"
+#include "ident/core/parallel.hpp"
 #include "ident/io/column_names.hpp"
 
 // Design. The file is mapped whole (MAP_POPULATE; read() into one buffer for pipes and the like),
@@ -136,7 +137,9 @@ struct Line {
 
 class LineCursor {
  public:
-  LineCursor(const char* begin, const char* end) : p_(begin), end_(end) {}
+  /// `lines_before`: the physical lines before `begin` (the first line read is lines_before + 1).
+  LineCursor(const char* begin, const char* end, std::size_t lines_before = 0)
+      : p_(begin), end_(end), no_(lines_before) {}
   bool next(Line& line) {
     if (p_ >= end_) return false;
     const void* nl = std::memchr(p_, '\n', static_cast<std::size_t>(end_ - p_));
@@ -150,11 +153,12 @@ class LineCursor {
   [[nodiscard]] std::size_t lines_seen() const { return no_; }
   void set_end(const char* end) { end_ = end; }  // end >= the current position
   [[nodiscard]] std::size_t bytes_left() const { return static_cast<std::size_t>(end_ - p_); }
+  [[nodiscard]] const char* end() const { return end_; }
 
  private:
   const char* p_;
   const char* end_;
-  std::size_t no_ = 0;
+  std::size_t no_;
 };
 
 inline bool is_blank(char c) { return c == ' ' || c == '\t'; }
@@ -1059,7 +1063,8 @@ struct PassResult {
 // then overwritten by the next row (its sample index k is not advanced); the checks that may
 // drop a row sit in the cold branches.
 PassResult parse_rows(const Layout& L, const std::vector<Slot>& slots, const RowPlan& plan,
-                      std::size_t t_slot, LineCursor& cursor, Line line, Log& log) {
+                      std::size_t t_slot, LineCursor& cursor, Line line, Log& log,
+                      double* const t_out) {
   const std::string& path = L.path;
   const std::size_t width = L.width;
   const std::size_t ns = slots.size();
@@ -1075,7 +1080,6 @@ PassResult parse_rows(const Layout& L, const std::vector<Slot>& slots, const Row
   const bool allow_nan = L.opts.allow_nan;
   const bool drop_invalid = L.opts.drop_invalid_rows;
   TimeRun run;
-  double* const t_out = log.t.data();
   do {
     const char* c = line.b;
     const char* const e = line.e;
@@ -1139,6 +1143,75 @@ PassResult parse_rows(const Layout& L, const std::vector<Slot>& slots, const Row
     ++k;
   } while (next_content(cursor, line, log));
   return PassResult{k, prev_line};
+}
+
+// The pass over the data rows in parallel (ident/core/parallel.hpp), for the common case only: a
+// file big enough to split whose rows from `first_row` to the cursor's end are all data rows that
+// parse and are kept. The rows are cut into one chunk per thread at line ends; chunk c, whose
+// first line has the number first_row.no + (the lines before it), writes its rows from sample
+// (the lines before it) on, as the serial pass would. Anything else in a chunk (a comment, a
+// blank line, a dropped row, an error) or a time step not forward across two chunks returns false
+// without a note: the serial pass then reads the file again from the first row and reports,
+// drops or notes exactly what it always did. Writes only the sample buffers.
+bool parse_rows_parallel(const Layout& L, const std::vector<Slot>& slots, const RowPlan& plan,
+                         std::size_t t_slot, const LineCursor& cursor, const Line& first_row,
+                         Log& log, PassResult& pass) {
+  constexpr std::size_t kMinChunkBytes = std::size_t{4} << 20;
+  const char* const begin = first_row.b;
+  const char* const end = cursor.end();
+  const std::size_t bytes = static_cast<std::size_t>(end - begin);
+  const auto chunks = static_cast<std::size_t>(
+      std::min<std::ptrdiff_t>(thread_count(), static_cast<std::ptrdiff_t>(bytes / kMinChunkBytes)));
+  if (chunks < 2) return false;
+  // Chunk c is [cut[c], cut[c + 1]): each cut just past a '\n'.
+  std::vector<const char*> cut(chunks + 1, end);
+  cut[0] = begin;
+  for (std::size_t c = 1; c < chunks; ++c) {
+    const char* at = begin + c * (bytes / chunks);
+    at = std::max(at, cut[c - 1]);
+    const void* nl = std::memchr(at, '\n', static_cast<std::size_t>(end - at));
+    cut[c] = nl != nullptr ? static_cast<const char*>(nl) + 1 : end;
+  }
+  // Lines per chunk (a last line without '\n' counts).
+  std::vector<std::size_t> lines(chunks, 0);
+  parallel_for(static_cast<std::ptrdiff_t>(chunks), [&](std::ptrdiff_t b, std::ptrdiff_t e) {
+    for (std::ptrdiff_t c = b; c < e; ++c) {
+      const auto cs = static_cast<std::size_t>(c);
+      lines[cs] = static_cast<std::size_t>(std::count(cut[cs], cut[cs + 1], '\n'));
+      if (cut[cs + 1] > cut[cs] && cut[cs + 1][-1] != '\n') ++lines[cs];
+    }
+  });
+  std::vector<std::size_t> before(chunks, 0);  // lines (= samples) before chunk c
+  for (std::size_t c = 1; c < chunks; ++c) before[c] = before[c - 1] + lines[c - 1];
+  std::vector<char> ok(chunks, 0);
+  parallel_for(static_cast<std::ptrdiff_t>(chunks), [&](std::ptrdiff_t b, std::ptrdiff_t e) {
+    for (std::ptrdiff_t c = b; c < e; ++c) {
+      const auto cs = static_cast<std::size_t>(c);
+      if (lines[cs] == 0) continue;
+      try {
+        RowPlan shifted = plan;
+        for (std::size_t i = 0; i < shifted.dst_of.size(); ++i)
+          shifted.dst_of[i] += before[cs] * shifted.stride_of[i];
+        LineCursor cur(cut[cs], cut[cs + 1], first_row.no - 1 + before[cs]);
+        Line line;
+        if (!cur.next(line) || classify(line) != LineKind::kData) continue;
+        Log notes;  // comments and dropped rows: any of them sends the file to the serial pass
+        const PassResult part = parse_rows(L, slots, shifted, t_slot, cur, line, notes,
+                                           log.t.data() + before[cs]);
+        ok[cs] = part.samples == lines[cs] && cur.lines_seen() == first_row.no - 1 +
+                 before[cs] + lines[cs] && notes.comments.empty() && notes.dropped_rows.empty();
+      } catch (const std::exception&) {
+        ok[cs] = 0;  // the serial pass throws it again, with every earlier row's checks
+      }
+    }
+  });
+  for (std::size_t c = 0; c < chunks; ++c) {
+    if (ok[c] == 0) return false;
+    if (c > 0 && !(log.t[before[c]] > log.t[before[c] - 1])) return false;
+  }
+  const std::size_t N = before[chunks - 1] + lines[chunks - 1];
+  pass = PassResult{N, first_row.no + N - 1};
+  return true;
 }
 
 // Shrinks every buffer to N samples. For column-major matrices conservativeResize of the column
@@ -1205,11 +1278,18 @@ Log read_log(const std::string& path, const LogOptions& opts) {
   const bool have_dq = allocate_buffers(table, n, capacity, log);
   const RowPlan plan = plan_rows(slots, opts, log);
   const auto t_slot = static_cast<std::size_t>(table(ColumnKind::kTime, 0));
-  const PassResult pass = parse_rows(layout, slots, plan, t_slot, cursor, first_row, log);
+  PassResult pass;
+  // The parallel pass reads only data rows: the last line it saw is the last row.
+  std::size_t lines_seen = 0;
+  if (parse_rows_parallel(layout, slots, plan, t_slot, cursor, first_row, log, pass)) {
+    lines_seen = pass.last_line;
+  } else {
+    pass = parse_rows(layout, slots, plan, t_slot, cursor, first_row, log, log.t.data());
+    lines_seen = cursor.lines_seen();
+  }
 
   if (cut_last) {
-    log.dropped_rows.push_back(
-        DroppedRow{cursor.lines_seen() + 1, "", DropReason::kIncomplete, 0.0});
+    log.dropped_rows.push_back(DroppedRow{lines_seen + 1, "", DropReason::kIncomplete, 0.0});
   }
   std::size_t N = pass.samples;
   if (opts.drop_invalid_rows && N > 1) {
