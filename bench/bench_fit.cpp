@@ -1,7 +1,8 @@
 // End-to-end identification cost: a 600k-sample 6-DoF log (UR10e model, 1 kHz, 10 minutes,
 // generated in memory by inverse dynamics with a known friction law) through
 // observer -> regions (deadband estimated) -> filtered regressor -> streaming LS fit.
-// Target: <= 5 s. Also the parts: the observer alone, the LS accumulation alone.
+// Target: <= 5 s. Also the parts: the observer alone, the LS accumulation alone. The fit and the
+// observer run with 1 thread and every core in each iteration (bench_ratio.hpp).
 // Run: build/bench/ident_bench --benchmark_filter=Fit
 
 #include <benchmark/benchmark.h>
@@ -13,7 +14,10 @@
 
 #include "ident/fit/friction_fit.hpp"
 #include "ident/fit/least_squares.hpp"
+#include "ident/model/dynamics.hpp"
 #include "ident/observe/momentum_observer.hpp"
+#include "ident/observe/observer_run.hpp"
+#include "bench_ratio.hpp"
 #include "../tests/support/synthetic_log.hpp"
 
 namespace {
@@ -60,10 +64,10 @@ void BM_Fit_EndToEnd_600k_6dof(benchmark::State& state) {
   FrictionFitOptions o;
   o.model = FrictionModelType::kOdd;
   const std::vector<Log> logs = {d.log};
-  for (auto _ : state) {
+  bench::serial_vs_parallel(state, [&] {
     const FrictionFitResult res = fit_friction(d.model, logs, o);
     benchmark::DoNotOptimize(res.file.joints.data());
-  }
+  });
   // Outside the timed loop: the fit is right (tau_c = 5 N·m in the generator on every joint).
   const FrictionFitResult check = fit_friction(d.model, logs, o);
   double worst = 0.0;
@@ -73,17 +77,35 @@ void BM_Fit_EndToEnd_600k_6dof(benchmark::State& state) {
                check.file.joints[0].fit.r2);
   state.counters["samples"] = static_cast<double>(d.log.n_samples());
 }
-BENCHMARK(BM_Fit_EndToEnd_600k_6dof)->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_Fit_EndToEnd_600k_6dof)->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
 
+// The observer with 1 thread and every core, and, in the same run, its bare per-sample dynamics
+// (compute_gravity + compute_momentum_terms, what BM_Dynamics_* time one by one) over the same
+// samples on one thread: dynamics_us and serial_us_per_sample are per sample, and
+// serial_vs_dynamics says what the observer's recursion and bookkeeping add.
 void BM_Fit_Observer_600k_6dof(benchmark::State& state) {
   BenchData& d = data();
   ObserverOptions o;
-  for (auto _ : state) {
+  bench::serial_vs_parallel(state, [&] {
     const ObserverRun run = run_observer(d.model, d.log, o);
     benchmark::DoNotOptimize(run.r.data());
-  }
+  });
+  DynamicsWorkspace ws(d.model);
+  double sink = 0.0;
+  const double dynamics = bench::wall_seconds([&] {
+    for (Eigen::Index k = 0; k < d.log.q.cols(); ++k) {
+      compute_gravity(d.model, ws, d.log.q.col(k));
+      compute_momentum_terms(d.model, ws, d.log.q.col(k), d.log.dq.col(k));
+      sink += ws.p[0] + ws.g[0];
+    }
+  });
+  benchmark::DoNotOptimize(sink);
+  const double N = static_cast<double>(d.log.n_samples());
+  state.counters["dynamics_us"] = 1e6 * dynamics / N;
+  state.counters["serial_us_per_sample"] = 1e3 * state.counters["serial_ms"] / N;
+  state.counters["serial_vs_dynamics"] = 1e-3 * state.counters["serial_ms"] / dynamics;
 }
-BENCHMARK(BM_Fit_Observer_600k_6dof)->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_Fit_Observer_600k_6dof)->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
 
 void BM_Fit_StreamingLS_1M_rows_5(benchmark::State& state) {
   std::mt19937 rng(3);
