@@ -49,7 +49,8 @@ void same_for_every_thread_count(const fs::path& root, const std::string& name,
 
 }  // namespace
 
-TEST_CASE("--threads 1, 3 and the default write the same files", "[cli][threads]") {
+TEST_CASE("friction, validate, detect, payload: the same files for --threads 1, 3 and the default",
+          "[cli][threads]") {
   const fs::path root = scratch_dir("cli_threads");
   const std::string robot = q(source_path("models/ur10e/robot.yaml"));
   const std::string friction_log = q(source_path("datasets/ur10e_friction.csv"));

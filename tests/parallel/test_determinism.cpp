@@ -238,7 +238,7 @@ void check_same(const ReadOutcome& a, const ReadOutcome& b) {
 
 TEST_CASE("read_log: the parallel pass gives the serial result, errors and drops included",
           "[parallel][io]") {
-  // 80000 rows (~15 MB): 2 or 3 chunks of the parallel pass (at least 4 MB each).
+  // 80000 rows (~15 MB): 3 chunks of the parallel pass (at least 4 MB each) for 2 and 3 threads.
   constexpr std::size_t kRows = 80000;
   const auto dir = test::scratch_dir("determinism-read");
   const std::string clean = csv_text(kRows);
@@ -255,9 +255,11 @@ TEST_CASE("read_log: the parallel pass gives the serial result, errors and drops
     text.insert(at, ",7.0");
     files.emplace_back("ragged.csv", text);
   }
-  // The clock reset 1 s back exactly at the first row of the second chunk (2 threads): only the
+  // The clock reset 1 s back exactly at the first row of the second and the third chunk: only the
   // check across chunks sees it; and inside a chunk.
-  files.emplace_back("reset_at_chunk.csv", csv_text(kRows, chunk_start_row(clean, 1, 2)));
+  REQUIRE(clean.size() / (std::size_t{4} << 20) == 3);
+  files.emplace_back("reset_at_chunk1.csv", csv_text(kRows, chunk_start_row(clean, 1, 3)));
+  files.emplace_back("reset_at_chunk2.csv", csv_text(kRows, chunk_start_row(clean, 2, 3)));
   files.emplace_back("reset_inside.csv", csv_text(kRows, 60123));
   {  // a duplicate timestamp (dropped with drop_invalid_rows)
     std::string text = clean;

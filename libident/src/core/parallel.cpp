@@ -53,8 +53,13 @@ void parallel_for(std::ptrdiff_t n, const std::function<void(std::ptrdiff_t, std
                   std::ptrdiff_t min_chunk) {
   if (n <= 0) return;
   min_chunk = std::max<std::ptrdiff_t>(min_chunk, 1);
+  const int threads = in_parallel() ? 1 : thread_count();
+  // Up to kChunksPerThread chunks per thread, handed out as threads come free: on a machine
+  // shared with other jobs a thread that loses its core holds up one small chunk, not half of
+  // the loop. Which thread runs a chunk does not change what it computes.
+  constexpr std::ptrdiff_t kChunksPerThread = 4;
   const std::ptrdiff_t chunks =
-      in_parallel() ? 1 : std::min<std::ptrdiff_t>(thread_count(), n / min_chunk);
+      threads <= 1 ? 1 : std::min<std::ptrdiff_t>(kChunksPerThread * threads, n / min_chunk);
   if (chunks <= 1) {
     body(0, n);
     return;
@@ -69,7 +74,7 @@ void parallel_for(std::ptrdiff_t n, const std::function<void(std::ptrdiff_t, std
     }
   };
 #ifdef IDENT_HAVE_OPENMP
-#pragma omp parallel for schedule(static, 1) num_threads(static_cast<int>(chunks))
+#pragma omp parallel for schedule(dynamic, 1) num_threads(std::min<int>(threads, static_cast<int>(chunks)))
   for (std::ptrdiff_t c = 0; c < chunks; ++c) run(c);
 #else
   for (std::ptrdiff_t c = 0; c < chunks; ++c) run(c);

@@ -1146,10 +1146,10 @@ PassResult parse_rows(const Layout& L, const std::vector<Slot>& slots, const Row
 }
 
 // The pass over the data rows in parallel (ident/core/parallel.hpp), for the common case only: a
-// file big enough to split whose rows from `first_row` to the cursor's end are all data rows that
-// parse and are kept. The rows are cut into one chunk per thread at line ends; chunk c, whose
+// file big enough to split (8 MB) whose rows from `first_row` to the cursor's end are all data rows that
+// parse and are kept. The rows are cut into chunks at line ends; chunk c, whose
 // first line has the number first_row.no + (the lines before it), writes its rows from sample
-// (the lines before it) on, as the serial pass would. Anything else in a chunk (a comment, a
+// (the lines before it) on, as the serial pass would; chunks of at least 4 MB, up to 4 per thread. Anything else in a chunk (a comment, a
 // blank line, a dropped row, an error) or a time step not forward across two chunks returns false
 // without a note: the serial pass then reads the file again from the first row and reports,
 // drops or notes exactly what it always did. Writes only the sample buffers.
@@ -1160,8 +1160,11 @@ bool parse_rows_parallel(const Layout& L, const std::vector<Slot>& slots, const 
   const char* const begin = first_row.b;
   const char* const end = cursor.end();
   const std::size_t bytes = static_cast<std::size_t>(end - begin);
-  const auto chunks = static_cast<std::size_t>(
-      std::min<std::ptrdiff_t>(thread_count(), static_cast<std::ptrdiff_t>(bytes / kMinChunkBytes)));
+  // A few chunks per thread (parallel_for hands them out as threads come free).
+  const int threads = thread_count();
+  if (threads < 2) return false;
+  const auto chunks = static_cast<std::size_t>(std::min<std::ptrdiff_t>(
+      4 * threads, static_cast<std::ptrdiff_t>(bytes / kMinChunkBytes)));
   if (chunks < 2) return false;
   // Chunk c is [cut[c], cut[c + 1]): each cut just past a '\n'.
   std::vector<const char*> cut(chunks + 1, end);

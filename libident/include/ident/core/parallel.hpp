@@ -4,10 +4,11 @@
 // no other file needs OpenMP's flags; the runtime detector does not link this (docs/performance.md
 // "Parallel evaluation").
 //
-// Determinism: parallel_for splits [0, n) into at most thread_count() contiguous chunks of
-// consecutive indices and calls body(begin, end) once per chunk; a body that writes only the
-// outputs of its own indices, from inputs no other chunk writes, gives bit-identical results for
-// every thread count. Reductions across chunks are the caller's, in chunk order.
+// Determinism: parallel_for splits [0, n) into contiguous chunks of consecutive indices (a few
+// per thread, handed out to threads as they come free) and calls body(begin, end) once per chunk;
+// a body whose result for an index depends only on that index (not on the chunk it falls in), and
+// that writes only the outputs of its own indices, gives bit-identical results for every thread
+// count. Reductions across chunks are the caller's, in chunk order.
 
 #include <cstddef>
 #include <functional>
@@ -22,8 +23,8 @@ void set_thread_count(int n);
 [[nodiscard]] int thread_count();
 
 /// Calls body(begin, end) on contiguous chunks that cover [0, n) once, in parallel when
-/// thread_count() > 1 and n >= 2 * min_chunk (chunks of at least min_chunk indices); inside
-/// another parallel_for, serially (one chunk). An exception thrown by a body is rethrown after
+/// thread_count() > 1 and n >= 2 * min_chunk (chunks of at least min_chunk indices, at most 4 per
+/// thread); with one thread or inside another parallel_for, once on [0, n). An exception thrown by a body is rethrown after
 /// every chunk has finished; when several throw, the one of the lowest chunk (the first in index
 /// order, as a serial loop would have thrown).
 void parallel_for(std::ptrdiff_t n, const std::function<void(std::ptrdiff_t, std::ptrdiff_t)>& body,
