@@ -61,7 +61,8 @@ Log moving_log(const RobotModel& model, Eigen::Index samples) {
   return test::inverse_dynamics_log(
       model, test::regular_times(samples, 1e-3), motion,
       [](double, const VectorXd&, const VectorXd& dq, VectorXd& tau) {
-        for (Eigen::Index j = 0; j < dq.size(); ++j) tau[j] += 2.0 * std::tanh(dq[j] / 0.01) + dq[j];
+        for (Eigen::Index j = 0; j < dq.size(); ++j)
+          tau[j] += 2.0 * std::tanh(dq[j] / 0.01) + dq[j];
       });
 }
 
@@ -184,9 +185,9 @@ std::size_t chunk_start_row(const std::string& text, std::size_t c, std::size_t 
   const std::size_t begin = text.find('\n', text.find("t,q1")) + 1;
   const std::size_t at = begin + c * ((text.size() - begin) / chunks);
   const std::size_t nl = text.find('\n', at);
-  return static_cast<std::size_t>(std::count(text.begin() + static_cast<std::ptrdiff_t>(begin),
-                                             text.begin() + static_cast<std::ptrdiff_t>(nl), '\n')) +
-         1;
+  const auto from = text.begin() + static_cast<std::ptrdiff_t>(begin);
+  return static_cast<std::size_t>(std::count(from, text.begin() + static_cast<std::ptrdiff_t>(nl),
+                                             '\n')) + 1;
 }
 
 std::string write_text(const std::filesystem::path& dir, const std::string& name,

@@ -74,7 +74,8 @@ void parallel_for(std::ptrdiff_t n, const std::function<void(std::ptrdiff_t, std
     }
   };
 #ifdef IDENT_HAVE_OPENMP
-#pragma omp parallel for schedule(dynamic, 1) num_threads(std::min<int>(threads, static_cast<int>(chunks)))
+  const int team = std::min<int>(threads, static_cast<int>(chunks));
+#pragma omp parallel for schedule(dynamic, 1) num_threads(team)
   for (std::ptrdiff_t c = 0; c < chunks; ++c) run(c);
 #else
   for (std::ptrdiff_t c = 0; c < chunks; ++c) run(c);

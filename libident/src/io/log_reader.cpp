@@ -1145,45 +1145,62 @@ PassResult parse_rows(const Layout& L, const std::vector<Slot>& slots, const Row
   return PassResult{k, prev_line};
 }
 
-// The pass over the data rows in parallel (ident/core/parallel.hpp), for the common case only: a
-// file big enough to split (8 MB) whose rows from `first_row` to the cursor's end are all data rows that
-// parse and are kept. The rows are cut into chunks at line ends; chunk c, whose
-// first line has the number first_row.no + (the lines before it), writes its rows from sample
-// (the lines before it) on, as the serial pass would; chunks of at least 4 MB, up to 4 per thread. Anything else in a chunk (a comment, a
-// blank line, a dropped row, an error) or a time step not forward across two chunks returns false
-// without a note: the serial pass then reads the file again from the first row and reports,
-// drops or notes exactly what it always did. Writes only the sample buffers.
-bool parse_rows_parallel(const Layout& L, const std::vector<Slot>& slots, const RowPlan& plan,
-                         std::size_t t_slot, const LineCursor& cursor, const Line& first_row,
-                         Log& log, PassResult& pass) {
+// The data rows [begin, end) cut into chunks at line ends for the parallel pass: a few per thread
+// (parallel_for hands them out as threads come free), each of at least 4 MB; one chunk for a
+// small file or one thread. The lines per chunk (a last line without '\n' counts) and the '\n's
+// in all, counted in parallel: they also bound the number of rows.
+struct RowChunks {
+  std::vector<const char*> cut;     // chunk c is [cut[c], cut[c + 1]), each cut just past a '\n'
+  std::vector<std::size_t> lines;   // lines of chunk c
+  std::size_t newlines = 0;         // '\n' in [begin, end)
+};
+
+RowChunks split_rows(const char* begin, const char* end) {
   constexpr std::size_t kMinChunkBytes = std::size_t{4} << 20;
-  const char* const begin = first_row.b;
-  const char* const end = cursor.end();
   const std::size_t bytes = static_cast<std::size_t>(end - begin);
-  // A few chunks per thread (parallel_for hands them out as threads come free).
   const int threads = thread_count();
-  if (threads < 2) return false;
-  const auto chunks = static_cast<std::size_t>(std::min<std::ptrdiff_t>(
-      4 * threads, static_cast<std::ptrdiff_t>(bytes / kMinChunkBytes)));
-  if (chunks < 2) return false;
-  // Chunk c is [cut[c], cut[c + 1]): each cut just past a '\n'.
-  std::vector<const char*> cut(chunks + 1, end);
-  cut[0] = begin;
+  const auto chunks = threads < 2 ? std::size_t{1}
+                                  : static_cast<std::size_t>(std::clamp<std::ptrdiff_t>(
+                                        static_cast<std::ptrdiff_t>(bytes / kMinChunkBytes), 1,
+                                        4 * threads));
+  RowChunks rc;
+  rc.cut.assign(chunks + 1, end);
+  rc.cut[0] = begin;
   for (std::size_t c = 1; c < chunks; ++c) {
-    const char* at = begin + c * (bytes / chunks);
-    at = std::max(at, cut[c - 1]);
+    const char* at = std::max(begin + c * (bytes / chunks), rc.cut[c - 1]);
     const void* nl = std::memchr(at, '\n', static_cast<std::size_t>(end - at));
-    cut[c] = nl != nullptr ? static_cast<const char*>(nl) + 1 : end;
+    rc.cut[c] = nl != nullptr ? static_cast<const char*>(nl) + 1 : end;
   }
-  // Lines per chunk (a last line without '\n' counts).
-  std::vector<std::size_t> lines(chunks, 0);
+  std::vector<std::size_t> newlines(chunks, 0);
+  rc.lines.assign(chunks, 0);
   parallel_for(static_cast<std::ptrdiff_t>(chunks), [&](std::ptrdiff_t b, std::ptrdiff_t e) {
     for (std::ptrdiff_t c = b; c < e; ++c) {
       const auto cs = static_cast<std::size_t>(c);
-      lines[cs] = static_cast<std::size_t>(std::count(cut[cs], cut[cs + 1], '\n'));
-      if (cut[cs + 1] > cut[cs] && cut[cs + 1][-1] != '\n') ++lines[cs];
+      const char* cb = rc.cut[cs];
+      const char* ce = rc.cut[cs + 1];
+      newlines[cs] = static_cast<std::size_t>(std::count(cb, ce, '\n'));  // vectorised
+      rc.lines[cs] = newlines[cs] + (ce > cb && ce[-1] != '\n' ? 1 : 0);
     }
   });
+  for (std::size_t n : newlines) rc.newlines += n;
+  return rc;
+}
+
+// The pass over the data rows in parallel (ident/core/parallel.hpp), for the common case only: a
+// file big enough to split (split_rows) whose rows from `first_row` to the cursor's end are all
+// data rows that parse and are kept. Chunk c, whose first line has the number first_row.no +
+// (the lines before it), writes its rows from sample (the lines before it) on, as the serial pass
+// would. Anything else in a chunk (a comment, a blank line, a dropped row, an error) or a time
+// step not forward across two chunks returns false without a note: the serial pass then reads
+// the file again from the first row and reports, drops or notes exactly what it always did.
+// Writes only the sample buffers.
+bool parse_rows_parallel(const Layout& L, const std::vector<Slot>& slots, const RowPlan& plan,
+                         std::size_t t_slot, const RowChunks& rc, const Line& first_row,
+                         Log& log, PassResult& pass) {
+  const std::size_t chunks = rc.lines.size();
+  if (chunks < 2) return false;
+  const std::vector<const char*>& cut = rc.cut;
+  const std::vector<std::size_t>& lines = rc.lines;
   std::vector<std::size_t> before(chunks, 0);  // lines (= samples) before chunk c
   for (std::size_t c = 1; c < chunks; ++c) before[c] = before[c - 1] + lines[c - 1];
   std::vector<char> ok(chunks, 0);
@@ -1276,15 +1293,16 @@ Log read_log(const std::string& path, const LogOptions& opts) {
 
   LineCursor cursor = start.after_first;
   const bool cut_last = cut_incomplete_last_line(layout, slots, begin, end, cursor);
-  // Upper bound of the number of data rows: the lines left (std::count is vectorised).
-  const std::size_t capacity = 2 + static_cast<std::size_t>(std::count(first_row.e, end, '\n'));
+  // Upper bound of the number of data rows: the lines from the first row on.
+  const RowChunks chunks = split_rows(first_row.b, cursor.end());
+  const std::size_t capacity = 2 + chunks.newlines;
   const bool have_dq = allocate_buffers(table, n, capacity, log);
   const RowPlan plan = plan_rows(slots, opts, log);
   const auto t_slot = static_cast<std::size_t>(table(ColumnKind::kTime, 0));
   PassResult pass;
   // The parallel pass reads only data rows: the last line it saw is the last row.
   std::size_t lines_seen = 0;
-  if (parse_rows_parallel(layout, slots, plan, t_slot, cursor, first_row, log, pass)) {
+  if (parse_rows_parallel(layout, slots, plan, t_slot, chunks, first_row, log, pass)) {
     lines_seen = pass.last_line;
   } else {
     pass = parse_rows(layout, slots, plan, t_slot, cursor, first_row, log, log.t.data());

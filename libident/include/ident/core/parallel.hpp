@@ -24,9 +24,9 @@ void set_thread_count(int n);
 
 /// Calls body(begin, end) on contiguous chunks that cover [0, n) once, in parallel when
 /// thread_count() > 1 and n >= 2 * min_chunk (chunks of at least min_chunk indices, at most 4 per
-/// thread); with one thread or inside another parallel_for, once on [0, n). An exception thrown by a body is rethrown after
-/// every chunk has finished; when several throw, the one of the lowest chunk (the first in index
-/// order, as a serial loop would have thrown).
+/// thread); with one thread or inside another parallel_for, once on [0, n). An exception thrown
+/// by a body is rethrown after every chunk has finished; when several throw, the one of the
+/// lowest chunk (the first in index order, as a serial loop would have thrown).
 void parallel_for(std::ptrdiff_t n, const std::function<void(std::ptrdiff_t, std::ptrdiff_t)>& body,
                   std::ptrdiff_t min_chunk = 1);
 
