@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fmt/format.h>
+#include <utility>
 
 #include "friction_fit_steps.hpp"
 #include "ident/core/parallel.hpp"
@@ -75,8 +76,12 @@ void logged_direct_input(const RobotModel& model, const Log& log, const Eigen::M
 /// The observer run on one log, with the drive torque it was given (despiked or as logged).
 struct ObservedLog {
   ObserverRun run;
-  Eigen::MatrixXd tau;        // the torque the observer used
+  Eigen::MatrixXd despiked;   // the despiked torque, when despiking changed a sample; else empty
   bool own_velocity = false;  // true: the observer's velocity is not the logged dq
+  /// The torque the observer used (no copy of the log's: n x N doubles).
+  [[nodiscard]] const Eigen::MatrixXd& tau(const Log& log) const {
+    return despiked.size() ? despiked : log.tau;
+  }
 };
 
 /// The observer's inputs as the options say (velocity: observer_velocity(); torque: despike()),
@@ -114,7 +119,7 @@ ObservedLog observe_log(const RobotModel& model, const Log& log, const std::stri
   out.run = opt.source == FrictionSource::kTorqueSensor
                 ? run_motor_observer(model.armature(), log, opt.observer, dq_observer, tau_observer)
                 : run_observer(model, log, opt.observer, dq_observer, tau_observer);
-  out.tau = tau_observer;
+  out.despiked = std::move(despiked);
   out.own_velocity = v_observer.size() != 0;
   const ObserverRun& run = out.run;
   if (opt.observer.discretization == Discretization::kEuler && run.max_gain_step > 1.0) {
@@ -155,7 +160,7 @@ void add_breakaway_events(const RobotModel& model, const Log& log, const Frictio
   Eigen::MatrixXd u_events;
   if (obs.own_velocity && !log.dq_differentiated) {
     u_events = obs.run.u_direct;
-    logged_direct_input(model, log, obs.tau, regions, opt, u_events);
+    logged_direct_input(model, log, obs.tau(log), regions, opt, u_events);
   }
   const Eigen::MatrixXd& u_ev = u_events.size() ? u_events : obs.run.u_direct;
   for (const BreakawayEvent& ev :
