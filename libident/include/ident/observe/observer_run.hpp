@@ -27,8 +27,11 @@ struct ObserverRun {
   double max_gain_step = 0.0;
 };
 
-/// Runs MomentumObserver over every sample of `log` (q, dq, tau).
-/// @throws std::invalid_argument when the log's joint count is not the model's.
+/// Runs MomentumObserver over every sample of `log` (q, dq, tau): the same numbers, bit for bit, as
+/// feeding MomentumObserver::update sample by sample, with the per-sample dynamics evaluated in
+/// parallel (ident/core/parallel.hpp; the result does not depend on the thread count).
+/// @throws std::invalid_argument when the log's joint count is not the model's, or its time does
+///         not increase (MomentumObserver::update's message).
 [[nodiscard]] ObserverRun run_observer(const RobotModel& model, const Log& log,
                                        const ObserverOptions& options);
 /// The same with `dq` and `tau` (n x N) in place of log.dq and log.tau (signals computed from the
