@@ -19,6 +19,7 @@
 #include "validate_options.hpp"
 #include "ident/core/atomic_file.hpp"
 #include "ident/core/error.hpp"
+#include "ident/core/parallel.hpp"
 #include "ident/observe/fit_method.hpp"
 #include "ident/observe/friction_source.hpp"
 #include "ident/observe/regressor_kind.hpp"
@@ -137,6 +138,14 @@ std::optional<std::string> typo_message(CLI::App& app, const std::vector<std::st
     return fmt::format("unknown option {}", name);
   }
   return std::nullopt;
+}
+
+/// --threads N on a subcommand: the threads of the parallel steps (ident/core/parallel.hpp).
+void add_threads_option(CLI::App* cmd) {
+  cmd->add_option_function<int>(
+         "--threads", [](int n) { ident::set_thread_count(n); },
+         "threads for the parallel steps (default 0: every core); results do not depend on it")
+      ->check(CLI::NonNegativeNumber);
 }
 
 /// `ident inspect`: its options, bound to `inspect`.
@@ -475,6 +484,7 @@ CLI::App* add_friction_command(CLI::App& app, FrictionOptions& fr) {
                    "envelope (at rest, and per speed bin; docs/identification.md)")
       ->check(CLI::Range(0.5, 1.0))
       ->capture_default_str();
+  add_threads_option(cmd_fr);
   return cmd_fr;
 }
 
@@ -564,6 +574,7 @@ CLI::App* add_detect_command(CLI::App& app, DetectOptions& det) {
   cmd_det->add_option("--metrics", det.metrics,
                       "metrics.yaml to write: events, thresholds, sensitivity (smallest torque "
                       "and tip force caught), false alarms on the calibration logs");
+  add_threads_option(cmd_det);
   return cmd_det;
 }
 
@@ -659,6 +670,7 @@ CLI::App* add_dynamics_command(CLI::App& app, DynamicsOptions& dyn) {
       ->check(CLI::ExistingFile);
   cmd_dyn->add_option("--payload-mass", dyn.payload_mass,
                       "kg, the known payload mass of the --payload-log logs");
+  add_threads_option(cmd_dyn);
   return cmd_dyn;
 }
 
@@ -782,6 +794,7 @@ CLI::App* add_payload_command(CLI::App& app, PayloadOptions& pl) {
   cmd_pl->add_option("--metrics", pl.metrics,
                      "metrics.yaml to write: the payload and, per log and joint, rms, nrmse, r2, "
                      "max_error with and without it");
+  add_threads_option(cmd_pl);
   return cmd_pl;
 }
 
@@ -824,6 +837,7 @@ CLI::App* add_validate_command(CLI::App& app, ValidateOptions& val) {
   cmd_val->add_flag("--allow-nan", val.allow_nan,
                     "drop rows with NaN/inf cells instead of failing (reported)");
   cmd_val->add_flag("--drop-invalid-rows", val.drop_invalid_rows, kDropInvalidRowsHelp);
+  add_threads_option(cmd_val);
   return cmd_val;
 }
 
@@ -959,6 +973,7 @@ CLI::App* add_calibrate_command(CLI::App& app, CalibrateOptions& cal) {
                   "until the next sample)")
       ->check(CLI::IsMember({"sampled", "held"}))
       ->capture_default_str();
+  add_threads_option(cmd);
   return cmd;
 }
 

@@ -13,8 +13,9 @@ add_dependencies(test_cli_validate_inputs ident)
 # The vocabulary helpers of apps/ident/usage.hpp (header only, no CLI11).
 ident_add_test(test_usage SOURCES test_usage.cpp LIBS fmt::fmt)
 target_include_directories(test_usage PRIVATE ${PROJECT_SOURCE_DIR}/apps/ident)
-# Same inputs -> byte-identical outputs; SIGINT/SIGTERM at several moments -> all outputs or none.
-foreach(t test_cli_determinism test_cli_interrupt)
+# Same inputs -> byte-identical outputs (also for any --threads); SIGINT/SIGTERM at several
+# moments -> all outputs or none.
+foreach(t test_cli_determinism test_cli_interrupt test_cli_threads)
   string(REPLACE "test_cli_" "test_" src ${t})
   ident_add_test(${t} SOURCES ${src}.cpp)
   target_compile_definitions(${t} PRIVATE IDENT_EXE="$<TARGET_FILE:ident>")

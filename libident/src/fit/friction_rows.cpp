@@ -4,8 +4,10 @@
 #include <algorithm>
 #include <cmath>
 #include <fmt/format.h>
+#include <utility>
 
 #include "friction_fit_steps.hpp"
+#include "ident/core/parallel.hpp"
 #include "ident/observe/filter.hpp"
 #include "ident/observe/motor_observer.hpp"
 
@@ -74,8 +76,12 @@ void logged_direct_input(const RobotModel& model, const Log& log, const Eigen::M
 /// The observer run on one log, with the drive torque it was given (despiked or as logged).
 struct ObservedLog {
   ObserverRun run;
-  Eigen::MatrixXd tau;        // the torque the observer used
+  Eigen::MatrixXd despiked;   // the despiked torque, when despiking changed a sample; else empty
   bool own_velocity = false;  // true: the observer's velocity is not the logged dq
+  /// The torque the observer used (no copy of the log's: n x N doubles).
+  [[nodiscard]] const Eigen::MatrixXd& tau(const Log& log) const {
+    return despiked.size() ? despiked : log.tau;
+  }
 };
 
 /// The observer's inputs as the options say (velocity: observer_velocity(); torque: despike()),
@@ -113,7 +119,7 @@ ObservedLog observe_log(const RobotModel& model, const Log& log, const std::stri
   out.run = opt.source == FrictionSource::kTorqueSensor
                 ? run_motor_observer(model.armature(), log, opt.observer, dq_observer, tau_observer)
                 : run_observer(model, log, opt.observer, dq_observer, tau_observer);
-  out.tau = tau_observer;
+  out.despiked = std::move(despiked);
   out.own_velocity = v_observer.size() != 0;
   const ObserverRun& run = out.run;
   if (opt.observer.discretization == Discretization::kEuler && run.max_gain_step > 1.0) {
@@ -154,7 +160,7 @@ void add_breakaway_events(const RobotModel& model, const Log& log, const Frictio
   Eigen::MatrixXd u_events;
   if (obs.own_velocity && !log.dq_differentiated) {
     u_events = obs.run.u_direct;
-    logged_direct_input(model, log, obs.tau, regions, opt, u_events);
+    logged_direct_input(model, log, obs.tau(log), regions, opt, u_events);
   }
   const Eigen::MatrixXd& u_ev = u_events.size() ? u_events : obs.run.u_direct;
   for (const BreakawayEvent& ev :
@@ -258,10 +264,14 @@ void accumulate_log(const RobotModel& model, const Log& log, std::size_t li,
   const RegionMap& ev_regions = event_regions.n > 0 ? event_regions : regions;
   const std::vector<char> excluded = excluded_samples(log, li, opt.exclude);
   add_breakaway_events(model, log, opt, K, obs, ev_regions, excluded, acc);
-  for (int j = 0; j < log.n_joints; ++j) {
-    add_joint_rows(j, log, li, vlog, regions, obs.run, opt, K[j], excluded,
-                   acc[static_cast<std::size_t>(j)]);
-  }
+  // Joints in parallel: joint j reads the shared inputs and writes acc[j] only, in sample order
+  // (the same sums as a serial loop, for any thread count).
+  parallel_for(log.n_joints, [&](std::ptrdiff_t b, std::ptrdiff_t e) {
+    for (std::ptrdiff_t j = b; j < e; ++j) {
+      add_joint_rows(static_cast<int>(j), log, li, vlog, regions, obs.run, opt,
+                     K[static_cast<Eigen::Index>(j)], excluded, acc[static_cast<std::size_t>(j)]);
+    }
+  });
 }
 
 }  // namespace ident::friction_steps

@@ -20,6 +20,7 @@
 #include <utility>
 
 #include "ident/core/error.hpp"
+#include "ident/core/parallel.hpp"
 #include "ident/io/column_names.hpp"
 
 // Design. The file is mapped whole (MAP_POPULATE; read() into one buffer for pipes and the like),
@@ -136,7 +137,9 @@ struct Line {
 
 class LineCursor {
  public:
-  LineCursor(const char* begin, const char* end) : p_(begin), end_(end) {}
+  /// `lines_before`: the physical lines before `begin` (the first line read is lines_before + 1).
+  LineCursor(const char* begin, const char* end, std::size_t lines_before = 0)
+      : p_(begin), end_(end), no_(lines_before) {}
   bool next(Line& line) {
     if (p_ >= end_) return false;
     const void* nl = std::memchr(p_, '\n', static_cast<std::size_t>(end_ - p_));
@@ -150,11 +153,12 @@ class LineCursor {
   [[nodiscard]] std::size_t lines_seen() const { return no_; }
   void set_end(const char* end) { end_ = end; }  // end >= the current position
   [[nodiscard]] std::size_t bytes_left() const { return static_cast<std::size_t>(end_ - p_); }
+  [[nodiscard]] const char* end() const { return end_; }
 
  private:
   const char* p_;
   const char* end_;
-  std::size_t no_ = 0;
+  std::size_t no_;
 };
 
 inline bool is_blank(char c) { return c == ' ' || c == '\t'; }
@@ -1059,7 +1063,8 @@ struct PassResult {
 // then overwritten by the next row (its sample index k is not advanced); the checks that may
 // drop a row sit in the cold branches.
 PassResult parse_rows(const Layout& L, const std::vector<Slot>& slots, const RowPlan& plan,
-                      std::size_t t_slot, LineCursor& cursor, Line line, Log& log) {
+                      std::size_t t_slot, LineCursor& cursor, Line line, Log& log,
+                      double* const t_out) {
   const std::string& path = L.path;
   const std::size_t width = L.width;
   const std::size_t ns = slots.size();
@@ -1075,7 +1080,6 @@ PassResult parse_rows(const Layout& L, const std::vector<Slot>& slots, const Row
   const bool allow_nan = L.opts.allow_nan;
   const bool drop_invalid = L.opts.drop_invalid_rows;
   TimeRun run;
-  double* const t_out = log.t.data();
   do {
     const char* c = line.b;
     const char* const e = line.e;
@@ -1141,6 +1145,95 @@ PassResult parse_rows(const Layout& L, const std::vector<Slot>& slots, const Row
   return PassResult{k, prev_line};
 }
 
+// The data rows [begin, end) cut into chunks at line ends for the parallel pass: a few per thread
+// (parallel_for hands them out as threads come free), each of at least 4 MB; one chunk for a
+// small file or one thread. The lines per chunk (a last line without '\n' counts) and the '\n's
+// in all, counted in parallel: they also bound the number of rows.
+struct RowChunks {
+  std::vector<const char*> cut;     // chunk c is [cut[c], cut[c + 1]), each cut just past a '\n'
+  std::vector<std::size_t> lines;   // lines of chunk c
+  std::size_t newlines = 0;         // '\n' in [begin, end)
+};
+
+RowChunks split_rows(const char* begin, const char* end) {
+  constexpr std::size_t kMinChunkBytes = std::size_t{4} << 20;
+  const std::size_t bytes = static_cast<std::size_t>(end - begin);
+  const int threads = thread_count();
+  const auto chunks = threads < 2 ? std::size_t{1}
+                                  : static_cast<std::size_t>(std::clamp<std::ptrdiff_t>(
+                                        static_cast<std::ptrdiff_t>(bytes / kMinChunkBytes), 1,
+                                        4 * threads));
+  RowChunks rc;
+  rc.cut.assign(chunks + 1, end);
+  rc.cut[0] = begin;
+  for (std::size_t c = 1; c < chunks; ++c) {
+    const char* at = std::max(begin + c * (bytes / chunks), rc.cut[c - 1]);
+    const void* nl = std::memchr(at, '\n', static_cast<std::size_t>(end - at));
+    rc.cut[c] = nl != nullptr ? static_cast<const char*>(nl) + 1 : end;
+  }
+  std::vector<std::size_t> newlines(chunks, 0);
+  rc.lines.assign(chunks, 0);
+  parallel_for(static_cast<std::ptrdiff_t>(chunks), [&](std::ptrdiff_t b, std::ptrdiff_t e) {
+    for (std::ptrdiff_t c = b; c < e; ++c) {
+      const auto cs = static_cast<std::size_t>(c);
+      const char* cb = rc.cut[cs];
+      const char* ce = rc.cut[cs + 1];
+      newlines[cs] = static_cast<std::size_t>(std::count(cb, ce, '\n'));  // vectorised
+      rc.lines[cs] = newlines[cs] + (ce > cb && ce[-1] != '\n' ? 1 : 0);
+    }
+  });
+  for (std::size_t n : newlines) rc.newlines += n;
+  return rc;
+}
+
+// The pass over the data rows in parallel (ident/core/parallel.hpp), for the common case only: a
+// file big enough to split (split_rows) whose rows from `first_row` to the cursor's end are all
+// data rows that parse and are kept. Chunk c, whose first line has the number first_row.no +
+// (the lines before it), writes its rows from sample (the lines before it) on, as the serial pass
+// would. Anything else in a chunk (a comment, a blank line, a dropped row, an error) or a time
+// step not forward across two chunks returns false without a note: the serial pass then reads
+// the file again from the first row and reports, drops or notes exactly what it always did.
+// Writes only the sample buffers.
+bool parse_rows_parallel(const Layout& L, const std::vector<Slot>& slots, const RowPlan& plan,
+                         std::size_t t_slot, const RowChunks& rc, const Line& first_row,
+                         Log& log, PassResult& pass) {
+  const std::size_t chunks = rc.lines.size();
+  if (chunks < 2) return false;
+  const std::vector<const char*>& cut = rc.cut;
+  const std::vector<std::size_t>& lines = rc.lines;
+  std::vector<std::size_t> before(chunks, 0);  // lines (= samples) before chunk c
+  for (std::size_t c = 1; c < chunks; ++c) before[c] = before[c - 1] + lines[c - 1];
+  std::vector<char> ok(chunks, 0);
+  parallel_for(static_cast<std::ptrdiff_t>(chunks), [&](std::ptrdiff_t b, std::ptrdiff_t e) {
+    for (std::ptrdiff_t c = b; c < e; ++c) {
+      const auto cs = static_cast<std::size_t>(c);
+      if (lines[cs] == 0) continue;
+      try {
+        RowPlan shifted = plan;
+        for (std::size_t i = 0; i < shifted.dst_of.size(); ++i)
+          shifted.dst_of[i] += before[cs] * shifted.stride_of[i];
+        LineCursor cur(cut[cs], cut[cs + 1], first_row.no - 1 + before[cs]);
+        Line line;
+        if (!cur.next(line) || classify(line) != LineKind::kData) continue;
+        Log notes;  // comments and dropped rows: any of them sends the file to the serial pass
+        const PassResult part = parse_rows(L, slots, shifted, t_slot, cur, line, notes,
+                                           log.t.data() + before[cs]);
+        ok[cs] = part.samples == lines[cs] && cur.lines_seen() == first_row.no - 1 +
+                 before[cs] + lines[cs] && notes.comments.empty() && notes.dropped_rows.empty();
+      } catch (const std::exception&) {
+        ok[cs] = 0;  // the serial pass throws it again, with every earlier row's checks
+      }
+    }
+  });
+  for (std::size_t c = 0; c < chunks; ++c) {
+    if (ok[c] == 0) return false;
+    if (c > 0 && !(log.t[before[c]] > log.t[before[c] - 1])) return false;
+  }
+  const std::size_t N = before[chunks - 1] + lines[chunks - 1];
+  pass = PassResult{N, first_row.no + N - 1};
+  return true;
+}
+
 // Shrinks every buffer to N samples. For column-major matrices conservativeResize of the column
 // count keeps the leading columns where they are (a realloc, in place for big blocks).
 void shrink_to(std::size_t N, int n, Log& log) {
@@ -1200,16 +1293,24 @@ Log read_log(const std::string& path, const LogOptions& opts) {
 
   LineCursor cursor = start.after_first;
   const bool cut_last = cut_incomplete_last_line(layout, slots, begin, end, cursor);
-  // Upper bound of the number of data rows: the lines left (std::count is vectorised).
-  const std::size_t capacity = 2 + static_cast<std::size_t>(std::count(first_row.e, end, '\n'));
+  // Upper bound of the number of data rows: the lines from the first row on.
+  const RowChunks chunks = split_rows(first_row.b, cursor.end());
+  const std::size_t capacity = 2 + chunks.newlines;
   const bool have_dq = allocate_buffers(table, n, capacity, log);
   const RowPlan plan = plan_rows(slots, opts, log);
   const auto t_slot = static_cast<std::size_t>(table(ColumnKind::kTime, 0));
-  const PassResult pass = parse_rows(layout, slots, plan, t_slot, cursor, first_row, log);
+  PassResult pass;
+  // The parallel pass reads only data rows: the last line it saw is the last row.
+  std::size_t lines_seen = 0;
+  if (parse_rows_parallel(layout, slots, plan, t_slot, chunks, first_row, log, pass)) {
+    lines_seen = pass.last_line;
+  } else {
+    pass = parse_rows(layout, slots, plan, t_slot, cursor, first_row, log, log.t.data());
+    lines_seen = cursor.lines_seen();
+  }
 
   if (cut_last) {
-    log.dropped_rows.push_back(
-        DroppedRow{cursor.lines_seen() + 1, "", DropReason::kIncomplete, 0.0});
+    log.dropped_rows.push_back(DroppedRow{lines_seen + 1, "", DropReason::kIncomplete, 0.0});
   }
   std::size_t N = pass.samples;
   if (opts.drop_invalid_rows && N > 1) {
