@@ -95,7 +95,9 @@ void ReadLog_6dof_100MB_SerialVsParallel(benchmark::State& state) {
   state.counters["serial_MB/s"] = mb / (1e-3 * state.counters["serial_ms"]);
   state.counters["parallel_MB/s"] = mb / (1e-3 * state.counters["parallel_ms"]);
 }
-BENCHMARK(ReadLog_6dof_100MB_SerialVsParallel)->Unit(benchmark::kMillisecond)->Iterations(5)
+BENCHMARK(ReadLog_6dof_100MB_SerialVsParallel)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(5)
     ->UseRealTime();
 
 void ReadLog_ur10e_map(benchmark::State& state) {

@@ -58,18 +58,16 @@ Log moving_log(const RobotModel& model, Eigen::Index samples) {
     motion.w.push_back({0.7 + 0.2 * j, 5.0 + j});
     motion.phi.push_back({0.3 * j, 1.0});
   }
-  return test::inverse_dynamics_log(
-      model, test::regular_times(samples, 1e-3), motion,
-      [](double, const VectorXd&, const VectorXd& dq, VectorXd& tau) {
-        for (Eigen::Index j = 0; j < dq.size(); ++j)
-          tau[j] += 2.0 * std::tanh(dq[j] / 0.01) + dq[j];
-      });
+  return test::inverse_dynamics_log(model, test::regular_times(samples, 1e-3), motion,
+                                    [](double, const VectorXd&, const VectorXd& dq, VectorXd& tau) {
+                                      for (Eigen::Index j = 0; j < dq.size(); ++j)
+                                        tau[j] += 2.0 * std::tanh(dq[j] / 0.01) + dq[j];
+                                    });
 }
 
 }  // namespace
 
-TEST_CASE("parallel_for covers every index once, in chunks of consecutive indices",
-          "[parallel]") {
+TEST_CASE("parallel_for covers every index once, in chunks of consecutive indices", "[parallel]") {
   for (int threads : {1, 2, 3, 7}) {
     ThreadCount tc(threads);
     CHECK(thread_count() == threads);
@@ -109,8 +107,7 @@ TEST_CASE("run_observer: bit-identical for 1, 2 and 3 threads and to the streami
       MatrixXd r(6, log.q.cols());
       std::vector<double> sigma(log.n_samples());
       for (Eigen::Index k = 0; k < log.q.cols(); ++k) {
-        obs.update(log.t[static_cast<std::size_t>(k)], log.q.col(k), log.dq.col(k),
-                   log.tau.col(k));
+        obs.update(log.t[static_cast<std::size_t>(k)], log.q.col(k), log.dq.col(k), log.tau.col(k));
         r.col(k) = obs.residual();
         sigma[static_cast<std::size_t>(k)] = obs.energy_residual();
       }
@@ -159,8 +156,9 @@ namespace {
 /// A 6-DoF CSV of `rows` rows (t, q, dq, tau; 6 decimals, ~186 bytes a row, as the UR logs),
 /// 1 kHz with a 5 ms gap at row 1000; row `reset` (if < rows) starts again 1 s earlier.
 std::string csv_text(std::size_t rows, std::size_t reset = static_cast<std::size_t>(-1)) {
-  std::string text = "# robot: determinism\nt,q1,q2,q3,q4,q5,q6,dq1,dq2,dq3,dq4,dq5,dq6,"
-                     "tau1,tau2,tau3,tau4,tau5,tau6\n";
+  std::string text =
+      "# robot: determinism\nt,q1,q2,q3,q4,q5,q6,dq1,dq2,dq3,dq4,dq5,dq6,"
+      "tau1,tau2,tau3,tau4,tau5,tau6\n";
   text.reserve(rows * 190 + 200);
   char buf[64];
   double t = 10.0;
@@ -186,8 +184,9 @@ std::size_t chunk_start_row(const std::string& text, std::size_t c, std::size_t 
   const std::size_t at = begin + c * ((text.size() - begin) / chunks);
   const std::size_t nl = text.find('\n', at);
   const auto from = text.begin() + static_cast<std::ptrdiff_t>(begin);
-  return static_cast<std::size_t>(std::count(from, text.begin() + static_cast<std::ptrdiff_t>(nl),
-                                             '\n')) + 1;
+  return static_cast<std::size_t>(
+             std::count(from, text.begin() + static_cast<std::ptrdiff_t>(nl), '\n')) +
+         1;
 }
 
 std::string write_text(const std::filesystem::path& dir, const std::string& name,

@@ -39,8 +39,8 @@ bool in_parallel() {
 }  // namespace
 
 void set_thread_count(int n) {
-  if (n < 0) throw std::invalid_argument("set_thread_count: n must be >= 0, got " +
-                                         std::to_string(n));
+  if (n < 0)
+    throw std::invalid_argument("set_thread_count: n must be >= 0, got " + std::to_string(n));
   g_threads.store(n);
 }
 

@@ -1150,19 +1150,19 @@ PassResult parse_rows(const Layout& L, const std::vector<Slot>& slots, const Row
 // small file or one thread. The lines per chunk (a last line without '\n' counts) and the '\n's
 // in all, counted in parallel: they also bound the number of rows.
 struct RowChunks {
-  std::vector<const char*> cut;     // chunk c is [cut[c], cut[c + 1]), each cut just past a '\n'
-  std::vector<std::size_t> lines;   // lines of chunk c
-  std::size_t newlines = 0;         // '\n' in [begin, end)
+  std::vector<const char*> cut;    // chunk c is [cut[c], cut[c + 1]), each cut just past a '\n'
+  std::vector<std::size_t> lines;  // lines of chunk c
+  std::size_t newlines = 0;        // '\n' in [begin, end)
 };
 
 RowChunks split_rows(const char* begin, const char* end) {
   constexpr std::size_t kMinChunkBytes = std::size_t{4} << 20;
   const std::size_t bytes = static_cast<std::size_t>(end - begin);
   const int threads = thread_count();
-  const auto chunks = threads < 2 ? std::size_t{1}
-                                  : static_cast<std::size_t>(std::clamp<std::ptrdiff_t>(
-                                        static_cast<std::ptrdiff_t>(bytes / kMinChunkBytes), 1,
-                                        4 * threads));
+  const auto chunks =
+      threads < 2 ? std::size_t{1}
+                  : static_cast<std::size_t>(std::clamp<std::ptrdiff_t>(
+                        static_cast<std::ptrdiff_t>(bytes / kMinChunkBytes), 1, 4 * threads));
   RowChunks rc;
   rc.cut.assign(chunks + 1, end);
   rc.cut[0] = begin;
@@ -1195,8 +1195,8 @@ RowChunks split_rows(const char* begin, const char* end) {
 // the file again from the first row and reports, drops or notes exactly what it always did.
 // Writes only the sample buffers.
 bool parse_rows_parallel(const Layout& L, const std::vector<Slot>& slots, const RowPlan& plan,
-                         std::size_t t_slot, const RowChunks& rc, const Line& first_row,
-                         Log& log, PassResult& pass) {
+                         std::size_t t_slot, const RowChunks& rc, const Line& first_row, Log& log,
+                         PassResult& pass) {
   const std::size_t chunks = rc.lines.size();
   if (chunks < 2) return false;
   const std::vector<const char*>& cut = rc.cut;
@@ -1216,10 +1216,11 @@ bool parse_rows_parallel(const Layout& L, const std::vector<Slot>& slots, const 
         Line line;
         if (!cur.next(line) || classify(line) != LineKind::kData) continue;
         Log notes;  // comments and dropped rows: any of them sends the file to the serial pass
-        const PassResult part = parse_rows(L, slots, shifted, t_slot, cur, line, notes,
-                                           log.t.data() + before[cs]);
-        ok[cs] = part.samples == lines[cs] && cur.lines_seen() == first_row.no - 1 +
-                 before[cs] + lines[cs] && notes.comments.empty() && notes.dropped_rows.empty();
+        const PassResult part =
+            parse_rows(L, slots, shifted, t_slot, cur, line, notes, log.t.data() + before[cs]);
+        ok[cs] = part.samples == lines[cs] &&
+                 cur.lines_seen() == first_row.no - 1 + before[cs] + lines[cs] &&
+                 notes.comments.empty() && notes.dropped_rows.empty();
       } catch (const std::exception&) {
         ok[cs] = 0;  // the serial pass throws it again, with every earlier row's checks
       }

@@ -120,8 +120,8 @@ ObserverRun run_momentum_observer(const RobotModel& model, const Log& log,
       if (k == 0) {
         run.u_direct.col(k) = joints.beta();
       } else {
-        run.u_direct.col(k) = joints.beta() - (joints.momentum() - prev_p) /
-                                                    (log.t[ks] - log.t[ks - 1]);
+        run.u_direct.col(k) =
+            joints.beta() - (joints.momentum() - prev_p) / (log.t[ks] - log.t[ks - 1]);
       }
       prev_p = joints.momentum();
     }
