@@ -431,7 +431,7 @@ TEST_CASE("a mistyped option or subcommand names the likely one and the subcomma
     const auto r = run_ident("inspect --robot '" + robot + "' --payload-mass 2");
     CHECK(r.code == 2);
     CHECK_THAT(r.err, StartsWith("error: unknown option --payload-mass for 'inspect' (an option "
-                                 "of simulate, dynamics)\n"));
+                                 "of simulate, dynamics, calibrate)\n"));
   }
   SECTION("a value typed wrong") {
     const auto r = run_ident("payload --robot '" + robot + "' --loss hubr");

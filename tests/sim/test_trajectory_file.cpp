@@ -210,7 +210,7 @@ TEST_CASE("the generated trajectories honour the duration to within one segment"
         Approx(5.0));
 }
 
-TEST_CASE("ident simulate --duration 5 writes at most 6 s and says so; --trajectory",
+TEST_CASE("ident simulate --duration 5 writes at most 6 s and says so, and --trajectory",
           "[sim][trajectory][duration][cli]") {
   const auto dir = test::scratch_dir("traj_cli");
   const std::string robot = test::source_path("models/ur10e/robot.yaml");
