@@ -19,6 +19,7 @@
 #include "ident/excite/information.hpp"
 #include "log_input.hpp"
 #include "notes.hpp"
+#include "on_off.hpp"
 
 namespace ident::app {
 namespace {
@@ -91,37 +92,27 @@ void print_gains(const RobotModel& model, const DriveGainResult& g, std::size_t 
   }
 }
 
-}  // namespace
-
-int run_dynamics(const DynamicsOptions& o) {
-  const RobotModel model = RobotModel::load(o.robot);
-  const int n = model.dof();
-  if (o.logs.empty()) throw InputError("--log: at least one log is needed");
-  if (o.out.empty()) throw InputError("--out: an output file is needed");
-  if (!o.payload_logs.empty() && !(o.payload_mass > 0.0))
-    throw UsageError("--payload-log needs --payload-mass KG > 0");
-  if (o.payload_logs.empty() && o.payload_mass != 0.0)
-    throw UsageError("--payload-mass needs at least one --payload-log");
-  const TorqueTiming timing = flag_enum<TorqueTiming>("--torque-timing", o.torque_timing);
-
-  DynamicsFitOptions fo;
-  fo.friction = flag_enum<FrictionModelType>("--model", o.model);
-  std::vector<double> windows;  // candidates; one: given
-  if (o.velocity_window == "auto") {
-    windows = {0.01, 0.02, 0.04, 0.08, 0.16};
-  } else {
-    std::size_t used = 0;
-    double w = std::nan("");
-    try {
-      w = std::stod(o.velocity_window, &used);
-    } catch (const std::exception&) {
-    }
-    if (used != o.velocity_window.size() || !(w > 0.0) || !std::isfinite(w)) {
-      throw InputError(fmt::format(
-          "--velocity-window: expected 'auto' or a time > 0 in s, got '{}'", o.velocity_window));
-    }
-    windows = {w};
+/// The velocity windows to try: {given}, or the candidates of --velocity-window auto.
+std::vector<double> velocity_windows(const std::string& text) {
+  if (text == "auto") return {0.01, 0.02, 0.04, 0.08, 0.16};
+  std::size_t used = 0;
+  double w = std::nan("");
+  try {
+    w = std::stod(text, &used);
+  } catch (const std::exception&) {
   }
+  if (used != text.size() || !(w > 0.0) || !std::isfinite(w))
+    throw InputError(
+        fmt::format("--velocity-window: expected 'auto' or a time > 0 in s, got '{}'", text));
+  return {w};
+}
+
+/// The fit's options from the command's (the velocity window: the first of `windows`).
+/// @throws InputError naming the flag for a value out of range.
+DynamicsFitOptions fit_options(const DynamicsOptions& o, int n,
+                               const std::vector<double>& windows) {
+  DynamicsFitOptions fo;
+  fo.friction = flag_enum<FrictionModelType>("--friction-model", o.model);
   if (!(o.block > 0.0) || !std::isfinite(o.block))
     throw InputError(fmt::format("--block: must be finite and > 0 (s), got {}", o.block));
   if (!(o.prior_weight >= 0.0) || !std::isfinite(o.prior_weight))
@@ -139,10 +130,71 @@ int run_dynamics(const DynamicsOptions& o) {
   fo.velocity_window = windows.front();
   fo.block = o.block;
   fo.prior_weight = o.prior_weight;
-  fo.despike = o.despike == "on";
+  fo.despike = flag_enum<OnOff>("--despike", o.despike) == OnOff::kOn;
   fo.slip_speed = Eigen::Map<const Eigen::VectorXd>(o.slip_speed.data(),
                                                     static_cast<Eigen::Index>(o.slip_speed.size()));
   for (const std::string& e : o.exclude) fo.exclude.push_back(parse_time_segment(e));
+  return fo;
+}
+
+/// Where the corrected URDF and the base-parameter YAML go: beside R2, named after its stem.
+struct OutputNames {
+  std::string urdf_name, urdf_out, base_out;
+};
+OutputNames output_names(const std::string& out) {
+  const std::filesystem::path out_path(out);
+  std::string stem = out_path.filename().string();
+  for (const char* suffix : {".robot.yaml", ".yaml", ".yml"}) {
+    const std::string s(suffix);
+    if (stem.size() > s.size() && stem.compare(stem.size() - s.size(), s.size(), s) == 0) {
+      stem = stem.substr(0, stem.size() - s.size());
+      break;
+    }
+  }
+  const std::filesystem::path dir = out_path.parent_path();
+  return {stem + ".urdf", (dir / (stem + ".urdf")).string(),
+          (dir / (stem + ".base_parameters.yaml")).string()};
+}
+
+/// stdout: the velocity window and, when chosen, every candidate's score.
+void print_window(const std::optional<VelocityWindowChoice>& window, double given) {
+  if (!window) {
+    fmt::print("velocity window {} s (given)\n", given);
+    return;
+  }
+  std::string tried;
+  for (std::size_t i = 0; i < window->tried.size(); ++i)
+    tried += fmt::format("{}{} s {:.4g}", i ? ", " : "", window->tried[i], window->score[i]);
+  fmt::print(
+      "velocity window {} s (auto: 2-fold cross-validation over time on the fit logs, "
+      "geometric-mean held-out rms: {} N·m)\n",
+      window->window, tried);
+}
+
+/// stdout: the excitation score of every fitted log (`ident excite --check --for dynamics`).
+void print_check_scores(const RobotModel& model, const std::vector<Log>& logs,
+                        const std::vector<std::string>& paths) {
+  excite::ParameterSet rigid_body;
+  rigid_body.dynamics = true;
+  const std::vector<std::string> scores = excite::check_summaries(model, logs, rigid_body);
+  for (std::size_t i = 0; i < logs.size(); ++i) fmt::print("check {}: {}\n", paths[i], scores[i]);
+}
+
+}  // namespace
+
+int run_dynamics(const DynamicsOptions& o) {
+  const RobotModel model = RobotModel::load(o.robot);
+  const int n = model.dof();
+  if (o.logs.empty()) throw InputError("--log: at least one log is needed");
+  if (o.out.empty()) throw InputError("--out: an output file is needed");
+  if (!o.payload_logs.empty() && !(o.payload_mass > 0.0))
+    throw UsageError("--payload-log needs --payload-mass KG > 0");
+  if (o.payload_logs.empty() && o.payload_mass != 0.0)
+    throw UsageError("--payload-mass needs at least one --payload-log");
+  const TorqueTiming timing = flag_enum<TorqueTiming>("--torque-timing", o.torque_timing);
+
+  const std::vector<double> windows = velocity_windows(o.velocity_window);
+  DynamicsFitOptions fo = fit_options(o, n, windows);
 
   const LogInput input(model, o.columns, o.allow_nan, o.skip_rows, o.drop_invalid_rows);
   Notes notes;
@@ -183,25 +235,12 @@ int run_dynamics(const DynamicsOptions& o) {
   const DynamicsFitResult res = fit_dynamics(model, logs, fo);
 
   // Outputs: R2.robot.yaml, the corrected URDF and the base-parameter YAML beside it.
-  const std::filesystem::path out_path(o.out);
-  std::string stem = out_path.filename().string();
-  for (const char* suffix : {".robot.yaml", ".yaml", ".yml"}) {
-    const std::string s(suffix);
-    if (stem.size() > s.size() && stem.compare(stem.size() - s.size(), s.size(), s) == 0) {
-      stem = stem.substr(0, stem.size() - s.size());
-      break;
-    }
-  }
-  const std::filesystem::path dir = out_path.parent_path();
-  const std::string urdf_name = stem + ".urdf";
-  const std::string base_name = stem + ".base_parameters.yaml";
-  const std::string urdf_out = (dir / urdf_name).string();
-  const std::string base_out = (dir / base_name).string();
+  const OutputNames names = output_names(o.out);
 
   DynamicsOutputInputs di;
   di.model = &model;
   di.fit = &res;
-  di.urdf_file_name = urdf_name;
+  di.urdf_file_name = names.urdf_name;
   di.command = o.command;
   di.version = o.version;
   if (gains) di.drive_gain = gains->gain;
@@ -224,8 +263,8 @@ int run_dynamics(const DynamicsOptions& o) {
 
   OutputSet outputs(inputs);
   outputs.add(o.out, format_corrected_robot_yaml(di));
-  outputs.add(urdf_out, format_corrected_urdf(di));
-  outputs.add(base_out, format_base_parameter_yaml(di));
+  outputs.add(names.urdf_out, format_corrected_urdf(di));
+  outputs.add(names.base_out, format_base_parameter_yaml(di));
   if (!o.metrics.empty())
     outputs.add(o.metrics, format_dynamics_metrics(di, val_nominal, val_corrected));
   if (!o.report.empty())
@@ -238,28 +277,14 @@ int run_dynamics(const DynamicsOptions& o) {
   for (const std::string& note : model.notes()) notes.add(note);
   for (const std::string& note : res.notes) notes.add(note);
   print_fit(model, res, logs.size());
-  if (window) {
-    std::string tried;
-    for (std::size_t i = 0; i < window->tried.size(); ++i)
-      tried += fmt::format("{}{} s {:.4g}", i ? ", " : "", window->tried[i], window->score[i]);
-    fmt::print(
-        "velocity window {} s (auto: 2-fold cross-validation over time on the fit logs, "
-        "geometric-mean held-out rms: {} N·m)\n",
-        window->window, tried);
-  } else {
-    fmt::print("velocity window {} s (given)\n", fo.velocity_window);
-  }
-  // The excitation score of every fitted log (`ident excite --check --for dynamics`).
-  excite::ParameterSet rigid_body;
-  rigid_body.dynamics = true;
-  const std::vector<std::string> scores = excite::check_summaries(model, logs, rigid_body);
-  for (std::size_t i = 0; i < logs.size(); ++i) fmt::print("check {}: {}\n", o.logs[i], scores[i]);
+  print_window(window, fo.velocity_window);
+  print_check_scores(model, logs, o.logs);
   if (!vlogs.empty()) print_validation(model, val_nominal, val_corrected, vlogs.size());
   if (gains) {
     for (const std::string& note : gains->notes) notes.add(note);
     print_gains(model, *gains, plogs.size(), o.payload_mass);
   }
-  fmt::print("-> {}\n-> {}\n-> {}\n", o.out, urdf_out, base_out);
+  fmt::print("-> {}\n-> {}\n-> {}\n", o.out, names.urdf_out, names.base_out);
   if (!o.metrics.empty()) fmt::print("metrics -> {}\n", o.metrics);
   if (!o.report.empty()) fmt::print("report -> {}\n", o.report);
   notes.print();

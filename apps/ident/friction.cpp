@@ -74,7 +74,7 @@ int run_friction(const FrictionOptions& o) {
   if (o.out.empty()) throw InputError("--out: an output file is needed");
 
   FrictionFitOptions fo;
-  fo.model = flag_enum<FrictionModelType>("--model", o.model);
+  fo.model = flag_enum<FrictionModelType>("--friction-model", o.model);
   fo.method = flag_enum<FitMethod>("--method", o.method);
   fo.regressor = flag_enum<RegressorKind>("--regressor", o.regressor);
   fo.observer.discretization = flag_enum<Discretization>("--discretization", o.discretization);

@@ -335,6 +335,17 @@ CLI::App* add_simulate_command(CLI::App& app, SimulateOptions& sim) {
   return cmd_sim;
 }
 
+/// --skip-rows, --allow-nan, --drop-invalid-rows: how every log of the command is read.
+template <class Options>
+void add_read_options(CLI::App* cmd, Options& o) {
+  cmd->add_option("--skip-rows", o.skip_rows,
+                  "ignore this many data rows at the start of every log (junk rows)")
+      ->capture_default_str();
+  cmd->add_flag("--allow-nan", o.allow_nan,
+                "drop rows with NaN/inf cells instead of failing (reported)");
+  cmd->add_flag("--drop-invalid-rows", o.drop_invalid_rows, kDropInvalidRowsHelp);
+}
+
 /// `ident friction`: its options, bound to `fr`.
 CLI::App* add_friction_command(CLI::App& app, FrictionOptions& fr) {
   auto* cmd_fr = app.add_subcommand("friction",
@@ -467,13 +478,7 @@ CLI::App* add_friction_command(CLI::App& app, FrictionOptions& fr) {
           "--validate", fr.validate,
           "also predict the observer residual on this log and print rms, nrmse, r2 per joint")
       ->check(CLI::ExistingFile);
-  cmd_fr
-      ->add_option("--skip-rows", fr.skip_rows,
-                   "ignore this many data rows at the start of every log (junk rows)")
-      ->capture_default_str();
-  cmd_fr->add_flag("--allow-nan", fr.allow_nan,
-                   "drop rows with NaN/inf cells instead of failing (reported)");
-  cmd_fr->add_flag("--drop-invalid-rows", fr.drop_invalid_rows, kDropInvalidRowsHelp);
+  add_read_options(cmd_fr, fr);
   cmd_fr->add_option("--report", fr.report,
                      "HTML report to write (fit logs and --validate logs; self-contained)");
   cmd_fr->add_option("--metrics", fr.metrics,
