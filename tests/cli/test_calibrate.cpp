@@ -76,6 +76,36 @@ TEST_CASE("ident calibrate writes one folder that later commands use without ret
   const std::string page = read_all((out / "report.html").string());
   CHECK_THAT(page, Contains("href=\"friction.html\""));
   CHECK_THAT(page, Contains("<pre>friction model"));
+  // Read top to bottom: the stages in the order they ran, each after the one it builds on.
+  const std::size_t at_dyn = page.find("<h2>dynamics</h2>"), at_fr = page.find("<h2>friction</h2>"),
+                    at_pl = page.find("<h2>payload</h2>"), at_det = page.find("<h2>detector</h2>");
+  CHECK(at_dyn < at_fr);
+  CHECK(at_fr < at_pl);
+  CHECK(at_pl < at_det);
+  CHECK(at_det != std::string::npos);
+  if (fs::exists("/usr/bin/chromium")) {
+    // The page renders in a browser: its DOM holds every stage, no console error, a non-blank
+    // screenshot.
+    const fs::path shot = dir / "report.png";
+    fs::remove(shot);
+    const std::string base =
+        "/usr/bin/chromium --headless --no-sandbox --disable-gpu "
+        "--no-first-run --disable-background-networking --disable-sync "
+        "--enable-logging=stderr --v=0 --user-data-dir='" +
+        (dir / "profile").string() + "' --window-size=1200,2000 ";
+    const std::string url = " 'file://" + (out / "report.html").string() + "'";
+    REQUIRE(std::system((base + "--dump-dom" + url + " >'" + (dir / "dom.out").string() + "' 2>'" +
+                         (dir / "dom.err").string() + "'")
+                            .c_str()) == 0);
+    const std::string dom = read_all((dir / "dom.out").string());
+    CHECK_THAT(dom, Contains("<h2>detector</h2>"));
+    CHECK_THAT(dom, Contains("href=\"friction.html\""));
+    CHECK(read_all((dir / "dom.err").string()).find("ERROR:CONSOLE") == std::string::npos);
+    REQUIRE(std::system((base + "--screenshot='" + shot.string() + "'" + url + " >/dev/null 2>&1")
+                            .c_str()) == 0);
+    REQUIRE(fs::exists(shot));
+    CHECK(fs::file_size(shot) > 30000);  // a blank page is a few kB
+  }
 
   // Later commands take the folder instead of the options it records.
   const auto det = run_ident("detect --calibration " + q(out.string()) + " --log " + q(held) +
