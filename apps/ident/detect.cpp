@@ -84,6 +84,8 @@ DetectorSetup setup_detector(const DetectOptions& o, const RobotModel& model, No
                                              : runtime::DetectorMode::kMotorTorque;
   if (!o.friction.empty()) {
     s.friction_file = read_friction_for(model, o.friction);
+    warn_read_options(*s.friction_file, o.friction,
+                      {o.columns, o.skip_rows, o.allow_nan, o.drop_invalid_rows});
     s.friction = runtime::friction_set(*s.friction_file);
     s.df.config = runtime::detector_config(*s.friction_file);
     if (mode == runtime::DetectorMode::kJointTorque) {

@@ -126,6 +126,7 @@ int run_friction(const FrictionOptions& o) {
   }
 
   FrictionFitResult res = fit_friction(model, logs, fo);
+  res.file.read = LogReadOptions{o.columns, o.skip_rows, o.allow_nan, o.drop_invalid_rows};
   res.file.robot = o.robot;
   const EnvelopeResult envelope = add_envelope(model, logs, fo, o.envelope_quantile, res.file);
   std::vector<std::string> inputs = o.logs;

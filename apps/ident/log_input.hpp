@@ -8,7 +8,12 @@
 #include <string>
 #include <vector>
 
+#include <filesystem>
+#include <fmt/format.h>
+
+#include "ident/core/atomic_file.hpp"
 #include "ident/io/column_map.hpp"
+#include "ident/observe/friction_yaml.hpp"
 #include "ident/io/log_reader.hpp"
 #include "ident/model/robot_model.hpp"
 
@@ -61,5 +66,39 @@ class LogInput {
   ColumnMap map_;
   LogOptions options_;
 };
+
+/// The read options as flags ("--columns m.yaml --skip-rows 3"; "defaults" for none).
+inline std::string read_flags(const LogReadOptions& r) {
+  std::string s;
+  if (!r.columns.empty()) s += " --columns " + r.columns;
+  if (r.skip_rows) s += fmt::format(" --skip-rows {}", r.skip_rows);
+  if (r.allow_nan) s += " --allow-nan";
+  if (r.drop_invalid_rows) s += " --drop-invalid-rows";
+  return s.empty() ? "the defaults" : s.substr(1);
+}
+
+/// A warning on stderr when this call reads logs otherwise than the fit behind `friction` (read
+/// from `friction_path`) did: other rows or columns make its numbers another model's. Nothing for
+/// a file that does not record it. A recorded column map is the same when it names the same file
+/// from here or from beside friction.yaml.
+inline void warn_read_options(const FrictionFile& friction, const std::string& friction_path,
+                              const LogReadOptions& now) {
+  if (!friction.read) return;
+  const LogReadOptions& was = *friction.read;
+  bool same_columns = was.columns.empty() == now.columns.empty();
+  if (same_columns && !was.columns.empty()) {
+    const std::string beside =
+        (std::filesystem::path(friction_path).parent_path() / was.columns).string();
+    same_columns = was.columns == now.columns || same_file(was.columns, now.columns) ||
+                   same_file(beside, now.columns);
+  }
+  if (same_columns && was.skip_rows == now.skip_rows && was.allow_nan == now.allow_nan &&
+      was.drop_invalid_rows == now.drop_invalid_rows)
+    return;
+  fmt::print(stderr,
+             "warning: {}: fitted on logs read with {}; this call reads them with {}: give the "
+             "same options (or --calibration DIR) so the rows and columns match\n",
+             friction_path, read_flags(was), read_flags(now));
+}
 
 }  // namespace ident::app

@@ -335,6 +335,8 @@ int run_payload(const PayloadOptions& o) {
   const PayloadFitOptions fo = fit_options(o, model.dof(), both);
 
   const FrictionFile friction = read_friction_yaml(o.friction);
+  warn_read_options(friction, o.friction,
+                    {o.columns, o.skip_rows, o.allow_nan, o.drop_invalid_rows});
   const LogInput input(model, o.columns, o.allow_nan, o.skip_rows, o.drop_invalid_rows);
   std::vector<Log> logs;
   for (const std::string& path : o.logs) logs.push_back(input.read(path));

@@ -108,6 +108,7 @@ int run_validate(const ValidateOptions& o) {
   }
   const int n = model.dof();
   const FrictionFile ff = read_friction_yaml(o.friction);
+  warn_read_options(ff, o.friction, {o.columns, o.skip_rows, o.allow_nan, o.drop_invalid_rows});
   if (static_cast<int>(ff.joints.size()) != n)
     throw InputError(
         fmt::format("{}: has {} joints, the robot has {}", o.friction, ff.joints.size(), n));

@@ -132,3 +132,22 @@ TEST_CASE("validate on a log without motion: R² not meaningful, said so", "[cli
   CHECK(m["logs"][0]["joints"][0]["flags"].size() == 0);
   CHECK(m["logs"][1]["joints"][0]["flags"][0]["check"].as<std::string>() == "no_motion");
 }
+
+TEST_CASE("validate warns when it reads logs otherwise than the fit did", "[cli][validate]") {
+  const fs::path dir = scratch_dir("validate-read-options");
+  const std::string robot = source_path("models/ur10e/robot.yaml");
+  const std::string log = source_path("datasets/ur10e_friction.csv");
+  const std::string fy = (dir / "f.yaml").string();
+  REQUIRE(run_ident("friction --robot '" + robot + "' --log '" + log + "' --out '" + fy +
+                    "' --drop-invalid-rows")
+              .code == 0);
+  const auto other =
+      run_ident("validate --robot '" + robot + "' --friction '" + fy + "' --log '" + log + "'");
+  CHECK(other.code == 0);
+  CHECK_THAT(other.err, Contains("fitted on logs read with --drop-invalid-rows; this call reads "
+                                 "them with the defaults"));
+  const auto same = run_ident("validate --robot '" + robot + "' --friction '" + fy + "' --log '" +
+                              log + "' --drop-invalid-rows");
+  CHECK(same.code == 0);
+  CHECK(same.err.find("warning") == std::string::npos);
+}

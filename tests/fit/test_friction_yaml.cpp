@@ -250,6 +250,28 @@ TEST_CASE("friction.yaml time-alignment keys: round trip, absent in older files,
              Catch::Contains("key 'velocity_window': expected a number > 0 (s)"));
 }
 
+TEST_CASE("friction.yaml read options: round trip, absent in older files, strict keys",
+          "[fit][yaml]") {
+  FrictionFile f = sample_file(FrictionModelType::kOdd);
+  CHECK(format_friction_yaml(f).find("read:") == std::string::npos);
+  CHECK_FALSE(parse_friction_yaml(format_friction_yaml(f), "f.yaml").read);
+  f.read = LogReadOptions{"maps/ur 10e.yaml", 19, false, true};
+  const std::string text = format_friction_yaml(f);
+  CHECK_THAT(text, Catch::Contains("read: {columns: \"maps/ur 10e.yaml\", skip_rows: 19, "
+                                   "allow_nan: false, drop_invalid_rows: true}\n"));
+  const FrictionFile g = parse_friction_yaml(text, "f.yaml");
+  REQUIRE(g.read);
+  CHECK(g.read->columns == "maps/ur 10e.yaml");
+  CHECK(g.read->skip_rows == 19);
+  CHECK_FALSE(g.read->allow_nan);
+  CHECK(g.read->drop_invalid_rows);
+  CHECK(format_friction_yaml(g) == text);
+  CHECK_THAT(error_of(replace(text, "skip_rows: 19", "skip_row: 19")),
+             Catch::Contains("key 'read.skip_row'"));
+  CHECK_THAT(error_of(replace(text, "skip_rows: 19", "skip_rows: -1")),
+             Catch::Contains("key 'read.skip_rows'"));
+}
+
 namespace {
 // Every name of E parses back to its value, with '-' for '_' too; nothing else parses.
 template <typename E>

@@ -84,6 +84,13 @@ std::string format_friction_yaml(const FrictionFile& f) {
     y += std::string("regressor_velocity: ") + to_string(*f.regressor_velocity) + "\n";
   if (f.velocity_window > 0.0) y += "velocity_window: " + number(f.velocity_window) + "\n";
   if (!f.logs.empty()) y += "logs: " + yaml::list(f.logs) + "\n";
+  if (f.read) {
+    y += "read: {";
+    if (!f.read->columns.empty()) y += "columns: " + yaml::str(f.read->columns) + ", ";
+    y += fmt::format("skip_rows: {}, allow_nan: {}, drop_invalid_rows: {}}}\n", f.read->skip_rows,
+                     f.read->allow_nan ? "true" : "false",
+                     f.read->drop_invalid_rows ? "true" : "false");
+  }
   y += "joints:\n";
   for (const JointFriction& j : f.joints) {
     y += "  - name: " + str(j.name) + "\n";
@@ -370,7 +377,7 @@ FrictionFile read_root(const yaml::Node& root) {
   }
   root.check_keys({"format", "robot", "model", "velocity_deadband", "observer_gain", "regressor",
                    "discretization", "source", "torque_timing", "observer_velocity",
-                   "regressor_velocity", "velocity_window", "logs", "joints"});
+                   "regressor_velocity", "velocity_window", "logs", "read", "joints"});
   FrictionFile f;
   const yaml::Node format = root.get("format");
   if (format.as_string() != "ident-friction/1") {
@@ -402,6 +409,17 @@ FrictionFile read_root(const yaml::Node& root) {
     }
   }
   if (const auto l = root.find("logs")) f.logs = l->as_strings();
+  if (const auto r = root.find("read")) {
+    if (!r->is_map())
+      r->fail("expected a mapping {columns, skip_rows, allow_nan, drop_invalid_rows}");
+    r->check_keys({"columns", "skip_rows", "allow_nan", "drop_invalid_rows"});
+    LogReadOptions ro;
+    if (const auto c = r->find("columns")) ro.columns = c->as_string();
+    if (const auto k = r->find("skip_rows")) ro.skip_rows = k->as_count();
+    if (const auto a = r->find("allow_nan")) ro.allow_nan = a->as_bool();
+    if (const auto d = r->find("drop_invalid_rows")) ro.drop_invalid_rows = d->as_bool();
+    f.read = ro;
+  }
   const yaml::Node joints = root.get("joints");
   if (!joints.is_sequence() || joints.size() == 0) {
     joints.fail("expected a non-empty list, one entry per joint");

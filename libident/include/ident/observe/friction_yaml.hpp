@@ -17,6 +17,8 @@
 //   velocity_window: 0.005            # extension: s, the from_positions regressor velocity's span
 //                                     # (absent in older files: sampled, logged, logged)
 //   logs: [a.csv, b.csv]              # extension: the logs fitted, as given
+//   read: {columns: map.yaml, skip_rows: 0, allow_nan: false, drop_invalid_rows: true}
+//                                     # extension: how they were read (columns only when given)
 //   joints:
 //     - name: joint1
 //       coulomb: 3.1                  # tau_c, N·m           (paper, odd)
@@ -103,6 +105,15 @@ struct JointFriction {
   std::optional<ResidualEnvelope> envelope;             ///< nullopt: not written (older files)
 };
 
+/// How the fit read its logs (`read:` in friction.yaml, optional): later commands that read logs
+/// for this friction model warn when they read them otherwise.
+struct LogReadOptions {
+  std::string columns;  ///< the column map as given; "" = none
+  std::size_t skip_rows = 0;
+  bool allow_nan = false;
+  bool drop_invalid_rows = false;
+};
+
 struct FrictionFile {
   std::string robot;
   FrictionModelType model = FrictionModelType::kPaper;
@@ -118,8 +129,9 @@ struct FrictionFile {
   std::optional<TorqueTiming> torque_timing;
   std::optional<ObserverVelocity> observer_velocity;
   std::optional<RegressorVelocity> regressor_velocity;
-  double velocity_window = 0.0;   ///< s; 0 = not written
-  std::vector<std::string> logs;  ///< not written when empty
+  double velocity_window = 0.0;        ///< s; 0 = not written
+  std::vector<std::string> logs;       ///< not written when empty
+  std::optional<LogReadOptions> read;  ///< nullopt: not written (older files)
   std::vector<JointFriction> joints;
 };
 
