@@ -4,10 +4,7 @@
 #include <unistd.h>
 
 #include <cstdio>
-#include <cstdlib>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 
 #include "calibrate_options.hpp"
 #include "commands.hpp"
@@ -125,8 +122,6 @@ void set_read_options(const CalibrateOptions& c, O& o, const std::string& column
   o.drop_invalid_rows = c.drop_invalid_rows;
 }
 
-std::string html_escape(const std::string& s) { return report::xml_escape(s); }
-
 std::string summary_page(const CalibrateOptions& c, const report::CalibrationFile& cal,
                          const std::vector<StageOutput>& stages) {
   std::string h =
@@ -135,12 +130,13 @@ std::string summary_page(const CalibrateOptions& c, const report::CalibrationFil
       "padding:0.6em;overflow-x:auto}td,th{border:1px solid #bbb;padding:2px 8px}"
       "table{border-collapse:collapse}</style></head><body>\n<h1>Calibration</h1>\n";
   h += fmt::format("<p>robot: {}<br>command: <code>{}</code><br>version: {}</p>\n",
-                   html_escape(c.robot), html_escape(c.command), html_escape(c.version));
+                   report::xml_escape(c.robot), report::xml_escape(c.command),
+                   report::xml_escape(c.version));
   h += "<h2>Files</h2>\n<table><tr><th>file</th><th>what</th></tr>\n";
   auto row = [&](const std::string& file, const char* what) {
     if (!file.empty())
-      h += fmt::format("<tr><td><a href=\"{0}\">{0}</a></td><td>{1}</td></tr>\n", html_escape(file),
-                       what);
+      h += fmt::format("<tr><td><a href=\"{0}\">{0}</a></td><td>{1}</td></tr>\n",
+                       report::xml_escape(file), what);
   };
   row(cal.robot == c.robot ? "" : cal.robot, "corrected robot.yaml (URDF beside it)");
   row(cal.friction, "friction.yaml: joint friction");
@@ -150,12 +146,14 @@ std::string summary_page(const CalibrateOptions& c, const report::CalibrationFil
   h += "</table>\n";
   for (const StageOutput& s : stages) {
     h += fmt::format("<h2>{0}</h2>\n<p>details: <a href=\"{1}\">{1}</a></p>\n<pre>{2}</pre>\n",
-                     html_escape(s.name), html_escape(s.report), html_escape(s.text));
+                     report::xml_escape(s.name), report::xml_escape(s.report),
+                     report::xml_escape(s.text));
   }
   h += "<h2>Inputs</h2>\n<table><tr><th>role</th><th>file</th><th>bytes</th><th>FNV-1a</th></tr>\n";
   for (const auto& in : cal.inputs) {
-    h += fmt::format("<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
-                     html_escape(in.role), html_escape(in.path), in.bytes, in.fnv1a64);
+    h +=
+        fmt::format("<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
+                    report::xml_escape(in.role), report::xml_escape(in.path), in.bytes, in.fnv1a64);
   }
   h += "</table>\n</body></html>\n";
   return h;

@@ -41,7 +41,6 @@ VelocityWindowChoice choose_velocity_window(const RobotModel& model, const std::
     halves[1].push_back({static_cast<int>(li), mid, t.back() + pad});
   }
   VelocityWindowChoice c;
-  c.window = 0.0;
   double best = std::numeric_limits<double>::infinity();
   for (const double w : candidates) {  // score: log geometric-mean rms, mean of both folds
     DynamicsFitOptions o = options;

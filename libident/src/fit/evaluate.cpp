@@ -8,6 +8,7 @@
 
 #include "ident/core/error.hpp"
 #include "ident/fit/friction_fit.hpp"
+#include "friction_fit_steps.hpp"
 #include "ident/observe/filter.hpp"
 #include "ident/observe/friction_model.hpp"
 #include "ident/observe/momentum_observer.hpp"
@@ -27,8 +28,8 @@ FrictionSide finite_side(const FrictionSide& s) {
 }
 }  // namespace
 
-FrictionEvaluation evaluate_friction(const RobotModel& model, const FrictionFile& friction,
-                                     const Log& log, const EvaluateOptions& options) {
+void friction_steps::check_log_and_friction(const RobotModel& model, const FrictionFile& friction,
+                                            const Log& log) {
   const int n = model.dof();
   const std::string name = log.path.empty() ? std::string("log") : log.path;
   if (log.n_joints != n)
@@ -37,6 +38,12 @@ FrictionEvaluation evaluate_friction(const RobotModel& model, const FrictionFile
     throw InputError(
         fmt::format("friction model has {} joints, the robot has {}", friction.joints.size(), n));
   }
+}
+
+FrictionEvaluation evaluate_friction(const RobotModel& model, const FrictionFile& friction,
+                                     const Log& log, const EvaluateOptions& options) {
+  const int n = model.dof();
+  friction_steps::check_log_and_friction(model, friction, log);
   ObserverOptions oo;
   oo.gain = friction.observer_gain;
   oo.discretization = friction.discretization.value_or(Discretization::kExact);

@@ -23,6 +23,10 @@ namespace ident::friction_steps {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
+/// @throws InputError naming the log when its joint count is not the robot's, or when the
+/// friction model has another joint count (evaluate_friction, detector_residual).
+void check_log_and_friction(const RobotModel& model, const FrictionFile& friction, const Log& log);
+
 /// "1 sample", "3 samples".
 [[nodiscard]] std::string count_text(std::size_t n, const char* what);
 

@@ -12,6 +12,7 @@
 #include "ident/observe/filter.hpp"
 #include "ident/observe/observer_run.hpp"
 #include "ident/runtime/detector.hpp"
+#include "friction_fit_steps.hpp"
 
 namespace ident {
 namespace {
@@ -264,13 +265,7 @@ double envelope_quantile(std::vector<double>& values, double q) {
 Eigen::MatrixXd detector_residual(const RobotModel& model, const FrictionFile& friction,
                                   const Log& log) {
   const int n = model.dof();
-  const std::string name = log.path.empty() ? std::string("log") : log.path;
-  if (log.n_joints != n)
-    throw_input_error(name, 0, 0, fmt::format("has {} joints, the robot has {}", log.n_joints, n));
-  if (friction.joints.size() != static_cast<std::size_t>(n)) {
-    throw InputError(
-        fmt::format("friction model has {} joints, the robot has {}", friction.joints.size(), n));
-  }
+  friction_steps::check_log_and_friction(model, friction, log);
   // As runtime::Detector: logged dq, the torque read as sampled, the file's gains and step.
   ObserverOptions oo;
   oo.gain = friction.observer_gain;
