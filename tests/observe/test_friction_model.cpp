@@ -97,3 +97,100 @@ TEST_CASE("friction models: closed-form values (Eq. 18) and the column order",
   CHECK(parse<FrictionModelType>("asymmetric") == FrictionModelType::kAsymmetric);
   CHECK_FALSE(parse<FrictionModelType>("Paper"));
 }
+
+TEST_CASE("friction terms: W . theta == friction_torque for every model and term set",
+          "[observe][friction][terms]") {
+  std::mt19937 rng(23);
+  std::uniform_real_distribution<double> par(-3.0, 3.0), vel(-1.0, 1.0), temp(15.0, 50.0);
+  for (FrictionModelType type : kAll) {
+    for (int bits = 0; bits < 8; ++bits) {
+      const FrictionTerms terms{(bits & 1) != 0, (bits & 2) != 0, (bits & 4) != 0};
+      const bool offset = bits % 3 == 0;
+      const int m = friction_parameter_count(type, terms, offset);
+      REQUIRE(friction_parameter_names(type, terms, offset).size() == static_cast<std::size_t>(m));
+      Eigen::VectorXd row(m), theta(m);
+      for (int trial = 0; trial < 50; ++trial) {
+        for (int i = 0; i < m; ++i) theta[i] = par(rng);
+        JointFrictionParameters shape;
+        shape.positive.stribeck_velocity = 0.01 + 0.1 * std::abs(par(rng));
+        shape.negative.stribeck_velocity = 0.01 + 0.1 * std::abs(par(rng));
+        shape.positive.stribeck_exponent = 0.5 + std::abs(par(rng));
+        shape.negative.stribeck_exponent = 0.5 + std::abs(par(rng));
+        shape.reference_temperature = temp(rng);
+        const JointFrictionParameters p = friction_parameters(type, terms, theta, offset, shape);
+        CHECK(friction_theta(type, terms, p, offset) == theta);
+        for (Region region : kRegions) {
+          for (double s : {-1.0, 0.0, 1.0}) {
+            FrictionInput in;
+            in.region = region;
+            in.dq = region == Region::kSlip ? vel(rng) : 1e-4 * vel(rng);
+            in.hold_sign = s;
+            in.temperature = trial % 5 == 0 ? std::nan("") : temp(rng);
+            in.load_torque = 40.0 * par(rng);
+            friction_regressor(type, terms, offset, shape, in, row);
+            INFO("model " << to_string(type) << " terms " << bits << " region "
+                          << static_cast<int>(region) << " s " << s);
+            CHECK(row.dot(theta) ==
+                  Approx(friction_torque(type, terms, p, offset, in)).margin(1e-10));
+          }
+        }
+      }
+    }
+  }
+}
+
+TEST_CASE("friction terms: closed-form values of the Stribeck curve, temperature and load",
+          "[observe][friction][terms]") {
+  JointFrictionParameters p;
+  p.positive.coulomb = 2.0;
+  p.positive.static_friction = 3.0;
+  p.positive.viscous = {0.0, 0.0, 1.5};
+  p.positive.stribeck_velocity = 0.05;
+  p.positive.stribeck_exponent = 2.0;
+  p.positive.temperature.coulomb = -0.04;  // N·m per °C
+  p.positive.temperature.viscous = {0.0, 0.0, -0.03};
+  p.positive.load = 0.01;
+  p.reference_temperature = 30.0;
+  const FrictionTerms all{true, true, true};
+  FrictionInput in;
+  in.region = Region::kSlip;
+  // Stribeck only: at dq -> 0+ the static friction, at dq = v_s the curve is 1/e of the way down.
+  in.dq = 1e-9;
+  CHECK(friction_torque(FrictionModelType::kOdd, FrictionTerms{true, false, false}, p, false, in) ==
+        Approx(3.0).epsilon(1e-6));
+  in.dq = -0.05;
+  CHECK(friction_torque(FrictionModelType::kOdd, FrictionTerms{true, false, false}, p, false, in) ==
+        Approx(-(2.0 + 1.0 / std::exp(1.0)) - 1.5 * 0.05));
+  // All terms at 40 °C with 100 N·m transmitted, fast (no Stribeck left): Coulomb 2 - 0.4 + 1,
+  // viscous (1.5 - 0.3) * dq.
+  in.dq = 2.0;
+  in.temperature = 40.0;
+  in.load_torque = -100.0;
+  CHECK(friction_torque(FrictionModelType::kOdd, all, p, false, in) ==
+        Approx(2.6 + 1.2 * 2.0).epsilon(1e-9));
+  // Without the terms the same parameters are the base model.
+  CHECK(friction_torque(FrictionModelType::kOdd, FrictionTerms{}, p, false, in) ==
+        Approx(2.0 + 3.0));
+  // A NaN temperature is the reference temperature.
+  in.temperature = std::nan("");
+  CHECK(friction_torque(FrictionModelType::kOdd, all, p, false, in) ==
+        Approx(3.0 + 3.0).epsilon(1e-9));
+  // Stick with load: tau_c(T, tau_l) along the holding sign.
+  in.region = Region::kStick;
+  in.hold_sign = -1.0;
+  CHECK(friction_torque(FrictionModelType::kOdd, all, p, false, in) == Approx(-3.0));
+}
+
+TEST_CASE("friction terms: parse_friction_terms", "[observe][friction][terms]") {
+  CHECK_FALSE(parse_friction_terms("").any());
+  CHECK_FALSE(parse_friction_terms("none").any());
+  const FrictionTerms t = parse_friction_terms("load,stribeck");
+  CHECK(t.load);
+  CHECK(t.stribeck);
+  CHECK_FALSE(t.temperature);
+  CHECK(friction_term_names(parse_friction_terms("temperature,load,stribeck")) ==
+        std::vector<std::string>{"stribeck", "temperature", "load"});
+  CHECK_THROWS_WITH(parse_friction_terms("stribek"), Catch::Contains("unknown term 'stribek'"));
+  CHECK_THROWS_WITH(parse_friction_terms("load,load"), Catch::Contains("twice"));
+  CHECK_THROWS(parse_friction_terms("load,"));
+}

@@ -43,6 +43,7 @@
 //   - a column that is linearly dependent on the others on this data (rank test): that column.
 
 #include <Eigen/Core>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -89,6 +90,12 @@ struct TimeSegment {
 
 struct FrictionFitOptions {
   FrictionModelType model = FrictionModelType::kPaper;
+  /// Optional terms on top of `model` (friction_model.hpp; `--terms`). temperature needs
+  /// temp<j> columns in the logs; load uses the transmitted torque tau_l = tau - r (sensorless)
+  /// or tau_J (torque sensor).
+  FrictionTerms terms;
+  /// T_ref, °C, of the temperature term; NaN: per joint, the mean temperature of its fit samples.
+  double reference_temperature = std::numeric_limits<double>::quiet_NaN();
   FitMethod method = FitMethod::kLeastSquares;
   RegressorKind regressor = RegressorKind::kFiltered;
   bool offset = false;  ///< add a constant column (model error, not friction)

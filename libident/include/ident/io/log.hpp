@@ -60,9 +60,13 @@ struct Log {
   bool has_dq_des = false;
   bool has_q_des = false;
   bool has_tau_j = false;
-  Eigen::MatrixXd dq_des;       ///< n×N desired velocity, rad/s; 0×0 unless has_dq_des
-  Eigen::MatrixXd q_des;        ///< n×N desired position, rad; 0×0 unless has_q_des
-  Eigen::MatrixXd tau_j;        ///< n×N joint torque sensor, N·m; 0×0 unless has_tau_j
+  bool has_temperature = false;
+  Eigen::MatrixXd dq_des;  ///< n×N desired velocity, rad/s; 0×0 unless has_dq_des
+  Eigen::MatrixXd q_des;   ///< n×N desired position, rad; 0×0 unless has_q_des
+  Eigen::MatrixXd tau_j;   ///< n×N joint torque sensor, N·m; 0×0 unless has_tau_j
+  /// n×N joint temperatures (columns temp<j>), °C; 0×0 unless has_temperature. A cell may be NaN
+  /// (not measured at that sample): friction is then taken at its reference temperature.
+  Eigen::MatrixXd temperature;
   std::vector<double> contact;  ///< N ground-truth contact labels (0/1); empty when absent
 
   /// True when the log had no dq columns and dq was computed from q by differentiate().

@@ -117,6 +117,9 @@ struct LogReadOptions {
 struct FrictionFile {
   std::string robot;
   FrictionModelType model = FrictionModelType::kPaper;
+  /// Optional terms of the model (extension `terms: [stribeck, temperature, load]`, written only
+  /// when any); the joints' params then carry the terms' parameters (friction_model.hpp).
+  FrictionTerms terms;
   Eigen::VectorXd velocity_deadband;             ///< rad/s, per joint
   Eigen::VectorXd observer_gain;                 ///< 1/s, per joint
   std::optional<RegressorKind> regressor;        ///< nullopt: not written
