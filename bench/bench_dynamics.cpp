@@ -72,6 +72,11 @@ IDENT_DYN_BENCH(M, ident::compute_mass_matrix(s.model, s.ws, q))
 IDENT_DYN_BENCH(g, ident::compute_gravity(s.model, s.ws, q))
 IDENT_DYN_BENCH(c, ident::compute_coriolis(s.model, s.ws, q, dq))
 IDENT_DYN_BENCH(ct_p_energy, ident::compute_momentum_terms(s.model, s.ws, q, dq))
+// The observer's per-sample terms: KDL's gravity plus the momentum recursion (before) against the
+// one recursion that also gives g (compute_observer_terms).
+IDENT_DYN_BENCH(observer_g_kdl_plus_ct, (ident::compute_gravity(s.model, s.ws, q),
+                                         ident::compute_momentum_terms(s.model, s.ws, q, dq)))
+IDENT_DYN_BENCH(observer_terms, ident::compute_observer_terms(s.model, s.ws, q, dq))
 IDENT_DYN_BENCH(ct_fd, ident::compute_coriolis_transpose_fd(s.model, s.ws, q, dq))
 IDENT_DYN_BENCH(tau, ident::compute_inverse_dynamics(s.model, s.ws, q, dq, dq))
 IDENT_DYN_BENCH(tau_parts, inverse_dynamics_by_parts(s, q, dq))

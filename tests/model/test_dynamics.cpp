@@ -5,7 +5,9 @@
 #include <catch2/catch.hpp>
 
 #include <Eigen/Eigenvalues>
+#include <fstream>
 #include <random>
+#include <sstream>
 
 #include "../support/alloc_counter.hpp"
 #include "../support/paths.hpp"
@@ -406,4 +408,61 @@ TEST_CASE("wrong vector sizes are API misuse with expected/got", "[model][dynami
   CHECK_THROWS_WITH(
       compute_inverse_dynamics(model, ws, VectorXd::Zero(2), VectorXd::Zero(2), VectorXd::Zero(3)),
       "ddq: expected 2, got 3");
+}
+
+namespace {
+
+/// models/planar2 with joint 2 made prismatic along its rod (the fuzz seed's variant has a
+/// horizontal axis, on which gravity does no work), written into a scratch folder.
+std::string prismatic_robot_yaml() {
+  const auto dir = test::scratch_dir("observer-terms-prismatic");
+  std::ifstream in(test::source_path("tests/fuzz/seeds/urdf/planar2_prismatic.urdf"));
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string urdf = text.str();
+  const std::string axis = "<axis xyz=\"0 1 0\"/>";
+  const std::size_t joint2 = urdf.find("type=\"prismatic\"");
+  REQUIRE(joint2 != std::string::npos);
+  urdf.replace(urdf.find(axis, joint2), axis.size(), "<axis xyz=\"1 0 0\"/>");
+  std::ofstream(dir / "p.urdf") << urdf;
+  std::ofstream(dir / "robot.yaml")
+      << "format: ident-robot/1\nurdf: p.urdf\nbase_link: base_link\ntip_link: tip\n"
+         "gravity: [0, 0, -9.81]\njoints:\n"
+         "  - {name: joint1, drive_gain: 10, armature: 0.05, torque_limit: 60}\n"
+         "  - {name: joint2, drive_gain: 8, armature: 0.0, torque_limit: 20}\n";
+  return (dir / "robot.yaml").string();
+}
+
+}  // namespace
+
+TEST_CASE(
+    "compute_observer_terms: g(q) of the momentum recursion equals KDL's, p and C^T dq "
+    "unchanged",
+    "[model][dynamics]") {
+  std::vector<std::string> paths = test::all_robot_yamls();
+  paths.push_back(prismatic_robot_yaml());
+  for (const std::string& path : paths) {
+    const RobotModel model = RobotModel::load(path);
+    DynamicsWorkspace a(model), b(model);
+    double largest = 0.0;
+    for (const auto& s : random_states(model, 40, 31)) {
+      compute_gravity(model, a, s.q);  // KDL's recursive Newton-Euler route
+      compute_momentum_terms(model, a, s.q, s.dq);
+      compute_observer_terms(model, b, s.q, s.dq);
+      INFO(path);
+      const double scale = 1.0 + a.g.cwiseAbs().maxCoeff();
+      largest = std::max(largest, a.g.cwiseAbs().maxCoeff());
+      CHECK((b.g - a.g).cwiseAbs().maxCoeff() < 1e-12 * scale);
+      CHECK(b.p == a.p);
+      CHECK(b.ct == a.ct);
+      CHECK(b.potential == a.potential);
+    }
+    CHECK(largest > 1.0);  // gravity did work on these states: the comparison means something
+    const VectorXd q = VectorXd::Constant(model.dof(), 0.3);
+    const VectorXd dq = VectorXd::Constant(model.dof(), 0.2);
+    compute_observer_terms(model, b, q, dq);
+    test::AllocationCounter counter;
+    compute_observer_terms(model, b, q, dq);
+    CHECK(counter.count() == 0);
+  }
 }

@@ -41,6 +41,7 @@ struct DynamicsWorkspace::Impl {
         S(6, n),
         V(6, n + 1),
         h(6, n),
+        wg(6, n),
         M_plus(n, n),
         M_minus(n, n),
         q_tmp(n),
@@ -57,8 +58,8 @@ struct DynamicsWorkspace::Impl {
   KDL::JntArray q, dq, ddq, out;
   KDL::Wrenches f_ext;  // external wrenches on the segments: always zero
   KDL::JntSpaceInertiaMatrix H;
-  std::vector<Eigen::Isometry3d> pose;  // pose[k]: body k in base frame (0 = base)
-  Eigen::Matrix<double, 6, Eigen::Dynamic> S, V, h;
+  std::vector<Eigen::Isometry3d> pose;                   // pose[k]: body k in base frame (0 = base)
+  Eigen::Matrix<double, 6, Eigen::Dynamic> S, V, h, wg;  // wg: each body's weight (spatial)
   Eigen::MatrixXd M_plus, M_minus;
   Eigen::VectorXd q_tmp, rhs;
   Eigen::LLT<Eigen::MatrixXd> llt;
@@ -150,8 +151,13 @@ void compute_coriolis(const RobotModel& model, DynamicsWorkspace& ws, const Vect
   ws.c = w.out.data;
 }
 
-void compute_momentum_terms(const RobotModel& model, DynamicsWorkspace& ws, const VectorCRef& q,
-                            const VectorCRef& dq) {
+namespace {
+
+/// compute_momentum_terms' recursion; with `gravity`, also g(q) into ws.g: body i's weight is the
+/// spatial force [c_i x m_i grav; m_i grav] (about the base origin), G_k the sum over the subtree
+/// of joint k, and g_k = -S_k . G_k (the generalized force of gravity, moved to the left side).
+void momentum_recursion(const RobotModel& model, DynamicsWorkspace& ws, const VectorCRef& q,
+                        const VectorCRef& dq, bool gravity) {
   check_workspace(model, ws);
   check_size("q", model, q);
   check_size("dq", model, dq);
@@ -178,10 +184,19 @@ void compute_momentum_terms(const RobotModel& model, DynamicsWorkspace& ws, cons
     const double arm = drives[static_cast<std::size_t>(k)].armature;
     kinetic += 0.5 * (omega.dot(L) + v_o.dot(P)) + 0.5 * arm * dq[k] * dq[k];
     potential -= b.mass * grav.dot(c);
+    if (gravity) {
+      const Eigen::Vector3d weight = b.mass * grav;
+      w.wg.col(k) << c.cross(weight), weight;
+    }
   }
   Vector6d H = Vector6d::Zero();
+  Vector6d G = Vector6d::Zero();
   for (int k = w.n - 1; k >= 0; --k) {
     H += w.h.col(k);
+    if (gravity) {
+      G += w.wg.col(k);
+      ws.g[k] = -w.S.col(k).dot(G);
+    }
     const Vector6d s = w.S.col(k);
     const Vector6d vp = w.V.col(k);  // velocity of the body carrying joint k's axis
     // dS/dt = V_{k-1} x S_k  (spatial motion cross product)
@@ -193,6 +208,18 @@ void compute_momentum_terms(const RobotModel& model, DynamicsWorkspace& ws, cons
   }
   ws.kinetic = kinetic;
   ws.potential = potential;
+}
+
+}  // namespace
+
+void compute_momentum_terms(const RobotModel& model, DynamicsWorkspace& ws, const VectorCRef& q,
+                            const VectorCRef& dq) {
+  momentum_recursion(model, ws, q, dq, false);
+}
+
+void compute_observer_terms(const RobotModel& model, DynamicsWorkspace& ws, const VectorCRef& q,
+                            const VectorCRef& dq) {
+  momentum_recursion(model, ws, q, dq, true);
 }
 
 void compute_dynamics(const RobotModel& model, DynamicsWorkspace& ws, const VectorCRef& q,

@@ -54,8 +54,7 @@ void MomentumObserver::update(double t, const VectorCRef& q, const VectorCRef& d
     throw std::invalid_argument("MomentumObserver::update: time must increase, got t = " +
                                 std::to_string(t) + " after " + std::to_string(t_));
   }
-  compute_gravity(model_, ws_, q);             // checks q's size
-  compute_momentum_terms(model_, ws_, q, dq);  // checks dq's size
+  compute_observer_terms(model_, ws_, q, dq);  // checks q's and dq's sizes
   const double energy = ws_.kinetic + ws_.potential;
   const bool held = timing_ == TorqueTiming::kHeld && samples_ > 0;
   // The power input at the end of the step: with a held torque, the previous sample's torque.

@@ -84,8 +84,7 @@ ObserverRun run_momentum_observer(const RobotModel& model, const Log& log,
           DynamicsWorkspace ws(model);
           for (Eigen::Index i = b; i < e; ++i) {
             const Eigen::Index k = k0 + i;
-            compute_gravity(model, ws, log.q.col(k));
-            compute_momentum_terms(model, ws, log.q.col(k), dq.col(k));
+            compute_observer_terms(model, ws, log.q.col(k), dq.col(k));
             for (int j = 0; j < n; ++j) known(j, i) = ws.ct[j] - ws.g[j];
             p.col(i) = ws.p;
             E[i] = ws.kinetic + ws.potential;

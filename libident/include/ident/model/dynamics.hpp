@@ -61,6 +61,12 @@ void compute_coriolis(const RobotModel& model, DynamicsWorkspace& ws, const Vect
 /// No heap allocation.
 void compute_momentum_terms(const RobotModel& model, DynamicsWorkspace& ws, const VectorCRef& q,
                             const VectorCRef& dq);
+/// compute_momentum_terms and g(q) into ws.g from the same O(n) recursion (each body's weight as
+/// a spatial force, summed over the subtree; no KDL): what the momentum observer needs per sample
+/// (p, C^T dq, g, energies) in one pass. compute_gravity (KDL) is its independent check.
+/// No heap allocation.
+void compute_observer_terms(const RobotModel& model, DynamicsWorkspace& ws, const VectorCRef& q,
+                            const VectorCRef& dq);
 /// Everything above: M, g, C dq, C^T dq, p, energies. No heap allocation.
 void compute_dynamics(const RobotModel& model, DynamicsWorkspace& ws, const VectorCRef& q,
                       const VectorCRef& dq);
