@@ -76,7 +76,7 @@ TEST_CASE("column map errors name file, line, column and key", "[io]") {
         "m.yaml:2:1: key 'colums': unknown key (allowed: format, header, columns)");
   CHECK(map_error(kFormat + "columns:\n  q1: 2\n  foo: 3\n") ==
         "m.yaml:4:3: key 'columns.foo': unknown column name (ours are t, q<j>, dq<j>, tau<j>, "
-        "i<j>, dq_des<j>, q_des<j>, tau_j<j>, contact)");
+        "i<j>, dq_des<j>, q_des<j>, tau_j<j>, temp<j>, contact)");
   CHECK(map_error(kFormat + "columns:\n  dq1: {column: 8, offset: 1}\n") ==
         "m.yaml:3:20: key 'columns.dq1.offset': unknown key (allowed: column, scale)");
   CHECK(map_error(kFormat + "header: false\ncolumns:\n  t: Time\n") ==
@@ -117,7 +117,7 @@ TEST_CASE("load_column_map reads a file and names it in errors", "[io]") {
   CHECK_THROWS_MATCHES(load_column_map(path), InputError,
                        Catch::Message(path + ":4:3: key 'columns.qq1': unknown column name (ours "
                                              "are t, q<j>, dq<j>, tau<j>, i<j>, dq_des<j>, "
-                                             "q_des<j>, tau_j<j>, contact)"));
+                                             "q_des<j>, tau_j<j>, temp<j>, contact)"));
   CHECK_THROWS_MATCHES(load_column_map(path + ".none"), InputError,
                        Catch::Message(path + ".none: no such file"));
 }

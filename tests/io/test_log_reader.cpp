@@ -606,3 +606,97 @@ TEST_CASE("read_log with a column map: headerless by index", "[io]") {
   CHECK(log.dq_differentiated);
   CHECK(log.comments == std::vector<std::string>{"no header below"});
 }
+
+TEST_CASE("read_log: temp<j> columns (present, absent, NaN or empty cells, partial)", "[io]") {
+  const auto dir = test::scratch_dir("io_temperature");
+  LogOptions opts = joints(2);
+
+  // Present: NaN and empty cells are kept as NaN, without allow_nan and without dropping a row.
+  const std::string present =
+      write_text(dir / "present.csv",
+                 "t,q1,q2,tau1,tau2,temp1,temp2\n"
+                 "0,0.1,0.2,1,2,25.5,nan\n"
+                 "0.001,0.1,0.2,1,2, ,31.25\n"
+                 "0.002,0.1,0.2,1,2,26,-NaN\n");
+  const Log log = read_log(present, opts);
+  REQUIRE(log.has_temperature);
+  REQUIRE(log.temperature.rows() == 2);
+  REQUIRE(log.temperature.cols() == 3);
+  CHECK(log.n_samples() == 3);
+  CHECK(log.dropped_rows.empty());
+  CHECK(log.temperature(0, 0) == 25.5);
+  CHECK(std::isnan(log.temperature(1, 0)));
+  CHECK(std::isnan(log.temperature(0, 1)));
+  CHECK(log.temperature(1, 1) == 31.25);
+  CHECK(log.temperature(0, 2) == 26.0);
+  CHECK(std::isnan(log.temperature(1, 2)));
+
+  // Absent: no temperatures, nothing allocated.
+  const std::string absent =
+      write_text(dir / "absent.csv", "t,q1,q2,tau1,tau2\n0,0,0,0,0\n1,0,0,0,0\n");
+  const Log none = read_log(absent, opts);
+  CHECK_FALSE(none.has_temperature);
+  CHECK(none.temperature.size() == 0);
+
+  // Partial: an error naming the joint that has none.
+  const std::string partial =
+      write_text(dir / "partial.csv", "t,q1,q2,tau1,tau2,temp1\n0,0,0,0,0,20\n1,0,0,0,0,20\n");
+  CHECK_THROWS_WITH(read_log(partial, opts),
+                    Catch::Contains("temp<j> columns are given for some joints only: missing "
+                                    "temp2"));
+
+  // ±inf is not a missing reading: an error as in any column (allow_nan drops the row).
+  const std::string inf =
+      write_text(dir / "inf.csv", "t,q1,q2,tau1,tau2,temp1,temp2\n0,0,0,0,0,20,inf\n"
+                                  "0.001,0,0,0,0,20,21\n0.002,0,0,0,0,20,21\n");
+  CHECK_THROWS_WITH(read_log(inf, opts),
+                    Catch::Contains("temp2") && Catch::Contains("not a finite number"));
+  LogOptions nan_opts = opts;
+  nan_opts.allow_nan = true;
+  const Log dropped = read_log(inf, nan_opts);
+  CHECK(dropped.n_samples() == 2);
+  REQUIRE(dropped.dropped_rows.size() == 1);
+  CHECK(dropped.dropped_rows[0].field == "temp2");
+
+  // Implausible (beyond limits.temperature) is junk like any other column.
+  const std::string junk =
+      write_text(dir / "junk.csv",
+                 "t,q1,q2,tau1,tau2,temp1,temp2\n0,0,0,0,0,20,1e184\n1,0,0,0,0,20,21\n");
+  CHECK_THROWS_WITH(read_log(junk, opts), Catch::Contains("temp2") && Catch::Contains("°C"));
+
+  // A column map reads them from other names, with a scale (here tenths of a degree).
+  const ColumnMap map = parse_column_map(
+      "format: ident-columns/1\ncolumns:\n  t: t\n  q1: q1\n  q2: q2\n  tau1: tau1\n  tau2: tau2\n"
+      "  temp1: {column: T_A, scale: 0.1}\n  temp2: {column: T_B, scale: 0.1}\n",
+      "map.yaml");
+  const std::string theirs =
+      write_text(dir / "theirs.csv",
+                 "t,q1,q2,tau1,tau2,T_A,T_B\n0,0,0,0,0,251,\n1,0,0,0,0,251,0\n");
+  LogOptions map_opts = opts;
+  map_opts.columns = &map;
+  const Log mapped = read_log(theirs, map_opts);
+  REQUIRE(mapped.has_temperature);
+  CHECK(mapped.temperature(0, 0) == Approx(25.1));
+  CHECK(std::isnan(mapped.temperature(1, 0)));
+
+  // An empty temperature cell in a last line without a line end is a reading, not a cut line.
+  const std::string last = write_text(dir / "last.csv",
+                                      "t,q1,q2,tau1,tau2,temp1,temp2\n0,0,0,0,0,20,21\n"
+                                      "0.001,0,0,0,0,20,");
+  const Log kept = read_log(last, opts);
+  CHECK(kept.n_samples() == 2);
+  CHECK(std::isnan(kept.temperature(1, 1)));
+
+  // write_log writes them (NaN as "nan") and read_log reads back the same values.
+  const std::string again = (dir / "again.csv").string();
+  write_log(again, log);
+  const Log back = read_log(again, opts);
+  REQUIRE(back.has_temperature);
+  for (Eigen::Index k = 0; k < 3; ++k) {
+    for (Eigen::Index j = 0; j < 2; ++j) {
+      const double a = log.temperature(j, k);
+      const double b = back.temperature(j, k);
+      CHECK((a == b || (std::isnan(a) && std::isnan(b))));
+    }
+  }
+}

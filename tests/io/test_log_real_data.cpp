@@ -3,6 +3,7 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 
@@ -243,4 +244,41 @@ TEST_CASE("real data: Panda log in the contract's own format", "[io][real]") {
   CHECK_THROWS_MATCHES(read_log(path, opts), InputError,
                        Catch::Message(path + ":3:21: column 'q7' (field 8) is for joint 7, but the "
                                              "robot has 6 joints"));
+}
+
+TEST_CASE("real data: Kinova Gen3 joint temperatures through a column map", "[io][real]") {
+  if (!test::shared_data_available()) {
+    WARN("shared data folder " IDENT_SHARED_DATA " not found: skipped");
+    return;
+  }
+  // tests/io/gen3_temperature.columns.yaml: the data's gen3.columns.yaml plus Temp1..7.
+  const ColumnMap map =
+      load_column_map(test::source_path("tests/io/gen3_temperature.columns.yaml"));
+  LogOptions opts;
+  opts.n_joints = 7;
+  opts.columns = &map;
+  const std::string path =
+      test::shared_path("kinova_gen3/data/kinova/identification_data/Trajectory1.csv");
+  const Log log = read_log(path, opts);
+  REQUIRE(log.has_temperature);
+  CHECK(log.temperature.cols() == static_cast<Eigen::Index>(log.n_samples()));
+  // Temp1..7 are fields 37..43 (Time, Position1..7, Velocity1..7, Torque1..7, TorqueSm1..7,
+  // TorqueCur1..7 before them).
+  std::ifstream in(path);
+  std::string header;
+  std::string row;
+  std::getline(in, header);
+  std::getline(in, row);
+  const char* p = row.c_str();
+  for (int f = 1; f < 37; ++f) p = std::strchr(p, ',') + 1;
+  for (int j = 0; j < 7; ++j) {
+    CHECK(log.temperature(j, 0) == std::strtod(p, nullptr));
+    p = std::strchr(p, ',') + 1;
+  }
+  // Plausible joint temperatures for an arm in a lab, °C.
+  CHECK(log.temperature.minCoeff() > 15.0);
+  CHECK(log.temperature.maxCoeff() < 60.0);
+  // The rest reads as with the data's own map.
+  CHECK(log.q(0, 0) == -1.57077);
+  CHECK(log.tau(0, 0) == 1.7669);
 }

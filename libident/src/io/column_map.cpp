@@ -106,7 +106,7 @@ ColumnMap read_root(const yaml::Node& root, const std::string& path) {
   }
   columns->check_keys([](const std::string& ours) { return parse_column_name(ours).has_value(); },
                       "unknown column name (ours are t, q<j>, dq<j>, tau<j>, i<j>, dq_des<j>, "
-                      "q_des<j>, tau_j<j>, contact)");
+                      "q_des<j>, tau_j<j>, temp<j>, contact)");
   for (const auto& [k, v] : columns->entries()) {
     const ColumnSource src = read_entry(v, map.header);
     // One log column feeds one of ours: a second reader of it is a mistake in the map.

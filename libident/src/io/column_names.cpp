@@ -9,7 +9,7 @@ namespace ident {
 namespace {
 
 // The joint number is split off first, so each prefix is compared whole.
-constexpr std::array<std::pair<std::string_view, ColumnKind>, 7> kPerJoint{{
+constexpr std::array<std::pair<std::string_view, ColumnKind>, 8> kPerJoint{{
     {"q", ColumnKind::kQ},
     {"dq", ColumnKind::kDq},
     {"tau", ColumnKind::kTau},
@@ -17,6 +17,7 @@ constexpr std::array<std::pair<std::string_view, ColumnKind>, 7> kPerJoint{{
     {"dq_des", ColumnKind::kDqDes},
     {"q_des", ColumnKind::kQDes},
     {"tau_j", ColumnKind::kTauJ},
+    {"temp", ColumnKind::kTemp},
 }};
 
 }  // namespace
@@ -58,6 +59,8 @@ std::string_view column_prefix(ColumnKind kind) {
       return "tau_j";
     case ColumnKind::kContact:
       return "contact";
+    case ColumnKind::kTemp:
+      return "temp";
   }
   return "?";
 }

@@ -43,7 +43,7 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // t(a)| + 0.05 rad (quantization and time-stamp jitter).
 constexpr double kJumpSpeedFactor = 2.0;
 constexpr double kJumpSlack = 0.05;
-constexpr std::size_t kKinds = 9;
+constexpr std::size_t kKinds = 10;
 
 std::size_t kind_index(ColumnKind k) { return static_cast<std::size_t>(k); }
 
@@ -363,6 +363,8 @@ double limit_for(ColumnKind kind, const PlausibilityLimits& lim) {
       return lim.tau;
     case ColumnKind::kCurrent:
       return lim.current;
+    case ColumnKind::kTemp:
+      return lim.temperature;
     case ColumnKind::kTime:
     case ColumnKind::kContact:
       return kInf;
@@ -383,6 +385,8 @@ std::string_view unit_of(ColumnKind kind) {
       return "N·m";
     case ColumnKind::kCurrent:
       return "A";
+    case ColumnKind::kTemp:
+      return "°C";
     case ColumnKind::kTime:
       return "s";
     case ColumnKind::kContact:
@@ -487,7 +491,8 @@ void check_complete(const Layout& L, SlotTable& table, const std::vector<Slot>& 
     fail_missing(L, fmt::format("missing required column(s) {} (the robot has {} joints)",
                                 table.missing(drive), n));
   }
-  for (ColumnKind k : {ColumnKind::kDq, ColumnKind::kDqDes, ColumnKind::kQDes, ColumnKind::kTauJ}) {
+  for (ColumnKind k : {ColumnKind::kDq, ColumnKind::kDqDes, ColumnKind::kQDes, ColumnKind::kTauJ,
+                       ColumnKind::kTemp}) {
     const int c = table.count(k);
     if (c > 0 && c < n) {
       fail_missing(L, fmt::format("{}<j> columns are given for some joints only: missing {} (give "
@@ -749,6 +754,7 @@ bool is_cut(const Line& line, std::size_t width, const std::vector<Slot>& slots)
     const std::size_t left = b < line.e ? static_cast<std::size_t>(line.e - b) : 0;
     const void* comma = left > 0 ? std::memchr(b, ',', left) : nullptr;
     const char* e = trim_end(b, comma != nullptr ? static_cast<const char*>(comma) : line.e);
+    if (s.kind == ColumnKind::kTemp && b == e) continue;  // an empty temperature cell is NaN
     double v = 0.0;
     const auto res = parse_double(b, e, v);
     if ((res.ec != std::errc{} && res.ec != std::errc::result_out_of_range) || res.ptr != e) {
@@ -866,7 +872,8 @@ std::size_t drop_position_jumps(const LogOptions& opts, std::size_t N, LineCurso
     if (kept != k) {
       const auto to = static_cast<Eigen::Index>(kept);
       const auto from = static_cast<Eigen::Index>(k);
-      for (Eigen::MatrixXd* m : {&log.q, &log.dq, &log.tau, &log.dq_des, &log.q_des, &log.tau_j}) {
+      for (Eigen::MatrixXd* m :
+       {&log.q, &log.dq, &log.tau, &log.dq_des, &log.q_des, &log.tau_j, &log.temperature}) {
         if (m->size() > 0) m->col(to) = m->col(from);
       }
       log.t[kept] = log.t[k];
@@ -980,6 +987,7 @@ bool allocate_buffers(SlotTable& table, int n, std::size_t capacity, Log& log) {
   log.has_dq_des = table.count(ColumnKind::kDqDes) == n;
   log.has_q_des = table.count(ColumnKind::kQDes) == n;
   log.has_tau_j = table.count(ColumnKind::kTauJ) == n;
+  log.has_temperature = table.count(ColumnKind::kTemp) == n;
   log.tau_from_current = table.count(ColumnKind::kCurrent) == n;
   const bool have_contact = table(ColumnKind::kContact, 0) >= 0;
   auto allocate = [&](Eigen::MatrixXd& m) {
@@ -998,13 +1006,15 @@ bool allocate_buffers(SlotTable& table, int n, std::size_t capacity, Log& log) {
   if (log.has_dq_des) allocate(log.dq_des);
   if (log.has_q_des) allocate(log.q_des);
   if (log.has_tau_j) allocate(log.tau_j);
+  if (log.has_temperature) allocate(log.temperature);
   if (have_contact) allocate_vector(log.contact);
   return have_dq;
 }
 
 // Hot-loop view of the slots, in field order: field, scale, limit, destination (base pointer
 // and stride per sample: Eigen is column-major, m(j, k) is at m.data()[j + k * n]) and factor
-// (the drive gain for currents, else 1).
+// (the drive gain for currents, else 1); whether a NaN or empty cell is a value (temperatures:
+// a sensor that drops out does not drop the row).
 struct RowPlan {
   std::vector<std::size_t> order;  // slot of each entry
   std::vector<std::size_t> field_of;
@@ -1013,6 +1023,7 @@ struct RowPlan {
   std::vector<double> factor_of;
   std::vector<double*> dst_of;
   std::vector<std::size_t> stride_of;
+  std::vector<char> nan_ok_of;
 };
 
 RowPlan plan_rows(const std::vector<Slot>& slots, const LogOptions& opts, Log& log) {
@@ -1024,6 +1035,7 @@ RowPlan plan_rows(const std::vector<Slot>& slots, const LogOptions& opts, Log& l
   matrix[kind_index(ColumnKind::kDqDes)] = &log.dq_des;
   matrix[kind_index(ColumnKind::kQDes)] = &log.q_des;
   matrix[kind_index(ColumnKind::kTauJ)] = &log.tau_j;
+  matrix[kind_index(ColumnKind::kTemp)] = &log.temperature;
   const std::size_t ns = slots.size();
   RowPlan plan;
   plan.order.resize(ns);
@@ -1036,11 +1048,13 @@ RowPlan plan_rows(const std::vector<Slot>& slots, const LogOptions& opts, Log& l
   plan.factor_of.assign(ns, 1.0);
   plan.dst_of.resize(ns);
   plan.stride_of.assign(ns, 1);
+  plan.nan_ok_of.assign(ns, 0);
   for (std::size_t i = 0; i < ns; ++i) {
     const Slot& s = slots[plan.order[i]];
     plan.field_of[i] = s.field;
     plan.scale_of[i] = s.scale;
     plan.limit_of[i] = s.limit;
+    plan.nan_ok_of[i] = s.kind == ColumnKind::kTemp ? 1 : 0;
     if (s.kind == ColumnKind::kTime) {
       plan.dst_of[i] = log.t.data();
     } else if (s.kind == ColumnKind::kContact) {
@@ -1075,6 +1089,7 @@ PassResult parse_rows(const Layout& L, const std::vector<Slot>& slots, const Row
   double* const* const dst_of = plan.dst_of.data();
   const std::size_t* const stride_of = plan.stride_of.data();
   const std::size_t* const order = plan.order.data();
+  const char* const nan_ok_of = plan.nan_ok_of.data();
   std::size_t k = 0;  // samples kept so far
   std::size_t prev_line = 0;
   const bool allow_nan = L.opts.allow_nan;
@@ -1097,16 +1112,20 @@ PassResult parse_rows(const Layout& L, const std::vector<Slot>& slots, const Row
         const char* p = res.ptr;
         while (p < e && is_blank(*p)) ++p;
         if (res.ec != std::errc{} || (p < e && *p != ',') || (num != s && *num == '-')) {
-          if (!(drop_invalid && res.ec == std::errc::result_out_of_range && num == s &&
-                (p == e || *p == ','))) {
-            fail_cell(path, line, c, slots[order[oi]], res.ec);
+          if (nan_ok_of[oi] != 0 && num == s && res.ptr == num && (p == e || *p == ',')) {
+            v = std::numeric_limits<double>::quiet_NaN();  // an empty temperature cell
+          } else {
+            if (!(drop_invalid && res.ec == std::errc::result_out_of_range && num == s &&
+                  (p == e || *p == ','))) {
+              fail_cell(path, line, c, slots[order[oi]], res.ec);
+            }
+            // Beyond a double's range: implausible, whatever the column.
+            if (bad == kRowOk) bad = static_cast<long>(order[oi]);
           }
-          // Beyond a double's range: implausible, whatever the column.
-          if (bad == kRowOk) bad = static_cast<long>(order[oi]);
         }
         do {
           const double x = v * scale_of[oi];
-          if (!(std::fabs(x) <= limit_of[oi])) {
+          if (!(std::fabs(x) <= limit_of[oi]) && !(nan_ok_of[oi] != 0 && std::isnan(x))) {
             if (!allow_nan || std::isfinite(x)) {
               reject_value(path, line, c, slots[order[oi]], x, drop_invalid);
             }
@@ -1240,7 +1259,8 @@ bool parse_rows_parallel(const Layout& L, const std::vector<Slot>& slots, const 
 void shrink_to(std::size_t N, int n, Log& log) {
   const Eigen::Index NN = static_cast<Eigen::Index>(N);
   log.t.resize(N);
-  for (Eigen::MatrixXd* m : {&log.q, &log.dq, &log.tau, &log.dq_des, &log.q_des, &log.tau_j}) {
+  for (Eigen::MatrixXd* m :
+       {&log.q, &log.dq, &log.tau, &log.dq_des, &log.q_des, &log.tau_j, &log.temperature}) {
     if (m->size() > 0) m->conservativeResize(n, NN);
   }
   if (!log.contact.empty()) log.contact.resize(N);

@@ -45,6 +45,7 @@ void write_log(const std::string& path, const Log& log) {
   if (log.has_dq_des) check_matrix("dq_des", log.dq_des, n, N);
   if (log.has_q_des) check_matrix("q_des", log.q_des, n, N);
   if (log.has_tau_j) check_matrix("tau_j", log.tau_j, n, N);
+  if (log.has_temperature) check_matrix("temperature", log.temperature, n, N);
   const bool has_contact = !log.contact.empty();
   if (has_contact && log.contact.size() != N) {
     throw_size_mismatch("write_log: contact (one per sample)", N, log.contact.size());
@@ -52,7 +53,8 @@ void write_log(const std::string& path, const Log& log) {
 
   std::string out;
   const std::size_t per_row =
-      3 + (log.has_dq_des ? 1 : 0) + (log.has_q_des ? 1 : 0) + (log.has_tau_j ? 1 : 0);
+      3 + (log.has_dq_des ? 1 : 0) + (log.has_q_des ? 1 : 0) + (log.has_tau_j ? 1 : 0) +
+      (log.has_temperature ? 1 : 0);
   out.reserve(256 + N * (static_cast<std::size_t>(n) * per_row + 2) * 14);
 
   // Comments, then metadata that no comment already carries ("key: value" as read_log parses it).
@@ -75,6 +77,7 @@ void write_log(const std::string& path, const Log& log) {
   if (log.has_dq_des) blocks.emplace_back(&log.dq_des, ColumnKind::kDqDes);
   if (log.has_q_des) blocks.emplace_back(&log.q_des, ColumnKind::kQDes);
   if (log.has_tau_j) blocks.emplace_back(&log.tau_j, ColumnKind::kTauJ);
+  if (log.has_temperature) blocks.emplace_back(&log.temperature, ColumnKind::kTemp);
   out += 't';
   for (const auto& [m, kind] : blocks) {
     for (int j = 1; j <= n; ++j) {

@@ -9,6 +9,7 @@
 //   dq_des<j>    desired velocity, rad/s        (optional)
 //   q_des<j>     desired position, rad          (optional)
 //   tau_j<j>     joint torque sensor, N·m       (optional)
+//   temp<j>      joint temperature, °C          (optional; NaN or empty cells allowed)
 //   contact      0/1 ground-truth label         (optional; never used for fitting)
 //
 // j is the 1-based joint number written in decimal without leading zeros ("q1", "dq_des12").
@@ -19,7 +20,8 @@
 
 namespace ident {
 
-enum class ColumnKind { kTime, kQ, kDq, kTau, kCurrent, kDqDes, kQDes, kTauJ, kContact };
+enum class ColumnKind { kTime, kQ, kDq, kTau, kCurrent, kDqDes, kQDes, kTauJ, kContact,
+                        kTemp };
 
 /// One of our column names, split: `kind` and the 1-based `joint` (0 for t and contact).
 struct ColumnName {

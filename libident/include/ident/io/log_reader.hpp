@@ -15,7 +15,8 @@
 // - A cell is a decimal floating-point number (std::from_chars general format: "1", "-2.5",
 //   "3e-4", ".5"), optionally surrounded by spaces/tabs; one leading '+' is accepted. "nan",
 //   "inf" (any case, any sign) parse but are rejected as non-finite (see allow_nan). Empty cells,
-//   hex, thousands separators, quotes are errors.
+//   hex, thousands separators, quotes are errors. Exception: a temp<j> cell may be NaN or empty
+//   (kept as NaN, the row is not dropped; see read_log).
 // - Scale (from the map) is applied after parsing; then the plausibility limits are checked.
 //
 // Errors: InputError with one line "path:line:column: what", line the 1-based physical line and
@@ -30,9 +31,9 @@
 // - allow_nan: rows with a NaN/±inf cell in a column that is read.
 // - drop_invalid_rows: rows that cannot be a sample of a real robot, in three ways:
 //   1. implausible value: a cell beyond PlausibilityLimits (|q| > 100 rad, |dq| > 100 rad/s,
-//      |tau| > 1e5 N·m, |i| > 1e4 A: orders of magnitude past any arm's range, yet far below the
-//      1e180-type numbers uninitialised memory prints as), |dq<j>| > 2 * velocity_limit(j) where
-//      that is known, or a number beyond a double's range;
+//      |tau| > 1e5 N·m, |i| > 1e4 A, |temp| > 1000 °C: orders of magnitude past any arm's range,
+//      yet far below the 1e180-type numbers uninitialised memory prints as), |dq<j>| > 2 *
+//      velocity_limit(j) where that is known, or a number beyond a double's range;
 //   2. time not increasing: t not after the previous kept row (a duplicate or a step back);
 //      more than kMaxTimeOrderRun such rows in a row are an error (a reset clock, or a junk
 //      time stamp far ahead, would otherwise take the rest of the log with it);
@@ -69,6 +70,7 @@ struct PlausibilityLimits {
   double dq = 100.0;       ///< rad/s, for dq<j> and dq_des<j>
   double tau = 1.0e5;      ///< N·m, for tau<j> and tau_j<j>
   double current = 1.0e4;  ///< A, for i<j> (before the gain)
+  double temperature = 1.0e3;  ///< °C, for temp<j> (NaN cells are allowed, see read_log)
 };
 
 /// With drop_invalid_rows: more consecutive rows than this whose time is not after the last kept
@@ -108,7 +110,11 @@ struct LogOptions {
 /// dq: when the log has no dq<j> columns, dq = differentiate(t, q) and dq_differentiated = true
 /// (needs >= 2 samples). tau: from tau<j>, or tau(j-1, k) = current_gain(j-1) * i<j> at sample k
 /// (tau_from_current).
-/// The optional families (dq, dq_des, q_des, tau_j) must be present for all joints or none.
+/// The optional families (dq, dq_des, q_des, tau_j, temp) must be present for all joints or none.
+/// Temperatures (temp<j>, Log::temperature): a cell that is NaN ("nan", any case or sign) or
+/// empty is kept as NaN (a sensor that drops out; friction is then taken at its reference
+/// temperature), with or without allow_nan; ±inf and implausible values are handled as in any
+/// other column.
 /// Time-step statistics and gaps (dt > kGapFactor * median) are filled in. `contact` is read as
 /// any finite number (not checked to be 0/1).
 ///

@@ -3,11 +3,11 @@
 //
 // Layout: the comments first, one "# <comment>" line each (then any metadata entry that no
 // comment carries, as "# key: value"), then the header
-//   t,q1..qn,dq1..dqn,tau1..taun[,dq_des1..n][,q_des1..n][,tau_j1..n][,contact]
+//   t,q1..qn,dq1..dqn,tau1..taun[,dq_des1..n][,q_des1..n][,tau_j1..n][,temp1..n][,contact]
 // and one row per sample. Numbers are written in the shortest form that reads back to the same
 // double (std::to_chars), so write -> read reproduces every value bit for bit. dq is always
 // written (also when it was differentiated), tau always as torque (also when it came from
-// currents). Line ends "\n".
+// currents). A NaN temperature is written "nan" (read back as NaN). Line ends "\n".
 
 #include <string>
 
