@@ -34,7 +34,17 @@ struct SimulateOptions {
   unsigned long long seed = 1;
   std::string friction_model = "odd";
   bool stribeck = false;
+  double stribeck_exponent = 0.0;  // delta of the dip; 0: the truth's (2 when drawn)
   bool no_friction = false;
+  // Friction that changes (docs/simulator.md): warm-up temperatures (one value or one per joint;
+  // any given switches the temperature model and the temp<j> columns on), per-°C coefficient k
+  // (p_T = k p), load friction mu.
+  std::vector<double> temperature_start;        // °C (default: the reference temperature)
+  std::vector<double> temperature_rise;         // °C (default 0)
+  std::vector<double> warmup_time;              // s, time constant (default 600)
+  std::vector<double> temperature_coefficient;  // 1/°C
+  double reference_temperature = 25.0;          // °C, T_ref of those coefficients
+  std::vector<double> load_friction;            // mu (dimensionless)
   double payload_mass = 0.0;
   std::vector<double> payload_com;      // x,y,z in the tip frame
   std::vector<double> payload_inertia;  // ixx,iyy,izz[,ixy,ixz,iyz] about the com

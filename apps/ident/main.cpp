@@ -260,6 +260,39 @@ CLI::App* add_simulate_command(CLI::App& app, SimulateOptions& sim) {
       ->capture_default_str();
   cmd_sim->add_flag("--stribeck", sim.stribeck,
                     "add a Stribeck dip from static to Coulomb friction");
+  cmd_sim
+      ->add_option("--stribeck-exponent", sim.stribeck_exponent,
+                   "exponent delta of the Stribeck dip exp(-(|dq|/v_s)^delta) (default: 2, or the "
+                   "--friction-truth's)")
+      ->check(CLI::PositiveNumber);
+  cmd_sim
+      ->add_option("--temperature-start", sim.temperature_start,
+                   "joint temperature at t = 0, °C, one value or one per joint: switches the "
+                   "warm-up model and the temp<j> columns on (default: --reference-temperature)")
+      ->delimiter(',');
+  cmd_sim
+      ->add_option("--temperature-rise", sim.temperature_rise,
+                   "warm-up: T = start + rise (1 - exp(-t / warmup-time)), °C, one or per joint "
+                   "(default 0)")
+      ->delimiter(',');
+  cmd_sim
+      ->add_option("--warmup-time", sim.warmup_time,
+                   "warm-up time constant, s, one or per joint (default 600)")
+      ->delimiter(',');
+  cmd_sim
+      ->add_option("--temperature-coefficient", sim.temperature_coefficient,
+                   "k, 1/°C, one or per joint: friction scaled by 1 + k (T - T_ref), i.e. every "
+                   "parameter p gets p_T = k p (e.g. -0.01: -20 % over 20 °C)")
+      ->delimiter(',');
+  cmd_sim
+      ->add_option("--reference-temperature", sim.reference_temperature,
+                   "T_ref of --temperature-coefficient, °C")
+      ->capture_default_str();
+  cmd_sim
+      ->add_option("--load-friction", sim.load_friction,
+                   "mu, one or per joint: Coulomb friction grows by mu |tau_l| (tau_l the "
+                   "transmitted torque, tau_m - tau_f)")
+      ->delimiter(',');
   cmd_sim->add_flag("--no-friction", sim.no_friction, "simulate without friction");
   cmd_sim->add_option("--payload-mass", sim.payload_mass, "payload on the tip link, kg (0: none)")
       ->check(CLI::NonNegativeNumber);

@@ -40,6 +40,43 @@ std::string urdf_beside(const std::string& robot_yaml) {
   return (p.parent_path() / (stem + ".urdf")).string();
 }
 
+/// One value for every joint, or one per joint (`flag` names the option in the error).
+Eigen::VectorXd per_joint(const std::vector<double>& v, int n, const char* flag) {
+  if (v.size() == 1) return Eigen::VectorXd::Constant(n, v.front());
+  if (static_cast<int>(v.size()) != n)
+    throw UsageError(fmt::format("{}: expected 1 value or {} (one per joint), got {}", flag, n,
+                                 v.size()));
+  return Eigen::Map<const Eigen::VectorXd>(v.data(), n);
+}
+
+/// The warm-up temperatures and the friction terms of the options (docs/simulator.md).
+void friction_that_changes(const SimulateOptions& o, int n, sim::SimOptions& s) {
+  if (!o.temperature_start.empty() || !o.temperature_rise.empty() || !o.warmup_time.empty()) {
+    sim::WarmUp w;
+    w.start = o.temperature_start.empty()
+                  ? Eigen::VectorXd::Constant(n, o.reference_temperature)
+                  : per_joint(o.temperature_start, n, "--temperature-start");
+    w.rise = o.temperature_rise.empty() ? Eigen::VectorXd::Zero(n)
+                                        : per_joint(o.temperature_rise, n, "--temperature-rise");
+    w.time_constant = o.warmup_time.empty() ? Eigen::VectorXd::Constant(n, 600.0)
+                                            : per_joint(o.warmup_time, n, "--warmup-time");
+    if (!(w.time_constant.array() > 0.0).all())
+      throw UsageError("--warmup-time: must be > 0");
+    s.warmup = w;
+  }
+  if (!o.temperature_coefficient.empty()) {
+    s.friction_terms.temperature_coefficient =
+        per_joint(o.temperature_coefficient, n, "--temperature-coefficient");
+  }
+  s.friction_terms.reference_temperature = o.reference_temperature;
+  if (!o.load_friction.empty()) {
+    const Eigen::VectorXd mu = per_joint(o.load_friction, n, "--load-friction");
+    if ((mu.array() < 0.0).any()) throw UsageError("--load-friction: must be >= 0");
+    s.friction_terms.load = mu;
+  }
+  if (o.stribeck_exponent > 0.0) s.friction_terms.stribeck_exponent = o.stribeck_exponent;
+}
+
 /// SimOptions from the command's options (`model`: the robot simulated, `nominal`: the
 /// controller's).
 sim::SimOptions sim_options(const SimulateOptions& o, const RobotModel& nominal,
@@ -105,6 +142,7 @@ sim::SimOptions sim_options(const SimulateOptions& o, const RobotModel& nominal,
     for (const auto& d : nominal.drives()) names.push_back(d.name);
     s.friction = sim::read_friction_truth(o.friction_truth, names);
   }
+  friction_that_changes(o, model.dof(), s);
   return s;
 }
 

@@ -11,3 +11,7 @@ ident_add_test(test_trajectory_file SOURCES test_trajectory_file.cpp
   LIBS ident_sim ident_excite ident_model ident_io)
 target_compile_definitions(test_trajectory_file PRIVATE IDENT_EXE="$<TARGET_FILE:ident>")
 add_dependencies(test_trajectory_file ident)
+# Friction that changes in the simulator: the temperature, load and Stribeck law at logged
+# samples, the temp<j> columns, truth.yaml's term keys read back.
+ident_add_test(test_sim_terms SOURCES test_sim_terms.cpp
+  LIBS ident_sim ident_observe ident_io ident_model)

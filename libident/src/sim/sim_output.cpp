@@ -60,6 +60,7 @@ void write_sim_log(const std::string& path, const SimResult& r, const SimOptions
   names("q_des");
   out += ",contact";
   if (opt.sensors.torque_sensor) names("tau_j");
+  if (log.has_temperature) names("temp");
   if (opt.truth_columns) {
     names("tau_f");
     names("tau_c");
@@ -85,6 +86,9 @@ void write_sim_log(const std::string& path, const SimResult& r, const SimOptions
     if (opt.sensors.torque_sensor) {
       for (int j = 0; j < n; ++j) out += ',', put(out, log.tau_j(j, c), 4);
     }
+    if (log.has_temperature) {
+      for (int j = 0; j < n; ++j) out += ',', put(out, log.temperature(j, c), 3);
+    }
     if (opt.truth_columns) {
       for (int j = 0; j < n; ++j) out += ',', put(out, r.tau_f(j, c), 5);
       for (int j = 0; j < n; ++j) out += ',', put(out, r.tau_c(j, c), 5);
@@ -109,23 +113,60 @@ void write_truth(const std::string& path, const RobotModel& model, const SimResu
   y += "command: " + yaml::quoted(command) + "\n";
   y += fmt::format("seed: {}\n", opt.seed);
   const FrictionForm form = r.friction.empty() ? FrictionForm::kOdd : r.friction.front().form;
-  y += "friction:               # the keys of friction.yaml (docs/formats.md), plus "
-       "stribeck_velocity\n";
-  y += fmt::format("  format: ident-friction/1\n  model: {}\n  joints:\n", form_name(form));
-  auto branch = [&](const FrictionBranch& b, const char* indent) {
+  // Without terms, today's keys (stribeck_velocity: 0); with any, friction.yaml's: a `terms:`
+  // list and per side stribeck {velocity, exponent}, temperature {...} (per °C) and load, per
+  // joint reference_temperature.
+  FrictionTerms terms;
+  for (const auto& f : r.friction) {
+    const FrictionTerms t = f.terms();
+    terms.stribeck = terms.stribeck || t.stribeck;
+    terms.temperature = terms.temperature || t.temperature;
+    terms.load = terms.load || t.load;
+  }
+  if (terms.any()) {
+    y += "friction:               # the keys of friction.yaml (docs/formats.md)\n";
+    std::string names;
+    for (const std::string& t : friction_term_names(terms))
+      names += (names.empty() ? "" : ", ") + t;
+    y += fmt::format("  format: ident-friction/1\n  model: {}\n  terms: [{}]\n  joints:\n",
+                     form_name(form), names);
+  } else {
+    y += "friction:               # the keys of friction.yaml (docs/formats.md), plus "
+         "stribeck_velocity\n";
+    y += fmt::format("  format: ident-friction/1\n  model: {}\n  joints:\n", form_name(form));
+  }
+  auto branch = [&](const FrictionBranch& b, const char* indent, const std::string& joint_level) {
     std::string s;
     s += fmt::format("{}coulomb: {}\n{}static: {}\n{}viscous: {}\n", indent, b.coulomb, indent,
                      b.static_friction, indent, list(b.viscous));
-    s += fmt::format("{}stribeck_velocity: {}\n", indent, b.stribeck_velocity);
+    if (!terms.any()) {
+      s += fmt::format("{}stribeck_velocity: {}\n", indent, b.stribeck_velocity);
+      return s;
+    }
+    if (terms.stribeck) {
+      s += fmt::format("{}stribeck: {{velocity: {}, exponent: {}}}\n", indent, b.stribeck_velocity,
+                       b.stribeck_exponent);
+    }
+    s += joint_level;
+    if (terms.temperature) {
+      const FrictionCoefficients& c = b.temperature;
+      s += fmt::format("{}temperature: {{coulomb: {}, static: {}, viscous: {}}}\n", indent,
+                       c.coulomb, c.static_friction, list(c.viscous));
+    }
+    if (terms.load) s += fmt::format("{}load: {}\n", indent, b.load);
     return s;
   };
   for (const auto& f : r.friction) {
     y += "    - name: " + f.name + "\n";
+    const std::string t_ref =
+        terms.temperature ? fmt::format("reference_temperature: {}\n", f.reference_temperature)
+                          : "";
     if (f.form == FrictionForm::kAsymmetric) {
-      y += "      positive:\n" + branch(f.positive, "        ");
-      y += "      negative:\n" + branch(f.negative, "        ");
+      if (!t_ref.empty()) y += "      " + t_ref;
+      y += "      positive:\n" + branch(f.positive, "        ", "");
+      y += "      negative:\n" + branch(f.negative, "        ", "");
     } else {
-      y += branch(f.positive, "      ");
+      y += branch(f.positive, "      ", t_ref.empty() ? "" : "      " + t_ref);
     }
   }
   if (r.payload) {
@@ -170,6 +211,20 @@ void write_truth(const std::string& path, const RobotModel& model, const SimResu
       "current_resolution: {}, timing_jitter: {}, drop_probability: {}, log_current: {}}}\n",
       s.encoder_counts_per_rev, s.velocity_filter_hz, s.current_noise, s.current_resolution,
       s.timing_jitter, s.drop_probability, s.log_current);
+  if (opt.warmup) {
+    const WarmUp& w = *opt.warmup;
+    auto vec = [](const Eigen::VectorXd& v) {
+      std::string t;
+      for (Eigen::Index i = 0; i < v.size(); ++i) t += fmt::format("{}{}", i > 0 ? ", " : "", v[i]);
+      return "[" + t + "]";
+    };
+    y += fmt::format(
+        "  warmup: {{start: {}, rise: {}, time_constant: {}}}   # temp<j> columns: T = start + "
+        "rise (1 - exp(-t / time_constant)), °C\n",
+        vec(w.start), vec(w.rise), vec(w.time_constant));
+  }
+  if (terms.load)
+    y += "  load_torque: previous physics step's tau_m - tau_f   # tau_l of the load term\n";
   if (s.torque_sensor)
     y += fmt::format(
         "  torque_sensor: {{enabled: true, noise: {}}}   # tau_j<j> columns: tau_m - tau_f - "

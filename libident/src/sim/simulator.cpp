@@ -206,7 +206,44 @@ struct SimRun {
                                                 [&] { return noise.uniform(); }));
       }
     }
+    apply_term_overrides();
     res.payload = opt.payload;
+  }
+
+  /// SimOptions::friction_terms on the truth (no random draw: the seed's truth stays the same).
+  void apply_term_overrides() {
+    const FrictionTermOverrides& o = opt.friction_terms;
+    auto check = [&](const std::optional<VectorXd>& v, const char* what) {
+      if (v && v->size() != n)
+        throw InputError(fmt::format("simulate: {} for {} joints, the robot has {}", what,
+                                     v->size(), n));
+    };
+    check(o.temperature_coefficient, "temperature coefficients");
+    check(o.load, "load friction coefficients");
+    if (o.load && (o.load->array() < 0.0).any())
+      throw InputError("simulate: the load friction coefficient must be >= 0");
+    if (o.stribeck_exponent && !(*o.stribeck_exponent > 0.0))
+      throw InputError("simulate: the Stribeck exponent must be > 0");
+    for (int j = 0; j < n; ++j) {
+      JointFriction& f = res.friction[static_cast<std::size_t>(j)];
+      for (FrictionBranch* b : {&f.positive, &f.negative}) {
+        if (o.temperature_coefficient) {
+          const double k = (*o.temperature_coefficient)[j];
+          b->temperature.coulomb = k * b->coulomb;
+          b->temperature.static_friction = k * b->static_friction;
+          for (std::size_t i = 0; i < 3; ++i) b->temperature.viscous[i] = k * b->viscous[i];
+        }
+        if (o.load) b->load = (*o.load)[j];
+        if (o.stribeck_exponent) b->stribeck_exponent = *o.stribeck_exponent;
+      }
+      if (o.temperature_coefficient) f.reference_temperature = o.reference_temperature;
+    }
+  }
+
+  /// Joint temperatures at t (SimOptions::warmup; NaN without: friction at T_ref).
+  void thermal(double t) {
+    if (!opt.warmup) return;
+    for (int j = 0; j < n; ++j) temp[j] = opt.warmup->at(j, t);
   }
 
   /// Obstacle: a sphere added to MuJoCo's world (via its own XML of the loaded URDF), touching
@@ -362,7 +399,20 @@ struct SimRun {
     mbuf.resize(static_cast<std::size_t>(m->nv * m->nv));
     jacp.resize(static_cast<std::size_t>(3 * m->nv));
     tau_m.resize(n);
+    tau_m.setZero();
     f_applied.resize(n);
+    temp = VectorXd::Constant(n, std::numeric_limits<double>::quiet_NaN());
+    tau_l = VectorXd::Zero(n);
+    if (opt.warmup) {
+      const WarmUp& w = *opt.warmup;
+      if (w.start.size() != n || w.rise.size() != n || w.time_constant.size() != n)
+        throw InputError(fmt::format("simulate: the warm-up needs start, rise and time constant "
+                                     "for each of the {} joints",
+                                     n));
+      if (!(w.time_constant.array() > 0.0).all() || !w.start.allFinite() || !w.rise.allFinite())
+        throw InputError("simulate: warm-up time constants must be > 0, temperatures finite");
+      rows_temp.reserve(estimate);
+    }
     tau_ext.resize(n);
     known.resize(n);
     tf_acc.resize(n);
@@ -412,7 +462,7 @@ struct SimRun {
       tau_m = (1.0 + opt.controller.model_error) * (cw.M * accel + cw.c + cw.g);
       if (opt.controller.friction_feedforward) {
         for (int j = 0; j < n; ++j)
-          tau_m[j] += res.friction[static_cast<std::size_t>(j)].slip(dq_d[j]);
+          tau_m[j] += res.friction[static_cast<std::size_t>(j)].slip(dq_d[j], temp[j], tau_l[j]);
       }
       // A controller in the loop (detector + reaction, reaction_loop.cpp) may replace the command.
       if (opt.control_hook) opt.control_hook->control(t, q_meas, dq_meas, q_d, dq_d, ddq_d, tau_m);
@@ -462,7 +512,7 @@ struct SimRun {
     for (int j = 0; j < n; ++j) {
       const double v = d->qvel[dof[static_cast<std::size_t>(j)]];
       f_applied[j] = (opt.friction_enabled && !stuck[static_cast<std::size_t>(j)])
-                         ? -res.friction[static_cast<std::size_t>(j)].slip(v)
+                         ? -res.friction[static_cast<std::size_t>(j)].slip(v, temp[j], tau_l[j])
                          : 0.0;
     }
     if (opt.friction_enabled && std::any_of(stuck.begin(), stuck.end(), [](bool b) { return b; })) {
@@ -498,8 +548,8 @@ struct SimRun {
         for (std::size_t u = 0; u < S.size(); ++u) {
           const double xu = x[static_cast<Eigen::Index>(u)];
           const int dir = xu > 0.0 ? -1 : 1;  // the joint would move against its holding torque
-          const double ratio =
-              std::abs(xu) / res.friction[static_cast<std::size_t>(S[u])].breakaway(dir);
+          const JointFriction& fu = res.friction[static_cast<std::size_t>(S[u])];
+          const double ratio = std::abs(xu) / fu.breakaway(dir, temp[S[u]]);
           if (ratio > worst_ratio) {
             worst_ratio = ratio;
             worst = static_cast<int>(u);
@@ -514,9 +564,10 @@ struct SimRun {
         const int dir = x[worst] > 0.0 ? -1 : 1;
         stuck[static_cast<std::size_t>(j)] = false;
         ++res.breakaway_events;
-        const JointFriction& fr = res.friction[static_cast<std::size_t>(j)];
-        const FrictionBranch& br = dir > 0 ? fr.positive : fr.negative;
-        const double level = br.stribeck_velocity > 0.0 ? br.static_friction : br.coulomb;
+        const FrictionBranch br = res.friction[static_cast<std::size_t>(j)].at_temperature(
+            dir, temp[j]);
+        double level = br.stribeck_velocity > 0.0 ? br.static_friction : br.coulomb;
+        if (br.stribeck_velocity <= 0.0 && br.load != 0.0) level += br.load * std::abs(tau_l[j]);
         f_applied[j] = -dir * level;
       }
     }
@@ -617,6 +668,9 @@ struct SimRun {
       // u = tau_m - (M qdd + C dq + g) = -f_applied - J^T F: truth in u's convention.
       tf_acc -= f_applied;
       tc_acc -= tau_ext;
+      // The transmitted torque the next step's load friction sees: the joint torque without
+      // friction, tau_m - tau_f (f_applied = -tau_f).
+      tau_l = tau_m + f_applied;
       if (torque_sensor) {
         for (int j = 0; j < n; ++j) {
           const int v = dof[static_cast<std::size_t>(j)];
@@ -656,6 +710,7 @@ struct SimRun {
       rows_tf.push_back(tf_acc / opt.substeps);
       rows_tc.push_back(tc_acc / opt.substeps);
       rows_contact.push_back(in_contact ? 1.0 : 0.0);
+      if (opt.warmup) rows_temp.push_back(temp);
       if (torque_sensor) {
         rows_tj.push_back(tj_acc / opt.substeps);
         VectorXd tj_meas = rows_tj.back();
@@ -693,6 +748,10 @@ struct SimRun {
     res.current = pack(rows_i);
     res.tau_f = pack(rows_tf);
     res.tau_c = pack(rows_tc);
+    if (opt.warmup) {
+      log.has_temperature = true;
+      log.temperature = pack(rows_temp);
+    }
     if (torque_sensor) {
       log.has_tau_j = true;
       log.tau_j = pack(rows_tj_meas);
@@ -723,6 +782,7 @@ struct SimRun {
   std::vector<double> t_log;
   std::vector<VectorXd> rows_q, rows_dq, rows_tau, rows_i, rows_dqd, rows_qd, rows_tf, rows_tc;
   std::vector<double> rows_contact;
+  std::vector<VectorXd> rows_temp;
   bool torque_sensor = false;
   std::vector<VectorXd> rows_tj, rows_tj_meas;
   VectorXd tj_acc, tj_sigma;
@@ -731,6 +791,8 @@ struct SimRun {
   std::vector<mjtNum> mbuf;
   std::vector<mjtNum> jacp;
   VectorXd tau_m, f_applied, tau_ext, known, tf_acc, tc_acc;
+  VectorXd temp;   // joint temperatures at this control period, °C (NaN: no warm-up model)
+  VectorXd tau_l;  // transmitted torque tau_m - tau_f of the last physics step, N·m
   VectorXd q_meas_prev, dq_filt;
   std::optional<Eigen::LLT<MatrixXd>> llt;    // sized in reserve_rows
   VectorXd q_true, dq_true, q_meas, dq_meas;  // sensors at t
@@ -778,6 +840,7 @@ SimResult simulate(const RobotModel& model, const SimOptions& opt) {
     if (opt.sensors.timing_jitter > 0.0)
       dt = std::clamp(run.period + opt.sensors.timing_jitter * run.noise.normal(), 0.5 * run.period,
                       1.5 * run.period);
+    run.thermal(t);
     run.sense();
     run.control(traj, t);
     run.physics(t, dt);

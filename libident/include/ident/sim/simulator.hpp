@@ -8,6 +8,7 @@
 // dropped samples). Deterministic for a given seed.
 
 #include <Eigen/Core>
+#include <cmath>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -86,6 +87,31 @@ class ControlHook {
                        const Eigen::VectorXd& ddq_d, Eigen::VectorXd& tau_m) = 0;
 };
 
+/// A warm-up temperature per joint, °C:  T_j(t) = start_j + rise_j (1 - exp(-t / time_constant_j))
+/// (t from the start of the run). The friction truth is evaluated at T_j(t) of each control period
+/// (friction_truth.hpp) and the log gets temp<j> columns (the exact value, written at 1 m°C).
+struct WarmUp {
+  Eigen::VectorXd start;          ///< °C, size n
+  Eigen::VectorXd rise;           ///< °C, size n (>= 0 warms up, < 0 cools down)
+  Eigen::VectorXd time_constant;  ///< s, size n, > 0
+  /// T_j(t), °C.
+  [[nodiscard]] double at(int j, double t) const {
+    return start[j] - rise[j] * std::expm1(-t / time_constant[j]);
+  }
+};
+
+/// Terms put on every joint's friction truth (drawn by default_friction or read from a file)
+/// before the run; a member left unset keeps what the truth has. Sizes: n (one per joint).
+struct FrictionTermOverrides {
+  /// k per joint, 1/°C: every parameter p of both branches gets the coefficient p_T = k p, so that
+  /// p(T) = p (1 + k (T - T_ref)) (friction scaled by the temperature).
+  std::optional<Eigen::VectorXd> temperature_coefficient;
+  /// T_ref of those coefficients, °C (with temperature_coefficient).
+  double reference_temperature = 25.0;
+  std::optional<Eigen::VectorXd> load;  ///< mu per joint (>= 0), both branches
+  std::optional<double> stribeck_exponent;  ///< delta of the Stribeck dip (> 0), every branch
+};
+
 struct SimOptions {
   Excitation excitation = Excitation::kFriction;
   double duration = 60.0;  ///< s, to within one trajectory segment (make_trajectory)
@@ -108,6 +134,8 @@ struct SimOptions {
   std::optional<Eigen::VectorXd> initial_velocity;  ///< for free-motion checks
   std::optional<Eigen::VectorXd> drive_torque;  ///< with control off: constant tau_m (default 0)
   std::vector<JointFriction> friction;  ///< ground truth; empty: default_friction() per joint
+  FrictionTermOverrides friction_terms;  ///< applied to that truth (default: none)
+  std::optional<WarmUp> warmup;          ///< joint temperatures (default: none, T = T_ref)
   std::optional<Payload> payload;
   std::vector<ForcePulse> pulses;
   std::optional<Obstacle> obstacle;
