@@ -725,6 +725,12 @@ __attribute__((noinline, cold)) void drop_time_row(const std::string& path, cons
   }
 }
 
+// A temperature sensor that drops out leaves NaN or an empty cell: a value (NaN), not a reason to
+// drop the row (read_log). `missing`: the cell is NaN, or empty. Off the main pass.
+__attribute__((noinline, cold)) bool missing_temperature(const Slot& s, bool missing) {
+  return missing && s.kind == ColumnKind::kTemp;
+}
+
 // A row of the main pass that no cell drops (else: the index of the slot of the first that does).
 constexpr long kRowOk = -1;
 
@@ -1013,8 +1019,7 @@ bool allocate_buffers(SlotTable& table, int n, std::size_t capacity, Log& log) {
 
 // Hot-loop view of the slots, in field order: field, scale, limit, destination (base pointer
 // and stride per sample: Eigen is column-major, m(j, k) is at m.data()[j + k * n]) and factor
-// (the drive gain for currents, else 1); whether a NaN or empty cell is a value (temperatures:
-// a sensor that drops out does not drop the row).
+// (the drive gain for currents, else 1).
 struct RowPlan {
   std::vector<std::size_t> order;  // slot of each entry
   std::vector<std::size_t> field_of;
@@ -1023,7 +1028,6 @@ struct RowPlan {
   std::vector<double> factor_of;
   std::vector<double*> dst_of;
   std::vector<std::size_t> stride_of;
-  std::vector<char> nan_ok_of;
 };
 
 RowPlan plan_rows(const std::vector<Slot>& slots, const LogOptions& opts, Log& log) {
@@ -1048,13 +1052,11 @@ RowPlan plan_rows(const std::vector<Slot>& slots, const LogOptions& opts, Log& l
   plan.factor_of.assign(ns, 1.0);
   plan.dst_of.resize(ns);
   plan.stride_of.assign(ns, 1);
-  plan.nan_ok_of.assign(ns, 0);
   for (std::size_t i = 0; i < ns; ++i) {
     const Slot& s = slots[plan.order[i]];
     plan.field_of[i] = s.field;
     plan.scale_of[i] = s.scale;
     plan.limit_of[i] = s.limit;
-    plan.nan_ok_of[i] = s.kind == ColumnKind::kTemp ? 1 : 0;
     if (s.kind == ColumnKind::kTime) {
       plan.dst_of[i] = log.t.data();
     } else if (s.kind == ColumnKind::kContact) {
@@ -1089,7 +1091,6 @@ PassResult parse_rows(const Layout& L, const std::vector<Slot>& slots, const Row
   double* const* const dst_of = plan.dst_of.data();
   const std::size_t* const stride_of = plan.stride_of.data();
   const std::size_t* const order = plan.order.data();
-  const char* const nan_ok_of = plan.nan_ok_of.data();
   std::size_t k = 0;  // samples kept so far
   std::size_t prev_line = 0;
   const bool allow_nan = L.opts.allow_nan;
@@ -1112,8 +1113,9 @@ PassResult parse_rows(const Layout& L, const std::vector<Slot>& slots, const Row
         const char* p = res.ptr;
         while (p < e && is_blank(*p)) ++p;
         if (res.ec != std::errc{} || (p < e && *p != ',') || (num != s && *num == '-')) {
-          if (nan_ok_of[oi] != 0 && num == s && res.ptr == num && (p == e || *p == ',')) {
-            v = std::numeric_limits<double>::quiet_NaN();  // an empty temperature cell
+          if (missing_temperature(slots[order[oi]], num == s && res.ptr == num &&
+                                                        (p == e || *p == ','))) {
+            v = std::numeric_limits<double>::quiet_NaN();
           } else {
             if (!(drop_invalid && res.ec == std::errc::result_out_of_range && num == s &&
                   (p == e || *p == ','))) {
@@ -1125,7 +1127,8 @@ PassResult parse_rows(const Layout& L, const std::vector<Slot>& slots, const Row
         }
         do {
           const double x = v * scale_of[oi];
-          if (!(std::fabs(x) <= limit_of[oi]) && !(nan_ok_of[oi] != 0 && std::isnan(x))) {
+          if (!(std::fabs(x) <= limit_of[oi]) &&
+              !missing_temperature(slots[order[oi]], std::isnan(x))) {
             if (!allow_nan || std::isfinite(x)) {
               reject_value(path, line, c, slots[order[oi]], x, drop_invalid);
             }

@@ -1,0 +1,62 @@
+#!/usr/bin/env bash
+# Simulated data sets for issue 19 (friction that changes; docs/simulator.md "Friction that
+# changes"): UR10e-class and Panda logs with a known warm-up, load and Stribeck truth, and a cold /
+# warm pair with contacts for the detection check. Each log has its truth.yaml beside it
+# (ident-truth/1, friction.yaml's keys), which the fits are compared with key by key.
+#
+#   bench/terms_logs.sh [OUT]      # OUT default /tmp/ident_terms_logs; IDENT=path/to/ident
+#
+# Sets (SEEDS: 3 per set by default, e.g. SEEDS="21 22 23 24 25"):
+#   warmup/<robot>_s<seed>.csv      20 °C rise per joint (25 -> 45 °C, time constant a third of
+#                                   the log), friction -20 % over it (k = -0.01 /°C, T_ref 25 °C)
+#   load/<robot>_s<seed>.csv        load-dependent Coulomb, mu = 0.02 (no temperature model)
+#   stribeck/<robot>_s<seed>.csv    Stribeck dip, v_s 0.02-0.05 rad/s drawn, exponent 2;
+#                                   stribeck/<robot>_d15_s<seed>.csv with exponent 1.5
+#   detect/<robot>_cold_fit.csv     25 °C, friction excitation: fit the friction here
+#   detect/<robot>_cold_calib.csv   25 °C, collision excitation without contacts: calibrate here
+#   detect/<robot>_warm_contacts.csv 45 °C (friction -20 %), 5 contacts: detect here; the same
+#                                   friction truth as the cold logs (--friction-truth)
+# Deterministic: the same binary and seeds give the same bytes.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+ident=${IDENT:-build/apps/ident/ident}
+out=${1:-/tmp/ident_terms_logs}
+seeds=${SEEDS:-"21 22 23"}
+duration=${DURATION:-180}      # s per fit log
+mkdir -p "$out"/{warmup,load,stribeck,detect}
+t0=$(date +%s)
+
+# Per robot: its model, how the drive torque is logged (the Panda has no drive gains).
+robots="ur10e panda"
+log_opt() { if [ "$1" = panda ]; then echo --log-torque; fi; }
+sim() { "$ident" simulate "$@" > /dev/null; }
+
+warm=(--temperature-start 25 --temperature-rise 20 --warmup-time $((duration / 3))
+      --temperature-coefficient -0.01 --reference-temperature 25)
+for r in $robots; do
+  model=models/$r/robot.yaml
+  for s in $seeds; do
+    common=(--robot "$model" --excitation friction --duration "$duration" --log-every 10
+            --seed "$s" $(log_opt "$r"))
+    sim "${common[@]}" "${warm[@]}" --out "$out/warmup/${r}_s$s.csv"
+    sim "${common[@]}" --load-friction 0.02 --out "$out/load/${r}_s$s.csv"
+    sim "${common[@]}" --stribeck --out "$out/stribeck/${r}_s$s.csv"
+    sim "${common[@]}" --stribeck --stribeck-exponent 1.5 --out "$out/stribeck/${r}_d15_s$s.csv"
+  done
+
+  # Detection: fit and calibrate cold, detect warm with the same friction truth.
+  d=$out/detect
+  s=$(echo "$seeds" | awk '{print $1}')
+  cold=(--temperature-start 25 --temperature-rise 0 --temperature-coefficient -0.01
+        --reference-temperature 25 $(log_opt "$r"))
+  sim --robot "$model" --excitation friction --duration "$duration" --log-every 10 --seed "$s" \
+    "${cold[@]}" --out "$d/${r}_cold_fit.csv"
+  sim --robot "$model" --excitation collision --duration 60 --log-every 4 --seed $((s + 100)) \
+    --pulses 0 "${cold[@]}" --friction-truth "$d/${r}_cold_fit.truth.yaml" \
+    --out "$d/${r}_cold_calib.csv"
+  sim --robot "$model" --excitation collision --duration 60 --log-every 4 --seed $((s + 200)) \
+    --pulses 5 --temperature-start 45 --temperature-rise 0 $(log_opt "$r") \
+    --friction-truth "$d/${r}_cold_fit.truth.yaml" --out "$d/${r}_warm_contacts.csv"
+done
+echo "wrote $(find "$out" -name '*.csv' | wc -l) logs (+ truth.yaml each) under $out" \
+     "in $(( $(date +%s) - t0 )) s"
