@@ -15,3 +15,5 @@ add_dependencies(test_trajectory_file ident)
 # samples, the temp<j> columns, truth.yaml's term keys read back.
 ident_add_test(test_sim_terms SOURCES test_sim_terms.cpp
   LIBS ident_sim ident_observe ident_io ident_model)
+target_compile_definitions(test_sim_terms PRIVATE IDENT_EXE="$<TARGET_FILE:ident>")
+add_dependencies(test_sim_terms ident)

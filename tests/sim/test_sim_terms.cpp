@@ -7,6 +7,7 @@
 #include <cmath>
 #include <fstream>
 
+#include "../cli/run.hpp"
 #include "../support/paths.hpp"
 #include "ident/core/error.hpp"
 #include "ident/io/log_reader.hpp"
@@ -245,4 +246,55 @@ TEST_CASE("truth.yaml's term keys read back exactly, and strictly", "[sim][terms
       "old.yaml", "  terms: [stribeck]\n  joints:\n    - {name: a, coulomb: 2, static: 3, "
                   "viscous: [0, 0, 1], stribeck_velocity: 0.1}\n");
   CHECK_THROWS_WITH(read_friction_truth(old_key, {"a"}), Catch::Contains("stribeck_velocity"));
+}
+
+TEST_CASE("ident simulate: warm-up, temperature coefficient and load options, one truth reused",
+          "[sim][terms][cli]") {
+  const auto dir = test::scratch_dir("sim_terms_cli");
+  const std::string robot = test::source_path("models/planar2/robot.yaml");
+  const std::string cold = (dir / "cold.csv").string();
+  const auto r = test::run_ident("simulate --robot " + robot +
+                                 " --excitation fourier --duration 2 --seed 3 --log-torque "
+                                 "--temperature-start 30,35 --temperature-rise 10 --warmup-time 1 "
+                                 "--temperature-coefficient -0.01 --load-friction 0.02 --out " +
+                                 cold);
+  REQUIRE(r.code == 0);
+  LogOptions lo;
+  lo.n_joints = 2;
+  const Log log = read_log(cold, lo);
+  REQUIRE(log.has_temperature);
+  CHECK(log.temperature(0, 0) == 30.0);
+  CHECK(log.temperature(1, 0) == 35.0);
+  const double t_end = log.t.back();
+  CHECK(log.temperature(1, static_cast<Eigen::Index>(log.n_samples() - 1)) ==
+        Approx(35.0 + 10.0 * (1.0 - std::exp(-t_end))).margin(5e-4));
+  const std::vector<JointFriction> a = read_friction_truth((dir / "cold.truth.yaml").string(),
+                                                           {"joint1", "joint2"});
+  CHECK(a[0].positive.temperature.coulomb == Approx(-0.01 * a[0].positive.coulomb));
+  CHECK(a[1].positive.load == 0.02);
+
+  // The same truth, warm: its coefficients come from the file.
+  const std::string warm = (dir / "warm.csv").string();
+  const auto w = test::run_ident("simulate --robot " + robot +
+                                 " --excitation fourier --duration 2 --seed 4 "
+                                 "--temperature-start 50 --friction-truth " +
+                                 (dir / "cold.truth.yaml").string() + " --out " + warm);
+  REQUIRE(w.code == 0);
+  const std::vector<JointFriction> b = read_friction_truth((dir / "warm.truth.yaml").string(),
+                                                           {"joint1", "joint2"});
+  for (std::size_t j = 0; j < 2; ++j) {
+    CHECK(b[j].positive.coulomb == a[j].positive.coulomb);
+    CHECK(b[j].positive.temperature.viscous == a[j].positive.temperature.viscous);
+    CHECK(b[j].positive.load == a[j].positive.load);
+    CHECK(b[j].reference_temperature == a[j].reference_temperature);
+  }
+
+  // One value or one per joint; nothing is written otherwise.
+  const std::string bad = (dir / "bad.csv").string();
+  const auto e = test::run_ident("simulate --robot " + robot +
+                                 " --duration 1 --temperature-start 20,30,40 --out " + bad);
+  CHECK(e.code != 0);
+  CHECK_THAT(e.err, Catch::Contains("--temperature-start: expected 1 value or 2 (one per joint), "
+                                    "got 3"));
+  CHECK_FALSE(std::filesystem::exists(bad));
 }
