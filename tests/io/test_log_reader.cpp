@@ -687,6 +687,22 @@ TEST_CASE("read_log: temp<j> columns (present, absent, NaN or empty cells, parti
   CHECK(kept.n_samples() == 2);
   CHECK(std::isnan(kept.temperature(1, 1)));
 
+  // Dropped rows take their temperatures with them (the position-jump compaction included).
+  const std::string jump = write_text(dir / "jump.csv",
+                                      "t,q1,q2,tau1,tau2,temp1,temp2\n"
+                                      "0,0,0,0,0,20,30\n0.001,0,0,0,0,21,31\n"
+                                      "0.002,50,0,0,0,22,32\n0.003,0,0,0,0,23,33\n"
+                                      "0.004,0,0,0,0,24,34\n");
+  LogOptions drop_opts = opts;
+  drop_opts.drop_invalid_rows = true;
+  const Log jumped = read_log(jump, drop_opts);
+  REQUIRE(jumped.n_samples() == 4);
+  REQUIRE(jumped.dropped_rows.size() == 1);
+  CHECK(jumped.dropped_rows[0].line == 4);
+  CHECK(jumped.temperature.cols() == 4);
+  CHECK(jumped.temperature(0, 2) == 23.0);
+  CHECK(jumped.temperature(1, 3) == 34.0);
+
   // write_log writes them (NaN as "nan") and read_log reads back the same values.
   const std::string again = (dir / "again.csv").string();
   write_log(again, log);
