@@ -202,7 +202,8 @@ TEST_CASE("friction.yaml reader is strict and says where", "[fit][yaml]") {
              Catch::Contains("key 'joints[0].coulomb': not used by model asymmetric"));
   CHECK_THAT(
       error_of(replace(asym, "positive: {coulomb: 3.1,", "positive: {coulomb: 3.1, stribeck: 1,")),
-      Catch::Contains("key 'joints[0].positive.stribeck': unknown key"));
+      Catch::Contains("key 'joints[0].positive.stribeck': given, but the file's terms does not "
+                      "list stribeck"));
 }
 
 TEST_CASE("friction.yaml time-alignment keys: round trip, absent in older files, strict values",
@@ -304,4 +305,198 @@ TEST_CASE("option enums: one spelling each, '-' read as '_'", "[friction][yaml]"
   CHECK(enum_choices<ObserverVelocity>() == "logged, from_positions or lag_corrected");
   CHECK_THROWS_WITH(parse_or_throw<TorqueTiming>("zoh", "--torque-timing"),
                     "--torque-timing 'zoh': expected sampled or held");
+}
+
+namespace {
+
+/// sample_file with all three terms, awkward doubles in every term parameter; joint 1 has a
+/// Stribeck velocity and a temperature coefficient that could not be identified.
+FrictionFile terms_file(FrictionModelType type) {
+  FrictionFile f = sample_file(type);
+  f.terms = {true, true, true};
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (std::size_t j = 0; j < 2; ++j) {
+    JointFriction& jf = f.joints[j];
+    jf.params.reference_temperature = j == 0 ? 31.5 : 1.0 / 3.0;
+    for (FrictionSide* s : {&jf.params.positive, &jf.params.negative}) {
+      const double k = s == &jf.params.positive ? 1.0 : 0.7;
+      s->stribeck_velocity = 0.031 * k + 1e-17;
+      s->stribeck_exponent = j == 0 ? 2.0 : 0.1 + 0.2;
+      s->temperature = {-0.021 * k, -1.0 / 30.0, {0.0, -0.0, -4e-3 * k}};
+      s->load = 0.012 * k / 7.0;
+    }
+    for (FrictionSide* s : {&jf.standard_error->positive, &jf.standard_error->negative}) {
+      s->stribeck_velocity = 1e-3;
+      s->stribeck_exponent = nan;
+      s->temperature = {1e-4, 2e-4, {nan, 3e-300, 5e-5}};
+      s->load = 1.0 / 3e3;
+    }
+    if (type != FrictionModelType::kAsymmetric) {
+      jf.params.negative = jf.params.positive;
+      jf.standard_error->negative = jf.standard_error->positive;
+    }
+  }
+  JointFriction& j1 = f.joints[1];
+  const bool asym = type == FrictionModelType::kAsymmetric;
+  j1.params.positive.stribeck_velocity = nan;
+  j1.params.positive.temperature.coulomb = nan;
+  if (!asym) j1.params.negative = j1.params.positive;
+  j1.not_identifiable[asym ? "positive.stribeck.velocity" : "stribeck.velocity"] =
+      "no low-speed samples";
+  j1.not_identifiable[asym ? "positive.temperature.coulomb" : "temperature.coulomb"] =
+      "one temperature";
+  return f;
+}
+
+void check_same_terms(const FrictionSide& a, const FrictionSide& b) {
+  check_same(a, b);
+  CHECK(same(a.stribeck_velocity, b.stribeck_velocity));
+  CHECK(same(a.stribeck_exponent, b.stribeck_exponent));
+  CHECK(same(a.temperature.coulomb, b.temperature.coulomb));
+  CHECK(same(a.temperature.static_friction, b.temperature.static_friction));
+  for (std::size_t i = 0; i < 3; ++i) {
+    CHECK(same(a.temperature.viscous[i], b.temperature.viscous[i]));
+  }
+  CHECK(same(a.load, b.load));
+}
+
+}  // namespace
+
+TEST_CASE("friction.yaml terms: write -> read -> write is the identity, every term value exact",
+          "[fit][yaml][terms]") {
+  for (FrictionModelType type :
+       {FrictionModelType::kPaper, FrictionModelType::kOdd, FrictionModelType::kAsymmetric}) {
+    INFO("model " << to_string(type));
+    const FrictionFile f = terms_file(type);
+    const std::string text = format_friction_yaml(f);
+    const FrictionFile g = parse_friction_yaml(text, "f.yaml");
+    CHECK(format_friction_yaml(g) == text);
+    CHECK(g.terms == f.terms);
+    REQUIRE(g.joints.size() == 2);
+    for (std::size_t j = 0; j < 2; ++j) {
+      INFO("joint " << j);
+      const JointFriction& a = g.joints[j];
+      const JointFriction& b = f.joints[j];
+      check_same_terms(a.params.positive, b.params.positive);
+      check_same_terms(a.params.negative, b.params.negative);
+      check_same_terms(a.standard_error->positive, b.standard_error->positive);
+      check_same_terms(a.standard_error->negative, b.standard_error->negative);
+      CHECK(a.params.reference_temperature == b.params.reference_temperature);
+      CHECK(a.not_identifiable == b.not_identifiable);
+    }
+    // Each subset of the terms round-trips too (the keys of absent terms are not written).
+    for (int mask = 0; mask < 8; ++mask) {
+      FrictionFile h = f;
+      h.terms = {(mask & 1) != 0, (mask & 2) != 0, (mask & 4) != 0};
+      for (JointFriction& jf : h.joints) {
+        jf.not_identifiable.clear();
+        jf.fit.identifiable = true;
+        jf.params.positive.stribeck_velocity = 0.05;
+        jf.params.positive.temperature.coulomb = -0.01;
+        jf.params.positive.static_friction = 4.5;
+        if (type != FrictionModelType::kAsymmetric) jf.params.negative = jf.params.positive;
+      }
+      const std::string t = format_friction_yaml(h);
+      INFO(t);
+      CHECK(format_friction_yaml(parse_friction_yaml(t, "h.yaml")) == t);
+      CHECK((t.find("stribeck:") != std::string::npos) == h.terms.stribeck);
+      CHECK((t.find("reference_temperature:") != std::string::npos) == h.terms.temperature);
+      CHECK((t.find("load:") != std::string::npos) == h.terms.load);
+      CHECK((t.find("terms:") != std::string::npos) == h.terms.any());
+    }
+  }
+  const std::string odd = format_friction_yaml(terms_file(FrictionModelType::kOdd));
+  CHECK_THAT(odd, Catch::Contains("model: odd\nterms: [stribeck, temperature, load]\n"));
+  CHECK_THAT(odd, Catch::Contains("    viscous: [-1e-07, 0.30000000000000004, 1e+22]\n"
+                                  "    stribeck: {velocity: 0.03100000000000001, exponent: 2}\n"
+                                  "    reference_temperature: 31.5\n"
+                                  "    temperature: {coulomb: -0.021, static: "
+                                  "-0.03333333333333333, viscous: [0, 0, -0.004]}\n"
+                                  "    load: 0.0017142857142857144\n"));
+  CHECK_THAT(odd, Catch::Contains("stribeck: {velocity: null, exponent: 0.30000000000000004}"));
+  const std::string asym = format_friction_yaml(terms_file(FrictionModelType::kAsymmetric));
+  CHECK_THAT(asym, Catch::Contains("    negative: {coulomb: 2.9, static: 3.5, viscous: [0, 0, 7], "
+                                   "stribeck: {velocity: 0.021700000000000007, exponent: 2}, "
+                                   "temperature: "));
+  CHECK_THAT(asym, Catch::Contains("}\n    reference_temperature: 31.5\n    stderr: {positive: "
+                                   "{coulomb: 0.01, static: null, viscous: [0.001, 0.002, "
+                                   "0.003], stribeck: {velocity: 0.001, exponent: null}"));
+}
+
+TEST_CASE("friction.yaml terms: strict reader names the key", "[fit][yaml][terms]") {
+  const std::string odd = format_friction_yaml(terms_file(FrictionModelType::kOdd));
+  const std::string asym = format_friction_yaml(terms_file(FrictionModelType::kAsymmetric));
+  CHECK(error_of(odd) == "no error");
+  CHECK(error_of(asym) == "no error");
+  // terms: unknown name, repeat, wrong type.
+  CHECK(error_of(replace(odd, "terms: [stribeck, temperature, load]",
+                         "terms: [stribeck, heat, load]")) ==
+        "f.yaml:4:19: key 'terms[1]': expected one of stribeck, temperature, load, got 'heat'");
+  CHECK_THAT(error_of(replace(odd, "terms: [stribeck, temperature, load]",
+                              "terms: [load, temperature, load]")),
+             Catch::Contains("key 'terms[2]': 'load' listed twice"));
+  CHECK_THAT(error_of(replace(odd, "terms: [stribeck, temperature, load]", "terms: stribeck")),
+             Catch::Contains("key 'terms': expected a list of terms"));
+  // A term key while terms does not list the term.
+  CHECK(error_of(replace(odd, "terms: [stribeck, temperature, load]",
+                         "terms: [temperature, load]")) ==
+        "f.yaml:15:15: key 'joints[0].stribeck': given, but the file's terms does not list "
+        "stribeck (add it to terms: or remove this key)");
+  CHECK_THAT(error_of(replace(odd, "terms: [stribeck, temperature, load]",
+                              "terms: [stribeck, load]")),
+             Catch::Contains("f.yaml:16:28: key 'joints[0].reference_temperature': given, but the "
+                             "file's terms does not list temperature"));
+  CHECK_THAT(error_of(replace(asym, "terms: [stribeck, temperature, load]",
+                              "terms: [stribeck, temperature]")),
+             Catch::Contains("key 'joints[0].positive.load': given, but the file's terms does "
+                             "not list load"));
+  // A listed term's key missing.
+  CHECK_THAT(error_of(replace(odd, "    load: 0.0017142857142857144\n", "")),
+             Catch::Contains("key 'joints[0].load': missing"));
+  CHECK_THAT(error_of(replace(odd, "    reference_temperature: 31.5\n", "")),
+             Catch::Contains("key 'joints[0].reference_temperature': missing (°C, required with "
+                             "the temperature term)"));
+  // Values: v_s <= 0, exponent, wrong type, unknown key inside a term.
+  CHECK(error_of(replace(odd, "velocity: 0.03100000000000001", "velocity: -0.01")) ==
+        "f.yaml:15:26: key 'joints[0].stribeck.velocity': must be finite and > 0 (rad/s, the "
+        "Stribeck velocity v_s; null, with a reason in not_identifiable, when it could not be "
+        "found)");
+  CHECK_THAT(error_of(replace(odd, "velocity: 0.03100000000000001", "velocity: 0")),
+             Catch::Contains("key 'joints[0].stribeck.velocity': must be finite and > 0"));
+  CHECK_THAT(error_of(replace(odd, "velocity: 0.03100000000000001, exponent: 2",
+                              "velocity: 0.03100000000000001, exponent: 0")),
+             Catch::Contains("key 'joints[0].stribeck.exponent': must be finite and > 0"));
+  CHECK_THAT(error_of(replace(odd, "velocity: 0.03100000000000001", "velosity: 0.03")),
+             Catch::Contains("key 'joints[0].stribeck.velosity': unknown key (allowed: velocity, "
+                             "exponent)"));
+  CHECK_THAT(error_of(replace(odd, "    load: 0.0017142857142857144\n", "    load: [1]\n")),
+             Catch::Contains("key 'joints[0].load': expected a number"));
+  CHECK_THAT(error_of(replace(odd, "    reference_temperature: 31.5\n",
+                              "    reference_temperature: warm\n")),
+             Catch::Contains("key 'joints[0].reference_temperature': expected a number, got "
+                             "'warm'"));
+  CHECK_THAT(error_of(replace(odd, "temperature: {coulomb: -0.021,", "temperature: {c: -0.021,")),
+             Catch::Contains("key 'joints[0].temperature.c': unknown key"));
+  CHECK_THAT(error_of(replace(odd, "temperature: {coulomb: -0.021,",
+                              "temperature: {coulomb: null,")),
+             Catch::Contains("key 'joints[0].temperature.coulomb': null (not identifiable) needs "
+                             "a reason in not_identifiable"));
+  // Null Stribeck velocity: its reason must be there; not_identifiable names are the terms'.
+  CHECK_THAT(error_of(replace(odd, "stribeck.velocity: \"no low-speed samples\", ", "")),
+             Catch::Contains("key 'joints[1].stribeck.velocity': null (not identifiable) needs a "
+                             "reason"));
+  CHECK_THAT(error_of(replace(odd, "stribeck.velocity: \"no", "stribeck.exponent: \"no")),
+             Catch::Contains("key 'joints[1].not_identifiable.stribeck.exponent': not a parameter "
+                             "of model odd with terms [stribeck, temperature, load]"));
+  // Per side keys: not at the joint level for asymmetric; stderr has the same shape.
+  CHECK_THAT(error_of(replace(asym, "    reference_temperature: 31.5\n",
+                              "    reference_temperature: 31.5\n    load: 0.1\n")),
+             Catch::Contains("key 'joints[0].load': not used by model asymmetric"));
+  CHECK_THAT(error_of(replace(odd, "stribeck: {velocity: 0.001, exponent: null}, ", "")),
+             Catch::Contains("key 'joints[0].stderr.stribeck': missing"));
+  // An old file (no terms) still rejects the new keys.
+  const std::string old = format_friction_yaml(sample_file(FrictionModelType::kOdd));
+  CHECK_THAT(error_of(replace(old, "  - name: joint1\n", "  - name: joint1\n    load: 0.1\n")),
+             Catch::Contains("key 'joints[0].load': given, but the file's terms does not list "
+                             "load"));
 }

@@ -27,10 +27,29 @@ using yaml::str;
 /// A parameter: NaN (not identifiable) is written `null`.
 std::string param(double x) { return yaml::number_or_null(x); }
 
-std::string side_flow(const FrictionSide& s) {
-  return fmt::format("{{coulomb: {}, static: {}, viscous: [{}, {}, {}]}}", param(s.coulomb),
-                     param(s.static_friction), param(s.viscous[0]), param(s.viscous[1]),
-                     param(s.viscous[2]));
+/// One side's keys "coulomb: .., static: .., viscous: [..]" and, with terms, "stribeck: {velocity,
+/// exponent}", "temperature: {coulomb, static, viscous}" and "load: .." (flow style, no braces).
+std::string side_body(const FrictionSide& s, const FrictionTerms& terms) {
+  std::string y =
+      fmt::format("coulomb: {}, static: {}, viscous: [{}, {}, {}]", param(s.coulomb),
+                  param(s.static_friction), param(s.viscous[0]), param(s.viscous[1]),
+                  param(s.viscous[2]));
+  if (terms.stribeck) {
+    y += fmt::format(", stribeck: {{velocity: {}, exponent: {}}}", param(s.stribeck_velocity),
+                     param(s.stribeck_exponent));
+  }
+  if (terms.temperature) {
+    const FrictionCoefficients& c = s.temperature;
+    y += fmt::format(", temperature: {{coulomb: {}, static: {}, viscous: [{}, {}, {}]}}",
+                     param(c.coulomb), param(c.static_friction), param(c.viscous[0]),
+                     param(c.viscous[1]), param(c.viscous[2]));
+  }
+  if (terms.load) y += ", load: " + param(s.load);
+  return y;
+}
+
+std::string side_flow(const FrictionSide& s, const FrictionTerms& terms) {
+  return "{" + side_body(s, terms) + "}";
 }
 
 /// A list of counts "[a, b, c]".
@@ -72,6 +91,8 @@ std::string format_friction_yaml(const FrictionFile& f) {
   y += "format: ident-friction/1\n";
   y += "robot: " + str(f.robot) + "\n";
   y += std::string("model: ") + to_string(f.model) + "\n";
+  const FrictionTerms& terms = f.terms;
+  if (terms.any()) y += "terms: " + yaml::list(friction_term_names(terms)) + "\n";
   y += "velocity_deadband: " + yaml::list(f.velocity_deadband) + "\n";
   y += "observer_gain: " + yaml::list(f.observer_gain) + "\n";
   if (f.regressor) y += std::string("regressor: ") + to_string(*f.regressor) + "\n";
@@ -96,25 +117,37 @@ std::string format_friction_yaml(const FrictionFile& f) {
     y += "  - name: " + str(j.name) + "\n";
     const FrictionSide& p = j.params.positive;
     if (asym) {
-      y += "    positive: " + side_flow(j.params.positive) + "\n";
-      y += "    negative: " + side_flow(j.params.negative) + "\n";
+      y += "    positive: " + side_flow(j.params.positive, terms) + "\n";
+      y += "    negative: " + side_flow(j.params.negative, terms) + "\n";
     } else {
       y += "    coulomb: " + param(p.coulomb) + "\n";
       y += "    static: " + param(p.static_friction) + "\n";
       y += fmt::format("    viscous: [{}, {}, {}]\n", param(p.viscous[0]), param(p.viscous[1]),
                        param(p.viscous[2]));
+      if (terms.stribeck) {
+        y += fmt::format("    stribeck: {{velocity: {}, exponent: {}}}\n",
+                         param(p.stribeck_velocity), param(p.stribeck_exponent));
+      }
     }
+    if (terms.temperature) {
+      y += "    reference_temperature: " + number(j.params.reference_temperature) + "\n";
+    }
+    if (!asym && terms.temperature) {
+      const FrictionCoefficients& c = p.temperature;
+      y += fmt::format("    temperature: {{coulomb: {}, static: {}, viscous: [{}, {}, {}]}}\n",
+                       param(c.coulomb), param(c.static_friction), param(c.viscous[0]),
+                       param(c.viscous[1]), param(c.viscous[2]));
+    }
+    if (!asym && terms.load) y += "    load: " + param(p.load) + "\n";
     if (j.has_offset) y += "    offset: " + param(j.params.offset) + "\n";
     if (j.standard_error) {
       const JointFrictionParameters& se = *j.standard_error;
-      const FrictionSide& s = se.positive;
       std::string body;
       if (asym) {
-        body = "positive: " + side_flow(se.positive) + ", negative: " + side_flow(se.negative);
+        body = "positive: " + side_flow(se.positive, terms) +
+               ", negative: " + side_flow(se.negative, terms);
       } else {
-        body = fmt::format("coulomb: {}, static: {}, viscous: [{}, {}, {}]", param(s.coulomb),
-                           param(s.static_friction), param(s.viscous[0]), param(s.viscous[1]),
-                           param(s.viscous[2]));
+        body = side_body(se.positive, terms);
       }
       if (j.has_offset) body += ", offset: " + param(se.offset);
       y += "    stderr: {" + body + "}\n";
@@ -170,13 +203,76 @@ double get_param(const yaml::Node& n, Nulls& nulls, const std::string& name) {
   return v;
 }
 
-/// One side {coulomb, static, viscous}, as parameters (with nulls, named name_prefix + name) or,
-/// when `nulls` is null, statistics. `keys`: the keys the mapping may have; empty when they sit
-/// in the joint's own mapping, whose keys the caller has checked.
+/// Fails at the key of a term's entry (`name`: stribeck, temperature, load) when the file's
+/// `terms:` does not list the term.
+void check_term_listed(const yaml::Node& map, std::string_view name, bool listed) {
+  if (listed) return;
+  if (const auto n = map.find(name)) {
+    n->fail(fmt::format("given, but the file's terms does not list {} (add it to terms: or "
+                        "remove this key)",
+                        name));
+  }
+}
+
+void check_terms_listed(const yaml::Node& map, const FrictionTerms& terms) {
+  check_term_listed(map, "stribeck", terms.stribeck);
+  check_term_listed(map, "temperature", terms.temperature);
+  check_term_listed(map, "load", terms.load);
+}
+
+/// `base` with the keys of the terms present inserted after its first `at` entries (a file
+/// without terms lists the keys it always did).
+std::vector<std::string> keys_with_terms(std::initializer_list<const char*> base, std::size_t at,
+                                         const FrictionTerms& terms, bool reference = false) {
+  std::vector<std::string> out(base.begin(), base.begin() + at);
+  if (terms.stribeck) out.emplace_back("stribeck");
+  if (reference && terms.temperature) out.emplace_back("reference_temperature");
+  if (terms.temperature) out.emplace_back("temperature");
+  if (terms.load) out.emplace_back("load");
+  out.insert(out.end(), base.begin() + at, base.end());
+  return out;
+}
+
+/// The Stribeck shape {velocity, exponent}: as parameters (velocity > 0, or null with a reason;
+/// exponent > 0) or, when `nulls` is null, statistics (numbers or null).
+void get_stribeck(const yaml::Node& n, const std::string& name_prefix, Nulls* nulls,
+                  FrictionSide& s) {
+  if (!n.is_map()) n.fail("expected a mapping {velocity, exponent}");
+  n.check_keys({"velocity", "exponent"});
+  const yaml::Node v = n.get("velocity");
+  const yaml::Node d = n.get("exponent");
+  if (nulls == nullptr) {
+    s.stribeck_velocity = v.as_number_or_nan();
+    s.stribeck_exponent = d.as_number_or_nan();
+    return;
+  }
+  if (v.is_null()) {
+    nulls->emplace_back(name_prefix + "stribeck.velocity", v);
+    s.stribeck_velocity = kNaN;
+  } else {
+    s.stribeck_velocity = v.as_number();
+    if (!(s.stribeck_velocity > 0.0) || !std::isfinite(s.stribeck_velocity)) {
+      v.fail("must be finite and > 0 (rad/s, the Stribeck velocity v_s; null, with a reason in "
+             "not_identifiable, when it could not be found)");
+    }
+  }
+  s.stribeck_exponent = d.as_number();
+  if (!(s.stribeck_exponent > 0.0) || !std::isfinite(s.stribeck_exponent)) {
+    d.fail("must be finite and > 0 (the Stribeck exponent delta)");
+  }
+}
+
+/// One side {coulomb, static, viscous} and the keys of `terms` (stribeck, temperature, load), as
+/// parameters (with nulls, named name_prefix + name) or, when `nulls` is null, statistics.
+/// `keys`: whether the mapping is the side's own (its keys checked here) or the joint's own
+/// mapping, whose keys the caller has checked (then `terms_here`: the term keys sit in it).
 FrictionSide get_side(const yaml::Node& map, const std::string& name_prefix, Nulls* nulls,
-                      std::initializer_list<std::string_view> keys) {
+                      bool own_map, const FrictionTerms& terms, bool terms_here = true) {
   if (!map.is_map()) map.fail("expected a mapping with keys coulomb, static, viscous");
-  if (keys.size() != 0) map.check_keys(keys);
+  if (own_map) {
+    check_terms_listed(map, terms);
+    map.check_keys(keys_with_terms({"coulomb", "static", "viscous"}, 3, terms));
+  }
   auto value = [&](const yaml::Node& n, const std::string& name) {
     return nulls != nullptr ? get_param(n, *nulls, name_prefix + name) : n.as_number_or_nan();
   };
@@ -186,18 +282,37 @@ FrictionSide get_side(const yaml::Node& map, const std::string& name_prefix, Nul
   const yaml::Node v = map.get("viscous");
   v.require_list(3, " [b1, b2, b3]");
   for (std::size_t i = 0; i < 3; ++i) s.viscous[i] = value(v.at(i), fmt::format("b{}", i + 1));
+  if (!terms_here) return s;
+  check_terms_listed(map, terms);
+  if (terms.stribeck) get_stribeck(map.get("stribeck"), name_prefix, nulls, s);
+  if (terms.temperature) {
+    const yaml::Node t = map.get("temperature");
+    if (!t.is_map()) t.fail("expected a mapping {coulomb, static, viscous} (per °C)");
+    t.check_keys({"coulomb", "static", "viscous"});
+    FrictionCoefficients& c = s.temperature;
+    c.coulomb = value(t.get("coulomb"), "temperature.coulomb");
+    c.static_friction = value(t.get("static"), "temperature.static");
+    const yaml::Node tv = t.get("viscous");
+    tv.require_list(3, " [b1, b2, b3] (per °C)");
+    for (std::size_t i = 0; i < 3; ++i) {
+      c.viscous[i] = value(tv.at(i), fmt::format("temperature.b{}", i + 1));
+    }
+  }
+  if (terms.load) s.load = value(map.get("load"), "load");
   return s;
 }
 
-void read_stderr(const yaml::Node& s, bool asym, JointFriction& j) {
+void read_stderr(const yaml::Node& s, bool asym, const FrictionTerms& terms, JointFriction& j) {
   if (!s.is_map()) s.fail("expected a mapping of the parameters' 1-sigma errors");
   JointFrictionParameters& se = j.standard_error.emplace();
   if (asym) {
     s.check_keys({"positive", "negative", "offset"});
-    se.positive = get_side(s.get("positive"), "", nullptr, {"coulomb", "static", "viscous"});
-    se.negative = get_side(s.get("negative"), "", nullptr, {"coulomb", "static", "viscous"});
+    se.positive = get_side(s.get("positive"), "", nullptr, true, terms);
+    se.negative = get_side(s.get("negative"), "", nullptr, true, terms);
   } else {
-    se.positive = get_side(s, "", nullptr, {"coulomb", "static", "viscous", "offset"});
+    check_terms_listed(s, terms);
+    s.check_keys(keys_with_terms({"coulomb", "static", "viscous", "offset"}, 3, terms));
+    se.positive = get_side(s, "", nullptr, false, terms);
     se.negative = se.positive;
   }
   if (const auto o = s.find("offset")) {
@@ -278,24 +393,39 @@ ResidualEnvelope read_envelope(const yaml::Node& en) {
   return e;
 }
 
-JointFriction read_joint(const yaml::Node& jn, FrictionModelType model) {
+/// Whether a null parameter `name` has its reason: its own entry of not_identifiable or, for a
+/// side's Stribeck velocity ("positive.stribeck.velocity"), the joint's "stribeck.velocity".
+bool has_reason(const std::map<std::string, std::string>& reasons, const std::string& name) {
+  if (reasons.count(name) != 0) return true;
+  const std::string sv = "stribeck.velocity";
+  return name.size() > sv.size() && name.compare(name.size() - sv.size(), sv.size(), sv) == 0 &&
+         reasons.count(sv) != 0;
+}
+
+JointFriction read_joint(const yaml::Node& jn, FrictionModelType model,
+                         const FrictionTerms& terms) {
   const bool asym = model == FrictionModelType::kAsymmetric;
   if (!jn.is_map()) jn.fail("expected a mapping");
-  jn.check_keys({"name", "coulomb", "static", "viscous", "positive", "negative", "offset", "stderr",
-                 "fit", "not_identifiable", "envelope"});
+  if (const auto rt = jn.find("reference_temperature"); rt && !terms.temperature) {
+    rt->fail("given, but the file's terms does not list temperature (add it to terms: or "
+             "remove this key)");
+  }
+  if (!asym) check_terms_listed(jn, terms);
+  jn.check_keys(keys_with_terms({"name", "coulomb", "static", "viscous", "positive", "negative",
+                                 "offset", "stderr", "fit", "not_identifiable", "envelope"},
+                                6, terms, true));
   JointFriction j;
   j.name = jn.get("name").as_string();
   Nulls nulls;
   if (asym) {
-    for (const char* k : {"coulomb", "static", "viscous"}) {
+    for (const char* k : {"coulomb", "static", "viscous", "stribeck", "temperature", "load"}) {
       if (const auto n = jn.find(k)) {
-        n->fail("not used by model asymmetric (give positive: {...} and negative: {...})");
+        n->fail("not used by model asymmetric (give positive: {...} and negative: {...}, each "
+                "with its own coulomb, static, viscous and terms)");
       }
     }
-    j.params.positive =
-        get_side(jn.get("positive"), "positive.", &nulls, {"coulomb", "static", "viscous"});
-    j.params.negative =
-        get_side(jn.get("negative"), "negative.", &nulls, {"coulomb", "static", "viscous"});
+    j.params.positive = get_side(jn.get("positive"), "positive.", &nulls, true, terms);
+    j.params.negative = get_side(jn.get("negative"), "negative.", &nulls, true, terms);
   } else {
     for (const char* k : {"positive", "negative"}) {
       if (const auto n = jn.find(k)) {
@@ -303,8 +433,14 @@ JointFriction read_joint(const yaml::Node& jn, FrictionModelType model) {
                             to_string(model)));
       }
     }
-    j.params.positive = get_side(jn, "", &nulls, {});
+    j.params.positive = get_side(jn, "", &nulls, false, terms);
     j.params.negative = j.params.positive;
+  }
+  if (const auto rt = jn.find("reference_temperature")) {
+    j.params.reference_temperature = rt->as_finite();
+  } else if (terms.temperature) {
+    jn.fail_as(jn.key() + ".reference_temperature",
+               "missing (°C, required with the temperature term)");
   }
   if (const auto o = jn.find("offset")) {
     j.has_offset = true;
@@ -312,7 +448,8 @@ JointFriction read_joint(const yaml::Node& jn, FrictionModelType model) {
   }
   j.standard_error.reset();
   if (const auto s = jn.find("stderr")) {
-    read_stderr(*s, asym, j);
+    read_stderr(*s, asym, terms, j);
+    j.standard_error->reference_temperature = j.params.reference_temperature;
   }
   j.has_fit = false;
   if (const auto fn = jn.find("fit")) {
@@ -321,12 +458,25 @@ JointFriction read_joint(const yaml::Node& jn, FrictionModelType model) {
   }
   if (const auto ni = jn.find("not_identifiable")) {
     if (!ni->is_map()) ni->fail("expected a mapping parameter: reason");
-    const std::vector<std::string> names = friction_parameter_names(model, true);
+    std::vector<std::string> names = friction_parameter_names(model, terms, true);
+    if (terms.stribeck) {
+      names.emplace_back("stribeck.velocity");
+      if (asym) {
+        names.emplace_back("positive.stribeck.velocity");
+        names.emplace_back("negative.stribeck.velocity");
+      }
+    }
+    const std::vector<std::string> term_names = friction_term_names(terms);
+    const std::string what =
+        term_names.empty()
+            ? fmt::format("not a parameter of model {}", to_string(model))
+            : fmt::format("not a parameter of model {} with terms {}", to_string(model),
+                          yaml::list(term_names));
     ni->check_keys(
         [&](const std::string& k) {
           return std::find(names.begin(), names.end(), k) != names.end();
         },
-        fmt::format("not a parameter of model {}", to_string(model)));
+        what);
     for (const auto& [k, v] : ni->entries()) j.not_identifiable[k.scalar()] = v.as_string();
     if (!j.not_identifiable.empty() && j.has_fit && j.fit.identifiable) {
       ni->fail("lists parameters, but fit.identifiable is true");
@@ -334,12 +484,26 @@ JointFriction read_joint(const yaml::Node& jn, FrictionModelType model) {
   }
   if (const auto en = jn.find("envelope")) j.envelope = read_envelope(*en);
   for (const auto& [name, node] : nulls) {
-    if (j.not_identifiable.count(name) == 0) {
+    if (!has_reason(j.not_identifiable, name)) {
       node.fail_as(jn.key() + "." + name,
                    "null (not identifiable) needs a reason in not_identifiable");
     }
   }
   return j;
+}
+
+/// `terms: [stribeck, temperature, load]`: a list of term names, each at most once.
+FrictionTerms read_terms(const yaml::Node& n) {
+  if (!n.is_sequence()) n.fail("expected a list of terms (stribeck, temperature, load)");
+  FrictionTerms t;
+  for (std::size_t i = 0; i < n.size(); ++i) {
+    const yaml::Node e = n.at(i);
+    const std::string name = e.as_one_of({"stribeck", "temperature", "load"});
+    bool& flag = name == "stribeck" ? t.stribeck : (name == "temperature" ? t.temperature : t.load);
+    if (flag) e.fail(fmt::format("'{}' listed twice", name));
+    flag = true;
+  }
+  return t;
 }
 
 /// A per-joint list: n entries, each checked by `ok` (else `what`).
@@ -376,7 +540,7 @@ FrictionFile read_root(const yaml::Node& root) {
         "joints");
   }
   root.check_keys({"format", "robot", "model", "velocity_deadband", "observer_gain", "regressor",
-                   "discretization", "source", "torque_timing", "observer_velocity",
+                   "terms", "discretization", "source", "torque_timing", "observer_velocity",
                    "regressor_velocity", "velocity_window", "logs", "read", "joints"});
   FrictionFile f;
   const yaml::Node format = root.get("format");
@@ -392,6 +556,7 @@ FrictionFile read_root(const yaml::Node& root) {
                            model.is_scalar() ? model.scalar() : std::string("?")));
   }
   f.model = *type;
+  if (const auto t = root.find("terms")) f.terms = read_terms(*t);
   const yaml::Node deadband = root.get("velocity_deadband");
   const yaml::Node gain = root.get("observer_gain");
   f.velocity_deadband = deadband.as_vector(", one per joint");
@@ -425,7 +590,7 @@ FrictionFile read_root(const yaml::Node& root) {
     joints.fail("expected a non-empty list, one entry per joint");
   }
   for (std::size_t i = 0; i < joints.size(); ++i) {
-    f.joints.push_back(read_joint(joints.at(i), f.model));
+    f.joints.push_back(read_joint(joints.at(i), f.model, f.terms));
   }
   const std::size_t n = f.joints.size();
   check_per_joint(

@@ -4,6 +4,7 @@
 //   format: ident-friction/1
 //   robot: robot.yaml                 # as given
 //   model: paper                      # paper | odd | asymmetric
+//   terms: [stribeck, temperature, load]  # extension, only when the model has any (FrictionTerms)
 //   velocity_deadband: [0.002, ...]   # eps per joint, rad/s
 //   observer_gain: [25, ...]          # K per joint, 1/s
 //   regressor: filtered               # extension: filtered | plain (how it was fitted)
@@ -26,8 +27,14 @@
 //       viscous: [b1, b2, b3]         # paper: b1 dq^3 + b2 dq^2 + b3 dq; odd: b2 dq|dq|
 //       # asymmetric: positive: {coulomb, static, viscous} and negative: {...} instead,
 //       # magnitudes positive for a dissipative joint (friction_model.hpp)
+//       stribeck: {velocity: 0.031, exponent: 2}  # stribeck term: v_s (rad/s, > 0), delta (> 0)
+//       reference_temperature: 31.5   # temperature term: T_ref, °C (joint level, also asymmetric)
+//       temperature: {coulomb: -0.021, static: -0.03, viscous: [0, 0, -0.004]}  # p_T, per °C
+//       load: 0.012                   # load term: mu, N·m of Coulomb per N·m of |tau_l|
+//       # stribeck, temperature and load are per side: inside positive: / negative: (asymmetric)
 //       offset: 0.1                   # extension, only when fitted with a constant column, N·m
 //       stderr: {coulomb: .., static: .., viscous: [.., .., ..]}     # 1-sigma, same shape
+//                                     # (with terms: stribeck, temperature, load too; no T_ref)
 //       fit: {method: huber, samples: 51234, rms: 0.21, condition: 37.5, identifiable: true,
 //             rank: 5, r2: 0.98, breakaway_events: 12}              # rank, r2, events: extensions
 //       not_identifiable: {static: "no breakaway events"}           # only when identifiable: false
@@ -41,7 +48,11 @@
 //
 // A parameter the data cannot identify is `null`, listed in `not_identifiable` with the reason,
 // and the joint's fit says `identifiable: false`. Names in not_identifiable are those of
-// friction_parameter_names() ("static", "positive.coulomb", ...).
+// friction_parameter_names() ("static", "positive.coulomb", "temperature.coulomb", "load", ...),
+// and "stribeck.velocity" (or "positive.stribeck.velocity", ...) for a Stribeck velocity the data
+// could not give. The keys of a term are written exactly when `terms` lists it, in the order
+// above; reading, a term key without its term in `terms` (or the reverse) is an error, so a file
+// without terms reads and writes as before the terms existed.
 //
 // Writing is deterministic (fixed key order, numbers in the shortest form that reads back to the
 // same double, strings quoted only when needed), so the same result gives the same bytes and
