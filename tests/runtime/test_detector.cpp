@@ -36,20 +36,51 @@ TEST_CASE("Detector::update allocates nothing and throws nothing per cycle", "[r
   o.excitation = sim::Excitation::kCollision;
   o.sensors.log_current = false;
   const auto run = sim::simulate(model, o);
-  Detector det(model, truth_friction(run.friction), constant_thresholds(7, 5.0));
-  const Log& log = run.log;
-  det.update(log.t[0], log.q.col(0), log.dq.col(0), log.tau.col(0), log.dq_des.col(0));  // warm-up
-  const VectorXd nan = VectorXd::Constant(7, std::numeric_limits<double>::quiet_NaN());
-  test::AllocationCounter counter;
-  for (Eigen::Index k = 1; k < static_cast<Eigen::Index>(log.n_samples()); ++k) {
-    const auto& out = det.update(log.t[static_cast<std::size_t>(k)], log.q.col(k), log.dq.col(k),
-                                 log.tau.col(k), log.dq_des.col(k));
-    (void)out;
+  // The base model, and the same with all three terms (Stribeck, temperature, load) and an
+  // asymmetric model with them, through both update()s (without and with temperatures).
+  FrictionSet base = truth_friction(run.friction);
+  FrictionSet terms = base;
+  terms.terms = {true, true, true};
+  for (JointFrictionParameters& p : terms.joints) {
+    p.reference_temperature = 30.0;
+    for (FrictionSide* s : {&p.positive, &p.negative}) {
+      s->stribeck_velocity = 0.03;
+      s->stribeck_exponent = 1.5;
+      s->temperature = {-0.01, -0.012, {0.0, 0.0, -1e-3}};
+      s->load = 0.01;
+    }
   }
-  // Faulty cycles take the same path without allocating either.
-  det.update(log.t.back(), log.q.col(0), nan, log.tau.col(0), log.dq_des.col(0));
-  det.update(log.t.back() + 10.0, log.q.col(0), log.dq.col(0), log.tau.col(0), log.dq_des.col(0));
-  CHECK(counter.count() == 0);
+  FrictionSet asym = terms;
+  asym.model = FrictionModelType::kAsymmetric;
+  asym.joints[0].negative.coulomb *= 0.8;
+  const Log& log = run.log;
+  const VectorXd temperature = VectorXd::LinSpaced(7, 25.0, 40.0);
+  VectorXd some_nan = temperature;
+  some_nan[2] = std::numeric_limits<double>::quiet_NaN();
+  const VectorXd nan = VectorXd::Constant(7, std::numeric_limits<double>::quiet_NaN());
+  for (const FrictionSet* f : {&base, &terms, &asym}) {
+    Detector det(model, *f, constant_thresholds(7, 5.0));
+    det.update(log.t[0], log.q.col(0), log.dq.col(0), log.tau.col(0),
+               log.dq_des.col(0));  // warm-up
+    test::AllocationCounter counter;
+    for (Eigen::Index k = 1; k < static_cast<Eigen::Index>(log.n_samples()); ++k) {
+      const auto i = static_cast<std::size_t>(k);
+      if (k % 3 == 0) {
+        det.update(log.t[i], log.q.col(k), log.dq.col(k), log.tau.col(k), log.dq_des.col(k));
+      } else {
+        det.update(log.t[i], log.q.col(k), log.dq.col(k), log.tau.col(k), log.dq_des.col(k),
+                   k % 3 == 1 ? temperature : some_nan);
+      }
+    }
+    // Faulty cycles take the same path without allocating either.
+    det.update(log.t.back(), log.q.col(0), nan, log.tau.col(0), log.dq_des.col(0));
+    det.update(log.t.back() + 10.0, log.q.col(0), log.dq.col(0), log.tau.col(0),
+               log.dq_des.col(0), temperature);
+    det.update(log.t.back() + 10.0, log.q.col(0), log.dq.col(0), log.tau.col(0),
+               log.dq_des.col(0), temperature.head(3));  // wrong size: a fault
+    CHECK(det.output().faults == kFaultSize);
+    CHECK(counter.count() == 0);
+  }
 }
 
 TEST_CASE("bad input is flagged as a fault and never used", "[runtime][faults]") {

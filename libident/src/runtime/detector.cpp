@@ -15,6 +15,8 @@ void require_size(const char* what, Eigen::Index got, int n) {
     throw_size_mismatch(what, static_cast<std::size_t>(n), static_cast<std::size_t>(got));
 }
 
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
 double finite_or_zero(double x) { return std::isfinite(x) ? x : 0.0; }
 
 ObserverOptions observer_options(const DetectorConfig& c) {
@@ -29,6 +31,7 @@ ObserverOptions observer_options(const DetectorConfig& c) {
 FrictionSet friction_set(const FrictionFile& file) {
   FrictionSet f;
   f.model = file.model;
+  f.terms = file.terms;
   f.velocity_deadband = file.velocity_deadband;
   for (const auto& j : file.joints) {
     f.joints.push_back(j.params);
@@ -37,29 +40,81 @@ FrictionSet friction_set(const FrictionFile& file) {
   return f;
 }
 
-double runtime_friction(const FrictionSet& f, int j, double dq, double dq_des,
-                        double& hold_sign) noexcept {
-  const auto ju = static_cast<std::size_t>(j);
-  const double eps = f.velocity_deadband[j];
-  Region region = Region::kSlip;
-  if (std::abs(dq) >= eps) {
-    hold_sign = dq > 0.0 ? 1.0 : -1.0;
-  } else if (std::abs(dq_des) >= eps) {
-    region = Region::kBreakaway;
-    hold_sign = dq_des > 0.0 ? 1.0 : -1.0;
-  } else {
-    region = Region::kStick;
-  }
-  // Parameters the data could not identify (NaN) contribute nothing.
-  JointFrictionParameters p = f.joints[ju];
+namespace {
+
+/// Parameters the data could not identify (NaN) contribute nothing: zero, a Stribeck shape that
+/// is not usable switches the dip off (v_s = 0), a T_ref that is not finite the temperature term.
+void sanitize(JointFrictionParameters& p) {
+  const bool has_t_ref = std::isfinite(p.reference_temperature);
+  if (!has_t_ref) p.reference_temperature = 0.0;
   for (FrictionSide* s : {&p.positive, &p.negative}) {
     s->coulomb = finite_or_zero(s->coulomb);
     s->static_friction = finite_or_zero(s->static_friction);
     for (double& b : s->viscous) b = finite_or_zero(b);
+    if (!(s->stribeck_exponent > 0.0) || !std::isfinite(s->stribeck_exponent))
+      s->stribeck_velocity = 0.0;
+    s->stribeck_velocity = finite_or_zero(s->stribeck_velocity);
+    FrictionCoefficients& c = s->temperature;
+    c.coulomb = has_t_ref ? finite_or_zero(c.coulomb) : 0.0;
+    c.static_friction = has_t_ref ? finite_or_zero(c.static_friction) : 0.0;
+    for (double& b : c.viscous) b = has_t_ref ? finite_or_zero(b) : 0.0;
+    s->load = finite_or_zero(s->load);
   }
   p.offset = finite_or_zero(p.offset);
-  const bool offset = !f.has_offset.empty() && f.has_offset[ju];
-  return friction_torque(f.model, p, offset, region, dq, hold_sign);
+}
+
+/// The region of this sample, with the kept hold sign updated (runtime_friction's rule).
+Region runtime_region(double eps, double dq, double dq_des, double& hold_sign) {
+  if (std::abs(dq) >= eps) {
+    hold_sign = dq > 0.0 ? 1.0 : -1.0;
+    return Region::kSlip;
+  }
+  if (std::abs(dq_des) >= eps) {
+    hold_sign = dq_des > 0.0 ? 1.0 : -1.0;
+    return Region::kBreakaway;
+  }
+  return Region::kStick;
+}
+
+bool has_offset(const FrictionSet& f, int j) {
+  return !f.has_offset.empty() && f.has_offset[static_cast<std::size_t>(j)];
+}
+
+/// runtime_friction on sanitized parameters `p`. Without terms, the base model's own formula
+/// (the results of models without terms stay bit for bit as they were).
+double model_friction(FrictionModelType type, const FrictionTerms& terms,
+                      const JointFrictionParameters& p, bool offset, double eps, double dq,
+                      double dq_des, double& hold_sign, double temperature, double load_torque) {
+  const Region region = runtime_region(eps, dq, dq_des, hold_sign);
+  if (!terms.any()) return friction_torque(type, p, offset, region, dq, hold_sign);
+  FrictionInput in;
+  in.region = region;
+  in.dq = dq;
+  in.hold_sign = hold_sign;
+  in.temperature = temperature;
+  in.load_torque = load_torque;
+  return friction_torque(type, terms, p, offset, in);
+}
+
+/// The breakaway torque of a side at `dT` = T - T_ref (never below 0).
+double static_at(const FrictionSide& s, double dT) {
+  return std::max(0.0, s.static_friction + s.temperature.static_friction * dT);
+}
+
+}  // namespace
+
+double runtime_friction(const FrictionSet& f, int j, double dq, double dq_des,
+                        double& hold_sign) noexcept {
+  return runtime_friction(f, j, dq, dq_des, hold_sign, std::numeric_limits<double>::quiet_NaN(),
+                          0.0);
+}
+
+double runtime_friction(const FrictionSet& f, int j, double dq, double dq_des, double& hold_sign,
+                        double temperature, double load_torque) noexcept {
+  JointFrictionParameters p = f.joints[static_cast<std::size_t>(j)];
+  sanitize(p);
+  return model_friction(f.model, f.terms, p, has_offset(f, j), f.velocity_deadband[j], dq, dq_des,
+                        hold_sign, temperature, load_torque);
 }
 
 Detector::Detector(const RobotModel& model, const FrictionSet& friction,
@@ -78,8 +133,10 @@ Detector::Detector(const RobotModel& model, const FrictionSet& friction,
     require_size("friction velocity_deadband", friction.velocity_deadband.size(), n);
   } else {
     friction_.joints.assign(static_cast<std::size_t>(n), JointFrictionParameters{});
+    friction_.terms = FrictionTerms{};
     friction_.velocity_deadband = Eigen::VectorXd::Constant(n, 1e-3);
   }
+  for (JointFrictionParameters& p : friction_.joints) sanitize(p);
   if (friction_.velocity_deadband.size() == 0)
     friction_.velocity_deadband = Eigen::VectorXd::Constant(n, 1e-3);
   require_size("thresholds.rest", config.thresholds.rest.size(), n);
@@ -141,6 +198,18 @@ bool Detector::continues(double t0, const Eigen::VectorXd& q0, double t,
 
 const DetectorOutput& Detector::update(double t, const VectorCRef& q, const VectorCRef& dq,
                                        const VectorCRef& drive, const VectorCRef& dq_des) noexcept {
+  return step(t, q, dq, drive, dq_des, nullptr);
+}
+
+const DetectorOutput& Detector::update(double t, const VectorCRef& q, const VectorCRef& dq,
+                                       const VectorCRef& drive, const VectorCRef& dq_des,
+                                       const VectorCRef& temperature) noexcept {
+  return step(t, q, dq, drive, dq_des, &temperature);
+}
+
+const DetectorOutput& Detector::step(double t, const VectorCRef& q, const VectorCRef& dq,
+                                     const VectorCRef& drive, const VectorCRef& dq_des,
+                                     const VectorCRef* temperature) noexcept {
   const int n = n_;
   out_.t = t;
   out_.faults = kFaultNone;
@@ -148,7 +217,8 @@ const DetectorOutput& Detector::update(double t, const VectorCRef& q, const Vect
   out_.isolated = 0;
   out_.over.setZero();
   out_.restarted = false;
-  if (q.size() != n || dq.size() != n || drive.size() != n || dq_des.size() != n) {
+  if (q.size() != n || dq.size() != n || drive.size() != n || dq_des.size() != n ||
+      (temperature != nullptr && temperature->size() != n)) {
     out_.faults |= kFaultSize;
     out_.valid = false;
     return out_;
@@ -212,18 +282,26 @@ const DetectorOutput& Detector::update(double t, const VectorCRef& q, const Vect
     out_.at_rest[j] = rest ? 1 : 0;
     double hs = hold_sign_[j];
     const bool motor = config_.mode == DetectorMode::kMotorTorque;
-    const double x = motor ? runtime_friction(friction_, j, dq[j], dq_des[j], hs) : 0.0;
+    const JointFrictionParameters& p = friction_.joints[static_cast<std::size_t>(j)];
+    const double temp = temperature != nullptr ? (*temperature)[j] : kNaN;
+    // tau_l = tau_m - r: the torque the gear transmits (header comment).
+    const double x = motor ? model_friction(friction_.model, friction_.terms, p,
+                                            has_offset(friction_, j), eps, dq[j], dq_des[j], hs,
+                                            temp, tau_m_[j] - out_.r[j])
+                           : 0.0;
     hold_sign_[j] = hs;
     if (!motor) {
       tf_filtered_[j] = 0.0;
     } else if (rest) {
-      // Not slipping: the friction is whatever it holds, up to the breakaway torque. Estimate it
-      // as r clipped to that band; the filtered model continues from here when slip starts.
-      const JointFrictionParameters& p = friction_.joints[static_cast<std::size_t>(j)];
+      // Not slipping: the friction is whatever it holds, up to the breakaway torque (at this
+      // temperature). Estimate it as r clipped to that band; the filtered model continues from
+      // here when slip starts.
       const bool asym = friction_.model == FrictionModelType::kAsymmetric;
-      const double up = finite_or_zero(p.positive.static_friction);
-      const double down =
-          finite_or_zero(asym ? p.negative.static_friction : p.positive.static_friction);
+      const double dT = friction_.terms.temperature && std::isfinite(temp)
+                            ? temp - p.reference_temperature
+                            : 0.0;
+      const double up = static_at(p.positive, dT);
+      const double down = static_at(asym ? p.negative : p.positive, dT);
       tf_filtered_[j] = std::clamp(out_.r[j], -down, up);
       tf_raw_[j] = tf_filtered_[j];
     } else if (first) {

@@ -155,7 +155,10 @@ ReplayResult replay(Detector& det, const Log& log, double quiet_time) {
   for (Eigen::Index k = 0; k < N; ++k) {
     const double t = log.t[static_cast<std::size_t>(k)];
     const DetectorOutput& o =
-        det.update(t, log.q.col(k), log.dq.col(k), drive.col(k), dq_des.col(k));
+        log.has_temperature
+            ? det.update(t, log.q.col(k), log.dq.col(k), drive.col(k), dq_des.col(k),
+                         log.temperature.col(k))
+            : det.update(t, log.q.col(k), log.dq.col(k), drive.col(k), dq_des.col(k));
     if (o.faults != kFaultNone) ++r.faults;
     if (!o.valid) continue;
     r.valid[static_cast<std::size_t>(k)] = 1;

@@ -22,6 +22,14 @@
 // Friction compensation keeps the stick sign from the last slip (a position-controlled joint keeps
 // +-tau_c after it stops) and uses sgn(dq_des) at breakaway.
 //
+// Friction terms (FrictionSet::terms, friction.yaml `terms:`; docs/detector.md "Friction that
+// changes"): tau_f_model is the term-aware friction_torque (observe/friction_model.hpp) at this
+// cycle's FrictionInput: the joint temperature T (°C, the update() overload with a temperature
+// vector; none or NaN: T_ref, the temperature term then adds nothing) and the transmitted torque
+// tau_l = tau_m - r (the drive torque in N·m, after the current gain, minus this cycle's momentum
+// residual; r ~ friction + contact, so tau_m - r ~ the rigid-body torque the gear carries). The
+// rest band is [-tau_s-(T), tau_s+(T)]. Joint-torque mode uses no friction model, terms included.
+//
 // Modes: kMotorTorque (default, the drive torque or current, friction compensated) and
 // kJointTorque (a joint torque sensor tau_J: the residual sees no drive friction, so no friction
 // model is used). In joint-torque mode the observer runs on the link-side model
@@ -62,7 +70,10 @@ enum class DetectorMode { kMotorTorque, kJointTorque };
 /// Identified friction of the robot (the content of friction.yaml the detector needs).
 struct FrictionSet {
   FrictionModelType model = FrictionModelType::kOdd;
-  std::vector<JointFrictionParameters> joints;  ///< size n; NaN parameters count as 0
+  FrictionTerms terms;  ///< optional terms (their parameters, v_s, delta, T_ref: in `joints`)
+  /// size n; NaN parameters count as 0 (a NaN Stribeck velocity: no Stribeck dip; a NaN T_ref:
+  /// no temperature term for the joint)
+  std::vector<JointFrictionParameters> joints;
   std::vector<bool> has_offset;                 ///< size n (empty: none)
   Eigen::VectorXd velocity_deadband;            ///< eps per joint, rad/s
 };
@@ -143,6 +154,12 @@ class Detector {
   /// not known). No heap allocation, no locks, no exceptions.
   const DetectorOutput& update(double t, const VectorCRef& q, const VectorCRef& dq,
                                const VectorCRef& drive, const VectorCRef& dq_des) noexcept;
+  /// As above, with the joint temperatures (°C, size n; a NaN or inf entry: that joint's T_ref)
+  /// for a friction model with the temperature term (ignored without it). A temperature vector
+  /// of the wrong size is kFaultSize. No heap allocation, no locks, no exceptions.
+  const DetectorOutput& update(double t, const VectorCRef& q, const VectorCRef& dq,
+                               const VectorCRef& drive, const VectorCRef& dq_des,
+                               const VectorCRef& temperature) noexcept;
 
   /// Forget the past (next update starts the observer again).
   void reset() noexcept;
@@ -167,6 +184,10 @@ class Detector {
 
   [[nodiscard]] bool continues(double t0, const Eigen::VectorXd& q0, double t,
                                const VectorCRef& q) const noexcept;
+  /// Both update()s; `temperature` null: none.
+  const DetectorOutput& step(double t, const VectorCRef& q, const VectorCRef& dq,
+                             const VectorCRef& drive, const VectorCRef& dq_des,
+                             const VectorCRef* temperature) noexcept;
 };
 
 /// Friction model torque for one joint at run time: slip when |dq| >= eps; else breakaway when
@@ -174,5 +195,10 @@ class Detector {
 /// sgn(dq) in slip, sgn(dq_des) at breakaway. No allocation.
 double runtime_friction(const FrictionSet& f, int joint, double dq, double dq_des,
                         double& hold_sign) noexcept;
+/// As above, for a model with terms: at the joint temperature `temperature` (°C; NaN: T_ref) and
+/// the transmitted torque `load_torque` (tau_l, N·m: drive torque minus the momentum residual r
+/// at the same sample, detector.hpp). No allocation.
+double runtime_friction(const FrictionSet& f, int joint, double dq, double dq_des,
+                        double& hold_sign, double temperature, double load_torque) noexcept;
 
 }  // namespace ident::runtime

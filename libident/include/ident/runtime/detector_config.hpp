@@ -76,7 +76,8 @@ struct ReplayResult {
 };
 
 /// Replays a log through `detector` (reset first). An event starts at the first sample over a
-/// threshold after at least `quiet_time` s with none. Offline helper: allocates.
+/// threshold after at least `quiet_time` s with none. The log's joint temperatures go to the
+/// detector when it has them (Log::has_temperature). Offline helper: allocates.
 /// @pre log.n_joints == detector.dof().
 [[nodiscard]] ReplayResult replay(Detector& detector, const Log& log, double quiet_time);
 
