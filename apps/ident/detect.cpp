@@ -105,6 +105,20 @@ DetectorSetup setup_detector(const DetectOptions& o, const RobotModel& model, No
   return s;
 }
 
+/// One note per log without temperatures (temp<j> columns) when the friction model has the
+/// temperature term: the detector then evaluates it at the reference temperature.
+void note_missing_temperature(const DetectorSetup& s, const std::vector<const Log*>& logs,
+                              const std::vector<std::string>& paths, Notes& notes) {
+  if (s.df.config.mode != runtime::DetectorMode::kMotorTorque || !s.friction.terms.temperature)
+    return;
+  for (std::size_t i = 0; i < logs.size(); ++i) {
+    if (logs[i]->has_temperature) continue;
+    notes.add(paths[i] +
+              ": no temperature (temp<j> columns): the friction model's temperature term is "
+              "taken at its reference temperature");
+  }
+}
+
 /// --threshold as N·m: one value for every joint or one per joint ("8,8,4,2,2,2").
 Eigen::VectorXd parse_thresholds(const std::string& text, int n) {
   std::vector<double> v;
@@ -379,6 +393,10 @@ int run_detect(const DetectOptions& o) {
     notes.add_dropped_rows(calibration.back());
     s.inputs.push_back(p);
   }
+  note_missing_temperature(s, {&log}, {o.log}, notes);
+  std::vector<const Log*> calibration_ptrs;
+  for (const Log& l : calibration) calibration_ptrs.push_back(&l);
+  note_missing_temperature(s, calibration_ptrs, o.calibration_logs, notes);
   const std::string source = choose_thresholds(o, model, calibration, s, notes);
   s.df.quiet_time = o.quiet_time;
 

@@ -127,7 +127,8 @@ TEST_CASE("the detector evaluates the temperature term at the cycle's temperatur
     cold_base.joints[j] = p;
   }
   const DetectorConfig cfg = constant_thresholds(n, 5.0);
-  Detector det_truth(model, truth, cfg), det_cold(model, cold, cfg), det_base(model, cold_base, cfg);
+  Detector det_truth(model, truth, cfg), det_cold(model, cold, cfg);
+  Detector det_base(model, cold_base, cfg);
   const auto N = static_cast<Eigen::Index>(log.n_samples());
   const MatrixXd warm = MatrixXd::Constant(n, N, 40.0);
   const MatrixXd unknown = MatrixXd::Constant(n, N, kNaN);

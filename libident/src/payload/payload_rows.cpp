@@ -87,6 +87,21 @@ void find_rest_poses(const Log& log, std::size_t li, const PayloadSetup& setup,
   }
 }
 
+/// `p` with the term parameters the friction fit could not identify (NaN) at 0 (they then add
+/// nothing, as in the runtime detector); a NaN Stribeck velocity already means no dip.
+JointFrictionParameters usable_terms(JointFrictionParameters p) {
+  const auto zero_nan = [](double& x) {
+    if (!std::isfinite(x)) x = 0.0;
+  };
+  for (FrictionSide* s : {&p.positive, &p.negative}) {
+    zero_nan(s->temperature.coulomb);
+    zero_nan(s->temperature.static_friction);
+    for (double& b : s->temperature.viscous) zero_nan(b);
+    zero_nan(s->load);
+  }
+  return p;
+}
+
 /// The slip rows of one log: per joint, the samples with a known law, not excluded, `slow` (the
 /// static method) and |dq| >= vmin; the filters restart where a segment starts (a sign change,
 /// a gap, a skipped sample). Returns the number of rows added.
@@ -127,6 +142,11 @@ std::size_t add_slip_rows(const RobotModel& model, const Log& log, const Frictio
   bool have_prev = false;
   int cur = 0;
   std::size_t log_rows = 0;
+  // The friction model subtracted (with terms: at the log's temperature, NaN or none = T_ref;
+  // the load term's tau_l = drive torque - r, docs/detector.md "Friction that changes").
+  const FrictionTerms& terms = friction.terms;
+  std::vector<JointFrictionParameters> params;
+  for (const JointLaw& l : law) params.push_back(usable_terms(l.params));
   for (std::size_t k = 0; k < N; ++k) {
     const Eigen::Index kk = static_cast<Eigen::Index>(k);
     bool any = false;
@@ -157,8 +177,19 @@ std::size_t add_slip_rows(const RobotModel& model, const Log& log, const Frictio
         continue;
       }
       const double dq = log.dq(j, kk);
-      const double tf = friction_torque(friction.model, law[js].params,
-                                        friction.joints[js].has_offset, Region::kSlip, dq, 0.0);
+      double tf = 0.0;
+      if (terms.any()) {
+        FrictionInput in;
+        in.region = Region::kSlip;
+        in.dq = dq;
+        in.temperature = log.has_temperature ? log.temperature(j, kk) : kNaN;
+        in.load_torque = log.tau(j, kk) - run.r(j, kk);
+        tf = friction_torque(friction.model, terms, params[js], friction.joints[js].has_offset,
+                             in);
+      } else {
+        tf = friction_torque(friction.model, law[js].params, friction.joints[js].has_offset,
+                             Region::kSlip, dq, 0.0);
+      }
       const double s = sign_of(dq);
       if (active[js] != 0 && have_prev && !gap && s == sgn_prev[j]) {
         const FilterStep fs = filter_step(K[j], h, obs.discretization);
@@ -243,6 +274,12 @@ void accumulate_payload_log(const RobotModel& model, const Log& log, std::size_t
     }
   }
 
+  if (friction.terms.temperature && !log.has_temperature) {
+    res.notes.push_back(fmt::format(
+        "{}: no temperature (temp<j> columns): the friction model's temperature term is taken "
+        "at its reference temperature",
+        name));
+  }
   find_rest_poses(log, li, setup, opt, run, excluded, rows.rest_poses);
   const std::size_t log_rows =
       add_slip_rows(model, log, friction, setup, opt, run, h_med, excluded, slow, work, rows, res);
