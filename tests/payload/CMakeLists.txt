@@ -15,3 +15,4 @@ ident_add_test(test_payload_app SOURCES test_payload_app.cpp ${CMAKE_CURRENT_SOU
   ${CMAKE_CURRENT_SOURCE_DIR}/../../apps/ident/notes.cpp
   LIBS ident_payload ident_report ident_io yaml-cpp fmt::fmt)
 target_include_directories(test_payload_app PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../../apps/ident)
+ident_add_test(test_payload_terms SOURCES test_payload_terms.cpp LIBS ident_payload ident_test_synthetic)
