@@ -9,6 +9,7 @@
 
 #include "../support/paths.hpp"
 #include "../support/truth_friction.hpp"
+#include "ident/observe/friction_yaml.hpp"
 #include "ident/runtime/detector.hpp"
 #include "ident/sim/simulator.hpp"
 
@@ -209,4 +210,29 @@ TEST_CASE("the load term takes tau_l = drive torque - r, and in joint-torque mod
   CHECK((tau_ext_of(jt_all, log, log.tau, MatrixXd::Constant(n, N, 60.0)) - a)
             .cwiseAbs()
             .maxCoeff() == 0.0);
+}
+
+TEST_CASE("friction_set carries the terms of a friction.yaml", "[runtime][terms]") {
+  const std::string yaml =
+      "format: ident-friction/1\nrobot: r.yaml\nmodel: asymmetric\nterms: [stribeck, load]\n"
+      "velocity_deadband: [0.002]\nobserver_gain: [25]\njoints:\n  - name: j1\n"
+      "    positive: {coulomb: 2, static: 3, viscous: [0, 0, 0.5], stribeck: {velocity: 0.05, "
+      "exponent: 1.5}, load: 0.01}\n"
+      "    negative: {coulomb: 1.5, static: 2.5, viscous: [0, 0, 0.4], stribeck: {velocity: "
+      "null, exponent: 2}, load: 0.02}\n"
+      "    not_identifiable: {stribeck.velocity: \"no low-speed samples\"}\n";
+  const FrictionSet f = friction_set(parse_friction_yaml(yaml, "f.yaml"));
+  CHECK(f.model == FrictionModelType::kAsymmetric);
+  CHECK(f.terms == FrictionTerms{true, false, true});
+  REQUIRE(f.joints.size() == 1);
+  CHECK(f.joints[0].positive.stribeck_velocity == 0.05);
+  CHECK(f.joints[0].positive.stribeck_exponent == 1.5);
+  CHECK(std::isnan(f.joints[0].negative.stribeck_velocity));
+  // Negative slip at 0.01 rad/s, tau_l = 10 N·m: no dip on that side (v_s null), load 0.02.
+  double hold = 0.0;
+  CHECK(runtime_friction(f, 0, -0.01, -0.01, hold, kNaN, 10.0) ==
+        Approx(-(1.5 + 0.02 * 10.0) - 0.4 * 0.01).epsilon(1e-13));
+  // Positive slip at v_s: the dip's weight exp(-1).
+  CHECK(runtime_friction(f, 0, 0.05, 0.05, hold, kNaN, -10.0) ==
+        Approx(2.1 + (3.0 - 2.1) * std::exp(-1.0) + 0.5 * 0.05).epsilon(1e-13));
 }
