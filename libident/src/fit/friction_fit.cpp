@@ -85,6 +85,12 @@ void check_fit_inputs(const RobotModel& model, const std::vector<Log>& logs,
       throw_input_error(name, 0, 0,
                         fmt::format("has {} joints, the robot has {}", log.n_joints, n));
     if (log.n_samples() < 2) throw_input_error(name, 0, 0, "needs at least 2 samples");
+    if (opt.terms.temperature && !log.has_temperature) {
+      throw_input_error(name, 0, 0,
+                        fmt::format("has no temperature columns temp1..temp{}: --terms "
+                                    "temperature needs them (map them with --columns)",
+                                    n));
+    }
     if (opt.source == FrictionSource::kTorqueSensor && !log.has_tau_j) {
       throw_input_error(
           name, 0, 0,
@@ -155,6 +161,7 @@ Eigen::VectorXd fit_deadband(const std::vector<Log>& logs, const FrictionFitOpti
 void describe_fit(FrictionFile& file, const std::vector<Log>& logs, const FrictionFitOptions& opt,
                   const Eigen::VectorXd& eps, const Eigen::VectorXd& K) {
   file.model = opt.model;
+  file.terms = opt.terms;
   file.velocity_deadband = eps;
   file.observer_gain = K;
   file.regressor = opt.regressor;
@@ -173,24 +180,186 @@ void describe_fit(FrictionFile& file, const std::vector<Log>& logs, const Fricti
 
 }  // namespace friction_steps
 
+namespace {
+
+using friction_steps::ColumnLayout;
+using friction_steps::ColumnSelection;
+using friction_steps::JointAccumulator;
+using friction_steps::kNaN;
+
+/// Per joint T_ref: the option's value, or the mean of the finite temperatures of the fit
+/// samples (outside --exclude) rounded to 0.1 °C; 25 °C when a joint has none.
+Eigen::VectorXd reference_temperatures(const std::vector<Log>& logs,
+                                       const FrictionFitOptions& opt, int n) {
+  if (std::isfinite(opt.reference_temperature))
+    return Eigen::VectorXd::Constant(n, opt.reference_temperature);
+  Eigen::VectorXd sum = Eigen::VectorXd::Zero(n), count = Eigen::VectorXd::Zero(n);
+  for (std::size_t li = 0; li < logs.size(); ++li) {
+    const Log& log = logs[li];
+    if (!log.has_temperature || log.temperature.cols() == 0) continue;
+    for (std::size_t k = 0; k < log.n_samples(); ++k) {
+      bool out = false;
+      for (const TimeSegment& s : opt.exclude)
+        out = out || ((s.log < 0 || s.log == static_cast<int>(li)) && log.t[k] >= s.t0 &&
+                      log.t[k] <= s.t1);
+      if (out) continue;
+      for (int j = 0; j < n; ++j) {
+        const double T = log.temperature(j, static_cast<Eigen::Index>(k));
+        if (!std::isfinite(T)) continue;
+        sum[j] += T;
+        count[j] += 1.0;
+      }
+    }
+  }
+  Eigen::VectorXd t_ref(n);
+  for (int j = 0; j < n; ++j)
+    t_ref[j] = count[j] > 0.0 ? std::round(10.0 * sum[j] / count[j]) / 10.0 : 25.0;
+  return t_ref;
+}
+
+/// Log-spaced candidate v_s (rad/s) of joint j's Stribeck profile.
+std::vector<double> stribeck_grid(const FrictionFitOptions& opt, double eps) {
+  const double lo = std::max(opt.stribeck_min_velocity, 0.5 * eps);
+  const double hi = std::max(opt.stribeck_max_velocity, 2.0 * lo);
+  const int G = std::max(opt.stribeck_grid, 3);
+  std::vector<double> v;
+  for (int g = 0; g < G; ++g)
+    v.push_back(lo * std::pow(hi / lo, static_cast<double>(g) / (G - 1)));
+  return v;
+}
+
+/// The Stribeck velocity of joint j from its profile accumulator (header of friction_fit.hpp):
+/// per candidate v_g the LS residual of the model with the slip columns [sgn(dq), sgn(dq) e_g]
+/// (the static columns out), the least one refined by a parabola in ln v_s through it and its
+/// neighbours; the stderr of v_s from the parabola's curvature. Writes a.shape (both sides the
+/// same v_s), a.stribeck_velocity_se, a.stribeck_profile, or a.shape_reasons.
+void stribeck_from_profile(int j, const FrictionFitOptions& opt, double eps,
+                           JointAccumulator& a, std::vector<std::string>& notes) {
+  const int m = a.model_m;
+  const int G = static_cast<int>(a.profile_vs.size());
+  const ColumnLayout lay(opt.model, opt.terms, opt.offset);
+  ColumnSelection cols;
+  cols.names = friction_parameter_names(opt.model, opt.terms, opt.offset);
+  cols.select.assign(static_cast<std::size_t>(m), true);
+  friction_steps::drop_unsupported(opt, a, eps, cols);
+  std::vector<bool> base(static_cast<std::size_t>(a.ls.size()), false);
+  for (int c = 0; c < m; ++c) base[static_cast<std::size_t>(c)] = cols.select[static_cast<std::size_t>(c)];
+  for (int side = 0; side < lay.sides; ++side)
+    for (int c : lay.family(side, 1)) base[static_cast<std::size_t>(c)] = false;
+  bool coulomb = false;
+  for (int side = 0; side < lay.sides; ++side)
+    coulomb = coulomb || cols.select[static_cast<std::size_t>(lay.base(side, 0))];
+  auto fail = [&](const std::string& why) {
+    a.shape_reasons["stribeck.velocity"] = why;
+    for (FrictionSide* s : {&a.shape.positive, &a.shape.negative}) s->stribeck_velocity = kNaN;
+  };
+  if (!coulomb) return fail("no Coulomb friction to shape (the joint's slip law is not identified)");
+  std::vector<double> rss(static_cast<std::size_t>(G), kNaN);
+  std::size_t rows = 0;
+  for (int g = 0; g < G; ++g) {
+    std::vector<bool> sel = base;
+    for (int side = 0; side < lay.sides; ++side)
+      if (cols.select[static_cast<std::size_t>(lay.base(side, 0))])
+        sel[static_cast<std::size_t>(m + side * G + g)] = true;
+    const LeastSquaresSolution sol = a.ls.solve(sel, opt.rank_tolerance);
+    bool ok = true;
+    for (int side = 0; side < lay.sides; ++side)
+      ok = ok && !sol.dropped[static_cast<std::size_t>(m + side * G + g)];
+    if (ok) rss[static_cast<std::size_t>(g)] = sol.rss;
+    rows = sol.rows;
+    a.stribeck_profile.emplace_back(a.profile_vs[static_cast<std::size_t>(g)],
+                                    ok ? std::sqrt(sol.rss / static_cast<double>(sol.rows)) : kNaN);
+  }
+  int best = -1;
+  for (int g = 0; g < G; ++g)
+    if (std::isfinite(rss[static_cast<std::size_t>(g)]) &&
+        (best < 0 || rss[static_cast<std::size_t>(g)] < rss[static_cast<std::size_t>(best)]))
+      best = g;
+  if (best < 0) return fail("every candidate v_s is linearly dependent on the other columns");
+  const double x_step = std::log(a.profile_vs[1] / a.profile_vs[0]);
+  double x = std::log(a.profile_vs[static_cast<std::size_t>(best)]);
+  double se = kNaN;
+  if (best > 0 && best + 1 < G && std::isfinite(rss[static_cast<std::size_t>(best - 1)]) &&
+      std::isfinite(rss[static_cast<std::size_t>(best + 1)])) {
+    const double r0 = rss[static_cast<std::size_t>(best - 1)], r1 = rss[static_cast<std::size_t>(best)],
+                 r2 = rss[static_cast<std::size_t>(best + 1)];
+    const double curv = (r0 - 2.0 * r1 + r2) / (x_step * x_step);  // d2 RSS / d(ln v)^2
+    if (curv > 0.0) {
+      x += std::clamp(-0.5 * (r2 - r0) / x_step / curv, -x_step, x_step);
+      // RSS(x) ~ RSS_min + (x - x^)^2 / var(x) * sigma^2: var(ln v_s) = 2 sigma^2 / curvature.
+      const double p = static_cast<double>(std::count(base.begin(), base.end(), true) + lay.sides);
+      const double sigma2 = r1 / std::max(1.0, static_cast<double>(rows) - p - 1.0);
+      se = std::exp(x) * std::sqrt(2.0 * sigma2 / curv);
+    }
+  } else {
+    notes.push_back(fmt::format(
+        "joint {}: Stribeck velocity at the edge of the searched range {:.3g} .. {:.3g} rad/s",
+        j + 1, a.profile_vs.front(), a.profile_vs.back()));
+  }
+  for (FrictionSide* s : {&a.shape.positive, &a.shape.negative}) s->stribeck_velocity = std::exp(x);
+  a.stribeck_velocity_se = se;
+}
+
+}  // namespace
+
 FrictionFitResult fit_friction(const RobotModel& model, const std::vector<Log>& logs,
                                const FrictionFitOptions& opt) {
   using namespace friction_steps;
   check_fit_inputs(model, logs, opt);
   const int n = model.dof();
   const Eigen::VectorXd K = observer_gains(opt.observer, n);
-  const int m = friction_parameter_count(opt.model, opt.offset);
+  const int m = friction_parameter_count(opt.model, opt.terms, opt.offset);
+  const int sides = opt.model == FrictionModelType::kAsymmetric ? 2 : 1;
   FrictionFitResult result;
   const Eigen::VectorXd eps = fit_deadband(logs, opt, n, result);
+  const Eigen::VectorXd t_ref = reference_temperatures(logs, opt, n);
+  RegionOptions regions;
+  regions.eps = eps;
+  regions.lookahead = opt.lookahead;
+  auto shape_of = [&](int j) {
+    JointFrictionParameters shape;
+    shape.reference_temperature = t_ref[j];
+    return shape;
+  };
+
+  // Stribeck: a profile pass first (the candidate columns of every v_s in one pass), v_s per
+  // joint from it; the model's rows below use it.
+  std::vector<JointFrictionParameters> shapes;
+  for (int j = 0; j < n; ++j) shapes.push_back(shape_of(j));
+  std::vector<JointAccumulator> profile;
+  if (opt.terms.stribeck) {
+    std::vector<std::string> profile_notes;  // the same notes come again from the model's pass
+    for (int j = 0; j < n; ++j) {
+      profile.emplace_back(m, false, stribeck_grid(opt, eps[j]), sides);
+      profile.back().shape = shapes[static_cast<std::size_t>(j)];
+      for (FrictionSide* s : {&profile.back().shape.positive, &profile.back().shape.negative})
+        s->stribeck_velocity = 0.0;  // e = 0 in the model's columns: [sgn(dq), 0]
+    }
+    for (std::size_t li = 0; li < logs.size(); ++li)
+      accumulate_log(model, logs[li], li, opt, K, regions, profile, profile_notes);
+    for (int j = 0; j < n; ++j) {
+      JointAccumulator& p = profile[static_cast<std::size_t>(j)];
+      stribeck_from_profile(j, opt, eps[j], p, result.notes);
+      shapes[static_cast<std::size_t>(j)] = p.shape;
+    }
+  }
 
   // Rows: one streaming fit per joint over all logs (rows kept for a robust fit or auto-exclude).
   std::vector<JointAccumulator> acc;
   acc.reserve(static_cast<std::size_t>(n));
-  for (int j = 0; j < n; ++j)
+  for (int j = 0; j < n; ++j) {
     acc.emplace_back(m, opt.method != FitMethod::kLeastSquares || opt.auto_exclude);
-  RegionOptions regions;
-  regions.eps = eps;
-  regions.lookahead = opt.lookahead;
+    JointAccumulator& a = acc.back();
+    a.shape = shapes[static_cast<std::size_t>(j)];
+    for (FrictionSide* s : {&a.shape.positive, &a.shape.negative})
+      if (!std::isfinite(s->stribeck_velocity)) s->stribeck_velocity = 0.0;
+    if (opt.terms.stribeck) {
+      const JointAccumulator& p = profile[static_cast<std::size_t>(j)];
+      a.stribeck_velocity_se = p.stribeck_velocity_se;
+      a.stribeck_profile = p.stribeck_profile;
+      a.shape_reasons = p.shape_reasons;
+    }
+  }
   for (std::size_t li = 0; li < logs.size(); ++li)
     accumulate_log(model, logs[li], li, opt, K, regions, acc, result.notes);
 

@@ -7,48 +7,60 @@
 #include "friction_fit_steps.hpp"
 
 namespace ident::friction_steps {
-namespace {
 
 /// Leaves out the columns joint j's rows cannot identify (header of friction_fit.hpp: never
-/// moved, one direction only, a side without motion, a column no row supports).
+/// moved, one direction only, a side without motion, a column no row supports; with the
+/// temperature term, a joint whose fit samples span less than opt.min_temperature_spread).
 void drop_unsupported(const FrictionFitOptions& opt, const JointAccumulator& a, double eps,
                       ColumnSelection& cols) {
   const int m = static_cast<int>(cols.select.size());
   const bool asym = opt.model == FrictionModelType::kAsymmetric;
+  const ColumnLayout lay(opt.model, opt.terms, opt.offset);
   auto drop = [&](int col, const std::string& why) { cols.drop(col, why); };
   const std::size_t slip = a.slip_pos + a.slip_neg;
   const std::size_t need = opt.min_support;
-  const int sides = asym ? 2 : 1;
   if (slip < need) {
     const std::string why =
         fmt::format("joint never moved ({} with |dq| >= {:.3g} rad/s; {} needed)",
                     count_text(slip, "sample"), eps, need);
-    for (int c = 0; c < 5 * sides; ++c) drop(c, why);
+    for (int c = 0; c < lay.block * lay.sides; ++c) drop(c, why);
   } else if (!asym && (a.slip_pos < need || a.slip_neg < need)) {
     const std::string why = fmt::format(
         "motion in one direction only ({} with dq > 0, {} with dq < 0): a symmetric "
         "model cannot be identified from it; use model asymmetric for the side that moved",
         a.slip_pos, a.slip_neg);
-    for (int c : {0, 2, 3, 4}) drop(c, why);
+    for (int k : {0, 2, 3, 4})
+      for (int c : lay.family(0, k)) drop(c, why);
   } else if (asym) {
-    if (a.slip_pos < need) {
-      for (int c = 0; c < 5; ++c)
-        drop(c, fmt::format("no motion with dq > 0 ({}; {} needed)",
-                            count_text(a.slip_pos, "sample"), need));
+    for (int side = 0; side < 2; ++side) {
+      const std::size_t got = side == 0 ? a.slip_pos : a.slip_neg;
+      if (got >= need) continue;
+      for (int c : lay.side_columns(side))
+        drop(c, fmt::format("no motion with dq {} 0 ({}; {} needed)", side == 0 ? ">" : "<",
+                            count_text(got, "sample"), need));
     }
-    if (a.slip_neg < need) {
-      for (int c = 5; c < 10; ++c)
-        drop(c, fmt::format("no motion with dq < 0 ({}; {} needed)",
-                            count_text(a.slip_neg, "sample"), need));
+  }
+  if (opt.terms.temperature) {
+    const double spread = a.t_max - a.t_min;
+    if (!(spread >= opt.min_temperature_spread)) {
+      const std::string why =
+          std::isnan(spread)
+              ? std::string("no temperature in the fit samples (temp<j> cells all NaN)")
+              : fmt::format("the fit samples span {:.2g} °C ({:.1f} to {:.1f}; {} °C needed)",
+                            spread, a.t_min, a.t_max, opt.min_temperature_spread);
+      for (int side = 0; side < lay.sides; ++side)
+        for (int k = 0; k < 5; ++k) drop(lay.temperature(side, k), why);
     }
   }
   for (int c = 0; c < m; ++c) {
     if (cols.select[static_cast<std::size_t>(c)] && a.support[static_cast<std::size_t>(c)] == 0) {
-      const bool is_static = c % 5 == 1 && c < 5 * sides;
+      const bool is_static = c < lay.block * lay.sides && c % lay.block == 1;
       drop(c, is_static ? "no breakaway samples" : "no samples support this column");
     }
   }
 }
+
+namespace {
 
 /// LS over the selected columns (rank-deficient ones dropped with a reason), then the robust fit
 /// from it over the kept rows when the method asks for one; the final theta, stderr, rms, r2 in d.
@@ -88,8 +100,20 @@ JointFriction joint_friction(const RobotModel& model, int j, const FrictionFitOp
                              std::size_t used_events) {
   JointFriction jf;
   jf.name = model.drives()[static_cast<std::size_t>(j)].name;
-  jf.params = friction_parameters(opt.model, d.theta, opt.offset);
-  jf.standard_error = friction_parameters(opt.model, d.standard_error, opt.offset);
+  if (opt.terms.any()) {
+    jf.params = friction_parameters(opt.model, opt.terms, d.theta, opt.offset, d.shape);
+    JointFrictionParameters se_shape = d.shape;
+    for (FrictionSide* s : {&se_shape.positive, &se_shape.negative}) {
+      s->stribeck_velocity = d.stribeck_velocity_se;
+      s->stribeck_exponent = kNaN;  // fixed, not fitted
+    }
+    se_shape.reference_temperature = kNaN;
+    jf.standard_error =
+        friction_parameters(opt.model, opt.terms, d.standard_error, opt.offset, se_shape);
+  } else {
+    jf.params = friction_parameters(opt.model, d.theta, opt.offset);
+    jf.standard_error = friction_parameters(opt.model, d.standard_error, opt.offset);
+  }
   jf.has_offset = opt.offset;
   jf.not_identifiable = cols.reasons;
   jf.fit.method = opt.method;
@@ -107,15 +131,21 @@ JointFriction joint_friction(const RobotModel& model, int j, const FrictionFitOp
 
 void fit_joint(const RobotModel& model, int j, std::size_t n_logs, const FrictionFitOptions& opt,
                double K, double eps, JointAccumulator& a, FrictionFitResult& result) {
-  const int m = friction_parameter_count(opt.model, opt.offset);
+  const int m = friction_parameter_count(opt.model, opt.terms, opt.offset);
   JointFitDetail d;
+  d.shape = a.shape;
+  d.stribeck_velocity_se = a.stribeck_velocity_se;
+  d.stribeck_profile = a.stribeck_profile;
+  d.temperature_min = a.t_min;
+  d.temperature_max = a.t_max;
   d.slip_positive = a.slip_pos;
   d.slip_negative = a.slip_neg;
   d.stick = a.stick;
   d.breakaway = a.breakaway;
   d.events = a.events;
   ColumnSelection cols;
-  cols.names = friction_parameter_names(opt.model, opt.offset);
+  cols.names = friction_parameter_names(opt.model, opt.terms, opt.offset);
+  for (const auto& [name, why] : a.shape_reasons) cols.reasons[name] = why;
   cols.select.assign(static_cast<std::size_t>(m), true);
   drop_unsupported(opt, a, eps, cols);
   auto solve = [&](const StreamingLeastSquares& ls) { solve_joint(ls, a.rows, opt, cols, d); };

@@ -166,19 +166,33 @@ void add_breakaway_events(const RobotModel& model, const Log& log, const Frictio
   for (const BreakawayEvent& ev :
        find_breakaway_events(log, regions, u_ev, obs.run.r, K, opt.breakaway)) {
     if (excluded[ev.sample] != 0) continue;
-    acc[static_cast<std::size_t>(ev.joint)].events.push_back(ev);
+    JointAccumulator& a = acc[static_cast<std::size_t>(ev.joint)];
+    a.events.push_back(ev);
+    // The joint's temperature while it held (the last rest sample before the start).
+    const std::size_t k = ev.sample > 0 ? ev.sample - 1 : 0;
+    a.event_temperature.push_back(
+        log.has_temperature ? log.temperature(ev.joint, static_cast<Eigen::Index>(k)) : kNaN);
   }
 }
 
 /// Joint j's regressor rows of log li (the filtered or plain regressor of the header) into `a`,
 /// with its region counts, the holding torques of its breakaway samples and column support.
-/// `vlog` carries the velocity of the regions and the regressor.
+/// `vlog` carries the velocity of the regions and the regressor; `tau_l` the transmitted torque
+/// (n x N, load term; empty otherwise). With the terms, the row is friction_regressor's at the
+/// sample's temperature (log.temperature, NaN: T_ref) and tau_l, with a.shape's v_s and T_ref;
+/// a Stribeck profile's extra columns (JointAccumulator) follow it.
 void add_joint_rows(int j, const Log& log, std::size_t li, const Log& vlog,
                     const RegionMap& regions, const ObserverRun& run, const FrictionFitOptions& opt,
-                    double K, const std::vector<char>& excluded, JointAccumulator& a) {
+                    double K, const std::vector<char>& excluded, const Eigen::MatrixXd& tau_l,
+                    JointAccumulator& a) {
   const FrictionModelType type = opt.model;
   const bool offset = opt.offset;
-  const int m = friction_parameter_count(type, offset);
+  const FrictionTerms& terms = opt.terms;
+  const int m_model = a.model_m;
+  const int m = a.ls.size();
+  const int G = static_cast<int>(a.profile_vs.size());
+  const double delta = a.shape.positive.stribeck_exponent;
+  const bool temps = log.has_temperature && log.temperature.cols() > 0;
   const bool filtered = opt.regressor == RegressorKind::kFiltered;
   const Discretization disc = opt.observer.discretization;
   const bool measured = opt.rest == RestSamples::kMeasured;
@@ -195,11 +209,29 @@ void add_joint_rows(int j, const Log& log, std::size_t li, const Log& vlog,
     const double hold = sign_of(run.r(j, kk));
     const bool at_rest = region != Region::kSlip;
     double z = 0.0;
+    const double temp = temps ? log.temperature(j, kk) : kNaN;
     if (measured && at_rest) {
       raw.setZero();
       z = run.u_direct(j, kk);
+    } else if (terms.any()) {
+      FrictionInput in;
+      in.region = region;
+      in.dq = dq;
+      in.hold_sign = hold;
+      in.temperature = temp;
+      in.load_torque = tau_l.size() ? tau_l(j, kk) : 0.0;
+      friction_regressor(type, terms, offset, a.shape, in, raw.head(m_model));
     } else {
-      friction_regressor(type, offset, region, dq, hold, raw);
+      friction_regressor(type, offset, region, dq, hold, raw.head(m_model));
+    }
+    if (G > 0) {
+      raw.tail(m - m_model).setZero();
+      if (region == Region::kSlip) {
+        const int side = asym && dq < 0.0 ? 1 : 0;
+        for (int g = 0; g < G; ++g)
+          raw[m_model + side * G + g] =
+              sign_of(dq) * stribeck_weight(dq, a.profile_vs[static_cast<std::size_t>(g)], delta);
+      }
     }
     const double* row = raw.data();
     if (filtered) {
@@ -215,6 +247,10 @@ void add_joint_rows(int j, const Log& log, std::size_t li, const Log& vlog,
       continue;
     }
     if (excluded[k] != 0) continue;
+    if (std::isfinite(temp)) {
+      a.t_min = std::isnan(a.t_min) ? temp : std::min(a.t_min, temp);
+      a.t_max = std::isnan(a.t_max) ? temp : std::max(a.t_max, temp);
+    }
     switch (region) {
       case Region::kSlip:
         (dq > 0.0 ? a.slip_pos : a.slip_neg) += 1;
@@ -264,12 +300,20 @@ void accumulate_log(const RobotModel& model, const Log& log, std::size_t li,
   const RegionMap& ev_regions = event_regions.n > 0 ? event_regions : regions;
   const std::vector<char> excluded = excluded_samples(log, li, opt.exclude);
   add_breakaway_events(model, log, opt, K, obs, ev_regions, excluded, acc);
+  // The transmitted torque of the load term: the drive torque minus the observer's residual
+  // (sensorless: ~ the rigid-body torque), or the measured joint torque (torque sensor).
+  Eigen::MatrixXd tau_l;
+  if (opt.terms.load) {
+    tau_l = opt.source == FrictionSource::kTorqueSensor ? log.tau_j
+                                                        : Eigen::MatrixXd(obs.tau(log) - obs.run.r);
+  }
   // Joints in parallel: joint j reads the shared inputs and writes acc[j] only, in sample order
   // (the same sums as a serial loop, for any thread count).
   parallel_for(log.n_joints, [&](std::ptrdiff_t b, std::ptrdiff_t e) {
     for (std::ptrdiff_t j = b; j < e; ++j) {
       add_joint_rows(static_cast<int>(j), log, li, vlog, regions, obs.run, opt,
-                     K[static_cast<Eigen::Index>(j)], excluded, acc[static_cast<std::size_t>(j)]);
+                     K[static_cast<Eigen::Index>(j)], excluded, tau_l,
+                     acc[static_cast<std::size_t>(j)]);
     }
   });
 }

@@ -45,6 +45,7 @@
 #include <Eigen/Core>
 #include <limits>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "ident/observe/despike.hpp"  // despike(), used on the drive torque
@@ -121,6 +122,14 @@ struct FrictionFitOptions {
   bool despike = true;
   double despike_threshold = 8.0;
   std::size_t min_support = 20;  ///< slip samples (per direction) a parameter set needs
+  /// Temperature term: a joint whose fit samples span fewer °C leaves its temperature
+  /// coefficients not identifiable (a slope needs a spread).
+  double min_temperature_spread = 2.0;
+  /// Stribeck term: the candidate v_s of the profile (header), log-spaced from
+  /// max(stribeck_min_velocity, eps / 2) to stribeck_max_velocity, rad/s.
+  int stribeck_grid = 16;
+  double stribeck_min_velocity = 1e-3;
+  double stribeck_max_velocity = 0.5;
   double warmup_periods = 5.0;   ///< plain regressor: skip the first warmup_periods / K s
   double rank_tolerance = 1e-9;  ///< relative, on the column-scaled regressor
   RobustOptions robust;          ///< loss is set from `method`; scale/tuning/iterations
@@ -139,6 +148,17 @@ struct JointFitDetail {
   std::size_t slip_positive = 0, slip_negative = 0, stick = 0, breakaway = 0;  ///< rows by region
   double rms = 0.0, r2 = 0.0;                                                  ///< of the final fit
   std::vector<TimeSegment> auto_excluded;  ///< --auto-exclude's segments (log 0-based, t0, t1 in s)
+  /// Terms: the nonlinear shape used (v_s, delta per side, T_ref), the stderr of v_s (rad/s,
+  /// from the profile's curvature), the profile itself ((v_s, rms) per candidate), the range of
+  /// the fit samples' temperatures (°C, NaN: none).
+  JointFrictionParameters shape;
+  double stribeck_velocity_se = std::numeric_limits<double>::quiet_NaN();
+  std::vector<std::pair<double, double>> stribeck_profile;
+  double temperature_min = std::numeric_limits<double>::quiet_NaN();
+  double temperature_max = std::numeric_limits<double>::quiet_NaN();
+  /// With the Stribeck term, static friction is the curve's peak fitted from slip; the breakaway
+  /// events' estimate (the rule without the term) per side, for comparison (NaN: no events).
+  Eigen::VectorXd static_events;
 };
 
 struct FrictionFitResult {
