@@ -8,3 +8,4 @@ target_compile_definitions(test_torque_sensor PRIVATE IDENT_EXE="$<TARGET_FILE:i
 add_dependencies(test_torque_sensor ident)
 ident_add_test(test_trust SOURCES test_trust.cpp LIBS ident_fit ident_io)
 ident_add_test(test_residual_envelope SOURCES test_residual_envelope.cpp LIBS ident_fit ident_io)
+ident_add_test(test_friction_terms SOURCES test_friction_terms.cpp LIBS ident_fit ident_test_synthetic)

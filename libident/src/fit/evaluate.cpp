@@ -20,10 +20,15 @@ namespace ident {
 namespace {
 double zero_if_nan(double v) { return std::isnan(v) ? 0.0 : v; }
 FrictionSide finite_side(const FrictionSide& s) {
-  FrictionSide o;
+  FrictionSide o = s;
   o.coulomb = zero_if_nan(s.coulomb);
   o.static_friction = zero_if_nan(s.static_friction);
   for (std::size_t i = 0; i < 3; ++i) o.viscous[i] = zero_if_nan(s.viscous[i]);
+  o.stribeck_velocity = zero_if_nan(s.stribeck_velocity);
+  o.temperature.coulomb = zero_if_nan(s.temperature.coulomb);
+  o.temperature.static_friction = zero_if_nan(s.temperature.static_friction);
+  for (double& b : o.temperature.viscous) b = zero_if_nan(b);
+  o.load = zero_if_nan(s.load);
   return o;
 }
 }  // namespace
@@ -75,6 +80,21 @@ FrictionEvaluation evaluate_friction(const RobotModel& model, const FrictionFile
 
   const std::size_t N = log.n_samples();
   FrictionEvaluation ev;
+  const FrictionTerms& terms = friction.terms;
+  const bool temps = terms.temperature && log.has_temperature && log.temperature.cols() > 0;
+  if (terms.temperature && !temps) {
+    ev.notes.push_back(fmt::format("{}: no temperature columns: the temperature term is "
+                                   "evaluated at each joint's reference temperature",
+                                   log.path.empty() ? std::string("log") : log.path));
+  }
+  // The transmitted torque of the load term, as at the fit (friction_fit.hpp).
+  Eigen::MatrixXd tau_l;
+  if (terms.load) {
+    if (friction.from_torque_sensor() && log.has_tau_j)
+      tau_l = log.tau_j;
+    else
+      tau_l = log.tau - run.r;
+  }
   ev.observed = run.r;
   ev.predicted.resize(n, static_cast<Eigen::Index>(N));
   for (int j = 0; j < n; ++j) {
@@ -83,6 +103,7 @@ FrictionEvaluation evaluate_friction(const RobotModel& model, const FrictionFile
     p.positive = finite_side(jf.params.positive);
     p.negative = finite_side(jf.params.negative);
     p.offset = jf.has_offset ? zero_if_nan(jf.params.offset) : 0.0;
+    p.reference_temperature = jf.params.reference_temperature;
     const double K = friction.observer_gain[j];
     // Sign of the next slip sample's motion, for breakaway without dq_des (scan backwards).
     std::vector<double> next_dir(N, 0.0);
@@ -101,7 +122,18 @@ FrictionEvaluation evaluate_friction(const RobotModel& model, const FrictionFile
       double s = hold;
       if (region == Region::kBreakaway)
         s = log.has_dq_des ? sign_of(log.dq_des(j, kk)) : next_dir[k];
-      const double u = friction_torque(friction.model, p, jf.has_offset, region, dq, s);
+      double u = 0.0;
+      if (terms.any()) {
+        FrictionInput in;
+        in.region = region;
+        in.dq = dq;
+        in.hold_sign = s;
+        in.temperature = temps ? log.temperature(j, kk) : std::numeric_limits<double>::quiet_NaN();
+        in.load_torque = tau_l.size() ? tau_l(j, kk) : 0.0;
+        u = friction_torque(friction.model, terms, p, jf.has_offset, in);
+      } else {
+        u = friction_torque(friction.model, p, jf.has_offset, region, dq, s);
+      }
       if (k > 0) {
         const FilterStep fs = filter_step(K, log.t[k] - log.t[k - 1], oo.discretization);
         y = fs.a * y + fs.b0 * u_prev + fs.b1 * u;

@@ -190,6 +190,44 @@ ResidualEnvelope envelope_of(const JointSamples& s, const std::vector<char>& kee
   return e;
 }
 
+/// `p` with every NaN parameter (not identified) set to 0, the terms' included.
+JointFrictionParameters finite_terms(JointFrictionParameters p) {
+  for (FrictionSide* s : {&p.positive, &p.negative}) {
+    s->coulomb = finite_or_zero(s->coulomb);
+    s->static_friction = finite_or_zero(s->static_friction);
+    for (double& b : s->viscous) b = finite_or_zero(b);
+    s->stribeck_velocity = finite_or_zero(s->stribeck_velocity);
+    s->temperature.coulomb = finite_or_zero(s->temperature.coulomb);
+    s->temperature.static_friction = finite_or_zero(s->temperature.static_friction);
+    for (double& b : s->temperature.viscous) b = finite_or_zero(b);
+    s->load = finite_or_zero(s->load);
+  }
+  p.offset = finite_or_zero(p.offset);
+  return p;
+}
+
+/// runtime::runtime_friction's rule (slip |dq| >= eps, breakaway |dq_des| >= eps, else stick;
+/// the kept hold sign) on the model with the file's terms.
+double terms_friction(const FrictionFile& f, const JointFriction& jf,
+                      const JointFrictionParameters& p, double dq, double dq_des,
+                      double temperature, double tau_l, double eps, double& hold_sign) {
+  FrictionInput in;
+  in.region = Region::kSlip;
+  if (std::abs(dq) >= eps) {
+    hold_sign = dq > 0.0 ? 1.0 : -1.0;
+  } else if (std::abs(dq_des) >= eps) {
+    in.region = Region::kBreakaway;
+    hold_sign = dq_des > 0.0 ? 1.0 : -1.0;
+  } else {
+    in.region = Region::kStick;
+  }
+  in.dq = dq;
+  in.hold_sign = hold_sign;
+  in.temperature = temperature;
+  in.load_torque = tau_l;
+  return friction_torque(f.model, f.terms, p, jf.has_offset, in);
+}
+
 /// Samples [k0, k1) of `log` (t, q, dq, tau, dq_des: what the detector reads).
 Log slice(const Log& log, Eigen::Index k0, Eigen::Index k1) {
   Log s;
@@ -201,6 +239,8 @@ Log slice(const Log& log, Eigen::Index k0, Eigen::Index k1) {
   s.tau = log.tau.middleCols(k0, k1 - k0);
   s.has_dq_des = log.has_dq_des;
   if (log.has_dq_des) s.dq_des = log.dq_des.middleCols(k0, k1 - k0);
+  s.has_temperature = log.has_temperature;
+  if (log.has_temperature) s.temperature = log.temperature.middleCols(k0, k1 - k0);
   return s;
 }
 
@@ -275,8 +315,12 @@ Eigen::MatrixXd detector_residual(const RobotModel& model, const FrictionFile& f
   const Eigen::MatrixXd& dq_des = log.has_dq_des ? log.dq_des : log.dq;
   const auto N = static_cast<Eigen::Index>(log.n_samples());
   Eigen::MatrixXd tau_ext = Eigen::MatrixXd::Zero(n, N);
+  const FrictionTerms& terms = friction.terms;
+  const bool temps = terms.temperature && log.has_temperature && log.temperature.cols() > 0;
   for (int j = 0; j < n; ++j) {
-    const JointFrictionParameters& p = friction.joints[static_cast<std::size_t>(j)].params;
+    const JointFriction& jf = friction.joints[static_cast<std::size_t>(j)];
+    const JointFrictionParameters& p = jf.params;
+    const JointFrictionParameters p_terms = terms.any() ? finite_terms(p) : p;
     const bool asym = friction.model == FrictionModelType::kAsymmetric;
     const double up = finite_or_zero(p.positive.static_friction);
     const double down =
@@ -287,7 +331,13 @@ Eigen::MatrixXd detector_residual(const RobotModel& model, const FrictionFile& f
     for (Eigen::Index k = 0; k < N; ++k) {
       const double dq = log.dq(j, k);
       const double r = run.r(j, k);
-      const double x = runtime::runtime_friction(fs, j, dq, dq_des(j, k), hold);
+      // With terms: the runtime rule of runtime_friction (region and kept hold sign) on the
+      // term model, with this sample's temperature and tau_l = tau - r (runtime convention).
+      const double x =
+          terms.any()
+              ? terms_friction(friction, jf, p_terms, dq, dq_des(j, k),
+                               temps ? log.temperature(j, k) : kNaN, log.tau(j, k) - r, eps, hold)
+              : runtime::runtime_friction(fs, j, dq, dq_des(j, k), hold);
       const bool rest = std::abs(dq) < eps;
       if (rest) {
         filtered = std::clamp(r, -down, up);

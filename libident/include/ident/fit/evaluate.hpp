@@ -7,6 +7,9 @@
 //   holding sign s = sgn(dq) of the last slip sample (kept through stick), at breakaway the sign
 //   of the motion about to start (sgn(dq_des), or of the next slip sample's dq offline);
 //   unidentified (NaN) parameters count as 0.
+// With the file's terms (friction_model.hpp) each sample's input also carries the joint
+// temperature (log.temperature; no column or a NaN cell: T_ref, with a note) and the transmitted
+// torque tau_l as at the fit (the drive torque minus r; torque sensor: tau_J).
 // The prediction is compared filtered, F[tau_f_model] vs r (F = the observer's own filter, so
 // the lag is the same on both sides), joint by joint:
 //   rms = sqrt(mean e^2), e = prediction - r        N·m
@@ -16,6 +19,7 @@
 
 #include <Eigen/Core>
 #include <cstddef>
+#include <string>
 #include <vector>
 
 #include "ident/observe/friction_yaml.hpp"
@@ -48,6 +52,7 @@ struct FrictionEvaluation {
   std::vector<JointMetrics> joints;
   Eigen::MatrixXd observed;   ///< n×N, r
   Eigen::MatrixXd predicted;  ///< n×N, F[tau_f_model]
+  std::vector<std::string> notes;  ///< e.g. a temperature term evaluated without temperatures
 };
 
 /// @throws InputError when the log or the file does not match the robot (joint count).
