@@ -2,6 +2,7 @@
 // library.
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <cmath>
 #include <cstdio>
@@ -65,6 +66,53 @@ void print_envelope(const FrictionFile& file, const EnvelopeResult& env) {
   }
 }
 
+/// The terms' parameters per joint (and side): Stribeck v_s (stderr) and the events' static
+/// friction for comparison, T_ref and the temperature coefficients, mu.
+void print_terms(const FrictionFitResult& res, const FrictionFitOptions& fo) {
+  const bool asym = fo.model == FrictionModelType::kAsymmetric;
+  const FrictionTerms& t = fo.terms;
+  std::string head = fmt::format("terms ({}):\n{:>2} {:<20} {:>4}", fmt::join(
+      friction_term_names(t), ", "), "j", "name", "side");
+  if (t.stribeck) head += fmt::format(" {:>9} {:>9} {:>11}", "v_s", "+-", "static(ev)");
+  if (t.temperature)
+    head += fmt::format(" {:>6} {:>10} {:>10} {:>10} {:>10} {:>10} {:>12}", "T_ref", "dC/dT",
+                        "dS/dT", "db1/dT", "db2/dT", "db3/dT", "T range");
+  if (t.load) head += fmt::format(" {:>9}", "mu");
+  fmt::print("{}\n", head);
+  for (std::size_t j = 0; j < res.file.joints.size(); ++j) {
+    const JointFriction& jf = res.file.joints[j];
+    const JointFitDetail& d = res.joints[j];
+    for (int side = 0; side < (asym ? 2 : 1); ++side) {
+      const FrictionSide& s = side == 0 ? jf.params.positive : jf.params.negative;
+      const FrictionSide* se = jf.standard_error
+                                   ? (side == 0 ? &jf.standard_error->positive
+                                                : &jf.standard_error->negative)
+                                   : nullptr;
+      std::string line = fmt::format("{:>2} {:<20} {:>4}", j + 1, side == 0 ? jf.name : "",
+                                     asym ? (side == 0 ? "+" : "-") : "");
+      if (t.stribeck) {
+        const double ev = d.static_events.size() > side ? d.static_events[side] : NAN;
+        line += fmt::format(" {} {} {}", cell(s.stribeck_velocity > 0.0 ? s.stribeck_velocity
+                                                                           : NAN, 9),
+                            cell(se ? se->stribeck_velocity : NAN, 9, 2), cell(ev, 11));
+      }
+      if (t.temperature) {
+        const FrictionCoefficients& c = s.temperature;
+        line += fmt::format(" {} {} {} {} {} {} {:>12}", cell(jf.params.reference_temperature, 6),
+                            cell(c.coulomb, 10, 3), cell(c.static_friction, 10, 3),
+                            cell(c.viscous[0], 10, 3), cell(c.viscous[1], 10, 3),
+                            cell(c.viscous[2], 10, 3),
+                            std::isnan(d.temperature_min)
+                                ? std::string("-")
+                                : fmt::format("{:.1f}..{:.1f}", d.temperature_min,
+                                              d.temperature_max));
+      }
+      if (t.load) line += fmt::format(" {}", cell(s.load, 9, 3));
+      fmt::print("{}\n", line);
+    }
+  }
+}
+
 }  // namespace
 
 int run_friction(const FrictionOptions& o) {
@@ -104,6 +152,15 @@ int run_friction(const FrictionOptions& o) {
   fo.deadband = Eigen::Map<const Eigen::VectorXd>(o.deadband.data(),
                                                   static_cast<Eigen::Index>(o.deadband.size()));
   fo.offset = o.offset;
+  fo.terms = parse_friction_terms(o.terms);
+  if (!std::isnan(o.reference_temperature)) {
+    if (!std::isfinite(o.reference_temperature))
+      throw InputError(fmt::format("--reference-temperature: must be finite (°C), got {}",
+                                   o.reference_temperature));
+    if (!fo.terms.temperature)
+      throw InputError("--reference-temperature: needs --terms temperature");
+    fo.reference_temperature = o.reference_temperature;
+  }
   for (const std::string& e : o.exclude) fo.exclude.push_back(parse_time_segment(e));
   if (!(o.lookahead > 0.0))
     throw InputError(fmt::format("--lookahead: must be > 0 s, got {}", o.lookahead));
@@ -143,6 +200,14 @@ int run_friction(const FrictionOptions& o) {
   for (const std::string& path : o.validate) vlogs.push_back(input.read(path));
   for (const Log& l : logs) notes.add_dropped_rows(l);
   for (const Log& l : vlogs) notes.add_dropped_rows(l);
+  if (fo.terms.temperature) {
+    for (const Log& l : vlogs) {
+      if (!l.has_temperature)
+        notes.add(fmt::format("{}: no temperature columns: the temperature term is evaluated at "
+                              "each joint's reference temperature",
+                              l.path));
+    }
+  }
   std::vector<const Log*> fit_logs, held_out;
   for (const Log& l : logs) fit_logs.push_back(&l);
   for (const Log& l : vlogs) held_out.push_back(&l);
@@ -183,9 +248,12 @@ int run_friction(const FrictionOptions& o) {
   outputs.commit();
 
   const bool asym = fo.model == FrictionModelType::kAsymmetric;
-  fmt::print("friction model '{}', fit {}, {} regressor, source {}, {} log(s) -> {}\n",
-             to_string(fo.model), to_string(fo.method), to_string(fo.regressor),
-             to_string(fo.source), logs.size(), o.out);
+  fmt::print("friction model '{}'{}, fit {}, {} regressor, source {}, {} log(s) -> {}\n",
+             to_string(fo.model),
+             fo.terms.any() ? fmt::format(" + {}", fmt::join(friction_term_names(fo.terms), ", "))
+                            : std::string(),
+             to_string(fo.method), to_string(fo.regressor), to_string(fo.source), logs.size(),
+             o.out);
   fmt::print("{:>2} {:<20} {:>4} {:>9} {:>9} {:>10} {:>10} {:>10} {:>8} {:>7} {:>6} {:>8} {}\n",
              "j", "name", "side", "coulomb", "static", "b1", "b2", "b3", "rms", "r2", "events",
              "eps", "identifiable");
@@ -204,6 +272,7 @@ int run_friction(const FrictionOptions& o) {
       fmt::print("     {}: not identifiable: {}\n", param, reason);
   }
 
+  if (fo.terms.any()) print_terms(res, fo);
   fmt::print("{}", report::format_trust_summary(res.file, trust, "the fit's data"));
   print_envelope(res.file, envelope);
   if (!evals.empty()) fmt::print("{}", report::format_metrics_summary(res.file, evals));

@@ -13,6 +13,9 @@
 //   --model           string    "odd"               "friction model: paper (Lee & Song Eq. 18), odd
 //   (b2 dq|dq|), asymmetric (separate sets for dq > 0 and dq < 0)" [IsMember paper, odd,
 //   asymmetric]
+//   --terms           string    ""                  "optional friction terms: stribeck,
+//   temperature, load (comma-separated; docs/identification.md)"
+//   --reference-temperature double NaN (per joint mean) "°C: T_ref of the temperature term"
 //   --method          string    "ls"                "fit: ls (least squares), huber or cauchy
 //   (robust, from the LS solution, scale from the MAD)" [IsMember ls, huber, cauchy]
 //   --gain            double[]  {25}                "observer gain K in 1/s: one value for every
@@ -68,6 +71,7 @@
 // fits (ident/fit/friction_fit.hpp), writes friction.yaml, prints a per-joint summary on stdout
 // and notes on stderr. Returns 0. @throws ident::InputError for bad input (exit 1).
 
+#include <cmath>
 #include <cstddef>
 #include <string>
 #include <vector>
@@ -82,6 +86,8 @@ struct FrictionOptions {
   std::string out;
   std::string columns;
   std::string model = "odd";
+  std::string terms;                   // "stribeck,temperature,load" (any subset); "": none
+  double reference_temperature = NAN;  // °C; NaN: per joint the mean of its fit samples
   std::string method = "ls";
   std::vector<double> gain = {25.0};
   std::vector<double> deadband;

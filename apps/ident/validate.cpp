@@ -132,6 +132,14 @@ int run_validate(const ValidateOptions& o) {
     inputs.push_back(logs[k].path);
   }
   for (const Log& l : logs) notes.add_dropped_rows(l);
+  if (ff.terms.temperature) {
+    for (const Log& l : logs) {
+      if (!l.has_temperature)
+        notes.add(fmt::format("{}: no temperature columns: the temperature term is evaluated at "
+                              "each joint's reference temperature",
+                              l.path));
+    }
+  }
 
   const auto evaluations = report::evaluate_logs(model, ff, fit_logs, held);
   // The parameter checks over the speeds of the logs validated here (where the model is used);
