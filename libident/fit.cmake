@@ -13,6 +13,7 @@ add_library(ident_fit
   src/fit/evaluate.cpp
   src/fit/trust.cpp
   src/fit/residual_envelope.cpp
+  src/fit/term_selection.cpp
 )
 target_include_directories(ident_fit PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(ident_fit PUBLIC ident_offline

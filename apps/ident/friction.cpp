@@ -13,6 +13,7 @@
 #include "ident/fit/evaluate.hpp"
 #include "ident/fit/friction_fit.hpp"
 #include "ident/fit/residual_envelope.hpp"
+#include "ident/fit/term_selection.hpp"
 #include "ident/observe/friction_yaml.hpp"
 #include "ident/core/atomic_file.hpp"
 #include "ident/report/friction_report.hpp"
@@ -216,6 +217,10 @@ int run_friction(const FrictionOptions& o) {
       evaluate ? report::evaluate_logs(model, res.file, fit_logs, held_out,
                                        EvaluateOptions{fo.lookahead, 5.0})
                : std::vector<report::LogEvaluation>{};
+  // Model selection help: with terms and held-out logs, how much each term lowers the error.
+  TermSelection selection;
+  const bool select = fo.terms.any() && !held_out.empty();
+  if (select) selection = compare_terms(model, logs, held_out, fo, res.file);
   const auto trust = assess_friction(res.file, speeds_seen(fit_logs), velocity_limits(model));
   std::string html;
   if (!o.report.empty()) {
@@ -227,6 +232,7 @@ int run_friction(const FrictionOptions& o) {
     ri.heldout_logs = held_out;
     ri.fit = &res;
     ri.lookahead = fo.lookahead;
+    if (select) ri.term_selection = &selection;
     if (fo.method == FitMethod::kLeastSquares) {
       for (const auto& jd : res.joints) ri.covariance.push_back(jd.ls.covariance);
     }
@@ -243,7 +249,10 @@ int run_friction(const FrictionOptions& o) {
   OutputSet outputs(inputs);
   outputs.add(o.out, format_friction_yaml(res.file));
   if (!o.metrics.empty())
-    outputs.add(o.metrics, report::format_metrics_yaml(res.file, o.out, evals, trust));
+    outputs.add(o.metrics,
+                report::format_metrics_yaml(res.file, o.out, evals, trust) +
+                    (select ? report::format_term_selection_yaml(res.file, selection)
+                            : std::string()));
   if (!o.report.empty()) outputs.add(o.report, html);
   outputs.commit();
 
@@ -276,6 +285,7 @@ int run_friction(const FrictionOptions& o) {
   fmt::print("{}", report::format_trust_summary(res.file, trust, "the fit's data"));
   print_envelope(res.file, envelope);
   if (!evals.empty()) fmt::print("{}", report::format_metrics_summary(res.file, evals));
+  if (select) fmt::print("{}", report::format_term_selection(res.file, selection));
   if (!o.report.empty()) fmt::print("report -> {}\n", o.report);
   if (!o.metrics.empty()) fmt::print("metrics -> {}\n", o.metrics);
   notes.set_logs(o.logs);

@@ -98,10 +98,10 @@ struct JointView {
       : ju(static_cast<std::size_t>(j)),
         jf(ff.joints[ju]),
         off(jf.has_offset),
-        names(friction_parameter_names(ff.model, off)),
-        theta(friction_theta(ff.model, jf.params, off)),
+        names(friction_parameter_names(ff.model, ff.terms, off)),
+        theta(friction_theta(ff.model, ff.terms, jf.params, off)),
         theta0(zero_nan(theta)),
-        se(jf.standard_error ? friction_theta(ff.model, *jf.standard_error, off)
+        se(jf.standard_error ? friction_theta(ff.model, ff.terms, *jf.standard_error, off)
                              : Eigen::VectorXd::Constant(theta.size(), NAN)),
         eps(ff.velocity_deadband[j]) {}
   std::size_t ju;
@@ -217,7 +217,12 @@ std::string friction_velocity_plot(const FrictionReportInputs& in,
     }
     for (int i = 0; i <= steps; ++i) {
       const double dq = a + (b - a) * i / steps;
-      friction_regressor(type, off, Region::kSlip, dq, sign_of(dq), w);
+      // With terms: the curve at T_ref and zero transmitted torque (the Stribeck shape of the
+      // joint's parameters).
+      FrictionInput fin;
+      fin.dq = dq;
+      fin.hold_sign = sign_of(dq);
+      friction_regressor(type, in.friction.terms, off, view.jf.params, fin, w);
       const double tau = w.dot(theta0);
       const double sd = std::sqrt(std::max(0.0, w.dot(cov * w)));
       cx.push_back(dq);
@@ -307,6 +312,27 @@ std::string parameter_table(const FrictionReportInputs& in, int j, const JointVi
                  "<tr><td class=\"l\">eps (deadband)</td><td>{}</td><td></td><td "
                  "class=\"l\">rad/s</td></tr>\n",
                  num(eps));
+  if (ff.terms.stribeck) {
+    const bool asym = ff.model == FrictionModelType::kAsymmetric;
+    for (int side = 0; side < (asym ? 2 : 1); ++side) {
+      const FrictionSide& sd = side == 0 ? jf.params.positive : jf.params.negative;
+      const double sev = jf.standard_error ? (side == 0 ? jf.standard_error->positive
+                                                        : jf.standard_error->negative)
+                                                 .stribeck_velocity
+                                           : NAN;
+      fmt::format_to(out,
+                     "<tr><td class=\"l\">{}stribeck v_s (delta {})</td><td>{}</td><td>{}</td><td "
+                     "class=\"l\">rad/s</td></tr>\n",
+                     asym ? (side == 0 ? "positive." : "negative.") : "",
+                     num(sd.stribeck_exponent, 3), num(sd.stribeck_velocity, 4), num(sev, 3));
+    }
+  }
+  if (ff.terms.temperature) {
+    fmt::format_to(out,
+                   "<tr><td class=\"l\">T_ref</td><td>{}</td><td></td><td "
+                   "class=\"l\">°C (temperature coefficients per °C)</td></tr>\n",
+                   num(jf.params.reference_temperature, 4));
+  }
   fmt::format_to(out,
                  "<tr><td class=\"l\">K (observer)</td><td>{}</td><td></td><td "
                  "class=\"l\">1/s</td></tr>\n</table>\n",
@@ -413,6 +439,80 @@ std::string notes_and_definitions(const FrictionReportInputs& in) {
 
 }  // namespace
 
+namespace {
+
+/// rms change of candidate value `v` against the base's `b`, "-12.3 %" ("-" when undefined).
+std::string change_text(double v, double b) {
+  if (!(std::isfinite(v) && std::isfinite(b) && b > 0.0)) return "-";
+  return fmt::format("{:+.1f} %", 100.0 * (v / b - 1.0));
+}
+
+std::string term_selection_html(const FrictionFile& ff, const TermSelection& sel) {
+  std::string o;
+  auto out = std::back_inserter(o);
+  o += "<section id=\"terms\">\n<h2>Friction terms: held-out error</h2>\n<p>Per joint the "
+       "moving rms (N·m) of the observer residual's prediction on the held-out logs, for the base "
+       "model and with each term (docs/identification.md \"Friction that changes\"); in brackets "
+       "the change against the base model.</p>\n<table><tr><th class=\"l\">joint</th>";
+  for (const TermCandidate& c : sel.candidates) fmt::format_to(out, "<th>{}</th>", esc(c.label));
+  o += "</tr>\n";
+  for (std::size_t j = 0; j < ff.joints.size(); ++j) {
+    fmt::format_to(out, "<tr><td class=\"l\">{}</td>", esc(ff.joints[j].name));
+    const double b = sel.candidates.front().rms[j];
+    for (std::size_t c = 0; c < sel.candidates.size(); ++c) {
+      const double v = sel.candidates[c].rms[j];
+      fmt::format_to(out, "<td>{}{}</td>", num(v, 4),
+                     c == 0 ? std::string() : " (" + change_text(v, b) + ")");
+    }
+    o += "</tr>\n";
+  }
+  o += "</table>\n</section>\n";
+  return o;
+}
+
+}  // namespace
+
+std::string format_term_selection(const FrictionFile& ff, const TermSelection& sel) {
+  std::string o = "held-out moving rms per term (N·m; change against base):\n";
+  auto out = std::back_inserter(o);
+  fmt::format_to(out, "{:>2} {:<20}", "j", "name");
+  for (const TermCandidate& c : sel.candidates) fmt::format_to(out, " {:>20}", c.label);
+  o += "\n";
+  for (std::size_t j = 0; j < ff.joints.size(); ++j) {
+    fmt::format_to(out, "{:>2} {:<20}", j + 1, ff.joints[j].name);
+    const double b = sel.candidates.front().rms[j];
+    for (std::size_t c = 0; c < sel.candidates.size(); ++c) {
+      const double v = sel.candidates[c].rms[j];
+      const std::string val = std::isfinite(v) ? fmt::format("{:.4g}", v) : std::string("-");
+      fmt::format_to(out, " {:>20}",
+                     c == 0 ? val : fmt::format("{} ({})", val, change_text(v, b)));
+    }
+    o += "\n";
+  }
+  return o;
+}
+
+std::string format_term_selection_yaml(const FrictionFile& ff, const TermSelection& sel) {
+  std::string o = "term_selection:\n  score: held-out moving rms, N·m\n  models: [";
+  auto out = std::back_inserter(o);
+  for (std::size_t c = 0; c < sel.candidates.size(); ++c)
+    fmt::format_to(out, "{}\"{}\"", c ? ", " : "", sel.candidates[c].label);
+  o += "]\n  joints:\n";
+  for (std::size_t j = 0; j < ff.joints.size(); ++j) {
+    fmt::format_to(out, "    - {{name: {}, rms: [", ff.joints[j].name);
+    for (std::size_t c = 0; c < sel.candidates.size(); ++c) {
+      const double v = sel.candidates[c].rms[j];
+      fmt::format_to(out, "{}{}", c ? ", " : "",
+                     std::isfinite(v) ? fmt::format("{}", v) : std::string(".nan"));
+    }
+    o += "], samples: [";
+    for (std::size_t c = 0; c < sel.candidates.size(); ++c)
+      fmt::format_to(out, "{}{}", c ? ", " : "", sel.candidates[c].samples[j]);
+    o += "]}\n";
+  }
+  return o;
+}
+
 std::string format_friction_report(const FrictionReportInputs& in,
                                    const std::vector<LogEvaluation>& evaluations) {
   check_evaluations(in, evaluations);
@@ -441,6 +541,7 @@ std::string format_friction_report(const FrictionReportInputs& in,
                  ff.discretization ? to_string(*ff.discretization) : "-");
 
   o += overview_html(in, evaluations);
+  if (in.term_selection != nullptr) o += term_selection_html(ff, *in.term_selection);
   for (int j = 0; j < n; ++j) {
     const JointView v(ff, j);
     fmt::format_to(

@@ -15,6 +15,7 @@
 
 #include "ident/fit/evaluate.hpp"
 #include "ident/fit/friction_fit.hpp"
+#include "ident/fit/term_selection.hpp"
 #include "ident/fit/trust.hpp"
 #include "ident/io/log.hpp"
 #include "ident/model/robot_model.hpp"
@@ -39,6 +40,8 @@ struct FrictionReportInputs {
   /// Optional per joint: the trust checks of the model (assess_friction, fit/trust.hpp), shown
   /// in the overview and each joint's section; empty: not shown.
   std::vector<JointTrust> trust;
+  /// Optional: the held-out comparison of the terms (compare_terms), shown after the overview.
+  const TermSelection* term_selection = nullptr;
   double lookahead = 0.1;  ///< s, regions for colouring (RegionOptions)
   Provenance provenance;
   PlotOptions plot;
@@ -58,5 +61,18 @@ struct FrictionReportInputs {
 void write_friction_report(const std::string& path, const FrictionReportInputs& in,
                            const std::vector<LogEvaluation>& evaluations,
                            const std::vector<std::string>& inputs = {});
+
+/// The terms' held-out comparison as a table for stdout: per joint the pooled moving rms of each
+/// candidate (N·m) and its change against the base model (%).
+[[nodiscard]] std::string format_term_selection(const FrictionFile& friction,
+                                                const TermSelection& selection);
+/// The same as a top-level YAML block `term_selection:` (appended to metrics.yaml):
+///   term_selection:
+///     score: held-out moving rms, N·m
+///     models: [base, +stribeck, ...]
+///     joints:
+///       - {name: joint1, rms: [..], samples: [..]}
+[[nodiscard]] std::string format_term_selection_yaml(const FrictionFile& friction,
+                                                     const TermSelection& selection);
 
 }  // namespace ident::report
