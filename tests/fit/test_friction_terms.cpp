@@ -12,6 +12,8 @@
 #include "ident/core/error.hpp"
 #include "ident/fit/evaluate.hpp"
 #include "ident/fit/friction_fit.hpp"
+#include "ident/fit/residual_envelope.hpp"
+#include "ident/fit/term_selection.hpp"
 #include "sim.hpp"
 #include "sim_terms.hpp"
 
@@ -112,6 +114,36 @@ TEST_CASE("temperature term: Coulomb at T_ref within 3 %, its coefficient within
   CHECK(e_c < 0.03);
   CHECK(e_ct < 0.10);
   CHECK(rms_without > 2.0 * rms_with);
+
+  // Model selection: the same two numbers per joint from compare_terms (base refitted).
+  const TermSelection sel = compare_terms(model, {log}, {&hot}, options(temp), with.file);
+  REQUIRE(sel.candidates.size() == 2);
+  CHECK(sel.candidates[0].label == "base");
+  CHECK(sel.candidates[1].label == "+temperature");
+  for (std::size_t j = 0; j < 6; ++j) CHECK(sel.candidates[1].rms[j] < sel.candidates[0].rms[j]);
+  // The detector's residual on the warm log: the temperature model leaves less (it is replayed
+  // with the log's temperatures), and without temperature columns it is taken at T_ref.
+  const Eigen::MatrixXd ext_with = detector_residual(model, with.file, hot);
+  const Eigen::MatrixXd ext_without = detector_residual(model, without.file, hot);
+  // (moving samples only: static friction is not identified on these slip-only logs, so the
+  // rest band is empty there.)
+  double ss_with = 0.0, ss_without = 0.0;
+  for (Eigen::Index k = 0; k < hot.dq.cols(); ++k)
+    for (Eigen::Index j = 0; j < 6; ++j)
+      if (std::abs(hot.dq(j, k)) > 0.05) {
+        ss_with += ext_with(j, k) * ext_with(j, k);
+        ss_without += ext_without(j, k) * ext_without(j, k);
+      }
+  std::printf("[numbers] temperature term: detector residual rms (moving) %.4f vs %.4f N·m\n",
+              std::sqrt(ss_with / 6.0 / static_cast<double>(hot.dq.cols())),
+              std::sqrt(ss_without / 6.0 / static_cast<double>(hot.dq.cols())));
+  CHECK(ss_with < 0.25 * ss_without);
+  Log no_temp = hot;
+  no_temp.has_temperature = false;
+  no_temp.temperature.resize(0, 0);
+  const FrictionEvaluation ev = evaluate_friction(model, with.file, no_temp);
+  REQUIRE(ev.notes.size() == 1);
+  CHECK_THAT(ev.notes[0], Catch::Contains("reference temperature"));
 }
 
 TEST_CASE("temperature term: no spread is not identifiable, no temp columns is an input error",
