@@ -41,6 +41,21 @@
 //   - asymmetric: a side without min_support slip samples: that side's parameters;
 //   - no breakaway events (in that direction for asymmetric): static;
 //   - a column that is linearly dependent on the others on this data (rank test): that column.
+//
+// Terms (FrictionFitOptions::terms; docs/identification.md "Friction that changes"): the rows are
+// the term-aware friction_regressor's at each sample's temperature (log.temperature, NaN: T_ref)
+// and transmitted torque tau_l (sensorless: the observer's drive torque minus r; torque sensor:
+// tau_J), filtered like the rest. T_ref per joint: the option's value or the mean temperature of
+// the fit samples rounded to 0.1 °C. Identifiability adds: temperature.* when the fit samples
+// span less than min_temperature_spread °C; stribeck.velocity when no candidate v_s solves.
+//   - temperature, static friction: the breakaway events' holding torques regressed on their
+//     temperatures (intercept tau_s(T_ref), slope temperature.static; >= 3 events spanning
+//     min_temperature_spread, else temperature.static not identifiable and tau_s as without).
+//   - stribeck: v_s from a profile over stribeck_grid log-spaced candidates, all accumulated in
+//     one extra pass (extra columns F[sgn(dq) e(v_g)]), each candidate's residual from the same
+//     QR, refined by a parabola in ln v_s (stderr from its curvature); delta fixed at 2; then the
+//     model's pass at that v_s. static is then the Stribeck peak fitted from the slip rows, and
+//     the events' estimate goes to JointFitDetail::static_events and a note.
 
 #include <Eigen/Core>
 #include <limits>
