@@ -8,3 +8,8 @@ target_compile_definitions(test_torque_sensor PRIVATE IDENT_EXE="$<TARGET_FILE:i
 add_dependencies(test_torque_sensor ident)
 ident_add_test(test_trust SOURCES test_trust.cpp LIBS ident_fit ident_io)
 ident_add_test(test_residual_envelope SOURCES test_residual_envelope.cpp LIBS ident_fit ident_io)
+ident_add_test(test_friction_terms SOURCES test_friction_terms.cpp LIBS ident_fit ident_test_synthetic)
+ident_add_test(test_friction_terms_real SOURCES test_friction_terms_real.cpp LIBS ident_fit ident_io)
+ident_add_test(test_friction_terms_cli SOURCES test_friction_terms_cli.cpp LIBS ident_core)
+target_compile_definitions(test_friction_terms_cli PRIVATE IDENT_EXE="$<TARGET_FILE:ident>")
+add_dependencies(test_friction_terms_cli ident)
