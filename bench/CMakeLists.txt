@@ -32,3 +32,7 @@ target_compile_definitions(ident_eval_reaction PRIVATE IDENT_SOURCE_DIR="${PROJE
 add_executable(ident_bench_dynamics_fit bench_dynamics_fit.cpp)
 target_link_libraries(ident_bench_dynamics_fit PRIVATE ident_dynamics ident_warnings)
 target_compile_definitions(ident_bench_dynamics_fit PRIVATE IDENT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# Where the calibration residual peaks are, per log and joint (docs/detector.md, real UR10e).
+add_executable(ident_calibration_peaks calibration_peaks.cpp)
+target_link_libraries(ident_calibration_peaks PRIVATE ident_offline ident_io ident_warnings)

@@ -69,6 +69,7 @@ struct DetectorSetup {
   runtime::FrictionSet friction;
   std::optional<FrictionFile> friction_file;
   std::vector<std::string> inputs;
+  std::string calibration_screen;  ///< what auto thresholds left out of the calibration logs
 };
 
 Eigen::VectorXd gain_vector(const std::vector<double>& g) {
@@ -181,9 +182,11 @@ std::string choose_thresholds(const DetectOptions& o, const RobotModel& model,
     if (calibration.empty())
       throw UsageError(
           "--threshold auto needs --calibration-log (one or more collision-free logs)");
+    runtime::Exclusions excluded;
     cfg.thresholds =
         runtime::auto_thresholds(model, s.friction, cfg, calibration, o.margin, o.floor,
-                                 &s.df.max_rest, &s.df.max_moving, moving_bound(o));
+                                 &s.df.max_rest, &s.df.max_moving, moving_bound(o), {}, &excluded);
+    s.calibration_screen = "calibration: " + runtime::summary(excluded);
     s.df.calibration_logs = o.calibration_logs;
     s.df.margin = o.margin;
     return fmt::format("thresholds: auto from {} calibration log(s), margin {}, moving {}",
@@ -340,9 +343,10 @@ void print_sensitivity(const RobotModel& model, const DetectionSummary& sum) {
 
 void print_summary(const DetectOptions& o, const RobotModel& model, const Log& log,
                    const runtime::ReplayResult& r, const runtime::Thresholds& th,
-                   const DetectionSummary& sum) {
+                   const DetectionSummary& sum, const std::string& calibration_screen) {
   fmt::print("{} samples, {} collision events -> {}\n", log.n_samples(), r.events.size(), o.out);
   fmt::print("{}\n", sum.source);
+  if (!calibration_screen.empty()) fmt::print("{}\n", calibration_screen);
   if (sum.false_alarms) {
     fmt::print("false alarms on the {} calibration log(s): {}\n", o.calibration_logs.size(),
                *sum.false_alarms);
@@ -390,7 +394,7 @@ int run_detect(const DetectOptions& o) {
   summary.false_alarms = count_false_alarms(det, calibration, o.quiet_time);
 
   write_outputs(o, model, log, r, s, summary);
-  print_summary(o, model, log, r, s.df.config.thresholds, summary);
+  print_summary(o, model, log, r, s.df.config.thresholds, summary, s.calibration_screen);
   if (r.faults) {
     notes.add(
         fmt::format("{} samples flagged as faults (non-finite, time order, saturation, "

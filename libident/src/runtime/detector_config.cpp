@@ -285,10 +285,122 @@ Line floored_line(std::vector<double> s, std::vector<double> y, double s_mean, d
 
 }  // namespace
 
+const char* to_string(ExclusionReason reason) {
+  switch (reason) {
+    case ExclusionReason::kNone: return "";
+    case ExclusionReason::kNotValid: return "not valid";
+    case ExclusionReason::kAfterRestart: return "after a restart";
+    case ExclusionReason::kLogEdge: return "log edge";
+    case ExclusionReason::kUnresolvedStop: return "unresolved stop";
+  }
+  return "?";
+}
+
+Exclusions& Exclusions::operator+=(const Exclusions& o) {
+  reason.insert(reason.end(), o.reason.begin(), o.reason.end());
+  counted += o.counted;
+  not_valid += o.not_valid;
+  after_restart += o.after_restart;
+  log_edge += o.log_edge;
+  unresolved_stop += o.unresolved_stop;
+  stops += o.stops;
+  return *this;
+}
+
+std::string summary(const Exclusions& e) {
+  return fmt::format(
+      "{} samples counted; left out: {} not valid, {} after a restart, {} at the log's ends, {} "
+      "in {} unresolved stop(s)",
+      e.counted, e.not_valid, e.after_restart, e.log_edge, e.unresolved_stop, e.stops);
+}
+
+namespace {
+
+/// The q-quantile (ceil(q N)-th smallest) of `x`, reordered; 0 when empty.
+double quantile_of(std::vector<double>& x, double q) {
+  if (x.empty()) return 0.0;
+  const double rank = std::ceil(q * static_cast<double>(x.size()));
+  const auto k = static_cast<std::size_t>(std::clamp(rank, 1.0, static_cast<double>(x.size()))) - 1;
+  std::nth_element(x.begin(), x.begin() + static_cast<std::ptrdiff_t>(k), x.end());
+  return x[k];
+}
+
+}  // namespace
+
+std::vector<std::uint8_t> unresolved_stops(
+    const Log& log, const Eigen::Matrix<std::uint8_t, Eigen::Dynamic, Eigen::Dynamic>& at_rest,
+    double tail, const CalibrationScreen& o, std::size_t* stops) {
+  const std::size_t N = log.n_samples();
+  const auto n = static_cast<int>(log.n_joints);
+  if (at_rest.rows() != n || static_cast<std::size_t>(at_rest.cols()) != N)
+    throw_size_mismatch("unresolved_stops: at_rest columns", N,
+                        static_cast<std::size_t>(at_rest.cols()));
+  std::vector<std::uint8_t> step(N, 0), out(N, 0);
+  if (stops) *stops = 0;
+  if (!o.enabled || N < 2) return out;
+  for (int j = 0; j < n; ++j) {
+    // The velocity step this joint's own motion makes (quantile over its slipping samples).
+    std::vector<double> steps;
+    for (std::size_t k = 1; k < N; ++k) {
+      const auto c = static_cast<Eigen::Index>(k);
+      const double d = std::abs(log.dq(j, c) - log.dq(j, c - 1));
+      if (!at_rest(j, c) && std::isfinite(d)) steps.push_back(d);
+    }
+    const double limit = std::max(o.stop_ratio * quantile_of(steps, o.stop_quantile), o.stop_min);
+    for (std::size_t k = 1; k < N; ++k) {
+      const auto c = static_cast<Eigen::Index>(k);
+      if (std::abs(log.dq(j, c) - log.dq(j, c - 1)) > limit) step[k] = 1;
+    }
+  }
+  // Each step: the sample before it, the step and `tail` s after it.
+  double last = -std::numeric_limits<double>::infinity();
+  for (std::size_t k = 0; k < N; ++k) {
+    if (step[k] && !(k > 0 && step[k - 1]) && stops) ++*stops;
+    if (step[k] || (k + 1 < N && step[k + 1])) last = log.t[k];
+    if (log.t[k] - last <= tail) out[k] = 1;
+  }
+  return out;
+}
+
+Exclusions calibration_exclusions(const Log& log, const ReplayResult& r,
+                                  const Eigen::VectorXd& gain, const CalibrationScreen& o) {
+  const std::size_t N = log.n_samples();
+  if (r.valid.size() != N) throw_size_mismatch("calibration_exclusions: replay", N, r.valid.size());
+  Exclusions e;
+  e.reason.assign(N, ExclusionReason::kNone);
+  const double k_min = gain.size() ? gain.minCoeff() : 25.0;
+  const double tail = o.stop_tail >= 0.0 ? o.stop_tail : 3.0 / k_min;
+  const std::vector<std::uint8_t> stop = unresolved_stops(log, r.at_rest, tail, o, &e.stops);
+  const double t0 = N ? log.t.front() : 0.0, t1 = N ? log.t.back() : 0.0;
+  double last_invalid = -std::numeric_limits<double>::infinity();
+  for (std::size_t k = 0; k < N; ++k) {
+    const double t = log.t[k];
+    if (!r.valid[k]) last_invalid = t;
+    ExclusionReason& why = e.reason[k];
+    if (!r.valid[k])
+      why = ExclusionReason::kNotValid;
+    else if (o.enabled && t - last_invalid <= o.settle_time)
+      why = ExclusionReason::kAfterRestart;
+    else if (o.enabled && (t - t0 < o.edge_time || t1 - t < o.edge_time))
+      why = ExclusionReason::kLogEdge;
+    else if (stop[k])
+      why = ExclusionReason::kUnresolvedStop;
+    switch (why) {
+      case ExclusionReason::kNone: ++e.counted; break;
+      case ExclusionReason::kNotValid: ++e.not_valid; break;
+      case ExclusionReason::kAfterRestart: ++e.after_restart; break;
+      case ExclusionReason::kLogEdge: ++e.log_edge; break;
+      case ExclusionReason::kUnresolvedStop: ++e.unresolved_stop; break;
+    }
+  }
+  return e;
+}
+
 Thresholds auto_thresholds(const RobotModel& model, const FrictionSet& friction,
                            DetectorConfig config, const std::vector<Log>& logs, double margin,
                            double floor_fraction, Eigen::VectorXd* max_rest,
-                           Eigen::VectorXd* max_moving, MovingBound bound) {
+                           Eigen::VectorXd* max_moving, MovingBound bound,
+                           const CalibrationScreen& screen, Exclusions* excluded) {
   const int n = model.dof();
   config.thresholds.rest = Eigen::VectorXd::Constant(n, 1e300);
   config.thresholds.moving = config.thresholds.rest;
@@ -298,20 +410,27 @@ Thresholds auto_thresholds(const RobotModel& model, const FrictionSet& friction,
   // Per joint, the moving samples (|dq|, margin |tau_ext|) for the line.
   std::vector<std::vector<double>> speed(static_cast<std::size_t>(n)),
       residual(static_cast<std::size_t>(n));
+  Exclusions all;
   for (const Log& log : logs) {
     const ReplayResult r = replay(det, log, 0.0);
-    mr = mr.cwiseMax(r.max_rest);
-    mm = mm.cwiseMax(r.max_moving);
+    const Exclusions ex = calibration_exclusions(log, r, config.observer_gain, screen);
     for (std::size_t k = 0; k < log.n_samples(); ++k) {
-      if (!r.valid[k]) continue;
+      if (ex.reason[k] != ExclusionReason::kNone) continue;
       const auto c = static_cast<Eigen::Index>(k);
       for (int j = 0; j < n; ++j) {
-        if (r.at_rest(j, c)) continue;
+        const double a = std::abs(r.tau_ext(j, c));
+        if (r.at_rest(j, c)) {
+          mr[j] = std::max(mr[j], a);
+          continue;
+        }
+        mm[j] = std::max(mm[j], a);
         speed[static_cast<std::size_t>(j)].push_back(std::abs(log.dq(j, c)));
-        residual[static_cast<std::size_t>(j)].push_back(margin * std::abs(r.tau_ext(j, c)));
+        residual[static_cast<std::size_t>(j)].push_back(margin * a);
       }
     }
+    all += ex;
   }
+  if (excluded) *excluded = std::move(all);
   if (max_rest) *max_rest = mr;
   if (max_moving) *max_moving = mm;
   Thresholds th;

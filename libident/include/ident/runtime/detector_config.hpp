@@ -32,6 +32,8 @@
 // YAML would not read them back as written. Reading is strict: unknown keys (the error lists the
 // allowed ones), duplicate keys and wrong sizes are errors naming file, line, column and key.
 
+#include <cstddef>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -116,6 +118,59 @@ struct Line {
 /// (auto_thresholds and envelope_thresholds also keep every threshold >= 0.001 N·m).
 [[nodiscard]] Eigen::VectorXd threshold_floor(const RobotModel& model, double floor_fraction);
 
+/// Why a calibration sample is left out of the threshold statistics (calibration_exclusions).
+enum class ExclusionReason : std::uint8_t {
+  kNone = 0,        ///< counted
+  kNotValid,        ///< the detector did not run its observer for it (first sample, fault, gap)
+  kAfterRestart,    ///< within settle_time after a not-valid sample (the observer's start)
+  kLogEdge,         ///< within edge_time of the log's first or last sample
+  kUnresolvedStop,  ///< a velocity step the log's sampling does not resolve, and its tail
+};
+[[nodiscard]] const char* to_string(ExclusionReason reason);
+
+/// What calibration_exclusions leaves out. An unresolved stop: on some joint the velocity changes
+/// within one sample by more than stop_ratio x the step that joint's motion makes at its
+/// stop_quantile (|dq_k - dq_k-1|, over the log's samples where the joint slips), and by at least
+/// stop_min rad/s. Across such a step the observer integrates the sampled torque (two samples)
+/// against a momentum change M (dq_k - dq_k-1) that happened between them: the residual carries
+/// the difference, about K M_jj |dq_k - dq_k-1|, whatever the model. The sample, the one before
+/// and stop_tail after it (the observer's decay, 3/K s at the smallest K) are left out on every
+/// joint (M couples them). A contact (50-300 ms) changes the velocity over many samples and stays.
+struct CalibrationScreen {
+  bool enabled = true;
+  double settle_time = 0.0;    ///< s after a not-valid sample
+  double edge_time = 0.0;      ///< s at each end of a log
+  double stop_quantile = 0.99;  ///< in (0, 1)
+  double stop_ratio = 4.0;      ///< > 1
+  double stop_min = 0.02;       ///< rad/s
+  double stop_tail = -1.0;      ///< s; < 0: 3/K (K the smallest observer gain)
+};
+
+/// Per sample of one log, the reason it is left out (kNone: counted), and the counts.
+struct Exclusions {
+  std::vector<ExclusionReason> reason;  ///< N
+  std::size_t counted = 0;
+  std::size_t not_valid = 0, after_restart = 0, log_edge = 0, unresolved_stop = 0;
+  std::size_t stops = 0;  ///< unresolved velocity steps found (each excludes a window)
+  Exclusions& operator+=(const Exclusions& o);
+};
+
+/// Per sample of `log`: 1 inside an unresolved stop's window (CalibrationScreen: the sample
+/// before the step, the step, and `tail` s after it); `at_rest` n×N, 1 where the joint does not
+/// slip. `stops` (if given) gets the number of steps found. Nothing when !screen.enabled.
+[[nodiscard]] std::vector<std::uint8_t> unresolved_stops(
+    const Log& log, const Eigen::Matrix<std::uint8_t, Eigen::Dynamic, Eigen::Dynamic>& at_rest,
+    double tail, const CalibrationScreen& screen, std::size_t* stops = nullptr);
+
+/// The samples of `log` (replayed as `r`) that auto_thresholds leaves out, and why. Allocates.
+/// @pre r is replay(detector, log, ...) of this log; gain = the detector's observer gain.
+[[nodiscard]] Exclusions calibration_exclusions(const Log& log, const ReplayResult& r,
+                                                const Eigen::VectorXd& gain,
+                                                const CalibrationScreen& screen = {});
+
+/// "N counted; left out: a not valid, b after a restart, c at log edges, d in S unresolved stops".
+[[nodiscard]] std::string summary(const Exclusions& e);
+
 /// Thresholds from collision-free logs: rest = `margin` x the largest |tau_ext| at rest; moving =
 /// the smallest line over margin x |tau_ext| against |dq| of every moving sample
 /// (fit_moving_bound, s_mean the mean |dq| of those samples), or with kConstant margin x the
@@ -128,7 +183,9 @@ struct Line {
                                          double margin, double floor_fraction,
                                          Eigen::VectorXd* max_rest = nullptr,
                                          Eigen::VectorXd* max_moving = nullptr,
-                                         MovingBound bound = MovingBound::kLinear);
+                                         MovingBound bound = MovingBound::kLinear,
+                                         const CalibrationScreen& screen = {},
+                                         Exclusions* excluded = nullptr);
 
 /// True when every joint of `file` has a residual envelope (ResidualEnvelope).
 [[nodiscard]] bool has_envelopes(const FrictionFile& file);
