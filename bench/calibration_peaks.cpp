@@ -80,6 +80,19 @@ int main(int argc, char** argv) {
       }
     }
     fmt::print("   {}: {}\n", name, runtime::summary(ex));
+    // IDENT_SAMPLES=file: every counted sample appended as "joint |dq| |tau_ext| rest".
+    if (const char* f = std::getenv("IDENT_SAMPLES")) {
+      if (FILE* out = std::fopen(f, "a")) {
+        for (std::size_t k = 0; k < N; ++k) {
+          if (ex.reason[k] != runtime::ExclusionReason::kNone) continue;
+          const auto c = static_cast<Eigen::Index>(k);
+          for (int j = 0; j < n; ++j)
+            fmt::print(out, "{} {:.4f} {:.4f} {}\n", j + 1, std::abs(log.dq(j, c)),
+                       std::abs(r.tau_ext(j, c)), static_cast<int>(r.at_rest(j, c)));
+        }
+        std::fclose(out);
+      }
+    }
     // IDENT_DUMP="t0 t1": every sample in [t0, t1] (t, then dq, tau_ext, at_rest of joints 1-3).
     if (const char* d = std::getenv("IDENT_DUMP")) {
       double t0 = 0, t1 = 0;

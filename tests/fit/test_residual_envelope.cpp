@@ -129,6 +129,7 @@ void check_against_detector(const RobotModel& model, const FrictionFile& file,
                             const std::vector<const Log*>& logs, double q) {
   EnvelopeOptions o;
   o.screen = false;
+  o.stops.enabled = false;  // the detector counts every valid sample
   o.quantile = q;
   const EnvelopeResult env = residual_envelope(model, file, logs, o);
   const std::vector<ResidualEnvelope> d = detector_envelopes(model, file, logs, env.joints);

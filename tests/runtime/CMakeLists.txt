@@ -3,3 +3,4 @@ ident_add_test(test_reaction SOURCES test_reaction.cpp LIBS ident_runtime ident_
 ident_add_test(test_detector_config SOURCES test_detector_config.cpp LIBS ident_offline)
 ident_add_test(test_detector_faults SOURCES test_detector_faults.cpp LIBS ident_runtime ident_test_alloc)
 ident_add_test(test_thresholds SOURCES test_thresholds.cpp LIBS ident_offline)
+ident_add_test(test_calibration_screen SOURCES test_calibration_screen.cpp LIBS ident_offline ident_test_synthetic)

@@ -12,6 +12,7 @@
 #include "ident/observe/filter.hpp"
 #include "ident/observe/observer_run.hpp"
 #include "ident/runtime/detector.hpp"
+#include "ident/runtime/detector_config.hpp"
 #include "friction_fit_steps.hpp"
 
 namespace ident {
@@ -230,15 +231,32 @@ bool excluded(const std::vector<TimeSegment>& segments, int log, double t) {
 /// tau_ext of one observer run (a log, or a piece of one) into each joint's samples, and the
 /// largest |tau_ext| at rest and moving into `res`.
 void add_samples(const RobotModel& model, const FrictionFile& friction, const Log& log, int l,
-                 const std::vector<TimeSegment>& exclude, std::vector<JointSamples>& samples,
+                 const EnvelopeOptions& o, std::vector<JointSamples>& samples,
                  EnvelopeResult& res) {
   const Eigen::MatrixXd tau_ext = detector_residual(model, friction, log);
+  // Unresolved stops (runtime::CalibrationScreen): velocity steps between two samples that the
+  // observer cannot follow, whatever the model; left out with the observer's 3/K tail.
+  std::vector<std::uint8_t> stop(log.n_samples(), 0);
+  if (o.stops.enabled) {
+    Eigen::Matrix<std::uint8_t, Eigen::Dynamic, Eigen::Dynamic> at_rest(model.dof(),
+                                                                        tau_ext.cols());
+    for (int j = 0; j < model.dof(); ++j)
+      for (Eigen::Index k = 0; k < tau_ext.cols(); ++k)
+        at_rest(j, k) = std::abs(log.dq(j, k)) < friction.velocity_deadband[j] ? 1 : 0;
+    const double k_min = friction.observer_gain.size() ? friction.observer_gain.minCoeff() : 25.0;
+    const double tail = o.stops.stop_tail >= 0.0 ? o.stops.stop_tail : 3.0 / k_min;
+    std::size_t found = 0;
+    stop = runtime::unresolved_stops(log, at_rest, tail, o.stops, &found);
+    res.stops += found;
+    for (Eigen::Index k = 1; k < tau_ext.cols(); ++k)
+      if (stop[static_cast<std::size_t>(k)]) ++res.stop_samples;
+  }
   for (int j = 0; j < model.dof(); ++j) {
     JointSamples& s = samples[static_cast<std::size_t>(j)];
     const double eps = friction.velocity_deadband[j];
     for (Eigen::Index k = 1; k < tau_ext.cols(); ++k) {
       const double t = log.t[static_cast<std::size_t>(k)];
-      if (excluded(exclude, l, t)) continue;
+      if (excluded(o.exclude, l, t) || stop[static_cast<std::size_t>(k)]) continue;
       const double a = std::abs(tau_ext(j, k)), v = std::abs(log.dq(j, k));
       double& mx = v < eps ? res.max_rest[j] : res.max_moving[j];
       mx = std::max(mx, a);
@@ -324,8 +342,14 @@ EnvelopeResult residual_envelope(const RobotModel& model, const FrictionFile& fr
     for (const auto& [k0, k1] : pieces(*logs[l], o.max_step)) {
       const bool whole = k0 == 0 && k1 == static_cast<Eigen::Index>(logs[l]->n_samples());
       add_samples(model, friction, whole ? *logs[l] : slice(*logs[l], k0, k1), static_cast<int>(l),
-                  o.exclude, samples, res);
+                  o, samples, res);
     }
+  }
+  if (res.stops > 0) {
+    res.notes.push_back(fmt::format(
+        "envelope: {} samples in {} unresolved stop(s) left out (a velocity step between two "
+        "samples the observer cannot follow, and its 3/K tail)",
+        res.stop_samples, res.stops));
   }
   for (int j = 0; j < n; ++j) {
     const JointSamples& s = samples[static_cast<std::size_t>(j)];

@@ -357,7 +357,7 @@ std::vector<std::uint8_t> unresolved_stops(
   for (std::size_t k = 0; k < N; ++k) {
     if (step[k] && !(k > 0 && step[k - 1]) && stops) ++*stops;
     if (step[k] || (k + 1 < N && step[k + 1])) last = log.t[k];
-    if (log.t[k] - last <= tail) out[k] = 1;
+    if (log.t[k] - last <= tail + 1e-9) out[k] = 1;  // 1 ns: the clock's rounding
   }
   return out;
 }

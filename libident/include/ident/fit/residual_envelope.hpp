@@ -53,6 +53,7 @@
 #include "ident/io/log.hpp"
 #include "ident/model/robot_model.hpp"
 #include "ident/observe/friction_yaml.hpp"
+#include "ident/runtime/detector_config.hpp"
 
 namespace ident {
 
@@ -66,6 +67,9 @@ struct EnvelopeOptions {
   double screen_min_run = 0.5;  ///< in units of 1/K: shorter runs in motion stay in
   double screen_ratio = 2.0;    ///< a run's peak over the bulk's bound to be left out
   double max_step = 0.05;       ///< s, DetectorConfig::max_step: a longer step is a gap
+  /// Unresolved stops left out before everything else (runtime::CalibrationScreen; its
+  /// settle_time and edge_time are not used here).
+  runtime::CalibrationScreen stops;
   /// Segments left out as in the fit (log -1: every log; else the 0-based log index).
   std::vector<TimeSegment> exclude;
 };
@@ -74,6 +78,8 @@ struct EnvelopeResult {
   std::vector<ResidualEnvelope> joints;
   Eigen::VectorXd max_rest, max_moving;  ///< per joint, largest |tau_ext| (before screening)
   std::vector<std::size_t> screened;     ///< per joint, samples left out by the screening
+  std::size_t stops = 0;         ///< unresolved stops found (EnvelopeOptions::stops)
+  std::size_t stop_samples = 0;  ///< samples they left out (every joint)
   std::vector<std::string> notes;
 };
 
