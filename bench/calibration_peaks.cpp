@@ -1,8 +1,9 @@
 // Where the calibration residual peaks come from: replays each log through the detector (no
 // thresholds) and prints, per joint, the largest |tau_ext| of every log at rest and moving with
-// its time, the time to the log's ends, |dq| and the velocity step of that sample, and whether the
-// calibration screen (runtime/detector_config.hpp, calibration_exclusions) leaves it out.
-//   ident_calibration_peaks ROBOT FRICTION COLUMNS LOG...   (docs/detector.md, real UR10e)
+// its time, the time to the log's ends, |dq|, the largest velocity step in the 0.15 s before it,
+// and whether the calibration screen (runtime/detector_config.hpp, calibration_exclusions) leaves
+// it out. IDENT_COUNTED=1: the largest of the kept samples instead; IDENT_SAMPLES, IDENT_DUMP below.
+//   ident_calibration_peaks ROBOT FRICTION COLUMNS|- LOG...   (docs/detector.md, real UR10e)
 
 #include <fmt/format.h>
 
@@ -26,13 +27,14 @@ int main(int argc, char** argv) {
   }
   const RobotModel model = RobotModel::load(argv[1]);
   const FrictionFile ff = read_friction_yaml(argv[2]);
-  const ColumnMap map = load_column_map(argv[3]);
+  const bool mapped = std::string(argv[3]) != "-";  // "-": the log's own header names
+  const ColumnMap map = mapped ? load_column_map(argv[3]) : ColumnMap{};
   LogOptions lo;
   lo.n_joints = model.dof();
   lo.current_gain = model.current_gains();
   lo.allow_nan = true;
   lo.drop_invalid_rows = true;
-  lo.columns = &map;
+  lo.columns = mapped ? &map : nullptr;
   lo.velocity_limit = Eigen::VectorXd::Constant(model.dof(), NAN);
   for (int j = 0; j < model.dof(); ++j) {
     const auto& v = model.bodies()[static_cast<std::size_t>(j)].velocity_limit;
@@ -45,6 +47,8 @@ int main(int argc, char** argv) {
   const runtime::FrictionSet fs = runtime::friction_set(ff);
   runtime::Detector det(model, fs, cfg);
   const runtime::CalibrationScreen screen;
+  // IDENT_COUNTED=1: the largest among the samples the screen keeps.
+  const bool counted_only = std::getenv("IDENT_COUNTED") != nullptr;
   fmt::print("{:>2} {:<34} {:>4} {:>8} {:>9} {:>7} {:>7} {:>7} {:>8} {}\n", "j", "log", "mode",
              "|ext|", "t", "from0", "toEnd", "|dq|", "step", "excluded");
   for (int a = 4; a < argc; ++a) {
@@ -61,6 +65,7 @@ int main(int argc, char** argv) {
         for (std::size_t k = 1; k < N; ++k) {
           const auto c = static_cast<Eigen::Index>(k);
           if (!r.valid[k] || r.at_rest(j, c) != rest) continue;
+          if (counted_only && ex.reason[k] != runtime::ExclusionReason::kNone) continue;
           const double x = std::abs(r.tau_ext(j, c));
           if (x > best) best = x, kb = k;
         }

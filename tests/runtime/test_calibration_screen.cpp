@@ -21,8 +21,9 @@ namespace {
 
 constexpr double kH = 0.01;  // 100 Hz, as the real UR10e logs
 
-/// Two joints, 20 s: dq1 = 0.5 sin(2 pi 0.3 t), dq2 = 0.3 cos(2 pi 0.2 t); joint 1's velocity
-/// changes by `dv` from t = 10 s, within one sample (ramp = 1) or over `ramp` samples.
+/// Two joints, 20 s: dq1 = 0.5 cos(2 pi 0.3 t), dq2 = 0.3 cos(2 pi 0.2 t); joint 1's velocity
+/// (0.5 rad/s at t = 10 s) changes by `dv` from there, within one sample (ramp = 1) or over `ramp`
+/// samples.
 Log kinematic_log(double dv, int ramp) {
   Log log;
   log.n_joints = 2;
@@ -34,7 +35,7 @@ Log kinematic_log(double dv, int ramp) {
   for (Eigen::Index k = 0; k < N; ++k) {
     const double t = log.t[static_cast<std::size_t>(k)];
     const double s = std::clamp(static_cast<double>(k - 1000 + 1) / ramp, 0.0, 1.0);
-    log.dq(0, k) = 0.5 * std::sin(2 * M_PI * 0.3 * t) + dv * s;
+    log.dq(0, k) = 0.5 * std::cos(2 * M_PI * 0.3 * t) + dv * s;
     log.dq(1, k) = 0.3 * std::cos(2 * M_PI * 0.2 * t);
   }
   return log;
@@ -46,12 +47,12 @@ RestMask rest_of(const Log& log, double eps) {
 
 }  // namespace
 
-TEST_CASE("unresolved_stops: a velocity step within one sample, not a ramp of the same size",
+TEST_CASE("unresolved_stops: a braking step within one sample, not a ramp or a speed-up",
           "[runtime][thresholds]") {
   const CalibrationScreen screen;
   const double tail = 0.12;  // 3/K at K = 25 1/s
   {
-    const Log log = kinematic_log(0.15, 1);
+    const Log log = kinematic_log(-0.4, 1);
     std::size_t stops = 99;
     const auto w = unresolved_stops(log, rest_of(log, 0.01), tail, screen, &stops);
     CHECK(stops == 1);
@@ -63,28 +64,36 @@ TEST_CASE("unresolved_stops: a velocity step within one sample, not a ramp of th
     }
   }
   {
-    // The same 0.15 rad/s over 30 samples (5 mrad/s per sample, below the sine's own 9.4): kept.
-    const Log log = kinematic_log(0.15, 30);
+    // The same -0.4 rad/s over 30 samples (13 mrad/s per sample, under 4x the sine's own 9.4
+    // and under stop_min): kept.
+    const Log log = kinematic_log(-0.4, 30);
     std::size_t stops = 99;
     const auto w = unresolved_stops(log, rest_of(log, 0.01), tail, screen, &stops);
     CHECK(stops == 0);
     CHECK(std::count(w.begin(), w.end(), 1) == 0);
   }
   {
+    // A step that speeds the joint up (0.5 -> 0.9 rad/s) is no stop: kept.
+    const Log log = kinematic_log(0.4, 1);
+    std::size_t stops = 99;
+    (void)unresolved_stops(log, rest_of(log, 0.01), tail, screen, &stops);
+    CHECK(stops == 0);
+  }
+  {
     // Disabled: nothing.
     CalibrationScreen off;
     off.enabled = false;
-    const Log log = kinematic_log(0.15, 1);
+    const Log log = kinematic_log(-0.4, 1);
     const auto w = unresolved_stops(log, rest_of(log, 0.01), tail, off);
     CHECK(std::count(w.begin(), w.end(), 1) == 0);
   }
-  const Log log = kinematic_log(0.15, 1);
+  const Log log = kinematic_log(-0.4, 1);
   CHECK_THROWS(unresolved_stops(log, RestMask::Zero(2, 10), tail, screen));
 }
 
 TEST_CASE("calibration_exclusions: one reason per sample, counts that add up",
           "[runtime][thresholds]") {
-  const Log log = kinematic_log(0.15, 1);
+  const Log log = kinematic_log(-0.4, 1);
   const std::size_t N = log.n_samples();
   ReplayResult r;
   r.valid.assign(N, 1);
@@ -125,10 +134,15 @@ TEST_CASE("auto_thresholds: an unresolved stop in a calibration log no longer se
     sine.w.push_back({0.9 + 0.1 * j, 2.3});
     sine.phi.push_back({0.2 * j, 1.0});
   }
-  // The shoulder lift's velocity steps by dv between two samples at t_s: the momentum changes
-  // there by M dv, but the sampled torque (inverse dynamics of the smooth parts) never shows the
-  // impulse that did it, as when a real arm brakes faster than its log is sampled.
-  const double t_s = 10.005, dv = 0.15;
+  // The shoulder lift's velocity steps by dv (80 % of it, braking) between two samples at t_s:
+  // the momentum changes there by M dv, but the sampled torque (inverse dynamics of the smooth
+  // parts) never shows the impulse that did it, as when a real arm brakes faster than its log is
+  // sampled.
+  const double t_s = 10.005;
+  VectorXd q_s(n), dq_s(n), ddq_s(n);
+  sine.eval(t_s, q_s, dq_s, ddq_s);
+  const double dv = -0.8 * dq_s[1];
+  REQUIRE(std::abs(dv) > 0.1);
   const auto stepped = [&](double t, VectorXd& q, VectorXd& dq, VectorXd& ddq) {
     sine.eval(t, q, dq, ddq);
     if (t >= t_s) {
@@ -158,7 +172,7 @@ TEST_CASE("auto_thresholds: an unresolved stop in a calibration log no longer se
   // Unscreened, the step sets joint 2's bound: about K M22 dv (M22 > 3 kg m^2 here).
   INFO("max moving |tau_ext| joint 2: clean " << mm_clean[1] << ", step unscreened " << mm_off[1]
                                               << ", screened " << mm_on[1]);
-  CHECK(mm_off[1] > 25.0 * 3.0 * dv * 0.5);
+  CHECK(mm_off[1] > 25.0 * 3.0 * std::abs(dv) * 0.5);
   // Screened: what is left of the peak after the 3/K tail is e^-3 of it (0.05), plus the clean
   // log's own residual.
   CHECK(mm_on[1] <= 0.06 * mm_off[1] + mm_clean[1]);

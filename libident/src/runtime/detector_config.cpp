@@ -349,7 +349,10 @@ std::vector<std::uint8_t> unresolved_stops(
     const double limit = std::max(o.stop_ratio * quantile_of(steps, o.stop_quantile), o.stop_min);
     for (std::size_t k = 1; k < N; ++k) {
       const auto c = static_cast<Eigen::Index>(k);
-      if (std::abs(log.dq(j, c) - log.dq(j, c - 1)) > limit) step[k] = 1;
+      const double before = log.dq(j, c - 1), d = log.dq(j, c) - before;
+      // A stop: the step brakes the joint, by at least half its speed (or reverses it).
+      const bool brakes = d * (before < 0.0 ? -1.0 : 1.0) <= -0.5 * std::abs(before);
+      if (std::abs(d) > limit && brakes) step[k] = 1;
     }
   }
   // Each step: the sample before it, the step and `tail` s after it.

@@ -130,8 +130,9 @@ enum class ExclusionReason : std::uint8_t {
 
 /// What calibration_exclusions leaves out. An unresolved stop: on some joint the velocity changes
 /// within one sample by more than stop_ratio x the step that joint's motion makes at its
-/// stop_quantile (|dq_k - dq_k-1|, over the log's samples where the joint slips), and by at least
-/// stop_min rad/s. Across such a step the observer integrates the sampled torque (two samples)
+/// stop_quantile (|dq_k - dq_k-1|, over the log's samples where the joint slips), by at least
+/// stop_min rad/s, and against the motion by at least half the speed (it brakes or reverses:
+/// a fast speed-up of a resolved motion is not one). Across such a step the observer integrates the sampled torque (two samples)
 /// against a momentum change M (dq_k - dq_k-1) that happened between them: the residual carries
 /// the difference, about K M_jj |dq_k - dq_k-1|, whatever the model. The sample, the one before
 /// and stop_tail after it (the observer's decay, 3/K s at the smallest K) are left out on every
