@@ -16,6 +16,10 @@
 // detector's other faults (non-finite, saturated, implausible velocity) are not replayed: the fit
 // logs are read without them.
 //
+// Unresolved stops (runtime::CalibrationScreen, runtime/detector_config.hpp: a velocity step
+// within one sample that brakes the joint, far beyond the joint's own steps) are left out with the
+// observer's 3/K tail, on every joint, before everything below (EnvelopeOptions::stops).
+//
 // Per joint, from the samples of every log:
 //   rest     quantile q of |tau_ext| over the samples with |dq| < eps (the file's deadband);
 //   moving   quantile q of |tau_ext| per speed bin of |dq| >= eps. Bins: geometric edges

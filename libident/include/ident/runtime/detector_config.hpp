@@ -178,7 +178,9 @@ struct Exclusions {
 /// largest |tau_ext| in motion and slope 0. Both at least `floor_fraction` x the joint's
 /// torque_limit (0.5 N·m without one): calibration logs never show every stop and every noise
 /// peak, and a joint that never moved still needs a sane value. The floor enters the line as one
-/// more point at |dq| = 0: the smallest line that is also at least the floor.
+/// more point at |dq| = 0: the smallest line that is also at least the floor. Only the samples
+/// that calibration_exclusions(log, replay, gain, `screen`) keeps are counted (also for
+/// max_rest / max_moving); `excluded` (if given) gets the counts over all logs.
 [[nodiscard]] Thresholds auto_thresholds(const RobotModel& model, const FrictionSet& friction,
                                          DetectorConfig config, const std::vector<Log>& logs,
                                          double margin, double floor_fraction,
