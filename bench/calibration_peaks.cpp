@@ -2,7 +2,8 @@
 // thresholds) and prints, per joint, the largest |tau_ext| of every log at rest and moving with
 // its time, the time to the log's ends, |dq|, the largest velocity step in the 0.15 s before it,
 // and whether the calibration screen (runtime/detector_config.hpp, calibration_exclusions) leaves
-// it out. IDENT_COUNTED=1: the largest of the kept samples instead; IDENT_SAMPLES, IDENT_DUMP below.
+// it out. IDENT_COUNTED=1: the largest of the kept samples instead; IDENT_SAMPLES, IDENT_DUMP
+// below.
 //   ident_calibration_peaks ROBOT FRICTION COLUMNS|- LOG...   (docs/detector.md, real UR10e)
 
 #include <fmt/format.h>
@@ -54,7 +55,8 @@ int main(int argc, char** argv) {
   for (int a = 4; a < argc; ++a) {
     const Log log = read_log(argv[a], lo);
     const runtime::ReplayResult r = runtime::replay(det, log, 0.0);
-    const runtime::Exclusions ex = runtime::calibration_exclusions(log, r, cfg.observer_gain, screen);
+    const runtime::Exclusions ex =
+        runtime::calibration_exclusions(log, r, cfg.observer_gain, screen);
     std::string name = argv[a];
     name = name.substr(name.find_last_of('/') + 1);
     const std::size_t N = log.n_samples();
@@ -79,8 +81,7 @@ int main(int argc, char** argv) {
         }
         fmt::print("{:>2} {:<34} {:>4} {:>8.2f} {:>9.3f} {:>7.2f} {:>7.2f} {:>7.3f} {:>8.3f} {}\n",
                    j + 1, name, rest ? "rest" : "mov", best, log.t[kb], log.t[kb] - log.t[0],
-                   log.t[N - 1] - log.t[kb], std::abs(log.dq(j, c)),
-                   step,
+                   log.t[N - 1] - log.t[kb], std::abs(log.dq(j, c)), step,
                    runtime::to_string(ex.reason[kb]));
       }
     }
@@ -107,8 +108,8 @@ int main(int argc, char** argv) {
           const auto c = static_cast<Eigen::Index>(k);
           fmt::print("{:.3f}", log.t[k]);
           for (int j = 0; j < std::min(n, 3); ++j)
-            fmt::print("  {:8.4f} {:8.2f} {:8.2f} {}", log.dq(j, c), log.tau(j, c),
-                       r.tau_ext(j, c), static_cast<int>(r.at_rest(j, c)));
+            fmt::print("  {:8.4f} {:8.2f} {:8.2f} {}", log.dq(j, c), log.tau(j, c), r.tau_ext(j, c),
+                       static_cast<int>(r.at_rest(j, c)));
           fmt::print("  {}\n", runtime::to_string(ex.reason[k]));
         }
       }

@@ -72,8 +72,8 @@ void print_envelope(const FrictionFile& file, const EnvelopeResult& env) {
 void print_terms(const FrictionFitResult& res, const FrictionFitOptions& fo) {
   const bool asym = fo.model == FrictionModelType::kAsymmetric;
   const FrictionTerms& t = fo.terms;
-  std::string head = fmt::format("terms ({}):\n{:>2} {:<20} {:>4}", fmt::join(
-      friction_term_names(t), ", "), "j", "name", "side");
+  std::string head = fmt::format("terms ({}):\n{:>2} {:<20} {:>4}",
+                                 fmt::join(friction_term_names(t), ", "), "j", "name", "side");
   if (t.stribeck) head += fmt::format(" {:>9} {:>9} {:>11}", "v_s", "+-", "static(ev)");
   if (t.temperature)
     head += fmt::format(" {:>6} {:>10} {:>10} {:>10} {:>10} {:>10} {:>12}", "T_ref", "dC/dT",
@@ -85,28 +85,26 @@ void print_terms(const FrictionFitResult& res, const FrictionFitOptions& fo) {
     const JointFitDetail& d = res.joints[j];
     for (int side = 0; side < (asym ? 2 : 1); ++side) {
       const FrictionSide& s = side == 0 ? jf.params.positive : jf.params.negative;
-      const FrictionSide* se = jf.standard_error
-                                   ? (side == 0 ? &jf.standard_error->positive
-                                                : &jf.standard_error->negative)
-                                   : nullptr;
+      const FrictionSide* se = jf.standard_error ? (side == 0 ? &jf.standard_error->positive
+                                                              : &jf.standard_error->negative)
+                                                 : nullptr;
       std::string line = fmt::format("{:>2} {:<20} {:>4}", j + 1, side == 0 ? jf.name : "",
                                      asym ? (side == 0 ? "+" : "-") : "");
       if (t.stribeck) {
         const double ev = d.static_events.size() > side ? d.static_events[side] : NAN;
-        line += fmt::format(" {} {} {}", cell(s.stribeck_velocity > 0.0 ? s.stribeck_velocity
-                                                                           : NAN, 9),
-                            cell(se ? se->stribeck_velocity : NAN, 9, 2), cell(ev, 11));
+        line +=
+            fmt::format(" {} {} {}", cell(s.stribeck_velocity > 0.0 ? s.stribeck_velocity : NAN, 9),
+                        cell(se ? se->stribeck_velocity : NAN, 9, 2), cell(ev, 11));
       }
       if (t.temperature) {
         const FrictionCoefficients& c = s.temperature;
-        line += fmt::format(" {} {} {} {} {} {} {:>12}", cell(jf.params.reference_temperature, 6),
-                            cell(c.coulomb, 10, 3), cell(c.static_friction, 10, 3),
-                            cell(c.viscous[0], 10, 3), cell(c.viscous[1], 10, 3),
-                            cell(c.viscous[2], 10, 3),
-                            std::isnan(d.temperature_min)
-                                ? std::string("-")
-                                : fmt::format("{:.1f}..{:.1f}", d.temperature_min,
-                                              d.temperature_max));
+        line += fmt::format(
+            " {} {} {} {} {} {} {:>12}", cell(jf.params.reference_temperature, 6),
+            cell(c.coulomb, 10, 3), cell(c.static_friction, 10, 3), cell(c.viscous[0], 10, 3),
+            cell(c.viscous[1], 10, 3), cell(c.viscous[2], 10, 3),
+            std::isnan(d.temperature_min)
+                ? std::string("-")
+                : fmt::format("{:.1f}..{:.1f}", d.temperature_min, d.temperature_max));
       }
       if (t.load) line += fmt::format(" {}", cell(s.load, 9, 3));
       fmt::print("{}\n", line);
@@ -204,9 +202,10 @@ int run_friction(const FrictionOptions& o) {
   if (fo.terms.temperature) {
     for (const Log& l : vlogs) {
       if (!l.has_temperature)
-        notes.add(fmt::format("{}: no temperature columns: the temperature term is evaluated at "
-                              "each joint's reference temperature",
-                              l.path));
+        notes.add(
+            fmt::format("{}: no temperature columns: the temperature term is evaluated at "
+                        "each joint's reference temperature",
+                        l.path));
     }
   }
   std::vector<const Log*> fit_logs, held_out;
@@ -249,10 +248,9 @@ int run_friction(const FrictionOptions& o) {
   OutputSet outputs(inputs);
   outputs.add(o.out, format_friction_yaml(res.file));
   if (!o.metrics.empty())
-    outputs.add(o.metrics,
-                report::format_metrics_yaml(res.file, o.out, evals, trust) +
-                    (select ? report::format_term_selection_yaml(res.file, selection)
-                            : std::string()));
+    outputs.add(o.metrics, report::format_metrics_yaml(res.file, o.out, evals, trust) +
+                               (select ? report::format_term_selection_yaml(res.file, selection)
+                                       : std::string()));
   if (!o.report.empty()) outputs.add(o.report, html);
   outputs.commit();
 

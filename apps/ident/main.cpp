@@ -405,12 +405,13 @@ CLI::App* add_friction_command(CLI::App& app, FrictionOptions& fr) {
                    "asymmetric (separate sets for dq > 0 and dq < 0)")
       ->check(enum_choice<ident::FrictionModelType>())
       ->capture_default_str();
-  cmd_fr->add_option("--terms", fr.terms,
-                     "optional friction terms on top of the model, comma-separated: stribeck "
-                     "(low-speed curve from static to Coulomb, v_s fitted), temperature (every "
-                     "parameter linear in the joint temperature, needs temp<j> columns), load "
-                     "(Coulomb + mu |transmitted torque|); with --validate, a table of each term's held-out "
-                     "error; docs/identification.md");
+  cmd_fr->add_option(
+      "--terms", fr.terms,
+      "optional friction terms on top of the model, comma-separated: stribeck "
+      "(low-speed curve from static to Coulomb, v_s fitted), temperature (every "
+      "parameter linear in the joint temperature, needs temp<j> columns), load "
+      "(Coulomb + mu |transmitted torque|); with --validate, a table of each term's held-out "
+      "error; docs/identification.md");
   cmd_fr->add_option("--reference-temperature", fr.reference_temperature,
                      "°C: reference temperature T_ref of the temperature term (default: per joint "
                      "the mean temperature of its fit samples, to 0.1 °C)");

@@ -44,8 +44,8 @@ std::string urdf_beside(const std::string& robot_yaml) {
 Eigen::VectorXd per_joint(const std::vector<double>& v, int n, const char* flag) {
   if (v.size() == 1) return Eigen::VectorXd::Constant(n, v.front());
   if (static_cast<int>(v.size()) != n)
-    throw UsageError(fmt::format("{}: expected 1 value or {} (one per joint), got {}", flag, n,
-                                 v.size()));
+    throw UsageError(
+        fmt::format("{}: expected 1 value or {} (one per joint), got {}", flag, n, v.size()));
   return Eigen::Map<const Eigen::VectorXd>(v.data(), n);
 }
 
@@ -60,8 +60,7 @@ void friction_that_changes(const SimulateOptions& o, int n, sim::SimOptions& s) 
                                         : per_joint(o.temperature_rise, n, "--temperature-rise");
     w.time_constant = o.warmup_time.empty() ? Eigen::VectorXd::Constant(n, 600.0)
                                             : per_joint(o.warmup_time, n, "--warmup-time");
-    if (!(w.time_constant.array() > 0.0).all())
-      throw UsageError("--warmup-time: must be > 0");
+    if (!(w.time_constant.array() > 0.0).all()) throw UsageError("--warmup-time: must be > 0");
     s.warmup = w;
   }
   if (!o.temperature_coefficient.empty()) {

@@ -135,9 +135,10 @@ int run_validate(const ValidateOptions& o) {
   if (ff.terms.temperature) {
     for (const Log& l : logs) {
       if (!l.has_temperature)
-        notes.add(fmt::format("{}: no temperature columns: the temperature term is evaluated at "
-                              "each joint's reference temperature",
-                              l.path));
+        notes.add(
+            fmt::format("{}: no temperature columns: the temperature term is evaluated at "
+                        "each joint's reference temperature",
+                        l.path));
     }
   }
 

@@ -86,7 +86,8 @@ TEST_CASE("temperature term: Coulomb at T_ref within 3 %, its coefficient within
   const FrictionFitResult without = fit_friction(model, {log}, options(FrictionTerms{}));
   CHECK(with.file.terms == temp);
   double mean_t = 0.0;
-  for (std::size_t k = 0; k < log.n_samples(); ++k) mean_t += log.temperature(0, static_cast<Eigen::Index>(k));
+  for (std::size_t k = 0; k < log.n_samples(); ++k)
+    mean_t += log.temperature(0, static_cast<Eigen::Index>(k));
   mean_t /= static_cast<double>(log.n_samples());
   double e_c = 0.0, e_ct = 0.0, e_c_base = 0.0, e_b3t = 0.0;
   for (int j = 0; j < 6; ++j) {
@@ -100,8 +101,8 @@ TEST_CASE("temperature term: Coulomb at T_ref within 3 %, its coefficient within
     const double c_true = ts.coulomb + ts.temperature.coulomb * (t_ref - 35.0);
     e_c = std::max(e_c, rel(jf.params.positive.coulomb, c_true));
     e_ct = std::max(e_ct, rel(jf.params.positive.temperature.coulomb, ts.temperature.coulomb));
-    e_b3t = std::max(e_b3t,
-                     rel(jf.params.positive.temperature.viscous[2], ts.temperature.viscous[2]));
+    e_b3t =
+        std::max(e_b3t, rel(jf.params.positive.temperature.viscous[2], ts.temperature.viscous[2]));
     e_c_base = std::max(e_c_base, rel(without.file.joints[ju].params.positive.coulomb, c_true));
   }
   const double rms_with = heldout_rms(model, with.file, hot);
@@ -157,8 +158,7 @@ TEST_CASE("temperature term: no spread is not identifiable, no temp columns is a
   const FrictionFitResult res = fit_friction(model, {flat}, options(temp));
   for (const JointFriction& jf : res.file.joints) {
     REQUIRE(jf.not_identifiable.count("temperature.coulomb") == 1);
-    CHECK_THAT(jf.not_identifiable.at("temperature.coulomb"),
-               Catch::Contains("span 1 °C"));
+    CHECK_THAT(jf.not_identifiable.at("temperature.coulomb"), Catch::Contains("span 1 °C"));
     CHECK(std::isnan(jf.params.positive.temperature.coulomb));
     CHECK(std::isfinite(jf.params.positive.coulomb));
   }
@@ -198,7 +198,8 @@ TEST_CASE("load term: mu and Coulomb recovered with tau_l = tau - r", "[fit][ter
   const double rms_with = heldout_rms(model, with.file, held);
   const double rms_without = heldout_rms(model, without.file, held);
   std::printf(
-      "[numbers] load term (ur10e, mu 0.02): max error coulomb %.2f %%, mu (joints 1-3) %.2f %%; without the "
+      "[numbers] load term (ur10e, mu 0.02): max error coulomb %.2f %%, mu (joints 1-3) %.2f %%; "
+      "without the "
       "term coulomb %.2f %%; held-out moving rms %.4f vs %.4f N·m without\n",
       100 * e_c, 100 * e_mu, 100 * e_c_base, rms_with, rms_without);
   CHECK(e_c < 0.03);
@@ -206,7 +207,8 @@ TEST_CASE("load term: mu and Coulomb recovered with tau_l = tau - r", "[fit][ter
   CHECK(rms_without > 1.5 * rms_with);
 }
 
-TEST_CASE("Stribeck term: v_s from the profile, static as the curve's peak", "[fit][terms][stribeck]") {
+TEST_CASE("Stribeck term: v_s from the profile, static as the curve's peak",
+          "[fit][terms][stribeck]") {
   const RobotModel model = ur10e();
   FrictionTerms st;
   st.stribeck = true;

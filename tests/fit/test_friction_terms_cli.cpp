@@ -33,8 +33,8 @@ TEST_CASE("ident friction --terms: tables on stdout, term_selection in metrics, 
   const std::string out = (dir / "f.yaml").string(), metrics = (dir / "m.yaml").string();
   const std::string so = (dir / "out.txt").string(), err = (dir / "err.txt").string();
   std::string cmd = exe + " friction --robot " + robot + " --log " + log + " --validate " + log +
-                    " --out " + out + " --metrics " + metrics +
-                    " --terms stribeck,load > " + so + " 2> " + err;
+                    " --out " + out + " --metrics " + metrics + " --terms stribeck,load > " + so +
+                    " 2> " + err;
   int rc = std::system(cmd.c_str());
   REQUIRE(WIFEXITED(rc));
   REQUIRE(WEXITSTATUS(rc) == 0);

@@ -55,7 +55,8 @@ Eigen::MatrixXd kinova_temperatures(const std::string& path, std::size_t N) {
   if (rows.size() != N) return {};
   Eigen::MatrixXd T(7, static_cast<Eigen::Index>(N));
   for (std::size_t k = 0; k < N; ++k)
-    for (int j = 0; j < 7; ++j) T(j, static_cast<Eigen::Index>(k)) = rows[k][static_cast<std::size_t>(j)];
+    for (int j = 0; j < 7; ++j)
+      T(j, static_cast<Eigen::Index>(k)) = rows[k][static_cast<std::size_t>(j)];
   return T;
 }
 
@@ -90,13 +91,13 @@ TEST_CASE("Kinova Gen3 (real): the temperature term's held-out error vs the base
     return log;
   };
   std::vector<Log> fit;
-  for (const char* f : {"identification_data/RecordTrajectory_quadratic.csv",
-                        "identification_data/RunTrajectory1.csv",
-                        "identification_data/Trajectory1.csv"})
+  for (const char* f :
+       {"identification_data/RecordTrajectory_quadratic.csv",
+        "identification_data/RunTrajectory1.csv", "identification_data/Trajectory1.csv"})
     fit.push_back(read(f));
   std::vector<Log> held;
-  for (const char* f : {"validation_data/opti_traj_testing1.csv",
-                        "validation_data/opti_traj_testing2.csv"})
+  for (const char* f :
+       {"validation_data/opti_traj_testing1.csv", "validation_data/opti_traj_testing2.csv"})
     held.push_back(read(f));
   for (const Log& l : fit) REQUIRE(l.has_temperature);
   for (const Log& l : held) REQUIRE(l.has_temperature);
@@ -111,8 +112,9 @@ TEST_CASE("Kinova Gen3 (real): the temperature term's held-out error vs the base
     std::size_t n[2] = {0, 0};
     for (int m = 0; m < 2; ++m) {
       for (const Log& l : held) {
-        const ResidualMetrics r =
-            evaluate_friction(model, (m == 0 ? base : temp).file, l).joints[static_cast<std::size_t>(j)].moving;
+        const ResidualMetrics r = evaluate_friction(model, (m == 0 ? base : temp).file, l)
+                                      .joints[static_cast<std::size_t>(j)]
+                                      .moving;
         if (r.samples == 0 || !std::isfinite(r.rms)) continue;
         se[m] += static_cast<double>(r.samples) * r.rms * r.rms;
         n[m] += r.samples;

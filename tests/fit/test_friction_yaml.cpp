@@ -438,14 +438,14 @@ TEST_CASE("friction.yaml terms: strict reader names the key", "[fit][yaml][terms
   CHECK_THAT(error_of(replace(odd, "terms: [stribeck, temperature, load]", "terms: stribeck")),
              Catch::Contains("key 'terms': expected a list of terms"));
   // A term key while terms does not list the term.
-  CHECK(error_of(replace(odd, "terms: [stribeck, temperature, load]",
-                         "terms: [temperature, load]")) ==
+  CHECK(error_of(
+            replace(odd, "terms: [stribeck, temperature, load]", "terms: [temperature, load]")) ==
         "f.yaml:15:15: key 'joints[0].stribeck': given, but the file's terms does not list "
         "stribeck (add it to terms: or remove this key)");
-  CHECK_THAT(error_of(replace(odd, "terms: [stribeck, temperature, load]",
-                              "terms: [stribeck, load]")),
-             Catch::Contains("f.yaml:16:28: key 'joints[0].reference_temperature': given, but the "
-                             "file's terms does not list temperature"));
+  CHECK_THAT(
+      error_of(replace(odd, "terms: [stribeck, temperature, load]", "terms: [stribeck, load]")),
+      Catch::Contains("f.yaml:16:28: key 'joints[0].reference_temperature': given, but the "
+                      "file's terms does not list temperature"));
   CHECK_THAT(error_of(replace(asym, "terms: [stribeck, temperature, load]",
                               "terms: [stribeck, temperature]")),
              Catch::Contains("key 'joints[0].positive.load': given, but the file's terms does "
@@ -477,10 +477,10 @@ TEST_CASE("friction.yaml terms: strict reader names the key", "[fit][yaml][terms
                              "'warm'"));
   CHECK_THAT(error_of(replace(odd, "temperature: {coulomb: -0.021,", "temperature: {c: -0.021,")),
              Catch::Contains("key 'joints[0].temperature.c': unknown key"));
-  CHECK_THAT(error_of(replace(odd, "temperature: {coulomb: -0.021,",
-                              "temperature: {coulomb: null,")),
-             Catch::Contains("key 'joints[0].temperature.coulomb': null (not identifiable) needs "
-                             "a reason in not_identifiable"));
+  CHECK_THAT(
+      error_of(replace(odd, "temperature: {coulomb: -0.021,", "temperature: {coulomb: null,")),
+      Catch::Contains("key 'joints[0].temperature.coulomb': null (not identifiable) needs "
+                      "a reason in not_identifiable"));
   // Null Stribeck velocity: its reason must be there; not_identifiable names are the terms'.
   CHECK_THAT(error_of(replace(odd, "stribeck.velocity: \"no low-speed samples\", ", "")),
              Catch::Contains("key 'joints[1].stribeck.velocity': null (not identifiable) needs a "

@@ -612,12 +612,11 @@ TEST_CASE("read_log: temp<j> columns (present, absent, NaN or empty cells, parti
   LogOptions opts = joints(2);
 
   // Present: NaN and empty cells are kept as NaN, without allow_nan and without dropping a row.
-  const std::string present =
-      write_text(dir / "present.csv",
-                 "t,q1,q2,tau1,tau2,temp1,temp2\n"
-                 "0,0.1,0.2,1,2,25.5,nan\n"
-                 "0.001,0.1,0.2,1,2, ,31.25\n"
-                 "0.002,0.1,0.2,1,2,26,-NaN\n");
+  const std::string present = write_text(dir / "present.csv",
+                                         "t,q1,q2,tau1,tau2,temp1,temp2\n"
+                                         "0,0.1,0.2,1,2,25.5,nan\n"
+                                         "0.001,0.1,0.2,1,2, ,31.25\n"
+                                         "0.002,0.1,0.2,1,2,26,-NaN\n");
   const Log log = read_log(present, opts);
   REQUIRE(log.has_temperature);
   REQUIRE(log.temperature.rows() == 2);
@@ -646,9 +645,9 @@ TEST_CASE("read_log: temp<j> columns (present, absent, NaN or empty cells, parti
                                     "temp2"));
 
   // ±inf is not a missing reading: an error as in any column (allow_nan drops the row).
-  const std::string inf =
-      write_text(dir / "inf.csv", "t,q1,q2,tau1,tau2,temp1,temp2\n0,0,0,0,0,20,inf\n"
-                                  "0.001,0,0,0,0,20,21\n0.002,0,0,0,0,20,21\n");
+  const std::string inf = write_text(dir / "inf.csv",
+                                     "t,q1,q2,tau1,tau2,temp1,temp2\n0,0,0,0,0,20,inf\n"
+                                     "0.001,0,0,0,0,20,21\n0.002,0,0,0,0,20,21\n");
   CHECK_THROWS_WITH(read_log(inf, opts),
                     Catch::Contains("temp2") && Catch::Contains("not a finite number"));
   LogOptions nan_opts = opts;
@@ -659,9 +658,8 @@ TEST_CASE("read_log: temp<j> columns (present, absent, NaN or empty cells, parti
   CHECK(dropped.dropped_rows[0].field == "temp2");
 
   // Implausible (beyond limits.temperature) is junk like any other column.
-  const std::string junk =
-      write_text(dir / "junk.csv",
-                 "t,q1,q2,tau1,tau2,temp1,temp2\n0,0,0,0,0,20,1e184\n1,0,0,0,0,20,21\n");
+  const std::string junk = write_text(
+      dir / "junk.csv", "t,q1,q2,tau1,tau2,temp1,temp2\n0,0,0,0,0,20,1e184\n1,0,0,0,0,20,21\n");
   CHECK_THROWS_WITH(read_log(junk, opts), Catch::Contains("temp2") && Catch::Contains("°C"));
 
   // A column map reads them from other names, with a scale (here tenths of a degree).
@@ -669,9 +667,8 @@ TEST_CASE("read_log: temp<j> columns (present, absent, NaN or empty cells, parti
       "format: ident-columns/1\ncolumns:\n  t: t\n  q1: q1\n  q2: q2\n  tau1: tau1\n  tau2: tau2\n"
       "  temp1: {column: T_A, scale: 0.1}\n  temp2: {column: T_B, scale: 0.1}\n",
       "map.yaml");
-  const std::string theirs =
-      write_text(dir / "theirs.csv",
-                 "t,q1,q2,tau1,tau2,T_A,T_B\n0,0,0,0,0,251,\n1,0,0,0,0,251,0\n");
+  const std::string theirs = write_text(
+      dir / "theirs.csv", "t,q1,q2,tau1,tau2,T_A,T_B\n0,0,0,0,0,251,\n1,0,0,0,0,251,0\n");
   LogOptions map_opts = opts;
   map_opts.columns = &map;
   const Log mapped = read_log(theirs, map_opts);

@@ -76,7 +76,8 @@ std::vector<JointFrictionParameters> warm_friction(const RobotModel& model, doub
   for (JointFrictionParameters& p : fr) {
     p.reference_temperature = 25.0;
     FrictionSide& s = p.positive;
-    s.temperature = {-0.01 * s.coulomb, -0.01 * s.static_friction,
+    s.temperature = {-0.01 * s.coulomb,
+                     -0.01 * s.static_friction,
                      {-0.01 * s.viscous[0], -0.01 * s.viscous[1], -0.01 * s.viscous[2]}};
     s.load = mu;
     p.negative = s;
@@ -122,8 +123,9 @@ TEST_CASE("payload fit subtracts the friction at the log's temperature", "[paylo
   CHECK(std::abs(r.value.mass - kMass) < 1e-3 * kMass);
   CHECK(e < 0.05);
   CHECK(!has_note(r, "no temperature"));
-  CHECK(has_note(rc, "no temperature (temp<j> columns): the friction model's temperature term "
-                     "is taken at its reference temperature"));
+  CHECK(has_note(rc,
+                 "no temperature (temp<j> columns): the friction model's temperature term "
+                 "is taken at its reference temperature"));
   CHECK(std::abs(rc.value.mass - kMass) > 10.0 * std::abs(r.value.mass - kMass));
 }
 

@@ -150,8 +150,8 @@ TEST_CASE("auto_thresholds: an unresolved stop in a calibration log no longer se
       dq[1] += dv;
     }
   };
-  const std::vector<Log> clean = {test::inverse_dynamics_log(model, test::regular_times(2000, kH),
-                                                             sine)};
+  const std::vector<Log> clean = {
+      test::inverse_dynamics_log(model, test::regular_times(2000, kH), sine)};
   const std::vector<Log> hit = {
       test::inverse_dynamics_log(model, test::regular_times(2000, kH), stepped)};
   FrictionSet f;
@@ -164,8 +164,8 @@ TEST_CASE("auto_thresholds: an unresolved stop in a calibration log no longer se
   VectorXd mr, mm_off, mm_on, mm_clean;
   Exclusions ex;
   (void)auto_thresholds(model, f, cfg, hit, 1.0, 0.0, &mr, &mm_off, MovingBound::kConstant, off);
-  const Thresholds on = auto_thresholds(model, f, cfg, hit, 1.0, 0.0, &mr, &mm_on,
-                                        MovingBound::kConstant, {}, &ex);
+  const Thresholds on =
+      auto_thresholds(model, f, cfg, hit, 1.0, 0.0, &mr, &mm_on, MovingBound::kConstant, {}, &ex);
   (void)auto_thresholds(model, f, cfg, clean, 1.0, 0.0, &mr, &mm_clean, MovingBound::kConstant);
   CHECK(ex.stops == 1);
   CHECK(ex.unresolved_stop == 14);

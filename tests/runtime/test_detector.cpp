@@ -74,10 +74,10 @@ TEST_CASE("Detector::update allocates nothing and throws nothing per cycle", "[r
     }
     // Faulty cycles take the same path without allocating either.
     det.update(log.t.back(), log.q.col(0), nan, log.tau.col(0), log.dq_des.col(0));
-    det.update(log.t.back() + 10.0, log.q.col(0), log.dq.col(0), log.tau.col(0),
-               log.dq_des.col(0), temperature);
-    det.update(log.t.back() + 10.0, log.q.col(0), log.dq.col(0), log.tau.col(0),
-               log.dq_des.col(0), temperature.head(3));  // wrong size: a fault
+    det.update(log.t.back() + 10.0, log.q.col(0), log.dq.col(0), log.tau.col(0), log.dq_des.col(0),
+               temperature);
+    det.update(log.t.back() + 10.0, log.q.col(0), log.dq.col(0), log.tau.col(0), log.dq_des.col(0),
+               temperature.head(3));  // wrong size: a fault
     CHECK(det.output().faults == kFaultSize);
     CHECK(counter.count() == 0);
   }

@@ -57,8 +57,7 @@ sim::SimResult friction_run(const RobotModel& model, std::uint64_t seed) {
 
 }  // namespace
 
-TEST_CASE("runtime_friction with terms is the model's formula at T and tau_l",
-          "[runtime][terms]") {
+TEST_CASE("runtime_friction with terms is the model's formula at T and tau_l", "[runtime][terms]") {
   FrictionSet f;
   f.model = FrictionModelType::kOdd;
   f.terms = {true, true, true};

@@ -102,8 +102,8 @@ TEST_CASE("in slip the simulated friction follows the temperature, load and Stri
   REQUIRE(log.has_temperature);
   const FrictionTerms all{true, true, true};
   std::size_t slip_samples = 0;
-  double worst_law = 0.0;   // against the law written out above
-  double worst_fit = 0.0;   // against the fit's model with the truth's parameters
+  double worst_law = 0.0;    // against the law written out above
+  double worst_fit = 0.0;    // against the fit's model with the truth's parameters
   double term_effect = 0.0;  // what the terms change against the base law
   for (std::size_t k = 1; k < log.n_samples(); ++k) {
     const auto c = static_cast<Eigen::Index>(k);
@@ -118,8 +118,8 @@ TEST_CASE("in slip the simulated friction follows the temperature, load and Stri
       const double tau_f = r.tau_f(j, c);
       worst_law = std::max(worst_law, std::abs(tau_f - law(f, dq, T, tau_l)));
       const FrictionInput in{Region::kSlip, dq, 0.0, T, tau_l};
-      const double fit = friction_torque(FrictionModelType::kAsymmetric, all,
-                                         as_fit_parameters(f), false, in);
+      const double fit =
+          friction_torque(FrictionModelType::kAsymmetric, all, as_fit_parameters(f), false, in);
       worst_fit = std::max(worst_fit, std::abs(tau_f - fit));
       term_effect = std::max(term_effect, std::abs(tau_f - f.slip(dq)));
     }
@@ -238,13 +238,15 @@ TEST_CASE("truth.yaml's term keys read back exactly, and strictly", "[sim][terms
       "  terms: [load]\n  joints:\n    - {name: a, coulomb: 2, static: 3, viscous: [0, 0, 1]}\n");
   CHECK_THROWS_WITH(read_friction_truth(missing, {"a"}),
                     Catch::Contains(missing) && Catch::Contains("load': missing"));
-  const std::string twice = write(
-      "twice.yaml", "  terms: [load, load]\n  joints:\n    - {name: a, coulomb: 2, static: 3, "
-                    "viscous: [0, 0, 1], load: 0.1}\n");
+  const std::string twice =
+      write("twice.yaml",
+            "  terms: [load, load]\n  joints:\n    - {name: a, coulomb: 2, static: 3, "
+            "viscous: [0, 0, 1], load: 0.1}\n");
   CHECK_THROWS_WITH(read_friction_truth(twice, {"a"}), Catch::Contains("listed twice"));
-  const std::string old_key = write(
-      "old.yaml", "  terms: [stribeck]\n  joints:\n    - {name: a, coulomb: 2, static: 3, "
-                  "viscous: [0, 0, 1], stribeck_velocity: 0.1}\n");
+  const std::string old_key =
+      write("old.yaml",
+            "  terms: [stribeck]\n  joints:\n    - {name: a, coulomb: 2, static: 3, "
+            "viscous: [0, 0, 1], stribeck_velocity: 0.1}\n");
   CHECK_THROWS_WITH(read_friction_truth(old_key, {"a"}), Catch::Contains("stribeck_velocity"));
 }
 
@@ -268,8 +270,8 @@ TEST_CASE("ident simulate: warm-up, temperature coefficient and load options, on
   const double t_end = log.t.back();
   CHECK(log.temperature(1, static_cast<Eigen::Index>(log.n_samples() - 1)) ==
         Approx(35.0 + 10.0 * (1.0 - std::exp(-t_end))).margin(5e-4));
-  const std::vector<JointFriction> a = read_friction_truth((dir / "cold.truth.yaml").string(),
-                                                           {"joint1", "joint2"});
+  const std::vector<JointFriction> a =
+      read_friction_truth((dir / "cold.truth.yaml").string(), {"joint1", "joint2"});
   CHECK(a[0].positive.temperature.coulomb == Approx(-0.01 * a[0].positive.coulomb));
   CHECK(a[1].positive.load == 0.02);
 
@@ -280,8 +282,8 @@ TEST_CASE("ident simulate: warm-up, temperature coefficient and load options, on
                                  "--temperature-start 50 --friction-truth " +
                                  (dir / "cold.truth.yaml").string() + " --out " + warm);
   REQUIRE(w.code == 0);
-  const std::vector<JointFriction> b = read_friction_truth((dir / "warm.truth.yaml").string(),
-                                                           {"joint1", "joint2"});
+  const std::vector<JointFriction> b =
+      read_friction_truth((dir / "warm.truth.yaml").string(), {"joint1", "joint2"});
   for (std::size_t j = 0; j < 2; ++j) {
     CHECK(b[j].positive.coulomb == a[j].positive.coulomb);
     CHECK(b[j].positive.temperature.viscous == a[j].positive.temperature.viscous);

@@ -83,9 +83,10 @@ FrictionEvaluation evaluate_friction(const RobotModel& model, const FrictionFile
   const FrictionTerms& terms = friction.terms;
   const bool temps = terms.temperature && log.has_temperature && log.temperature.cols() > 0;
   if (terms.temperature && !temps) {
-    ev.notes.push_back(fmt::format("{}: no temperature columns: the temperature term is "
-                                   "evaluated at each joint's reference temperature",
-                                   log.path.empty() ? std::string("log") : log.path));
+    ev.notes.push_back(
+        fmt::format("{}: no temperature columns: the temperature term is "
+                    "evaluated at each joint's reference temperature",
+                    log.path.empty() ? std::string("log") : log.path));
   }
   // The transmitted torque of the load term, as at the fit (friction_fit.hpp).
   Eigen::MatrixXd tau_l;

@@ -189,8 +189,8 @@ using friction_steps::kNaN;
 
 /// Per joint T_ref: the option's value, or the mean of the finite temperatures of the fit
 /// samples (outside --exclude) rounded to 0.1 °C; 25 °C when a joint has none.
-Eigen::VectorXd reference_temperatures(const std::vector<Log>& logs,
-                                       const FrictionFitOptions& opt, int n) {
+Eigen::VectorXd reference_temperatures(const std::vector<Log>& logs, const FrictionFitOptions& opt,
+                                       int n) {
   if (std::isfinite(opt.reference_temperature))
     return Eigen::VectorXd::Constant(n, opt.reference_temperature);
   Eigen::VectorXd sum = Eigen::VectorXd::Zero(n), count = Eigen::VectorXd::Zero(n);
@@ -223,8 +223,7 @@ std::vector<double> stribeck_grid(const FrictionFitOptions& opt, double eps) {
   const double hi = std::max(opt.stribeck_max_velocity, 2.0 * lo);
   const int G = std::max(opt.stribeck_grid, 3);
   std::vector<double> v;
-  for (int g = 0; g < G; ++g)
-    v.push_back(lo * std::pow(hi / lo, static_cast<double>(g) / (G - 1)));
+  for (int g = 0; g < G; ++g) v.push_back(lo * std::pow(hi / lo, static_cast<double>(g) / (G - 1)));
   return v;
 }
 
@@ -233,8 +232,8 @@ std::vector<double> stribeck_grid(const FrictionFitOptions& opt, double eps) {
 /// (the static columns out), the least one refined by a parabola in ln v_s through it and its
 /// neighbours; the stderr of v_s from the parabola's curvature. Writes a.shape (both sides the
 /// same v_s), a.stribeck_velocity_se, a.stribeck_profile, or a.shape_reasons.
-void stribeck_from_profile(int j, const FrictionFitOptions& opt, double eps,
-                           JointAccumulator& a, std::vector<std::string>& notes) {
+void stribeck_from_profile(int j, const FrictionFitOptions& opt, double eps, JointAccumulator& a,
+                           std::vector<std::string>& notes) {
   const int m = a.model_m;
   const int G = static_cast<int>(a.profile_vs.size());
   const ColumnLayout lay(opt.model, opt.terms, opt.offset);
@@ -243,7 +242,8 @@ void stribeck_from_profile(int j, const FrictionFitOptions& opt, double eps,
   cols.select.assign(static_cast<std::size_t>(m), true);
   friction_steps::drop_unsupported(opt, a, eps, cols);
   std::vector<bool> base(static_cast<std::size_t>(a.ls.size()), false);
-  for (int c = 0; c < m; ++c) base[static_cast<std::size_t>(c)] = cols.select[static_cast<std::size_t>(c)];
+  for (int c = 0; c < m; ++c)
+    base[static_cast<std::size_t>(c)] = cols.select[static_cast<std::size_t>(c)];
   for (int side = 0; side < lay.sides; ++side)
     for (int c : lay.family(side, 1)) base[static_cast<std::size_t>(c)] = false;
   bool coulomb = false;
@@ -253,7 +253,8 @@ void stribeck_from_profile(int j, const FrictionFitOptions& opt, double eps,
     a.shape_reasons["stribeck.velocity"] = why;
     for (FrictionSide* s : {&a.shape.positive, &a.shape.negative}) s->stribeck_velocity = kNaN;
   };
-  if (!coulomb) return fail("no Coulomb friction to shape (the joint's slip law is not identified)");
+  if (!coulomb)
+    return fail("no Coulomb friction to shape (the joint's slip law is not identified)");
   std::vector<double> rss(static_cast<std::size_t>(G), kNaN);
   std::size_t rows = 0;
   for (int g = 0; g < G; ++g) {
@@ -281,7 +282,8 @@ void stribeck_from_profile(int j, const FrictionFitOptions& opt, double eps,
   double se = kNaN;
   if (best > 0 && best + 1 < G && std::isfinite(rss[static_cast<std::size_t>(best - 1)]) &&
       std::isfinite(rss[static_cast<std::size_t>(best + 1)])) {
-    const double r0 = rss[static_cast<std::size_t>(best - 1)], r1 = rss[static_cast<std::size_t>(best)],
+    const double r0 = rss[static_cast<std::size_t>(best - 1)],
+                 r1 = rss[static_cast<std::size_t>(best)],
                  r2 = rss[static_cast<std::size_t>(best + 1)];
     const double curv = (r0 - 2.0 * r1 + r2) / (x_step * x_step);  // d2 RSS / d(ln v)^2
     if (curv > 0.0) {

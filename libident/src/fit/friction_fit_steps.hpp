@@ -48,9 +48,7 @@ struct ColumnLayout {
     return terms.temperature ? side * block + 5 + k : -1;
   }
   /// The side's load coefficient (-1 without the load term).
-  [[nodiscard]] int load(int side) const {
-    return terms.load ? side * block + block - 1 : -1;
-  }
+  [[nodiscard]] int load(int side) const { return terms.load ? side * block + block - 1 : -1; }
   /// Every column of `side` (its whole block).
   [[nodiscard]] std::vector<int> side_columns(int side) const {
     std::vector<int> c;

@@ -351,11 +351,10 @@ Eigen::MatrixXd detector_residual(const RobotModel& model, const FrictionFile& f
       const double r = run.r(j, k);
       // With terms: the runtime rule of runtime_friction (region and kept hold sign) on the
       // term model, with this sample's temperature and tau_l = tau - r (runtime convention).
-      const double x =
-          terms.any()
-              ? terms_friction(friction, jf, p_terms, dq, dq_des(j, k),
-                               temps ? log.temperature(j, k) : kNaN, log.tau(j, k) - r, eps, hold)
-              : runtime::runtime_friction(fs, j, dq, dq_des(j, k), hold);
+      const double x = terms.any() ? terms_friction(friction, jf, p_terms, dq, dq_des(j, k),
+                                                    temps ? log.temperature(j, k) : kNaN,
+                                                    log.tau(j, k) - r, eps, hold)
+                                   : runtime::runtime_friction(fs, j, dq, dq_des(j, k), hold);
       const bool rest = std::abs(dq) < eps;
       if (rest) {
         filtered = std::clamp(r, -down, up);

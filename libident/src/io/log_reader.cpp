@@ -879,7 +879,7 @@ std::size_t drop_position_jumps(const LogOptions& opts, std::size_t N, LineCurso
       const auto to = static_cast<Eigen::Index>(kept);
       const auto from = static_cast<Eigen::Index>(k);
       for (Eigen::MatrixXd* m :
-       {&log.q, &log.dq, &log.tau, &log.dq_des, &log.q_des, &log.tau_j, &log.temperature}) {
+           {&log.q, &log.dq, &log.tau, &log.dq_des, &log.q_des, &log.tau_j, &log.temperature}) {
         if (m->size() > 0) m->col(to) = m->col(from);
       }
       log.t[kept] = log.t[k];
@@ -1113,8 +1113,8 @@ PassResult parse_rows(const Layout& L, const std::vector<Slot>& slots, const Row
         const char* p = res.ptr;
         while (p < e && is_blank(*p)) ++p;
         if (res.ec != std::errc{} || (p < e && *p != ',') || (num != s && *num == '-')) {
-          if (missing_temperature(slots[order[oi]], num == s && res.ptr == num &&
-                                                        (p == e || *p == ','))) {
+          if (missing_temperature(slots[order[oi]],
+                                  num == s && res.ptr == num && (p == e || *p == ','))) {
             v = std::numeric_limits<double>::quiet_NaN();
           } else {
             if (!(drop_invalid && res.ec == std::errc::result_out_of_range && num == s &&

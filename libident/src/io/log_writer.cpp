@@ -52,9 +52,8 @@ void write_log(const std::string& path, const Log& log) {
   }
 
   std::string out;
-  const std::size_t per_row =
-      3 + (log.has_dq_des ? 1 : 0) + (log.has_q_des ? 1 : 0) + (log.has_tau_j ? 1 : 0) +
-      (log.has_temperature ? 1 : 0);
+  const std::size_t per_row = 3 + (log.has_dq_des ? 1 : 0) + (log.has_q_des ? 1 : 0) +
+                              (log.has_tau_j ? 1 : 0) + (log.has_temperature ? 1 : 0);
   out.reserve(256 + N * (static_cast<std::size_t>(n) * per_row + 2) * 14);
 
   // Comments, then metadata that no comment already carries ("key: value" as read_log parses it).

@@ -30,10 +30,9 @@ std::string param(double x) { return yaml::number_or_null(x); }
 /// One side's keys "coulomb: .., static: .., viscous: [..]" and, with terms, "stribeck: {velocity,
 /// exponent}", "temperature: {coulomb, static, viscous}" and "load: .." (flow style, no braces).
 std::string side_body(const FrictionSide& s, const FrictionTerms& terms) {
-  std::string y =
-      fmt::format("coulomb: {}, static: {}, viscous: [{}, {}, {}]", param(s.coulomb),
-                  param(s.static_friction), param(s.viscous[0]), param(s.viscous[1]),
-                  param(s.viscous[2]));
+  std::string y = fmt::format("coulomb: {}, static: {}, viscous: [{}, {}, {}]", param(s.coulomb),
+                              param(s.static_friction), param(s.viscous[0]), param(s.viscous[1]),
+                              param(s.viscous[2]));
   if (terms.stribeck) {
     y += fmt::format(", stribeck: {{velocity: {}, exponent: {}}}", param(s.stribeck_velocity),
                      param(s.stribeck_exponent));
@@ -208,9 +207,10 @@ double get_param(const yaml::Node& n, Nulls& nulls, const std::string& name) {
 void check_term_listed(const yaml::Node& map, std::string_view name, bool listed) {
   if (listed) return;
   if (const auto n = map.find(name)) {
-    n->fail(fmt::format("given, but the file's terms does not list {} (add it to terms: or "
-                        "remove this key)",
-                        name));
+    n->fail(
+        fmt::format("given, but the file's terms does not list {} (add it to terms: or "
+                    "remove this key)",
+                    name));
   }
 }
 
@@ -252,8 +252,9 @@ void get_stribeck(const yaml::Node& n, const std::string& name_prefix, Nulls* nu
   } else {
     s.stribeck_velocity = v.as_number();
     if (!(s.stribeck_velocity > 0.0) || !std::isfinite(s.stribeck_velocity)) {
-      v.fail("must be finite and > 0 (rad/s, the Stribeck velocity v_s; null, with a reason in "
-             "not_identifiable, when it could not be found)");
+      v.fail(
+          "must be finite and > 0 (rad/s, the Stribeck velocity v_s; null, with a reason in "
+          "not_identifiable, when it could not be found)");
     }
   }
   s.stribeck_exponent = d.as_number();
@@ -407,8 +408,9 @@ JointFriction read_joint(const yaml::Node& jn, FrictionModelType model,
   const bool asym = model == FrictionModelType::kAsymmetric;
   if (!jn.is_map()) jn.fail("expected a mapping");
   if (const auto rt = jn.find("reference_temperature"); rt && !terms.temperature) {
-    rt->fail("given, but the file's terms does not list temperature (add it to terms: or "
-             "remove this key)");
+    rt->fail(
+        "given, but the file's terms does not list temperature (add it to terms: or "
+        "remove this key)");
   }
   if (!asym) check_terms_listed(jn, terms);
   jn.check_keys(keys_with_terms({"name", "coulomb", "static", "viscous", "positive", "negative",
@@ -420,8 +422,9 @@ JointFriction read_joint(const yaml::Node& jn, FrictionModelType model,
   if (asym) {
     for (const char* k : {"coulomb", "static", "viscous", "stribeck", "temperature", "load"}) {
       if (const auto n = jn.find(k)) {
-        n->fail("not used by model asymmetric (give positive: {...} and negative: {...}, each "
-                "with its own coulomb, static, viscous and terms)");
+        n->fail(
+            "not used by model asymmetric (give positive: {...} and negative: {...}, each "
+            "with its own coulomb, static, viscous and terms)");
       }
     }
     j.params.positive = get_side(jn.get("positive"), "positive.", &nulls, true, terms);
@@ -467,11 +470,10 @@ JointFriction read_joint(const yaml::Node& jn, FrictionModelType model,
       }
     }
     const std::vector<std::string> term_names = friction_term_names(terms);
-    const std::string what =
-        term_names.empty()
-            ? fmt::format("not a parameter of model {}", to_string(model))
-            : fmt::format("not a parameter of model {} with terms {}", to_string(model),
-                          yaml::list(term_names));
+    const std::string what = term_names.empty()
+                                 ? fmt::format("not a parameter of model {}", to_string(model))
+                                 : fmt::format("not a parameter of model {} with terms {}",
+                                               to_string(model), yaml::list(term_names));
     ni->check_keys(
         [&](const std::string& k) {
           return std::find(names.begin(), names.end(), k) != names.end();

@@ -184,8 +184,7 @@ std::size_t add_slip_rows(const RobotModel& model, const Log& log, const Frictio
         in.dq = dq;
         in.temperature = log.has_temperature ? log.temperature(j, kk) : kNaN;
         in.load_torque = log.tau(j, kk) - run.r(j, kk);
-        tf = friction_torque(friction.model, terms, params[js], friction.joints[js].has_offset,
-                             in);
+        tf = friction_torque(friction.model, terms, params[js], friction.joints[js].has_offset, in);
       } else {
         tf = friction_torque(friction.model, law[js].params, friction.joints[js].has_offset,
                              Region::kSlip, dq, 0.0);

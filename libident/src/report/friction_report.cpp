@@ -484,8 +484,7 @@ std::string format_term_selection(const FrictionFile& ff, const TermSelection& s
     for (std::size_t c = 0; c < sel.candidates.size(); ++c) {
       const double v = sel.candidates[c].rms[j];
       const std::string val = std::isfinite(v) ? fmt::format("{:.4g}", v) : std::string("-");
-      fmt::format_to(out, " {:>20}",
-                     c == 0 ? val : fmt::format("{} ({})", val, change_text(v, b)));
+      fmt::format_to(out, " {:>20}", c == 0 ? val : fmt::format("{} ({})", val, change_text(v, b)));
     }
     o += "\n";
   }

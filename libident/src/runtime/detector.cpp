@@ -285,10 +285,10 @@ const DetectorOutput& Detector::step(double t, const VectorCRef& q, const Vector
     const JointFrictionParameters& p = friction_.joints[static_cast<std::size_t>(j)];
     const double temp = temperature != nullptr ? (*temperature)[j] : kNaN;
     // tau_l = tau_m - r: the torque the gear transmits (header comment).
-    const double x = motor ? model_friction(friction_.model, friction_.terms, p,
-                                            has_offset(friction_, j), eps, dq[j], dq_des[j], hs,
-                                            temp, tau_m_[j] - out_.r[j])
-                           : 0.0;
+    const double x =
+        motor ? model_friction(friction_.model, friction_.terms, p, has_offset(friction_, j), eps,
+                               dq[j], dq_des[j], hs, temp, tau_m_[j] - out_.r[j])
+              : 0.0;
     hold_sign_[j] = hs;
     if (!motor) {
       tf_filtered_[j] = 0.0;
@@ -297,9 +297,8 @@ const DetectorOutput& Detector::step(double t, const VectorCRef& q, const Vector
       // temperature). Estimate it as r clipped to that band; the filtered model continues from
       // here when slip starts.
       const bool asym = friction_.model == FrictionModelType::kAsymmetric;
-      const double dT = friction_.terms.temperature && std::isfinite(temp)
-                            ? temp - p.reference_temperature
-                            : 0.0;
+      const double dT =
+          friction_.terms.temperature && std::isfinite(temp) ? temp - p.reference_temperature : 0.0;
       const double up = static_at(p.positive, dT);
       const double down = static_at(asym ? p.negative : p.positive, dT);
       tf_filtered_[j] = std::clamp(out_.r[j], -down, up);

@@ -290,11 +290,16 @@ Line floored_line(std::vector<double> s, std::vector<double> y, double s_mean, d
 
 const char* to_string(ExclusionReason reason) {
   switch (reason) {
-    case ExclusionReason::kNone: return "";
-    case ExclusionReason::kNotValid: return "not valid";
-    case ExclusionReason::kAfterRestart: return "after a restart";
-    case ExclusionReason::kLogEdge: return "log edge";
-    case ExclusionReason::kUnresolvedStop: return "unresolved stop";
+    case ExclusionReason::kNone:
+      return "";
+    case ExclusionReason::kNotValid:
+      return "not valid";
+    case ExclusionReason::kAfterRestart:
+      return "after a restart";
+    case ExclusionReason::kLogEdge:
+      return "log edge";
+    case ExclusionReason::kUnresolvedStop:
+      return "unresolved stop";
   }
   return "?";
 }
@@ -392,11 +397,21 @@ Exclusions calibration_exclusions(const Log& log, const ReplayResult& r,
     else if (stop[k])
       why = ExclusionReason::kUnresolvedStop;
     switch (why) {
-      case ExclusionReason::kNone: ++e.counted; break;
-      case ExclusionReason::kNotValid: ++e.not_valid; break;
-      case ExclusionReason::kAfterRestart: ++e.after_restart; break;
-      case ExclusionReason::kLogEdge: ++e.log_edge; break;
-      case ExclusionReason::kUnresolvedStop: ++e.unresolved_stop; break;
+      case ExclusionReason::kNone:
+        ++e.counted;
+        break;
+      case ExclusionReason::kNotValid:
+        ++e.not_valid;
+        break;
+      case ExclusionReason::kAfterRestart:
+        ++e.after_restart;
+        break;
+      case ExclusionReason::kLogEdge:
+        ++e.log_edge;
+        break;
+      case ExclusionReason::kUnresolvedStop:
+        ++e.unresolved_stop;
+        break;
     }
   }
   return e;

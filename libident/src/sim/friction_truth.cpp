@@ -196,8 +196,8 @@ std::vector<JointFriction> read_friction_truth(const std::string& path,
       if (ff.terms.temperature) {
         f.reference_temperature = j.params.reference_temperature;
         if (!std::isfinite(f.reference_temperature)) {
-          throw InputError(fmt::format("{}: joint '{}': reference_temperature is not finite",
-                                       path, j.name));
+          throw InputError(
+              fmt::format("{}: joint '{}': reference_temperature is not finite", path, j.name));
         }
       }
       by_name[f.name] = f;

@@ -215,8 +215,8 @@ struct SimRun {
     const FrictionTermOverrides& o = opt.friction_terms;
     auto check = [&](const std::optional<VectorXd>& v, const char* what) {
       if (v && v->size() != n)
-        throw InputError(fmt::format("simulate: {} for {} joints, the robot has {}", what,
-                                     v->size(), n));
+        throw InputError(
+            fmt::format("simulate: {} for {} joints, the robot has {}", what, v->size(), n));
     };
     check(o.temperature_coefficient, "temperature coefficients");
     check(o.load, "load friction coefficients");
@@ -406,9 +406,10 @@ struct SimRun {
     if (opt.warmup) {
       const WarmUp& w = *opt.warmup;
       if (w.start.size() != n || w.rise.size() != n || w.time_constant.size() != n)
-        throw InputError(fmt::format("simulate: the warm-up needs start, rise and time constant "
-                                     "for each of the {} joints",
-                                     n));
+        throw InputError(
+            fmt::format("simulate: the warm-up needs start, rise and time constant "
+                        "for each of the {} joints",
+                        n));
       if (!(w.time_constant.array() > 0.0).all() || !w.start.allFinite() || !w.rise.allFinite())
         throw InputError("simulate: warm-up time constants must be > 0, temperatures finite");
       rows_temp.reserve(estimate);
@@ -564,8 +565,8 @@ struct SimRun {
         const int dir = x[worst] > 0.0 ? -1 : 1;
         stuck[static_cast<std::size_t>(j)] = false;
         ++res.breakaway_events;
-        const FrictionBranch br = res.friction[static_cast<std::size_t>(j)].at_temperature(
-            dir, temp[j]);
+        const FrictionBranch br =
+            res.friction[static_cast<std::size_t>(j)].at_temperature(dir, temp[j]);
         double level = br.stribeck_velocity > 0.0 ? br.static_friction : br.coulomb;
         if (br.stribeck_velocity <= 0.0 && br.load != 0.0) level += br.load * std::abs(tau_l[j]);
         f_applied[j] = -dir * level;

@@ -50,8 +50,8 @@ struct EvaluateOptions {
 
 struct FrictionEvaluation {
   std::vector<JointMetrics> joints;
-  Eigen::MatrixXd observed;   ///< n×N, r
-  Eigen::MatrixXd predicted;  ///< n×N, F[tau_f_model]
+  Eigen::MatrixXd observed;        ///< n×N, r
+  Eigen::MatrixXd predicted;       ///< n×N, F[tau_f_model]
   std::vector<std::string> notes;  ///< e.g. a temperature term evaluated without temperatures
 };
 

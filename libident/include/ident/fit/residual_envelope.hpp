@@ -82,8 +82,8 @@ struct EnvelopeResult {
   std::vector<ResidualEnvelope> joints;
   Eigen::VectorXd max_rest, max_moving;  ///< per joint, largest |tau_ext| (before screening)
   std::vector<std::size_t> screened;     ///< per joint, samples left out by the screening
-  std::size_t stops = 0;         ///< unresolved stops found (EnvelopeOptions::stops)
-  std::size_t stop_samples = 0;  ///< samples they left out (every joint)
+  std::size_t stops = 0;                 ///< unresolved stops found (EnvelopeOptions::stops)
+  std::size_t stop_samples = 0;          ///< samples they left out (every joint)
   std::vector<std::string> notes;
 };
 

@@ -20,8 +20,7 @@
 
 namespace ident {
 
-enum class ColumnKind { kTime, kQ, kDq, kTau, kCurrent, kDqDes, kQDes, kTauJ, kContact,
-                        kTemp };
+enum class ColumnKind { kTime, kQ, kDq, kTau, kCurrent, kDqDes, kQDes, kTauJ, kContact, kTemp };
 
 /// One of our column names, split: `kind` and the 1-based `joint` (0 for t and contact).
 struct ColumnName {

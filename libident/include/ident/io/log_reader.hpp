@@ -66,10 +66,10 @@ namespace ident {
 /// |value| above which a cell (after scaling) is taken as junk and rejected. Set a member to
 /// +infinity to switch that check off.
 struct PlausibilityLimits {
-  double q = 100.0;        ///< rad, for q<j> and q_des<j> (16 turns)
-  double dq = 100.0;       ///< rad/s, for dq<j> and dq_des<j>
-  double tau = 1.0e5;      ///< N·m, for tau<j> and tau_j<j>
-  double current = 1.0e4;  ///< A, for i<j> (before the gain)
+  double q = 100.0;            ///< rad, for q<j> and q_des<j> (16 turns)
+  double dq = 100.0;           ///< rad/s, for dq<j> and dq_des<j>
+  double tau = 1.0e5;          ///< N·m, for tau<j> and tau_j<j>
+  double current = 1.0e4;      ///< A, for i<j> (before the gain)
   double temperature = 1.0e3;  ///< °C, for temp<j> (NaN cells are allowed, see read_log)
 };
 

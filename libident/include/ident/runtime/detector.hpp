@@ -74,8 +74,8 @@ struct FrictionSet {
   /// size n; NaN parameters count as 0 (a NaN Stribeck velocity: no Stribeck dip; a NaN T_ref:
   /// no temperature term for the joint)
   std::vector<JointFrictionParameters> joints;
-  std::vector<bool> has_offset;                 ///< size n (empty: none)
-  Eigen::VectorXd velocity_deadband;            ///< eps per joint, rad/s
+  std::vector<bool> has_offset;       ///< size n (empty: none)
+  Eigen::VectorXd velocity_deadband;  ///< eps per joint, rad/s
 };
 
 /// The detector's friction from a friction.yaml (read_friction_yaml; NaN parameters count as

@@ -133,15 +133,16 @@ enum class ExclusionReason : std::uint8_t {
 /// within one sample by more than stop_ratio x the step that joint's motion makes at its
 /// stop_quantile (|dq_k - dq_k-1|, over the log's samples where the joint slips), by at least
 /// stop_min rad/s, and against the motion by at least half the speed (it brakes or reverses:
-/// a fast speed-up of a resolved motion is not one). Across such a step the observer integrates the sampled torque (two samples)
-/// against a momentum change M (dq_k - dq_k-1) that happened between them: the residual carries
-/// the difference, about K M_jj |dq_k - dq_k-1|, whatever the model. The sample, the one before
-/// and stop_tail after it (the observer's decay, 3/K s at the smallest K) are left out on every
-/// joint (M couples them). A contact (50-300 ms) changes the velocity over many samples and stays.
+/// a fast speed-up of a resolved motion is not one). Across such a step the observer integrates the
+/// sampled torque (two samples) against a momentum change M (dq_k - dq_k-1) that happened between
+/// them: the residual carries the difference, about K M_jj |dq_k - dq_k-1|, whatever the model. The
+/// sample, the one before and stop_tail after it (the observer's decay, 3/K s at the smallest K)
+/// are left out on every joint (M couples them). A contact (50-300 ms) changes the velocity over
+/// many samples and stays.
 struct CalibrationScreen {
   bool enabled = true;
-  double settle_time = 0.0;    ///< s after a not-valid sample
-  double edge_time = 0.0;      ///< s at each end of a log
+  double settle_time = 0.0;     ///< s after a not-valid sample
+  double edge_time = 0.0;       ///< s at each end of a log
   double stop_quantile = 0.99;  ///< in (0, 1)
   double stop_ratio = 4.0;      ///< > 1
   double stop_min = 0.02;       ///< rad/s

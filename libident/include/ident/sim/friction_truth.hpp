@@ -83,9 +83,8 @@ struct JointFriction {
   }
   /// Breakaway torque tau_s(T) for a joint about to move in direction `dir` (+1 or -1), N·m
   /// (magnitude); T in °C, NaN: T_ref.
-  [[nodiscard]] double breakaway(int dir,
-                                 double temperature = std::numeric_limits<double>::quiet_NaN())
-      const;
+  [[nodiscard]] double breakaway(
+      int dir, double temperature = std::numeric_limits<double>::quiet_NaN()) const;
   /// The branch `dir` (+1 / -1) with its parameters at temperature T (p + p_T (T - T_ref)).
   [[nodiscard]] FrictionBranch at_temperature(int dir, double temperature) const;
   /// The terms this truth has: stribeck (a branch with v_s > 0), temperature (a coefficient !=

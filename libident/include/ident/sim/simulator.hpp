@@ -108,7 +108,7 @@ struct FrictionTermOverrides {
   std::optional<Eigen::VectorXd> temperature_coefficient;
   /// T_ref of those coefficients, °C (with temperature_coefficient).
   double reference_temperature = 25.0;
-  std::optional<Eigen::VectorXd> load;  ///< mu per joint (>= 0), both branches
+  std::optional<Eigen::VectorXd> load;      ///< mu per joint (>= 0), both branches
   std::optional<double> stribeck_exponent;  ///< delta of the Stribeck dip (> 0), every branch
 };
 
@@ -133,7 +133,7 @@ struct SimOptions {
   std::optional<Eigen::VectorXd> initial_pose;      ///< default: the trajectory's start
   std::optional<Eigen::VectorXd> initial_velocity;  ///< for free-motion checks
   std::optional<Eigen::VectorXd> drive_torque;  ///< with control off: constant tau_m (default 0)
-  std::vector<JointFriction> friction;  ///< ground truth; empty: default_friction() per joint
+  std::vector<JointFriction> friction;   ///< ground truth; empty: default_friction() per joint
   FrictionTermOverrides friction_terms;  ///< applied to that truth (default: none)
   std::optional<WarmUp> warmup;          ///< joint temperatures (default: none, T = T_ref)
   std::optional<Payload> payload;
