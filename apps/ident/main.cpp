@@ -5,6 +5,9 @@
 #include <fmt/format.h>
 
 #include <cctype>
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 #include <cstdio>
 #include <optional>
 #include <string>
@@ -1065,7 +1068,25 @@ std::optional<int> parse_command_line(CLI::App& app, int argc, char** argv, std:
 
 }  // namespace
 
+namespace {
+
+/// The fits allocate and free one n x N matrix per stage and log. glibc serves blocks above
+/// 128 kB (its default, raised dynamically) with their own mmap, returned to the kernel on
+/// free, so each stage's matrix page-faults its memory in afresh: on a 600k-row log that was a
+/// quarter of the CPU time (docs/performance.md). Serving blocks up to 32 MB (the most glibc
+/// allows) from the heap and keeping freed memory in it lets a stage reuse what the previous
+/// one freed; the peak RSS does not change (measured).
+void keep_freed_memory() {
+#if defined(__GLIBC__)
+  mallopt(M_MMAP_THRESHOLD, 32 * 1024 * 1024);
+  mallopt(M_TRIM_THRESHOLD, 1024 * 1024 * 1024);
+#endif
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
+  keep_freed_memory();
   ident::remove_temporaries_on_signal();  // SIGINT/SIGTERM: no partial output, no temporary file
                                           // left
   CLI::App app{

@@ -387,11 +387,21 @@ EnvelopeResult residual_envelope(const RobotModel& model, const FrictionFile& fr
   EnvelopeResult res;
   res.max_rest = Eigen::VectorXd::Zero(n);
   res.max_moving = Eigen::VectorXd::Zero(n);
+  std::size_t total = 0;
+  for (const Log* l : logs) total += l->n_samples();
+  for (JointSamples& s : samples) {
+    s.a.reserve(total);
+    s.speed.reserve(total);
+    s.t.reserve(total);
+    s.log.reserve(total);
+  }
   for (std::size_t l = 0; l < logs.size(); ++l) {
     for (const auto& [k0, k1] : pieces(*logs[l], o.max_step)) {
-      const bool whole = k0 == 0 && k1 == static_cast<Eigen::Index>(logs[l]->n_samples());
-      add_samples(model, friction, whole ? *logs[l] : slice(*logs[l], k0, k1), static_cast<int>(l),
-                  o, samples, res);
+      // A whole log is passed as it is (a conditional expression would copy it).
+      if (k0 == 0 && k1 == static_cast<Eigen::Index>(logs[l]->n_samples()))
+        add_samples(model, friction, *logs[l], static_cast<int>(l), o, samples, res);
+      else
+        add_samples(model, friction, slice(*logs[l], k0, k1), static_cast<int>(l), o, samples, res);
     }
   }
   if (res.stops > 0) {
