@@ -190,8 +190,10 @@ std::string choose_thresholds(const DetectOptions& o, const RobotModel& model,
   const char* line = o.moving_bound == "constant" ? "constant" : "th0 + slope |dq|";
   if (!o.config.empty()) {
     read_config(o, n, s);
+    if (o.rest_settle >= 0.0) cfg.rest_settle = o.rest_settle;
     return "thresholds: from " + o.config;
   }
+  if (o.rest_settle >= 0.0) cfg.rest_settle = o.rest_settle;
   if (o.threshold == "auto") {
     if (calibration.empty())
       throw UsageError(

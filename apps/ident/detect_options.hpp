@@ -21,10 +21,11 @@ struct DetectOptions {
   std::vector<std::string> calibration_logs;
   std::string moving_bound = "linear";  // linear (th0 + slope |dq|) | constant (auto, envelopes)
   double margin = 1.5;
-  double floor = 0.02;       // fraction of torque_limit
-  std::string config;        // detector.yaml to read
-  std::string write_config;  // detector.yaml to write
-  std::vector<double> gain;  // default: friction.yaml's observer_gain
+  double floor = 0.02;        // fraction of torque_limit
+  double rest_settle = -1.0;  // s in the deadband before the rest threshold; < 0: 3/K
+  std::string config;         // detector.yaml to read
+  std::string write_config;   // detector.yaml to write
+  std::vector<double> gain;   // default: friction.yaml's observer_gain
   double quiet_time = 0.2;
   std::string mode = "motor";  // motor | joint-torque
   std::size_t skip_rows = 0;

@@ -592,6 +592,12 @@ CLI::App* add_detect_command(CLI::App& app, DetectOptions& det) {
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   cmd_det
+      ->add_option("--rest-settle", det.rest_settle,
+                   "s a joint must stay inside its velocity deadband before the rest threshold "
+                   "applies (before: the moving one at its |dq|, e.g. through a velocity "
+                   "reversal); default 3/K, the observer's settling time")
+      ->check(CLI::NonNegativeNumber);
+  cmd_det
       ->add_option("--detector", det.config,
                    "detector.yaml with thresholds and gains (from --write-detector)")
       ->check(CLI::ExistingFile);

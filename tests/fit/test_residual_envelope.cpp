@@ -44,14 +44,15 @@ const Fitted& ur10e() {
   return f;
 }
 
-/// The detector's quantiles straight from a replay: rest (|dq| < eps) and the envelope's bins.
-ResidualEnvelope replay_envelope(const runtime::ReplayResult& r, const Log& log, double eps,
+/// The detector's quantiles straight from a replay: rest (where the detector applied its rest
+/// threshold: in the deadband for 3/K) and the envelope's bins.
+ResidualEnvelope replay_envelope(const runtime::ReplayResult& r, const Log& log,
                                  const ResidualEnvelope& bins, int j) {
   std::vector<double> rest;
   std::vector<std::vector<double>> moving(static_cast<std::size_t>(bins.speed.size()));
   for (Eigen::Index k = 1; k < r.tau_ext.cols(); ++k) {
     const double v = std::abs(log.dq(j, k)), a = std::abs(r.tau_ext(j, k));
-    if (v < eps) {
+    if (r.settled(j, k)) {
       rest.push_back(a);
       continue;
     }
@@ -99,7 +100,7 @@ std::vector<ResidualEnvelope> detector_envelopes(const RobotModel& model, const 
       for (int j = 0; j < n; ++j) {
         const auto ju = static_cast<std::size_t>(j);
         const double a = std::abs(o.tau_ext[j]), v = std::abs(log->dq(j, k));
-        if (o.at_rest[j]) {
+        if (o.settled[j]) {
           rest[ju].push_back(a);
           continue;
         }
@@ -159,6 +160,8 @@ Log with_pulse(Log log, int j, double t0, double duration, double peak) {
 /// Start of the first `duration` s window after 5 s where joint j is moving (|dq| >= 20 eps) or
 /// at rest (|dq| < eps) throughout, with `duration` s of the same before and after.
 double find_window(const Log& log, int j, double eps, bool moving, double duration) {
+  // At rest the detector's rest bound applies after 3/K in the deadband (K = 25 1/s here).
+  const double settle = moving ? 0.0 : 3.0 / 25.0;
   std::size_t start = 0;
   bool in = false;
   for (std::size_t k = 0; k < log.n_samples(); ++k) {
@@ -170,7 +173,7 @@ double find_window(const Log& log, int j, double eps, bool moving, double durati
     }
     if (!in) start = k;
     in = true;
-    if (log.t[k] - log.t[start] >= 3.0 * duration) return log.t[start] + duration;
+    if (log.t[k] - log.t[start] >= settle + 3.0 * duration) return log.t[start] + settle + duration;
   }
   return std::numeric_limits<double>::quiet_NaN();
 }
@@ -257,7 +260,7 @@ TEST_CASE("envelope residual is the runtime detector's tau_ext (replay of the fi
   for (int j = 0; j < n; ++j) {
     INFO("joint " << j + 1);
     const ResidualEnvelope& e = env.joints[static_cast<std::size_t>(j)];
-    const ResidualEnvelope d = replay_envelope(r, f.log, f.file.velocity_deadband[j], e, j);
+    const ResidualEnvelope d = replay_envelope(r, f.log, e, j);
     CHECK(d.rest_samples == e.rest_samples);
     CHECK(std::abs(d.rest - e.rest) <= 1e-9);
     REQUIRE(d.moving.size() == e.moving.size());

@@ -184,3 +184,56 @@ TEST_CASE(
     CHECK(explained);
   }
 }
+
+TEST_CASE("the rest threshold applies once a joint has stayed in its deadband for 3/K",
+          "[runtime][thresholds]") {
+  // Joint 1 of the Panda moves at 0.2 rad/s, reverses through its deadband in 3 samples (1 kHz),
+  // moves again, then stops and stays. K = 20 1/s: 3/K = 0.15 s. Rest threshold 1, moving 5 +
+  // 10 |dq|: the threshold in force says which one applied.
+  const RobotModel model = RobotModel::load(test::source_path("models/panda/robot.yaml"));
+  const int n = model.dof();
+  FrictionSet f;
+  f.model = FrictionModelType::kOdd;
+  f.joints.assign(static_cast<std::size_t>(n), JointFrictionParameters{});
+  f.velocity_deadband = VectorXd::Constant(n, 0.01);
+  const auto run = [&](double settle) {
+    DetectorConfig c;
+    c.observer_gain = VectorXd::Constant(1, 20.0);
+    c.thresholds = {VectorXd::Constant(n, 1.0), VectorXd::Constant(n, 5.0),
+                    VectorXd::Constant(n, 10.0)};
+    c.rest_settle = settle;
+    c.velocity_margin = 0.0;
+    Detector det(model, f, c);
+    VectorXd q = VectorXd::Zero(n), dq = VectorXd::Zero(n);
+    const VectorXd tau = VectorXd::Zero(n);
+    std::vector<double> th;
+    std::vector<int> settled;
+    for (int k = 0; k < 600; ++k) {
+      // 0-99: +0.2; 100-102: 0.008, 0, -0.008 (the reversal); 103-199: -0.2; then at rest.
+      dq[0] = k < 100 ? 0.2 : k < 103 ? 0.008 * (101 - k) : k < 200 ? -0.2 : 0.0;
+      q[0] += 1e-3 * dq[0];
+      const DetectorOutput& o = det.update(1e-3 * k, q, dq, tau, dq);
+      th.push_back(o.threshold[0]);
+      settled.push_back(o.settled[0]);
+    }
+    return std::make_pair(th, settled);
+  };
+  const auto [th, settled] = run(-1.0);  // the default: 3/K
+  CHECK(th[50] == Approx(5.0 + 10.0 * 0.2));
+  for (int k = 100; k < 103; ++k) {
+    INFO("reversal sample " << k);
+    CHECK(settled[static_cast<std::size_t>(k)] == 0);
+    CHECK(th[static_cast<std::size_t>(k)] == Approx(5.0 + 10.0 * std::abs(0.008 * (101 - k))));
+  }
+  // At rest from sample 200 (t = 0.2 s): moving threshold until t = 0.35 s, rest after.
+  CHECK(settled[349] == 0);
+  CHECK(th[349] == Approx(5.0));
+  CHECK(settled[350] == 1);
+  CHECK(th[350] == 1.0);
+  CHECK(th[599] == 1.0);
+  // rest_settle 0: the rest threshold at once, in the reversal too.
+  const auto [th0, settled0] = run(0.0);
+  CHECK(settled0[101] == 1);
+  CHECK(th0[101] == 1.0);
+  CHECK(th0[200] == 1.0);
+}

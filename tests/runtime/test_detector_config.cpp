@@ -110,6 +110,17 @@ TEST_CASE("detector.yaml: exact text, and write -> read -> write is the identity
   CHECK(b2.calibration_logs.empty());
   CHECK(format_detector_yaml(b2) == format_detector_yaml(plain));
   CHECK(format_detector_yaml(plain).find("calibration") == std::string::npos);
+
+  // rest_settle: written only when set, read back exactly; absent: DetectorConfig's default.
+  CHECK(text.find("rest_settle") == std::string::npos);
+  CHECK(back.config.rest_settle == DetectorConfig{}.rest_settle);
+  DetectorFile settle = sample();
+  settle.config.rest_settle = 0.08;
+  const std::string t3 = format_detector_yaml(settle);
+  CHECK(t3.find("  slope: [0, 0.25]\n  rest_settle: 0.08\n") != std::string::npos);
+  CHECK(read_detector_yaml(write_temp("settle.yaml", t3), 2).config.rest_settle == 0.08);
+  CHECK(error_of(replace(t3, "rest_settle: 0.08", "rest_settle: -1")) ==
+        "d.yaml:8:16: key 'thresholds.rest_settle': must be non-negative (s; omit it for 3/K)");
 }
 
 TEST_CASE("detector.yaml: the plausibility keys round-trip, without them the defaults hold",
@@ -147,8 +158,9 @@ TEST_CASE("detector.yaml reader is strict and says where", "[runtime][yaml]") {
         "d.yaml:8:1: key 'max_stepp': unknown key (allowed: format, mode, observer_gain, "
         "discretization, thresholds, max_step, "
         "quiet_time, plausibility, calibration)");
-  CHECK(error_of(replace(good, "  slope:", "  slop:")) ==
-        "d.yaml:7:3: key 'thresholds.slop': unknown key (allowed: rest, moving, slope)");
+  CHECK(
+      error_of(replace(good, "  slope:", "  slop:")) ==
+      "d.yaml:7:3: key 'thresholds.slop': unknown key (allowed: rest, moving, slope, rest_settle)");
   CHECK(error_of(replace(good, "  margin:", "  margins:")) ==
         "d.yaml:12:3: key 'calibration.margins': unknown key (allowed: logs, margin, max_rest, "
         "max_moving)");

@@ -217,9 +217,11 @@ Eigen::VectorXd reference_temperatures(const std::vector<Log>& logs, const Frict
   return t_ref;
 }
 
-/// Log-spaced candidate v_s (rad/s) of joint j's Stribeck profile.
+/// Log-spaced candidate v_s (rad/s) of joint j's Stribeck profile. Not below the deadband eps:
+/// a dip narrower than it lies where there are no slip rows, and tau_s would be an extrapolation
+/// (on the real UR10e at eps 0.005 a v_s of 0.003 gave tau_s = -147 N·m).
 std::vector<double> stribeck_grid(const FrictionFitOptions& opt, double eps) {
-  const double lo = std::max(opt.stribeck_min_velocity, 0.5 * eps);
+  const double lo = std::max(opt.stribeck_min_velocity, eps);
   const double hi = std::max(opt.stribeck_max_velocity, 2.0 * lo);
   const int G = std::max(opt.stribeck_grid, 3);
   std::vector<double> v;

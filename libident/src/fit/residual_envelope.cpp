@@ -28,6 +28,8 @@ struct JointSamples {
   std::vector<double> speed;  ///< |dq|, rad/s
   std::vector<double> t;      ///< s, the log's clock
   std::vector<int> log;       ///< index into the logs
+  /// 1 where the rest threshold applies: at rest (|dq| < eps) for the detector's rest_settle
+  std::vector<std::uint8_t> rest;
 };
 
 /// Geometric bin edges eps * ratio^i (i >= 1) up to and including v_max; edges[0] = eps.
@@ -59,7 +61,7 @@ double robust_scale(std::vector<double> x) {
 
 /// Marks (keep = 0) the samples of contact-like runs (header comment, "Screening") and returns
 /// how many the runs hold; marks nothing when that exceeds max_fraction of the samples.
-std::size_t screen(const JointSamples& s, double eps, const std::vector<double>& edges, double K,
+std::size_t screen(const JointSamples& s, const std::vector<double>& edges, double K,
                    const EnvelopeOptions& o, std::vector<char>& keep) {
   const std::size_t N = s.a.size();
   const std::size_t bins = edges.size() - 1;
@@ -67,12 +69,12 @@ std::size_t screen(const JointSamples& s, double eps, const std::vector<double>&
   std::vector<std::vector<double>> in_class(bins + 1);
   std::vector<double> moving;
   auto class_of = [&](std::size_t i) {
-    return s.speed[i] < eps ? std::size_t{0} : 1 + bin_of(edges, s.speed[i]);
+    return s.rest[i] ? std::size_t{0} : 1 + bin_of(edges, s.speed[i]);
   };
   for (std::size_t i = 0; i < N; ++i) {
     if (!keep[i]) continue;
     in_class[class_of(i)].push_back(s.a[i]);
-    if (s.speed[i] >= eps) moving.push_back(s.a[i]);
+    if (!s.rest[i]) moving.push_back(s.a[i]);
   }
   const double floor_scale = robust_scale(moving);
   std::vector<double> limit(bins + 1);
@@ -99,7 +101,7 @@ std::size_t screen(const JointSamples& s, double eps, const std::vector<double>&
     bool rest = false;
     Run run{i, i, 0.0, 0};
     while (end < N && s.log[end] == s.log[i] && keep[end] && s.a[end] > limit[class_of(end)]) {
-      rest = rest || s.speed[end] < eps;
+      rest = rest || s.rest[end];
       if (s.a[end] > run.peak) {
         run.peak = s.a[end];
         run.peak_class = class_of(end);
@@ -141,7 +143,7 @@ std::size_t screen(const JointSamples& s, double eps, const std::vector<double>&
 }
 
 /// Rest quantile and the merged speed bins of one joint from its kept samples.
-ResidualEnvelope envelope_of(const JointSamples& s, const std::vector<char>& keep, double eps,
+ResidualEnvelope envelope_of(const JointSamples& s, const std::vector<char>& keep,
                              const std::vector<double>& edges, const EnvelopeOptions& o) {
   ResidualEnvelope e;
   e.quantile = o.quantile;
@@ -150,7 +152,7 @@ ResidualEnvelope envelope_of(const JointSamples& s, const std::vector<char>& kee
   std::vector<std::vector<double>> in_bin(bins);
   for (std::size_t i = 0; i < s.a.size(); ++i) {
     if (!keep[i]) continue;
-    if (s.speed[i] < eps)
+    if (s.rest[i])
       rest.push_back(s.a[i]);
     else
       in_bin[bin_of(edges, s.speed[i])].push_back(s.a[i]);
@@ -294,16 +296,29 @@ void add_samples(const RobotModel& model, const FrictionFile& friction, const Lo
   for (int j = 0; j < model.dof(); ++j) {
     JointSamples& s = samples[static_cast<std::size_t>(j)];
     const double eps = friction.velocity_deadband[j];
+    // runtime::Detector's rule: the rest threshold once the joint has been in its deadband for
+    // rest_settle s (< 0: 3/K), so a velocity reversal's samples count as moving.
+    const double K = friction.observer_gain.size() == model.dof() ? friction.observer_gain[j]
+                     : friction.observer_gain.size()              ? friction.observer_gain[0]
+                                                                  : 25.0;
+    const double settle = o.rest_settle >= 0.0 ? o.rest_settle : 3.0 / K;
+    double since = std::abs(log.dq(j, 0)) < eps ? log.t.front() : kNaN;
     for (Eigen::Index k = 1; k < tau_ext.cols(); ++k) {
       const double t = log.t[static_cast<std::size_t>(k)];
-      if (excluded(o.exclude, l, t) || stop[static_cast<std::size_t>(k)]) continue;
       const double a = std::abs(tau_ext(j, k)), v = std::abs(log.dq(j, k));
-      double& mx = v < eps ? res.max_rest[j] : res.max_moving[j];
+      if (!(v < eps))
+        since = kNaN;
+      else if (std::isnan(since))
+        since = t;
+      const bool rest = v < eps && t - since >= settle - 1e-9;
+      if (excluded(o.exclude, l, t) || stop[static_cast<std::size_t>(k)]) continue;
+      double& mx = rest ? res.max_rest[j] : res.max_moving[j];
       mx = std::max(mx, a);
       s.a.push_back(a);
       s.speed.push_back(v);
       s.t.push_back(t);
       s.log.push_back(l);
+      s.rest.push_back(rest ? 1 : 0);
     }
   }
 }
@@ -394,6 +409,7 @@ EnvelopeResult residual_envelope(const RobotModel& model, const FrictionFile& fr
     s.speed.reserve(total);
     s.t.reserve(total);
     s.log.reserve(total);
+    s.rest.reserve(total);
   }
   for (std::size_t l = 0; l < logs.size(); ++l) {
     for (const auto& [k0, k1] : pieces(*logs[l], o.max_step)) {
@@ -422,7 +438,7 @@ EnvelopeResult residual_envelope(const RobotModel& model, const FrictionFile& fr
     std::size_t left_out = 0;
     if (o.screen) {
       const std::size_t N = s.a.size();
-      const std::size_t flagged = screen(s, eps, edges, friction.observer_gain[j], o, keep);
+      const std::size_t flagged = screen(s, edges, friction.observer_gain[j], o, keep);
       left_out = N - static_cast<std::size_t>(std::count(keep.begin(), keep.end(), 1));
       // screen() keeps everything when its runs exceed the budget; say so.
       if (flagged > left_out) {
@@ -434,7 +450,7 @@ EnvelopeResult residual_envelope(const RobotModel& model, const FrictionFile& fr
       }
     }
     res.screened.push_back(left_out);
-    res.joints.push_back(envelope_of(s, keep, eps, edges, o));
+    res.joints.push_back(envelope_of(s, keep, edges, o));
   }
   return res;
 }

@@ -172,6 +172,13 @@ Detector::Detector(const RobotModel& model, const FrictionSet& friction,
   out_.threshold = Eigen::VectorXd::Zero(n);
   out_.over = Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 1>::Zero(n);
   out_.at_rest = Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 1>::Zero(n);
+  out_.settled = Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 1>::Zero(n);
+  if (!std::isfinite(config.rest_settle))
+    throw std::invalid_argument("detector: rest_settle must be finite");
+  settle_ = Eigen::VectorXd(n);
+  for (int j = 0; j < n; ++j)
+    settle_[j] = config.rest_settle >= 0.0 ? config.rest_settle : 3.0 / observer_.gains()[j];
+  rest_since_ = Eigen::VectorXd::Constant(n, kNaN);
   tau_m_ = Eigen::VectorXd::Zero(n);
   hold_sign_ = Eigen::VectorXd::Zero(n);
   tf_raw_ = Eigen::VectorXd::Zero(n);
@@ -183,6 +190,7 @@ void Detector::reset() noexcept {
   started_ = false;
   chain_ = 0;
   hold_sign_.setZero();
+  rest_since_.setConstant(kNaN);
 }
 
 bool Detector::continues(double t0, const Eigen::VectorXd& q0, double t,
@@ -313,7 +321,15 @@ const DetectorOutput& Detector::step(double t, const VectorCRef& q, const Vector
     if (!rest) tf_raw_[j] = x;
     out_.tau_f[j] = tf_filtered_[j];
     out_.tau_ext[j] = out_.r[j] - out_.tau_f[j];
-    out_.threshold[j] = rest ? th.rest[j] : th.moving[j] + th.slope[j] * std::abs(dq[j]);
+    // The rest threshold once the joint has stayed in its deadband for settle_ s (a reversal
+    // crosses it in a few samples, and the observer still carries the motion's lag error).
+    if (!rest || first)
+      rest_since_[j] = rest ? t : kNaN;
+    else if (std::isnan(rest_since_[j]))
+      rest_since_[j] = t;
+    const bool settled = rest && t - rest_since_[j] >= settle_[j] - 1e-9;
+    out_.settled[j] = settled ? 1 : 0;
+    out_.threshold[j] = settled ? th.rest[j] : th.moving[j] + th.slope[j] * std::abs(dq[j]);
     if (out_.valid && std::abs(out_.tau_ext[j]) > out_.threshold[j]) {
       out_.over[j] = 1;
       out_.collision = true;

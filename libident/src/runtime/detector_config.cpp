@@ -45,6 +45,7 @@ std::string format_detector_yaml(const DetectorFile& file) {
   y += "  moving: " + list(th.moving) + "\n";
   y += "  slope: " + list(th.slope.size() ? th.slope : Eigen::VectorXd::Zero(th.moving.size())) +
        "\n";
+  if (c.rest_settle >= 0.0) y += "  rest_settle: " + number(c.rest_settle) + "\n";
   y += "max_step: " + number(c.max_step) + "\nquiet_time: " + number(file.quiet_time) + "\n";
   const DetectorConfig defaults;
   const bool plausibility = c.velocity_limit.size() != 0 || c.drive_limit.size() != 0 ||
@@ -94,12 +95,16 @@ DetectorFile read_detector_yaml(const std::string& path, int n) {
                                                                           : Discretization::kExact;
   }
   const yaml::Node th = root.get("thresholds");
-  if (!th.is_map()) th.fail("expected a mapping {rest, moving, slope}, N·m per joint");
-  th.check_keys({"rest", "moving", "slope"});
+  if (!th.is_map()) th.fail("expected a mapping {rest, moving, slope, rest_settle}");
+  th.check_keys({"rest", "moving", "slope", "rest_settle"});
   f.config.thresholds.rest = per_joint(th.get("rest"), n, true);
   f.config.thresholds.moving = per_joint(th.get("moving"), n, true);
   const auto slope = th.find("slope");
   f.config.thresholds.slope = slope ? per_joint(*slope, n, false) : Eigen::VectorXd::Zero(n);
+  if (const auto s = th.find("rest_settle")) {
+    f.config.rest_settle = s->as_finite();
+    if (f.config.rest_settle < 0.0) s->fail("must be non-negative (s; omit it for 3/K)");
+  }
   if (const auto s = root.find("max_step")) {
     f.config.max_step = s->as_finite();
     if (!(f.config.max_step > 0.0)) s->fail("must be positive (s)");
@@ -146,6 +151,7 @@ ReplayResult replay(Detector& det, const Log& log, double quiet_time) {
   r.max_rest = Eigen::VectorXd::Zero(n);
   r.max_moving = Eigen::VectorXd::Zero(n);
   r.at_rest.setZero(n, N);
+  r.settled.setZero(n, N);
   r.valid.assign(log.n_samples(), 0);
   det.reset();
   double last_over = -1e300;
@@ -163,11 +169,12 @@ ReplayResult replay(Detector& det, const Log& log, double quiet_time) {
     if (!o.valid) continue;
     r.valid[static_cast<std::size_t>(k)] = 1;
     r.at_rest.col(k) = o.at_rest;
+    r.settled.col(k) = o.settled;
     r.tau_ext.col(k) = o.tau_ext;
     r.threshold.col(k) = o.threshold;
     for (int j = 0; j < n; ++j) {
       const double a = std::abs(o.tau_ext[j]);
-      if (o.at_rest[j])
+      if (o.settled[j])
         r.max_rest[j] = std::max(r.max_rest[j], a);
       else
         r.max_moving[j] = std::max(r.max_moving[j], a);
@@ -440,7 +447,7 @@ Thresholds auto_thresholds(const RobotModel& model, const FrictionSet& friction,
       const auto c = static_cast<Eigen::Index>(k);
       for (int j = 0; j < n; ++j) {
         const double a = std::abs(r.tau_ext(j, c));
-        if (r.at_rest(j, c)) {
+        if (r.settled(j, c)) {
           mr[j] = std::max(mr[j], a);
           continue;
         }

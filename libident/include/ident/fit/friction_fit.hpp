@@ -141,7 +141,7 @@ struct FrictionFitOptions {
   /// coefficients not identifiable (a slope needs a spread).
   double min_temperature_spread = 2.0;
   /// Stribeck term: the candidate v_s of the profile (header), log-spaced from
-  /// max(stribeck_min_velocity, eps / 2) to stribeck_max_velocity, rad/s.
+  /// max(stribeck_min_velocity, eps) to stribeck_max_velocity, rad/s (eps: the deadband).
   int stribeck_grid = 16;
   double stribeck_min_velocity = 1e-3;
   double stribeck_max_velocity = 0.5;

@@ -71,6 +71,9 @@ struct EnvelopeOptions {
   double screen_min_run = 0.5;  ///< in units of 1/K: shorter runs in motion stay in
   double screen_ratio = 2.0;    ///< a run's peak over the bulk's bound to be left out
   double max_step = 0.05;       ///< s, DetectorConfig::max_step: a longer step is a gap
+  /// s in the deadband before a sample counts as at rest (DetectorConfig::rest_settle; < 0:
+  /// 3/K of the joint's gain): the detector applies the rest bound only then.
+  double rest_settle = -1.0;
   /// Unresolved stops left out before everything else (runtime::CalibrationScreen; its
   /// settle_time and edge_time are not used here).
   runtime::CalibrationScreen stops;

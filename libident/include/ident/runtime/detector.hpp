@@ -106,6 +106,10 @@ struct DetectorConfig {
   double velocity_margin = 4.0;
   double position_slack = 0.05;   ///< rad allowed beyond margin v_max h per step (jitter)
   double energy_threshold = 0.0;  ///< W on |sigma|; 0: energy channel not used for `collision`
+  /// s a joint must have been inside its velocity deadband before the rest threshold applies;
+  /// until then (a velocity reversal, the first moments of a stop) the moving threshold at its
+  /// |dq| does. < 0: 3 / K_j, the observer's settling time (e^-3 of a step left). 0: at once.
+  double rest_settle = -1.0;
 };
 
 enum Fault : std::uint32_t {
@@ -132,7 +136,9 @@ struct DetectorOutput {
   Eigen::VectorXd threshold;  ///< threshold in force this cycle, N·m
   Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 1> over;  ///< 1 where |tau_ext_j| > th_j
   Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 1>
-      at_rest;         ///< 1 where the joint does not slip (|dq| < eps)
+      at_rest;  ///< 1 where the joint does not slip (|dq| < eps)
+  /// 1 where the rest threshold applies: at rest for rest_settle s or more (DetectorConfig).
+  Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 1> settled;
   double sigma = 0.0;  ///< energy residual, W
   bool collision = false;
   int isolated = 0;  ///< 1-based highest joint over threshold; 0 when none
@@ -175,7 +181,9 @@ class Detector {
   MomentumObserver observer_;
   DetectorOutput out_;
   Eigen::VectorXd tau_m_, hold_sign_, tf_raw_, tf_filtered_;
-  Eigen::VectorXd v_max_;  ///< velocity_margin * v_max per joint, rad/s; inf: not checked
+  Eigen::VectorXd v_max_;       ///< velocity_margin * v_max per joint, rad/s; inf: not checked
+  Eigen::VectorXd settle_;      ///< rest_settle per joint, s
+  Eigen::VectorXd rest_since_;  ///< t the joint entered its deadband; NaN: not at rest
   Eigen::VectorXd q_ref_, q_cand_;
   double t_ref_ = 0.0;   ///< the reference: the last sample fed to the observer
   double t_cand_ = 0.0;  ///< the last of `chain_` flagged samples that continue from each other

@@ -72,8 +72,11 @@ struct ReplayResult {
   std::vector<std::uint8_t> collision;   ///< N
   Eigen::VectorXd max_rest, max_moving;  ///< per joint, largest |tau_ext| (valid samples)
   std::size_t faults = 0;                ///< samples with a fault flag
-  /// n×N: 1 where the joint did not slip (|dq| < eps, the rest threshold applied); valid samples
+  /// n×N: 1 where the joint did not slip (|dq| < eps); valid samples
   Eigen::Matrix<std::uint8_t, Eigen::Dynamic, Eigen::Dynamic> at_rest;
+  /// n×N: 1 where the rest threshold applied (at rest for rest_settle s); valid samples.
+  /// max_rest / max_moving and auto_thresholds split the samples by this.
+  Eigen::Matrix<std::uint8_t, Eigen::Dynamic, Eigen::Dynamic> settled;
   std::vector<std::uint8_t> valid;  ///< N: the observer ran for the sample
 };
 
