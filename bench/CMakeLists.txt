@@ -36,3 +36,8 @@ target_compile_definitions(ident_bench_dynamics_fit PRIVATE IDENT_SOURCE_DIR="${
 # Where the calibration residual peaks are, per log and joint (docs/detector.md, real UR10e).
 add_executable(ident_calibration_peaks calibration_peaks.cpp)
 target_link_libraries(ident_calibration_peaks PRIVATE ident_offline ident_io ident_warnings)
+
+# Friction around velocity reversals from the unfiltered rigid-body residual (docs/identification.md
+# §10, real UR10e): velocity law, torque delay or pre-sliding.
+add_executable(ident_low_speed_friction low_speed_friction.cpp)
+target_link_libraries(ident_low_speed_friction PRIVATE ident_observe ident_model ident_io ident_warnings)
