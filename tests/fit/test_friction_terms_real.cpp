@@ -232,5 +232,5 @@ TEST_CASE("Kinova Gen3 (real, torque sensor): the temperature term held out, lea
   }
   std::printf("[numbers] kinova ts temperature term: lower held-out rms on %d of 6 joints\n",
               better);
-  CHECK(term_fitted >= 12);  // two of the three folds span >= 2 °C on joints 2-7 (see above)
+  CHECK(term_fitted >= 12);  // 12 of the 18 (fold, joint) pairs span >= 2 °C (docs)
 }
