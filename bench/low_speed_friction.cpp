@@ -33,12 +33,12 @@
 namespace {
 
 struct Sample {
-  double v;      // |q'|, rad/s
-  double f;      // u sgn(q'), N·m
-  double dt;     // s since the crossing (< 0 before it)
-  double x;      // |q - q(t0)|, rad
-  double a0;     // |q''| at the crossing, rad/s²
-  bool after;    // after the crossing
+  double v;    // |q'|, rad/s
+  double f;    // u sgn(q'), N·m
+  double dt;   // s since the crossing (< 0 before it)
+  double x;    // |q - q(t0)|, rad
+  double a0;   // |q''| at the crossing, rad/s²
+  bool after;  // after the crossing
 };
 
 /// Median of f per bin of key (edges e[0] < e[1] < ...), as "median(n)". The median, because a
@@ -121,16 +121,28 @@ int main(int argc, char** argv) {
         std::size_t lo_k = k, hi_k = k;
         for (std::size_t m = k - 1; m + 1 > 0 && log.t[k - 1] - log.t[m] < kSpan; --m) {
           const double vm = v(j, static_cast<Eigen::Index>(m));
-          if (vm * v0 <= 0.0) { clean = false; break; }
+          if (vm * v0 <= 0.0) {
+            clean = false;
+            break;
+          }
           lo_k = m;
-          if (std::abs(vm) > kThrough) { before_fast = true; break; }
+          if (std::abs(vm) > kThrough) {
+            before_fast = true;
+            break;
+          }
           if (m == 0) break;
         }
         for (std::size_t m = k; m < N && log.t[m] - log.t[k] < kSpan; ++m) {
           const double vm = v(j, static_cast<Eigen::Index>(m));
-          if (vm * v1 <= 0.0) { clean = false; break; }
+          if (vm * v1 <= 0.0) {
+            clean = false;
+            break;
+          }
           hi_k = m;
-          if (std::abs(vm) > kThrough) { after_fast = true; break; }
+          if (std::abs(vm) > kThrough) {
+            after_fast = true;
+            break;
+          }
         }
         if (!clean || !before_fast || !after_fast) continue;
         for (std::size_t m = lo_k; m <= hi_k; ++m) {
@@ -154,33 +166,41 @@ int main(int argc, char** argv) {
       if (x.after && x.dt < 0.011) a.push_back(x.a0);
     std::sort(a.begin(), a.end());
     const double amed = a.empty() ? 0.0 : a[a.size() / 2];
-    fmt::print("joint {}: {} samples, median |q''| at the crossing {:.3f} rad/s²\n", j + 1, s.size(),
-               amed);
+    fmt::print("joint {}: {} samples, median |q''| at the crossing {:.3f} rad/s²\n", j + 1,
+               s.size(), amed);
     fmt::print("  |dq| rad/s          {}\n", edges_text(ve, 1.0));
-    fmt::print("  before              {}\n",
-               binned(s, ve, [](const Sample& x) { return x.v; }, [](const Sample& x) { return !x.after; }));
-    fmt::print("  after               {}\n",
-               binned(s, ve, [](const Sample& x) { return x.v; }, [](const Sample& x) { return x.after; }));
+    fmt::print("  before              {}\n", binned(
+                                                 s, ve, [](const Sample& x) { return x.v; },
+                                                 [](const Sample& x) { return !x.after; }));
+    fmt::print("  after               {}\n", binned(
+                                                 s, ve, [](const Sample& x) { return x.v; },
+                                                 [](const Sample& x) { return x.after; }));
     fmt::print("  after, low |q''|    {}\n",
-               binned(s, ve, [](const Sample& x) { return x.v; },
-                      [&](const Sample& x) { return x.after && x.a0 < amed; }));
+               binned(
+                   s, ve, [](const Sample& x) { return x.v; },
+                   [&](const Sample& x) { return x.after && x.a0 < amed; }));
     fmt::print("  after, high |q''|   {}\n",
-               binned(s, ve, [](const Sample& x) { return x.v; },
-                      [&](const Sample& x) { return x.after && x.a0 >= amed; }));
+               binned(
+                   s, ve, [](const Sample& x) { return x.v; },
+                   [&](const Sample& x) { return x.after && x.a0 >= amed; }));
     fmt::print("  time since t0, ms   {}\n", edges_text(te, 1000.0));
     fmt::print("  after, low |q''|    {}\n",
-               binned(s, te, [](const Sample& x) { return x.dt; },
-                      [&](const Sample& x) { return x.after && x.a0 < amed; }));
+               binned(
+                   s, te, [](const Sample& x) { return x.dt; },
+                   [&](const Sample& x) { return x.after && x.a0 < amed; }));
     fmt::print("  after, high |q''|   {}\n",
-               binned(s, te, [](const Sample& x) { return x.dt; },
-                      [&](const Sample& x) { return x.after && x.a0 >= amed; }));
+               binned(
+                   s, te, [](const Sample& x) { return x.dt; },
+                   [&](const Sample& x) { return x.after && x.a0 >= amed; }));
     fmt::print("  travel, mrad        {}\n", edges_text(xe, 1000.0));
     fmt::print("  after, low |q''|    {}\n",
-               binned(s, xe, [](const Sample& x) { return x.x; },
-                      [&](const Sample& x) { return x.after && x.a0 < amed; }));
+               binned(
+                   s, xe, [](const Sample& x) { return x.x; },
+                   [&](const Sample& x) { return x.after && x.a0 < amed; }));
     fmt::print("  after, high |q''|   {}\n",
-               binned(s, xe, [](const Sample& x) { return x.x; },
-                      [&](const Sample& x) { return x.after && x.a0 >= amed; }));
+               binned(
+                   s, xe, [](const Sample& x) { return x.x; },
+                   [&](const Sample& x) { return x.after && x.a0 >= amed; }));
   }
   return 0;
 }
