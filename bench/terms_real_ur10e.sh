@@ -11,7 +11,8 @@
 #
 # Prints one line per run and joint: tau_c, tau_s of the Stribeck curve, tau_s / tau_c, v_s, the
 # breakaway events' tau_s, and the moving R² on the held-out ptp_10_points log (the only held-out
-# log with motion: p1..p10 are static poses). About 3 s per run, 25 runs.
+# log with motion: p1..p10 are static poses). About 3 s per run, 17 runs. Then, when built,
+# ident_low_speed_friction on R2 (friction around reversals: before / after, by time and travel).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ident=${IDENT:-build/apps/ident/ident}
@@ -97,3 +98,11 @@ for shift in +1 -1; do
   done
   run "r2_currents$shift" "$r2" "$dir" --terms stribeck
 done
+
+# Friction around reversals from the unfiltered residual of R2 (bench/low_speed_friction.cpp).
+lsf=${LOW_SPEED:-build/bench/ident_low_speed_friction}
+if [ -x "$lsf" ]; then
+  "$lsf" "$r2" "$data/ur10e.columns.yaml" 0.04 "$data"/identification/*.csv | tee "$out/low_speed.txt"
+else
+  echo "($lsf not built: cmake --build build --target ident_low_speed_friction)"
+fi
