@@ -76,8 +76,8 @@ for r in ur10e panda; do
           cal_fa=$(awk '/^calibration_false_alarms:/ {print $2}' \
             "$o/${r}_${name}_${th}_$w.metrics.yaml")
         fi
-        printf '%s\t%s\t%s\t%s\t%s\t%s\n' "$r" "$label" "$tl" "$ev" "$d/${r}_$w.truth.yaml" \
-          "$cal_fa" >> "$o/runs.txt"
+        printf '%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\n' "$r" "$label" "$tl" "$ev" "$d/${r}_$w" \
+          "$cal_fa" "$o/${r}_${name}_${th}_$w.metrics.yaml" "$o/${r}_$name.yaml" >> "$o/runs.txt"
       done
     done
   done

@@ -18,7 +18,8 @@
 #   detect/<robot>_cold_fit.csv     25 °C, friction excitation: fit the friction here
 #   detect/<robot>_cold_calib.csv   25 °C, collision excitation without contacts: calibrate here
 #   detect/<robot>_warm_contacts.csv 45 °C (friction -20 %), 5 contacts: detect here; the same
-#                                   friction truth as the cold logs (--friction-truth)
+#                                   friction truth as the cold logs (--friction-truth); with the
+#                                   true friction and contact torque columns (--truth-columns)
 #   detect/<robot>_warm_contacts_<k>.csv k = 2, 3: two more such logs (other seeds, 5 contacts each)
 #   detect/<robot>_warmup_fit.csv   the warm-up of warmup/ (25 -> 45 °C) with the cold logs'
 #                                   friction truth: fit the temperature term here
@@ -69,12 +70,12 @@ for r in $robots; do
     --pulses 0 "${cold[@]}" --friction-truth "$d/${r}_cold_fit.truth.yaml" \
     --out "$d/${r}_cold_calib.csv"
   sim --robot "$model" --excitation collision --duration 60 --log-every 4 --seed $((s + 200)) \
-    --pulses 5 --temperature-start 45 --temperature-rise 0 $(log_opt "$r") \
+    --pulses 5 --temperature-start 45 --temperature-rise 0 $(log_opt "$r") --truth-columns \
     --friction-truth "$d/${r}_cold_fit.truth.yaml" --out "$d/${r}_warm_contacts.csv"
   for k in 2 3; do
     sim --robot "$model" --excitation collision --duration 60 --log-every 4 \
       --seed $((s + 200 + k)) --pulses 5 --temperature-start 45 --temperature-rise 0 \
-      $(log_opt "$r") --friction-truth "$d/${r}_cold_fit.truth.yaml" \
+      $(log_opt "$r") --truth-columns --friction-truth "$d/${r}_cold_fit.truth.yaml" \
       --out "$d/${r}_warm_contacts_$k.csv"
   done
   sim --robot "$model" --excitation friction --duration "$duration" --log-every 10 \
