@@ -26,7 +26,11 @@ if [ ! -f "$logs/detect/panda_warmup_fit.csv" ] ||
 fi
 mkdir -p "$out"/{warmup,load,stribeck,detect}
 t0=$(date +%s)
-fit() { "$ident" friction "$@" > /dev/null 2>&1; }
+: > "$out/notes.txt"   # the notes and errors of every run
+fit() {
+  "$ident" friction "$@" > /dev/null 2>> "$out/notes.txt" ||
+    { echo "terms_eval: ident friction $* failed; $out/notes.txt has its error" >&2; exit 1; }
+}
 
 # 1. Fits with and without each term.
 for r in ur10e panda; do
@@ -69,7 +73,8 @@ for r in ur10e panda; do
       for w in warm_contacts warm_contacts_2 warm_contacts_3; do
         ev=$o/${r}_${name}_${th}_$w.events.csv
         "$ident" detect --robot "$model" --friction "$o/${r}_$name.yaml" --log "$d/${r}_$w.csv" \
-          "${opts[@]}" --out "$ev" --metrics "$o/${r}_${name}_${th}_$w.metrics.yaml" > /dev/null
+          "${opts[@]}" --out "$ev" --metrics "$o/${r}_${name}_${th}_$w.metrics.yaml" \
+          > /dev/null 2>> "$out/notes.txt"
         # The calibration log's false alarms (the same for the three warm logs): count once.
         cal_fa=0
         if [ "$w" = warm_contacts ]; then
