@@ -102,8 +102,17 @@ ObservedLog observe_log(const RobotModel& model, const Log& log, const std::stri
   const Eigen::MatrixXd& dq_observer = v_observer.size() ? v_observer : log.dq;
   Eigen::MatrixXd despiked;  // empty: the logged torque
   if (opt.despike) {
+    // despike() treats each joint's row on its own: one joint per task (the observe library it
+    // lives in is the runtime's, which links no thread pool).
+    despiked.resize(log.tau.rows(), log.tau.cols());
+    std::vector<std::size_t> per_joint(static_cast<std::size_t>(log.tau.rows()), 0);
+    parallel_for(log.tau.rows(), [&](std::ptrdiff_t b, std::ptrdiff_t e) {
+      for (std::ptrdiff_t j = b; j < e; ++j)
+        despiked.row(j) =
+            despike(log.tau.row(j), opt.despike_threshold, &per_joint[static_cast<std::size_t>(j)]);
+    });
     std::size_t spikes = 0;
-    despiked = despike(log.tau, opt.despike_threshold, &spikes);
+    for (std::size_t c : per_joint) spikes += c;
     if (spikes > 0) {
       notes.push_back(
           fmt::format("{}: despiking replaced {} drive torque {} (single-sample spikes above {} "

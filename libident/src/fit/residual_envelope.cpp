@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "ident/core/error.hpp"
+#include "ident/core/parallel.hpp"
 #include "ident/observe/filter.hpp"
 #include "ident/observe/observer_run.hpp"
 #include "ident/runtime/detector.hpp"
@@ -293,34 +294,37 @@ void add_samples(const RobotModel& model, const FrictionFile& friction, const Lo
     for (Eigen::Index k = 1; k < tau_ext.cols(); ++k)
       if (stop[static_cast<std::size_t>(k)]) ++res.stop_samples;
   }
-  for (int j = 0; j < model.dof(); ++j) {
-    JointSamples& s = samples[static_cast<std::size_t>(j)];
-    const double eps = friction.velocity_deadband[j];
-    // runtime::Detector's rule: the rest threshold once the joint has been in its deadband for
-    // rest_settle s (< 0: 3/K), so a velocity reversal's samples count as moving.
-    const double K = friction.observer_gain.size() == model.dof() ? friction.observer_gain[j]
-                     : friction.observer_gain.size()              ? friction.observer_gain[0]
-                                                                  : 25.0;
-    const double settle = o.rest_settle >= 0.0 ? o.rest_settle : 3.0 / K;
-    double since = std::abs(log.dq(j, 0)) < eps ? log.t.front() : kNaN;
-    for (Eigen::Index k = 1; k < tau_ext.cols(); ++k) {
-      const double t = log.t[static_cast<std::size_t>(k)];
-      const double a = std::abs(tau_ext(j, k)), v = std::abs(log.dq(j, k));
-      if (!(v < eps))
-        since = kNaN;
-      else if (std::isnan(since))
-        since = t;
-      const bool rest = v < eps && t - since >= settle - 1e-9;
-      if (excluded(o.exclude, l, t) || stop[static_cast<std::size_t>(k)]) continue;
-      double& mx = rest ? res.max_rest[j] : res.max_moving[j];
-      mx = std::max(mx, a);
-      s.a.push_back(a);
-      s.speed.push_back(v);
-      s.t.push_back(t);
-      s.log.push_back(l);
-      s.rest.push_back(rest ? 1 : 0);
+  // Per joint: its own samples and maxima (one joint per task).
+  parallel_for(model.dof(), [&](std::ptrdiff_t jb, std::ptrdiff_t je) {
+    for (int j = static_cast<int>(jb); j < static_cast<int>(je); ++j) {
+      JointSamples& s = samples[static_cast<std::size_t>(j)];
+      const double eps = friction.velocity_deadband[j];
+      // runtime::Detector's rule: the rest threshold once the joint has been in its deadband for
+      // rest_settle s (< 0: 3/K), so a velocity reversal's samples count as moving.
+      const double K = friction.observer_gain.size() == model.dof() ? friction.observer_gain[j]
+                       : friction.observer_gain.size()              ? friction.observer_gain[0]
+                                                                    : 25.0;
+      const double settle = o.rest_settle >= 0.0 ? o.rest_settle : 3.0 / K;
+      double since = std::abs(log.dq(j, 0)) < eps ? log.t.front() : kNaN;
+      for (Eigen::Index k = 1; k < tau_ext.cols(); ++k) {
+        const double t = log.t[static_cast<std::size_t>(k)];
+        const double a = std::abs(tau_ext(j, k)), v = std::abs(log.dq(j, k));
+        if (!(v < eps))
+          since = kNaN;
+        else if (std::isnan(since))
+          since = t;
+        const bool rest = v < eps && t - since >= settle - 1e-9;
+        if (excluded(o.exclude, l, t) || stop[static_cast<std::size_t>(k)]) continue;
+        double& mx = rest ? res.max_rest[j] : res.max_moving[j];
+        mx = std::max(mx, a);
+        s.a.push_back(a);
+        s.speed.push_back(v);
+        s.t.push_back(t);
+        s.log.push_back(l);
+        s.rest.push_back(rest ? 1 : 0);
+      }
     }
-  }
+  });
 }
 
 }  // namespace
@@ -350,41 +354,44 @@ Eigen::MatrixXd detector_residual(const RobotModel& model, const FrictionFile& f
   Eigen::MatrixXd tau_ext = Eigen::MatrixXd::Zero(n, N);
   const FrictionTerms& terms = friction.terms;
   const bool temps = terms.temperature && log.has_temperature && log.temperature.cols() > 0;
-  for (int j = 0; j < n; ++j) {
-    const JointFriction& jf = friction.joints[static_cast<std::size_t>(j)];
-    const JointFrictionParameters& p = jf.params;
-    const JointFrictionParameters p_terms = terms.any() ? finite_terms(p) : p;
-    const bool asym = friction.model == FrictionModelType::kAsymmetric;
-    const double up = finite_or_zero(p.positive.static_friction);
-    const double down =
-        finite_or_zero(asym ? p.negative.static_friction : p.positive.static_friction);
-    const double eps = friction.velocity_deadband[j];
-    const double K = run.gain[j];
-    double hold = 0.0, filtered = 0.0, raw = 0.0;
-    for (Eigen::Index k = 0; k < N; ++k) {
-      const double dq = log.dq(j, k);
-      const double r = run.r(j, k);
-      // With terms: the runtime rule of runtime_friction (region and kept hold sign) on the
-      // term model, with this sample's temperature and tau_l = tau - r (runtime convention).
-      const double x = terms.any() ? terms_friction(friction, jf, p_terms, dq, dq_des(j, k),
-                                                    temps ? log.temperature(j, k) : kNaN,
-                                                    log.tau(j, k) - r, eps, hold)
-                                   : runtime::runtime_friction(fs, j, dq, dq_des(j, k), hold);
-      const bool rest = std::abs(dq) < eps;
-      if (rest) {
-        filtered = std::clamp(r, -down, up);
-        raw = filtered;
-      } else if (k == 0) {
-        filtered = 0.0;
-      } else {
-        const auto ku = static_cast<std::size_t>(k);
-        filtered =
-            filter_step(K, log.t[ku] - log.t[ku - 1], oo.discretization).apply(filtered, raw, x);
+  // Each joint's replay is its own (hold sign, filter state): one joint per task.
+  parallel_for(n, [&](std::ptrdiff_t b, std::ptrdiff_t e) {
+    for (int j = static_cast<int>(b); j < static_cast<int>(e); ++j) {
+      const JointFriction& jf = friction.joints[static_cast<std::size_t>(j)];
+      const JointFrictionParameters& p = jf.params;
+      const JointFrictionParameters p_terms = terms.any() ? finite_terms(p) : p;
+      const bool asym = friction.model == FrictionModelType::kAsymmetric;
+      const double up = finite_or_zero(p.positive.static_friction);
+      const double down =
+          finite_or_zero(asym ? p.negative.static_friction : p.positive.static_friction);
+      const double eps = friction.velocity_deadband[j];
+      const double K = run.gain[j];
+      double hold = 0.0, filtered = 0.0, raw = 0.0;
+      for (Eigen::Index k = 0; k < N; ++k) {
+        const double dq = log.dq(j, k);
+        const double r = run.r(j, k);
+        // With terms: the runtime rule of runtime_friction (region and kept hold sign) on the
+        // term model, with this sample's temperature and tau_l = tau - r (runtime convention).
+        const double x = terms.any() ? terms_friction(friction, jf, p_terms, dq, dq_des(j, k),
+                                                      temps ? log.temperature(j, k) : kNaN,
+                                                      log.tau(j, k) - r, eps, hold)
+                                     : runtime::runtime_friction(fs, j, dq, dq_des(j, k), hold);
+        const bool rest = std::abs(dq) < eps;
+        if (rest) {
+          filtered = std::clamp(r, -down, up);
+          raw = filtered;
+        } else if (k == 0) {
+          filtered = 0.0;
+        } else {
+          const auto ku = static_cast<std::size_t>(k);
+          filtered =
+              filter_step(K, log.t[ku] - log.t[ku - 1], oo.discretization).apply(filtered, raw, x);
+        }
+        if (!rest) raw = x;
+        tau_ext(j, k) = k == 0 ? 0.0 : r - filtered;
       }
-      if (!rest) raw = x;
-      tau_ext(j, k) = k == 0 ? 0.0 : r - filtered;
     }
-  }
+  });
   return tau_ext;
 }
 
@@ -426,32 +433,42 @@ EnvelopeResult residual_envelope(const RobotModel& model, const FrictionFile& fr
         "samples the observer cannot follow, and its 3/K tail)",
         res.stop_samples, res.stops));
   }
-  for (int j = 0; j < n; ++j) {
-    const JointSamples& s = samples[static_cast<std::size_t>(j)];
-    const double eps = friction.velocity_deadband[j];
-    double v_max = 0.0;
-    for (double v : s.speed) v_max = std::max(v_max, v);
-    const std::vector<double> edges = v_max >= eps && v_max > 0.0
-                                          ? geometric_edges(eps, v_max, o.bin_ratio)
-                                          : std::vector<double>{eps, std::max(eps, 1e-300)};
-    std::vector<char> keep(s.a.size(), 1);
-    std::size_t left_out = 0;
-    if (o.screen) {
-      const std::size_t N = s.a.size();
-      const std::size_t flagged = screen(s, edges, friction.observer_gain[j], o, keep);
-      left_out = N - static_cast<std::size_t>(std::count(keep.begin(), keep.end(), 1));
-      // screen() keeps everything when its runs exceed the budget; say so.
-      if (flagged > left_out) {
-        res.notes.push_back(fmt::format(
-            "joint {}: envelope: residual runs above {} robust sigma cover {:.1f} % of the "
-            "samples (more than {:.0f} %): taken as the model's normal behaviour, none left out",
-            j + 1, o.screen_sigma, 100.0 * static_cast<double>(flagged) / static_cast<double>(N),
-            100.0 * o.screen_max_fraction));
+  // Per joint (one per task): its screening and bins; the notes in joint order afterwards.
+  res.screened.assign(static_cast<std::size_t>(n), 0);
+  res.joints.assign(static_cast<std::size_t>(n), ResidualEnvelope{});
+  std::vector<std::string> joint_note(static_cast<std::size_t>(n));
+  parallel_for(n, [&](std::ptrdiff_t jb, std::ptrdiff_t je) {
+    for (int j = static_cast<int>(jb); j < static_cast<int>(je); ++j) {
+      const auto ju = static_cast<std::size_t>(j);
+      const JointSamples& s = samples[ju];
+      const double eps = friction.velocity_deadband[j];
+      double v_max = 0.0;
+      for (double v : s.speed) v_max = std::max(v_max, v);
+      const std::vector<double> edges = v_max >= eps && v_max > 0.0
+                                            ? geometric_edges(eps, v_max, o.bin_ratio)
+                                            : std::vector<double>{eps, std::max(eps, 1e-300)};
+      std::vector<char> keep(s.a.size(), 1);
+      std::size_t left_out = 0;
+      if (o.screen) {
+        const std::size_t N = s.a.size();
+        const std::size_t flagged = screen(s, edges, friction.observer_gain[j], o, keep);
+        left_out = N - static_cast<std::size_t>(std::count(keep.begin(), keep.end(), 1));
+        // screen() keeps everything when its runs exceed the budget; say so.
+        if (flagged > left_out) {
+          joint_note[ju] = fmt::format(
+              "joint {}: envelope: residual runs above {} robust sigma cover {:.1f} % of the "
+              "samples (more than {:.0f} %): taken as the model's normal behaviour, none left "
+              "out",
+              j + 1, o.screen_sigma, 100.0 * static_cast<double>(flagged) / static_cast<double>(N),
+              100.0 * o.screen_max_fraction);
+        }
       }
+      res.screened[ju] = left_out;
+      res.joints[ju] = envelope_of(s, keep, edges, o);
     }
-    res.screened.push_back(left_out);
-    res.joints.push_back(envelope_of(s, keep, edges, o));
-  }
+  });
+  for (std::string& note : joint_note)
+    if (!note.empty()) res.notes.push_back(std::move(note));
   return res;
 }
 
