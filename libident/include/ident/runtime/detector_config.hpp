@@ -10,10 +10,11 @@
 //   observer_gain: [25, ...]      # K per joint (or one for all), 1/s
 //   discretization: euler         # the observer's step, only when not exact (friction.yaml's)
 //   thresholds:                   # N·m per joint
-//     rest: [..]                  # while the joint does not slip (|dq| < eps): beyond static
-//                                 #   friction
-//     moving: [..]                # th0 while slipping
-//     slope: [..]                 # + slope * |dq| while slipping, N·m per rad/s
+//     rest: [..]                  # once the joint has stayed at rest (|dq| < eps) for
+//                                 #   rest_settle: beyond static friction
+//     moving: [..]                # th0 otherwise (slipping, or passing through the deadband)
+//     slope: [..]                 # + slope * |dq|, N·m per rad/s
+//     rest_settle: 0.12           # s, optional (default 3/K per joint; DetectorConfig)
 //   max_step: 0.05                # s; a longer time step is a gap (detector.hpp: flagged; the
 //                                 #   observer restarts when the samples after it confirm it)
 //   quiet_time: 0.2               # s below threshold before a new event may start (events.csv)
