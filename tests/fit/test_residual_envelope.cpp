@@ -490,3 +490,41 @@ TEST_CASE("friction.yaml envelope: round trip, absent in older files, strict rea
   CHECK_THAT(edited("speed: [0.05,", "speed: [0,"),
              Catch::Contains("key 'joints[0].envelope.speed[0]': must be > 0"));
 }
+
+TEST_CASE("envelope residual with the friction terms is the runtime detector's tau_ext",
+          "[fit][envelope][terms]") {
+  // The fit's model with a temperature, load and Stribeck term added by hand, the log warming
+  // from 25 to 45 °C: the rest band (tau_s at the sample's temperature), the slip law and the
+  // transmitted torque must be the detector's in every sample.
+  const Fitted& f = ur10e();
+  const int n = f.model.dof();
+  FrictionFile file = f.file;
+  file.terms = {true, true, true};
+  for (JointFriction& jf : file.joints) {
+    jf.params.reference_temperature = 30.0;
+    FrictionSide& s = jf.params.positive;
+    s.temperature = {-0.01 * s.coulomb, -0.012 * s.static_friction, {0.0, 0.0, 0.0}};
+    s.stribeck_velocity = 0.03;
+    s.stribeck_exponent = 2.0;
+    s.load = 0.01;
+    jf.params.negative = s;
+  }
+  Log log = f.log;
+  log.has_temperature = true;
+  log.temperature.resize(n, static_cast<Eigen::Index>(log.n_samples()));
+  for (Eigen::Index k = 0; k < log.temperature.cols(); ++k)
+    log.temperature.col(k).setConstant(25.0 + 20.0 * static_cast<double>(k) /
+                                                  static_cast<double>(log.temperature.cols()));
+  runtime::DetectorConfig cfg = runtime::detector_config(file);
+  cfg.thresholds.rest = Eigen::VectorXd::Constant(n, 1e9);
+  cfg.thresholds.moving = Eigen::VectorXd::Constant(n, 1e9);
+  runtime::Detector det(f.model, runtime::friction_set(file), cfg);
+  const runtime::ReplayResult r = runtime::replay(det, log, 0.2);
+  REQUIRE(r.faults == 0);
+  const Eigen::MatrixXd tau_ext = detector_residual(f.model, file, log);
+  const Eigen::Index valid = tau_ext.cols() - 1;
+  const double diff = (tau_ext.rightCols(valid) - r.tau_ext.rightCols(valid)).cwiseAbs().maxCoeff();
+  std::printf("[numbers] envelope vs detector replay, with terms: max |difference| %.3g N·m\n",
+              diff);
+  CHECK(diff <= 1e-9);
+}

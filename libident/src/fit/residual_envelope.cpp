@@ -194,44 +194,6 @@ ResidualEnvelope envelope_of(const JointSamples& s, const std::vector<char>& kee
   return e;
 }
 
-/// `p` with every NaN parameter (not identified) set to 0, the terms' included.
-JointFrictionParameters finite_terms(JointFrictionParameters p) {
-  for (FrictionSide* s : {&p.positive, &p.negative}) {
-    s->coulomb = finite_or_zero(s->coulomb);
-    s->static_friction = finite_or_zero(s->static_friction);
-    for (double& b : s->viscous) b = finite_or_zero(b);
-    s->stribeck_velocity = finite_or_zero(s->stribeck_velocity);
-    s->temperature.coulomb = finite_or_zero(s->temperature.coulomb);
-    s->temperature.static_friction = finite_or_zero(s->temperature.static_friction);
-    for (double& b : s->temperature.viscous) b = finite_or_zero(b);
-    s->load = finite_or_zero(s->load);
-  }
-  p.offset = finite_or_zero(p.offset);
-  return p;
-}
-
-/// runtime::runtime_friction's rule (slip |dq| >= eps, breakaway |dq_des| >= eps, else stick;
-/// the kept hold sign) on the model with the file's terms.
-double terms_friction(const FrictionFile& f, const JointFriction& jf,
-                      const JointFrictionParameters& p, double dq, double dq_des,
-                      double temperature, double tau_l, double eps, double& hold_sign) {
-  FrictionInput in;
-  in.region = Region::kSlip;
-  if (std::abs(dq) >= eps) {
-    hold_sign = dq > 0.0 ? 1.0 : -1.0;
-  } else if (std::abs(dq_des) >= eps) {
-    in.region = Region::kBreakaway;
-    hold_sign = dq_des > 0.0 ? 1.0 : -1.0;
-  } else {
-    in.region = Region::kStick;
-  }
-  in.dq = dq;
-  in.hold_sign = hold_sign;
-  in.temperature = temperature;
-  in.load_torque = tau_l;
-  return friction_torque(f.model, f.terms, p, jf.has_offset, in);
-}
-
 /// Samples [k0, k1) of `log` (t, q, dq, tau, dq_des: what the detector reads).
 Log slice(const Log& log, Eigen::Index k0, Eigen::Index k1) {
   Log s;
@@ -359,23 +321,31 @@ Eigen::MatrixXd detector_residual(const RobotModel& model, const FrictionFile& f
     for (int j = static_cast<int>(b); j < static_cast<int>(e); ++j) {
       const JointFriction& jf = friction.joints[static_cast<std::size_t>(j)];
       const JointFrictionParameters& p = jf.params;
-      const JointFrictionParameters p_terms = terms.any() ? finite_terms(p) : p;
       const bool asym = friction.model == FrictionModelType::kAsymmetric;
-      const double up = finite_or_zero(p.positive.static_friction);
-      const double down =
-          finite_or_zero(asym ? p.negative.static_friction : p.positive.static_friction);
+      const FrictionSide& pos = p.positive;
+      const FrictionSide& neg = asym ? p.negative : p.positive;
+      // The breakaway band as runtime::Detector has it: tau_s at the sample's temperature with
+      // the temperature term (never below 0), else tau_s.
+      const bool band_t = terms.temperature && temps && std::isfinite(p.reference_temperature);
+      const double s_up = finite_or_zero(pos.static_friction),
+                   s_down = finite_or_zero(neg.static_friction);
+      const double k_up = finite_or_zero(pos.temperature.static_friction),
+                   k_down = finite_or_zero(neg.temperature.static_friction);
       const double eps = friction.velocity_deadband[j];
       const double K = run.gain[j];
       double hold = 0.0, filtered = 0.0, raw = 0.0;
       for (Eigen::Index k = 0; k < N; ++k) {
         const double dq = log.dq(j, k);
         const double r = run.r(j, k);
-        // With terms: the runtime rule of runtime_friction (region and kept hold sign) on the
-        // term model, with this sample's temperature and tau_l = tau - r (runtime convention).
-        const double x = terms.any() ? terms_friction(friction, jf, p_terms, dq, dq_des(j, k),
-                                                      temps ? log.temperature(j, k) : kNaN,
-                                                      log.tau(j, k) - r, eps, hold)
+        const double temp = temps ? log.temperature(j, k) : kNaN;
+        // With terms: runtime_friction itself, with this sample's temperature and tau_l = tau - r
+        // (the runtime convention).
+        const double x = terms.any() ? runtime::runtime_friction(fs, j, dq, dq_des(j, k), hold,
+                                                                 temp, log.tau(j, k) - r)
                                      : runtime::runtime_friction(fs, j, dq, dq_des(j, k), hold);
+        const double dT = band_t && std::isfinite(temp) ? temp - p.reference_temperature : 0.0;
+        const double up = std::max(0.0, s_up + k_up * dT),
+                     down = std::max(0.0, s_down + k_down * dT);
         const bool rest = std::abs(dq) < eps;
         if (rest) {
           filtered = std::clamp(r, -down, up);
