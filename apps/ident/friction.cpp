@@ -112,6 +112,36 @@ void print_terms(const FrictionFitResult& res, const FrictionFitOptions& fo) {
   }
 }
 
+/// The header line and the parameter table: one row per joint (and side), then its parameters
+/// that are not identifiable, with the reason.
+void print_parameters(const FrictionFitResult& res, const FrictionFitOptions& fo,
+                      std::size_t n_logs, const std::string& out) {
+  const bool asym = fo.model == FrictionModelType::kAsymmetric;
+  fmt::print("friction model '{}'{}, fit {}, {} regressor, source {}, {} log(s) -> {}\n",
+             to_string(fo.model),
+             fo.terms.any() ? fmt::format(" + {}", fmt::join(friction_term_names(fo.terms), ", "))
+                            : std::string(),
+             to_string(fo.method), to_string(fo.regressor), to_string(fo.source), n_logs, out);
+  fmt::print("{:>2} {:<20} {:>4} {:>9} {:>9} {:>10} {:>10} {:>10} {:>8} {:>7} {:>6} {:>8} {}\n",
+             "j", "name", "side", "coulomb", "static", "b1", "b2", "b3", "rms", "r2", "events",
+             "eps", "identifiable");
+  for (std::size_t j = 0; j < res.file.joints.size(); ++j) {
+    const JointFriction& jf = res.file.joints[j];
+    for (int side = 0; side < (asym ? 2 : 1); ++side) {
+      const FrictionSide& s = side == 0 ? jf.params.positive : jf.params.negative;
+      fmt::print("{:>2} {:<20} {:>4} {} {} {} {} {} {} {} {:>6} {} {}\n", j + 1,
+                 side == 0 ? jf.name : "", asym ? (side == 0 ? "+" : "-") : "", cell(s.coulomb, 9),
+                 cell(s.static_friction, 9), cell(s.viscous[0], 10), cell(s.viscous[1], 10),
+                 cell(s.viscous[2], 10), cell(jf.fit.rms, 8, 3), cell(jf.fit.r2, 7, 3),
+                 jf.fit.breakaway_events,
+                 cell(res.file.velocity_deadband[static_cast<Eigen::Index>(j)], 8, 2),
+                 side == 0 ? (jf.fit.identifiable ? "yes" : "no") : "");
+    }
+    for (const auto& [param, reason] : jf.not_identifiable)
+      fmt::print("     {}: not identifiable: {}\n", param, reason);
+  }
+}
+
 }  // namespace
 
 int run_friction(const FrictionOptions& o) {
@@ -254,30 +284,7 @@ int run_friction(const FrictionOptions& o) {
   if (!o.report.empty()) outputs.add(o.report, html);
   outputs.commit();
 
-  const bool asym = fo.model == FrictionModelType::kAsymmetric;
-  fmt::print("friction model '{}'{}, fit {}, {} regressor, source {}, {} log(s) -> {}\n",
-             to_string(fo.model),
-             fo.terms.any() ? fmt::format(" + {}", fmt::join(friction_term_names(fo.terms), ", "))
-                            : std::string(),
-             to_string(fo.method), to_string(fo.regressor), to_string(fo.source), logs.size(),
-             o.out);
-  fmt::print("{:>2} {:<20} {:>4} {:>9} {:>9} {:>10} {:>10} {:>10} {:>8} {:>7} {:>6} {:>8} {}\n",
-             "j", "name", "side", "coulomb", "static", "b1", "b2", "b3", "rms", "r2", "events",
-             "eps", "identifiable");
-  for (int j = 0; j < n; ++j) {
-    const JointFriction& jf = res.file.joints[static_cast<std::size_t>(j)];
-    for (int side = 0; side < (asym ? 2 : 1); ++side) {
-      const FrictionSide& s = side == 0 ? jf.params.positive : jf.params.negative;
-      fmt::print("{:>2} {:<20} {:>4} {} {} {} {} {} {} {} {:>6} {} {}\n", j + 1,
-                 side == 0 ? jf.name : "", asym ? (side == 0 ? "+" : "-") : "", cell(s.coulomb, 9),
-                 cell(s.static_friction, 9), cell(s.viscous[0], 10), cell(s.viscous[1], 10),
-                 cell(s.viscous[2], 10), cell(jf.fit.rms, 8, 3), cell(jf.fit.r2, 7, 3),
-                 jf.fit.breakaway_events, cell(res.file.velocity_deadband[j], 8, 2),
-                 side == 0 ? (jf.fit.identifiable ? "yes" : "no") : "");
-    }
-    for (const auto& [param, reason] : jf.not_identifiable)
-      fmt::print("     {}: not identifiable: {}\n", param, reason);
-  }
+  print_parameters(res, fo, logs.size(), o.out);
 
   if (fo.terms.any()) print_terms(res, fo);
   fmt::print("{}", report::format_trust_summary(res.file, trust, "the fit's data"));

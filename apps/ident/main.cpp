@@ -215,6 +215,60 @@ void add_simulate_sensor_options(CLI::App* cmd_sim, SimulateOptions& sim) {
 }
 
 /// `ident simulate`: its options, bound to `sim`.
+/// ident simulate's friction that changes (docs/simulator.md): Stribeck dip, warm-up
+/// temperature and the coefficients it scales, load-dependent Coulomb friction.
+void add_simulate_terms_options(CLI::App* cmd_sim, SimulateOptions& sim) {
+  cmd_sim->add_flag("--stribeck", sim.stribeck,
+                    "add a Stribeck dip from static to Coulomb friction");
+  cmd_sim
+      ->add_option("--stribeck-exponent", sim.stribeck_exponent,
+                   "exponent delta of the Stribeck dip exp(-(|dq|/v_s)^delta) (default: 2, or the "
+                   "--friction-truth's)")
+      ->check(CLI::PositiveNumber);
+  cmd_sim
+      ->add_option("--temperature-start", sim.temperature_start,
+                   "joint temperature at t = 0, °C, one value or one per joint: switches the "
+                   "warm-up model and the temp<j> columns on (default: --reference-temperature)")
+      ->delimiter(',');
+  cmd_sim
+      ->add_option("--temperature-rise", sim.temperature_rise,
+                   "warm-up: T = start + rise (1 - exp(-t / warmup-time)), °C, one or per joint "
+                   "(default 0)")
+      ->delimiter(',');
+  cmd_sim
+      ->add_option("--warmup-time", sim.warmup_time,
+                   "warm-up time constant, s, one or per joint (default 600)")
+      ->delimiter(',');
+  cmd_sim
+      ->add_option("--temperature-coefficient", sim.temperature_coefficient,
+                   "k, 1/°C, one or per joint: friction scaled by 1 + k (T - T_ref), i.e. every "
+                   "parameter p gets p_T = k p (e.g. -0.01: -20 % over 20 °C)")
+      ->delimiter(',');
+  cmd_sim
+      ->add_option("--reference-temperature", sim.reference_temperature,
+                   "T_ref of --temperature-coefficient, °C")
+      ->capture_default_str();
+  cmd_sim
+      ->add_option("--load-friction", sim.load_friction,
+                   "mu, one or per joint: Coulomb friction grows by mu |tau_l| (tau_l the "
+                   "transmitted torque, tau_m - tau_f)")
+      ->delimiter(',');
+}
+
+/// ident friction's optional friction terms (docs/identification.md §10).
+void add_friction_terms_options(CLI::App* cmd_fr, FrictionOptions& fr) {
+  cmd_fr->add_option(
+      "--terms", fr.terms,
+      "optional friction terms on top of the model, comma-separated: stribeck "
+      "(low-speed curve from static to Coulomb, v_s fitted), temperature (every "
+      "parameter linear in the joint temperature, needs temp<j> columns), load "
+      "(Coulomb + mu |transmitted torque|); with --validate, a table of each term's held-out "
+      "error; docs/identification.md");
+  cmd_fr->add_option("--reference-temperature", fr.reference_temperature,
+                     "°C: reference temperature T_ref of the temperature term (default: per joint "
+                     "the mean temperature of its fit samples, to 0.1 °C)");
+}
+
 CLI::App* add_simulate_command(CLI::App& app, SimulateOptions& sim) {
   auto* cmd_sim = app.add_subcommand("simulate",
                                      "Simulate a robot (MuJoCo) with known friction, payload and "
@@ -261,41 +315,7 @@ CLI::App* add_simulate_command(CLI::App& app, SimulateOptions& sim) {
   cmd_sim->add_option("--friction-model", sim.friction_model, "form of the true friction law")
       ->check(CLI::IsMember({"paper", "odd", "asymmetric"}))
       ->capture_default_str();
-  cmd_sim->add_flag("--stribeck", sim.stribeck,
-                    "add a Stribeck dip from static to Coulomb friction");
-  cmd_sim
-      ->add_option("--stribeck-exponent", sim.stribeck_exponent,
-                   "exponent delta of the Stribeck dip exp(-(|dq|/v_s)^delta) (default: 2, or the "
-                   "--friction-truth's)")
-      ->check(CLI::PositiveNumber);
-  cmd_sim
-      ->add_option("--temperature-start", sim.temperature_start,
-                   "joint temperature at t = 0, °C, one value or one per joint: switches the "
-                   "warm-up model and the temp<j> columns on (default: --reference-temperature)")
-      ->delimiter(',');
-  cmd_sim
-      ->add_option("--temperature-rise", sim.temperature_rise,
-                   "warm-up: T = start + rise (1 - exp(-t / warmup-time)), °C, one or per joint "
-                   "(default 0)")
-      ->delimiter(',');
-  cmd_sim
-      ->add_option("--warmup-time", sim.warmup_time,
-                   "warm-up time constant, s, one or per joint (default 600)")
-      ->delimiter(',');
-  cmd_sim
-      ->add_option("--temperature-coefficient", sim.temperature_coefficient,
-                   "k, 1/°C, one or per joint: friction scaled by 1 + k (T - T_ref), i.e. every "
-                   "parameter p gets p_T = k p (e.g. -0.01: -20 % over 20 °C)")
-      ->delimiter(',');
-  cmd_sim
-      ->add_option("--reference-temperature", sim.reference_temperature,
-                   "T_ref of --temperature-coefficient, °C")
-      ->capture_default_str();
-  cmd_sim
-      ->add_option("--load-friction", sim.load_friction,
-                   "mu, one or per joint: Coulomb friction grows by mu |tau_l| (tau_l the "
-                   "transmitted torque, tau_m - tau_f)")
-      ->delimiter(',');
+  add_simulate_terms_options(cmd_sim, sim);
   cmd_sim->add_flag("--no-friction", sim.no_friction, "simulate without friction");
   cmd_sim->add_option("--payload-mass", sim.payload_mass, "payload on the tip link, kg (0: none)")
       ->check(CLI::NonNegativeNumber);
@@ -408,16 +428,7 @@ CLI::App* add_friction_command(CLI::App& app, FrictionOptions& fr) {
                    "asymmetric (separate sets for dq > 0 and dq < 0)")
       ->check(enum_choice<ident::FrictionModelType>())
       ->capture_default_str();
-  cmd_fr->add_option(
-      "--terms", fr.terms,
-      "optional friction terms on top of the model, comma-separated: stribeck "
-      "(low-speed curve from static to Coulomb, v_s fitted), temperature (every "
-      "parameter linear in the joint temperature, needs temp<j> columns), load "
-      "(Coulomb + mu |transmitted torque|); with --validate, a table of each term's held-out "
-      "error; docs/identification.md");
-  cmd_fr->add_option("--reference-temperature", fr.reference_temperature,
-                     "°C: reference temperature T_ref of the temperature term (default: per joint "
-                     "the mean temperature of its fit samples, to 0.1 °C)");
+  add_friction_terms_options(cmd_fr, fr);
   cmd_fr
       ->add_option("--loss", fr.method,
                    "fit: ls (least squares), huber or cauchy (robust, from the LS solution, scale "

@@ -84,6 +84,83 @@ std::array<double, 4> static_temperature_line(const std::vector<double>& peaks,
   return out;
 }
 
+/// The temperature coefficient of static friction on one side (column tcol; tau_s is column
+/// col): the events' holding torques `peaks` regressed on their temperatures, or Coulomb's
+/// relative slope where the events do not contradict it (header of friction_fit.hpp).
+void static_temperature(int j, int side, int col, int tcol, const FrictionFitOptions& opt,
+                        const JointAccumulator& a, const ColumnLayout& lay,
+                        const std::vector<double>& peaks, const std::vector<double>& temps,
+                        JointFitDetail& d, ColumnSelection& columns,
+                        std::vector<std::string>& notes) {
+  const bool asym = opt.model == FrictionModelType::kAsymmetric;
+  const std::vector<std::string>& names = columns.names;
+  // Temperature coefficient of static friction: the events' holding torques regressed on
+  // their temperatures (ordinary LS: too few events for a robust line); the intercept is
+  // tau_s at T_ref.
+  std::vector<double> pk, tk;
+  for (std::size_t i = 0; i < peaks.size(); ++i) {
+    if (!std::isfinite(temps[i])) continue;
+    pk.push_back(peaks[i]);
+    tk.push_back(temps[i]);
+  }
+  double spread = kNaN;
+  const auto line = static_temperature_line(pk, tk, a.shape.reference_temperature,
+                                            opt.min_temperature_spread, &spread);
+  const std::string& tname = names[static_cast<std::size_t>(tcol)];
+  // The slope Coulomb friction has, relative to its value (k_c / tau_c from the slip rows,
+  // far better determined than the events' own slope): the events' line is kept only where
+  // it contradicts that relative slope by more than 2 of its standard errors.
+  const double tau_c = d.theta[lay.base(side, 0)], k_c = d.theta[lay.temperature(side, 0)];
+  const double se_kc = d.standard_error[lay.temperature(side, 0)];
+  const bool tie = std::isfinite(line[1]) && std::isfinite(tau_c) && tau_c > 0.0 &&
+                   std::isfinite(k_c) && std::isfinite(line[0]) && line[0] > 0.0 &&
+                   std::abs(line[1] - line[0] * k_c / tau_c) <= 2.0 * line[3];
+  if (tie) {
+    // tau_s(T) = s0 (1 + (k_c / tau_c)(T - T_ref)): s0 by LS over the events with that
+    // shape, its stderr from their scatter about it.
+    const double rel = k_c / tau_c;
+    double num = 0.0, den = 0.0;
+    for (std::size_t i = 0; i < pk.size(); ++i) {
+      const double x = 1.0 + rel * (tk[i] - a.shape.reference_temperature);
+      num += x * pk[i];
+      den += x * x;
+    }
+    const double s0 = num / den;
+    double rss = 0.0;
+    for (std::size_t i = 0; i < pk.size(); ++i) {
+      const double e = pk[i] - s0 * (1.0 + rel * (tk[i] - a.shape.reference_temperature));
+      rss += e * e;
+    }
+    d.theta[col] = s0;
+    d.standard_error[col] = std::sqrt(rss / static_cast<double>(pk.size() - 1) / den);
+    d.theta[tcol] = s0 * rel;
+    d.standard_error[tcol] = std::isfinite(se_kc) ? s0 * se_kc / tau_c : kNaN;
+    columns.reasons.erase(tname);
+    notes.push_back(fmt::format(
+        "joint {}: static friction{} takes Coulomb's relative temperature slope ({:+.3g} "
+        "%/°C): "
+        "the {} breakaway events' own slope, {:.3g} ± {:.2g} N·m/°C, does not contradict it",
+        j + 1, asym ? (side == 0 ? " (+)" : " (-)") : "", 100.0 * rel, pk.size(), line[1],
+        line[3]));
+  } else if (std::isfinite(line[1])) {
+    d.theta[col] = line[0];
+    d.standard_error[col] = line[2];
+    d.theta[tcol] = line[1];
+    d.standard_error[tcol] = line[3];
+    columns.reasons.erase(tname);
+  } else {
+    d.theta[tcol] = kNaN;
+    d.standard_error[tcol] = kNaN;
+    columns.select[static_cast<std::size_t>(tcol)] = false;
+    columns.reasons[tname] =
+        pk.size() < 3
+            ? fmt::format("{} breakaway event{} with a temperature (3 needed for a slope)",
+                          pk.size(), pk.size() == 1 ? "" : "s")
+            : fmt::format("the breakaway events span {:.2g} °C ({} °C needed)", spread,
+                          opt.min_temperature_spread);
+  }
+}
+
 }  // namespace
 
 std::size_t static_friction(int j, const FrictionFitOptions& opt, const JointAccumulator& a,
@@ -175,73 +252,8 @@ std::size_t static_friction(int j, const FrictionFitOptions& opt, const JointAcc
                                 : kNaN;
     columns.reasons.erase(
         names[static_cast<std::size_t>(col)]);  // events identify it even without LS support
-    if (tcol >= 0) {
-      // Temperature coefficient of static friction: the events' holding torques regressed on
-      // their temperatures (ordinary LS: too few events for a robust line); the intercept is
-      // tau_s at T_ref.
-      std::vector<double> pk, tk;
-      for (std::size_t i = 0; i < peaks.size(); ++i) {
-        if (!std::isfinite(temps[i])) continue;
-        pk.push_back(peaks[i]);
-        tk.push_back(temps[i]);
-      }
-      double spread = kNaN;
-      const auto line = static_temperature_line(pk, tk, a.shape.reference_temperature,
-                                                opt.min_temperature_spread, &spread);
-      const std::string& tname = names[static_cast<std::size_t>(tcol)];
-      // The slope Coulomb friction has, relative to its value (k_c / tau_c from the slip rows,
-      // far better determined than the events' own slope): the events' line is kept only where
-      // it contradicts that relative slope by more than 2 of its standard errors.
-      const double tau_c = d.theta[lay.base(side, 0)], k_c = d.theta[lay.temperature(side, 0)];
-      const double se_kc = d.standard_error[lay.temperature(side, 0)];
-      const bool tie = std::isfinite(line[1]) && std::isfinite(tau_c) && tau_c > 0.0 &&
-                       std::isfinite(k_c) && std::isfinite(line[0]) && line[0] > 0.0 &&
-                       std::abs(line[1] - line[0] * k_c / tau_c) <= 2.0 * line[3];
-      if (tie) {
-        // tau_s(T) = s0 (1 + (k_c / tau_c)(T - T_ref)): s0 by LS over the events with that
-        // shape, its stderr from their scatter about it.
-        const double rel = k_c / tau_c;
-        double num = 0.0, den = 0.0;
-        for (std::size_t i = 0; i < pk.size(); ++i) {
-          const double x = 1.0 + rel * (tk[i] - a.shape.reference_temperature);
-          num += x * pk[i];
-          den += x * x;
-        }
-        const double s0 = num / den;
-        double rss = 0.0;
-        for (std::size_t i = 0; i < pk.size(); ++i) {
-          const double e = pk[i] - s0 * (1.0 + rel * (tk[i] - a.shape.reference_temperature));
-          rss += e * e;
-        }
-        d.theta[col] = s0;
-        d.standard_error[col] = std::sqrt(rss / static_cast<double>(pk.size() - 1) / den);
-        d.theta[tcol] = s0 * rel;
-        d.standard_error[tcol] = std::isfinite(se_kc) ? s0 * se_kc / tau_c : kNaN;
-        columns.reasons.erase(tname);
-        notes.push_back(fmt::format(
-            "joint {}: static friction{} takes Coulomb's relative temperature slope ({:+.3g} "
-            "%/°C): "
-            "the {} breakaway events' own slope, {:.3g} ± {:.2g} N·m/°C, does not contradict it",
-            j + 1, asym ? (side == 0 ? " (+)" : " (-)") : "", 100.0 * rel, pk.size(), line[1],
-            line[3]));
-      } else if (std::isfinite(line[1])) {
-        d.theta[col] = line[0];
-        d.standard_error[col] = line[2];
-        d.theta[tcol] = line[1];
-        d.standard_error[tcol] = line[3];
-        columns.reasons.erase(tname);
-      } else {
-        d.theta[tcol] = kNaN;
-        d.standard_error[tcol] = kNaN;
-        columns.select[static_cast<std::size_t>(tcol)] = false;
-        columns.reasons[tname] =
-            pk.size() < 3
-                ? fmt::format("{} breakaway event{} with a temperature (3 needed for a slope)",
-                              pk.size(), pk.size() == 1 ? "" : "s")
-                : fmt::format("the breakaway events span {:.2g} °C ({} °C needed)", spread,
-                              opt.min_temperature_spread);
-      }
-    }
+    if (tcol >= 0)
+      static_temperature(j, side, col, tcol, opt, a, lay, peaks, temps, d, columns, notes);
   }
   return used_events;
 }
