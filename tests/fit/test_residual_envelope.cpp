@@ -159,9 +159,9 @@ Log with_pulse(Log log, int j, double t0, double duration, double peak) {
 
 /// Start of the first `duration` s window after 5 s where joint j is moving (|dq| >= 20 eps) or
 /// at rest (|dq| < eps) throughout, with `duration` s of the same before and after.
-double find_window(const Log& log, int j, double eps, bool moving, double duration) {
-  // At rest the detector's rest bound applies after 3/K in the deadband (K = 25 1/s here).
-  const double settle = moving ? 0.0 : 3.0 / 25.0;
+double find_window(const Log& log, int j, double eps, bool moving, double duration, double K) {
+  // At rest the detector's rest bound applies after 3/K in the deadband.
+  const double settle = moving ? 0.0 : 3.0 / K;
   std::size_t start = 0;
   bool in = false;
   for (std::size_t k = 0; k < log.n_samples(); ++k) {
@@ -396,7 +396,7 @@ TEST_CASE("envelope is robust: a contact in the fit log moves the max, not the b
       // -10 N·m there, and the detector sees only what goes beyond its static friction (14.6 N·m;
       // a 50 N, 50 ms push stays inside it).
       const double peak = moving ? 25.0 : 80.0;
-      const double t0 = find_window(f.log, j, eps, moving, duration);
+      const double t0 = find_window(f.log, j, eps, moving, duration, f.file.observer_gain[j]);
       REQUIRE(std::isfinite(t0));
       const Log hit = with_pulse(f.log, j, t0, duration, peak);
       const EnvelopeResult env = residual_envelope(f.model, f.file, {&hit});
