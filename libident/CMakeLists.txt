@@ -16,8 +16,9 @@ add_library(ident::core ALIAS ident_core)
 # OpenMP in its one source file. For the offline side (io, offline, fit, payload); the runtime
 # detector does not link it. Without an OpenMP runtime (a clang without libomp) loops run serially.
 find_package(OpenMP COMPONENTS CXX)
-add_library(ident_parallel src/core/parallel.cpp)
+add_library(ident_parallel src/core/parallel.cpp src/core/memory.cpp)
 target_sources(ident_parallel PUBLIC FILE_SET HEADERS BASE_DIRS include FILES
+  include/ident/core/memory.hpp
   include/ident/core/parallel.hpp)
 target_link_libraries(ident_parallel PRIVATE ident_warnings)
 if(OpenMP_CXX_FOUND)

@@ -6,7 +6,6 @@
 
 #include <cctype>
 #if defined(__GLIBC__)
-#include <malloc.h>
 #endif
 #include <cstdio>
 #include <optional>
@@ -22,6 +21,7 @@
 #include "validate_options.hpp"
 #include "ident/core/atomic_file.hpp"
 #include "ident/core/error.hpp"
+#include "ident/core/memory.hpp"
 #include "ident/core/parallel.hpp"
 #include "ident/observe/fit_method.hpp"
 #include "ident/observe/friction_source.hpp"
@@ -1085,25 +1085,8 @@ std::optional<int> parse_command_line(CLI::App& app, int argc, char** argv, std:
 
 }  // namespace
 
-namespace {
-
-/// The fits allocate and free one n x N matrix per stage and log. glibc serves blocks above
-/// 128 kB (its default, raised dynamically) with their own mmap, returned to the kernel on
-/// free, so each stage's matrix page-faults its memory in afresh: on a 600k-row log that was a
-/// quarter of the CPU time (docs/performance.md). Serving blocks up to 32 MB (the most glibc
-/// allows) from the heap and keeping freed memory in it lets a stage reuse what the previous
-/// one freed; the peak RSS does not change (measured).
-void keep_freed_memory() {
-#if defined(__GLIBC__)
-  mallopt(M_MMAP_THRESHOLD, 32 * 1024 * 1024);
-  mallopt(M_TRIM_THRESHOLD, 1024 * 1024 * 1024);
-#endif
-}
-
-}  // namespace
-
 int main(int argc, char** argv) {
-  keep_freed_memory();
+  ident::tune_heap_for_large_data();      // docs/performance.md: fewer page faults in the fits
   ident::remove_temporaries_on_signal();  // SIGINT/SIGTERM: no partial output, no temporary file
                                           // left
   CLI::App app{

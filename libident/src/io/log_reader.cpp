@@ -20,14 +20,16 @@
 #include <utility>
 
 #include "ident/core/error.hpp"
+#include "ident/core/memory.hpp"
 #include "ident/core/parallel.hpp"
 #include "ident/io/column_names.hpp"
 
-// Design. The file is mapped whole (MAP_POPULATE; read() into one buffer for pipes and the like),
-// then scanned once, line by line (memchr for '\n'). A data row is split on ',' in place; only
-// the cells mapped to one of our columns are parsed (std::from_chars behind an exact fast path),
-// scaled, checked and stored straight into the Log's final buffers, which are allocated once from
-// an upper bound of the row count (the number of '\n' left) and shrunk in place at the end.
+// Design. The file is mapped whole (MAP_POPULATE below LogOptions::stream_from_bytes, page-ins per
+// piece above, so that the pages read are dropped again; read() into one buffer for pipes and the
+// like), then scanned once, line by line (memchr for '\n'). A data row is split on ',' in place;
+// only the cells mapped to one of our columns are parsed (std::from_chars behind an exact fast
+// path), scaled, checked and stored straight into the Log's final buffers, which are allocated once
+// from an upper bound of the row count (the number of '\n' left) and shrunk in place at the end.
 // Nothing is allocated per row or cell; messages are built on the error path only. Currents are
 // multiplied by the drive gain as they are stored; dq is differentiated and the time steps
 // summarised after the pass. Any error throws before the Log is returned, so nothing half-read
@@ -50,20 +52,11 @@ std::size_t kind_index(ColumnKind k) { return static_cast<std::size_t>(k); }
 // ---------------------------------------------------------------------------------------------
 // File and lines
 
-// Big output buffers are advised to use transparent huge pages: the reader fills hundreds of MB
-// once, and on some virtual machines every 4 KiB first-touch fault costs ~15 us.
-void advise_huge_pages(const void* p, std::size_t bytes) {
-  if (bytes < (std::size_t{4} << 20)) return;
-  const auto page = static_cast<std::uintptr_t>(::sysconf(_SC_PAGESIZE));
-  const auto b = (reinterpret_cast<std::uintptr_t>(p) + page - 1) & ~(page - 1);
-  const auto e = (reinterpret_cast<std::uintptr_t>(p) + bytes) & ~(page - 1);
-  if (e > b) (void)::madvise(reinterpret_cast<void*>(b), e - b, MADV_HUGEPAGE);
-}
-
 // The whole file in memory: mapped (regular files, pre-faulted), or read (pipes and the like).
 class FileView {
  public:
-  explicit FileView(const std::string& path) {
+  /// Files of `stream_from` bytes and more are streamed (see streamed()).
+  FileView(const std::string& path, std::size_t stream_from) {
     const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
     if (fd < 0) throw_input_error(path, 0, 0, std::string("cannot open: ") + std::strerror(errno));
     struct stat st {};
@@ -78,13 +71,17 @@ class FileView {
         ::close(fd);
         return;
       }
-      void* m = ::mmap(nullptr, size_, PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, 0);
+      streamed_ = size_ >= stream_from;
+      piece_ = std::clamp(stream_from / 8, kMinPieceBytes, kMaxPieceBytes);
+      void* m =
+          ::mmap(nullptr, size_, PROT_READ, MAP_PRIVATE | (streamed_ ? 0 : MAP_POPULATE), fd, 0);
       if (m != MAP_FAILED) {
         ::close(fd);
         map_ = m;
         data_ = static_cast<const char*>(m);
         return;
       }
+      streamed_ = false;
     }
     read_all(path, fd, S_ISREG(st.st_mode) ? size_ : 0);
     ::close(fd);
@@ -97,6 +94,17 @@ class FileView {
 
   [[nodiscard]] const char* data() const { return data_; }
   [[nodiscard]] std::size_t size() const { return size_; }
+
+  /// A big mapped file is read piece by piece: each piece's pages are brought in before it is
+  /// read (`bring_in`) and dropped after (`drop`), so the process holds the pieces in flight,
+  /// not the whole file (a 10M-row log is 1.9 GB). Dropped pages come back from the page cache,
+  /// unchanged, if a later pass reads them again. Both are no-ops for smaller files (mapped
+  /// pre-faulted) and for read() buffers.
+  [[nodiscard]] bool streamed() const { return streamed_; }
+  /// The largest piece a streamed file is cut into.
+  [[nodiscard]] std::size_t piece_bytes() const { return piece_; }
+  void bring_in(const char* b, const char* e) const { advise(b, e, kBringIn); }
+  void drop(const char* b, const char* e) const { advise(b, e, MADV_DONTNEED); }
 
  private:
   void read_all(const std::string& path, int fd, std::size_t hint) {
@@ -123,6 +131,27 @@ class FileView {
     data_ = buf_.get();
   }
 
+  // Whole pages touching [b, e): a page shared with a neighbouring piece may be dropped while
+  // that piece is read; it then faults back in with the same bytes.
+  void advise(const char* b, const char* e, int advice) const {
+    if (!streamed_ || advice < 0 || e <= b) return;
+    const auto page = static_cast<std::uintptr_t>(::sysconf(_SC_PAGESIZE));
+    const auto lo = reinterpret_cast<std::uintptr_t>(b) & ~(page - 1);
+    const auto hi = (reinterpret_cast<std::uintptr_t>(e) + page - 1) & ~(page - 1);
+    // NOLINTNEXTLINE(performance-no-int-to-ptr): the mapping's own addresses
+    (void)::madvise(reinterpret_cast<void*>(lo), hi - lo, advice);
+  }
+
+#if defined(MADV_POPULATE_READ)
+  static constexpr int kBringIn = MADV_POPULATE_READ;  // Linux 5.14: one call, no page faults
+#else
+  static constexpr int kBringIn = -1;  // older headers: the pages fault in as they are read
+#endif
+  static constexpr std::size_t kMinPieceBytes = std::size_t{4} << 20;
+  static constexpr std::size_t kMaxPieceBytes = std::size_t{32} << 20;
+
+  bool streamed_ = false;
+  std::size_t piece_ = kMaxPieceBytes;
   void* map_ = nullptr;
   std::unique_ptr<char[]> buf_;
   const char* data_ = nullptr;
@@ -1169,22 +1198,25 @@ PassResult parse_rows(const Layout& L, const std::vector<Slot>& slots, const Row
 
 // The data rows [begin, end) cut into chunks at line ends for the parallel pass: a few per thread
 // (parallel_for hands them out as threads come free), each of at least 4 MB; one chunk for a
-// small file or one thread. The lines per chunk (a last line without '\n' counts) and the '\n's
-// in all, counted in parallel: they also bound the number of rows.
+// small file or one thread. A streamed file (FileView::streamed) is cut into pieces of at most
+// FileView::piece_bytes whatever the threads, each brought in, counted and dropped here, and again
+// when it is parsed. The lines per chunk (a last line without '\n' counts) and the '\n's in all,
+// counted in parallel: they also bound the number of rows.
 struct RowChunks {
   std::vector<const char*> cut;    // chunk c is [cut[c], cut[c + 1]), each cut just past a '\n'
   std::vector<std::size_t> lines;  // lines of chunk c
   std::size_t newlines = 0;        // '\n' in [begin, end)
 };
 
-RowChunks split_rows(const char* begin, const char* end) {
+RowChunks split_rows(const FileView& file, const char* begin, const char* end) {
   constexpr std::size_t kMinChunkBytes = std::size_t{4} << 20;
   const std::size_t bytes = static_cast<std::size_t>(end - begin);
   const int threads = thread_count();
-  const auto chunks =
-      threads < 2 ? std::size_t{1}
-                  : static_cast<std::size_t>(std::clamp<std::ptrdiff_t>(
-                        static_cast<std::ptrdiff_t>(bytes / kMinChunkBytes), 1, 4 * threads));
+  const std::size_t for_threads = threads < 2 ? 1 : 4 * static_cast<std::size_t>(threads);
+  const std::size_t piece = file.piece_bytes();
+  const std::size_t for_memory = file.streamed() ? (bytes + piece - 1) / piece : 1;
+  const std::size_t chunks =
+      std::clamp<std::size_t>(bytes / kMinChunkBytes, 1, std::max(for_threads, for_memory));
   RowChunks rc;
   rc.cut.assign(chunks + 1, end);
   rc.cut[0] = begin;
@@ -1200,8 +1232,10 @@ RowChunks split_rows(const char* begin, const char* end) {
       const auto cs = static_cast<std::size_t>(c);
       const char* cb = rc.cut[cs];
       const char* ce = rc.cut[cs + 1];
+      file.bring_in(cb, ce);
       newlines[cs] = static_cast<std::size_t>(std::count(cb, ce, '\n'));  // vectorised
       rc.lines[cs] = newlines[cs] + (ce > cb && ce[-1] != '\n' ? 1 : 0);
+      file.drop(cb, ce);
     }
   });
   for (std::size_t n : newlines) rc.newlines += n;
@@ -1216,9 +1250,9 @@ RowChunks split_rows(const char* begin, const char* end) {
 // step not forward across two chunks returns false without a note: the serial pass then reads
 // the file again from the first row and reports, drops or notes exactly what it always did.
 // Writes only the sample buffers.
-bool parse_rows_parallel(const Layout& L, const std::vector<Slot>& slots, const RowPlan& plan,
-                         std::size_t t_slot, const RowChunks& rc, const Line& first_row, Log& log,
-                         PassResult& pass) {
+bool parse_rows_parallel(const FileView& file, const Layout& L, const std::vector<Slot>& slots,
+                         const RowPlan& plan, std::size_t t_slot, const RowChunks& rc,
+                         const Line& first_row, Log& log, PassResult& pass) {
   const std::size_t chunks = rc.lines.size();
   if (chunks < 2) return false;
   const std::vector<const char*>& cut = rc.cut;
@@ -1230,6 +1264,7 @@ bool parse_rows_parallel(const Layout& L, const std::vector<Slot>& slots, const 
     for (std::ptrdiff_t c = b; c < e; ++c) {
       const auto cs = static_cast<std::size_t>(c);
       if (lines[cs] == 0) continue;
+      file.bring_in(cut[cs], cut[cs + 1]);
       try {
         RowPlan shifted = plan;
         for (std::size_t i = 0; i < shifted.dst_of.size(); ++i)
@@ -1246,6 +1281,7 @@ bool parse_rows_parallel(const Layout& L, const std::vector<Slot>& slots, const 
       } catch (const std::exception&) {
         ok[cs] = 0;  // the serial pass throws it again, with every earlier row's checks
       }
+      file.drop(cut[cs], cut[cs + 1]);
     }
   });
   for (std::size_t c = 0; c < chunks; ++c) {
@@ -1299,7 +1335,7 @@ Log read_log(const std::string& path, const LogOptions& opts) {
   const int n = opts.n_joints;
   const bool header_mode = opts.columns != nullptr ? opts.columns->header : true;
 
-  const FileView file(path);
+  const FileView file(path, opts.stream_from_bytes);
   const char* begin = file.data();
   const char* end = begin + file.size();
   if (file.size() >= 3 && std::memcmp(begin, "\xEF\xBB\xBF", 3) == 0) begin += 3;
@@ -1318,7 +1354,7 @@ Log read_log(const std::string& path, const LogOptions& opts) {
   LineCursor cursor = start.after_first;
   const bool cut_last = cut_incomplete_last_line(layout, slots, begin, end, cursor);
   // Upper bound of the number of data rows: the lines from the first row on.
-  const RowChunks chunks = split_rows(first_row.b, cursor.end());
+  const RowChunks chunks = split_rows(file, first_row.b, cursor.end());
   const std::size_t capacity = 2 + chunks.newlines;
   const bool have_dq = allocate_buffers(table, n, capacity, log);
   const RowPlan plan = plan_rows(slots, opts, log);
@@ -1326,7 +1362,7 @@ Log read_log(const std::string& path, const LogOptions& opts) {
   PassResult pass;
   // The parallel pass reads only data rows: the last line it saw is the last row.
   std::size_t lines_seen = 0;
-  if (parse_rows_parallel(layout, slots, plan, t_slot, chunks, first_row, log, pass)) {
+  if (parse_rows_parallel(file, layout, slots, plan, t_slot, chunks, first_row, log, pass)) {
     lines_seen = pass.last_line;
   } else {
     pass = parse_rows(layout, slots, plan, t_slot, cursor, first_row, log, log.t.data());

@@ -1,0 +1,41 @@
+#pragma once
+// The process's heap policy for the offline commands (docs/performance.md "Memory the stages
+// reuse, in huge pages"). The fits allocate one n x N matrix per stage and log, tens to hundreds
+// of MB each, and touch every byte once; what that costs is the kernel's first-touch page faults,
+// not the arithmetic (a third of the CPU time of `ident friction` on a 600k-row log, measured on
+// a virtual machine where a 4 KiB fault costs ~7 us). Not for the runtime detector, which
+// allocates nothing per cycle.
+
+#include <cstddef>
+#include <cstdint>
+
+namespace ident {
+
+/// What tune_heap_for_large_data() did, for the record (docs and tests).
+struct HeapTuning {
+  bool keeps_freed_memory = false;    ///< glibc: blocks up to 32 MB from one heap, kept when freed
+  std::size_t huge_page_bytes = 0;    ///< heap range advised for transparent huge pages (0: none)
+};
+
+/// Call once at the start of a process, before large allocations and before any thread starts:
+/// 1. blocks up to 32 MB (glibc's maximum mmap threshold) come from the heap and freed memory is
+///    kept there (trim threshold 1 GB), so a stage reuses the pages the previous one freed
+///    instead of faulting fresh ones in; worker threads allocate from the same heap (one arena:
+///    the parallel loops allocate per chunk, not per item, so they do not wait on its lock), so
+///    what one thread frees another reuses;
+/// 2. the heap is grown once by `reserve` bytes of address space (not memory: nothing is
+///    touched, the RSS does not change) advised MADV_HUGEPAGE, and given back to malloc, so the
+///    first touch of that range maps 2 MiB pages: 512 times fewer faults. Skipped when the
+///    kernel's transparent huge pages are "never", under strict overcommit (the range would be
+///    charged as committed memory), when `reserve` exceeds a quarter of the physical memory
+///    (then that quarter is used), or without glibc.
+/// Results do not depend on it; it is a no-op on other C libraries and under sanitizers that
+/// replace malloc.
+HeapTuning tune_heap_for_large_data(std::size_t reserve = SIZE_MAX);
+
+/// Advises [p, p + bytes) for transparent huge pages before its first touch (whole 2 MiB pages
+/// inside it only); blocks under 4 MiB are left alone. For large buffers a caller allocates
+/// itself (the log reader's matrices); errors are ignored (it is advice).
+void advise_huge_pages(const void* p, std::size_t bytes);
+
+}  // namespace ident
