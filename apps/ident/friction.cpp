@@ -142,14 +142,8 @@ void print_parameters(const FrictionFitResult& res, const FrictionFitOptions& fo
   }
 }
 
-}  // namespace
-
-int run_friction(const FrictionOptions& o) {
-  const RobotModel model = RobotModel::load(o.robot);
-  const int n = model.dof();
-  if (o.logs.empty()) throw InputError("--log: at least one log is needed");
-  if (o.out.empty()) throw InputError("--out: an output file is needed");
-
+/// The fit's options from the command line, every value checked (InputError naming the flag).
+FrictionFitOptions fit_options(const FrictionOptions& o, int n) {
   FrictionFitOptions fo;
   fo.model = flag_enum<FrictionModelType>("--friction-model", o.model);
   fo.method = flag_enum<FitMethod>("--method", o.method);
@@ -197,6 +191,18 @@ int run_friction(const FrictionOptions& o) {
     throw InputError(fmt::format("--min-rest: must be > 0 s, got {}", o.min_rest));
   fo.lookahead = o.lookahead;
   fo.breakaway.min_rest = o.min_rest;
+  return fo;
+}
+
+}  // namespace
+
+int run_friction(const FrictionOptions& o) {
+  const RobotModel model = RobotModel::load(o.robot);
+  const int n = model.dof();
+  if (o.logs.empty()) throw InputError("--log: at least one log is needed");
+  if (o.out.empty()) throw InputError("--out: an output file is needed");
+
+  const FrictionFitOptions fo = fit_options(o, n);
 
   const LogInput input(model, o.columns, o.allow_nan, o.skip_rows, o.drop_invalid_rows);
   Notes notes;

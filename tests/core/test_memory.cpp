@@ -46,16 +46,18 @@ Vma vma_of(const void* p) {
 
 }  // namespace
 
-TEST_CASE("tune_heap_for_large_data: a large block afterwards lies in a range advised for huge pages",
-          "[core][memory]") {
+TEST_CASE(
+    "tune_heap_for_large_data: a large block afterwards lies in a range advised for huge pages",
+    "[core][memory]") {
   const ident::HeapTuning done = ident::tune_heap_for_large_data(std::size_t{256} << 20);
   if (!std::ifstream("/proc/self/smaps")) {
     WARN("skipped: no /proc/self/smaps");
     return;
   }
   if (done.huge_page_bytes == 0) {
-    WARN("skipped: no heap reservation here (another C library, a sanitizer's malloc, "
-         "transparent huge pages off, or strict overcommit)");
+    WARN(
+        "skipped: no heap reservation here (another C library, a sanitizer's malloc, "
+        "transparent huge pages off, or strict overcommit)");
     return;
   }
   CHECK(done.keeps_freed_memory);

@@ -13,8 +13,8 @@ namespace ident {
 
 /// What tune_heap_for_large_data() did, for the record (docs and tests).
 struct HeapTuning {
-  bool keeps_freed_memory = false;    ///< glibc: blocks up to 32 MB from one heap, kept when freed
-  std::size_t huge_page_bytes = 0;    ///< heap range advised for transparent huge pages (0: none)
+  bool keeps_freed_memory = false;  ///< glibc: blocks up to 32 MB from one heap, kept when freed
+  std::size_t huge_page_bytes = 0;  ///< heap range advised for transparent huge pages (0: none)
 };
 
 /// Call once at the start of a process, before large allocations and before any thread starts:
