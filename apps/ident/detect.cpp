@@ -10,6 +10,7 @@
 #include "commands.hpp"
 #include "log_input.hpp"
 #include "notes.hpp"
+#include "progress.hpp"
 #include "detect_options.hpp"
 #include "ident/core/atomic_file.hpp"
 #include "ident/core/error.hpp"
@@ -389,12 +390,15 @@ int run_detect(const DetectOptions& o) {
   DetectorSetup s = setup_detector(o, model, notes);
   const LogInput input(model, o.columns, o.allow_nan, o.skip_rows, o.drop_invalid_rows);
   if (!o.columns.empty()) s.inputs.push_back(o.columns);
+  Progress progress;
+  progress.stage(reading(o.log, 0, 1));
   const Log log = input.read(o.log);
   notes.add_dropped_rows(log);
   if (s.df.config.mode == runtime::DetectorMode::kJointTorque && !log.has_tau_j)
     throw InputError(o.log + ": --mode joint-torque needs tau_j<j> columns");
   std::vector<Log> calibration;
   for (const auto& p : o.calibration_logs) {
+    progress.stage(reading(p, calibration.size(), o.calibration_logs.size()));
     calibration.push_back(input.read(p));
     notes.add_dropped_rows(calibration.back());
     s.inputs.push_back(p);
@@ -403,17 +407,22 @@ int run_detect(const DetectOptions& o) {
   std::vector<const Log*> calibration_ptrs;
   for (const Log& l : calibration) calibration_ptrs.push_back(&l);
   note_missing_temperature(s, calibration_ptrs, o.calibration_logs, notes);
+  if (!calibration.empty()) progress.stage("thresholds from the calibration logs");
   const std::string source = choose_thresholds(o, model, calibration, s, notes);
   s.df.quiet_time = o.quiet_time;
 
+  progress.stage("replaying " + o.log + " through the detector");
   runtime::Detector det(model, s.friction, s.df.config);
   const runtime::ReplayResult r = runtime::replay(det, log, o.quiet_time);
   DetectionSummary summary;
   summary.source = source;
   summary.sensitivity = runtime::detection_sensitivity(model, s.df.config.thresholds, log);
+  if (!calibration.empty()) progress.stage("counting false alarms on the calibration logs");
   summary.false_alarms = count_false_alarms(det, calibration, o.quiet_time);
 
+  progress.stage("writing");
   write_outputs(o, model, log, r, s, summary);
+  progress.clear();
   print_summary(o, model, log, r, s.df.config.thresholds, summary, s.calibration_screen);
   if (r.faults) {
     notes.add(

@@ -19,6 +19,7 @@
 #include "ident/excite/information.hpp"
 #include "log_input.hpp"
 #include "notes.hpp"
+#include "progress.hpp"
 #include "on_off.hpp"
 
 namespace ident::app {
@@ -198,9 +199,11 @@ int run_dynamics(const DynamicsOptions& o) {
 
   const LogInput input(model, o.columns, o.allow_nan, o.skip_rows, o.drop_invalid_rows);
   Notes notes;
+  Progress progress;
   auto read_all = [&](const std::vector<std::string>& paths) {
     std::vector<Log> out;
     for (const std::string& p : paths) {
+      progress.stage(reading(p, out.size(), paths.size()));
       out.push_back(input.read(p));
       if (timing == TorqueTiming::kHeld) center_held_torque(out.back());
     }
@@ -217,6 +220,8 @@ int run_dynamics(const DynamicsOptions& o) {
   // The velocity window: given, or chosen by cross-validation over time on the fit logs.
   std::optional<VelocityWindowChoice> window;
   if (windows.size() > 1) {
+    progress.stage(fmt::format("choosing the velocity window ({} candidates, cross-validated)",
+                               windows.size()));
     window = choose_velocity_window(model, logs, fo, windows);
     fo.velocity_window = window->window;
   }
@@ -224,6 +229,7 @@ int run_dynamics(const DynamicsOptions& o) {
   // Drive gains first (docs/dynamics.md §5): every current log's torque is then rescaled by them.
   std::optional<DriveGainResult> gains;
   if (!plogs.empty()) {
+    progress.stage("calibrating the drive gains on the payload logs");
     gains = calibrate_drive_gains(model, logs, plogs, o.payload_mass, fo);
     for (std::vector<Log>* set : {&logs, &vlogs}) {
       for (Log& log : *set) {
@@ -232,6 +238,10 @@ int run_dynamics(const DynamicsOptions& o) {
     }
   }
 
+  std::size_t rows = 0;
+  for (const Log& l : logs) rows += l.n_samples();
+  progress.stage(fmt::format("fitting the rigid-body parameters on {} log{} ({} rows)", logs.size(),
+                             logs.size() == 1 ? "" : "s", rows));
   const DynamicsFitResult res = fit_dynamics(model, logs, fo);
 
   // Outputs: R2.robot.yaml, the corrected URDF and the base-parameter YAML beside it.
@@ -255,6 +265,7 @@ int run_dynamics(const DynamicsOptions& o) {
   std::vector<PredictionSeries> series_nominal, series_corrected;
   const bool plots = !o.report.empty();
   if (!vlogs.empty()) {
+    progress.stage("predicting the held-out logs");
     val_nominal = predict_dynamics(model, vlogs, res.nominal, fo, res.slip_speed,
                                    plots ? &series_nominal : nullptr);
     val_corrected = predict_dynamics(model, vlogs, res.corrected, fo, res.slip_speed,
@@ -271,7 +282,9 @@ int run_dynamics(const DynamicsOptions& o) {
     outputs.add(o.report, format_dynamics_report(di, val_nominal, val_corrected, o.validate,
                                                  {&series_nominal, &series_corrected,
                                                   o.validate.empty() ? "" : o.validate[0]}));
+  progress.stage("writing");
   outputs.commit();
+  progress.clear();
 
   notes.set_logs(o.logs);
   for (const std::string& note : model.notes()) notes.add(note);

@@ -20,6 +20,7 @@
 #include "commands.hpp"
 #include "log_input.hpp"
 #include "notes.hpp"
+#include "progress.hpp"
 #include "ident/io/column_map.hpp"
 #include "ident/io/log_reader.hpp"
 #include "ident/model/robot_model.hpp"
@@ -206,8 +207,10 @@ int run_friction(const FrictionOptions& o) {
 
   const LogInput input(model, o.columns, o.allow_nan, o.skip_rows, o.drop_invalid_rows);
   Notes notes;
+  Progress progress;
   std::vector<Log> logs;
   for (const std::string& path : o.logs) {
+    progress.stage(reading(path, logs.size(), o.logs.size()));
     logs.push_back(input.read(path));
     if (fo.source == FrictionSource::kTorqueSensor && !logs.back().has_tau_j) {
       throw InputError(
@@ -217,7 +220,12 @@ int run_friction(const FrictionOptions& o) {
     }
   }
 
+  std::size_t rows = 0;
+  for (const Log& l : logs) rows += l.n_samples();
+  progress.stage(fmt::format("fitting friction on {} log{} ({} rows)", logs.size(),
+                             logs.size() == 1 ? "" : "s", rows));
   FrictionFitResult res = fit_friction(model, logs, fo);
+  progress.stage("residual envelope of the fit logs (the default detection thresholds)");
   res.file.read = LogReadOptions{o.columns, o.skip_rows, o.allow_nan, o.drop_invalid_rows};
   res.file.robot = o.robot;
   const EnvelopeResult envelope = add_envelope(model, logs, fo, o.envelope_quantile, res.file);
@@ -232,7 +240,10 @@ int run_friction(const FrictionOptions& o) {
 
   // Everything is computed before anything is written: a failure leaves no partial output.
   std::vector<Log> vlogs;
-  for (const std::string& path : o.validate) vlogs.push_back(input.read(path));
+  for (const std::string& path : o.validate) {
+    progress.stage(reading(path, vlogs.size(), o.validate.size()));
+    vlogs.push_back(input.read(path));
+  }
   for (const Log& l : logs) notes.add_dropped_rows(l);
   for (const Log& l : vlogs) notes.add_dropped_rows(l);
   if (fo.terms.temperature) {
@@ -248,6 +259,7 @@ int run_friction(const FrictionOptions& o) {
   for (const Log& l : logs) fit_logs.push_back(&l);
   for (const Log& l : vlogs) held_out.push_back(&l);
   const bool evaluate = !o.validate.empty() || !o.report.empty() || !o.metrics.empty();
+  if (evaluate) progress.stage("evaluating the fit on its logs and the held-out ones");
   const std::vector<report::LogEvaluation> evals =
       evaluate ? report::evaluate_logs(model, res.file, fit_logs, held_out,
                                        EvaluateOptions{fo.lookahead, 5.0})
@@ -255,7 +267,10 @@ int run_friction(const FrictionOptions& o) {
   // Model selection help: with terms and held-out logs, how much each term lowers the error.
   TermSelection selection;
   const bool select = fo.terms.any() && !held_out.empty();
-  if (select) selection = compare_terms(model, logs, held_out, fo, res.file);
+  if (select) {
+    progress.stage("comparing the friction terms on the held-out logs");
+    selection = compare_terms(model, logs, held_out, fo, res.file);
+  }
   const auto trust = assess_friction(res.file, speeds_seen(fit_logs), velocity_limits(model));
   std::string html;
   if (!o.report.empty()) {
@@ -288,7 +303,9 @@ int run_friction(const FrictionOptions& o) {
                                (select ? report::format_term_selection_yaml(res.file, selection)
                                        : std::string()));
   if (!o.report.empty()) outputs.add(o.report, html);
+  progress.stage("writing");
   outputs.commit();
+  progress.clear();
 
   print_parameters(res, fo, logs.size(), o.out);
 

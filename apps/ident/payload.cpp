@@ -12,6 +12,7 @@
 #include "commands.hpp"
 #include "log_input.hpp"
 #include "notes.hpp"
+#include "progress.hpp"
 #include "ident/core/atomic_file.hpp"
 #include "ident/core/error.hpp"
 #include "ident/fit/friction_fit.hpp"
@@ -339,14 +340,22 @@ int run_payload(const PayloadOptions& o) {
                     {o.columns, o.skip_rows, o.allow_nan, o.drop_invalid_rows});
   const LogInput input(model, o.columns, o.allow_nan, o.skip_rows, o.drop_invalid_rows);
   std::vector<Log> logs;
-  for (const std::string& path : o.logs) logs.push_back(input.read(path));
+  Progress progress;
+  for (const std::string& path : o.logs) {
+    progress.stage(reading(path, logs.size(), o.logs.size()));
+    logs.push_back(input.read(path));
+  }
   Notes notes;
   notes.set_logs(o.logs);
   for (const Log& l : logs) notes.add_dropped_rows(l);
 
+  progress.stage(
+      fmt::format("fitting the payload on {} log{}", logs.size(), logs.size() == 1 ? "" : "s"));
   const PayloadFits fits = run_fits(model, logs, friction, fo, both);
   std::vector<report::PayloadLogEvaluation> evals;
+  if (!o.report.empty() || !o.metrics.empty()) progress.stage("evaluating and writing");
   write_outputs(o, model, fits, report_and_metrics(o, model, friction, fits, logs, evals));
+  progress.clear();
   for (const std::string& note : fits.main.notes) notes.add(note);
   if (fits.cross) {
     for (const std::string& note : fits.cross->notes) notes.add(note, " (static)");

@@ -9,6 +9,7 @@
 #include "commands.hpp"
 #include "log_input.hpp"
 #include "notes.hpp"
+#include "progress.hpp"
 #include "ident/core/atomic_file.hpp"
 #include "ident/core/error.hpp"
 #include "ident/io/column_map.hpp"
@@ -120,7 +121,11 @@ int run_validate(const ValidateOptions& o) {
   }
   std::vector<Log> logs;
   logs.reserve(o.logs.size());
-  for (const std::string& path : o.logs) logs.push_back(input.read(path));
+  Progress progress;
+  for (const std::string& path : o.logs) {
+    progress.stage(reading(path, logs.size(), o.logs.size()));
+    logs.push_back(input.read(path));
+  }
   Notes notes;
   std::vector<std::string> warnings;
   check_robot(ff, o.friction, o.robot, notes, warnings);
@@ -142,12 +147,14 @@ int run_validate(const ValidateOptions& o) {
     }
   }
 
+  progress.stage(fmt::format("evaluating {} log{}", logs.size(), logs.size() == 1 ? "" : "s"));
   const auto evaluations = report::evaluate_logs(model, ff, fit_logs, held);
   // The parameter checks over the speeds of the logs validated here (where the model is used);
   // the fit's own speed range is not in friction.yaml, so nothing is checked beyond it.
   std::vector<const Log*> all_logs;
   for (const Log& l : logs) all_logs.push_back(&l);
   const auto trust = assess_friction(ff, speeds_seen(all_logs), Eigen::VectorXd());
+  progress.clear();
   fmt::print("{}", report::format_trust_summary(ff, trust, "these logs' speeds"));
   fmt::print("{}", report::format_metrics_summary(ff, evaluations));
   // All outputs checked (against the inputs and each other), then all written: a refused output

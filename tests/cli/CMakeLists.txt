@@ -25,3 +25,7 @@ endforeach()
 add_test(NAME cli_doc_matches_help COMMAND ${PROJECT_SOURCE_DIR}/scripts/cli-doc --check --ident $<TARGET_FILE:ident>)
 # docs/guide.md's marked console blocks must be what the binary prints (scripts/guide-doc).
 add_test(NAME guide_doc_matches_binary COMMAND ${PROJECT_SOURCE_DIR}/scripts/guide-doc --check --ident $<TARGET_FILE:ident>)
+# The progress line on a terminal (a pseudo-terminal) and nothing of it elsewhere.
+ident_add_test(test_cli_progress SOURCES test_progress.cpp)
+target_compile_definitions(test_cli_progress PRIVATE IDENT_EXE="$<TARGET_FILE:ident>")
+add_dependencies(test_cli_progress ident)
