@@ -10,6 +10,7 @@
 #include "flag_enum.hpp"
 #include "friction_options.hpp"
 #include "ident/core/error.hpp"
+#include "ident/excite/information.hpp"
 #include "ident/fit/evaluate.hpp"
 #include "ident/fit/friction_fit.hpp"
 #include "ident/fit/residual_envelope.hpp"
@@ -272,6 +273,13 @@ int run_friction(const FrictionOptions& o) {
     selection = compare_terms(model, logs, held_out, fo, res.file);
   }
   const auto trust = assess_friction(res.file, speeds_seen(fit_logs), velocity_limits(model));
+  std::vector<std::string> scores;  // --score: ident excite --check's line per fit log
+  if (o.score) {
+    progress.stage("scoring the fit logs' excitation");
+    excite::ParameterSet set;
+    set.friction = true;
+    scores = excite::check_summaries(model, logs, set);
+  }
   std::string html;
   if (!o.report.empty()) {
     report::FrictionReportInputs ri;
@@ -314,6 +322,8 @@ int run_friction(const FrictionOptions& o) {
   print_envelope(res.file, envelope);
   if (!evals.empty()) fmt::print("{}", report::format_metrics_summary(res.file, evals));
   if (select) fmt::print("{}", report::format_term_selection(res.file, selection));
+  for (std::size_t i = 0; i < scores.size(); ++i)
+    fmt::print("check {}: {}\n", o.logs[i], scores[i]);
   if (!o.report.empty()) fmt::print("report -> {}\n", o.report);
   if (!o.metrics.empty()) fmt::print("metrics -> {}\n", o.metrics);
   notes.set_logs(o.logs);

@@ -106,6 +106,7 @@ struct FrictionOptions {
   double lookahead = 0.1;
   double min_rest = 0.2;
   std::vector<std::string> validate;
+  bool score = false;  // print each fit log's excitation score (ident excite --check)
   std::size_t skip_rows = 0;
   bool allow_nan = false;
   bool drop_invalid_rows = false;

@@ -535,6 +535,9 @@ CLI::App* add_friction_command(CLI::App& app, FrictionOptions& fr) {
           "--validate", fr.validate,
           "also predict the observer residual on this log and print rms, nrmse, r2 per joint")
       ->check(CLI::ExistingFile);
+  cmd_fr->add_flag("--score", fr.score,
+                   "also print each fit log's excitation score for friction (the criterion of "
+                   "'ident excite --check LOG --for friction', docs/excite.md)");
   add_read_options(cmd_fr, fr);
   cmd_fr->add_option("--report", fr.report,
                      "HTML report to write (fit logs and --validate logs; self-contained)");

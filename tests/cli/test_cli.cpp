@@ -144,6 +144,39 @@ TEST_CASE("ident friction on a shipped dataset recovers the truth's Coulomb fric
   CHECK_FALSE(std::filesystem::exists(out2));
 }
 
+TEST_CASE("ident friction --score prints ident excite --check's criterion for each fit log",
+          "[cli][friction][excite]") {
+  const auto dir = scratch_dir("cli_friction_score");
+  const std::string robot = source_path("models/ur10e/robot.yaml");
+  const std::string log = source_path("datasets/ur10e_friction.csv");
+  const auto f = run_ident("friction --robot '" + robot + "' --log '" + log + "' --out '" +
+                           (dir / "f.yaml").string() + "' --score");
+  REQUIRE(f.code == 0);
+  const auto c = run_ident("excite --robot '" + robot + "' --check '" + log + "' --for friction");
+  REQUIRE(c.code == 0);
+  // "criterion: log det F X (Y per sample), condition C, rank r/p, ..." in excite's output and
+  // "check LOG: log det F X (Y per sample), condition C, rank r/p" in friction's.
+  const auto field = [](const std::string& text, const std::string& after) {
+    const std::size_t at = text.find(after);
+    REQUIRE(at != std::string::npos);
+    return text.substr(at + after.size(), text.find(',', at) - at - after.size());
+  };
+  const std::string line = "check " + log + ": ";
+  REQUIRE(f.out.find(line) != std::string::npos);
+  const std::string scored = f.out.substr(f.out.find(line));
+  // The same numbers, printed to 4 significant digits by friction and 6 by excite.
+  for (const std::string key : {"log det F ", "condition "}) {
+    const double a = std::stod(field(scored, key)), b = std::stod(field(c.out, key));
+    CAPTURE(key, a, b);
+    CHECK(std::abs(a - b) <= 5e-4 * std::abs(b));
+  }
+  // Without --score no such line.
+  const auto plain = run_ident("friction --robot '" + robot + "' --log '" + log + "' --out '" +
+                               (dir / "g.yaml").string() + "'");
+  REQUIRE(plain.code == 0);
+  CHECK(plain.out.find(line) == std::string::npos);
+}
+
 TEST_CASE("junk rows and a killed recorder's last line: --drop-invalid-rows, notes after the table",
           "[cli][friction][io]") {
   for (const char* cmd : {"friction", "payload", "validate", "detect"}) {

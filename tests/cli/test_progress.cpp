@@ -84,8 +84,8 @@ TEST_CASE("ident friction: a progress line on a terminal, erased before the resu
   CHECK(tty.tty.substr(0, first_note).find('\n') == std::string::npos);
 
   // The same command on plain files: no progress at all, and the same stdout.
-  const RunResult plain = run_ident("friction --robot '" + robot + "' --log '" + log +
-                                    "' --out '" + (dir / "plain.yaml").string() + "'");
+  const RunResult plain = run_ident("friction --robot '" + robot + "' --log '" + log + "' --out '" +
+                                    (dir / "plain.yaml").string() + "'");
   REQUIRE(plain.code == 0);
   CHECK(plain.err.find("reading ") == std::string::npos);
   CHECK(plain.err.find('\r') == std::string::npos);
