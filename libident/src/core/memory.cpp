@@ -10,6 +10,7 @@
 #endif
 #if defined(__unix__)
 #include <sys/mman.h>
+#include <sys/resource.h>
 #include <unistd.h>
 #endif
 
@@ -71,6 +72,11 @@ HeapTuning tune_heap_for_large_data(std::size_t reserve) {
     const auto quarter = static_cast<std::size_t>(pages) * static_cast<std::size_t>(page) / 4;
     if (reserve > quarter) reserve = quarter;
   }
+  // Address space is what the reservation takes: under a limit on it (ulimit -v), at most a
+  // quarter of the limit, so that the file mappings and everything else still fit.
+  rlimit as{};
+  if (::getrlimit(RLIMIT_AS, &as) == 0 && as.rlim_cur != RLIM_INFINITY && reserve > as.rlim_cur / 4)
+    reserve = static_cast<std::size_t>(as.rlim_cur / 4);
   if (reserve < (std::size_t{8} << 20) || !huge_pages_available() ||
       first_line("/proc/sys/vm/overcommit_memory") == "2")
     return done;

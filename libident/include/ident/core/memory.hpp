@@ -27,8 +27,8 @@ struct HeapTuning {
 ///    touched, the RSS does not change) advised MADV_HUGEPAGE, and given back to malloc, so the
 ///    first touch of that range maps 2 MiB pages: 512 times fewer faults. Skipped when the
 ///    kernel's transparent huge pages are "never", under strict overcommit (the range would be
-///    charged as committed memory), when `reserve` exceeds a quarter of the physical memory
-///    (then that quarter is used), or without glibc.
+///    charged as committed memory), or without glibc; at most a quarter of the physical memory
+///    and a quarter of the address-space limit (ulimit -v), if any.
 /// Results do not depend on it; it is a no-op on other C libraries and under sanitizers that
 /// replace malloc.
 HeapTuning tune_heap_for_large_data(std::size_t reserve = SIZE_MAX);
