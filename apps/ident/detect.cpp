@@ -411,7 +411,8 @@ int run_detect(const DetectOptions& o) {
   const std::string source = choose_thresholds(o, model, calibration, s, notes);
   s.df.quiet_time = o.quiet_time;
 
-  progress.stage("replaying " + o.log + " through the detector");
+  progress.stage("replaying " + std::filesystem::path(o.log).filename().string() +
+                 " through the detector");
   runtime::Detector det(model, s.friction, s.df.config);
   const runtime::ReplayResult r = runtime::replay(det, log, o.quiet_time);
   DetectionSummary summary;

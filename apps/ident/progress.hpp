@@ -8,6 +8,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <string>
 
 #include <fmt/format.h>
@@ -46,10 +47,12 @@ class Progress {
   std::chrono::steady_clock::time_point start_;
 };
 
-/// "reading PATH (2 of 5)", or "reading PATH" for a single log.
+/// "reading NAME (2 of 5)", or "reading NAME" for a single log (the file name without its
+/// folder, so that the count stays on the line).
 inline std::string reading(const std::string& path, std::size_t i, std::size_t n) {
-  return n > 1 ? fmt::format("reading {} ({} of {})", path, i + 1, n)
-               : fmt::format("reading {}", path);
+  const std::string name = std::filesystem::path(path).filename().string();
+  return n > 1 ? fmt::format("reading {} ({} of {})", name, i + 1, n)
+               : fmt::format("reading {}", name);
 }
 
 }  // namespace ident::app
