@@ -173,12 +173,11 @@ void print_window(const std::optional<VelocityWindowChoice>& window, double give
 }
 
 /// stdout: the excitation score of every fitted log (`ident excite --check --for dynamics`).
-void print_check_scores(const RobotModel& model, const std::vector<Log>& logs,
-                        const std::vector<std::string>& paths) {
+/// ident excite --check's criterion for the base parameters, one line per fit log.
+std::vector<std::string> check_scores(const RobotModel& model, const std::vector<Log>& logs) {
   excite::ParameterSet rigid_body;
   rigid_body.dynamics = true;
-  const std::vector<std::string> scores = excite::check_summaries(model, logs, rigid_body);
-  for (std::size_t i = 0; i < logs.size(); ++i) fmt::print("check {}: {}\n", paths[i], scores[i]);
+  return excite::check_summaries(model, logs, rigid_body);
 }
 
 }  // namespace
@@ -284,6 +283,8 @@ int run_dynamics(const DynamicsOptions& o) {
                                                   o.validate.empty() ? "" : o.validate[0]}));
   progress.stage("writing");
   outputs.commit();
+  progress.stage("scoring the fit logs' excitation");
+  const std::vector<std::string> scores = check_scores(model, logs);
   progress.clear();
 
   notes.set_logs(o.logs);
@@ -291,7 +292,7 @@ int run_dynamics(const DynamicsOptions& o) {
   for (const std::string& note : res.notes) notes.add(note);
   print_fit(model, res, logs.size());
   print_window(window, fo.velocity_window);
-  print_check_scores(model, logs, o.logs);
+  for (std::size_t i = 0; i < logs.size(); ++i) fmt::print("check {}: {}\n", o.logs[i], scores[i]);
   if (!vlogs.empty()) print_validation(model, val_nominal, val_corrected, vlogs.size());
   if (gains) {
     for (const std::string& note : gains->notes) notes.add(note);

@@ -353,7 +353,7 @@ int run_payload(const PayloadOptions& o) {
       fmt::format("fitting the payload on {} log{}", logs.size(), logs.size() == 1 ? "" : "s"));
   const PayloadFits fits = run_fits(model, logs, friction, fo, both);
   std::vector<report::PayloadLogEvaluation> evals;
-  if (!o.report.empty() || !o.metrics.empty()) progress.stage("evaluating and writing");
+  progress.stage(o.report.empty() && o.metrics.empty() ? "writing" : "evaluating and writing");
   write_outputs(o, model, fits, report_and_metrics(o, model, friction, fits, logs, evals));
   progress.clear();
   for (const std::string& note : fits.main.notes) notes.add(note);

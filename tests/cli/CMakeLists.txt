@@ -28,4 +28,8 @@ add_test(NAME guide_doc_matches_binary COMMAND ${PROJECT_SOURCE_DIR}/scripts/gui
 # The progress line on a terminal (a pseudo-terminal) and nothing of it elsewhere.
 ident_add_test(test_cli_progress SOURCES test_progress.cpp)
 target_compile_definitions(test_cli_progress PRIVATE IDENT_EXE="$<TARGET_FILE:ident>")
+find_library(IDENT_UTIL_LIBRARY util)  # openpty: in libc from glibc 2.34, libutil before
+if(IDENT_UTIL_LIBRARY)
+  target_link_libraries(test_cli_progress PRIVATE ${IDENT_UTIL_LIBRARY})
+endif()
 add_dependencies(test_cli_progress ident)

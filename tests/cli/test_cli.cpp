@@ -164,12 +164,13 @@ TEST_CASE("ident friction --score prints ident excite --check's criterion for ea
   const std::string line = "check " + log + ": ";
   REQUIRE(f.out.find(line) != std::string::npos);
   const std::string scored = f.out.substr(f.out.find(line));
-  // The same numbers, printed to 4 significant digits by friction and 6 by excite.
-  for (const std::string key : {"log det F ", "condition "}) {
-    const double a = std::stod(field(scored, key)), b = std::stod(field(c.out, key));
-    CAPTURE(key, a, b);
-    CHECK(std::abs(a - b) <= 5e-4 * std::abs(b));
-  }
+  // The same numbers: log det F to 1 decimal in friction's line and 3 in excite's, so within
+  // half a unit of the first decimal; the condition number to 4 significant digits in both.
+  const double a = std::stod(field(scored, "log det F ")),
+               b = std::stod(field(c.out, "log det F "));
+  CAPTURE(a, b);
+  CHECK(std::abs(a - b) <= 0.0501);
+  CHECK(field(scored, "condition ") == field(c.out, "condition "));
   // Without --score no such line.
   const auto plain = run_ident("friction --robot '" + robot + "' --log '" + log + "' --out '" +
                                (dir / "g.yaml").string() + "'");

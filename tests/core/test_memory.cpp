@@ -56,7 +56,7 @@ TEST_CASE(
   }
   if (done.huge_page_bytes == 0) {
     WARN(
-        "skipped: no heap reservation here (another C library, a sanitizer's malloc, "
+        "skipped: no heap reservation here (another C library or allocator, a sanitizer's malloc, "
         "transparent huge pages off, or strict overcommit)");
     return;
   }

@@ -23,13 +23,28 @@
 #endif
 #endif
 
+#if defined(__GLIBC__) && !defined(IDENT_MALLOC_REPLACED)
+#define IDENT_TUNE_GLIBC_HEAP 1
+#endif
+
 namespace ident {
 
+#if defined(MADV_HUGEPAGE)
+void advise_huge_pages(const void* p, std::size_t bytes) {
+  constexpr std::uintptr_t kHugePage = std::uintptr_t{2} << 20;  // x86-64's; others: fewer pages
+  if (bytes < (std::size_t{4} << 20)) return;
+  const auto b = (reinterpret_cast<std::uintptr_t>(p) + kHugePage - 1) & ~(kHugePage - 1);
+  const auto e = (reinterpret_cast<std::uintptr_t>(p) + bytes) & ~(kHugePage - 1);
+  if (e > b) (void)::madvise(reinterpret_cast<void*>(b), e - b, MADV_HUGEPAGE);
+}
+#else
+void advise_huge_pages(const void* /*p*/, std::size_t /*bytes*/) {}
+#endif
+
+#if defined(IDENT_TUNE_GLIBC_HEAP)
 namespace {
 
-constexpr std::uintptr_t kHugePage = std::uintptr_t{2} << 20;
-
-// The first word of a one-line /proc or /sys file, "" when it cannot be read.
+// The first line of a one-line /proc or /sys file, "" when it cannot be read.
 std::string first_line(const char* path) {
   std::ifstream in(path);
   std::string line;
@@ -44,27 +59,22 @@ bool huge_pages_available() {
   return mode.find("[always]") != std::string::npos || mode.find("[madvise]") != std::string::npos;
 }
 
-}  // namespace
-
-void advise_huge_pages(const void* p, std::size_t bytes) {
-#if defined(MADV_HUGEPAGE)
-  if (bytes < (std::size_t{4} << 20)) return;
-  const auto b = (reinterpret_cast<std::uintptr_t>(p) + kHugePage - 1) & ~(kHugePage - 1);
-  const auto e = (reinterpret_cast<std::uintptr_t>(p) + bytes) & ~(kHugePage - 1);
-  if (e > b) (void)::madvise(reinterpret_cast<void*>(b), e - b, MADV_HUGEPAGE);
-#else
-  (void)p;
-  (void)bytes;
-#endif
+// At most a quarter of a resource limit, if there is one.
+std::size_t within_limit(std::size_t bytes, int resource) {
+  rlimit lim{};
+  if (::getrlimit(resource, &lim) == 0 && lim.rlim_cur != RLIM_INFINITY && bytes > lim.rlim_cur / 4)
+    return static_cast<std::size_t>(lim.rlim_cur / 4);
+  return bytes;
 }
+
+}  // namespace
 
 HeapTuning tune_heap_for_large_data(std::size_t reserve) {
   HeapTuning done;
-#if defined(__GLIBC__) && !defined(IDENT_MALLOC_REPLACED)
-  mallopt(M_MMAP_THRESHOLD, 32 * 1024 * 1024);
-  mallopt(M_TRIM_THRESHOLD, -1);  // mallopt(3): never trim
+  // mallopt returns 1 on success (a 32 MB threshold is refused where glibc's maximum is lower).
+  done.keeps_freed_memory = mallopt(M_MMAP_THRESHOLD, 32 * 1024 * 1024) == 1 &&
+                            mallopt(M_TRIM_THRESHOLD, -1) == 1;  // mallopt(3): -1, never trim
   mallopt(M_ARENA_MAX, 1);
-  done.keeps_freed_memory = true;
 
   const long pages = ::sysconf(_SC_PHYS_PAGES);
   const long page = ::sysconf(_SC_PAGESIZE);
@@ -72,29 +82,38 @@ HeapTuning tune_heap_for_large_data(std::size_t reserve) {
     const auto quarter = static_cast<std::size_t>(pages) * static_cast<std::size_t>(page) / 4;
     if (reserve > quarter) reserve = quarter;
   }
-  // Address space is what the reservation takes: under a limit on it (ulimit -v), at most a
-  // quarter of the limit, so that the file mappings and everything else still fit.
-  rlimit as{};
-  if (::getrlimit(RLIMIT_AS, &as) == 0 && as.rlim_cur != RLIM_INFINITY && reserve > as.rlim_cur / 4)
-    reserve = static_cast<std::size_t>(as.rlim_cur / 4);
-  if (reserve < (std::size_t{8} << 20) || !huge_pages_available() ||
+  // The reservation takes address space and counts as data (brk): under a limit on either
+  // (ulimit -v, ulimit -d), at most a quarter of it, so that the file mappings and everything
+  // else still fit.
+  reserve = within_limit(within_limit(reserve, RLIMIT_AS), RLIMIT_DATA);
+  if (!done.keeps_freed_memory || reserve < (std::size_t{8} << 20) || !huge_pages_available() ||
       first_line("/proc/sys/vm/overcommit_memory") == "2")
     return done;
 
   // The block must come from the heap (brk), not from a mapping of its own that free() unmaps:
-  // mmap is switched off for this one allocation. free() merges it into the heap's top, where
-  // later blocks are carved from; the advice stays with the address range.
+  // mmap is switched off for this one allocation (and set back to glibc's default, 65536).
+  // free() merges it into the heap's top, where later blocks are carved from; the advice stays
+  // with the address range. Whether it worked is checked, not assumed: another malloc (valgrind,
+  // a leak checker, a preloaded allocator) may have served the block from elsewhere.
+  void* const top_before = ::sbrk(0);
   mallopt(M_MMAP_MAX, 0);
   void* block = std::malloc(reserve);
-  mallopt(M_MMAP_MAX, 65536);  // glibc's default
+  mallopt(M_MMAP_MAX, 65536);
+  void* const top_after = ::sbrk(0);
   if (block == nullptr) return done;
-  advise_huge_pages(block, reserve);
+  // From the heap: the break moved past the block's end (the block may begin in the old top
+  // chunk, below the old break).
+  const auto end = reinterpret_cast<std::uintptr_t>(block) + reserve;
+  const bool from_heap = top_before != reinterpret_cast<void*>(-1) &&
+                         end > reinterpret_cast<std::uintptr_t>(top_before) &&
+                         end <= reinterpret_cast<std::uintptr_t>(top_after);
+  if (from_heap) advise_huge_pages(block, reserve);
   std::free(block);
-  done.huge_page_bytes = reserve;
-#else
-  (void)reserve;
-#endif
+  if (from_heap) done.huge_page_bytes = reserve;
   return done;
 }
+#else
+HeapTuning tune_heap_for_large_data(std::size_t /*reserve*/) { return HeapTuning{}; }
+#endif
 
 }  // namespace ident

@@ -158,6 +158,14 @@ class FileView {
   std::size_t size_ = 0;
 };
 
+/// Drops [b, e) of a streamed file when it goes out of scope (every way out of a chunk's parse).
+struct DropOnExit {
+  const FileView& file;
+  const char* b;
+  const char* e;
+  ~DropOnExit() { file.drop(b, e); }
+};
+
 struct Line {
   const char* b = nullptr;  // first character
   const char* e = nullptr;  // one past the last character, without '\n' and a trailing '\r'
@@ -177,7 +185,18 @@ class LineCursor {
     p_ = nl != nullptr ? line.e + 1 : end_;
     if (line.e > line.b && line.e[-1] == '\r') --line.e;
     line.no = ++no_;
+    if (file_ != nullptr && static_cast<std::size_t>(line.b - kept_) >= file_->piece_bytes()) {
+      file_->drop(kept_, line.b);
+      kept_ = line.b;
+    }
     return true;
+  }
+  /// A walk over a streamed file (FileView::streamed) drops what it has read behind it, piece by
+  /// piece, so that it does not bring the whole file back into memory.
+  void drop_behind(const FileView& file) {
+    if (!file.streamed()) return;
+    file_ = &file;
+    kept_ = p_;
   }
   [[nodiscard]] std::size_t lines_seen() const { return no_; }
   void set_end(const char* end) { end_ = end; }  // end >= the current position
@@ -188,6 +207,8 @@ class LineCursor {
   const char* p_;
   const char* end_;
   std::size_t no_;
+  const FileView* file_ = nullptr;  // drop_behind
+  const char* kept_ = nullptr;      // the first byte not dropped yet
 };
 
 inline bool is_blank(char c) { return c == ' ' || c == '\t'; }
@@ -1106,10 +1127,10 @@ struct PassResult {
 
 // The pass over the data rows from `line` (the first) on. A row to drop is parsed to its end,
 // then overwritten by the next row (its sample index k is not advanced); the checks that may
-// drop a row sit in the cold branches.
+// drop a row sit in the cold branches. `max_samples`: the room left in the buffers.
 PassResult parse_rows(const Layout& L, const std::vector<Slot>& slots, const RowPlan& plan,
                       std::size_t t_slot, LineCursor& cursor, Line line, Log& log,
-                      double* const t_out) {
+                      double* const t_out, std::size_t max_samples) {
   const std::string& path = L.path;
   const std::size_t width = L.width;
   const std::size_t ns = slots.size();
@@ -1126,6 +1147,8 @@ PassResult parse_rows(const Layout& L, const std::vector<Slot>& slots, const Row
   const bool drop_invalid = L.opts.drop_invalid_rows;
   TimeRun run;
   do {
+    // More rows than the '\n's counted before: only a file rewritten while it is read.
+    if (k == max_samples) throw_input_error(path, line.no, 1, "the file changed while it was read");
     const char* c = line.b;
     const char* const e = line.e;
     std::size_t field = 0;
@@ -1265,6 +1288,7 @@ bool parse_rows_parallel(const FileView& file, const Layout& L, const std::vecto
       const auto cs = static_cast<std::size_t>(c);
       if (lines[cs] == 0) continue;
       file.bring_in(cut[cs], cut[cs + 1]);
+      [[maybe_unused]] const DropOnExit dropped{file, cut[cs], cut[cs + 1]};
       try {
         RowPlan shifted = plan;
         for (std::size_t i = 0; i < shifted.dst_of.size(); ++i)
@@ -1273,15 +1297,14 @@ bool parse_rows_parallel(const FileView& file, const Layout& L, const std::vecto
         Line line;
         if (!cur.next(line) || classify(line) != LineKind::kData) continue;
         Log notes;  // comments and dropped rows: any of them sends the file to the serial pass
-        const PassResult part =
-            parse_rows(L, slots, shifted, t_slot, cur, line, notes, log.t.data() + before[cs]);
+        const PassResult part = parse_rows(L, slots, shifted, t_slot, cur, line, notes,
+                                           log.t.data() + before[cs], log.t.size() - before[cs]);
         ok[cs] = part.samples == lines[cs] &&
                  cur.lines_seen() == first_row.no - 1 + before[cs] + lines[cs] &&
                  notes.comments.empty() && notes.dropped_rows.empty();
       } catch (const std::exception&) {
         ok[cs] = 0;  // the serial pass throws it again, with every earlier row's checks
       }
-      file.drop(cut[cs], cut[cs + 1]);
     }
   });
   for (std::size_t c = 0; c < chunks; ++c) {
@@ -1365,7 +1388,9 @@ Log read_log(const std::string& path, const LogOptions& opts) {
   if (parse_rows_parallel(file, layout, slots, plan, t_slot, chunks, first_row, log, pass)) {
     lines_seen = pass.last_line;
   } else {
-    pass = parse_rows(layout, slots, plan, t_slot, cursor, first_row, log, log.t.data());
+    cursor.drop_behind(file);
+    pass =
+        parse_rows(layout, slots, plan, t_slot, cursor, first_row, log, log.t.data(), log.t.size());
     lines_seen = cursor.lines_seen();
   }
 
@@ -1374,7 +1399,9 @@ Log read_log(const std::string& path, const LogOptions& opts) {
   }
   std::size_t N = pass.samples;
   if (opts.drop_invalid_rows && N > 1) {
-    N = drop_position_jumps(opts, N, start.after_first, first_row, log);
+    LineCursor walk = start.after_first;
+    walk.drop_behind(file);
+    N = drop_position_jumps(opts, N, walk, first_row, log);
   }
   if (N == 0) {
     const DroppedRow& first = log.dropped_rows.front();
@@ -1394,7 +1421,9 @@ Log read_log(const std::string& path, const LogOptions& opts) {
     log.dq_differentiated = true;
   }
   update_time_steps(log);
-  locate_gaps(start.after_first, first_row, log);
+  LineCursor walk = start.after_first;
+  walk.drop_behind(file);
+  locate_gaps(walk, first_row, log);
   return log;
 }
 

@@ -17,20 +17,25 @@ struct HeapTuning {
   std::size_t huge_page_bytes = 0;  ///< heap range advised for transparent huge pages (0: none)
 };
 
-/// Call once at the start of a process, before large allocations and before any thread starts:
+/// Call once at the start of a process, before large allocations and before any thread has
+/// allocated (threads that did keep their own arenas, outside the reservation):
 /// 1. blocks up to 32 MB (glibc's maximum mmap threshold) come from the heap and freed memory is
-///    kept there (trim threshold 1 GB), so a stage reuses the pages the previous one freed
+///    kept there (the heap is never trimmed), so a stage reuses the pages the previous one freed
 ///    instead of faulting fresh ones in; worker threads allocate from the same heap (one arena:
 ///    the parallel loops allocate per chunk, not per item, so they do not wait on its lock), so
 ///    what one thread frees another reuses;
 /// 2. the heap is grown once by `reserve` bytes of address space (not memory: nothing is
 ///    touched, the RSS does not change) advised MADV_HUGEPAGE, and given back to malloc, so the
-///    first touch of that range maps 2 MiB pages: 512 times fewer faults. Skipped when the
-///    kernel's transparent huge pages are "never", under strict overcommit (the range would be
-///    charged as committed memory), or without glibc; at most a quarter of the physical memory
-///    and a quarter of the address-space limit (ulimit -v), if any.
+///    first touch of that range maps 2 MiB pages: 512 times fewer faults. Blocks of any size are
+///    carved from it while they fit in what is left of it; beyond, glibc maps them on their own
+///    as before. At most a quarter of the physical memory, of the address-space limit (ulimit -v)
+///    and of the data limit (ulimit -d), if any. Skipped when the kernel's transparent huge pages
+///    are "never", under strict overcommit (the range would be charged as committed memory), and
+///    when the block did not come from the heap (another allocator serving malloc).
 /// Results do not depend on it; it is a no-op on other C libraries and under sanitizers that
-/// replace malloc.
+/// replace malloc. With the kernel's THP defrag setting "madvise" (its default), a first touch
+/// in the range may compact memory first, which on a host with fragmented memory can take longer
+/// than 4 KiB faults would.
 HeapTuning tune_heap_for_large_data(std::size_t reserve = SIZE_MAX);
 
 /// Advises [p, p + bytes) for transparent huge pages before its first touch (whole 2 MiB pages
