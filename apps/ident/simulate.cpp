@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "commands.hpp"
+#include "progress.hpp"
 #include "flag_enum.hpp"
 #include "ident/core/atomic_file.hpp"
 #include "ident/core/error.hpp"
@@ -304,7 +305,12 @@ int run_simulate(const SimulateOptions& o) {
     add_reaction_loop(o, nominal, model, s, loop);
   }
 
+  Progress progress;
+  s.progress = [&progress](double t, double t_end) {
+    progress.stage(fmt::format("simulating: {:.0f} of {:.0f} s", t, t_end));
+  };
   const sim::SimResult r = sim::simulate(sim_model, s);
+  progress.stage("writing");
   {
     // The log and its truth land together: a SIGINT/SIGTERM during the two writes is acted on
     // after both, and a failed truth write takes the log with it.
@@ -317,6 +323,7 @@ int run_simulate(const SimulateOptions& o) {
       throw;
     }
   }
+  progress.clear();
   print_summary(o, s, r, truth, loop ? &*loop : nullptr);
   if (o.trajectory.empty() && !o.whole_patterns && r.log.n_samples() > 1) {
     const double span = r.log.t.back() - r.log.t.front();

@@ -836,7 +836,12 @@ SimResult simulate(const RobotModel& model, const SimOptions& opt) {
   double t = 0.0;
   const double t_end = traj.duration();
   if (opt.log_every < 1) throw InputError("simulate: log_every must be >= 1");
+  double next_report = 1.0;  // s of simulated time
   while (t <= t_end + 1e-12) {
+    if (opt.progress && t >= next_report) {
+      opt.progress(t, t_end);
+      next_report += 1.0;
+    }
     double dt = run.period;
     if (opt.sensors.timing_jitter > 0.0)
       dt = std::clamp(run.period + opt.sensors.timing_jitter * run.noise.normal(), 0.5 * run.period,

@@ -10,6 +10,7 @@
 #include <Eigen/Core>
 #include <cmath>
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -151,6 +152,9 @@ struct SimOptions {
   /// a "true" model unlike the URDF, the nominal robot the user has (same joints; not owned, must
   /// outlive simulate()). nullptr: the simulated model. truth.yaml then names both.
   const RobotModel* controller_model = nullptr;
+  /// Called with the simulated time and the trajectory's end (s) once per simulated second, for a
+  /// progress line; may be empty. Results do not depend on it.
+  std::function<void(double t, double t_end)> progress;
 };
 
 /// Ground truth of one contact as it happened in the simulation.
