@@ -237,10 +237,7 @@ int run_dynamics(const DynamicsOptions& o) {
     }
   }
 
-  std::size_t rows = 0;
-  for (const Log& l : logs) rows += l.n_samples();
-  progress.stage(fmt::format("fitting the rigid-body parameters on {} log{} ({} rows)", logs.size(),
-                             logs.size() == 1 ? "" : "s", rows));
+  progress.stage("fitting the rigid-body parameters on " + logs_text(logs));
   const DynamicsFitResult res = fit_dynamics(model, logs, fo);
 
   // Outputs: R2.robot.yaml, the corrected URDF and the base-parameter YAML beside it.

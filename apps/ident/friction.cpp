@@ -221,10 +221,7 @@ int run_friction(const FrictionOptions& o) {
     }
   }
 
-  std::size_t rows = 0;
-  for (const Log& l : logs) rows += l.n_samples();
-  progress.stage(fmt::format("fitting friction on {} log{} ({} rows)", logs.size(),
-                             logs.size() == 1 ? "" : "s", rows));
+  progress.stage("fitting friction on " + logs_text(logs));
   FrictionFitResult res = fit_friction(model, logs, fo);
   progress.stage("residual envelope of the fit logs (the default detection thresholds)");
   res.file.read = LogReadOptions{o.columns, o.skip_rows, o.allow_nan, o.drop_invalid_rows};

@@ -5,8 +5,6 @@
 #include <fmt/format.h>
 
 #include <cctype>
-#if defined(__GLIBC__)
-#endif
 #include <cstdio>
 #include <optional>
 #include <string>
@@ -214,7 +212,6 @@ void add_simulate_sensor_options(CLI::App* cmd_sim, SimulateOptions& sim) {
       "also log the true friction tau_f<j> and contact torque tau_c<j> (u = tau_f + tau_c)");
 }
 
-/// `ident simulate`: its options, bound to `sim`.
 /// ident simulate's friction that changes (docs/simulator.md): Stribeck dip, warm-up
 /// temperature and the coefficients it scales, load-dependent Coulomb friction.
 void add_simulate_terms_options(CLI::App* cmd_sim, SimulateOptions& sim) {
@@ -269,6 +266,7 @@ void add_friction_terms_options(CLI::App* cmd_fr, FrictionOptions& fr) {
                      "the mean temperature of its fit samples, to 0.1 °C)");
 }
 
+/// `ident simulate`: its options, bound to `sim`.
 CLI::App* add_simulate_command(CLI::App& app, SimulateOptions& sim) {
   auto* cmd_sim = app.add_subcommand("simulate",
                                      "Simulate a robot (MuJoCo) with known friction, payload and "

@@ -349,8 +349,7 @@ int run_payload(const PayloadOptions& o) {
   notes.set_logs(o.logs);
   for (const Log& l : logs) notes.add_dropped_rows(l);
 
-  progress.stage(
-      fmt::format("fitting the payload on {} log{}", logs.size(), logs.size() == 1 ? "" : "s"));
+  progress.stage("fitting the payload on " + logs_text(logs));
   const PayloadFits fits = run_fits(model, logs, friction, fo, both);
   std::vector<report::PayloadLogEvaluation> evals;
   progress.stage(o.report.empty() && o.metrics.empty() ? "writing" : "evaluating and writing");

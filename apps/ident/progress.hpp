@@ -13,8 +13,11 @@
 #include <cstdio>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include <fmt/format.h>
+
+#include "ident/io/log.hpp"
 
 namespace ident::app {
 
@@ -71,6 +74,13 @@ inline std::string reading(const std::string& path, std::size_t i, std::size_t n
   const std::string name = std::filesystem::path(path).filename().string();
   return n > 1 ? fmt::format("reading {} ({} of {})", name, i + 1, n)
                : fmt::format("reading {}", name);
+}
+
+/// "1 log (6287 rows)", "10 logs (39357 rows)": what a fitting stage works on.
+inline std::string logs_text(const std::vector<Log>& logs) {
+  std::size_t rows = 0;
+  for (const Log& l : logs) rows += l.n_samples();
+  return fmt::format("{} log{} ({} rows)", logs.size(), logs.size() == 1 ? "" : "s", rows);
 }
 
 }  // namespace ident::app

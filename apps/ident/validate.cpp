@@ -147,7 +147,7 @@ int run_validate(const ValidateOptions& o) {
     }
   }
 
-  progress.stage(fmt::format("evaluating {} log{}", logs.size(), logs.size() == 1 ? "" : "s"));
+  progress.stage("evaluating " + logs_text(logs));
   const auto evaluations = report::evaluate_logs(model, ff, fit_logs, held);
   // The parameter checks over the speeds of the logs validated here (where the model is used);
   // the fit's own speed range is not in friction.yaml, so nothing is checked beyond it.

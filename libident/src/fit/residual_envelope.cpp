@@ -21,8 +21,6 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-double finite_or_zero(double x) { return std::isfinite(x) ? x : 0.0; }
-
 /// One joint's counted samples over every log, in time order.
 struct JointSamples {
   std::vector<double> a;      ///< |tau_ext|, N·m
@@ -319,18 +317,6 @@ Eigen::MatrixXd detector_residual(const RobotModel& model, const FrictionFile& f
   // Each joint's replay is its own (hold sign, filter state): one joint per task.
   parallel_for(n, [&](std::ptrdiff_t b, std::ptrdiff_t e) {
     for (int j = static_cast<int>(b); j < static_cast<int>(e); ++j) {
-      const JointFriction& jf = friction.joints[static_cast<std::size_t>(j)];
-      const JointFrictionParameters& p = jf.params;
-      const bool asym = friction.model == FrictionModelType::kAsymmetric;
-      const FrictionSide& pos = p.positive;
-      const FrictionSide& neg = asym ? p.negative : p.positive;
-      // The breakaway band as runtime::Detector has it: tau_s at the sample's temperature with
-      // the temperature term (never below 0), else tau_s.
-      const bool band_t = terms.temperature && temps && std::isfinite(p.reference_temperature);
-      const double s_up = finite_or_zero(pos.static_friction),
-                   s_down = finite_or_zero(neg.static_friction);
-      const double k_up = finite_or_zero(pos.temperature.static_friction),
-                   k_down = finite_or_zero(neg.temperature.static_friction);
       const double eps = friction.velocity_deadband[j];
       const double K = run.gain[j];
       double hold = 0.0, filtered = 0.0, raw = 0.0;
@@ -343,12 +329,11 @@ Eigen::MatrixXd detector_residual(const RobotModel& model, const FrictionFile& f
         const double x = terms.any() ? runtime::runtime_friction(fs, j, dq, dq_des(j, k), hold,
                                                                  temp, log.tau(j, k) - r)
                                      : runtime::runtime_friction(fs, j, dq, dq_des(j, k), hold);
-        const double dT = band_t && std::isfinite(temp) ? temp - p.reference_temperature : 0.0;
-        const double up = std::max(0.0, s_up + k_up * dT),
-                     down = std::max(0.0, s_down + k_down * dT);
         const bool rest = std::abs(dq) < eps;
         if (rest) {
-          filtered = std::clamp(r, -down, up);
+          // The band the detector clips r to at rest, at this sample's temperature.
+          const runtime::HoldBand band = runtime::hold_band(fs, j, temp);
+          filtered = std::clamp(r, -band.down, band.up);
           raw = filtered;
         } else if (k == 0) {
           filtered = 0.0;

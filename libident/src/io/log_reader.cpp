@@ -97,8 +97,9 @@ class FileView {
 
   /// A big mapped file is read piece by piece: each piece's pages are brought in before it is
   /// read (`bring_in`) and dropped after (`drop`), so the process holds the pieces in flight,
-  /// not the whole file (a 10M-row log is 1.9 GB). Dropped pages come back from the page cache,
-  /// unchanged, if a later pass reads them again. Both are no-ops for smaller files (mapped
+  /// not the whole file (a 10M-row log is 1.9 GB). Dropped pages come back from the page cache
+  /// if a later pass reads them again (the same bytes unless the file is rewritten meanwhile:
+  /// parse_rows' max_samples). Both are no-ops for smaller files (mapped
   /// pre-faulted) and for read() buffers.
   [[nodiscard]] bool streamed() const { return streamed_; }
   /// The largest piece a streamed file is cut into.

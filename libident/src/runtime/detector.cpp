@@ -96,12 +96,21 @@ double model_friction(FrictionModelType type, const FrictionTerms& terms,
   return friction_torque(type, terms, p, offset, in);
 }
 
-/// The breakaway torque of a side at `dT` = T - T_ref (never below 0).
-double static_at(const FrictionSide& s, double dT) {
-  return std::max(0.0, s.static_friction + s.temperature.static_friction * dT);
-}
-
 }  // namespace
+
+HoldBand hold_band(const FrictionSet& f, int j, double temperature) noexcept {
+  const JointFrictionParameters& p = f.joints[static_cast<std::size_t>(j)];
+  const double dT =
+      f.terms.temperature && std::isfinite(temperature) && std::isfinite(p.reference_temperature)
+          ? temperature - p.reference_temperature
+          : 0.0;
+  const auto at = [dT](const FrictionSide& s) {
+    return std::max(0.0, finite_or_zero(s.static_friction) +
+                             finite_or_zero(s.temperature.static_friction) * dT);
+  };
+  const bool asym = f.model == FrictionModelType::kAsymmetric;
+  return {at(asym ? p.negative : p.positive), at(p.positive)};
+}
 
 double runtime_friction(const FrictionSet& f, int j, double dq, double dq_des,
                         double& hold_sign) noexcept {
@@ -304,12 +313,8 @@ const DetectorOutput& Detector::step(double t, const VectorCRef& q, const Vector
       // Not slipping: the friction is whatever it holds, up to the breakaway torque (at this
       // temperature). Estimate it as r clipped to that band; the filtered model continues from
       // here when slip starts.
-      const bool asym = friction_.model == FrictionModelType::kAsymmetric;
-      const double dT =
-          friction_.terms.temperature && std::isfinite(temp) ? temp - p.reference_temperature : 0.0;
-      const double up = static_at(p.positive, dT);
-      const double down = static_at(asym ? p.negative : p.positive, dT);
-      tf_filtered_[j] = std::clamp(out_.r[j], -down, up);
+      const HoldBand band = hold_band(friction_, j, temp);
+      tf_filtered_[j] = std::clamp(out_.r[j], -band.down, band.up);
       tf_raw_[j] = tf_filtered_[j];
     } else if (first) {
       tf_filtered_[j] = 0.0;

@@ -198,6 +198,15 @@ class Detector {
                              const VectorCRef* temperature) noexcept;
 };
 
+/// The torque a joint at rest holds without slipping, [-down, up]: each side's static friction
+/// tau_s, at `temperature` (°C) with the temperature term (NaN, no term or no finite T_ref:
+/// tau_s itself), never below 0; unidentified (NaN) parameters count as 0. The detector's
+/// estimate of the friction at rest is r clipped to it. No allocation.
+struct HoldBand {
+  double down = 0.0, up = 0.0;  ///< N·m, both >= 0
+};
+HoldBand hold_band(const FrictionSet& f, int joint, double temperature) noexcept;
+
 /// Friction model torque for one joint at run time: slip when |dq| >= eps; else breakaway when
 /// commanded to move (|dq_des| >= eps), stick otherwise. The kept hold sign is updated in place:
 /// sgn(dq) in slip, sgn(dq_des) at breakaway. No allocation.
