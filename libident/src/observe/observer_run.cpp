@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cstddef>
+#include <functional>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -18,38 +19,43 @@
 namespace ident {
 namespace {
 
-/// `step(k)` feeds sample k to `obs` (and may record more, e.g. the energy residual). The observer
-/// provides gains(), residual(), beta(), momentum() and max_gain_step(); n joints, N =
-/// log.n_samples().
-template <typename Observer, typename Step>
-ObserverRun record_observer_run(Observer& obs, const Log& log, Eigen::Index n, Step&& step) {
+/// MotorFrictionObserver::update over every sample, block by block (no per-sample dynamics to
+/// share out: one loop). u_direct = beta - (p_k - p_{k-1}) / h_k, beta at the first sample.
+double stream_motor(const Eigen::VectorXd& armature, const Log& log, const ObserverOptions& options,
+                    const ObserverInput& input, const ObserverSink& sink, Eigen::Index block) {
+  const Eigen::Index n = armature.size();
   const Eigen::Index N = static_cast<Eigen::Index>(log.n_samples());
-  ObserverRun run;
-  run.gain = obs.gains();
-  run.r.resize(n, N);
-  run.u_direct.resize(n, N);
+  MotorFrictionObserver obs(armature, options);
+  const Eigen::Index B = std::max<Eigen::Index>(1, std::min(N, block));
+  ObserverBlock out;
+  out.gain = obs.gains();
   Eigen::VectorXd prev_p(n);
-  for (Eigen::Index k = 0; k < N; ++k) {
-    const std::size_t ks = static_cast<std::size_t>(k);
-    step(k);
-    run.r.col(k) = obs.residual();
-    if (k == 0) {
-      run.u_direct.col(k) = obs.beta();
-    } else {
-      // beta_k - (p_k - p_{k-1}) / h_k; p_{k-1} is kept from the previous sample.
-      run.u_direct.col(k) = obs.beta() - (obs.momentum() - prev_p) / (log.t[ks] - log.t[ks - 1]);
+  for (Eigen::Index k0 = 0; k0 < N; k0 += B) {
+    const Eigen::Index nb = std::min(B, N - k0);
+    out.k0 = k0;
+    out.dq.resize(n, nb);
+    out.tau.resize(n, nb);
+    out.r.resize(n, nb);
+    out.u_direct.resize(n, nb);
+    out.sigma.clear();
+    input(k0, nb, out.dq, out.tau);
+    for (Eigen::Index i = 0; i < nb; ++i) {
+      const Eigen::Index k = k0 + i;
+      const std::size_t ks = static_cast<std::size_t>(k);
+      obs.update(log.t[ks], out.dq.col(i), out.tau.col(i), log.tau_j.col(k));
+      out.r.col(i) = obs.residual();
+      if (k == 0) {
+        out.u_direct.col(i) = obs.beta();
+      } else {
+        // beta_k - (p_k - p_{k-1}) / h_k; p_{k-1} is kept from the previous sample.
+        out.u_direct.col(i) = obs.beta() - (obs.momentum() - prev_p) / (log.t[ks] - log.t[ks - 1]);
+      }
+      prev_p = obs.momentum();
     }
-    prev_p = obs.momentum();
+    sink(out);
   }
-  run.max_gain_step = obs.max_gain_step();
-  return run;
+  return obs.max_gain_step();
 }
-
-/// Samples per block of run_momentum_observer: the per-sample dynamics of a block are evaluated
-/// in parallel, then the recursion runs over it in order while the other threads wait. Few, long
-/// blocks keep that waiting (OpenMP's threads spin a while before they sleep) short against the
-/// work: 65536 samples are ~10 blocks per 10 min at 1 kHz, ~7 MB of buffers for 6 joints.
-constexpr Eigen::Index kObserverBlock = 65536;
 
 /// MomentumObserver::update over every sample, in two phases per block of samples. The
 /// per-sample dynamics (C^T dq - g, p = M dq, E = T + U_g) do not depend on the observer's state:
@@ -57,9 +63,9 @@ constexpr Eigen::Index kObserverBlock = 65536;
 /// functions MomentumObserver::update calls; the first-order recursion (ObserverChannels, as in
 /// MomentumObserver::update, same operations in the same order) then runs in sample order. The
 /// result is bit-identical to feeding MomentumObserver sample by sample, for any thread count.
-ObserverRun run_momentum_observer(const RobotModel& model, const Log& log,
-                                  const ObserverOptions& options, const Eigen::MatrixXd& dq,
-                                  const Eigen::MatrixXd& tau) {
+double stream_momentum_observer(const RobotModel& model, const Log& log,
+                                const ObserverOptions& options, const ObserverInput& input,
+                                const ObserverSink& sink, Eigen::Index block) {
   const int n = model.dof();
   const Eigen::Index N = static_cast<Eigen::Index>(log.n_samples());
   ObserverChannels joints(observer_gains(options, n), options.discretization);
@@ -67,24 +73,29 @@ ObserverRun run_momentum_observer(const RobotModel& model, const Log& log,
   ObserverChannels energy(Eigen::VectorXd::Constant(1, k_D), options.discretization);
   const bool held_timing = options.torque_timing == TorqueTiming::kHeld;
 
-  ObserverRun run;
-  run.gain = joints.gains();
-  run.r.resize(n, N);
-  run.u_direct.resize(n, N);
-  run.sigma.resize(static_cast<std::size_t>(N));
-  const Eigen::Index B = std::min(N, kObserverBlock);
+  const Eigen::Index B = std::max<Eigen::Index>(1, std::min(N, block));
+  ObserverBlock out;
+  out.gain = joints.gains();
   Eigen::MatrixXd known(n, B), p(n, B);  // C^T dq - g and p = M dq per sample of the block
   Eigen::VectorXd E(B);                  // T + U_g
-  Eigen::VectorXd prev_p(n);
+  Eigen::VectorXd prev_p(n), prev_tau(n);
   for (Eigen::Index k0 = 0; k0 < N; k0 += B) {
     const Eigen::Index nb = std::min(B, N - k0);
+    out.k0 = k0;
+    out.dq.resize(n, nb);
+    out.tau.resize(n, nb);
+    out.r.resize(n, nb);
+    out.u_direct.resize(n, nb);
+    out.sigma.resize(static_cast<std::size_t>(nb));
+    input(k0, nb, out.dq, out.tau);
+    const Eigen::MatrixXd& dq = out.dq;
+    const Eigen::MatrixXd& tau = out.tau;
     parallel_for(
         nb,
         [&](std::ptrdiff_t b, std::ptrdiff_t e) {
           DynamicsWorkspace ws(model);
           for (Eigen::Index i = b; i < e; ++i) {
-            const Eigen::Index k = k0 + i;
-            compute_observer_terms(model, ws, log.q.col(k), dq.col(k));
+            compute_observer_terms(model, ws, log.q.col(k0 + i), dq.col(i));
             for (int j = 0; j < n; ++j) known(j, i) = ws.ct[j] - ws.g[j];
             p.col(i) = ws.p;
             E[i] = ws.kinetic + ws.potential;
@@ -94,10 +105,10 @@ ObserverRun run_momentum_observer(const RobotModel& model, const Log& log,
     for (Eigen::Index i = 0; i < nb; ++i) {
       const Eigen::Index k = k0 + i;
       const std::size_t ks = static_cast<std::size_t>(k);
-      const VectorCRef dq_k = dq.col(k);
-      const VectorCRef tau_k = tau.col(k);
+      const VectorCRef dq_k = dq.col(i);
+      const VectorCRef tau_k = tau.col(i);
       const bool held = held_timing && k > 0;
-      const double beta_e = held ? dq_k.dot(tau.col(k - 1)) : dq_k.dot(tau_k);
+      const double beta_e = held ? dq_k.dot(prev_tau) : dq_k.dot(tau_k);
       if (k == 0) {
         for (int j = 0; j < n; ++j) joints.start(j, tau_k[j] + known(j, i), p(j, i));
         energy.start(0, beta_e, E[i]);
@@ -109,24 +120,61 @@ ObserverRun run_momentum_observer(const RobotModel& model, const Log& log,
         }
         const double h = t - t_prev;
         for (int j = 0; j < n; ++j) {
-          const double beta_end = (held ? tau(j, k - 1) : tau_k[j]) + known(j, i);
+          const double beta_end = (held ? prev_tau[j] : tau_k[j]) + known(j, i);
           joints.step(j, h, beta_end, tau_k[j] + known(j, i), p(j, i));
         }
         energy.step(0, h, beta_e, dq_k.dot(tau_k), E[i]);
       }
-      run.r.col(k) = joints.residual();
-      run.sigma[ks] = energy.residual()[0];
+      out.r.col(i) = joints.residual();
+      out.sigma[static_cast<std::size_t>(i)] = energy.residual()[0];
       if (k == 0) {
-        run.u_direct.col(k) = joints.beta();
+        out.u_direct.col(i) = joints.beta();
       } else {
-        run.u_direct.col(k) =
+        out.u_direct.col(i) =
             joints.beta() - (joints.momentum() - prev_p) / (log.t[ks] - log.t[ks - 1]);
       }
       prev_p = joints.momentum();
+      prev_tau = tau_k;
     }
+    sink(out);
   }
-  run.max_gain_step = joints.max_gain_step();
+  return joints.max_gain_step();
+}
+
+/// The whole-log run from its stream: each block's r, u_direct and sigma copied into place.
+ObserverRun collect_run(Eigen::Index n, Eigen::Index N, bool sigma,
+                        const std::function<double(const ObserverSink&)>& stream) {
+  ObserverRun run;
+  run.r.resize(n, N);
+  run.u_direct.resize(n, N);
+  if (sigma) run.sigma.resize(static_cast<std::size_t>(N));
+  run.max_gain_step = stream([&](const ObserverBlock& b) {
+    const Eigen::Index nb = b.r.cols();
+    run.r.middleCols(b.k0, nb) = b.r;
+    run.u_direct.middleCols(b.k0, nb) = b.u_direct;
+    if (sigma) std::copy(b.sigma.begin(), b.sigma.end(), run.sigma.begin() + b.k0);
+    if (run.gain.size() == 0) run.gain = b.gain;
+  });
   return run;
+}
+
+/// The input of a whole-log run: the columns of `dq` and `tau`.
+ObserverInput columns_of(const Eigen::MatrixXd& dq, const Eigen::MatrixXd& tau) {
+  return
+      [&dq, &tau](Eigen::Index k0, Eigen::Index nb, Eigen::MatrixXd& dq_b, Eigen::MatrixXd& tau_b) {
+        dq_b = dq.middleCols(k0, nb);
+        tau_b = tau.middleCols(k0, nb);
+      };
+}
+
+void check_observer_log(const Log& log, int n, const char* what) {
+  if (log.n_joints != n)
+    throw_size_mismatch(std::string(what) + ": log joints", static_cast<std::size_t>(n),
+                        static_cast<std::size_t>(log.n_joints));
+  const Eigen::Index N = static_cast<Eigen::Index>(log.n_samples());
+  if (log.q.cols() != N || log.q.rows() != n)
+    throw_size_mismatch(std::string(what) + ": samples in q", static_cast<std::size_t>(N),
+                        static_cast<std::size_t>(log.q.cols()));
 }
 
 }  // namespace
@@ -146,7 +194,15 @@ ObserverRun run_observer(const RobotModel& model, const Log& log, const Observer
     throw_size_mismatch("run_observer: samples in q/dq/tau", static_cast<std::size_t>(N),
                         static_cast<std::size_t>(std::min({log.q.cols(), dq.cols(), tau.cols()})));
   }
-  return run_momentum_observer(model, log, options, dq, tau);
+  return collect_run(n, N, true, [&](const ObserverSink& sink) {
+    return stream_momentum_observer(model, log, options, columns_of(dq, tau), sink, kObserverBlock);
+  });
+}
+
+double stream_observer(const RobotModel& model, const Log& log, const ObserverOptions& options,
+                       const ObserverInput& input, const ObserverSink& sink, Eigen::Index block) {
+  check_observer_log(log, model.dof(), "stream_observer");
+  return stream_momentum_observer(model, log, options, input, sink, block);
 }
 
 ObserverRun run_motor_observer(const Eigen::VectorXd& armature, const Log& log,
@@ -154,9 +210,10 @@ ObserverRun run_motor_observer(const Eigen::VectorXd& armature, const Log& log,
   return run_motor_observer(armature, log, options, log.dq, log.tau);
 }
 
-ObserverRun run_motor_observer(const Eigen::VectorXd& armature, const Log& log,
-                               const ObserverOptions& options, const Eigen::MatrixXd& dq,
-                               const Eigen::MatrixXd& tau_m) {
+namespace {
+
+/// run_motor_observer's and stream_motor_observer's checks.
+void check_motor_log(const Eigen::VectorXd& armature, const Log& log) {
   const int n = static_cast<int>(armature.size());
   const std::string name = log.path.empty() ? std::string("log (in memory)") : log.path;
   if (!log.has_tau_j) {
@@ -168,16 +225,33 @@ ObserverRun run_motor_observer(const Eigen::VectorXd& armature, const Log& log,
     throw_size_mismatch("run_motor_observer: log joints", static_cast<std::size_t>(n),
                         static_cast<std::size_t>(log.n_joints));
   const Eigen::Index N = static_cast<Eigen::Index>(log.n_samples());
-  if (dq.cols() != N || dq.rows() != n || tau_m.cols() != N || tau_m.rows() != n ||
-      log.tau_j.cols() != N) {
-    throw_size_mismatch(
-        "run_motor_observer: samples in dq/tau/tau_j", static_cast<std::size_t>(N),
-        static_cast<std::size_t>(std::min({dq.cols(), tau_m.cols(), log.tau_j.cols()})));
+  if (log.tau_j.cols() != N || log.tau_j.rows() != n)
+    throw_size_mismatch("run_motor_observer: samples in tau_j", static_cast<std::size_t>(N),
+                        static_cast<std::size_t>(log.tau_j.cols()));
+}
+
+}  // namespace
+
+ObserverRun run_motor_observer(const Eigen::VectorXd& armature, const Log& log,
+                               const ObserverOptions& options, const Eigen::MatrixXd& dq,
+                               const Eigen::MatrixXd& tau_m) {
+  check_motor_log(armature, log);
+  const int n = static_cast<int>(armature.size());
+  const Eigen::Index N = static_cast<Eigen::Index>(log.n_samples());
+  if (dq.cols() != N || dq.rows() != n || tau_m.cols() != N || tau_m.rows() != n) {
+    throw_size_mismatch("run_motor_observer: samples in dq/tau/tau_j", static_cast<std::size_t>(N),
+                        static_cast<std::size_t>(std::min(dq.cols(), tau_m.cols())));
   }
-  MotorFrictionObserver obs(armature, options);
-  return record_observer_run(obs, log, n, [&](Eigen::Index k) {
-    obs.update(log.t[static_cast<std::size_t>(k)], dq.col(k), tau_m.col(k), log.tau_j.col(k));
+  return collect_run(n, N, false, [&](const ObserverSink& sink) {
+    return stream_motor(armature, log, options, columns_of(dq, tau_m), sink, kObserverBlock);
   });
+}
+
+double stream_motor_observer(const Eigen::VectorXd& armature, const Log& log,
+                             const ObserverOptions& options, const ObserverInput& input,
+                             const ObserverSink& sink, Eigen::Index block) {
+  check_motor_log(armature, log);
+  return stream_motor(armature, log, options, input, sink, block);
 }
 
 }  // namespace ident
