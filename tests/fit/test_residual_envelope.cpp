@@ -22,6 +22,13 @@ using namespace ident;
 
 namespace {
 
+/// The envelope keeps |tau_ext| in float (residual_envelope.cpp): its quantiles are the double
+/// ones rounded to float and read back from the shortest decimal, within one float ulp.
+bool float_close(double a, double b) {
+  if (std::isnan(a) || std::isnan(b)) return std::isnan(a) && std::isnan(b);
+  return std::abs(a - b) <= 1.2e-7 * std::max(std::abs(a), std::abs(b)) + 1e-12;
+}
+
 struct Fitted {
   RobotModel model;
   Log log;
@@ -139,10 +146,10 @@ void check_against_detector(const RobotModel& model, const FrictionFile& file,
     const ResidualEnvelope& e = env.joints[j];
     CHECK(d[j].rest_samples == e.rest_samples);
     CHECK(d[j].moving_samples == e.moving_samples);
-    CHECK(std::abs(d[j].rest - e.rest) <= 1e-9);
+    CHECK(float_close(d[j].rest, e.rest));
     REQUIRE(d[j].moving.size() == e.moving.size());
     for (Eigen::Index b = 0; b < e.moving.size(); ++b)
-      CHECK(std::abs(d[j].moving[b] - e.moving[b]) <= 1e-9);
+      CHECK(float_close(d[j].moving[b], e.moving[b]));
   }
 }
 
@@ -262,11 +269,10 @@ TEST_CASE("envelope residual is the runtime detector's tau_ext (replay of the fi
     const ResidualEnvelope& e = env.joints[static_cast<std::size_t>(j)];
     const ResidualEnvelope d = replay_envelope(r, f.log, e, j);
     CHECK(d.rest_samples == e.rest_samples);
-    CHECK(std::abs(d.rest - e.rest) <= 1e-9);
+    CHECK(float_close(d.rest, e.rest));
     REQUIRE(d.moving.size() == e.moving.size());
     CHECK(d.moving_samples == e.moving_samples);
-    for (Eigen::Index b = 0; b < e.moving.size(); ++b)
-      CHECK(std::abs(d.moving[b] - e.moving[b]) <= 1e-9);
+    for (Eigen::Index b = 0; b < e.moving.size(); ++b) CHECK(float_close(d.moving[b], e.moving[b]));
     CHECK(env.max_moving[j] == Approx(r.max_moving[j]).margin(1e-9));
     CHECK(env.max_rest[j] == Approx(r.max_rest[j]).margin(1e-9));
   }
