@@ -68,44 +68,50 @@ void update_time_steps(Log& log) {
   }
 }
 
-Eigen::MatrixXd differentiate(const std::vector<double>& t, const Eigen::MatrixXd& x) {
+void differentiate_columns(const std::vector<double>& t, const Eigen::MatrixXd& x, Eigen::Index k0,
+                           Eigen::Index nb, Eigen::MatrixXd& dx) {
   const Eigen::Index n = static_cast<Eigen::Index>(t.size());
   if (x.cols() != n)
     throw_size_mismatch("differentiate: columns of x (one per sample)", t.size(), x.cols());
   if (n < 2)
     throw std::invalid_argument("differentiate: needs at least 2 samples, got " +
                                 std::to_string(n));
-  Eigen::MatrixXd dx(x.rows(), n);
-  if (n == 2) {
-    const double h = t[1] - t[0];
-    dx.col(0) = (x.col(1) - x.col(0)) / h;
-    dx.col(1) = dx.col(0);
-    return dx;
+  dx.resize(x.rows(), nb);
+  for (Eigen::Index k = k0; k < k0 + nb; ++k) {
+    auto out = dx.col(k - k0);
+    if (n == 2) {
+      const double h = t[1] - t[0];
+      out = (x.col(1) - x.col(0)) / h;
+    } else if (k == 0) {  // one-sided at the start: nodes t0, t1, t2
+      const double h1 = t[1] - t[0];
+      const double h2 = t[2] - t[1];
+      const double a = -(2.0 * h1 + h2) / (h1 * (h1 + h2));
+      const double b = (h1 + h2) / (h1 * h2);
+      const double c = -h1 / (h2 * (h1 + h2));
+      out = a * x.col(0) + b * x.col(1) + c * x.col(2);
+    } else if (k + 1 < n) {
+      const auto ku = static_cast<std::size_t>(k);
+      const double h1 = t[ku] - t[ku - 1];
+      const double h2 = t[ku + 1] - t[ku];
+      const double a = -h2 / (h1 * (h1 + h2));
+      const double b = (h2 - h1) / (h1 * h2);
+      const double c = h1 / (h2 * (h1 + h2));
+      out = a * x.col(k - 1) + b * x.col(k) + c * x.col(k + 1);
+    } else {  // one-sided at the end: nodes t_{n-3}, t_{n-2}, t_{n-1}
+      const auto nu = static_cast<std::size_t>(n);
+      const double h1 = t[nu - 2] - t[nu - 3];
+      const double h2 = t[nu - 1] - t[nu - 2];
+      const double a = h2 / (h1 * (h1 + h2));
+      const double b = -(h1 + h2) / (h1 * h2);
+      const double c = (h1 + 2.0 * h2) / (h2 * (h1 + h2));
+      out = a * x.col(n - 3) + b * x.col(n - 2) + c * x.col(n - 1);
+    }
   }
-  {  // one-sided at the start: nodes t0, t1, t2
-    const double h1 = t[1] - t[0];
-    const double h2 = t[2] - t[1];
-    const double a = -(2.0 * h1 + h2) / (h1 * (h1 + h2));
-    const double b = (h1 + h2) / (h1 * h2);
-    const double c = -h1 / (h2 * (h1 + h2));
-    dx.col(0) = a * x.col(0) + b * x.col(1) + c * x.col(2);
-  }
-  for (Eigen::Index k = 1; k + 1 < n; ++k) {
-    const double h1 = t[k] - t[k - 1];
-    const double h2 = t[k + 1] - t[k];
-    const double a = -h2 / (h1 * (h1 + h2));
-    const double b = (h2 - h1) / (h1 * h2);
-    const double c = h1 / (h2 * (h1 + h2));
-    dx.col(k) = a * x.col(k - 1) + b * x.col(k) + c * x.col(k + 1);
-  }
-  {  // one-sided at the end: nodes t_{n-3}, t_{n-2}, t_{n-1}
-    const double h1 = t[n - 2] - t[n - 3];
-    const double h2 = t[n - 1] - t[n - 2];
-    const double a = h2 / (h1 * (h1 + h2));
-    const double b = -(h1 + h2) / (h1 * h2);
-    const double c = (h1 + 2.0 * h2) / (h2 * (h1 + h2));
-    dx.col(n - 1) = a * x.col(n - 3) + b * x.col(n - 2) + c * x.col(n - 1);
-  }
+}
+
+Eigen::MatrixXd differentiate(const std::vector<double>& t, const Eigen::MatrixXd& x) {
+  Eigen::MatrixXd dx;
+  differentiate_columns(t, x, 0, static_cast<Eigen::Index>(t.size()), dx);
   return dx;
 }
 

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <vector>
 
 namespace ident {
@@ -26,44 +27,54 @@ inline double median_of_7(double* v) {
 
 }  // namespace
 
-Eigen::MatrixXd despike(const Eigen::MatrixXd& x, double threshold, std::size_t* replaced) {
+std::size_t despike_row(const double* x, Eigen::Index N, Eigen::Index stride, double threshold,
+                        const std::function<void(Eigen::Index, double)>& replace) {
   constexpr Eigen::Index W = 3;
+  if (N < 2 * W + 1) return 0;
+  static_assert(2 * W + 1 == 7, "median_of_7");
+  double window[2 * W + 1], spread[2 * W + 1];
+  auto at = [&](Eigen::Index k) { return x[k * stride]; };
+  // The median of k's neighbourhood (its first sample a), into `window` reordered.
+  auto median_at = [&](Eigen::Index k, Eigen::Index& a) {
+    a = std::clamp<Eigen::Index>(k - W, 0, N - (2 * W + 1));
+    for (Eigen::Index i = 0; i < 2 * W + 1; ++i) window[i] = at(a + i);
+    return median_of_7(window);
+  };
+  // The signal's own high-frequency noise (median over the log) is the floor of the local scale:
+  // a flat stretch (MAD 0) must not turn every small step into a spike.
+  double noise = 0.0;
+  {
+    std::vector<double> d(static_cast<std::size_t>(N));
+    for (Eigen::Index k = 0; k < N; ++k) {
+      Eigen::Index a = 0;
+      d[static_cast<std::size_t>(k)] = std::abs(at(k) - median_at(k, a));
+    }
+    std::nth_element(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(d.size() / 2), d.end());
+    noise = 1.4826 * d[d.size() / 2];
+  }
+  // The local scale only where the deviation can exceed threshold x scale >= threshold x noise.
+  std::size_t count = 0;
+  for (Eigen::Index k = 0; k < N; ++k) {
+    Eigen::Index a = 0;
+    const double m = median_at(k, a);
+    const double dev = std::abs(at(k) - m);
+    if (threshold >= 0.0 && !(dev > threshold * noise)) continue;
+    for (Eigen::Index i = 0; i < 2 * W + 1; ++i) spread[i] = std::abs(at(a + i) - m);
+    const double scale = std::max(1.4826 * median_of_7(spread), noise);
+    if (scale > 0.0 && dev > threshold * scale) {
+      replace(k, m);
+      ++count;
+    }
+  }
+  return count;
+}
+
+Eigen::MatrixXd despike(const Eigen::MatrixXd& x, double threshold, std::size_t* replaced) {
   Eigen::MatrixXd out = x;
   std::size_t count = 0;
-  const Eigen::Index N = x.cols();
-  if (N < 2 * W + 1) {
-    if (replaced) *replaced = 0;
-    return out;
-  }
-  std::vector<double> med(static_cast<std::size_t>(N)), dev(static_cast<std::size_t>(N)),
-      mad(static_cast<std::size_t>(N));
-  double window[2 * W + 1], spread[2 * W + 1];
-  for (Eigen::Index j = 0; j < x.rows(); ++j) {
-    for (Eigen::Index k = 0; k < N; ++k) {
-      const Eigen::Index a = std::clamp<Eigen::Index>(k - W, 0, N - (2 * W + 1));
-      for (Eigen::Index i = 0; i < 2 * W + 1; ++i) window[i] = x(j, a + i);
-      static_assert(2 * W + 1 == 7, "median_of_7");
-      const double m = median_of_7(window);
-      for (Eigen::Index i = 0; i < 2 * W + 1; ++i) spread[i] = std::abs(x(j, a + i) - m);
-      const auto ks = static_cast<std::size_t>(k);
-      med[ks] = m;
-      dev[ks] = std::abs(x(j, k) - m);
-      mad[ks] = 1.4826 * median_of_7(spread);
-    }
-    // The signal's own high-frequency noise (median over the log) is the floor of the local scale:
-    // a flat stretch (MAD 0) must not turn every small step into a spike.
-    std::vector<double> d = dev;
-    std::nth_element(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(d.size() / 2), d.end());
-    const double noise = 1.4826 * d[d.size() / 2];
-    for (Eigen::Index k = 0; k < N; ++k) {
-      const auto ks = static_cast<std::size_t>(k);
-      const double scale = std::max(mad[ks], noise);
-      if (scale > 0.0 && dev[ks] > threshold * scale) {
-        out(j, k) = med[ks];
-        ++count;
-      }
-    }
-  }
+  for (Eigen::Index j = 0; j < x.rows(); ++j)
+    count += despike_row(x.data() + j, x.cols(), x.rows(), threshold,
+                         [&](Eigen::Index k, double m) { out(j, k) = m; });
   if (replaced) *replaced = count;
   return out;
 }

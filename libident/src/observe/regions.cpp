@@ -91,27 +91,58 @@ RampFit robust_poly(const std::vector<double>& t, const double* y, std::size_t o
 
 }  // namespace
 
+namespace {
+
+/// The minimum sample count of a ramp fit.
+std::size_t ramp_min_samples(const BreakawayOptions& o) {
+  return static_cast<std::size_t>(std::max(o.ramp_min_samples, o.ramp_degree + 2));
+}
+
+/// The ramp fit's window [first, end) for the window's end `end`: ramp_window s of rest samples,
+/// but at least ramp_min_samples, not before rest_start.
+std::size_t ramp_first(const std::vector<double>& t, std::size_t rest_start, std::size_t end,
+                       const BreakawayOptions& o) {
+  const std::size_t min_samples = ramp_min_samples(o);
+  std::size_t first = end;
+  while (first > rest_start &&
+         (t[first - 1] >= t[end - 1] - o.ramp_window || end - first < min_samples))
+    --first;
+  return first;
+}
+
+/// The ramp's first end: the last rest sample at least ramp_lookback before k, but leave enough
+/// for a fit; below rest_start + ramp_min_samples when the rest is too short for one.
+std::size_t ramp_start_end(const std::vector<double>& t, std::size_t rest_start, std::size_t k,
+                           const BreakawayOptions& o) {
+  const std::size_t min_samples = ramp_min_samples(o);
+  std::size_t end = k;
+  while (end > rest_start + min_samples && t[end - 1] > t[k] - o.ramp_lookback) --end;
+  return end;
+}
+
+}  // namespace
+
+std::size_t holding_ramp_begin(const std::vector<double>& t, std::size_t rest_start, std::size_t k,
+                               const BreakawayOptions& o) {
+  if (k >= t.size() || rest_start >= k) return k;
+  const std::size_t end = ramp_start_end(t, rest_start, k, o);
+  if (end < rest_start + ramp_min_samples(o)) return k;
+  return ramp_first(t, rest_start, end, o);
+}
+
 double holding_ramp_end(const std::vector<double>& t, const double* u, std::size_t offset,
                         std::size_t rest_start, std::size_t k, double direction,
                         const BreakawayOptions& o) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  if (k > t.size() || rest_start < offset || rest_start >= k) return nan;
-  const std::size_t min_samples =
-      static_cast<std::size_t>(std::max(o.ramp_min_samples, o.ramp_degree + 2));
-  auto first_of = [&](std::size_t end) {  // window [first, end)
-    std::size_t first = end;
-    while (first > rest_start &&
-           (t[first - 1] >= t[end - 1] - o.ramp_window || end - first < min_samples))
-      --first;
-    return first;
-  };
-  // Start: the last rest sample at least ramp_lookback before k, but leave enough for a fit.
-  std::size_t end = k;
-  while (end > rest_start + min_samples && t[end - 1] > t[k] - o.ramp_lookback) --end;
-  if (end < rest_start + min_samples) return nan;
+  if (k > t.size() || rest_start >= k) return nan;
+  std::size_t end = ramp_start_end(t, rest_start, k, o);
+  if (end < rest_start + ramp_min_samples(o)) return nan;
+  // Every sample read lies in [ramp_first(end), k): it must be in u's [offset, k).
+  if (ramp_first(t, rest_start, end, o) < offset) return nan;
   std::vector<double> y(k - offset);  // direction * u, so that "below" means "dropped"
   for (std::size_t i = 0; i < y.size(); ++i) y[i] = direction * u[i];
-  RampFit fit = robust_poly(t, y.data(), offset, first_of(end), end, o.ramp_degree);
+  RampFit fit =
+      robust_poly(t, y.data(), offset, ramp_first(t, rest_start, end, o), end, o.ramp_degree);
   if (!fit.ok) return nan;
   auto below = [&](std::size_t i) {
     const double predicted = fit.at(t[i]);
@@ -122,7 +153,7 @@ double holding_ramp_end(const std::vector<double>& t, const double* u, std::size
     // low sample inside the ramp is a noise spike (u_direct's spikes go both ways).
     if (below(end) && (end + 1 >= k || below(end + 1))) break;
     ++end;
-    fit = robust_poly(t, y.data(), offset, first_of(end), end, o.ramp_degree);
+    fit = robust_poly(t, y.data(), offset, ramp_first(t, rest_start, end, o), end, o.ramp_degree);
   }
   // No drop seen in a long sample period: the joint broke away somewhere between the last rest
   // sample and the first slip sample (it needs only a few ms to leave the deadband); the ramp's
@@ -166,7 +197,8 @@ DeadbandEstimate estimate_deadband(const std::vector<const Log*>& logs,
   return est;
 }
 
-RegionMap classify_regions(const Log& log, const RegionOptions& options) {
+RegionMap classify_regions(const Log& log, const RegionOptions& options,
+                           const VelocityColumns& velocity, Eigen::Index block) {
   const int n = log.n_joints;
   if (options.eps.size() != n)
     throw_size_mismatch("classify_regions: eps", static_cast<std::size_t>(n),
@@ -176,32 +208,51 @@ RegionMap classify_regions(const Log& log, const RegionOptions& options) {
   map.n = n;
   map.samples = N;
   map.data.assign(N * static_cast<std::size_t>(n), Region::kSlip);
+  // Pass 1, block by block: kSlip where |dq| >= eps (moving), kStick elsewhere.
+  Eigen::MatrixXd dq;
+  const auto NN = static_cast<Eigen::Index>(N);
+  const Eigen::Index B = std::max<Eigen::Index>(1, block);
+  for (Eigen::Index k0 = 0; k0 < NN; k0 += B) {
+    const Eigen::Index nb = std::min(B, NN - k0);
+    velocity(k0, nb, dq);
+    for (Eigen::Index i = 0; i < nb; ++i)
+      for (int j = 0; j < n; ++j)
+        map.data[static_cast<std::size_t>(k0 + i) * static_cast<std::size_t>(n) +
+                 static_cast<std::size_t>(j)] =
+            std::abs(dq(j, i)) >= options.eps[j] ? Region::kSlip : Region::kStick;
+  }
+  // Pass 2, per joint from the end: a resting sample is a breakaway when motion is commanded.
   const bool desired = options.use_dq_des && log.has_dq_des;
   const double inf = std::numeric_limits<double>::infinity();
   for (int j = 0; j < n; ++j) {
-    const double eps = options.eps[j];
     double next_motion = inf;  // time of the next sample (>= k) with |dq| >= eps
     for (std::size_t kk = N; kk-- > 0;) {
       const Eigen::Index k = static_cast<Eigen::Index>(kk);
-      const bool moving = std::abs(log.dq(j, k)) >= eps;
-      if (moving) next_motion = log.t[kk];
-      Region reg = Region::kSlip;
-      if (!moving) {
-        const bool commanded = desired ? std::abs(log.dq_des(j, k)) > options.desired_zero
-                                       : next_motion - log.t[kk] <= options.lookahead;
-        reg = commanded ? Region::kBreakaway : Region::kStick;
+      Region& reg = map.data[kk * static_cast<std::size_t>(n) + static_cast<std::size_t>(j)];
+      if (reg == Region::kSlip) {
+        next_motion = log.t[kk];
+        continue;
       }
-      map.data[kk * static_cast<std::size_t>(n) + static_cast<std::size_t>(j)] = reg;
+      const bool commanded = desired ? std::abs(log.dq_des(j, k)) > options.desired_zero
+                                     : next_motion - log.t[kk] <= options.lookahead;
+      reg = commanded ? Region::kBreakaway : Region::kStick;
     }
   }
   return map;
 }
 
-std::vector<BreakawayEvent> find_breakaway_events(const Log& log, const RegionMap& regions,
-                                                  const Eigen::MatrixXd& u_direct,
-                                                  const Eigen::MatrixXd& r,
-                                                  const Eigen::VectorXd& gain,
-                                                  const BreakawayOptions& options) {
+RegionMap classify_regions(const Log& log, const RegionOptions& options) {
+  return classify_regions(
+      log, options,
+      [&log](Eigen::Index k0, Eigen::Index nb, Eigen::MatrixXd& dq) {
+        dq = log.dq.middleCols(k0, nb);
+      },
+      65536);
+}
+
+std::vector<BreakawayWindow> breakaway_windows(const Log& log, const RegionMap& regions,
+                                               const Eigen::VectorXd& gain,
+                                               const BreakawayOptions& options) {
   const int n = log.n_joints;
   const std::size_t N = log.n_samples();
   if (regions.n != n || regions.samples != N)
@@ -209,12 +260,8 @@ std::vector<BreakawayEvent> find_breakaway_events(const Log& log, const RegionMa
   if (gain.size() != n)
     throw_size_mismatch("find_breakaway_events: gain", static_cast<std::size_t>(n),
                         static_cast<std::size_t>(gain.size()));
-  if (u_direct.cols() != static_cast<Eigen::Index>(N) || r.cols() != static_cast<Eigen::Index>(N) ||
-      u_direct.rows() != n || r.rows() != n) {
-    throw_size_mismatch("find_breakaway_events: columns of u_direct and r", N,
-                        static_cast<std::size_t>(std::min(u_direct.cols(), r.cols())));
-  }
-  std::vector<BreakawayEvent> events;
+  const std::vector<double>& t = log.t;
+  std::vector<BreakawayWindow> out;
   for (int j = 0; j < n; ++j) {
     std::size_t rest_start = 0;
     bool resting = false;
@@ -227,38 +274,74 @@ std::vector<BreakawayEvent> find_breakaway_events(const Log& log, const RegionMa
       }
       if (!resting) continue;
       resting = false;
-      const double rest = log.t[k - (k > 0 ? 1 : 0)] - log.t[rest_start];
+      const double rest = t[k - (k > 0 ? 1 : 0)] - t[rest_start];
       if (k == 0 || rest < options.min_rest) continue;
-      BreakawayEvent ev;
+      BreakawayWindow w;
+      BreakawayEvent& ev = w.event;
       ev.joint = j;
       ev.sample = k;
-      ev.t = log.t[k];
+      ev.t = t[k];
       ev.direction = sign_of(log.dq(j, static_cast<Eigen::Index>(k)));
       ev.rest = rest;
-      ev.peak_direct = -std::numeric_limits<double>::infinity();
-      for (std::size_t i = k; i-- > rest_start;) {
-        if (i + 1 < k && log.t[i] < ev.t - options.pre_window)
-          break;  // the last rest sample always counts
-        ev.peak_direct =
-            std::max(ev.peak_direct, ev.direction * u_direct(j, static_cast<Eigen::Index>(i)));
-      }
-      {
-        std::vector<double> row(k - rest_start);
-        for (std::size_t i = rest_start; i < k; ++i)
-          row[i - rest_start] = u_direct(j, static_cast<Eigen::Index>(i));
-        ev.hold_ramp =
-            holding_ramp_end(log.t, row.data(), rest_start, rest_start, k, ev.direction, options);
-        ev.rest_start = rest_start;
-      }
-      ev.peak_observer = -std::numeric_limits<double>::infinity();
+      ev.rest_start = rest_start;
+      // peak_direct reads back from k - 1 while t >= t_k - pre_window (k - 1 always).
+      std::size_t lo = k - 1;
+      while (lo > rest_start && t[lo - 1] >= ev.t - options.pre_window) --lo;
+      w.u_begin = std::min(lo, holding_ramp_begin(t, rest_start, k, options));
+      // peak_observer: [t_k - pre_window, t_k + lag_periods / K], not before the rest.
       const double t_end = ev.t + options.lag_periods / gain[j];
-      for (std::size_t i = rest_start; i < N && log.t[i] <= t_end; ++i) {
-        if (log.t[i] < ev.t - options.pre_window) continue;
-        ev.peak_observer =
-            std::max(ev.peak_observer, ev.direction * r(j, static_cast<Eigen::Index>(i)));
-      }
-      events.push_back(ev);
+      const auto from = t.begin() + static_cast<std::ptrdiff_t>(rest_start);
+      w.r_end = static_cast<std::size_t>(std::upper_bound(from, t.end(), t_end) - t.begin());
+      w.r_begin = std::min(
+          w.r_end, static_cast<std::size_t>(
+                       std::lower_bound(from, t.end(), ev.t - options.pre_window) - t.begin()));
+      out.push_back(w);
     }
+  }
+  return out;
+}
+
+BreakawayEvent finish_breakaway(const BreakawayWindow& w, const std::vector<double>& t,
+                                const double* u, const double* r, const BreakawayOptions& options) {
+  BreakawayEvent ev = w.event;
+  const std::size_t k = ev.sample;
+  ev.peak_direct = -std::numeric_limits<double>::infinity();
+  for (std::size_t i = k; i-- > ev.rest_start;) {
+    if (i + 1 < k && t[i] < ev.t - options.pre_window) break;  // the last rest sample always counts
+    ev.peak_direct = std::max(ev.peak_direct, ev.direction * u[i - w.u_begin]);
+  }
+  ev.hold_ramp = holding_ramp_end(t, u, w.u_begin, ev.rest_start, k, ev.direction, options);
+  ev.peak_observer = -std::numeric_limits<double>::infinity();
+  for (std::size_t i = w.r_begin; i < w.r_end; ++i)
+    ev.peak_observer = std::max(ev.peak_observer, ev.direction * r[i - w.r_begin]);
+  return ev;
+}
+
+std::vector<BreakawayEvent> find_breakaway_events(const Log& log, const RegionMap& regions,
+                                                  const Eigen::MatrixXd& u_direct,
+                                                  const Eigen::MatrixXd& r,
+                                                  const Eigen::VectorXd& gain,
+                                                  const BreakawayOptions& options) {
+  const int n = log.n_joints;
+  const std::size_t N = log.n_samples();
+  if (regions.n != n || regions.samples != N)
+    throw_size_mismatch("find_breakaway_events: regions samples", N, regions.samples);
+  if (u_direct.cols() != static_cast<Eigen::Index>(N) || r.cols() != static_cast<Eigen::Index>(N) ||
+      u_direct.rows() != n || r.rows() != n) {
+    throw_size_mismatch("find_breakaway_events: columns of u_direct and r", N,
+                        static_cast<std::size_t>(std::min(u_direct.cols(), r.cols())));
+  }
+  std::vector<BreakawayEvent> events;
+  std::vector<double> u, rr;
+  for (const BreakawayWindow& w : breakaway_windows(log, regions, gain, options)) {
+    const auto j = static_cast<Eigen::Index>(w.event.joint);
+    u.resize(w.event.sample - w.u_begin);
+    for (std::size_t i = 0; i < u.size(); ++i)
+      u[i] = u_direct(j, static_cast<Eigen::Index>(w.u_begin + i));
+    rr.resize(w.r_end - w.r_begin);
+    for (std::size_t i = 0; i < rr.size(); ++i)
+      rr[i] = r(j, static_cast<Eigen::Index>(w.r_begin + i));
+    events.push_back(finish_breakaway(w, log.t, u.data(), rr.data(), options));
   }
   return events;
 }

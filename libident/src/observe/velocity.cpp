@@ -10,34 +10,46 @@
 
 namespace ident {
 
-// Zero-phase difference of q over k-w..k+w (header), w = max(1, floor(window / 2h)) with h the
-// median step.
-Eigen::MatrixXd smoothed_velocity(const std::vector<double>& t, const Eigen::MatrixXd& q,
-                                  double window) {
+std::size_t smoothing_half_width(const std::vector<double>& t, double window) {
   const std::size_t N = t.size();
   std::vector<double> steps(N - 1);
   for (std::size_t k = 0; k + 1 < N; ++k) steps[k] = t[k + 1] - t[k];
   std::nth_element(steps.begin(), steps.begin() + static_cast<std::ptrdiff_t>(steps.size() / 2),
                    steps.end());
   const double h = steps[steps.size() / 2];
-  const std::size_t w =
-      std::max<std::size_t>(1, static_cast<std::size_t>(std::floor(window / (2.0 * h) + 1e-9)));
-  Eigen::MatrixXd v(q.rows(), q.cols());
-  for (std::size_t k = 0; k < N; ++k) {
+  return std::max<std::size_t>(1, static_cast<std::size_t>(std::floor(window / (2.0 * h) + 1e-9)));
+}
+
+void smoothed_velocity_columns(const std::vector<double>& t, const Eigen::MatrixXd& q,
+                               std::size_t w, Eigen::Index k0, Eigen::Index nb,
+                               Eigen::MatrixXd& v) {
+  const std::size_t N = t.size();
+  v.resize(q.rows(), nb);
+  for (std::size_t k = static_cast<std::size_t>(k0); k < static_cast<std::size_t>(k0 + nb); ++k) {
     const std::size_t a = k >= w ? k - w : 0, b = std::min(N - 1, k + w);
     const auto K = static_cast<Eigen::Index>(k);
+    auto out = v.col(K - k0);
     if (a == k || b == k) {  // an end: one-sided
-      v.col(K) = (q.col(static_cast<Eigen::Index>(b)) - q.col(static_cast<Eigen::Index>(a))) /
-                 (t[b] - t[a]);
+      out = (q.col(static_cast<Eigen::Index>(b)) - q.col(static_cast<Eigen::Index>(a))) /
+            (t[b] - t[a]);
       continue;
     }
     // The two one-sided slopes weighted by the other side's span: exact for a parabola on any
     // grid, (q_b - q_a) / (t_b - t_a) on a uniform one.
     const double ha = t[k] - t[a], hb = t[b] - t[k];
-    v.col(K) = ((q.col(static_cast<Eigen::Index>(b)) - q.col(K)) * (ha / hb) +
-                (q.col(K) - q.col(static_cast<Eigen::Index>(a))) * (hb / ha)) /
-               (ha + hb);
+    out = ((q.col(static_cast<Eigen::Index>(b)) - q.col(K)) * (ha / hb) +
+           (q.col(K) - q.col(static_cast<Eigen::Index>(a))) * (hb / ha)) /
+          (ha + hb);
   }
+}
+
+// Zero-phase difference of q over k-w..k+w (header), w = max(1, floor(window / 2h)) with h the
+// median step.
+Eigen::MatrixXd smoothed_velocity(const std::vector<double>& t, const Eigen::MatrixXd& q,
+                                  double window) {
+  Eigen::MatrixXd v;
+  smoothed_velocity_columns(t, q, smoothing_half_width(t, window), 0,
+                            static_cast<Eigen::Index>(t.size()), v);
   return v;
 }
 

@@ -111,5 +111,9 @@ void update_time_steps(Log& log);
 /// (h1 the step next to the end sample); with N = 2 both samples get (x_1 - x_0)/(t_1 - t_0).
 /// @throws std::invalid_argument when sizes differ or N < 2.
 [[nodiscard]] Eigen::MatrixXd differentiate(const std::vector<double>& t, const Eigen::MatrixXd& x);
+/// Columns [k0, k0 + nb) of differentiate(t, x) into dx (resized to x.rows() x nb), the same
+/// numbers without the whole matrix. @throws as differentiate.
+void differentiate_columns(const std::vector<double>& t, const Eigen::MatrixXd& x, Eigen::Index k0,
+                           Eigen::Index nb, Eigen::MatrixXd& dx);
 
 }  // namespace ident

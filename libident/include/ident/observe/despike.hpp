@@ -3,6 +3,7 @@
 
 #include <Eigen/Core>
 #include <cstddef>
+#include <functional>
 
 namespace ident {
 
@@ -13,5 +14,11 @@ namespace ident {
 /// steps and ramps. *replaced (when not null) gets the number of samples replaced.
 [[nodiscard]] Eigen::MatrixXd despike(const Eigen::MatrixXd& x, double threshold,
                                       std::size_t* replaced = nullptr);
+
+/// despike() of one signal without a copy: x[0], x[stride], ..., x[(N - 1) stride]; calls
+/// replace(k, median) for every sample despike() would replace, in sample order, and returns
+/// their number (the same samples and values as despike()'s row).
+std::size_t despike_row(const double* x, Eigen::Index N, Eigen::Index stride, double threshold,
+                        const std::function<void(Eigen::Index, double)>& replace);
 
 }  // namespace ident

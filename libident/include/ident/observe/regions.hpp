@@ -15,6 +15,7 @@
 // The quantile is robust to the few samples where a joint starts or stops inside the window.
 
 #include <Eigen/Core>
+#include <functional>
 #include <cstddef>
 #include <cstdint>
 #include <string>
@@ -64,6 +65,14 @@ struct RegionMap {
 
 /// @throws std::invalid_argument when options.eps.size() != log.n_joints ("expected n, got m").
 [[nodiscard]] RegionMap classify_regions(const Log& log, const RegionOptions& options);
+
+/// Fills the velocity of samples [k0, k0 + nb) (n x nb, sized by the callee).
+using VelocityColumns = std::function<void(Eigen::Index k0, Eigen::Index nb, Eigen::MatrixXd& dq)>;
+/// classify_regions with the velocity from `velocity`, `block` samples at a time, in place of
+/// log.dq (log gives t and dq_des): the same map as classify_regions on a log with that dq,
+/// without an n x N velocity matrix.
+[[nodiscard]] RegionMap classify_regions(const Log& log, const RegionOptions& options,
+                                         const VelocityColumns& velocity, Eigen::Index block);
 
 /// A breakaway from rest: joint `joint` (0-based) rests (|dq| < eps) for at least
 /// BreakawayOptions::min_rest seconds and then slips from sample `sample` on.
@@ -118,11 +127,39 @@ struct BreakawayOptions {
 /// is K per joint. Events are in time order per joint, joints in order.
 /// The end of the holding torque's ramp (BreakawayEvent::hold_ramp) for a breakaway whose first
 /// slip sample is k, the rest starting at rest_start: u[i - offset] is the holding torque (N·m,
-/// the observer's sign) at sample i for i in [offset, k), offset <= rest_start. NaN when the rest
-/// is too short for the fit.
+/// the observer's sign) at sample i for i in [offset, k), offset <= holding_ramp_begin() (any
+/// offset <= rest_start is). NaN when the rest is too short for the fit, or when u does not reach
+/// back to holding_ramp_begin().
 [[nodiscard]] double holding_ramp_end(const std::vector<double>& t, const double* u,
                                       std::size_t offset, std::size_t rest_start, std::size_t k,
                                       double direction, const BreakawayOptions& options);
+
+/// The first sample holding_ramp_end() reads (k when the rest is too short for the fit).
+[[nodiscard]] std::size_t holding_ramp_begin(const std::vector<double>& t, std::size_t rest_start,
+                                             std::size_t k, const BreakawayOptions& options);
+
+/// A breakaway event before its values: where it is (joint, sample, t, direction, rest,
+/// rest_start set) and the samples its values read: u_direct over [u_begin, sample), r over
+/// [r_begin, r_end), of its joint. find_breakaway_events() is breakaway_windows() then
+/// finish_breakaway() on each; the two steps let a streamed run keep only these samples.
+struct BreakawayWindow {
+  BreakawayEvent event;
+  std::size_t u_begin = 0;
+  std::size_t r_begin = 0, r_end = 0;
+};
+
+/// The events of every joint of `log` from its regions (what find_breakaway_events finds, in its
+/// order), without their values. @throws as find_breakaway_events for the sizes.
+[[nodiscard]] std::vector<BreakawayWindow> breakaway_windows(const Log& log,
+                                                             const RegionMap& regions,
+                                                             const Eigen::VectorXd& gain,
+                                                             const BreakawayOptions& options);
+
+/// The event of `w` with its values: u[i] = u_direct at sample u_begin + i, r[i] = r at sample
+/// r_begin + i (its joint's); t the log's times.
+[[nodiscard]] BreakawayEvent finish_breakaway(const BreakawayWindow& w,
+                                              const std::vector<double>& t, const double* u,
+                                              const double* r, const BreakawayOptions& options);
 
 [[nodiscard]] std::vector<BreakawayEvent> find_breakaway_events(
     const Log& log, const RegionMap& regions, const Eigen::MatrixXd& u_direct,

@@ -5,6 +5,7 @@
 // alignment".
 
 #include <Eigen/Core>
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -19,6 +20,12 @@ namespace ident {
 /// @pre t.size() == q.cols() >= 2.
 [[nodiscard]] Eigen::MatrixXd smoothed_velocity(const std::vector<double>& t,
                                                 const Eigen::MatrixXd& q, double window);
+/// smoothed_velocity's w for `window` on the grid t. @pre t.size() >= 2.
+[[nodiscard]] std::size_t smoothing_half_width(const std::vector<double>& t, double window);
+/// Columns [k0, k0 + nb) of smoothed_velocity with half width w into v (resized to q.rows() x nb):
+/// the same numbers without the whole matrix.
+void smoothed_velocity_columns(const std::vector<double>& t, const Eigen::MatrixXd& q,
+                               std::size_t w, Eigen::Index k0, Eigen::Index nb, Eigen::MatrixXd& v);
 
 /// Per joint, 1.5 x the smallest position step of the log over the span of smoothed_velocity's
 /// difference (2 w h): a resting joint on an encoder edge reads that much velocity, so a deadband
