@@ -13,6 +13,7 @@
 #include "ident/excite/information.hpp"
 #include "ident/fit/evaluate.hpp"
 #include "ident/fit/friction_fit.hpp"
+#include "ident/core/memory.hpp"
 #include "ident/fit/residual_envelope.hpp"
 #include "ident/fit/term_selection.hpp"
 #include "ident/observe/friction_yaml.hpp"
@@ -223,6 +224,7 @@ int run_friction(const FrictionOptions& o) {
 
   progress.stage("fitting friction on " + logs_text(logs));
   FrictionFitResult res = fit_friction(model, logs, fo);
+  release_free_memory();  // the fit's working memory, before the envelope's (performance.md)
   progress.stage("residual envelope of the fit logs (the default detection thresholds)");
   res.file.read = LogReadOptions{o.columns, o.skip_rows, o.allow_nan, o.drop_invalid_rows};
   res.file.robot = o.robot;

@@ -112,8 +112,11 @@ HeapTuning tune_heap_for_large_data(std::size_t reserve) {
   if (from_heap) done.huge_page_bytes = reserve;
   return done;
 }
+
+void release_free_memory() { malloc_trim(0); }
 #else
 HeapTuning tune_heap_for_large_data(std::size_t /*reserve*/) { return HeapTuning{}; }
+void release_free_memory() {}
 #endif
 
 }  // namespace ident

@@ -48,37 +48,60 @@ double quantile_of(std::vector<T>& values, double q) {
 }
 
 /// The counted samples of every log, in time order: the same for every joint (the exclusions and
-/// the unresolved stops are per sample). Each joint's |tau_ext| at them is a float, negative at
-/// rest (the sign bit: -0 for a rest sample of 0): 4 bytes a sample and joint, the time, speed and
-/// log coming from the log itself. The envelope's bounds are quantiles of these floats, within
-/// 6e-8 (relative) of the same quantiles in double.
+/// the unresolved stops are per sample), kept as runs of consecutive samples. Each joint's
+/// |tau_ext| at them is a float, negative at rest (the sign bit: -0 for a rest sample of 0):
+/// 4 bytes a sample and joint, the time, speed and log coming from the log itself. The envelope's
+/// bounds are quantiles of these floats, within one float ulp of the same quantiles in double.
 struct Counted {
+  struct Run {
+    std::size_t i0;   ///< its first counted sample
+    std::size_t k0;   ///< ... which is sample k0 of log `log`
+    std::size_t len;  ///< samples k0 .. k0 + len - 1
+    std::size_t log;
+  };
   std::vector<const Log*> logs;
-  std::vector<std::uint32_t> k;       ///< the sample in its log
-  std::vector<std::size_t> begin;     ///< first counted sample of each log; begin.back() = k.size()
+  std::vector<Run> runs;
+  std::size_t size = 0;
   std::vector<std::vector<float>> a;  ///< per joint, per counted sample: +-|tau_ext|, N·m
+  /// Counts sample k of log l (the next counted sample).
+  void add(std::size_t l, std::size_t k) {
+    if (runs.empty() || runs.back().log != l || runs.back().k0 + runs.back().len != k)
+      runs.push_back(Run{size, k, 0, l});
+    ++runs.back().len;
+    ++size;
+  }
+  /// The run holding counted sample i.
+  [[nodiscard]] const Run& run_of(std::size_t i) const {
+    const auto it = std::upper_bound(runs.begin(), runs.end(), i,
+                                     [](std::size_t x, const Run& r) { return x < r.i0; });
+    return *(it - 1);
+  }
 };
 
 /// One joint's view of the counted samples.
 struct JointSamples {
   const Counted& c;
   int j;
-  [[nodiscard]] std::size_t size() const { return c.k.size(); }
+  [[nodiscard]] std::size_t size() const { return c.size; }
   [[nodiscard]] double a(std::size_t i) const {
     return std::abs(c.a[static_cast<std::size_t>(j)][i]);
   }
   [[nodiscard]] bool rest(std::size_t i) const {
     return std::signbit(c.a[static_cast<std::size_t>(j)][i]);
   }
-  /// The log of counted sample i (logs are few: a short search).
-  [[nodiscard]] std::size_t log_of(std::size_t i) const {
-    return static_cast<std::size_t>(std::upper_bound(c.begin.begin(), c.begin.end(), i) -
-                                    c.begin.begin()) -
-           1;
+  /// The time of counted sample i, s.
+  [[nodiscard]] double t(std::size_t i) const {
+    const Counted::Run& r = c.run_of(i);
+    return c.logs[r.log]->t[r.k0 + (i - r.i0)];
   }
-  [[nodiscard]] double t(std::size_t l, std::size_t i) const { return c.logs[l]->t[c.k[i]]; }
-  [[nodiscard]] double speed(std::size_t l, std::size_t i) const {
-    return std::abs(c.logs[l]->dq(j, static_cast<Eigen::Index>(c.k[i])));
+  /// f(i, speed) for every counted sample in order, speed = |dq| of the joint.
+  template <typename F>
+  void for_each_speed(F&& f) const {
+    for (const Counted::Run& r : c.runs) {
+      const Log& log = *c.logs[r.log];
+      for (std::size_t d = 0; d < r.len; ++d)
+        f(r.i0 + d, std::abs(log.dq(j, static_cast<Eigen::Index>(r.k0 + d))));
+    }
   }
 };
 
@@ -110,35 +133,55 @@ double robust_scale(std::vector<T>& x) {
   return 1.4826 * *mid;
 }
 
-/// The class of every counted sample of joint s.j: 0 at rest, 1 + b in speed bin b.
-std::vector<std::uint16_t> classes_of(const JointSamples& s, const std::vector<double>& edges) {
-  std::vector<std::uint16_t> cls(s.size());
-  for (std::size_t l = 0; l + 1 < s.c.begin.size(); ++l)
-    for (std::size_t i = s.c.begin[l]; i < s.c.begin[l + 1]; ++i)
-      cls[i] = s.rest(i) ? 0 : static_cast<std::uint16_t>(1 + bin_of(edges, s.speed(l, i)));
+/// The class of every counted sample of joint s.j: 0 at rest, 1 + b in speed bin b (C holds the
+/// number of bins + 1).
+template <typename C>
+std::vector<C> classes_of(const JointSamples& s, const std::vector<double>& edges) {
+  std::vector<C> cls(s.size());
+  s.for_each_speed([&](std::size_t i, double v) {
+    cls[i] = s.rest(i) ? C{0} : static_cast<C>(1 + bin_of(edges, v));
+  });
   return cls;
+}
+
+/// The values |tau_ext| of the samples i with take(i), grouped by class (each group sized before
+/// it is filled: no vector grows by doubling on a 10M-sample joint).
+template <typename C, typename Take>
+std::vector<std::vector<float>> by_class(const JointSamples& s, const std::vector<C>& cls,
+                                         std::size_t classes, Take&& take) {
+  std::vector<std::size_t> count(classes, 0);
+  for (std::size_t i = 0; i < s.size(); ++i)
+    if (take(i)) ++count[cls[i]];
+  std::vector<std::vector<float>> out(classes);
+  for (std::size_t c = 0; c < classes; ++c) out[c].reserve(count[c]);
+  for (std::size_t i = 0; i < s.size(); ++i)
+    if (take(i)) out[cls[i]].push_back(static_cast<float>(s.a(i)));
+  return out;
 }
 
 /// Marks (keep = 0) the samples of contact-like runs (header comment, "Screening") and returns
 /// how many the runs hold; marks nothing when that exceeds max_fraction of the samples.
+template <typename C>
 std::size_t screen(const JointSamples& s, const std::vector<double>& edges,
-                   const std::vector<std::uint16_t>& cls, double K, const EnvelopeOptions& o,
+                   const std::vector<C>& cls, double K, const EnvelopeOptions& o,
                    std::vector<char>& keep) {
   const std::size_t N = s.size();
   const std::size_t bins = edges.size() - 1;
   // The scale floor: the robust scale of every moving sample (its copy freed before the classes').
   double floor_scale = 0.0;
   {
+    std::size_t count = 0;
+    for (std::size_t i = 0; i < N; ++i) count += keep[i] && !s.rest(i) ? 1 : 0;
     std::vector<float> moving;
+    moving.reserve(count);
     for (std::size_t i = 0; i < N; ++i)
       if (keep[i] && !s.rest(i)) moving.push_back(static_cast<float>(s.a(i)));
     floor_scale = robust_scale(moving);
   }
   std::vector<double> limit(bins + 1);
   {
-    std::vector<std::vector<float>> in_class(bins + 1);
-    for (std::size_t i = 0; i < N; ++i)
-      if (keep[i]) in_class[cls[i]].push_back(static_cast<float>(s.a(i)));
+    std::vector<std::vector<float>> in_class =
+        by_class(s, cls, bins + 1, [&](std::size_t i) { return keep[i] != 0; });
     for (std::size_t c = 0; c <= bins; ++c) {
       const double sc = std::max(robust_scale(in_class[c]), floor_scale);
       // No scale at all (a residual of exact zeros): nothing can be told apart.
@@ -153,9 +196,18 @@ std::size_t screen(const JointSamples& s, const std::vector<double>& edges,
   };
   const double min_run = o.screen_min_run / K, margin = 3.0 / K;
   std::vector<Run> runs;
-  std::vector<char> candidate(N, 0);
-  for (std::size_t l = 0; l + 1 < s.c.begin.size(); ++l) {
-    const std::size_t lb = s.c.begin[l], le = s.c.begin[l + 1];
+  // Per sample: bit 0 inside a candidate's window, bit 1 inside a contact's (marked below).
+  std::vector<std::uint8_t> mark(N, 0);
+  // Each log's counted samples [lb, le): the runs of the screen do not cross logs.
+  std::vector<std::pair<std::size_t, std::size_t>> logs;
+  for (std::size_t q = 0; q < s.c.runs.size(); ++q) {
+    const Counted::Run& r = s.c.runs[q];
+    if (q == 0 || s.c.runs[q - 1].log != r.log)
+      logs.emplace_back(r.i0, r.i0 + r.len);
+    else
+      logs.back().second = r.i0 + r.len;
+  }
+  for (const auto& [lb, le] : logs) {
     for (std::size_t i = lb; i < le;) {
       if (!(keep[i] && s.a(i) > limit[cls[i]])) {
         ++i;
@@ -172,12 +224,12 @@ std::size_t screen(const JointSamples& s, const std::vector<double>& edges,
         }
         ++end;
       }
-      if (rest || s.t(l, end - 1) - s.t(l, i) >= min_run) {
-        const double t0 = s.t(l, i) - margin, t1 = s.t(l, end - 1) + margin;
-        while (run.w0 > lb && s.t(l, run.w0 - 1) >= t0) --run.w0;
+      if (rest || s.t(end - 1) - s.t(i) >= min_run) {
+        const double t0 = s.t(i) - margin, t1 = s.t(end - 1) + margin;
+        while (run.w0 > lb && s.t(run.w0 - 1) >= t0) --run.w0;
         run.w1 = end;
-        while (run.w1 < le && s.t(l, run.w1) <= t1) ++run.w1;
-        for (std::size_t k = run.w0; k < run.w1; ++k) candidate[k] = 1;
+        while (run.w1 < le && s.t(run.w1) <= t1) ++run.w1;
+        for (std::size_t k = run.w0; k < run.w1; ++k) mark[k] = 1;
         runs.push_back(run);
       }
       i = end;
@@ -188,66 +240,72 @@ std::size_t screen(const JointSamples& s, const std::vector<double>& edges,
   // from it by screen_ratio (a rare excursion of the size of the bound is the arm's own).
   std::vector<double> bound(bins + 1);
   {
-    std::vector<std::vector<float>> bulk(bins + 1);
-    for (std::size_t i = 0; i < N; ++i)
-      if (keep[i] && !candidate[i]) bulk[cls[i]].push_back(static_cast<float>(s.a(i)));
+    std::vector<std::vector<float>> bulk =
+        by_class(s, cls, bins + 1, [&](std::size_t i) { return keep[i] && !mark[i]; });
     for (std::size_t c = 0; c <= bins; ++c) {
       const double qb = quantile_of(bulk[c], o.quantile);
       bound[c] = std::isnan(qb) ? 0.0 : qb;
     }
   }
-  std::vector<char> out(N, 0);
   std::size_t marked = 0;
   for (const Run& run : runs) {
     if (!(run.peak > o.screen_ratio * bound[run.peak_class])) continue;
-    for (std::size_t k = run.w0; k < run.w1; ++k) out[k] = 1;
+    for (std::size_t k = run.w0; k < run.w1; ++k) mark[k] |= 2;
   }
-  for (std::size_t i = 0; i < N; ++i) marked += out[i] && keep[i] ? 1 : 0;
+  for (std::size_t i = 0; i < N; ++i) marked += (mark[i] & 2) && keep[i] ? 1 : 0;
   if (static_cast<double>(marked) > o.screen_max_fraction * static_cast<double>(N)) return marked;
   for (std::size_t i = 0; i < N; ++i)
-    if (out[i]) keep[i] = 0;
+    if (mark[i] & 2) keep[i] = 0;
   return marked;
 }
 
 /// Rest quantile and the merged speed bins of one joint from its kept samples.
+template <typename C>
 ResidualEnvelope envelope_of(const JointSamples& s, const std::vector<char>& keep,
-                             const std::vector<double>& edges,
-                             const std::vector<std::uint16_t>& cls, const EnvelopeOptions& o) {
+                             const std::vector<double>& edges, const std::vector<C>& cls,
+                             const EnvelopeOptions& o) {
   ResidualEnvelope e;
   e.quantile = o.quantile;
   const std::size_t bins = edges.size() - 1;
-  std::vector<float> rest;
-  std::vector<std::vector<float>> in_bin(bins);
-  for (std::size_t i = 0; i < s.size(); ++i) {
-    if (!keep[i]) continue;
-    if (cls[i] == 0)
-      rest.push_back(static_cast<float>(s.a(i)));
-    else
-      in_bin[cls[i] - 1].push_back(static_cast<float>(s.a(i)));
-  }
-  e.rest_samples = rest.size();
-  e.rest = quantile_of(rest, o.quantile);
+  // Class 0: at rest; class 1 + b: speed bin b.
+  std::vector<std::vector<float>> in_class =
+      by_class(s, cls, bins + 1, [&](std::size_t i) { return keep[i] != 0; });
+  e.rest_samples = in_class[0].size();
+  e.rest = quantile_of(in_class[0], o.quantile);
+  std::vector<float>().swap(in_class[0]);
   // Merge from the slow end until a bin holds min_samples; a short remainder joins the last bin.
+  // The groups first (from the counts), then each group's values, its bins freed as they go in.
   const double min_samples = std::ceil(o.min_tail / std::max(1.0 - o.quantile, 1e-12));
-  std::vector<std::vector<float>> merged;
+  std::vector<std::pair<std::size_t, std::size_t>> groups;  // bins [first, last]
   std::vector<double> upper;
-  std::vector<float> cur;
+  std::size_t first = 0, held = 0;
   for (std::size_t b = 0; b < bins; ++b) {
-    cur.insert(cur.end(), in_bin[b].begin(), in_bin[b].end());
-    std::vector<float>().swap(in_bin[b]);  // its copy is in cur
-    if (static_cast<double>(cur.size()) >= min_samples) {
-      merged.push_back(std::move(cur));
+    held += in_class[b + 1].size();
+    if (static_cast<double>(held) >= min_samples) {
+      groups.emplace_back(first, b);
       upper.push_back(edges[b + 1]);
-      cur.clear();
+      first = b + 1;
+      held = 0;
     }
   }
-  if (!cur.empty()) {
-    if (merged.empty()) {
-      merged.push_back(std::move(cur));
+  if (held > 0) {
+    if (groups.empty()) {
+      groups.emplace_back(first, bins - 1);
       upper.push_back(edges.back());
     } else {
-      merged.back().insert(merged.back().end(), cur.begin(), cur.end());
+      groups.back().second = bins - 1;
       upper.back() = edges.back();
+    }
+  }
+  std::vector<std::vector<float>> merged;
+  for (const auto& [b0, b1] : groups) {
+    std::size_t size = 0;
+    for (std::size_t b = b0; b <= b1; ++b) size += in_class[b + 1].size();
+    std::vector<float>& x = merged.emplace_back();
+    x.reserve(size);
+    for (std::size_t b = b0; b <= b1; ++b) {
+      x.insert(x.end(), in_class[b + 1].begin(), in_class[b + 1].end());
+      std::vector<float>().swap(in_class[b + 1]);
     }
   }
   const auto m = static_cast<Eigen::Index>(merged.size());
@@ -404,20 +462,20 @@ void add_samples(const RobotModel& model, const FrictionFile& friction, const Lo
     const Eigen::Index nb = tx.cols();
     // The counted samples of the block (the same for every joint), then each joint's values.
     counted.assign(static_cast<std::size_t>(nb), 0);
-    const std::size_t first = c.k.size();
+    const std::size_t first = c.size;
     for (Eigen::Index i = 0; i < nb; ++i) {
       const Eigen::Index k = k0 + i;
       const auto ku = static_cast<std::size_t>(k);
       if (k == 0 || excluded(o.exclude, l, log.t[ku]) || stop[ku]) continue;
       counted[static_cast<std::size_t>(i)] = 1;
-      c.k.push_back(static_cast<std::uint32_t>(offset + ku));
+      c.add(static_cast<std::size_t>(l), offset + ku);
     }
     parallel_for(n, [&](std::ptrdiff_t jb, std::ptrdiff_t je) {
       for (int j = static_cast<int>(jb); j < static_cast<int>(je); ++j) {
         const auto ju = static_cast<std::size_t>(j);
         const double eps = friction.velocity_deadband[j];
         std::vector<float>& out = c.a[ju];
-        out.resize(c.k.size());
+        out.resize(c.size);
         std::size_t at = first;
         for (Eigen::Index i = 0; i < nb; ++i) {
           const Eigen::Index k = k0 + i;
@@ -468,21 +526,12 @@ EnvelopeResult residual_envelope(const RobotModel& model, const FrictionFile& fr
   res.max_rest = Eigen::VectorXd::Zero(n);
   res.max_moving = Eigen::VectorXd::Zero(n);
   std::size_t total = 0;
-  for (const Log* l : logs) {
-    if (l->n_samples() > std::numeric_limits<std::uint32_t>::max())
-      throw std::length_error(
-          fmt::format("envelope: {} has {} samples, more than the {} one log's envelope indexes",
-                      l->path.empty() ? std::string("a log") : l->path, l->n_samples(),
-                      std::numeric_limits<std::uint32_t>::max()));
-    total += l->n_samples();
-  }
+  for (const Log* l : logs) total += l->n_samples();
   Counted counted;
   counted.logs = logs;
-  counted.k.reserve(total);
   counted.a.resize(static_cast<std::size_t>(n));
   for (std::vector<float>& a : counted.a) a.reserve(total);
   for (std::size_t l = 0; l < logs.size(); ++l) {
-    counted.begin.push_back(counted.k.size());
     for (const auto& [k0, k1] : pieces(*logs[l], o.max_step)) {
       // A whole log is passed as it is (a conditional expression would copy it).
       if (k0 == 0 && k1 == static_cast<Eigen::Index>(logs[l]->n_samples()))
@@ -492,7 +541,6 @@ EnvelopeResult residual_envelope(const RobotModel& model, const FrictionFile& fr
                     static_cast<std::size_t>(k0), o, counted, res);
     }
   }
-  counted.begin.push_back(counted.k.size());
   if (res.stops > 0) {
     res.notes.push_back(fmt::format(
         "envelope: {} samples in {} unresolved stop(s) left out (a velocity step between two "
@@ -509,35 +557,39 @@ EnvelopeResult residual_envelope(const RobotModel& model, const FrictionFile& fr
       const JointSamples s{counted, j};
       const double eps = friction.velocity_deadband[j];
       double v_max = 0.0;
-      for (std::size_t l = 0; l + 1 < counted.begin.size(); ++l)
-        for (std::size_t i = counted.begin[l]; i < counted.begin[l + 1]; ++i)
-          v_max = std::max(v_max, s.speed(l, i));
+      s.for_each_speed([&](std::size_t, double v) { v_max = std::max(v_max, v); });
       const std::vector<double> edges = v_max >= eps && v_max > 0.0
                                             ? geometric_edges(eps, v_max, o.bin_ratio)
                                             : std::vector<double>{eps, std::max(eps, 1e-300)};
-      if (edges.size() > std::numeric_limits<std::uint16_t>::max())
-        throw std::invalid_argument(fmt::format(
-            "envelope: bin_ratio {} gives joint {} {} speed bins, more than {}", o.bin_ratio, j + 1,
-            edges.size() - 1, std::numeric_limits<std::uint16_t>::max() - 1));
-      const std::vector<std::uint16_t> cls = classes_of(s, edges);
-      std::vector<char> keep(s.size(), 1);
-      std::size_t left_out = 0;
-      if (o.screen) {
-        const std::size_t N = s.size();
-        const std::size_t flagged = screen(s, edges, cls, friction.observer_gain[j], o, keep);
-        left_out = N - static_cast<std::size_t>(std::count(keep.begin(), keep.end(), 1));
-        // screen() keeps everything when its runs exceed the budget; say so.
-        if (flagged > left_out) {
-          joint_note[ju] = fmt::format(
-              "joint {}: envelope: residual runs above {} robust sigma cover {:.1f} % of the "
-              "samples (more than {:.0f} %): taken as the model's normal behaviour, none left "
-              "out",
-              j + 1, o.screen_sigma, 100.0 * static_cast<double>(flagged) / static_cast<double>(N),
-              100.0 * o.screen_max_fraction);
+      // The screening and the bins with the classes in the smallest type that holds them (a
+      // byte a sample for up to 254 bins).
+      auto bins_with = [&](auto type) {
+        using C = decltype(type);
+        const std::vector<C> cls = classes_of<C>(s, edges);
+        std::vector<char> keep(s.size(), 1);
+        if (o.screen) {
+          const std::size_t N = s.size();
+          const std::size_t flagged = screen(s, edges, cls, friction.observer_gain[j], o, keep);
+          res.screened[ju] = N - static_cast<std::size_t>(std::count(keep.begin(), keep.end(), 1));
+          // screen() keeps everything when its runs exceed the budget; say so.
+          if (flagged > res.screened[ju]) {
+            joint_note[ju] = fmt::format(
+                "joint {}: envelope: residual runs above {} robust sigma cover {:.1f} % of the "
+                "samples (more than {:.0f} %): taken as the model's normal behaviour, none left "
+                "out",
+                j + 1, o.screen_sigma,
+                100.0 * static_cast<double>(flagged) / static_cast<double>(N),
+                100.0 * o.screen_max_fraction);
+          }
         }
-      }
-      res.screened[ju] = left_out;
-      res.joints[ju] = envelope_of(s, keep, edges, cls, o);
+        res.joints[ju] = envelope_of(s, keep, edges, cls, o);
+      };
+      if (edges.size() <= std::numeric_limits<std::uint8_t>::max())
+        bins_with(std::uint8_t{});
+      else if (edges.size() <= std::numeric_limits<std::uint16_t>::max())
+        bins_with(std::uint16_t{});
+      else
+        bins_with(std::uint32_t{});
     }
   });
   for (std::string& note : joint_note)

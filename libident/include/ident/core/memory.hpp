@@ -38,6 +38,13 @@ struct HeapTuning {
 /// than 4 KiB faults would.
 HeapTuning tune_heap_for_large_data(std::size_t reserve = SIZE_MAX);
 
+/// Gives the heap's free memory back to the kernel (glibc's malloc_trim: the free blocks inside
+/// the heap too, not only its top), so that a stage's freed working memory does not stay
+/// resident while the next stage works in other addresses. Between the stages of a long run on a
+/// large log: the next stage's first touches fault again (in huge pages inside the reservation).
+/// A no-op on other C libraries.
+void release_free_memory();
+
 /// Advises [p, p + bytes) for transparent huge pages before its first touch (whole 2 MiB pages
 /// inside it only); blocks under 4 MiB are left alone. For large buffers a caller allocates
 /// itself (the log reader's matrices); errors are ignored (it is advice).
