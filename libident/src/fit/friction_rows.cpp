@@ -187,9 +187,10 @@ std::vector<char> excluded_samples(const Log& log, std::size_t li,
 
 /// One joint's regressor filter state, carried from block to block.
 struct RowState {
-  explicit RowState(int m) : raw(m), raw_prev(m), filt(Eigen::VectorXd::Zero(m)) {}
-  Eigen::VectorXd raw, raw_prev, filt;
+  explicit RowState(int m) : raw_prev(Eigen::VectorXd::Zero(m)), filt(Eigen::VectorXd::Zero(m)) {}
+  Eigen::VectorXd raw_prev, filt;
   double z_filt = 0.0, z_prev = 0.0;  // the known rest input and its filtered value
+  FilterStepCache step;               // the filter's coefficients of the last step
 };
 
 /// What one block of the observer's run gives joint j's rows: the block's residual and direct
@@ -222,9 +223,22 @@ void add_joint_rows(int j, const Log& log, std::size_t li, const RegionMap& regi
   const Discretization disc = opt.observer.discretization;
   const bool measured = opt.rest == RestSamples::kMeasured;
   const bool asym = type == FrictionModelType::kAsymmetric;
-  Eigen::VectorXd& raw = st.raw;
-  Eigen::VectorXd& raw_prev = st.raw_prev;
-  Eigen::VectorXd& filt = st.filt;
+  // The joint's state and counts in locals while the block runs, a cache line apart from
+  // anything another joint's task writes (neighbouring joints' small blocks share lines).
+  constexpr Eigen::Index kPad = 8;
+  Eigen::VectorXd work(3 * m + 4 * kPad);
+  auto raw = work.segment(kPad, m);
+  auto raw_prev = work.segment(m + 2 * kPad, m);
+  auto filt = work.segment(2 * m + 3 * kPad, m);
+  raw_prev = st.raw_prev;
+  filt = st.filt;
+  double z_filt = st.z_filt, z_prev = st.z_prev;
+  FilterStepCache step = st.step;
+  std::vector<std::size_t> support(static_cast<std::size_t>(m + 2 * kPad), 0);
+  std::size_t slip_pos = 0, slip_neg = 0, stick = 0, breakaway = 0;
+  double hold_sum[2] = {a.hold_sum[0], a.hold_sum[1]};  // summed in sample order, as one loop
+  std::size_t hold_count[2] = {0, 0};
+  double t_min = a.t_min, t_max = a.t_max;
   const double warmup = filtered ? 0.0 : opt.warmup_periods / K;
   for (Eigen::Index i = 0; i < blk.nb; ++i) {
     const Eigen::Index kk = blk.k0 + i;
@@ -263,38 +277,39 @@ void add_joint_rows(int j, const Log& log, std::size_t li, const RegionMap& regi
     const double* row = raw.data();
     if (filtered) {
       if (k > 0) {
-        const FilterStep fs = filter_step(K, log.t[k] - log.t[k - 1], disc);
+        const FilterStep& fs = step(K, log.t[k] - log.t[k - 1], disc);
         filt = fs.a * filt + fs.b0 * raw_prev + fs.b1 * raw;
-        st.z_filt = fs.a * st.z_filt + fs.b0 * st.z_prev + fs.b1 * z;
+        z_filt = fs.a * z_filt + fs.b0 * z_prev + fs.b1 * z;
       }
       raw_prev = raw;
-      st.z_prev = z;
+      z_prev = z;
       row = filt.data();
     } else if (log.t[k] - log.t[0] < warmup || (measured && at_rest)) {
       continue;
     }
     if (excluded[k] != 0) continue;
     if (std::isfinite(temp)) {
-      a.t_min = std::isnan(a.t_min) ? temp : std::min(a.t_min, temp);
-      a.t_max = std::isnan(a.t_max) ? temp : std::max(a.t_max, temp);
+      t_min = std::isnan(t_min) ? temp : std::min(t_min, temp);
+      t_max = std::isnan(t_max) ? temp : std::max(t_max, temp);
     }
     switch (region) {
       case Region::kSlip:
-        (dq > 0.0 ? a.slip_pos : a.slip_neg) += 1;
+        (dq > 0.0 ? slip_pos : slip_neg) += 1;
         break;
       case Region::kStick:
-        ++a.stick;
+        ++stick;
         break;
       case Region::kBreakaway: {
-        ++a.breakaway;
+        ++breakaway;
         const int side = asym && hold < 0.0 ? 1 : 0;
-        a.hold_sum[static_cast<std::size_t>(side)] += hold * u_direct;
-        a.hold_count[static_cast<std::size_t>(side)] += 1;
+        hold_sum[side] += hold * u_direct;
+        hold_count[side] += 1;
         break;
       }
     }
-    for (int c = 0; c < m; ++c) a.support[static_cast<std::size_t>(c)] += raw[c] != 0.0 ? 1 : 0;
-    const double y = r - st.z_filt;
+    for (int c = 0; c < m; ++c)
+      support[static_cast<std::size_t>(kPad + c)] += raw[c] != 0.0 ? 1 : 0;
+    const double y = r - z_filt;
     a.ls.add(row, y);
     if (a.keep) {
       a.rows.add(row, y);
@@ -303,6 +318,23 @@ void add_joint_rows(int j, const Log& log, std::size_t li, const RegionMap& regi
       a.row_log.push_back(static_cast<int>(li));
     }
   }
+  st.raw_prev = raw_prev;
+  st.filt = filt;
+  st.z_filt = z_filt;
+  st.z_prev = z_prev;
+  st.step = step;
+  for (int c = 0; c < m; ++c)
+    a.support[static_cast<std::size_t>(c)] += support[static_cast<std::size_t>(kPad + c)];
+  a.slip_pos += slip_pos;
+  a.slip_neg += slip_neg;
+  a.stick += stick;
+  a.breakaway += breakaway;
+  for (int side = 0; side < 2; ++side) {
+    a.hold_sum[side] = hold_sum[side];
+    a.hold_count[side] += hold_count[side];
+  }
+  a.t_min = t_min;
+  a.t_max = t_max;
 }
 
 }  // namespace

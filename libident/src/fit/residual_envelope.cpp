@@ -376,6 +376,7 @@ void stream_detector_residual(
   const bool temps = terms.temperature && log.has_temperature && log.temperature.cols() > 0;
   // Each joint's replay state (hold sign, filter state), carried from block to block.
   std::vector<double> hold(static_cast<std::size_t>(n), 0.0), filtered(hold), raw(hold);
+  std::vector<FilterStepCache> step(static_cast<std::size_t>(n));
   Eigen::MatrixXd tau_ext;
   auto input = [&](Eigen::Index k0, Eigen::Index nb, Eigen::MatrixXd& dq, Eigen::MatrixXd& tau) {
     dq = log.dq.middleCols(k0, nb);
@@ -390,6 +391,9 @@ void stream_detector_residual(
         const auto ju = static_cast<std::size_t>(j);
         const double eps = friction.velocity_deadband[j];
         const double K = blk.gain[j];
+        // The state in locals while the block runs (the joints' entries share cache lines).
+        double h_j = hold[ju], filtered_j = filtered[ju], raw_j = raw[ju];
+        FilterStepCache step_j = step[ju];
         for (Eigen::Index i = 0; i < nb; ++i) {
           const Eigen::Index k = k0 + i;
           const double dq = log.dq(j, k);
@@ -397,26 +401,29 @@ void stream_detector_residual(
           const double temp = temps ? log.temperature(j, k) : kNaN;
           // With terms: runtime_friction itself, with this sample's temperature and tau_l = tau
           // - r (the runtime convention).
-          const double x = terms.any()
-                               ? runtime::runtime_friction(fs, j, dq, dq_des(j, k), hold[ju], temp,
-                                                           log.tau(j, k) - r)
-                               : runtime::runtime_friction(fs, j, dq, dq_des(j, k), hold[ju]);
+          const double x = terms.any() ? runtime::runtime_friction(fs, j, dq, dq_des(j, k), h_j,
+                                                                   temp, log.tau(j, k) - r)
+                                       : runtime::runtime_friction(fs, j, dq, dq_des(j, k), h_j);
           const bool rest = std::abs(dq) < eps;
           if (rest) {
             // The band the detector clips r to at rest, at this sample's temperature.
             const runtime::HoldBand band = runtime::hold_band(fs, j, temp);
-            filtered[ju] = std::clamp(r, -band.down, band.up);
-            raw[ju] = filtered[ju];
+            filtered_j = std::clamp(r, -band.down, band.up);
+            raw_j = filtered_j;
           } else if (k == 0) {
-            filtered[ju] = 0.0;
+            filtered_j = 0.0;
           } else {
             const auto ku = static_cast<std::size_t>(k);
-            filtered[ju] = filter_step(K, log.t[ku] - log.t[ku - 1], oo.discretization)
-                               .apply(filtered[ju], raw[ju], x);
+            filtered_j =
+                step_j(K, log.t[ku] - log.t[ku - 1], oo.discretization).apply(filtered_j, raw_j, x);
           }
-          if (!rest) raw[ju] = x;
-          tau_ext(j, i) = k == 0 ? 0.0 : r - filtered[ju];
+          if (!rest) raw_j = x;
+          tau_ext(j, i) = k == 0 ? 0.0 : r - filtered_j;
         }
+        hold[ju] = h_j;
+        filtered[ju] = filtered_j;
+        raw[ju] = raw_j;
+        step[ju] = step_j;
       }
     });
     sink(k0, tau_ext);
@@ -477,22 +484,27 @@ void add_samples(const RobotModel& model, const FrictionFile& friction, const Lo
         std::vector<float>& out = c.a[ju];
         out.resize(c.size);
         std::size_t at = first;
+        // Locals while the block runs (the joints' entries share cache lines).
+        double since_j = since[ju], max_rest = res.max_rest[j], max_moving = res.max_moving[j];
         for (Eigen::Index i = 0; i < nb; ++i) {
           const Eigen::Index k = k0 + i;
           if (k == 0) continue;
           const double t = log.t[static_cast<std::size_t>(k)];
           const double a = std::abs(tx(j, i)), v = std::abs(log.dq(j, k));
           if (!(v < eps))
-            since[ju] = kNaN;
-          else if (std::isnan(since[ju]))
-            since[ju] = t;
-          const bool rest = v < eps && t - since[ju] >= settle[ju] - 1e-9;
+            since_j = kNaN;
+          else if (std::isnan(since_j))
+            since_j = t;
+          const bool rest = v < eps && t - since_j >= settle[ju] - 1e-9;
           if (!counted[static_cast<std::size_t>(i)]) continue;
-          double& mx = rest ? res.max_rest[j] : res.max_moving[j];
+          double& mx = rest ? max_rest : max_moving;
           mx = std::max(mx, a);
           const float af = static_cast<float>(a);
           out[at++] = rest ? -af : af;
         }
+        since[ju] = since_j;
+        res.max_rest[j] = max_rest;
+        res.max_moving[j] = max_moving;
       }
     });
   });

@@ -18,6 +18,7 @@
 // b0 + b1 = 1 - a (unit DC gain).
 
 #include <cmath>
+#include <limits>
 
 #include "ident/observe/discretization.hpp"
 
@@ -59,5 +60,27 @@ struct FilterStep {
   }
   return s;
 }
+
+/// filter_step with the last (K, h, d) remembered: a log sampled at a constant rate asks for the
+/// same coefficients at every step, and exp/expm1 are most of a step's cost. The same numbers as
+/// filter_step. No heap allocation.
+class FilterStepCache {
+ public:
+  [[nodiscard]] const FilterStep& operator()(double K, double h, Discretization d) {
+    if (!(K == K_ && h == h_ && d == d_)) {
+      s_ = filter_step(K, h, d);
+      K_ = K;
+      h_ = h;
+      d_ = d;
+    }
+    return s_;
+  }
+
+ private:
+  double K_ = std::numeric_limits<double>::quiet_NaN();  // NaN: nothing remembered yet
+  double h_ = std::numeric_limits<double>::quiet_NaN();
+  Discretization d_ = Discretization::kExact;
+  FilterStep s_;
+};
 
 }  // namespace ident

@@ -16,6 +16,7 @@
 // Every channel starts with r = 0 (and p_0 = its first p). No heap allocation after construction.
 
 #include <Eigen/Core>
+#include <vector>
 
 #include "ident/observe/filter.hpp"
 
@@ -33,7 +34,8 @@ class ObserverChannels {
         beta_end_(r_),
         p_(r_),
         p0_(r_),
-        integral_(r_) {}
+        integral_(r_),
+        cache_(static_cast<std::size_t>(gains.size())) {}
 
   /// Forgets the past (r = 0, the Euler integral and the largest K h); start() comes next.
   void reset() noexcept {
@@ -56,7 +58,7 @@ class ObserverChannels {
     const double kh = K_[j] * h;
     if (kh > max_kh_) max_kh_ = kh;
     if (disc_ == Discretization::kExact) {
-      const FilterStep s = filter_step(K_[j], h, disc_);
+      const FilterStep& s = cache_[static_cast<std::size_t>(j)](K_[j], h, disc_);
       r_[j] = s.apply(r_[j], beta_[j], beta_end) - s.slope * (p - p_[j]);
     } else {
       integral_[j] += h * (beta_end - r_[j]);
@@ -82,6 +84,7 @@ class ObserverChannels {
  private:
   Discretization disc_ = Discretization::kExact;
   Eigen::VectorXd K_, r_, beta_, beta_end_, p_, p0_, integral_;
+  std::vector<FilterStepCache> cache_;  // per channel: the last step's coefficients
   double max_kh_ = 0.0;
 };
 
