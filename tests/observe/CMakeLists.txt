@@ -1,2 +1,2 @@
-ident_add_test(test_observer SOURCES test_observer.cpp LIBS ident_observe ident_offline ident_test_alloc ident_test_synthetic)
+ident_add_test(test_observer SOURCES test_observer.cpp test_streaming.cpp LIBS ident_observe ident_offline ident_test_alloc ident_test_synthetic)
 ident_add_test(test_friction_model SOURCES test_friction_model.cpp test_regions.cpp LIBS ident_observe ident_offline)

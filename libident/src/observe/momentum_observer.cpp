@@ -61,7 +61,8 @@ void MomentumObserver::update(double t, const VectorCRef& q, const VectorCRef& d
   const double beta_e = held ? dq.dot(tau_) : dq.dot(tau_m);
 
   if (samples_ == 0) {
-    for (int j = 0; j < n; ++j) joints_.start(j, tau_m[j] + ws_.ct[j] - ws_.g[j], ws_.p[j]);
+    // tau + (C^T dq - g), grouped as in the steps (and in run_observer's blocks).
+    for (int j = 0; j < n; ++j) joints_.start(j, tau_m[j] + (ws_.ct[j] - ws_.g[j]), ws_.p[j]);
     energy_.start(0, beta_e, energy);
   } else {
     const double h = t - t_;

@@ -74,13 +74,15 @@ double stream_momentum_observer(const RobotModel& model, const Log& log,
   const bool held_timing = options.torque_timing == TorqueTiming::kHeld;
 
   const Eigen::Index B = std::max<Eigen::Index>(1, std::min(N, block));
-  ObserverBlock out;
-  out.gain = joints.gains();
+  // Two blocks in flight: while the recursion runs over block b, the sink reads block b - 1 (on
+  // another thread when there is one); each has its own buffers.
+  ObserverBlock buf[2];
+  buf[0].gain = buf[1].gain = joints.gains();
   Eigen::MatrixXd known(n, B), p(n, B);  // C^T dq - g and p = M dq per sample of the block
   Eigen::VectorXd E(B);                  // T + U_g
   Eigen::VectorXd prev_p(n), prev_tau(n);
-  for (Eigen::Index k0 = 0; k0 < N; k0 += B) {
-    const Eigen::Index nb = std::min(B, N - k0);
+  // The block's inputs and its per-sample dynamics (in parallel).
+  auto prepare = [&](Eigen::Index k0, Eigen::Index nb, ObserverBlock& out) {
     out.k0 = k0;
     out.dq.resize(n, nb);
     out.tau.resize(n, nb);
@@ -89,7 +91,6 @@ double stream_momentum_observer(const RobotModel& model, const Log& log,
     out.sigma.resize(static_cast<std::size_t>(nb));
     input(k0, nb, out.dq, out.tau);
     const Eigen::MatrixXd& dq = out.dq;
-    const Eigen::MatrixXd& tau = out.tau;
     parallel_for(
         nb,
         [&](std::ptrdiff_t b, std::ptrdiff_t e) {
@@ -102,6 +103,12 @@ double stream_momentum_observer(const RobotModel& model, const Log& log,
           }
         },
         64);
+  };
+  // The first-order recursion over the block, in sample order.
+  auto recurse = [&](ObserverBlock& out) {
+    const Eigen::Index k0 = out.k0, nb = out.r.cols();
+    const Eigen::MatrixXd& dq = out.dq;
+    const Eigen::MatrixXd& tau = out.tau;
     for (Eigen::Index i = 0; i < nb; ++i) {
       const Eigen::Index k = k0 + i;
       const std::size_t ks = static_cast<std::size_t>(k);
@@ -136,8 +143,30 @@ double stream_momentum_observer(const RobotModel& model, const Log& log,
       prev_p = joints.momentum();
       prev_tau = tau_k;
     }
-    sink(out);
+  };
+  int cur = 0;
+  bool pending = false;  // buf[1 - cur] holds a block the sink has not had
+  for (Eigen::Index k0 = 0; k0 < N; k0 += B) {
+    ObserverBlock& out = buf[cur];
+    prepare(k0, std::min(B, N - k0), out);
+    if (!pending) {
+      recurse(out);
+    } else {
+      // The sink first (index 0): its exception wins, as it would have come first serially.
+      ObserverBlock& prev = buf[1 - cur];
+      parallel_for(2, [&](std::ptrdiff_t b, std::ptrdiff_t e) {
+        for (std::ptrdiff_t c = b; c < e; ++c) {
+          if (c == 0)
+            sink(prev);
+          else
+            recurse(out);
+        }
+      });
+    }
+    pending = true;
+    cur = 1 - cur;
   }
+  if (pending) sink(buf[1 - cur]);
   return joints.max_gain_step();
 }
 
