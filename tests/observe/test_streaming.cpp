@@ -67,9 +67,9 @@ TEST_CASE("stream_observer: MomentumObserver sample by sample, bit for bit, for 
       const auto ks = static_cast<std::size_t>(k);
       obs.update(log.t[ks], log.q.col(k), log.dq.col(k), log.tau.col(k));
       r.col(k) = obs.residual();
-      u.col(k) = k == 0 ? VectorXd(obs.beta())
-                        : VectorXd(obs.beta() - (obs.momentum() - prev_p) /
-                                                    (log.t[ks] - log.t[ks - 1]));
+      u.col(k) =
+          k == 0 ? VectorXd(obs.beta())
+                 : VectorXd(obs.beta() - (obs.momentum() - prev_p) / (log.t[ks] - log.t[ks - 1]));
       prev_p = obs.momentum();
       sigma[ks] = obs.energy_residual();
     }
@@ -111,8 +111,9 @@ TEST_CASE("stream_observer: MomentumObserver sample by sample, bit for bit, for 
   }
 }
 
-TEST_CASE("stream_observer: a time that goes back throws, as the observer does, on any thread count",
-          "[observe][observer][stream]") {
+TEST_CASE(
+    "stream_observer: a time that goes back throws, as the observer does, on any thread count",
+    "[observe][observer][stream]") {
   const RobotModel model = RobotModel::load(test::source_path("models/ur10e/robot.yaml"));
   Log log = moving_log(model);
   log.t[1200] = log.t[1199];  // in the third block of 500
@@ -124,10 +125,10 @@ TEST_CASE("stream_observer: a time that goes back throws, as the observer does, 
   for (const int threads : {1, 2}) {
     const Threads t(threads);
     Eigen::Index seen = 0;
-    CHECK_THROWS_AS(stream_observer(
-                        model, log, opt, input,
-                        [&](const ObserverBlock& b) { seen = b.k0 + b.r.cols(); }, 500),
-                    std::invalid_argument);
+    CHECK_THROWS_AS(
+        stream_observer(
+            model, log, opt, input, [&](const ObserverBlock& b) { seen = b.k0 + b.r.cols(); }, 500),
+        std::invalid_argument);
     CHECK(seen <= 1000);  // no block past the bad sample reached the sink
     // A sink's own error comes out too.
     CHECK_THROWS_AS(stream_observer(
@@ -147,13 +148,13 @@ TEST_CASE("despike_row: the samples far from their 7-sample median, and nothing 
   std::mt19937 rng(3);
   std::normal_distribution<double> noise(0.0, 0.01);
   for (Eigen::Index k = 0; k < N; ++k)
-    for (Eigen::Index j = 0; j < n; ++j) x(j, k) = std::sin(0.05 * static_cast<double>(k) + static_cast<double>(j)) + noise(rng);
+    for (Eigen::Index j = 0; j < n; ++j)
+      x(j, k) = std::sin(0.05 * static_cast<double>(k) + static_cast<double>(j)) + noise(rng);
   const std::vector<Eigen::Index> spikes{0, 57, 200, 201 + 5, N - 1};
   for (Eigen::Index k : spikes) x(1, k) += 3.0;
   std::vector<std::pair<Eigen::Index, double>> got;
-  const std::size_t count = despike_row(x.data() + 1, N, n, 8.0, [&](Eigen::Index k, double m) {
-    got.emplace_back(k, m);
-  });
+  const std::size_t count = despike_row(x.data() + 1, N, n, 8.0,
+                                        [&](Eigen::Index k, double m) { got.emplace_back(k, m); });
   REQUIRE(count == got.size());
   REQUIRE(got.size() == spikes.size());
   for (std::size_t i = 0; i < spikes.size(); ++i) {
@@ -255,17 +256,20 @@ TEST_CASE("breakaway windows hold every sample an event's values read",
         holding_ramp_end(log.t, row.data(), e.rest_start, e.rest_start, e.sample, e.direction, bo);
     // Only the windows' samples (a read outside them is out of bounds): the same values.
     std::vector<double> uw, rw;
-    for (std::size_t i = w.u_begin; i < e.sample; ++i) uw.push_back(u(j, static_cast<Eigen::Index>(i)));
-    for (std::size_t i = w.r_begin; i < w.r_end; ++i) rw.push_back(r(j, static_cast<Eigen::Index>(i)));
+    for (std::size_t i = w.u_begin; i < e.sample; ++i)
+      uw.push_back(u(j, static_cast<Eigen::Index>(i)));
+    for (std::size_t i = w.r_begin; i < w.r_end; ++i)
+      rw.push_back(r(j, static_cast<Eigen::Index>(i)));
     const BreakawayEvent f = finish_breakaway(w, log.t, uw.data(), rw.data(), bo);
     CHECK(f.peak_direct == peak_direct);
     CHECK(f.peak_observer == peak_observer);
     CHECK(std::isfinite(ramp));
     CHECK(f.hold_ramp == ramp);
     // One sample less at the front of u and the ramp cannot be read.
-    if (w.u_begin > e.rest_start && w.u_begin == holding_ramp_begin(log.t, e.rest_start, e.sample, bo)) {
-      CHECK(std::isnan(holding_ramp_end(log.t, uw.data() + 1, w.u_begin + 1, e.rest_start,
-                                        e.sample, e.direction, bo)));
+    if (w.u_begin > e.rest_start &&
+        w.u_begin == holding_ramp_begin(log.t, e.rest_start, e.sample, bo)) {
+      CHECK(std::isnan(holding_ramp_end(log.t, uw.data() + 1, w.u_begin + 1, e.rest_start, e.sample,
+                                        e.direction, bo)));
     }
   }
 }

@@ -20,10 +20,10 @@ struct HeapTuning {
 /// Call once at the start of a process, before large allocations and before any thread has
 /// allocated (threads that did keep their own arenas, outside the reservation):
 /// 1. blocks up to 32 MB (glibc's maximum mmap threshold) come from the heap and freed memory is
-///    kept there (malloc never trims the heap; release_free_memory() does, on request), so a stage reuses the pages the previous one freed
-///    instead of faulting fresh ones in; worker threads allocate from the same heap (one arena:
-///    the parallel loops allocate per chunk, not per item, so they do not wait on its lock), so
-///    what one thread frees another reuses;
+///    kept there (malloc never trims the heap; release_free_memory() does, on request), so a stage
+///    reuses the pages the previous one freed instead of faulting fresh ones in; worker threads
+///    allocate from the same heap (one arena: the parallel loops allocate per chunk, not per item,
+///    so they do not wait on its lock), so what one thread frees another reuses;
 /// 2. the heap is grown once by `reserve` bytes of address space (not memory: nothing is
 ///    touched, the RSS does not change) advised MADV_HUGEPAGE, and given back to malloc, so the
 ///    first touch of that range maps 2 MiB pages: 512 times fewer faults. Blocks of any size are
