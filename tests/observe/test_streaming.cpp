@@ -41,6 +41,14 @@ Log moving_log(const RobotModel& model) {
                                     });
 }
 
+/// A log of n joints with N samples at 1 kHz and nothing else (t and n_joints only).
+Log clock_log(int n, Eigen::Index N) {
+  Log log;
+  log.n_joints = n;
+  log.t = test::regular_times(N, 1e-3);
+  return log;
+}
+
 /// Restores the thread count when a test ends.
 struct Threads {
   explicit Threads(int n) { set_thread_count(n); }
@@ -175,9 +183,7 @@ TEST_CASE("classify_regions from velocity blocks: slip, stick, breakaway by thei
           "[observe][regions][stream]") {
   const int n = 2;
   const Eigen::Index N = 3000;
-  Log log;
-  log.n_joints = n;
-  log.t = test::regular_times(N, 1e-3);
+  const Log log = clock_log(n, N);
   // Velocity: rests and motions of different lengths per joint (not stored in the log).
   MatrixXd v(n, N);
   for (Eigen::Index k = 0; k < N; ++k) {
@@ -212,9 +218,7 @@ TEST_CASE("breakaway windows hold every sample an event's values read",
           "[observe][regions][stream]") {
   const int n = 2;
   const Eigen::Index N = 4000;
-  Log log;
-  log.n_joints = n;
-  log.t = test::regular_times(N, 1e-3);
+  Log log = clock_log(n, N);
   log.dq = MatrixXd::Zero(n, N);
   for (Eigen::Index k = 0; k < N; ++k) {
     log.dq(0, k) = (k / 700) % 2 == 1 ? 0.3 : 0.0;

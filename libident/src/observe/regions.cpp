@@ -324,8 +324,8 @@ std::vector<BreakawayEvent> find_breakaway_events(const Log& log, const RegionMa
                                                   const BreakawayOptions& options) {
   const int n = log.n_joints;
   const std::size_t N = log.n_samples();
-  if (regions.n != n || regions.samples != N)
-    throw_size_mismatch("find_breakaway_events: regions samples", N, regions.samples);
+  // The regions and the gains first (breakaway_windows checks them), then u_direct and r.
+  const std::vector<BreakawayWindow> windows = breakaway_windows(log, regions, gain, options);
   if (u_direct.cols() != static_cast<Eigen::Index>(N) || r.cols() != static_cast<Eigen::Index>(N) ||
       u_direct.rows() != n || r.rows() != n) {
     throw_size_mismatch("find_breakaway_events: columns of u_direct and r", N,
@@ -333,7 +333,7 @@ std::vector<BreakawayEvent> find_breakaway_events(const Log& log, const RegionMa
   }
   std::vector<BreakawayEvent> events;
   std::vector<double> u, rr;
-  for (const BreakawayWindow& w : breakaway_windows(log, regions, gain, options)) {
+  for (const BreakawayWindow& w : windows) {
     const auto j = static_cast<Eigen::Index>(w.event.joint);
     u.resize(w.event.sample - w.u_begin);
     for (std::size_t i = 0; i < u.size(); ++i)
