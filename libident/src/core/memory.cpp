@@ -67,6 +67,34 @@ std::size_t within_limit(std::size_t bytes, int resource) {
   return bytes;
 }
 
+// The bytes tune_heap_for_large_data() reserved (0: none), for release_free_memory().
+std::size_t g_reserved = 0;
+
+// Grows the heap by `reserve` bytes of address space advised MADV_HUGEPAGE and gives it back to
+// malloc; returns the bytes reserved (0 when the block did not come from the heap).
+// The block must come from the heap (brk), not from a mapping of its own that free() unmaps:
+// mmap is switched off for this one allocation (and set back to glibc's default, 65536).
+// free() merges it into the heap's top, where later blocks are carved from; the advice stays
+// with the address range. Whether it worked is checked, not assumed: another malloc (valgrind,
+// a leak checker, a preloaded allocator) may have served the block from elsewhere.
+std::size_t reserve_huge_page_heap(std::size_t reserve) {
+  void* const top_before = ::sbrk(0);
+  mallopt(M_MMAP_MAX, 0);
+  void* block = std::malloc(reserve);
+  mallopt(M_MMAP_MAX, 65536);
+  void* const top_after = ::sbrk(0);
+  if (block == nullptr) return 0;
+  // From the heap: the break moved past the block's end (the block may begin in the old top
+  // chunk, below the old break).
+  const auto end = reinterpret_cast<std::uintptr_t>(block) + reserve;
+  const bool from_heap = top_before != reinterpret_cast<void*>(-1) &&
+                         end > reinterpret_cast<std::uintptr_t>(top_before) &&
+                         end <= reinterpret_cast<std::uintptr_t>(top_after);
+  if (from_heap) advise_huge_pages(block, reserve);
+  std::free(block);
+  return from_heap ? reserve : 0;
+}
+
 }  // namespace
 
 HeapTuning tune_heap_for_large_data(std::size_t reserve) {
@@ -90,30 +118,17 @@ HeapTuning tune_heap_for_large_data(std::size_t reserve) {
       first_line("/proc/sys/vm/overcommit_memory") == "2")
     return done;
 
-  // The block must come from the heap (brk), not from a mapping of its own that free() unmaps:
-  // mmap is switched off for this one allocation (and set back to glibc's default, 65536).
-  // free() merges it into the heap's top, where later blocks are carved from; the advice stays
-  // with the address range. Whether it worked is checked, not assumed: another malloc (valgrind,
-  // a leak checker, a preloaded allocator) may have served the block from elsewhere.
-  void* const top_before = ::sbrk(0);
-  mallopt(M_MMAP_MAX, 0);
-  void* block = std::malloc(reserve);
-  mallopt(M_MMAP_MAX, 65536);
-  void* const top_after = ::sbrk(0);
-  if (block == nullptr) return done;
-  // From the heap: the break moved past the block's end (the block may begin in the old top
-  // chunk, below the old break).
-  const auto end = reinterpret_cast<std::uintptr_t>(block) + reserve;
-  const bool from_heap = top_before != reinterpret_cast<void*>(-1) &&
-                         end > reinterpret_cast<std::uintptr_t>(top_before) &&
-                         end <= reinterpret_cast<std::uintptr_t>(top_after);
-  if (from_heap) advise_huge_pages(block, reserve);
-  std::free(block);
-  if (from_heap) done.huge_page_bytes = reserve;
+  done.huge_page_bytes = reserve_huge_page_heap(reserve);
+  g_reserved = done.huge_page_bytes;
   return done;
 }
 
-void release_free_memory() { malloc_trim(0); }
+void release_free_memory() {
+  malloc_trim(0);
+  // The trim also shrank the heap's top, reservation and all (sbrk back): reserve it again, so
+  // that the next stage's blocks still come from one huge-page range (nothing is touched).
+  if (g_reserved > 0) (void)reserve_huge_page_heap(g_reserved);
+}
 #else
 HeapTuning tune_heap_for_large_data(std::size_t /*reserve*/) { return HeapTuning{}; }
 void release_free_memory() {}

@@ -74,7 +74,7 @@ struct Counted {
   [[nodiscard]] const Run& run_of(std::size_t i) const {
     const auto it = std::upper_bound(runs.begin(), runs.end(), i,
                                      [](std::size_t x, const Run& r) { return x < r.i0; });
-    return *(it - 1);
+    return *(it == runs.begin() ? it : it - 1);  // i < size, so there is a run (runs[0].i0 = 0)
   }
 };
 
@@ -366,6 +366,10 @@ void stream_detector_residual(
     const std::function<void(Eigen::Index, const Eigen::MatrixXd&)>& sink) {
   const int n = model.dof();
   friction_steps::check_log_and_friction(model, friction, log);
+  const auto N = static_cast<Eigen::Index>(log.n_samples());
+  if (log.dq.rows() != n || log.dq.cols() != N || log.tau.rows() != n || log.tau.cols() != N)
+    throw_size_mismatch("detector_residual: samples in dq/tau", log.n_samples(),
+                        static_cast<std::size_t>(std::min(log.dq.cols(), log.tau.cols())));
   // As runtime::Detector: logged dq, the torque read as sampled, the file's gains and step.
   ObserverOptions oo;
   oo.gain = friction.observer_gain;
@@ -434,6 +438,7 @@ void stream_detector_residual(
 /// into the counted samples, and the largest |tau_ext| at rest and moving into `res`.
 void add_samples(const RobotModel& model, const FrictionFile& friction, const Log& log, int l,
                  std::size_t offset, const EnvelopeOptions& o, Counted& c, EnvelopeResult& res) {
+  friction_steps::check_log_and_friction(model, friction, log);  // before anything reads it
   const int n = model.dof();
   const auto N = static_cast<Eigen::Index>(log.n_samples());
   // Unresolved stops (runtime::CalibrationScreen): velocity steps between two samples that the

@@ -171,9 +171,10 @@ double stream_momentum_observer(const RobotModel& model, const Log& log,
 }
 
 /// The whole-log run from its stream: each block's r, u_direct and sigma copied into place.
-ObserverRun collect_run(Eigen::Index n, Eigen::Index N, bool sigma,
+ObserverRun collect_run(Eigen::Index n, Eigen::Index N, bool sigma, const Eigen::VectorXd& gain,
                         const std::function<double(const ObserverSink&)>& stream) {
   ObserverRun run;
+  run.gain = gain;
   run.r.resize(n, N);
   run.u_direct.resize(n, N);
   if (sigma) run.sigma.resize(static_cast<std::size_t>(N));
@@ -182,7 +183,6 @@ ObserverRun collect_run(Eigen::Index n, Eigen::Index N, bool sigma,
     run.r.middleCols(b.k0, nb) = b.r;
     run.u_direct.middleCols(b.k0, nb) = b.u_direct;
     if (sigma) std::copy(b.sigma.begin(), b.sigma.end(), run.sigma.begin() + b.k0);
-    if (run.gain.size() == 0) run.gain = b.gain;
   });
   return run;
 }
@@ -223,7 +223,7 @@ ObserverRun run_observer(const RobotModel& model, const Log& log, const Observer
     throw_size_mismatch("run_observer: samples in q/dq/tau", static_cast<std::size_t>(N),
                         static_cast<std::size_t>(std::min({log.q.cols(), dq.cols(), tau.cols()})));
   }
-  return collect_run(n, N, true, [&](const ObserverSink& sink) {
+  return collect_run(n, N, true, observer_gains(options, n), [&](const ObserverSink& sink) {
     return stream_momentum_observer(model, log, options, columns_of(dq, tau), sink, kObserverBlock);
   });
 }
@@ -271,9 +271,10 @@ ObserverRun run_motor_observer(const Eigen::VectorXd& armature, const Log& log,
     throw_size_mismatch("run_motor_observer: samples in dq/tau/tau_j", static_cast<std::size_t>(N),
                         static_cast<std::size_t>(std::min(dq.cols(), tau_m.cols())));
   }
-  return collect_run(n, N, false, [&](const ObserverSink& sink) {
-    return stream_motor(armature, log, options, columns_of(dq, tau_m), sink, kObserverBlock);
-  });
+  return collect_run(
+      n, N, false, MotorFrictionObserver(armature, options).gains(), [&](const ObserverSink& sink) {
+        return stream_motor(armature, log, options, columns_of(dq, tau_m), sink, kObserverBlock);
+      });
 }
 
 double stream_motor_observer(const Eigen::VectorXd& armature, const Log& log,

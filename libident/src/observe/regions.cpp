@@ -134,7 +134,7 @@ double holding_ramp_end(const std::vector<double>& t, const double* u, std::size
                         std::size_t rest_start, std::size_t k, double direction,
                         const BreakawayOptions& o) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  if (k > t.size() || rest_start >= k) return nan;
+  if (k >= t.size() || rest_start >= k) return nan;  // t[k] is read
   std::size_t end = ramp_start_end(t, rest_start, k, o);
   if (end < rest_start + ramp_min_samples(o)) return nan;
   // Every sample read lies in [ramp_first(end), k): it must be in u's [offset, k).
@@ -153,6 +153,9 @@ double holding_ramp_end(const std::vector<double>& t, const double* u, std::size
     // low sample inside the ramp is a noise spike (u_direct's spikes go both ways).
     if (below(end) && (end + 1 >= k || below(end + 1))) break;
     ++end;
+    // Increasing t keeps the window's start >= offset; a clock that went back must not read
+    // before u.
+    if (ramp_first(t, rest_start, end, o) < offset) return nan;
     fit = robust_poly(t, y.data(), offset, ramp_first(t, rest_start, end, o), end, o.ramp_degree);
   }
   // No drop seen in a long sample period: the joint broke away somewhere between the last rest
@@ -306,7 +309,8 @@ BreakawayEvent finish_breakaway(const BreakawayWindow& w, const std::vector<doub
   BreakawayEvent ev = w.event;
   const std::size_t k = ev.sample;
   ev.peak_direct = -std::numeric_limits<double>::infinity();
-  for (std::size_t i = k; i-- > ev.rest_start;) {
+  // Not below u_begin: the window breakaway_windows gave (the same options stop there).
+  for (std::size_t i = k; i-- > std::max(ev.rest_start, w.u_begin);) {
     if (i + 1 < k && t[i] < ev.t - options.pre_window) break;  // the last rest sample always counts
     ev.peak_direct = std::max(ev.peak_direct, ev.direction * u[i - w.u_begin]);
   }

@@ -41,7 +41,9 @@ HeapTuning tune_heap_for_large_data(std::size_t reserve = SIZE_MAX);
 /// Gives the heap's free memory back to the kernel (glibc's malloc_trim: the free blocks inside
 /// the heap too, not only its top), so that a stage's freed working memory does not stay
 /// resident while the next stage works in other addresses. Between the stages of a long run on a
-/// large log: the next stage's first touches fault again (in huge pages inside the reservation).
+/// large log: the next stage's first touches fault again. The trim gives back the heap's top,
+/// the untouched reservation with it; the reservation is made again (address space only), so the
+/// faults stay in huge pages.
 /// A no-op on other C libraries.
 void release_free_memory();
 
