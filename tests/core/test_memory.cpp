@@ -72,13 +72,4 @@ TEST_CASE(
   REQUIRE(vma.end > vma.begin);
   CHECK(vma.flags.find(" hg") != std::string::npos);  // MADV_HUGEPAGE
   std::free(block);
-  // release_free_memory() trims the heap (its top too) and reserves again: a large block after
-  // it still lies in an advised range.
-  ident::release_free_memory();
-  void* after = std::malloc(bytes);
-  REQUIRE(after != nullptr);
-  const Vma again = vma_of(static_cast<char*>(after) + bytes / 2);
-  CAPTURE(again.flags);
-  CHECK(again.flags.find(" hg") != std::string::npos);
-  std::free(after);
 }

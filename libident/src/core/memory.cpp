@@ -67,9 +67,6 @@ std::size_t within_limit(std::size_t bytes, int resource) {
   return bytes;
 }
 
-// The bytes tune_heap_for_large_data() reserved (0: none), for release_free_memory().
-std::size_t g_reserved = 0;
-
 // Grows the heap by `reserve` bytes of address space advised MADV_HUGEPAGE and gives it back to
 // malloc; returns the bytes reserved (0 when the block did not come from the heap).
 // The block must come from the heap (brk), not from a mapping of its own that free() unmaps:
@@ -119,15 +116,14 @@ HeapTuning tune_heap_for_large_data(std::size_t reserve) {
     return done;
 
   done.huge_page_bytes = reserve_huge_page_heap(reserve);
-  g_reserved = done.huge_page_bytes;
   return done;
 }
 
 void release_free_memory() {
+  // The trim also shrinks the heap's top, the untouched reservation with it (sbrk back). Reserving
+  // it again was measured: the 10M-row fit's peak went 1.89 -> 2.03 GB (the envelope's blocks
+  // then come from fresh huge pages rather than the trimmed holes), so it is not done.
   malloc_trim(0);
-  // The trim also shrank the heap's top, reservation and all (sbrk back): reserve it again, so
-  // that the next stage's blocks still come from one huge-page range (nothing is touched).
-  if (g_reserved > 0) (void)reserve_huge_page_heap(g_reserved);
 }
 #else
 HeapTuning tune_heap_for_large_data(std::size_t /*reserve*/) { return HeapTuning{}; }

@@ -42,8 +42,8 @@ HeapTuning tune_heap_for_large_data(std::size_t reserve = SIZE_MAX);
 /// the heap too, not only its top), so that a stage's freed working memory does not stay
 /// resident while the next stage works in other addresses. Between the stages of a long run on a
 /// large log: the next stage's first touches fault again. The trim gives back the heap's top,
-/// the untouched reservation with it; the reservation is made again (address space only), so the
-/// faults stay in huge pages.
+/// the untouched huge-page reservation with it: blocks carved beyond the heap's end afterwards,
+/// and blocks over 32 MB that no free space holds (mapped on their own), fault in 4 KiB pages.
 /// A no-op on other C libraries.
 void release_free_memory();
 
