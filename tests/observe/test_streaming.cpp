@@ -269,11 +269,14 @@ TEST_CASE("breakaway windows hold every sample an event's values read",
     CHECK(f.peak_observer == peak_observer);
     CHECK(std::isfinite(ramp));
     CHECK(f.hold_ramp == ramp);
-    // One sample less at the front of u and the ramp cannot be read.
-    if (w.u_begin > e.rest_start &&
-        w.u_begin == holding_ramp_begin(log.t, e.rest_start, e.sample, bo)) {
-      CHECK(std::isnan(holding_ramp_end(log.t, uw.data() + 1, w.u_begin + 1, e.rest_start, e.sample,
-                                        e.direction, bo)));
-    }
+    // holding_ramp_begin is the first sample the ramp reads: u from there gives the same value,
+    // u from one sample later cannot give one.
+    const std::size_t b = holding_ramp_begin(log.t, e.rest_start, e.sample, bo);
+    REQUIRE(b >= e.rest_start);
+    REQUIRE(b < e.sample);
+    CHECK(holding_ramp_end(log.t, row.data() + (b - e.rest_start), b, e.rest_start, e.sample,
+                           e.direction, bo) == ramp);
+    CHECK(std::isnan(holding_ramp_end(log.t, row.data() + (b + 1 - e.rest_start), b + 1,
+                                      e.rest_start, e.sample, e.direction, bo)));
   }
 }

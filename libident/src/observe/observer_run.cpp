@@ -271,10 +271,9 @@ ObserverRun run_motor_observer(const Eigen::VectorXd& armature, const Log& log,
     throw_size_mismatch("run_motor_observer: samples in dq/tau/tau_j", static_cast<std::size_t>(N),
                         static_cast<std::size_t>(std::min(dq.cols(), tau_m.cols())));
   }
-  return collect_run(
-      n, N, false, MotorFrictionObserver(armature, options).gains(), [&](const ObserverSink& sink) {
-        return stream_motor(armature, log, options, columns_of(dq, tau_m), sink, kObserverBlock);
-      });
+  return collect_run(n, N, false, observer_gains(options, n), [&](const ObserverSink& sink) {
+    return stream_motor(armature, log, options, columns_of(dq, tau_m), sink, kObserverBlock);
+  });
 }
 
 double stream_motor_observer(const Eigen::VectorXd& armature, const Log& log,

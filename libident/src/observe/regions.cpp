@@ -138,11 +138,11 @@ double holding_ramp_end(const std::vector<double>& t, const double* u, std::size
   std::size_t end = ramp_start_end(t, rest_start, k, o);
   if (end < rest_start + ramp_min_samples(o)) return nan;
   // Every sample read lies in [ramp_first(end), k): it must be in u's [offset, k).
-  if (ramp_first(t, rest_start, end, o) < offset) return nan;
+  std::size_t first = ramp_first(t, rest_start, end, o);
+  if (first < offset) return nan;
   std::vector<double> y(k - offset);  // direction * u, so that "below" means "dropped"
   for (std::size_t i = 0; i < y.size(); ++i) y[i] = direction * u[i];
-  RampFit fit =
-      robust_poly(t, y.data(), offset, ramp_first(t, rest_start, end, o), end, o.ramp_degree);
+  RampFit fit = robust_poly(t, y.data(), offset, first, end, o.ramp_degree);
   if (!fit.ok) return nan;
   auto below = [&](std::size_t i) {
     const double predicted = fit.at(t[i]);
@@ -155,8 +155,9 @@ double holding_ramp_end(const std::vector<double>& t, const double* u, std::size
     ++end;
     // Increasing t keeps the window's start >= offset; a clock that went back must not read
     // before u.
-    if (ramp_first(t, rest_start, end, o) < offset) return nan;
-    fit = robust_poly(t, y.data(), offset, ramp_first(t, rest_start, end, o), end, o.ramp_degree);
+    first = ramp_first(t, rest_start, end, o);
+    if (first < offset) return nan;
+    fit = robust_poly(t, y.data(), offset, first, end, o.ramp_degree);
   }
   // No drop seen in a long sample period: the joint broke away somewhere between the last rest
   // sample and the first slip sample (it needs only a few ms to leave the deadband); the ramp's
@@ -245,12 +246,13 @@ RegionMap classify_regions(const Log& log, const RegionOptions& options,
 }
 
 RegionMap classify_regions(const Log& log, const RegionOptions& options) {
+  constexpr Eigen::Index kBlock = 65536;  // copied a block at a time: 3 MB for 6 joints
   return classify_regions(
       log, options,
       [&log](Eigen::Index k0, Eigen::Index nb, Eigen::MatrixXd& dq) {
         dq = log.dq.middleCols(k0, nb);
       },
-      65536);
+      kBlock);
 }
 
 std::vector<BreakawayWindow> breakaway_windows(const Log& log, const RegionMap& regions,
