@@ -446,9 +446,14 @@ void add_samples(const RobotModel& model, const FrictionFile& friction, const Lo
   std::vector<std::uint8_t> stop(log.n_samples(), 0);
   if (o.stops.enabled) {
     Eigen::Matrix<std::uint8_t, Eigen::Dynamic, Eigen::Dynamic> at_rest(n, N);
-    for (int j = 0; j < n; ++j)
-      for (Eigen::Index k = 0; k < N; ++k)
-        at_rest(j, k) = std::abs(log.dq(j, k)) < friction.velocity_deadband[j] ? 1 : 0;
+    parallel_for(
+        N,
+        [&](std::ptrdiff_t b, std::ptrdiff_t e) {
+          for (Eigen::Index k = b; k < e; ++k)
+            for (int j = 0; j < n; ++j)
+              at_rest(j, k) = std::abs(log.dq(j, k)) < friction.velocity_deadband[j] ? 1 : 0;
+        },
+        kSampleChunk);
     const double k_min = friction.observer_gain.size() ? friction.observer_gain.minCoeff() : 25.0;
     const double tail = o.stops.stop_tail >= 0.0 ? o.stops.stop_tail : 3.0 / k_min;
     std::size_t found = 0;

@@ -24,12 +24,14 @@
 #include "ident/core/parallel.hpp"
 #include "ident/io/column_names.hpp"
 
-// Design. The file is mapped whole (MAP_POPULATE below LogOptions::stream_from_bytes, page-ins per
-// piece above, so that the pages read are dropped again; read() into one buffer for pipes and the
-// like), then scanned once, line by line (memchr for '\n'). A data row is split on ',' in place;
-// only the cells mapped to one of our columns are parsed (std::from_chars behind an exact fast
-// path), scaled, checked and stored straight into the Log's final buffers, which are allocated once
-// from an upper bound of the row count (the number of '\n' left) and shrunk in place at the end.
+// Design. The file is mapped whole (read() into one buffer for pipes and the like). Its data rows
+// are cut into chunks at line ends; each chunk is copied with pread() into a buffer of the thread
+// that reads it, its '\n's counted, and copied and parsed again (see FileView::copy for why not
+// through the mapping). A data row is split on ',' in place; only the cells mapped to one of our
+// columns are parsed (std::from_chars behind an exact fast path), scaled, checked and stored
+// straight into the Log's final buffers, which are allocated once from an upper bound of the row
+// count (the number of '\n' left) and shrunk in place at the end. Files the parallel pass does not
+// take (comments, dropped rows, errors, one thread) are walked line by line through the mapping.
 // Nothing is allocated per row or cell; messages are built on the error path only. Currents are
 // multiplied by the drive gain as they are stored; dq is differentiated and the time steps
 // summarised after the pass. Any error throws before the Log is returned, so nothing half-read
@@ -52,11 +54,27 @@ std::size_t kind_index(ColumnKind k) { return static_cast<std::size_t>(k); }
 // ---------------------------------------------------------------------------------------------
 // File and lines
 
-// The whole file in memory: mapped (regular files, pre-faulted), or read (pipes and the like).
+/// A thread's buffer for the chunks it reads (FileView::copy): grown, never shrunk, not zeroed.
+class ChunkBuffer {
+ public:
+  char* reserve(std::size_t n) {
+    if (n > capacity_) {
+      data_.reset(new char[n]);
+      capacity_ = n;
+    }
+    return data_.get();
+  }
+
+ private:
+  std::unique_ptr<char[]> data_;
+  std::size_t capacity_ = 0;
+};
+
+// The whole file in memory: mapped (regular files), or read (pipes and the like).
 class FileView {
  public:
   /// Files of `stream_from` bytes and more are streamed (see streamed()).
-  FileView(const std::string& path, std::size_t stream_from) {
+  FileView(const std::string& path, std::size_t stream_from) : path_(path) {
     const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
     if (fd < 0) throw_input_error(path, 0, 0, std::string("cannot open: ") + std::strerror(errno));
     struct stat st {};
@@ -73,10 +91,9 @@ class FileView {
       }
       streamed_ = size_ >= stream_from;
       piece_ = std::clamp(stream_from / 8, kMinPieceBytes, kMaxPieceBytes);
-      void* m =
-          ::mmap(nullptr, size_, PROT_READ, MAP_PRIVATE | (streamed_ ? 0 : MAP_POPULATE), fd, 0);
+      void* m = ::mmap(nullptr, size_, PROT_READ, MAP_PRIVATE, fd, 0);
       if (m != MAP_FAILED) {
-        ::close(fd);
+        fd_ = fd;  // kept for copy()
         map_ = m;
         data_ = static_cast<const char*>(m);
         return;
@@ -88,6 +105,7 @@ class FileView {
   }
   ~FileView() {
     if (map_ != nullptr) ::munmap(map_, size_);
+    if (fd_ >= 0) ::close(fd_);
   }
   FileView(const FileView&) = delete;
   FileView& operator=(const FileView&) = delete;
@@ -95,17 +113,41 @@ class FileView {
   [[nodiscard]] const char* data() const { return data_; }
   [[nodiscard]] std::size_t size() const { return size_; }
 
-  /// A big mapped file is read piece by piece: each piece's pages are brought in before it is
-  /// read (`bring_in`) and dropped after (`drop`), so the process holds the pieces in flight,
-  /// not the whole file (a 10M-row log is 1.9 GB). Dropped pages come back from the page cache
-  /// if a later pass reads them again (the same bytes unless the file is rewritten meanwhile:
-  /// parse_rows' max_samples). Both are no-ops for smaller files (mapped
-  /// pre-faulted) and for read() buffers.
+  /// A big mapped file is walked piece by piece: a serial walk drops the pages it has read behind
+  /// it (LineCursor::drop_behind), so that the process holds a piece, not the whole file (a
+  /// 10M-row log is 1.9 GB). Dropped pages come back from the page cache if a later walk reads
+  /// them again (the same bytes unless the file is rewritten meanwhile: parse_rows' max_samples).
   [[nodiscard]] bool streamed() const { return streamed_; }
-  /// The largest piece a streamed file is cut into.
+  /// The largest chunk a streamed file is cut into (split_rows).
   [[nodiscard]] std::size_t piece_bytes() const { return piece_; }
-  void bring_in(const char* b, const char* e) const { advise(b, e, kBringIn); }
   void drop(const char* b, const char* e) const { advise(b, e, MADV_DONTNEED); }
+
+  /// The bytes [b, e) of the view, copied into `buf` with pread() when the file is mapped (else
+  /// `b`: a read() buffer is already private). The parallel passes read their chunks this way, not
+  /// through the mapping: the mapping's pages are then never brought in, so they neither count in
+  /// the RSS nor need dropping, and dropping pages of a process whose other threads run costs a
+  /// TLB shootdown on every core (on this 2-core VM, bringing in and dropping 1.9 GB in pieces
+  /// took 6.8 s of system time against 2.5 s for the same reads copied). Reading a private buffer
+  /// is also faster than reading page-cache pages through a mapping (docs/performance.md).
+  /// @throws InputError when the file is shorter than it was when opened, or cannot be read.
+  const char* copy(const char* b, const char* e, ChunkBuffer& buf) const {
+    if (fd_ < 0) return b;
+    const auto n = static_cast<std::size_t>(e - b);
+    char* out = buf.reserve(n);
+    const auto at = static_cast<off_t>(b - data_);
+    std::size_t got = 0;
+    while (got < n) {
+      const ssize_t r = ::pread(fd_, out + got, n - got, at + static_cast<off_t>(got));
+      if (r < 0 && errno == EINTR) continue;
+      if (r <= 0) {
+        throw_input_error(path_, 0, 0,
+                          r == 0 ? std::string("the file changed while it was read")
+                                 : std::string("cannot read: ") + std::strerror(errno));
+      }
+      got += static_cast<std::size_t>(r);
+    }
+    return out;
+  }
 
  private:
   void read_all(const std::string& path, int fd, std::size_t hint) {
@@ -135,7 +177,7 @@ class FileView {
   // Whole pages touching [b, e): a page shared with a neighbouring piece may be dropped while
   // that piece is read; it then faults back in with the same bytes.
   void advise(const char* b, const char* e, int advice) const {
-    if (!streamed_ || advice < 0 || e <= b) return;
+    if (!streamed_ || e <= b) return;
     const auto page = static_cast<std::uintptr_t>(::sysconf(_SC_PAGESIZE));
     const auto lo = reinterpret_cast<std::uintptr_t>(b) & ~(page - 1);
     const auto hi = (reinterpret_cast<std::uintptr_t>(e) + page - 1) & ~(page - 1);
@@ -143,28 +185,17 @@ class FileView {
     (void)::madvise(reinterpret_cast<void*>(lo), hi - lo, advice);
   }
 
-#if defined(MADV_POPULATE_READ)
-  static constexpr int kBringIn = MADV_POPULATE_READ;  // Linux 5.14: one call, no page faults
-#else
-  static constexpr int kBringIn = -1;  // older headers: the pages fault in as they are read
-#endif
   static constexpr std::size_t kMinPieceBytes = std::size_t{4} << 20;
   static constexpr std::size_t kMaxPieceBytes = std::size_t{32} << 20;
 
+  std::string path_;
   bool streamed_ = false;
   std::size_t piece_ = kMaxPieceBytes;
+  int fd_ = -1;
   void* map_ = nullptr;
   std::unique_ptr<char[]> buf_;
   const char* data_ = nullptr;
   std::size_t size_ = 0;
-};
-
-/// Drops [b, e) of a streamed file when it goes out of scope (every way out of a chunk's parse).
-struct DropOnExit {
-  const FileView& file;
-  const char* b;
-  const char* e;
-  ~DropOnExit() { file.drop(b, e); }
 };
 
 struct Line {
@@ -1221,11 +1252,11 @@ PassResult parse_rows(const Layout& L, const std::vector<Slot>& slots, const Row
 }
 
 // The data rows [begin, end) cut into chunks at line ends for the parallel pass: a few per thread
-// (parallel_for hands them out as threads come free), each of at least 4 MB; one chunk for a
-// small file or one thread. A streamed file (FileView::streamed) is cut into pieces of at most
-// FileView::piece_bytes whatever the threads, each brought in, counted and dropped here, and again
-// when it is parsed. The lines per chunk (a last line without '\n' counts) and the '\n's in all,
-// counted in parallel: they also bound the number of rows.
+// (parallel_for hands them out as threads come free), each of at least 4 MB (one chunk for a
+// small file), and of at most FileView::piece_bytes whatever the threads, so that the buffers the
+// chunks are copied into (FileView::copy) stay small; a chunk's cut is one line past its share, so
+// the shares leave 64 KiB for it. The lines per chunk (a last line without '\n' counts) and the
+// '\n's in all, counted in parallel: they also bound the number of rows.
 struct RowChunks {
   std::vector<const char*> cut;    // chunk c is [cut[c], cut[c + 1]), each cut just past a '\n'
   std::vector<std::size_t> lines;  // lines of chunk c
@@ -1237,10 +1268,10 @@ RowChunks split_rows(const FileView& file, const char* begin, const char* end) {
   const std::size_t bytes = static_cast<std::size_t>(end - begin);
   const int threads = thread_count();
   const std::size_t for_threads = threads < 2 ? 1 : 4 * static_cast<std::size_t>(threads);
-  const std::size_t piece = file.piece_bytes();
-  const std::size_t for_memory = file.streamed() ? (bytes + piece - 1) / piece : 1;
+  const std::size_t share = file.piece_bytes() - (std::size_t{64} << 10);
+  const std::size_t for_memory = (bytes + share - 1) / share;
   const std::size_t chunks =
-      std::clamp<std::size_t>(bytes / kMinChunkBytes, 1, std::max(for_threads, for_memory));
+      std::max(std::clamp<std::size_t>(bytes / kMinChunkBytes, 1, for_threads), for_memory);
   RowChunks rc;
   rc.cut.assign(chunks + 1, end);
   rc.cut[0] = begin;
@@ -1252,14 +1283,14 @@ RowChunks split_rows(const FileView& file, const char* begin, const char* end) {
   std::vector<std::size_t> newlines(chunks, 0);
   rc.lines.assign(chunks, 0);
   parallel_for(static_cast<std::ptrdiff_t>(chunks), [&](std::ptrdiff_t b, std::ptrdiff_t e) {
+    ChunkBuffer buf;
     for (std::ptrdiff_t c = b; c < e; ++c) {
       const auto cs = static_cast<std::size_t>(c);
-      const char* cb = rc.cut[cs];
-      const char* ce = rc.cut[cs + 1];
-      file.bring_in(cb, ce);
+      const auto len = rc.cut[cs + 1] - rc.cut[cs];
+      const char* cb = file.copy(rc.cut[cs], rc.cut[cs + 1], buf);
+      const char* ce = cb + len;
       newlines[cs] = static_cast<std::size_t>(std::count(cb, ce, '\n'));  // vectorised
       rc.lines[cs] = newlines[cs] + (ce > cb && ce[-1] != '\n' ? 1 : 0);
-      file.drop(cb, ce);
     }
   });
   for (std::size_t n : newlines) rc.newlines += n;
@@ -1285,16 +1316,16 @@ bool parse_rows_parallel(const FileView& file, const Layout& L, const std::vecto
   for (std::size_t c = 1; c < chunks; ++c) before[c] = before[c - 1] + lines[c - 1];
   std::vector<char> ok(chunks, 0);
   parallel_for(static_cast<std::ptrdiff_t>(chunks), [&](std::ptrdiff_t b, std::ptrdiff_t e) {
+    ChunkBuffer buf;
     for (std::ptrdiff_t c = b; c < e; ++c) {
       const auto cs = static_cast<std::size_t>(c);
       if (lines[cs] == 0) continue;
-      file.bring_in(cut[cs], cut[cs + 1]);
-      [[maybe_unused]] const DropOnExit dropped{file, cut[cs], cut[cs + 1]};
       try {
+        const char* cb = file.copy(cut[cs], cut[cs + 1], buf);
         RowPlan shifted = plan;
         for (std::size_t i = 0; i < shifted.dst_of.size(); ++i)
           shifted.dst_of[i] += before[cs] * shifted.stride_of[i];
-        LineCursor cur(cut[cs], cut[cs + 1], first_row.no - 1 + before[cs]);
+        LineCursor cur(cb, cb + (cut[cs + 1] - cut[cs]), first_row.no - 1 + before[cs]);
         Line line;
         if (!cur.next(line) || classify(line) != LineKind::kData) continue;
         Log notes;  // comments and dropped rows: any of them sends the file to the serial pass

@@ -9,6 +9,7 @@
 
 #include "ident/core/atomic_file.hpp"
 #include "ident/core/error.hpp"
+#include "ident/core/parallel.hpp"
 #include "ident/model/dynamics.hpp"
 #include "yaml/strict_yaml.hpp"
 
@@ -353,23 +354,44 @@ std::vector<std::uint8_t> unresolved_stops(
   std::vector<std::uint8_t> step(N, 0), out(N, 0);
   if (stops) *stops = 0;
   if (!o.enabled || N < 2) return out;
-  for (int j = 0; j < n; ++j) {
-    // The velocity step this joint's own motion makes (quantile over its slipping samples).
-    std::vector<double> steps;
-    for (std::size_t k = 1; k < N; ++k) {
-      const auto c = static_cast<Eigen::Index>(k);
-      const double d = std::abs(log.dq(j, c) - log.dq(j, c - 1));
-      if (!at_rest(j, c) && std::isfinite(d)) steps.push_back(d);
-    }
-    const double limit = std::max(o.stop_ratio * quantile_of(steps, o.stop_quantile), o.stop_min);
-    for (std::size_t k = 1; k < N; ++k) {
-      const auto c = static_cast<Eigen::Index>(k);
-      const double before = log.dq(j, c - 1), d = log.dq(j, c) - before;
-      // A stop: the step brakes the joint, by at least half its speed (or reverses it).
-      const bool brakes = d * (before < 0.0 ? -1.0 : 1.0) <= -0.5 * std::abs(before);
-      if (std::abs(d) > limit && brakes) step[k] = 1;
-    }
-  }
+  // The velocity step each joint's own motion makes: a quantile over its slipping samples. The
+  // joints in parallel, one buffer of N values per chunk of joints (a chunk per thread).
+  std::vector<double> limit(static_cast<std::size_t>(n));
+  const int chunk_joints = std::max(1, n / thread_count());
+  parallel_for(
+      n,
+      [&](std::ptrdiff_t b, std::ptrdiff_t e) {
+        std::vector<double> steps;
+        steps.reserve(N - 1);
+        for (auto j = static_cast<Eigen::Index>(b); j < e; ++j) {
+          steps.clear();
+          for (std::size_t k = 1; k < N; ++k) {
+            const auto c = static_cast<Eigen::Index>(k);
+            const double d = std::abs(log.dq(j, c) - log.dq(j, c - 1));
+            if (!at_rest(j, c) && std::isfinite(d)) steps.push_back(d);
+          }
+          limit[static_cast<std::size_t>(j)] =
+              std::max(o.stop_ratio * quantile_of(steps, o.stop_quantile), o.stop_min);
+        }
+      },
+      chunk_joints);
+  // The steps (any joint), by ranges of samples.
+  parallel_for(
+      static_cast<std::ptrdiff_t>(N - 1),
+      [&](std::ptrdiff_t b, std::ptrdiff_t e) {
+        for (auto c = static_cast<Eigen::Index>(b) + 1; c <= e; ++c) {
+          for (int j = 0; j < n; ++j) {
+            const double before = log.dq(j, c - 1), d = log.dq(j, c) - before;
+            // A stop: the step brakes the joint, by at least half its speed (or reverses it).
+            const bool brakes = d * (before < 0.0 ? -1.0 : 1.0) <= -0.5 * std::abs(before);
+            if (std::abs(d) > limit[static_cast<std::size_t>(j)] && brakes) {
+              step[static_cast<std::size_t>(c)] = 1;
+              break;
+            }
+          }
+        }
+      },
+      kSampleChunk);
   // Each step: the sample before it, the step and `tail` s after it.
   double last = -std::numeric_limits<double>::infinity();
   for (std::size_t k = 0; k < N; ++k) {

@@ -22,6 +22,10 @@ void set_thread_count(int n);
 /// The threads parallel_for uses now (>= 1): the set count, or the cores when it is 0.
 [[nodiscard]] int thread_count();
 
+/// min_chunk for a loop over a log's samples whose body costs a few operations per joint and
+/// sample: smaller chunks would cost more to hand out than they save.
+inline constexpr std::ptrdiff_t kSampleChunk = 65536;
+
 /// Calls body(begin, end) on contiguous chunks that cover [0, n) once, in parallel when
 /// thread_count() > 1 and n >= 2 * min_chunk (chunks of at least min_chunk indices, at most 4 per
 /// thread); with one thread or inside another parallel_for, once on [0, n). An exception thrown

@@ -103,10 +103,11 @@ struct LogOptions {
   /// Ignore this many data rows after the header (not parsed, counted in Log::skipped_rows).
   std::size_t skip_rows = 0;
   PlausibilityLimits limits;
-  /// Files of at least this many bytes are not held in memory whole: they are read in pieces (an
-  /// eighth of this, between 4 and 32 MB) whose pages are dropped once parsed, so that reading a
-  /// 1.9 GB log holds its matrices and a few pieces, not the file as well (docs/performance.md).
-  /// The result is the same bit for bit; smaller files are mapped whole, which is a little faster.
+  /// The file is read in chunks of at most an eighth of this (between 4 and 32 MB), each copied
+  /// into a buffer of the thread that parses it, so reading a 1.9 GB log holds its matrices and a
+  /// chunk per thread, not the file as well (docs/performance.md). A file that takes the line by
+  /// line pass instead (comments, dropped rows, one chunk) and has at least this many bytes drops
+  /// the pages it has read behind it. The result is the same bit for bit whatever this is.
   std::size_t stream_from_bytes = std::size_t{256} << 20;
 };
 
