@@ -9,6 +9,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "ident/core/parallel.hpp"
+
 namespace ident {
 namespace {
 
@@ -150,27 +152,35 @@ bool JointTrust::has(TrustCheck check) const {
 Eigen::VectorXd speeds_seen(const std::vector<const Log*>& logs, double quantile) {
   if (logs.empty()) return {};
   const int n = logs.front()->n_joints;
-  Eigen::VectorXd out = Eigen::VectorXd::Zero(n);
-  std::vector<double> speeds;
-  for (int j = 0; j < n; ++j) {
-    speeds.clear();
-    for (const Log* log : logs) {
-      if (log->n_joints != n)
-        throw std::invalid_argument(fmt::format(
-            "speeds_seen: expected logs of {} joints, got {} ({})", n, log->n_joints, log->path));
-      for (Eigen::Index k = 0; k < log->dq.cols(); ++k) {
-        const double v = std::abs(log->dq(j, k));
-        if (std::isfinite(v)) speeds.push_back(v);
-      }
-    }
-    if (speeds.empty()) continue;
-    const auto at = static_cast<std::size_t>(
-        std::min(static_cast<double>(speeds.size() - 1),
-                 std::floor(quantile * static_cast<double>(speeds.size() - 1))));
-    std::nth_element(speeds.begin(), speeds.begin() + static_cast<std::ptrdiff_t>(at),
-                     speeds.end());
-    out[j] = speeds[at];
+  for (const Log* log : logs) {
+    if (log->n_joints != n)
+      throw std::invalid_argument(fmt::format(
+          "speeds_seen: expected logs of {} joints, got {} ({})", n, log->n_joints, log->path));
   }
+  Eigen::VectorXd out = Eigen::VectorXd::Zero(n);
+  // The joints in parallel, each on its own (the same result on any thread count).
+  parallel_for(
+      n,
+      [&](std::ptrdiff_t jb, std::ptrdiff_t je) {
+        std::vector<double> speeds;
+        for (auto j = static_cast<Eigen::Index>(jb); j < je; ++j) {
+          speeds.clear();
+          for (const Log* log : logs) {
+            for (Eigen::Index k = 0; k < log->dq.cols(); ++k) {
+              const double v = std::abs(log->dq(j, k));
+              if (std::isfinite(v)) speeds.push_back(v);
+            }
+          }
+          if (speeds.empty()) continue;
+          const auto at = static_cast<std::size_t>(
+              std::min(static_cast<double>(speeds.size() - 1),
+                       std::floor(quantile * static_cast<double>(speeds.size() - 1))));
+          std::nth_element(speeds.begin(), speeds.begin() + static_cast<std::ptrdiff_t>(at),
+                           speeds.end());
+          out[j] = speeds[at];
+        }
+      },
+      std::max(1, n / thread_count()));
   return out;
 }
 

@@ -12,6 +12,7 @@
 #include <Eigen/QR>
 
 #include "ident/core/error.hpp"
+#include "ident/core/parallel.hpp"
 
 namespace ident {
 namespace {
@@ -176,28 +177,40 @@ DeadbandEstimate estimate_deadband(const std::vector<const Log*>& logs,
   est.eps = Eigen::VectorXd::Constant(n, options.floor);
   est.quantile = Eigen::VectorXd::Constant(n, std::numeric_limits<double>::quiet_NaN());
   est.standstill.assign(static_cast<std::size_t>(n), 0);
-  std::vector<char> still;
-  for (int j = 0; j < n; ++j) {
-    std::vector<double> speeds;
-    for (const Log* log : logs) {
-      if (log->n_joints != n)
-        throw_size_mismatch("estimate_deadband: joints of every log", static_cast<std::size_t>(n),
-                            static_cast<std::size_t>(log->n_joints));
-      mark_standstill(*log, j, options, still);
-      for (std::size_t k = 0; k < still.size(); ++k) {
-        if (still[k] != 0) speeds.push_back(std::abs(log->dq(j, static_cast<Eigen::Index>(k))));
-      }
-    }
-    est.standstill[static_cast<std::size_t>(j)] = speeds.size();
-    if (speeds.empty()) continue;
-    const std::size_t at = std::min(
-        speeds.size() - 1, static_cast<std::size_t>(std::floor(
-                               options.quantile * static_cast<double>(speeds.size() - 1) + 0.5)));
-    std::nth_element(speeds.begin(), speeds.begin() + static_cast<std::ptrdiff_t>(at),
-                     speeds.end());
-    est.quantile[j] = speeds[at];
-    est.eps[j] = std::max(options.floor, options.factor * speeds[at]);
+  for (const Log* log : logs) {
+    if (log->n_joints != n)
+      throw_size_mismatch("estimate_deadband: joints of every log", static_cast<std::size_t>(n),
+                          static_cast<std::size_t>(log->n_joints));
   }
+  // The joints in parallel (each on its own: the same result on any thread count), a chunk of
+  // joints per thread.
+  parallel_for(
+      n,
+      [&](std::ptrdiff_t jb, std::ptrdiff_t je) {
+        std::vector<char> still;
+        std::vector<double> speeds;
+        for (auto j = static_cast<int>(jb); j < je; ++j) {
+          speeds.clear();
+          for (const Log* log : logs) {
+            mark_standstill(*log, j, options, still);
+            for (std::size_t k = 0; k < still.size(); ++k) {
+              if (still[k] != 0)
+                speeds.push_back(std::abs(log->dq(j, static_cast<Eigen::Index>(k))));
+            }
+          }
+          est.standstill[static_cast<std::size_t>(j)] = speeds.size();
+          if (speeds.empty()) continue;
+          const std::size_t at = std::min(
+              speeds.size() - 1,
+              static_cast<std::size_t>(
+                  std::floor(options.quantile * static_cast<double>(speeds.size() - 1) + 0.5)));
+          std::nth_element(speeds.begin(), speeds.begin() + static_cast<std::ptrdiff_t>(at),
+                           speeds.end());
+          est.quantile[j] = speeds[at];
+          est.eps[j] = std::max(options.floor, options.factor * speeds[at]);
+        }
+      },
+      std::max(1, n / thread_count()));
   return est;
 }
 

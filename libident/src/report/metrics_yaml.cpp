@@ -29,7 +29,10 @@ std::vector<LogEvaluation> evaluate_logs(const RobotModel& model, const Friction
                      {}});
     }
   }
-  const Eigen::VectorXd fit_speed = fit_logs.empty() ? Eigen::VectorXd() : speeds_seen(fit_logs);
+  // The fit logs' speeds, for the held-out logs' extrapolation check only (one fit log: its own).
+  Eigen::VectorXd fit_speed;
+  if (!fit_logs.empty() && !heldout_logs.empty())
+    fit_speed = fit_logs.size() == 1 ? out.front().speed : speeds_seen(fit_logs);
   for (LogEvaluation& e : out)
     e.trust = assess_metrics(e.evaluation, e.speed, e.fitted ? Eigen::VectorXd() : fit_speed);
   return out;
