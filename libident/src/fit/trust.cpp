@@ -163,6 +163,9 @@ Eigen::VectorXd speeds_seen(const std::vector<const Log*>& logs, double quantile
       n,
       [&](std::ptrdiff_t jb, std::ptrdiff_t je) {
         std::vector<double> speeds;
+        std::size_t total = 0;
+        for (const Log* log : logs) total += static_cast<std::size_t>(log->dq.cols());
+        speeds.reserve(total);
         for (auto j = static_cast<Eigen::Index>(jb); j < je; ++j) {
           speeds.clear();
           for (const Log* log : logs) {
