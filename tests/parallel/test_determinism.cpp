@@ -294,8 +294,8 @@ TEST_CASE("read_log: the parallel pass gives the serial result, errors and drops
         ThreadCount tc(threads);
         check_same(serial, read_outcome(path, opts));
       }
-      // Streamed in pieces of 4 MB (the file's pages dropped as they are parsed), on 1 to 3
-      // threads: the same result.
+      // Chunks of at most 4 MB (4 of them, copied into buffers, on one thread too) and the
+      // line-by-line pass dropping the pages it has read, on 1 to 3 threads: the same result.
       LogOptions streamed = opts;
       streamed.stream_from_bytes = std::size_t{1} << 20;
       for (int threads : {1, 2, 3}) {

@@ -1320,8 +1320,10 @@ bool parse_rows_parallel(const FileView& file, const Layout& L, const std::vecto
     for (std::ptrdiff_t c = b; c < e; ++c) {
       const auto cs = static_cast<std::size_t>(c);
       if (lines[cs] == 0) continue;
+      // A file that lost bytes since it was opened throws here (the serial pass would read the
+      // mapping past the file's end).
+      const char* cb = file.copy(cut[cs], cut[cs + 1], buf);
       try {
-        const char* cb = file.copy(cut[cs], cut[cs + 1], buf);
         RowPlan shifted = plan;
         for (std::size_t i = 0; i < shifted.dst_of.size(); ++i)
           shifted.dst_of[i] += before[cs] * shifted.stride_of[i];
