@@ -118,7 +118,8 @@ class FileView {
   /// 10M-row log is 1.9 GB). Dropped pages come back from the page cache if a later walk reads
   /// them again (the same bytes unless the file is rewritten meanwhile: parse_rows' max_samples).
   [[nodiscard]] bool streamed() const { return streamed_; }
-  /// The largest chunk a streamed file is cut into (split_rows).
+  /// The largest chunk the parallel pass cuts a file into (split_rows), and the granularity of a
+  /// serial walk's drops: an eighth of `stream_from`, within 4-32 MB.
   [[nodiscard]] std::size_t piece_bytes() const { return piece_; }
   void drop(const char* b, const char* e) const { advise(b, e, MADV_DONTNEED); }
 
@@ -126,9 +127,9 @@ class FileView {
   /// `b`: a read() buffer is already private). The parallel passes read their chunks this way, not
   /// through the mapping: the mapping's pages are then never brought in, so they neither count in
   /// the RSS nor need dropping, and dropping pages of a process whose other threads run costs a
-  /// TLB shootdown on every core (on this 2-core VM, bringing in and dropping 1.9 GB in pieces
-  /// took 6.8 s of system time against 2.5 s for the same reads copied). Reading a private buffer
-  /// is also faster than reading page-cache pages through a mapping (docs/performance.md).
+  /// TLB shootdown on every core (a 10M-row `ident friction` on this 2-core VM: 5.4-6.3 s of
+  /// system time with the pages brought in and dropped, 2.0-2.5 s with copies). Reading a private
+  /// buffer is also faster than reading page-cache pages through a mapping (docs/performance.md).
   /// @throws InputError when the file is shorter than it was when opened, or cannot be read.
   const char* copy(const char* b, const char* e, ChunkBuffer& buf) const {
     if (fd_ < 0) return b;
