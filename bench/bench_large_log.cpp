@@ -16,8 +16,8 @@
 // Printed per size: wall time and peak RSS of generating (for reference), of read_log alone, and
 // of `ident friction --robot ur10e --log L --out F` (wall and CPU time, peak RSS), plus the size
 // of the log's matrices (t, q, dq, tau: 19 doubles per row) to compare the peaks with. The reader
-// mmaps the file, and the pages it has read count in its RSS until it exits: peak RSS ~ matrices +
-// file size.
+// copies the file chunk by chunk into a buffer per thread (docs/performance.md), so its peak RSS
+// is about the matrices plus a chunk (32 MB) per thread.
 
 #include <sys/resource.h>
 #include <sys/time.h>
