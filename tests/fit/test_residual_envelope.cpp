@@ -227,6 +227,31 @@ std::string error_of(const std::string& text) {
   return "no error";
 }
 
+/// `log` without the samples `drop` selects (t, q, dq, tau, dq_des; no contact column).
+template <class Drop>
+Log without(const Log& log, Drop drop) {
+  std::vector<Eigen::Index> kept;
+  for (Eigen::Index k = 0; k < static_cast<Eigen::Index>(log.n_samples()); ++k)
+    if (!drop(k)) kept.push_back(k);
+  const auto N = static_cast<Eigen::Index>(kept.size());
+  Log g = log;
+  g.t.clear();
+  for (Eigen::Index i = 0; i < N; ++i) {
+    const Eigen::Index k = kept[static_cast<std::size_t>(i)];
+    g.t.push_back(log.t[static_cast<std::size_t>(k)]);
+    g.q.col(i) = log.q.col(k);
+    g.dq.col(i) = log.dq.col(k);
+    g.tau.col(i) = log.tau.col(k);
+    if (g.has_dq_des) g.dq_des.col(i) = log.dq_des.col(k);
+  }
+  g.q.conservativeResize(Eigen::NoChange, N);
+  g.dq.conservativeResize(Eigen::NoChange, N);
+  g.tau.conservativeResize(Eigen::NoChange, N);
+  if (g.has_dq_des) g.dq_des.conservativeResize(Eigen::NoChange, N);
+  g.contact.clear();
+  return g;
+}
+
 }  // namespace
 
 TEST_CASE("envelope_quantile: the ceil(q N)-th smallest", "[fit][envelope]") {
@@ -282,28 +307,37 @@ TEST_CASE("envelope across a gap: the detector's restart, its flagged samples no
           "[fit][envelope]") {
   const Fitted& f = ur10e();
   // 0.2 s of samples taken out at t = 30 s: a step of 0.21 s, longer than max_step (0.05 s).
-  std::vector<Eigen::Index> kept;
-  for (std::size_t k = 0; k < f.log.n_samples(); ++k)
-    if (!(f.log.t[k] > 30.0 && f.log.t[k] < 30.2)) kept.push_back(static_cast<Eigen::Index>(k));
-  const auto N = static_cast<Eigen::Index>(kept.size());
-  Log g = f.log;
-  g.t.clear();
-  for (Eigen::Index i = 0; i < N; ++i) {
-    g.t.push_back(f.log.t[static_cast<std::size_t>(kept[static_cast<std::size_t>(i)])]);
-    g.q.col(i) = f.log.q.col(kept[static_cast<std::size_t>(i)]);
-    g.dq.col(i) = f.log.dq.col(kept[static_cast<std::size_t>(i)]);
-    g.tau.col(i) = f.log.tau.col(kept[static_cast<std::size_t>(i)]);
-    if (g.has_dq_des) g.dq_des.col(i) = f.log.dq_des.col(kept[static_cast<std::size_t>(i)]);
-  }
-  g.q.conservativeResize(Eigen::NoChange, N);
-  g.dq.conservativeResize(Eigen::NoChange, N);
-  g.tau.conservativeResize(Eigen::NoChange, N);
-  if (g.has_dq_des) g.dq_des.conservativeResize(Eigen::NoChange, N);
-  g.contact.clear();
+  const Log g = without(f.log, [&](Eigen::Index k) {
+    const double t = f.log.t[static_cast<std::size_t>(k)];
+    return t > 30.0 && t < 30.2;
+  });
+  const auto N = static_cast<Eigen::Index>(g.n_samples());
   const EnvelopeResult env = residual_envelope(f.model, f.file, {&g});
   // One sample before the gap's three fewer than without a gap would count (N - 1 - 3).
   CHECK(env.joints[0].rest_samples + env.joints[0].moving_samples[0] + env.screened[0] ==
         static_cast<std::size_t>(N) - 4);
+  check_against_detector(f.model, f.file, {&g}, 0.99);
+}
+
+TEST_CASE("envelope across a second gap while the first confirms, and a gap next to the end",
+          "[fit][envelope]") {
+  const Fitted& f = ur10e();
+  // Gaps at t = 30 s and one sample later (the detector is still confirming the first: no piece
+  // between them), and one sample before the log's last: the pieces are [0, a), [a + 1 + 2, N - 1)
+  // and nothing after the last gap.
+  Eigen::Index a = 0;
+  while (f.log.t[static_cast<std::size_t>(a)] < 30.2) ++a;  // the first sample kept after 30 s
+  const auto N0 = static_cast<Eigen::Index>(f.log.n_samples());
+  const Log g = without(f.log, [&](Eigen::Index k) {
+    const double t = f.log.t[static_cast<std::size_t>(k)];
+    return (t > 30.0 && t < 30.2) || (k > a && k < a + 100) || (k > N0 - 100 && k < N0 - 1);
+  });
+  const auto M = static_cast<Eigen::Index>(g.n_samples());
+  const EnvelopeResult env = residual_envelope(f.model, f.file, {&g});
+  // [0, p) and [p + 3, M - 1) with p the sample after the first gap, each without its first
+  // sample: (p - 1) + (M - p - 5) = M - 6.
+  CHECK(env.joints[0].rest_samples + env.joints[0].moving_samples[0] + env.screened[0] ==
+        static_cast<std::size_t>(M) - 6);
   check_against_detector(f.model, f.file, {&g}, 0.99);
 }
 

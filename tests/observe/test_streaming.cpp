@@ -119,6 +119,56 @@ TEST_CASE("stream_observer: MomentumObserver sample by sample, bit for bit, for 
   }
 }
 
+TEST_CASE("stream_observer over a sample range: a MomentumObserver started there, bit for bit",
+          "[observe][observer][stream]") {
+  const RobotModel model = RobotModel::load(test::source_path("models/ur10e/robot.yaml"));
+  const Log log = moving_log(model);
+  const auto N = static_cast<Eigen::Index>(log.n_samples());
+  const Eigen::Index b = 300, e = N - 200;  // a piece between two gaps, as the envelope runs it
+  ObserverOptions opt;
+  opt.gain = VectorXd::LinSpaced(6, 10.0, 60.0);
+  opt.torque_timing = TorqueTiming::kHeld;  // the first sample of the range holds nothing
+  MomentumObserver obs(model, opt);
+  MatrixXd r(6, e - b), u(6, e - b);
+  VectorXd prev_p;
+  for (Eigen::Index k = b; k < e; ++k) {
+    const auto ks = static_cast<std::size_t>(k);
+    obs.update(log.t[ks], log.q.col(k), log.dq.col(k), log.tau.col(k));
+    r.col(k - b) = obs.residual();
+    u.col(k - b) =
+        k == b ? VectorXd(obs.beta())
+               : VectorXd(obs.beta() - (obs.momentum() - prev_p) / (log.t[ks] - log.t[ks - 1]));
+    prev_p = obs.momentum();
+  }
+  auto input = [&](Eigen::Index k0, Eigen::Index nb, MatrixXd& dq, MatrixXd& tau) {
+    dq = log.dq.middleCols(k0, nb);
+    tau = log.tau.middleCols(k0, nb);
+  };
+  for (const int threads : {1, 2}) {
+    const Threads t(threads);
+    MatrixXd rs = MatrixXd::Constant(6, e - b, std::numeric_limits<double>::quiet_NaN());
+    MatrixXd us = rs;
+    Eigen::Index next = b;
+    stream_observer(
+        model, log, opt, input,
+        [&](const ObserverBlock& blk) {
+          CHECK(blk.k0 == next);  // the log's sample indices
+          next = blk.k0 + blk.r.cols();
+          rs.middleCols(blk.k0 - b, blk.r.cols()) = blk.r;
+          us.middleCols(blk.k0 - b, blk.r.cols()) = blk.u_direct;
+        },
+        97, SampleRange{b, e});
+    CHECK(next == e);
+    CHECK((rs.array() == r.array()).all());
+    CHECK((us.array() == u.array()).all());
+  }
+  auto none = [](const ObserverBlock&) {};
+  CHECK_THROWS_AS(stream_observer(model, log, opt, input, none, 97, SampleRange{e, b}),
+                  std::invalid_argument);
+  CHECK_THROWS_AS(stream_observer(model, log, opt, input, none, 97, SampleRange{0, N + 1}),
+                  std::invalid_argument);
+}
+
 TEST_CASE(
     "stream_observer: a time that goes back throws, as the observer does, on any thread count",
     "[observe][observer][stream]") {

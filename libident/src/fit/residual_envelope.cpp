@@ -320,22 +320,6 @@ ResidualEnvelope envelope_of(const JointSamples& s, const std::vector<char>& kee
   return e;
 }
 
-/// Samples [k0, k1) of `log` (t, q, dq, tau, dq_des: what the detector reads).
-Log slice(const Log& log, Eigen::Index k0, Eigen::Index k1) {
-  Log s;
-  s.path = log.path;
-  s.n_joints = log.n_joints;
-  s.t.assign(log.t.begin() + k0, log.t.begin() + k1);
-  s.q = log.q.middleCols(k0, k1 - k0);
-  s.dq = log.dq.middleCols(k0, k1 - k0);
-  s.tau = log.tau.middleCols(k0, k1 - k0);
-  s.has_dq_des = log.has_dq_des;
-  if (log.has_dq_des) s.dq_des = log.dq_des.middleCols(k0, k1 - k0);
-  s.has_temperature = log.has_temperature;
-  if (log.has_temperature) s.temperature = log.temperature.middleCols(k0, k1 - k0);
-  return s;
-}
-
 /// The pieces of `log` the detector runs its observer over without a restart: a step longer than
 /// max_step is a gap, the sample after it and the next kConfirmSamples - 1 are flagged (not
 /// valid) and the observer restarts at the one after them (runtime/detector.hpp). [k0, k1) each.
@@ -346,7 +330,7 @@ std::vector<std::pair<Eigen::Index, Eigen::Index>> pieces(const Log& log, double
   for (Eigen::Index k = 1; k < N; ++k) {
     const auto ku = static_cast<std::size_t>(k);
     if (log.t[ku] - log.t[ku - 1] <= max_step) continue;
-    out.emplace_back(k0, k);
+    if (k > k0) out.emplace_back(k0, k);  // none when a gap comes while the last one confirms
     k0 = k + runtime::kConfirmSamples;
   }
   if (k0 < N) out.emplace_back(k0, N);
@@ -360,10 +344,11 @@ bool excluded(const std::vector<TimeSegment>& segments, int log, double t) {
 }
 
 /// detector_residual() block by block: `sink(k0, tau_ext)` with the n x nb residual of samples
-/// [k0, k0 + nb) (the observer's blocks, ident/observe/observer_run.hpp).
-void stream_detector_residual(
-    const RobotModel& model, const FrictionFile& friction, const Log& log,
-    const std::function<void(Eigen::Index, const Eigen::MatrixXd&)>& sink) {
+/// [k0, k0 + nb) (the observer's blocks, ident/observe/observer_run.hpp). `range`: those samples
+/// only, the detector starting at range.begin as after a restart (sample indices stay the log's).
+void stream_detector_residual(const RobotModel& model, const FrictionFile& friction, const Log& log,
+                              const std::function<void(Eigen::Index, const Eigen::MatrixXd&)>& sink,
+                              SampleRange range = {}) {
   const int n = model.dof();
   friction_steps::check_log_and_friction(model, friction, log);
   const auto N = static_cast<Eigen::Index>(log.n_samples());
@@ -386,81 +371,90 @@ void stream_detector_residual(
     dq = log.dq.middleCols(k0, nb);
     tau = log.tau.middleCols(k0, nb);
   };
-  stream_observer(model, log, oo, input, [&](const ObserverBlock& blk) {
-    const Eigen::Index k0 = blk.k0, nb = blk.r.cols();
-    tau_ext.resize(n, nb);
-    // Each joint's replay is its own: one joint per task.
-    parallel_for(n, [&](std::ptrdiff_t b, std::ptrdiff_t e) {
-      for (int j = static_cast<int>(b); j < static_cast<int>(e); ++j) {
-        const auto ju = static_cast<std::size_t>(j);
-        const double eps = friction.velocity_deadband[j];
-        const double K = blk.gain[j];
-        // The state in locals while the block runs (the joints' entries share cache lines).
-        double h_j = hold[ju], filtered_j = filtered[ju], raw_j = raw[ju];
-        FilterStepCache step_j = step[ju];
-        for (Eigen::Index i = 0; i < nb; ++i) {
-          const Eigen::Index k = k0 + i;
-          const double dq = log.dq(j, k);
-          const double r = blk.r(j, i);
-          const double temp = temps ? log.temperature(j, k) : kNaN;
-          // With terms: runtime_friction itself, with this sample's temperature and tau_l = tau
-          // - r (the runtime convention).
-          const double x = terms.any() ? runtime::runtime_friction(fs, j, dq, dq_des(j, k), h_j,
-                                                                   temp, log.tau(j, k) - r)
-                                       : runtime::runtime_friction(fs, j, dq, dq_des(j, k), h_j);
-          const bool rest = std::abs(dq) < eps;
-          if (rest) {
-            // The band the detector clips r to at rest, at this sample's temperature.
-            const runtime::HoldBand band = runtime::hold_band(fs, j, temp);
-            filtered_j = std::clamp(r, -band.down, band.up);
-            raw_j = filtered_j;
-          } else if (k == 0) {
-            filtered_j = 0.0;
-          } else {
-            const auto ku = static_cast<std::size_t>(k);
-            filtered_j =
-                step_j(K, log.t[ku] - log.t[ku - 1], oo.discretization).apply(filtered_j, raw_j, x);
+  const Eigen::Index first = range.begin;
+  stream_observer(
+      model, log, oo, input,
+      [&](const ObserverBlock& blk) {
+        const Eigen::Index k0 = blk.k0, nb = blk.r.cols();
+        tau_ext.resize(n, nb);
+        // Each joint's replay is its own: one joint per task.
+        parallel_for(n, [&](std::ptrdiff_t b, std::ptrdiff_t e) {
+          for (int j = static_cast<int>(b); j < static_cast<int>(e); ++j) {
+            const auto ju = static_cast<std::size_t>(j);
+            const double eps = friction.velocity_deadband[j];
+            const double K = blk.gain[j];
+            // The state in locals while the block runs (the joints' entries share cache lines).
+            double h_j = hold[ju], filtered_j = filtered[ju], raw_j = raw[ju];
+            FilterStepCache step_j = step[ju];
+            for (Eigen::Index i = 0; i < nb; ++i) {
+              const Eigen::Index k = k0 + i;
+              const double dq = log.dq(j, k);
+              const double r = blk.r(j, i);
+              const double temp = temps ? log.temperature(j, k) : kNaN;
+              // With terms: runtime_friction itself, with this sample's temperature and tau_l = tau
+              // - r (the runtime convention).
+              const double x = terms.any()
+                                   ? runtime::runtime_friction(fs, j, dq, dq_des(j, k), h_j, temp,
+                                                               log.tau(j, k) - r)
+                                   : runtime::runtime_friction(fs, j, dq, dq_des(j, k), h_j);
+              const bool rest = std::abs(dq) < eps;
+              if (rest) {
+                // The band the detector clips r to at rest, at this sample's temperature.
+                const runtime::HoldBand band = runtime::hold_band(fs, j, temp);
+                filtered_j = std::clamp(r, -band.down, band.up);
+                raw_j = filtered_j;
+              } else if (k == first) {
+                filtered_j = 0.0;
+              } else {
+                const auto ku = static_cast<std::size_t>(k);
+                filtered_j = step_j(K, log.t[ku] - log.t[ku - 1], oo.discretization)
+                                 .apply(filtered_j, raw_j, x);
+              }
+              if (!rest) raw_j = x;
+              tau_ext(j, i) = k == first ? 0.0 : r - filtered_j;
+            }
+            hold[ju] = h_j;
+            filtered[ju] = filtered_j;
+            raw[ju] = raw_j;
+            step[ju] = step_j;
           }
-          if (!rest) raw_j = x;
-          tau_ext(j, i) = k == 0 ? 0.0 : r - filtered_j;
-        }
-        hold[ju] = h_j;
-        filtered[ju] = filtered_j;
-        raw[ju] = raw_j;
-        step[ju] = step_j;
-      }
-    });
-    sink(k0, tau_ext);
-  });
+        });
+        sink(k0, tau_ext);
+      },
+      kObserverBlock, range);
 }
 
-/// tau_ext of one observer run (a log, or a piece of one starting at sample `offset` of log l)
-/// into the counted samples, and the largest |tau_ext| at rest and moving into `res`.
+/// tau_ext of one observer run over samples [piece.begin, piece.end) of log l (the whole log, or
+/// a piece between gaps: the detector restarts there) into the counted samples, and the largest
+/// |tau_ext| at rest and moving into `res`. Sample indices are the log's; i counts from
+/// piece.begin.
 void add_samples(const RobotModel& model, const FrictionFile& friction, const Log& log, int l,
-                 std::size_t offset, const EnvelopeOptions& o, Counted& c, EnvelopeResult& res) {
+                 SampleRange piece, const EnvelopeOptions& o, Counted& c, EnvelopeResult& res) {
   friction_steps::check_log_and_friction(model, friction, log);  // before anything reads it
   const int n = model.dof();
-  const auto N = static_cast<Eigen::Index>(log.n_samples());
+  const Eigen::Index start = piece.begin;
+  const Eigen::Index N = piece.end - start;
   // Unresolved stops (runtime::CalibrationScreen): velocity steps between two samples that the
   // observer cannot follow, whatever the model; left out with the observer's 3/K tail.
-  std::vector<std::uint8_t> stop(log.n_samples(), 0);
+  std::vector<std::uint8_t> stop(static_cast<std::size_t>(N), 0);
   if (o.stops.enabled) {
     Eigen::Matrix<std::uint8_t, Eigen::Dynamic, Eigen::Dynamic> at_rest(n, N);
     parallel_for(
         N,
         [&](std::ptrdiff_t b, std::ptrdiff_t e) {
-          for (Eigen::Index k = b; k < e; ++k)
+          for (Eigen::Index i = b; i < e; ++i)
             for (int j = 0; j < n; ++j)
-              at_rest(j, k) = std::abs(log.dq(j, k)) < friction.velocity_deadband[j] ? 1 : 0;
+              at_rest(j, i) =
+                  std::abs(log.dq(j, start + i)) < friction.velocity_deadband[j] ? 1 : 0;
         },
         kSampleChunk);
     const double k_min = friction.observer_gain.size() ? friction.observer_gain.minCoeff() : 25.0;
     const double tail = o.stops.stop_tail >= 0.0 ? o.stops.stop_tail : 3.0 / k_min;
     std::size_t found = 0;
-    stop = runtime::unresolved_stops(log, at_rest, tail, o.stops, &found);
+    stop = runtime::unresolved_stops(log, start, piece.end, at_rest, tail, o.stops, &found);
     res.stops += found;
-    for (Eigen::Index k = 1; k < N; ++k)
-      if (stop[static_cast<std::size_t>(k)]) ++res.stop_samples;
+    for (Eigen::Index i = 1; i < N; ++i)
+      if (stop[static_cast<std::size_t>(i)]) ++res.stop_samples;
   }
   // Per joint: runtime::Detector's rule, the rest threshold once the joint has been in its
   // deadband for rest_settle s (< 0: 3/K), so a velocity reversal's samples count as moving. The
@@ -471,11 +465,11 @@ void add_samples(const RobotModel& model, const FrictionFile& friction, const Lo
                      : friction.observer_gain.size()              ? friction.observer_gain[0]
                                                                   : 25.0;
     settle[static_cast<std::size_t>(j)] = o.rest_settle >= 0.0 ? o.rest_settle : 3.0 / K;
-    if (N > 0 && std::abs(log.dq(j, 0)) < friction.velocity_deadband[j])
-      since[static_cast<std::size_t>(j)] = log.t.front();
+    if (N > 0 && std::abs(log.dq(j, start)) < friction.velocity_deadband[j])
+      since[static_cast<std::size_t>(j)] = log.t[static_cast<std::size_t>(start)];
   }
   std::vector<char> counted;
-  stream_detector_residual(model, friction, log, [&](Eigen::Index k0, const Eigen::MatrixXd& tx) {
+  auto sink = [&](Eigen::Index k0, const Eigen::MatrixXd& tx) {
     const Eigen::Index nb = tx.cols();
     // The counted samples of the block (the same for every joint), then each joint's values.
     counted.assign(static_cast<std::size_t>(nb), 0);
@@ -483,9 +477,11 @@ void add_samples(const RobotModel& model, const FrictionFile& friction, const Lo
     for (Eigen::Index i = 0; i < nb; ++i) {
       const Eigen::Index k = k0 + i;
       const auto ku = static_cast<std::size_t>(k);
-      if (k == 0 || excluded(o.exclude, l, log.t[ku]) || stop[ku]) continue;
+      if (k == start || excluded(o.exclude, l, log.t[ku]) ||
+          stop[static_cast<std::size_t>(k - start)])
+        continue;
       counted[static_cast<std::size_t>(i)] = 1;
-      c.add(static_cast<std::size_t>(l), offset + ku);
+      c.add(static_cast<std::size_t>(l), ku);
     }
     parallel_for(n, [&](std::ptrdiff_t jb, std::ptrdiff_t je) {
       for (int j = static_cast<int>(jb); j < static_cast<int>(je); ++j) {
@@ -498,7 +494,7 @@ void add_samples(const RobotModel& model, const FrictionFile& friction, const Lo
         double since_j = since[ju], max_rest = res.max_rest[j], max_moving = res.max_moving[j];
         for (Eigen::Index i = 0; i < nb; ++i) {
           const Eigen::Index k = k0 + i;
-          if (k == 0) continue;
+          if (k == start) continue;
           const double t = log.t[static_cast<std::size_t>(k)];
           const double a = std::abs(tx(j, i)), v = std::abs(log.dq(j, k));
           if (!(v < eps))
@@ -517,7 +513,8 @@ void add_samples(const RobotModel& model, const FrictionFile& friction, const Lo
         res.max_moving[j] = max_moving;
       }
     });
-  });
+  };
+  stream_detector_residual(model, friction, log, sink, piece);
 }
 
 }  // namespace
@@ -554,14 +551,9 @@ EnvelopeResult residual_envelope(const RobotModel& model, const FrictionFile& fr
   counted.a.resize(static_cast<std::size_t>(n));
   for (std::vector<float>& a : counted.a) a.reserve(total);
   for (std::size_t l = 0; l < logs.size(); ++l) {
-    for (const auto& [k0, k1] : pieces(*logs[l], o.max_step)) {
-      // A whole log is passed as it is (a conditional expression would copy it).
-      if (k0 == 0 && k1 == static_cast<Eigen::Index>(logs[l]->n_samples()))
-        add_samples(model, friction, *logs[l], static_cast<int>(l), 0, o, counted, res);
-      else
-        add_samples(model, friction, slice(*logs[l], k0, k1), static_cast<int>(l),
-                    static_cast<std::size_t>(k0), o, counted, res);
-    }
+    for (const auto& [k0, k1] : pieces(*logs[l], o.max_step))
+      add_samples(model, friction, *logs[l], static_cast<int>(l), SampleRange{k0, k1}, o, counted,
+                  res);
   }
   if (res.stops > 0) {
     res.notes.push_back(fmt::format(

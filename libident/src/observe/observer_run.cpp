@@ -65,15 +65,22 @@ double stream_motor(const Eigen::VectorXd& armature, const Log& log, const Obser
 /// result is bit-identical to feeding MomentumObserver sample by sample, for any thread count.
 double stream_momentum_observer(const RobotModel& model, const Log& log,
                                 const ObserverOptions& options, const ObserverInput& input,
-                                const ObserverSink& sink, Eigen::Index block) {
+                                const ObserverSink& sink, Eigen::Index block,
+                                SampleRange range = {}) {
   const int n = model.dof();
-  const Eigen::Index N = static_cast<Eigen::Index>(log.n_samples());
+  const auto n_log = static_cast<Eigen::Index>(log.n_samples());
+  const Eigen::Index first = range.begin;
+  const Eigen::Index N = range.end < 0 ? n_log : range.end;  // one past the last sample run
+  if (first < 0 || first > N || N > n_log) {
+    throw std::invalid_argument("stream_observer: samples [" + std::to_string(first) + ", " +
+                                std::to_string(N) + ") outside a log of " + std::to_string(n_log));
+  }
   ObserverChannels joints(observer_gains(options, n), options.discretization);
   const double k_D = options.energy_gain > 0.0 ? options.energy_gain : joints.gains().mean();
   ObserverChannels energy(Eigen::VectorXd::Constant(1, k_D), options.discretization);
   const bool held_timing = options.torque_timing == TorqueTiming::kHeld;
 
-  const Eigen::Index B = std::max<Eigen::Index>(1, std::min(N, block));
+  const Eigen::Index B = std::max<Eigen::Index>(1, std::min(N - first, block));
   // Two blocks in flight: while the recursion runs over block b, the sink reads block b - 1 (on
   // another thread when there is one); each has its own buffers.
   ObserverBlock buf[2];
@@ -114,9 +121,9 @@ double stream_momentum_observer(const RobotModel& model, const Log& log,
       const std::size_t ks = static_cast<std::size_t>(k);
       const VectorCRef dq_k = dq.col(i);
       const VectorCRef tau_k = tau.col(i);
-      const bool held = held_timing && k > 0;
+      const bool held = held_timing && k > first;
       const double beta_e = held ? dq_k.dot(prev_tau) : dq_k.dot(tau_k);
-      if (k == 0) {
+      if (k == first) {
         for (int j = 0; j < n; ++j) joints.start(j, tau_k[j] + known(j, i), p(j, i));
         energy.start(0, beta_e, E[i]);
       } else {
@@ -134,7 +141,7 @@ double stream_momentum_observer(const RobotModel& model, const Log& log,
       }
       out.r.col(i) = joints.residual();
       out.sigma[static_cast<std::size_t>(i)] = energy.residual()[0];
-      if (k == 0) {
+      if (k == first) {
         out.u_direct.col(i) = joints.beta();
       } else {
         out.u_direct.col(i) =
@@ -146,7 +153,7 @@ double stream_momentum_observer(const RobotModel& model, const Log& log,
   };
   int cur = 0;
   bool pending = false;  // buf[1 - cur] holds a block the sink has not had
-  for (Eigen::Index k0 = 0; k0 < N; k0 += B) {
+  for (Eigen::Index k0 = first; k0 < N; k0 += B) {
     ObserverBlock& out = buf[cur];
     prepare(k0, std::min(B, N - k0), out);
     if (!pending) {
@@ -229,9 +236,10 @@ ObserverRun run_observer(const RobotModel& model, const Log& log, const Observer
 }
 
 double stream_observer(const RobotModel& model, const Log& log, const ObserverOptions& options,
-                       const ObserverInput& input, const ObserverSink& sink, Eigen::Index block) {
+                       const ObserverInput& input, const ObserverSink& sink, Eigen::Index block,
+                       SampleRange range) {
   check_observer_log(log, model.dof(), "stream_observer");
-  return stream_momentum_observer(model, log, options, input, sink, block);
+  return stream_momentum_observer(model, log, options, input, sink, block, range);
 }
 
 ObserverRun run_motor_observer(const Eigen::VectorXd& armature, const Log& log,

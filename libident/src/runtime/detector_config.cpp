@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <stdexcept>
 
 #include "ident/core/atomic_file.hpp"
 #include "ident/core/error.hpp"
@@ -346,11 +347,23 @@ double quantile_of(std::vector<double>& x, double q) {
 std::vector<std::uint8_t> unresolved_stops(
     const Log& log, const Eigen::Matrix<std::uint8_t, Eigen::Dynamic, Eigen::Dynamic>& at_rest,
     double tail, const CalibrationScreen& o, std::size_t* stops) {
-  const std::size_t N = log.n_samples();
+  return unresolved_stops(log, 0, static_cast<Eigen::Index>(log.n_samples()), at_rest, tail, o,
+                          stops);
+}
+
+std::vector<std::uint8_t> unresolved_stops(
+    const Log& log, Eigen::Index begin, Eigen::Index end,
+    const Eigen::Matrix<std::uint8_t, Eigen::Dynamic, Eigen::Dynamic>& at_rest, double tail,
+    const CalibrationScreen& o, std::size_t* stops) {
+  if (begin < 0 || begin > end || end > static_cast<Eigen::Index>(log.n_samples()))
+    throw std::invalid_argument(fmt::format(
+        "unresolved_stops: samples [{}, {}) outside a log of {}", begin, end, log.n_samples()));
+  const auto N = static_cast<std::size_t>(end - begin);
   const auto n = static_cast<int>(log.n_joints);
   if (at_rest.rows() != n || static_cast<std::size_t>(at_rest.cols()) != N)
     throw_size_mismatch("unresolved_stops: at_rest columns", N,
                         static_cast<std::size_t>(at_rest.cols()));
+  // Indices: i from 0 in the range (at_rest, step, out), c = begin + i in the log.
   std::vector<std::uint8_t> step(N, 0), out(N, 0);
   if (stops) *stops = 0;
   if (!o.enabled || N < 2) return out;
@@ -365,10 +378,10 @@ std::vector<std::uint8_t> unresolved_stops(
         steps.reserve(N - 1);
         for (auto j = static_cast<Eigen::Index>(b); j < e; ++j) {
           steps.clear();
-          for (std::size_t k = 1; k < N; ++k) {
-            const auto c = static_cast<Eigen::Index>(k);
+          for (Eigen::Index i = 1; i < static_cast<Eigen::Index>(N); ++i) {
+            const Eigen::Index c = begin + i;
             const double d = std::abs(log.dq(j, c) - log.dq(j, c - 1));
-            if (!at_rest(j, c) && std::isfinite(d)) steps.push_back(d);
+            if (!at_rest(j, i) && std::isfinite(d)) steps.push_back(d);
           }
           limit[static_cast<std::size_t>(j)] =
               std::max(o.stop_ratio * quantile_of(steps, o.stop_quantile), o.stop_min);
@@ -379,13 +392,14 @@ std::vector<std::uint8_t> unresolved_stops(
   parallel_for(
       static_cast<std::ptrdiff_t>(N - 1),
       [&](std::ptrdiff_t b, std::ptrdiff_t e) {
-        for (auto c = static_cast<Eigen::Index>(b) + 1; c <= e; ++c) {
+        for (auto i = static_cast<Eigen::Index>(b) + 1; i <= e; ++i) {
+          const Eigen::Index c = begin + i;
           for (int j = 0; j < n; ++j) {
             const double before = log.dq(j, c - 1), d = log.dq(j, c) - before;
             // A stop: the step brakes the joint, by at least half its speed (or reverses it).
             const bool brakes = d * (before < 0.0 ? -1.0 : 1.0) <= -0.5 * std::abs(before);
             if (std::abs(d) > limit[static_cast<std::size_t>(j)] && brakes) {
-              step[static_cast<std::size_t>(c)] = 1;
+              step[static_cast<std::size_t>(i)] = 1;
               break;
             }
           }
@@ -394,10 +408,11 @@ std::vector<std::uint8_t> unresolved_stops(
       kSampleChunk);
   // Each step: the sample before it, the step and `tail` s after it.
   double last = -std::numeric_limits<double>::infinity();
-  for (std::size_t k = 0; k < N; ++k) {
-    if (step[k] && !(k > 0 && step[k - 1]) && stops) ++*stops;
-    if (step[k] || (k + 1 < N && step[k + 1])) last = log.t[k];
-    if (log.t[k] - last <= tail + 1e-9) out[k] = 1;  // 1 ns: the clock's rounding
+  for (std::size_t i = 0; i < N; ++i) {
+    const double t = log.t[static_cast<std::size_t>(begin) + i];
+    if (step[i] && !(i > 0 && step[i - 1]) && stops) ++*stops;
+    if (step[i] || (i + 1 < N && step[i + 1])) last = t;
+    if (t - last <= tail + 1e-9) out[i] = 1;  // 1 ns: the clock's rounding
   }
   return out;
 }

@@ -63,13 +63,21 @@ constexpr Eigen::Index kObserverBlock = 65536;
                                        const ObserverOptions& options, const Eigen::MatrixXd& dq,
                                        const Eigen::MatrixXd& tau);
 
+/// Samples [begin, end) of a log; end < 0: to the log's end.
+struct SampleRange {
+  Eigen::Index begin = 0;
+  Eigen::Index end = -1;
+};
+
 /// run_observer without its n x N matrices: the log's t and q, the velocity and torque that
 /// `input` gives block by block, each block's result to `sink` (bit-identical to run_observer's
 /// columns on the same inputs, for any block size and thread count). Returns the largest K h.
-/// @throws as run_observer.
+/// `range`: only those samples, the observer starting at range.begin as if the log began there
+/// (a restart after a gap); block and input indices stay the log's.
+/// @throws as run_observer, and std::invalid_argument for a range outside the log.
 double stream_observer(const RobotModel& model, const Log& log, const ObserverOptions& options,
                        const ObserverInput& input, const ObserverSink& sink,
-                       Eigen::Index block = kObserverBlock);
+                       Eigen::Index block = kObserverBlock, SampleRange range = {});
 
 /// MotorFrictionObserver over a whole log (q unused; dq, tau, tau_j). The result has the layout of
 /// run_observer's: r = r_F; u_direct = tau_m - tau_J - B (dq_k - dq_{k-1}) / h_k (the K -> infinity

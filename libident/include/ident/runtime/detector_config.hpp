@@ -168,6 +168,13 @@ struct Exclusions {
 [[nodiscard]] std::vector<std::uint8_t> unresolved_stops(
     const Log& log, const Eigen::Matrix<std::uint8_t, Eigen::Dynamic, Eigen::Dynamic>& at_rest,
     double tail, const CalibrationScreen& screen, std::size_t* stops = nullptr);
+/// The same over samples [begin, end) of `log` alone, as if the log were only those (a piece
+/// between time gaps): `at_rest` is n×(end - begin), and so is the result's length.
+/// @throws std::invalid_argument for a range outside the log.
+[[nodiscard]] std::vector<std::uint8_t> unresolved_stops(
+    const Log& log, Eigen::Index begin, Eigen::Index end,
+    const Eigen::Matrix<std::uint8_t, Eigen::Dynamic, Eigen::Dynamic>& at_rest, double tail,
+    const CalibrationScreen& screen, std::size_t* stops = nullptr);
 
 /// The samples of `log` (replayed as `r`) that auto_thresholds leaves out, and why. Allocates.
 /// @pre r is replay(detector, log, ...) of this log; gain = the detector's observer gain.
