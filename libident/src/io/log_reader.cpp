@@ -91,7 +91,12 @@ class FileView {
       }
       streamed_ = size_ >= stream_from;
       piece_ = std::clamp(stream_from / 8, kMinPieceBytes, kMaxPieceBytes);
-      void* m = ::mmap(nullptr, size_, PROT_READ, MAP_PRIVATE, fd, 0);
+      // Pre-faulted when the line-by-line pass will read it (one thread, one chunk: split_rows);
+      // the parallel pass copies its chunks instead (copy()).
+      populated_ = !streamed_ && thread_count() < 2;
+      const bool populate = populated_;
+      void* m =
+          ::mmap(nullptr, size_, PROT_READ, MAP_PRIVATE | (populate ? MAP_POPULATE : 0), fd, 0);
       if (m != MAP_FAILED) {
         fd_ = fd;  // kept for copy()
         map_ = m;
@@ -123,8 +128,9 @@ class FileView {
   [[nodiscard]] std::size_t piece_bytes() const { return piece_; }
   void drop(const char* b, const char* e) const { advise(b, e, MADV_DONTNEED); }
 
-  /// The bytes [b, e) of the view, copied into `buf` with pread() when the file is mapped (else
-  /// `b`: a read() buffer is already private). The parallel passes read their chunks this way, not
+  /// The bytes [b, e) of the view, copied into `buf` with pread() when the file is mapped and not
+  /// pre-faulted (else `b`: a read() buffer is already private, a pre-faulted mapping is read in
+  /// place). The parallel passes read their chunks this way, not
   /// through the mapping: the mapping's pages are then never brought in, so they neither count in
   /// the RSS nor need dropping, and dropping pages of a process whose other threads run costs a
   /// TLB shootdown on every core (a 10M-row `ident friction` on this 2-core VM: 5.4-6.3 s of
@@ -132,7 +138,7 @@ class FileView {
   /// buffer is also faster than reading page-cache pages through a mapping (docs/performance.md).
   /// @throws InputError when the file is shorter than it was when opened, or cannot be read.
   const char* copy(const char* b, const char* e, ChunkBuffer& buf) const {
-    if (fd_ < 0) return b;
+    if (fd_ < 0 || populated_) return b;
     const auto n = static_cast<std::size_t>(e - b);
     char* out = buf.reserve(n);
     const auto at = static_cast<off_t>(b - data_);
@@ -191,6 +197,7 @@ class FileView {
 
   std::string path_;
   bool streamed_ = false;
+  bool populated_ = false;  // mapped with MAP_POPULATE
   std::size_t piece_ = kMaxPieceBytes;
   int fd_ = -1;
   void* map_ = nullptr;
@@ -1254,9 +1261,11 @@ PassResult parse_rows(const Layout& L, const std::vector<Slot>& slots, const Row
 
 // The data rows [begin, end) cut into chunks at line ends for the parallel pass: a few per thread
 // (parallel_for hands them out as threads come free), each of at least 4 MB (one chunk for a
-// small file), and of at most FileView::piece_bytes whatever the threads, so that the buffers the
-// chunks are copied into (FileView::copy) stay small; a chunk's cut is one line past its share, so
-// the shares leave 64 KiB for it. The lines per chunk (a last line without '\n' counts) and the
+// small file or one thread: the line-by-line pass reads it, from the pre-faulted mapping, which
+// is faster on one thread than copying). A streamed file (FileView::streamed) is cut into chunks
+// of at most FileView::piece_bytes whatever the threads, so that the buffers the chunks are copied
+// into (FileView::copy) stay small; a chunk's cut is one line past its share, so the shares leave
+// 64 KiB for it. The lines per chunk (a last line without '\n' counts) and the
 // '\n's in all, counted in parallel: they also bound the number of rows.
 struct RowChunks {
   std::vector<const char*> cut;    // chunk c is [cut[c], cut[c + 1]), each cut just past a '\n'
@@ -1270,7 +1279,7 @@ RowChunks split_rows(const FileView& file, const char* begin, const char* end) {
   const int threads = thread_count();
   const std::size_t for_threads = threads < 2 ? 1 : 4 * static_cast<std::size_t>(threads);
   const std::size_t share = file.piece_bytes() - (std::size_t{64} << 10);
-  const std::size_t for_memory = (bytes + share - 1) / share;
+  const std::size_t for_memory = file.streamed() ? (bytes + share - 1) / share : 1;
   const std::size_t chunks =
       std::max(std::clamp<std::size_t>(bytes / kMinChunkBytes, 1, for_threads), for_memory);
   RowChunks rc;

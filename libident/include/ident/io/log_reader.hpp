@@ -103,11 +103,13 @@ struct LogOptions {
   /// Ignore this many data rows after the header (not parsed, counted in Log::skipped_rows).
   std::size_t skip_rows = 0;
   PlausibilityLimits limits;
-  /// The file is read in chunks of at most an eighth of this (between 4 and 32 MB), each copied
-  /// into a buffer of the thread that parses it, so reading a 1.9 GB log holds its matrices and a
-  /// chunk per thread, not the file as well (docs/performance.md). A file that takes the line by
-  /// line pass instead (comments, dropped rows, one chunk) and has at least this many bytes drops
-  /// the pages it has read behind it. The result is the same bit for bit whatever this is.
+  /// Files of at least this many bytes are read in chunks of at most an eighth of this (between
+  /// 4 and 32 MB), each copied into a buffer of the thread that parses it, so that reading a 1.9
+  /// GB log holds its matrices and a chunk per thread, not the file as well; on one thread too
+  /// (docs/performance.md). If such a file takes the line-by-line pass instead (comments, dropped
+  /// rows), that pass drops the pages it has read behind it. Smaller files are cut into a few
+  /// chunks per thread, or read line by line on one thread. The result is the same bit for bit
+  /// whatever this is.
   std::size_t stream_from_bytes = std::size_t{256} << 20;
 };
 
