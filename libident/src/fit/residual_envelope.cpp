@@ -427,10 +427,9 @@ void stream_detector_residual(const RobotModel& model, const FrictionFile& frict
 /// tau_ext of one observer run over samples [piece.begin, piece.end) of log l (the whole log, or
 /// a piece between gaps: the detector restarts there) into the counted samples, and the largest
 /// |tau_ext| at rest and moving into `res`. Sample indices are the log's; i counts from
-/// piece.begin.
+/// piece.begin. @pre check_log_and_friction(model, friction, log) has passed.
 void add_samples(const RobotModel& model, const FrictionFile& friction, const Log& log, int l,
                  SampleRange piece, const EnvelopeOptions& o, Counted& c, EnvelopeResult& res) {
-  friction_steps::check_log_and_friction(model, friction, log);  // before anything reads it
   const int n = model.dof();
   const Eigen::Index start = piece.begin;
   const Eigen::Index N = piece.end - start;
@@ -551,6 +550,8 @@ EnvelopeResult residual_envelope(const RobotModel& model, const FrictionFile& fr
   counted.a.resize(static_cast<std::size_t>(n));
   for (std::vector<float>& a : counted.a) a.reserve(total);
   for (std::size_t l = 0; l < logs.size(); ++l) {
+    // Once per log, before add_samples reads it piece by piece.
+    friction_steps::check_log_and_friction(model, friction, *logs[l]);
     for (const auto& [k0, k1] : pieces(*logs[l], o.max_step))
       add_samples(model, friction, *logs[l], static_cast<int>(l), SampleRange{k0, k1}, o, counted,
                   res);

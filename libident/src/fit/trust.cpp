@@ -183,7 +183,7 @@ Eigen::VectorXd speeds_seen(const std::vector<const Log*>& logs, double quantile
           out[j] = speeds[at];
         }
       },
-      std::max(1, n / thread_count()));
+      chunk_per_thread(n));
   return out;
 }
 

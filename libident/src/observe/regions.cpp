@@ -210,7 +210,7 @@ DeadbandEstimate estimate_deadband(const std::vector<const Log*>& logs,
           est.eps[j] = std::max(options.floor, options.factor * speeds[at]);
         }
       },
-      std::max(1, n / thread_count()));
+      chunk_per_thread(n));
   return est;
 }
 

@@ -370,7 +370,6 @@ std::vector<std::uint8_t> unresolved_stops(
   // The velocity step each joint's own motion makes: a quantile over its slipping samples. The
   // joints in parallel, one buffer of N values per chunk of joints (a chunk per thread).
   std::vector<double> limit(static_cast<std::size_t>(n));
-  const int chunk_joints = std::max(1, n / thread_count());
   parallel_for(
       n,
       [&](std::ptrdiff_t b, std::ptrdiff_t e) {
@@ -387,7 +386,7 @@ std::vector<std::uint8_t> unresolved_stops(
               std::max(o.stop_ratio * quantile_of(steps, o.stop_quantile), o.stop_min);
         }
       },
-      chunk_joints);
+      chunk_per_thread(n));
   // The steps (any joint), by ranges of samples.
   parallel_for(
       static_cast<std::ptrdiff_t>(N - 1),

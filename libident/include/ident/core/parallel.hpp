@@ -22,6 +22,13 @@ void set_thread_count(int n);
 /// The threads parallel_for uses now (>= 1): the set count, or the cores when it is 0.
 [[nodiscard]] int thread_count();
 
+/// min_chunk for a loop over n items (joints) that should give each thread one chunk, so that a
+/// body allocating a work buffer per chunk allocates one per thread: max(1, n / thread_count()).
+[[nodiscard]] inline std::ptrdiff_t chunk_per_thread(std::ptrdiff_t n) {
+  const std::ptrdiff_t per = n / thread_count();
+  return per > 1 ? per : 1;
+}
+
 /// min_chunk for a loop over a log's samples whose body costs a few operations per joint and
 /// sample: smaller chunks would cost more to hand out than they save.
 inline constexpr std::ptrdiff_t kSampleChunk = 65536;
