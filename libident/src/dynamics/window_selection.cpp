@@ -1,5 +1,6 @@
 // The velocity window of the dynamics fit, chosen by cross-validation over time (dynamics_fit.hpp).
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -25,6 +26,16 @@ double fold_score(const std::vector<JointPrediction>& p) {
 }
 
 }  // namespace
+
+double shortest_window_within(const std::vector<double>& windows, const std::vector<double>& scores,
+                              double tolerance) {
+  const double best = *std::min_element(scores.begin(), scores.end());
+  double shortest = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < windows.size(); ++i)
+    if (std::isfinite(scores[i]) && scores[i] <= best * (1.0 + tolerance))
+      shortest = std::min(shortest, windows[i]);
+  return shortest;
+}
 
 VelocityWindowChoice choose_velocity_window(const RobotModel& model, const std::vector<Log>& logs,
                                             const DynamicsFitOptions& options,
@@ -63,13 +74,11 @@ VelocityWindowChoice choose_velocity_window(const RobotModel& model, const std::
     }
     c.tried.push_back(w);
     c.score.push_back(std::exp(score));
-    if (score < best) {
-      best = score;
-      c.window = w;
-    }
+    best = std::min(best, score);
   }
   if (!std::isfinite(best))
     throw InputError("velocity window: no candidate could be fitted on both halves of the logs");
+  c.window = shortest_window_within(c.tried, c.score, kWindowTolerance);
   return c;
 }
 

@@ -137,9 +137,21 @@ struct PredictionSeries {
 
 /// The velocity window chosen by 2-fold cross-validation over time: each log is cut at its middle
 /// time, the fit made on one half of every log predicts the other half, and the other way round;
-/// the candidate with the smallest geometric-mean held-out rms over joints and both folds wins
-/// (ties: the shorter window). Each fold's fit stops after at most `fold_iterations` Ceres
-/// iterations.
+/// the score of a candidate is its geometric-mean held-out rms over joints and both folds, and
+/// the shortest candidate whose score is within kWindowTolerance of the smallest wins. Each fold's
+/// fit stops after at most `fold_iterations` Ceres iterations.
+///
+/// Why a tolerance: both halves of a log are the same kind of motion (of a designed periodic
+/// trajectory, the same motion), so they cannot show the bias a wider window puts on q'' for
+/// motions with other frequencies; a gain of a few per cent on them is no evidence that the wider
+/// window predicts another motion better (docs/dynamics.md §3).
+inline constexpr double kWindowTolerance = 0.03;
+
+/// The shortest of `windows` whose score is finite and at most (1 + tolerance) times the smallest.
+/// @pre windows.size() == scores.size(), not empty, the smallest score finite.
+[[nodiscard]] double shortest_window_within(const std::vector<double>& windows,
+                                            const std::vector<double>& scores, double tolerance);
+
 struct VelocityWindowChoice {
   double window = 0.0;        ///< s, the winner
   std::vector<double> tried;  ///< s, the candidates
