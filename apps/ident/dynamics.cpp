@@ -167,9 +167,9 @@ void print_window(const std::optional<VelocityWindowChoice>& window, double give
   for (std::size_t i = 0; i < window->tried.size(); ++i)
     tried += fmt::format("{}{} s {:.4g}", i ? ", " : "", window->tried[i], window->score[i]);
   fmt::print(
-      "velocity window {} s (auto: 2-fold cross-validation over time on the fit logs, "
-      "geometric-mean held-out rms: {} N·m)\n",
-      window->window, tried);
+      "velocity window {} s (auto: the shortest within {:g} % of the best in a 2-fold "
+      "cross-validation over time on the fit logs, geometric-mean held-out rms: {} N·m)\n",
+      window->window, 100.0 * kWindowTolerance, tried);
 }
 
 /// stdout: the excitation score of every fitted log (`ident excite --check --for dynamics`).

@@ -702,9 +702,9 @@ CLI::App* add_dynamics_command(CLI::App& app, DynamicsOptions& dyn) {
       ->capture_default_str();
   cmd_dyn
       ->add_option("--velocity-window", dyn.velocity_window,
-                   "s: span of each zero-phase difference q -> dq -> q'', or auto (the one of "
-                   "0.01, 0.02, 0.04, 0.08, 0.16 s that predicts best in a 2-fold cross-validation "
-                   "over time on the fit logs)")
+                   "s: span of each zero-phase difference q -> dq -> q'', or auto (the shortest of "
+                   "0.01, 0.02, 0.04, 0.08, 0.16 s that predicts within 3 % of the best in a "
+                   "2-fold cross-validation over time on the fit logs)")
       ->capture_default_str();
   cmd_dyn
       ->add_option("--block", dyn.block,
