@@ -208,13 +208,14 @@ TEST_CASE("the velocity window: the shortest candidate within the tolerance of t
   const std::vector<double> w{0.01, 0.02, 0.04, 0.08, 0.16};
   const double inf = std::numeric_limits<double>::infinity();
   // A designed 100 Hz log of bench/excite_vs_random (Panda, seed 202): 0.08 s scored 0.5 % below
-  // 0.01 s, and predicted the held-out log 2.75x worse than 0.01 s did.
+  // 0.01 s, and predicted the held-out log 1.4-3.5x worse per joint than 0.01 s did.
   CHECK(shortest_window_within(w, {0.2906, 0.2906, 0.2908, 0.2892, 0.3765}, kWindowTolerance) ==
         0.01);
   // The real UR10e's 17 logs (docs/dynamics.md §3): 0.08 s is 22 % below 0.04 s.
   CHECK(shortest_window_within(w, {1.15, 1.15, 1.06, 0.83, 0.86}, kWindowTolerance) == 0.08);
-  // The real Panda's: 0.04 s is 8.8 % above the best, 0.08 s and 0.16 s tie.
-  CHECK(shortest_window_within(w, {0.79, 0.44, 0.26, 0.239, 0.239}, kWindowTolerance) == 0.08);
+  // The real Panda's: 0.04 s is 8.3 % above the best, 0.08 s and 0.16 s tie.
+  CHECK(shortest_window_within(w, {0.7858, 0.4356, 0.2589, 0.239, 0.2391}, kWindowTolerance) ==
+        0.08);
   // A candidate whose fold failed (inf) is never chosen; order of the candidates does not matter.
   CHECK(shortest_window_within({0.04, 0.01, 0.02}, {0.5, inf, 0.49}, kWindowTolerance) == 0.02);
   CHECK(shortest_window_within(w, {1.0, 1.0, 1.0, 1.0, 1.0}, 0.0) == 0.01);
